@@ -1,0 +1,50 @@
+# Two targets do all the set-up they need on a fresh machine with Python 3.11 and make:
+#   make study   -- build .venv from environment.lock (if missing or older), run the default study
+#   make test    -- the same environment, then pytest, ruff and the Snakemake lint checks
+# `make lock` regenerates environment.lock (needs the package index; see README).
+
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-from-lock
+JOBS   ?= 2
+REPORT := results/report/index.html
+
+.PHONY: study test lint env lock clean-results
+
+env: $(STAMP)
+
+# The venv is rebuilt whenever environment.lock (or the package metadata) is newer than it.
+$(STAMP): environment.lock pyproject.toml
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+study: $(STAMP)
+	$(BIN)/snakemake -j$(JOBS) --profile workflow/profiles/default
+	@echo "HTML report: $(abspath $(REPORT))"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+	$(MAKE) --no-print-directory lint
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/snakefmt --check Snakefile workflow/rules
+	$(BIN)/python -m tests.workflow.lint_check
+
+# Regenerate the lock: every runtime, test and build dependency, transitive ones included,
+# pinned with hashes, for CPython 3.11 on x86_64 Linux (the project's machines).
+lock:
+	$(PYTHON) -m venv .lock-tools
+	.lock-tools/bin/python -m pip install --quiet uv
+	.lock-tools/bin/uv pip compile pyproject.toml --extra test --extra build \
+	    --generate-hashes --python-version 3.11 --python-platform x86_64-manylinux_2_28 \
+	    --index-url https://pypi.org/simple --no-header --output-file environment.lock
+	rm -rf .lock-tools
+
+clean-results:
+	find results -mindepth 1 ! -name README.md -exec rm -rf {} +
