@@ -23,7 +23,9 @@ def as_float_array(name: str, value) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number or array of numbers, got {value!r}") from exc
+        raise ValueError(
+            f"{name} must be a real number or array of numbers, got {value!r}"
+        ) from exc
     return arr
 
 
@@ -89,3 +91,30 @@ def check_choice(name: str, value, allowed) -> str:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {sorted(allowed)!r}, got {value!r}")
     return value
+
+
+def frozen_value(value):
+    """Store a validated field: a 0-d value as ``float``, an array as a read-only float copy.
+
+    Used by the frozen dataclasses of :mod:`ipmc` so that a caller's later change to an
+    array it passed in cannot change the object.
+    """
+    arr = np.array(value, dtype=float)
+    if arr.ndim == 0:
+        return float(arr)
+    arr.setflags(write=False)
+    return arr
+
+
+def check_broadcastable(shapes: dict) -> tuple:
+    """Require the shapes ``{parameter name: shape}`` to broadcast together.
+
+    Returns the broadcast shape; the ValueError lists every parameter with its shape.
+    """
+    try:
+        return np.broadcast_shapes(*shapes.values())
+    except ValueError as exc:
+        listed = ", ".join(f"{name} {tuple(shape)}" for name, shape in shapes.items())
+        raise ValueError(
+            f"array inputs must broadcast together (numpy rules), got shapes {listed}"
+        ) from exc

@@ -1,0 +1,48 @@
+# IPMC flapping-wing parametric studies: table of contents.
+#
+# Run everything: ``snakemake -j2``; one study: ``snakemake -j2 results/cubes/operating_grid.nc``;
+# the tiny CI study: ``snakemake -j2 --configfile config/test.yaml``.
+#
+# Path grammar of results/ (every path a rule writes; see results/README.md):
+#
+#     results/shards/{study}/{chunk}.nc            chunk {chunk} (0, 1, ...) of study {study}:
+#                                                  outputs of a contiguous range of design points
+#     results/cubes/{study}.nc                     the study's cube: design x outputs, provenance
+#     results/logs/{rule}/{study}_{chunk}.log      log of one chunk job
+#     results/logs/{rule}/{study}.log              log of one merge job
+#
+# {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
+# chunks of a study is ceil(design points / chunk_size), known when the DAG is built.
+#
+# Adding a stage: one workflow/rules/<stage>.smk, one config section, one schema section under
+# $defs, and its target function in `rule all`.
+
+from pathlib import Path
+
+from snakemake.utils import min_version, validate
+
+from ipmc.config import check_config
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+# ipmc.config first: it names the key path, the value and what is allowed, and also checks
+# what JSON schema cannot (min <= max, whole steps, Sobol sample counts, cross-references).
+check_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/structure.smk"
+include: "workflow/rules/sweep.smk"
+include: "workflow/rules/montecarlo.smk"
+
+
+rule all:
+    input:
+        study_cubes(),

@@ -1,0 +1,139 @@
+# Default parametric study of the IPMC flapping wing (`snakemake -j2`).
+#
+# Checked before any job starts against workflow/schemas/config.schema.yaml (strict: unknown
+# keys, wrong types, out-of-range values and inconsistent ranges stop the run) and by
+# ipmc/config.py (min <= max, whole number of steps, Sobol sample counts, cross-references).
+# Units: SI, except angles in degrees [deg]. YAML reads 1e-5 as a string: write 1.0e-5.
+#
+# Axes take one of three forms:
+#   {values: [v1, v2, ...]}        explicit, strictly increasing
+#   {min: a, max: b, step: s}      linear, both ends included, b - a a whole number of steps
+#   {min: a, max: b, num: n}       n values, `scale: linear` (default) or `scale: log`
+#
+# Each entry of `studies` is one cube, results/cubes/{name}.nc; its `kind` says what it
+# computes. Add a study by adding an entry (any name, any kind); `enabled: false` skips one.
+
+# ------------------------------------------------------------------------------------------
+# The nominal model shared by every study (docs/model.md). Studies vary inputs around it.
+# ------------------------------------------------------------------------------------------
+model:
+  n_modes: 6          # [1] assumed clamped-free modes of the structure (model.md sec. 1: >= 4)
+  n_phase: 180        # [1] phases per flapping cycle for the cycle means (model.md sec. 2)
+  n_strips: 20        # [1] span strips of the `strip` method (model.md sec. 3)
+  material:           # ipmc.material.IPMC
+    density: 2000.0             # [kg/m^3] IPMC density rho (seed sec. 4)
+    youngs_modulus: 4.546e+8    # [Pa] storage modulus Y: validation beam resonates at 16 Hz
+    loss_factor: 0.045          # [1] hysteretic loss factor eta, c11 = Y (1 + j eta)
+    strain_scale: 1.0e-5        # [1] k_d scaling the seed's strain coefficient (eq. 42)
+    permittivity: 3.0e-2        # [F/m] dielectric permittivity eps33
+  aero:               # ipmc.aero.AeroParams (DeLaurier 1993 strip theory)
+    air_density: 1.225          # [kg/m^3] sea-level standard air
+    zero_lift_angle: 0.0        # [deg] alpha0 of the section (0: flat IPMC plate)
+    suction_efficiency: 0.98    # [1] leading-edge suction efficiency eta_s (DeLaurier)
+    friction: laminar           # [1] skin friction: `laminar` (Blasius plate) or a constant
+    kinematic_viscosity: 1.5e-5 # [m^2/s] of air, for the laminar friction's Reynolds number
+    moment_coefficient: 0.0     # [1] Cmac about the aerodynamic centre (flat plate: 0)
+    stall_angle_max: 13.0       # [deg] upper dynamic-stall angle of alpha_LE (null: none)
+    stall_angle_min: null       # [deg] lower dynamic-stall angle (null: no lower stall)
+    crossflow_drag: 1.98        # [1] cross-flow drag coefficient of the separated plate
+    exact_theodorsen: false     # exact Theodorsen C(k) instead of Scherer's rational form
+    finite_span: true           # Jones' finite-span factor and downwash (false: 2-D section)
+
+# ------------------------------------------------------------------------------------------
+# How jobs run (never what they compute; not part of the cubes' config_sha256)
+# ------------------------------------------------------------------------------------------
+execution:
+  debug_delay_s: 0.0  # [s] TEST AID ONLY: each chunk job sleeps this long (resume test). Keep 0.
+
+# ------------------------------------------------------------------------------------------
+# Studies: name -> study. `chunk_size` [points per job] is chosen so a job takes seconds.
+# ------------------------------------------------------------------------------------------
+studies:
+  # Tip response vs drive frequency at 1 V (the seed's Figs 4 and 8). The half-power width
+  # of the first peak is ~ loss_factor x f1 (0.38 Hz for Sympetrum at 8.4 Hz), so a 0.025 Hz
+  # step puts >= 15 points across each peak.
+  frequency_response:
+    kind: frequency_response
+    enabled: true
+    species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
+    voltage: 1.0                                # [V] drive amplitude
+    frequency: {min: 0.5, max: 40.0, step: 0.025}  # [Hz] 1581 frequencies
+    chunk_size: 20000                           # [points/job] 6324 points: one job
+
+  # Every performance output on species x method x voltage x pitch x speed: the cube the
+  # seed's Figs 11-15 are slices of (pitch 6.5 deg, speed 3 m/s, voltage 1 and 5 V).
+  operating_grid:
+    kind: operating_grid
+    enabled: true
+    species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+    method: [section75, strip]                  # seed's 3/4-span section; elastic strips
+    voltage: {min: 0.5, max: 7.0, step: 0.5}    # [V] 14 values; EMI-Tf IPMCs work up to 7 V
+    pitch: {min: 0.0, max: 15.0, step: 0.25}    # [deg] 61 values
+    speed: {min: 1.0, max: 10.0, step: 0.1}     # [m/s] 91 values
+    chunk_size: 24000                           # [points/job] 466284 points: 20 jobs
+
+  # One-at-a-time and two-way sweeps about each species' nominal design, at the seed's
+  # operating condition: pitch 6.5 deg (its cruise choice, seed sec. 5), 1 V, and per species
+  # the speed of maximum lift the seed reports at 6.5 deg (seed sec. 5, Figs 13-14).
+  material_sweeps:
+    kind: material_sweeps
+    enabled: true
+    species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+    method: [section75, strip]
+    voltage: 1.0                    # [V]
+    pitch: 6.5                      # [deg]
+    speed:                          # [m/s] per species, the seed's speed of max lift
+      aeshna_multicolor: 7.1
+      anax_parthenope_julius: 5.1
+      sympetrum_frequens: 4.0
+    parameters:                     # name -> {factor: axis [1] on the nominal} | {value: axis [SI]}
+      youngs_modulus: {factor: &factor {min: 0.5, max: 2.0, num: 25, scale: log}}
+      loss_factor: {factor: *factor}
+      strain_scale: {factor: *factor}
+      permittivity: {factor: *factor}  # enters charge/current only (model.md sec. 1)
+      density: {factor: *factor}
+      thickness: {factor: *factor}
+      length: {factor: *factor}
+      width: {factor: *factor}
+      clamp_length: {value: {min: 0.0, max: 0.01, num: 21}}  # [m] nominal 0, so absolute
+    # one_at_a_time: [...]          # default: every key of `parameters`
+    two_way:                        # full grids of pairs (first varies slowest)
+      - [youngs_modulus, thickness]   # stiffness EI ~ Y h^3 against the actuation moment
+      - [length, width]               # planform: frequency ~ 1/L^2, aspect ratio 2 L / b
+      - [strain_scale, loss_factor]   # actuation against damping at resonance
+    chunk_size: 4000                # [points/job] 3 x 2 x 2100 cases = 12600 points: 4 jobs
+
+  # Uncertainty propagation: N samples of uncertain inputs (independent marginals) on a small
+  # voltage x speed grid. Relative draws multiply the nominal (so mean 1.0); absolute draws
+  # are the value itself. Justification of the defaults:
+  #   youngs_modulus lognormal CoV 10 %: batch-to-batch modulus scatter of Nafion-based IPMCs,
+  #     positive by construction;
+  #   strain_scale lognormal CoV 20 %: the actuation strain is the least repeatable IPMC
+  #     property (electrode and solvent uptake), positive;
+  #   loss_factor lognormal CoV 20 %: damping is poorly known and positive;
+  #   density normal CoV 3 %, thickness normal CoV 5 %: manufacturing tolerances of a cast
+  #     membrane (0.3 mm +- 15 um);
+  #   length, width normal CoV 1 %: cutting tolerance (~0.5 mm on 40-67 mm);
+  #   suction_efficiency uniform 0.5-1: DeLaurier's eta_s is a modelling choice (0.98 is his
+  #     value for rigid sections, a thin flexible plate recovers less suction).
+  monte_carlo:
+    kind: monte_carlo
+    enabled: true
+    species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+    method: [section75, strip]
+    n_samples: 4096                 # [1] N; a power of two for the Sobol design
+    design: sobol                   # random | lhs | sobol (scipy.stats.qmc, scrambled)
+    seed: 20240611                  # [1] seed of the design (recorded in the cube)
+    voltage: {values: [1.0, 3.0, 5.0, 7.0]}   # [V]
+    pitch: {values: [6.5]}                    # [deg] the seed's cruise pitch
+    speed: {values: [2.0, 4.0, 6.0, 8.0]}     # [m/s]
+    parameters:
+      youngs_modulus: {distribution: lognormal, mean: 1.0, cov: 0.10}
+      strain_scale: {distribution: lognormal, mean: 1.0, cov: 0.20}
+      loss_factor: {distribution: lognormal, mean: 1.0, cov: 0.20}
+      density: {distribution: normal, mean: 1.0, cov: 0.03}
+      thickness: {distribution: normal, mean: 1.0, cov: 0.05}
+      length: {distribution: normal, mean: 1.0, cov: 0.01}
+      width: {distribution: normal, mean: 1.0, cov: 0.01}
+      suction_efficiency: {distribution: uniform, lower: 0.5, upper: 1.0, relative: false}
+    chunk_size: 16384               # [points/job] 3 x 2 x 4096 x 16 = 393216 points: 24 jobs

@@ -1,0 +1,85 @@
+# Tiny version of every study, for the workflow tests (tests/workflow/) and a quick check:
+#   snakemake -j2 --configfile config/test.yaml
+# Same keys and forms as config/config.yaml (so it also works merged over it); see that file
+# for the meaning and unit of every key. Each study has 1-3 chunks so the fan-out, the merge
+# and the resume are all exercised; the whole study runs in seconds.
+model:
+  n_modes: 6          # [1]
+  n_phase: 32         # [1] coarse cycle means: enough for a smoke test
+  n_strips: 4         # [1]
+  material:
+    density: 2000.0             # [kg/m^3]
+    youngs_modulus: 4.546e+8    # [Pa]
+    loss_factor: 0.045          # [1]
+    strain_scale: 1.0e-5        # [1]
+    permittivity: 3.0e-2        # [F/m]
+  aero:
+    air_density: 1.225          # [kg/m^3]
+    zero_lift_angle: 0.0        # [deg]
+    suction_efficiency: 0.98    # [1]
+    friction: laminar           # [1]
+    kinematic_viscosity: 1.5e-5 # [m^2/s]
+    moment_coefficient: 0.0     # [1]
+    stall_angle_max: 13.0       # [deg]
+    stall_angle_min: null       # [deg]
+    crossflow_drag: 1.98        # [1]
+    exact_theodorsen: false
+    finite_span: true
+
+execution:
+  debug_delay_s: 0.0  # [s] TEST AID ONLY (the resume test raises it in its own copy)
+
+studies:
+  frequency_response:
+    kind: frequency_response
+    enabled: true
+    species: [sympetrum_frequens, validation_beam]
+    voltage: 1.0                                # [V]
+    frequency: {min: 2.0, max: 30.0, step: 2.0}   # [Hz] 15 values
+    chunk_size: 20                              # [points/job] 30 points: 2 jobs
+
+  operating_grid:
+    kind: operating_grid
+    enabled: true
+    species: [anax_parthenope_julius, sympetrum_frequens]
+    method: [section75, strip]
+    voltage: {values: [1.0, 5.0]}               # [V]
+    pitch: {min: 0.0, max: 12.0, step: 6.0}     # [deg] 3 values
+    speed: {min: 2.0, max: 6.0, step: 2.0}      # [m/s] 3 values
+    chunk_size: 30                              # [points/job] 72 points: 3 jobs
+
+  material_sweeps:
+    kind: material_sweeps
+    enabled: true
+    species: [anax_parthenope_julius, sympetrum_frequens]
+    method: [section75]
+    voltage: 1.0                    # [V]
+    pitch: 6.5                      # [deg]
+    speed:                          # [m/s]
+      anax_parthenope_julius: 5.1
+      sympetrum_frequens: 4.0
+    parameters:
+      youngs_modulus: {factor: {min: 0.5, max: 2.0, num: 3, scale: log}}
+      thickness: {factor: {min: 0.8, max: 1.25, num: 3, scale: log}}
+      clamp_length: {value: {values: [0.0, 0.002]}}   # [m]
+    two_way:
+      - [youngs_modulus, thickness]
+    chunk_size: 20                  # [points/job] 2 x 1 x 17 cases = 34 points: 2 jobs
+
+  monte_carlo:
+    kind: monte_carlo
+    enabled: true
+    species: [sympetrum_frequens]
+    method: [section75]
+    n_samples: 16                   # [1] a power of two for sobol
+    design: sobol
+    seed: 12345
+    voltage: {values: [1.0, 5.0]}   # [V]
+    pitch: {values: [6.5]}          # [deg]
+    speed: {values: [3.0, 5.0]}     # [m/s]
+    parameters:
+      youngs_modulus: {distribution: lognormal, mean: 1.0, cov: 0.10}
+      thickness: {distribution: normal, mean: 1.0, cov: 0.05}
+      loss_factor: {distribution: truncnorm, mean: 1.0, cov: 0.2, lower: 0.5, upper: 1.5}
+      suction_efficiency: {distribution: uniform, lower: 0.5, upper: 1.0, relative: false}
+    chunk_size: 32                  # [points/job] 16 x 4 = 64 points: 2 jobs

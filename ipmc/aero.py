@@ -1,0 +1,558 @@
+"""DeLaurier (1993) modified strip theory for a harmonically flapping, pitching wing section.
+
+The section forces of the seed (its eqs 28-36) with the definitions the seed leaves out, as laid
+down in ``docs/model.md`` section 2: Scherer's rational lift-deficiency function with Jones'
+finite-span correction (or the exact Theodorsen function), the attached-flow normal and chordwise
+forces, the dynamic-stall switch to separated (cross-flow drag) flow, and the input power.
+
+Sign conventions (DeLaurier 1993, Fig. 2): the plunge velocity ``hd`` is positive *down*, the
+pitch ``theta`` positive nose up about the leading edge, the normal force ``dN`` positive up
+(towards the suction side), the chordwise force ``dFx`` positive forward (towards the leading
+edge). Lift is positive up, thrust positive forward, input power positive when the wing does work
+on the air. Every quantity is per unit span [N/m, W/m]; angles are in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from numbers import Real
+
+import numpy as np
+from scipy.special import hankel2
+
+from ipmc import _checks
+
+__all__ = ["AeroParams", "SectionLoads", "lift_deficiency", "section_loads"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class AeroParams:
+    """Aerodynamic parameters of the strip theory (model.md section 2, all [choice]).
+
+    Parameters
+    ----------
+    air_density : float
+        Air density [kg/m^3].
+    zero_lift_angle : float
+        Angle of the section's zero-lift line ``alpha0`` [rad]; 0 for the flat IPMC plate.
+    suction_efficiency : float
+        Leading-edge suction efficiency ``eta_s`` [-], in [0, 1].
+    friction : "laminar" or float
+        Skin-friction drag coefficient ``(Cd)_f`` [-]: ``"laminar"`` for the two-sided Blasius
+        flat plate ``2 * 1.328 / sqrt(U c / nu)``, or a constant >= 0.
+    kinematic_viscosity : float
+        Kinematic viscosity of air ``nu`` [m^2/s] (used by ``friction="laminar"``).
+    moment_coefficient : float
+        Section moment coefficient about the aerodynamic centre ``Cmac`` [-].
+    stall_angle_max, stall_angle_min : float
+        The flow is attached while ``stall_angle_min <= alpha_LE <= stall_angle_max`` [rad];
+        either may be infinite (``inf``/``-inf`` switch the stall model off on that side).
+    crossflow_drag : float
+        Cross-flow drag coefficient of the separated flat plate ``(Cd)_cf`` [-].
+    exact_theodorsen : bool
+        Use the exact Theodorsen function instead of Scherer's rational form.
+    finite_span : bool
+        Apply Jones' factor ``AR/(2+AR)`` and the downwash ``w0``; ``False`` gives the 2-D section.
+    """
+
+    air_density: float = 1.225
+    zero_lift_angle: float = 0.0
+    suction_efficiency: float = 0.98
+    friction: str | float = "laminar"
+    kinematic_viscosity: float = 1.5e-5
+    moment_coefficient: float = 0.0
+    stall_angle_max: float = math.radians(13.0)
+    stall_angle_min: float = -math.inf
+    crossflow_drag: float = 1.98
+    exact_theodorsen: bool = False
+    finite_span: bool = True
+
+    def __post_init__(self):
+        _scalar_positive("air_density", self.air_density, "kg/m^3")
+        _scalar_finite("zero_lift_angle", self.zero_lift_angle, "rad")
+        _checks.check_in_range("suction_efficiency", self.suction_efficiency, 0.0, 1.0)
+        if isinstance(self.friction, str):
+            _checks.check_choice("friction", self.friction, {"laminar"})
+        elif isinstance(self.friction, Real) and not isinstance(self.friction, bool):
+            _checks.check_nonnegative("friction", self.friction)
+        else:
+            raise ValueError(
+                f"friction must be 'laminar' or a number >= 0 (a constant skin-friction drag "
+                f"coefficient), got {self.friction!r}"
+            )
+        _scalar_positive("kinematic_viscosity", self.kinematic_viscosity, "m^2/s")
+        _scalar_finite("moment_coefficient", self.moment_coefficient)
+        for name in ("stall_angle_max", "stall_angle_min"):
+            value = getattr(self, name)
+            if not isinstance(value, Real) or math.isnan(value):
+                raise ValueError(f"{name} must be a real angle [rad] or +-inf, got {value!r}")
+        if not self.stall_angle_min < self.stall_angle_max:
+            raise ValueError(
+                f"stall_angle_min must be < stall_angle_max, got stall_angle_min="
+                f"{self.stall_angle_min!r} rad and stall_angle_max={self.stall_angle_max!r} rad"
+            )
+        _checks.check_nonnegative("crossflow_drag", self.crossflow_drag)
+        for name in ("exact_theodorsen", "finite_span"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+
+
+def _check_lower(name, value, *, strict, unit=""):
+    """Require ``value > 0`` (``strict``) or ``>= 0``; ``+inf`` is allowed, NaN is not."""
+    arr = _checks.as_float_array(name, value)
+    bad = ~(arr > 0) if strict else ~(arr >= 0)
+    if bad.any():
+        interval = "(0, inf]" if strict else "[0, inf]"
+        raise ValueError(
+            f"{name} must be {'>' if strict else '>='} 0, got {_checks._describe(arr, bad)}"
+            f"{' ' + unit if unit else ''}; allowed range: {interval}"
+        )
+    return arr
+
+
+def _scalar_positive(name, value, unit=""):
+    if np.ndim(value) != 0:
+        raise ValueError(f"{name} must be a scalar, got {value!r}")
+    _checks.check_positive(name, value, unit)
+
+
+def _scalar_finite(name, value, unit=""):
+    if np.ndim(value) != 0:
+        raise ValueError(f"{name} must be a scalar, got {value!r}")
+    _checks.check_finite(name, value, unit)
+
+
+@dataclass(frozen=True)
+class SectionLoads:
+    """Instantaneous section loads per unit span (arrays of the broadcast input shape).
+
+    Attributes
+    ----------
+    lift : ndarray
+        ``dL = dN cos(theta) + dFx sin(theta)`` [N/m], positive up (seed eq. 35).
+    thrust : ndarray
+        ``dT = dFx cos(theta) - dN sin(theta)`` [N/m], positive forward (seed eq. 36).
+    power : ndarray
+        Input power ``dP`` [W/m], positive when the wing does work on the air.
+    normal : ndarray
+        Normal force ``dN`` [N/m], attached or separated.
+    chordwise : ndarray
+        Chordwise force ``dFx`` [N/m] (0 where separated).
+    attached : ndarray of bool
+        Whether the flow is attached (the dynamic-stall test on ``alpha_LE``).
+    normal_apparent : ndarray
+        The apparent-mass part of ``normal`` [N/m]: ``dNa`` attached, ``dNa/2`` separated.
+    relative_angle : ndarray
+        ``alpha'``, the flow's relative angle of attack at the 3/4-chord point [rad].
+    """
+
+    lift: np.ndarray
+    thrust: np.ndarray
+    power: np.ndarray
+    normal: np.ndarray
+    chordwise: np.ndarray
+    attached: np.ndarray
+    normal_apparent: np.ndarray
+    relative_angle: np.ndarray
+
+
+# --------------------------------------------------------------------------------------------
+# Lift deficiency
+# --------------------------------------------------------------------------------------------
+
+
+def _scherer_coefficients(aspect_ratio):
+    """``C1, C2`` of Scherer's form with Jones' aspect-ratio modification (DeLaurier eq. 4)."""
+    ar = np.asarray(aspect_ratio, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c1 = np.where(np.isinf(ar), 0.5, 0.5 * ar / (2.32 + ar))
+        c2 = 0.181 + np.where(np.isinf(ar), 0.0, 0.772 / ar)
+    return c1, c2
+
+
+def _theodorsen(k):
+    """Exact Theodorsen ``C(k) = H1(k) / (H1(k) + i H0(k))`` with Hankel functions of the 2nd
+    kind; the limits ``C(0) = 1`` and ``C(inf) = 1/2`` are set explicitly (the Hankel functions
+    over- or underflow there)."""
+    k = np.asarray(k, dtype=float)
+    out = np.empty(k.shape, dtype=complex)
+    zero = k == 0.0
+    big = k > 1e12
+    mid = ~(zero | big)
+    km = k[mid]
+    h1 = hankel2(1, km)
+    h0 = hankel2(0, km)
+    out[mid] = h1 / (h1 + 1j * h0)
+    out[zero] = 1.0
+    out[big] = 0.5
+    return out
+
+
+def _deficiency_parts(k, aspect_ratio, exact):
+    """``F`` and ``G/k`` without cancellation at small ``k`` (model.md section 2)."""
+    if exact:
+        c = _theodorsen(k)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g_over_k = np.where(k > 0, c.imag / np.where(k > 0, k, 1.0), -np.inf)
+        return c.real, g_over_k
+    c1, c2 = _scherer_coefficients(aspect_ratio)
+    den = k * k + c2 * c2
+    f = 1.0 - c1 * k * k / den  # DeLaurier eq. (5)
+    g_over_k = -c1 * c2 / den  # DeLaurier eq. (6), divided by k in closed form
+    return f, g_over_k
+
+
+def lift_deficiency(k, aspect_ratio=math.inf, exact=False):
+    """Lift-deficiency function ``C(k) = F(k) + i G(k)`` (no Jones factor).
+
+    Parameters
+    ----------
+    k : array_like
+        Reduced frequency ``c omega / (2 U)`` [-], >= 0 (``inf`` allowed).
+    aspect_ratio : array_like
+        Aspect ratio ``AR`` [-], > 0 (``inf`` for the 2-D section); used by Scherer's form only:
+        ``C1 = 0.5 AR/(2.32 + AR)``, ``C2 = 0.181 + 0.772/AR`` (DeLaurier 1993, eqs 4-6).
+    exact : bool
+        ``True``: the exact Theodorsen function (Hankel functions of the second kind);
+        ``False``: Scherer's rational form ``1 - C1 k^2/(k^2+C2^2) - i C1 C2 k/(k^2+C2^2)``.
+
+    Returns
+    -------
+    complex ndarray
+        ``F + i G`` of the broadcast shape of ``k`` and ``aspect_ratio`` (a numpy complex scalar
+        for scalar inputs).
+    """
+    k = _check_lower("k", k, strict=False)
+    aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
+    k, aspect_ratio = np.broadcast_arrays(k, aspect_ratio)
+    if exact:
+        return _theodorsen(k)[()]
+    c1, c2 = _scherer_coefficients(aspect_ratio)
+    with np.errstate(invalid="ignore"):
+        den = k * k + c2 * c2
+        f = np.where(np.isinf(k), 1.0 - c1, 1.0 - c1 * k * k / den)
+        g = np.where(np.isinf(k), 0.0, -c1 * c2 * k / den)
+    return (f + 1j * g)[()]
+
+
+# --------------------------------------------------------------------------------------------
+# Section loads
+# --------------------------------------------------------------------------------------------
+
+
+def skin_friction_coefficient(speed, chord, params: AeroParams):
+    """Skin-friction drag coefficient ``(Cd)_f`` [-] of ``params.friction`` (model.md sec. 2)."""
+    if isinstance(params.friction, str):  # two-sided laminar (Blasius) flat plate
+        reynolds = np.asarray(speed) * np.asarray(chord) / params.kinematic_viscosity
+        return 2.0 * 1.328 / np.sqrt(reynolds)
+    return np.float64(params.friction)
+
+
+def _angle_factors(*, speed, chord, f, g_over_k, jones, downwash, mean_pitch):
+    """Factors of ``alpha' + theta_bar = a_v (U alpha) + a_a (U alpha_dot) + a_0``.
+
+    DeLaurier eq. (3): ``alpha' = AR/(2+AR) [F alpha + (c/2U)(G/k) alpha_dot] - w0/U``.
+    """
+    inv_u = 1.0 / speed
+    a_v = jones * f * inv_u
+    a_a = jones * (0.5 * chord) * g_over_k * inv_u * inv_u
+    return a_v, a_a, mean_pitch - downwash
+
+
+def _strip_kernel(
+    *,
+    speed,
+    chord,
+    f,
+    g_over_k,
+    plunge_velocity,
+    plunge_acceleration,
+    cos_pitch,
+    sin_pitch,
+    pitch_minus_mean,
+    cos_q,
+    sin_q,
+    pitch_rate,
+    pitch_acceleration,
+    mean_pitch,
+    jones,
+    downwash,
+    friction,
+    params: AeroParams,
+    angle=None,
+    loads_only=False,
+    mean_axis=None,
+    lift_weight=None,
+):
+    """DeLaurier's section loads, the one place where the formulas live.
+
+    Every argument broadcasts. ``pitch_rate``/``pitch_acceleration`` may be ``None`` (zero),
+    ``cos_q``/``sin_q`` may be ``None`` (``q = theta - theta_a = 0``) and ``pitch_minus_mean``
+    may be ``None`` (``theta = theta_bar``); the terms they multiply are then skipped, which is
+    what makes the no-torsion wing of :mod:`ipmc.wing` cheap without a second copy of the
+    physics. ``downwash`` is ``w0/U``, ``jones`` the finite-span factor, ``friction`` ``(Cd)_f``.
+    ``angle`` (``alpha' + theta_bar``) may be given when the caller has it cheaper (the wing
+    forms it from harmonic coefficients with :func:`_angle_factors`, the same formula).
+    Per-point factors are formed on the small (per-point) arrays first so that each term costs
+    one pass over the large (per-phase) arrays. With ``loads_only`` the result is the tuple
+    ``(lift, thrust, power, attached)``. With ``mean_axis`` (requires a pitch that is constant
+    along those axes, i.e. no torsion) it is the tuple of their means over ``mean_axis``
+    (kept as length-1 axes), the lift weighted by ``lift_weight`` (``cos Gamma``, seed eq. 37):
+    eqs 35-36 are linear in ``dN`` and ``dFx``, so the rotation is applied to the means.
+    """
+    rho = params.air_density
+    u = speed
+    c = chord
+    hd = plunge_velocity
+    thd, thdd = pitch_rate, pitch_acceleration
+    alpha0 = params.zero_lift_angle
+    inv_u = 1.0 / u
+    inputs = (
+        u, c, f, g_over_k, hd, plunge_acceleration, cos_pitch, sin_pitch, pitch_minus_mean,
+        cos_q, sin_q, thd, thdd, mean_pitch, jones, downwash, friction, angle, lift_weight,
+    )  # fmt: skip
+    shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
+
+    def new():
+        # Fresh full-shape buffer. The large temporaries below are updated in place: besides
+        # saving memory traffic, this avoids the page faults that glibc's heap trimming
+        # causes when numpy allocates and frees large temporaries in every chunk.
+        return np.empty(shape)
+
+    # Plunge velocity normal to the flapping axis (q = theta - theta_a).
+    hd_n = hd if cos_q is None else hd * cos_q
+    # U alpha, DeLaurier eq. (1): normal velocity at the 3/4-chord point (quasi-steady)
+    u_alpha = hd_n
+    if thd is not None:
+        u_alpha = u_alpha + (0.75 * c) * thd
+    if pitch_minus_mean is not None:
+        u_alpha = u_alpha + u * pitch_minus_mean
+    # U alpha_dot, its time derivative (theta_a constant, so dq/dt = thd)
+    u_alpha_dot = plunge_acceleration if cos_q is None else plunge_acceleration * cos_q
+    if thd is not None:
+        if sin_q is not None:
+            u_alpha_dot = u_alpha_dot - hd * thd * sin_q
+        u_alpha_dot = u_alpha_dot + u * thd
+    if thdd is not None:
+        u_alpha_dot = u_alpha_dot + (0.75 * c) * thdd
+    if angle is None:
+        a_v, a_a, a_0 = _angle_factors(
+            speed=u,
+            chord=c,
+            f=f,
+            g_over_k=g_over_k,
+            jones=jones,
+            downwash=downwash,
+            mean_pitch=mean_pitch,
+        )
+        angle = np.multiply(a_v, u_alpha, out=new())
+        angle += a_a * u_alpha_dot
+        angle += a_0
+
+    # DeLaurier eq. (7): flow speed at the 1/4 chord; g = 2 pi (rho U V / 2) c is the
+    # circulatory normal force per unit Cn / (2 pi)
+    vx = u * cos_pitch if sin_q is None else u * cos_pitch - hd * sin_q
+    angle2 = np.multiply(angle, angle, out=new())
+    if thd is None and sin_q is None:  # V = U sqrt(cos^2(theta) + angle^2)
+        g = np.add(angle2, cos_pitch * cos_pitch, out=new())
+        np.sqrt(g, out=g)
+        g *= math.pi * rho * c * u * u
+    else:
+        vz = u * angle if thd is None else u * angle - (0.5 * c) * thd
+        g = np.add(vz * vz, vx * vx, out=new())
+        np.sqrt(g, out=g)
+        g *= math.pi * rho * c * u
+
+    # attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34)
+    n_circ = np.multiply(g, angle if alpha0 == 0.0 else angle + alpha0, out=new())
+    v2_dot = u_alpha_dot if thdd is None else u_alpha_dot - (0.25 * c) * thdd
+    n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=new())
+    if thd is None:
+        chord_force = angle2  # buffer reuse: dTs / (g/2 pi) = eta_s 2 pi angle^2
+    else:
+        suction_angle = angle - (0.25 * c) * thd * inv_u
+        np.multiply(suction_angle, suction_angle, out=angle2)
+        chord_force = angle2
+    chord_force *= params.suction_efficiency
+    if alpha0 != 0.0:
+        chord_force += alpha0 * angle  # - dD_camber
+    chord_force *= g
+    chord_force -= (0.5 * rho * c) * friction * (vx * vx)  # - dD_f
+
+    # stall test, DeLaurier eq. (16): attached while alpha_min <= alpha_LE <= alpha_max
+    alpha_le = angle if thd is None else angle - (0.75 * c) * thd * inv_u
+    attached = np.less_equal(alpha_le, params.stall_angle_max, out=np.empty(shape, dtype=bool))
+    if params.stall_angle_min != -math.inf:
+        attached &= alpha_le >= params.stall_angle_min
+    # normal velocity of the 1/2-chord point (power of dNa, separated flow)
+    vn_mid = hd_n if thd is None else hd_n + (0.5 * c) * thd
+
+    # input power, attached: DeLaurier eq. (21)
+    if thd is None:
+        normal = n_circ
+        normal += n_app
+        power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
+    else:
+        power = np.multiply(n_app, vn_mid, out=new())
+        power += n_circ * (hd_n + (0.25 * c) * thd)
+        m_ac = params.moment_coefficient * (0.5 / math.pi) * g * c
+        m_app = -(rho * math.pi * c**3 / 16.0) * u * thd
+        if thdd is not None:
+            m_app = m_app - (rho * math.pi * c**4 / 128.0) * thdd
+        power -= (m_ac + m_app) * thd
+        normal = n_circ
+        normal += n_app
+    if sin_q is not None:
+        power += chord_force * hd * sin_q
+
+    if not attached.all():
+        # separated flow, DeLaurier eqs (17)-(20), (22), evaluated where it applies only
+        mask = ~attached
+
+        def pick(a):
+            return np.broadcast_to(a, shape)[mask]
+
+        vn_s = pick(vn_mid) + pick(u * sin_pitch)
+        vx_s = pick(vx)
+        v_hat = np.sqrt(vx_s * vx_s + vn_s * vn_s)
+        n_app_s = 0.5 * n_app[mask]
+        n_sep = pick((0.5 * rho * params.crossflow_drag) * c) * v_hat * vn_s + n_app_s
+        normal[mask] = n_sep
+        chord_force[mask] = 0.0
+        power[mask] = n_sep * pick(vn_mid)
+        n_app[mask] = n_app_s
+
+    if mean_axis is not None:  # seed eqs 35-37 on the cycle (and span) means
+        n_m, c_m, p_m, a_m = (
+            np.mean(a, axis=mean_axis, keepdims=True)
+            for a in (normal, chord_force, power, attached)
+        )
+        if lift_weight is None:
+            n_w, c_w = n_m, c_m
+        else:
+            n_w = np.mean(np.multiply(normal, lift_weight, out=normal), mean_axis, keepdims=True)
+            c_w = np.mean(
+                np.multiply(chord_force, lift_weight, out=chord_force), mean_axis, keepdims=True
+            )
+        return n_w * cos_pitch + c_w * sin_pitch, c_m * cos_pitch - n_m * sin_pitch, p_m, a_m
+
+    # seed eqs 35-36
+    lift = normal * cos_pitch + chord_force * sin_pitch
+    thrust = chord_force * cos_pitch - normal * sin_pitch
+    if loads_only:
+        return lift, thrust, power, attached
+    return SectionLoads(
+        lift=lift,
+        thrust=thrust,
+        power=power,
+        normal=normal,
+        chordwise=chord_force,
+        attached=attached,
+        normal_apparent=n_app,
+        relative_angle=angle - mean_pitch,
+    )
+
+
+def finite_span_terms(aspect_ratio, mean_pitch, params: AeroParams):
+    """Jones' factor ``AR/(2+AR)`` and the downwash ``w0/U = 2(alpha0+theta_bar)/(2+AR)``
+    (DeLaurier eqs 2-3); ``(1, 0)`` for the 2-D section (``finite_span=False``)."""
+    if not params.finite_span:
+        return np.float64(1.0), np.float64(0.0)
+    ar = np.asarray(aspect_ratio, dtype=float)
+    with np.errstate(invalid="ignore"):
+        jones = np.where(np.isinf(ar), 1.0, ar / (2.0 + ar))
+        downwash = np.where(
+            np.isinf(ar), 0.0, 2.0 * (params.zero_lift_angle + np.asarray(mean_pitch)) / (2 + ar)
+        )
+    return jones, downwash
+
+
+def section_loads(
+    speed,
+    chord,
+    frequency,
+    plunge_velocity,
+    plunge_acceleration,
+    pitch,
+    pitch_rate,
+    pitch_acceleration,
+    mean_pitch,
+    axis_pitch,
+    aspect_ratio,
+    params: AeroParams = AeroParams(),
+) -> SectionLoads:
+    """Instantaneous DeLaurier loads on a wing section, per unit span (model.md section 2).
+
+    Parameters
+    ----------
+    speed : array_like
+        Flight speed ``U`` [m/s], > 0.
+    chord : array_like
+        Section chord ``c`` [m], > 0.
+    frequency : array_like
+        Flapping frequency ``f`` [Hz], > 0; sets the reduced frequency ``k = pi f c / U``.
+    plunge_velocity : array_like
+        Leading-edge plunge velocity ``hd`` [m/s], positive down.
+    plunge_acceleration : array_like
+        Its time derivative ``hdd`` [m/s^2].
+    pitch : array_like
+        Chord pitch ``theta`` [rad] relative to the free stream, nose up.
+    pitch_rate : array_like
+        ``d theta/dt`` [rad/s].
+    pitch_acceleration : array_like
+        ``d^2 theta/dt^2`` [rad/s^2].
+    mean_pitch : array_like
+        Mean pitch ``theta_bar = theta_a + theta_w`` [rad].
+    axis_pitch : array_like
+        Pitch of the flapping axis ``theta_a`` [rad] (the seed's pitch angle).
+    aspect_ratio : array_like
+        Wing aspect ratio ``AR`` [-], > 0 (``inf`` allowed; ignored when ``finite_span=False``).
+    params : AeroParams
+        Aerodynamic parameters.
+
+    Returns
+    -------
+    SectionLoads
+        ``lift``, ``thrust``, ``power``, ``normal``, ``chordwise`` [N/m, W/m], ``attached``.
+    """
+    speed = _checks.check_positive("speed", speed, "m/s")
+    chord = _checks.check_positive("chord", chord, "m")
+    frequency = _checks.check_positive("frequency", frequency, "Hz")
+    hd = _checks.check_finite("plunge_velocity", plunge_velocity, "m/s")
+    hdd = _checks.check_finite("plunge_acceleration", plunge_acceleration, "m/s^2")
+    theta = _checks.check_finite("pitch", pitch, "rad")
+    thd = _checks.check_finite("pitch_rate", pitch_rate, "rad/s")
+    thdd = _checks.check_finite("pitch_acceleration", pitch_acceleration, "rad/s^2")
+    theta_bar = _checks.check_finite("mean_pitch", mean_pitch, "rad")
+    theta_a = _checks.check_finite("axis_pitch", axis_pitch, "rad")
+    aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
+    if not isinstance(params, AeroParams):
+        raise ValueError(f"params must be an ipmc.aero.AeroParams, got {params!r}")
+
+    k = math.pi * frequency * chord / speed
+    f, g_over_k = _deficiency_parts(k, aspect_ratio, params.exact_theodorsen)
+    jones, downwash = finite_span_terms(aspect_ratio, theta_bar, params)
+    q = theta - theta_a
+    return _strip_kernel(
+        speed=speed,
+        chord=chord,
+        f=f,
+        g_over_k=g_over_k,
+        plunge_velocity=hd,
+        plunge_acceleration=hdd,
+        cos_pitch=np.cos(theta),
+        sin_pitch=np.sin(theta),
+        pitch_minus_mean=theta - theta_bar,
+        cos_q=np.cos(q),
+        sin_q=np.sin(q),
+        pitch_rate=thd,
+        pitch_acceleration=thdd,
+        mean_pitch=theta_bar,
+        jones=jones,
+        downwash=downwash,
+        friction=skin_friction_coefficient(speed, chord, params),
+        params=params,
+    )

@@ -1,0 +1,182 @@
+"""The ``ipmc`` command.
+
+One function per subcommand, ``cmd_<name>(args) -> int``, registered in :data:`SUBCOMMANDS`
+together with the function that adds its options; :func:`build_parser` builds every subparser
+from that registry in one place. Text goes through :func:`emit`, which prints either the
+human-readable lines or the JSON document (snake_case keys, the unit as suffix:
+``operating_frequency_hz``, ``tip_deflection_m``) of a subcommand.
+
+To add a subcommand: write ``_add_<name>_arguments(parser)`` and ``cmd_<name>(args)``, and add
+one :class:`Subcommand` entry to :data:`SUBCOMMANDS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ipmc import __version__, units
+from ipmc.geometry import SPECIES
+from ipmc.material import IPMC
+from ipmc.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
+
+
+def _jsonable(value):
+    """Convert numpy scalars and arrays (recursively) into plain JSON types."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def emit(payload: dict, lines: list[str], as_json: bool, stream=None) -> None:
+    """Print a subcommand's result: ``payload`` as JSON, or the text ``lines``."""
+    stream = sys.stdout if stream is None else stream
+    if as_json:
+        json.dump(_jsonable(payload), stream, indent=2, sort_keys=False, allow_nan=True)
+        stream.write("\n")
+    else:
+        stream.write("\n".join(lines) + "\n")
+
+
+def _add_json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print a JSON document instead of text")
+
+
+# --------------------------------------------------------------------------------------------
+# species
+
+
+def _add_species_arguments(parser: argparse.ArgumentParser) -> None:
+    _add_json_flag(parser)
+
+
+def cmd_species(args: argparse.Namespace) -> int:
+    """List the seed's wing geometries."""
+    payload = {}
+    lines = [f"{'name':<24} {'length_mm':>10} {'width_mm':>9} {'thickness_mm':>13} {'clamp_mm':>9}"]
+    for name, wing in SPECIES.items():
+        payload[name] = {
+            "length_m": wing.length,
+            "width_m": wing.width,
+            "thickness_m": wing.thickness,
+            "clamp_length_m": wing.clamp_length,
+        }
+        lines.append(
+            f"{name:<24} {wing.length * 1e3:>10.3g} {wing.width * 1e3:>9.3g} "
+            f"{wing.thickness * 1e3:>13.3g} {wing.clamp_length * 1e3:>9.3g}"
+        )
+    emit({"species": payload}, lines, args.json)
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# peak
+
+
+def _add_peak_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
+    parser.add_argument("--voltage", type=float, default=1.0, help="voltage amplitude [V]")
+    parser.add_argument(
+        "--n-modes", type=int, default=DEFAULT_N_MODES, help="number of assumed modes"
+    )
+    _add_json_flag(parser)
+
+
+def cmd_peak(args: argparse.Namespace) -> int:
+    """First-mode resonance of a species' wing with the default material."""
+    wing = SPECIES[args.species]
+    material = IPMC()
+    point = operating_point(wing, material, voltage=args.voltage, n_modes=args.n_modes)
+    f_n = natural_frequencies(wing, material, n_modes=args.n_modes)
+    deflection = float(point.tip_deflection)
+    payload = {
+        "species": args.species,
+        "voltage_v": args.voltage,
+        "n_modes": args.n_modes,
+        "natural_frequencies_hz": f_n,
+        "operating_frequency_hz": float(point.frequency),
+        "tip_deflection_m": deflection,
+        "tip_deflection_mm": deflection * 1e3,
+        "flapping_angle_deg": float(units.rad_to_deg(point.flapping_angle)),
+        "tip_slope_angle_deg": float(units.rad_to_deg(point.tip_slope_angle)),
+        "wing_mass_kg": float(wing_mass(wing, material)),
+        "peak_found": bool(point.peak_found),
+    }
+    lines = [
+        f"species                 {args.species}",
+        f"voltage                 {args.voltage:g} V",
+        "natural frequencies     " + ", ".join(f"{f:.4g}" for f in f_n) + " Hz",
+        f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
+        f"tip deflection          {payload['tip_deflection_mm']:.6g} mm ({deflection:.6g} m)",
+        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg (atan(|W|/L_f))",
+        f"tip slope angle         {payload['tip_slope_angle_deg']:.4g} deg (atan(|W'(L_f)|))",
+        f"wing mass               {payload['wing_mass_kg'] * 1e6:.4g} mg",
+    ]
+    if not payload["peak_found"]:
+        lines.append("warning: no first-mode peak inside the search bracket")
+    emit(payload, lines, args.json)
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# registry and entry point
+
+
+@dataclass(frozen=True)
+class Subcommand:
+    """One ``ipmc`` subcommand: its name, one-line help, options and handler."""
+
+    name: str
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+SUBCOMMANDS: tuple[Subcommand, ...] = (
+    Subcommand("species", "list the seed's wing geometries", _add_species_arguments, cmd_species),
+    Subcommand(
+        "peak",
+        "first-mode resonance of a species' wing: frequency, tip deflection, flapping angle",
+        _add_peak_arguments,
+        cmd_peak,
+    ),
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one subparser per entry of :data:`SUBCOMMANDS`."""
+    parser = argparse.ArgumentParser(
+        prog="ipmc", description="IPMC flapping-wing model (seed: Mukherjee & Ganguli)."
+    )
+    parser.add_argument("--version", action="version", version=f"ipmc {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in SUBCOMMANDS:
+        child = sub.add_parser(command.name, help=command.help, description=command.help)
+        command.add_arguments(child)
+        child.set_defaults(handler=command.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``ipmc`` command; return the exit status (2 for invalid input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except ValueError as exc:
+        parser.exit(2, f"ipmc {args.command}: error: {exc}\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,411 @@
+"""Study configuration: strict validation, defaults, and the per-study specification.
+
+:func:`check_config` runs before Snakemake builds any job (``Snakefile``): it validates the
+config against ``workflow/schemas/config.schema.yaml`` (JSON schema, draft 2020-12), fills the
+schema's defaults in place, then applies the checks a JSON schema cannot express (``min <=
+max``, a whole number of steps, Sobol sample counts, keys that refer to other keys). Every
+problem is reported at once, one line each, naming the key path, the value and what is allowed.
+
+:func:`study_spec` resolves one study into a self-contained, JSON-able specification (the
+study's section plus the ``model`` section it uses): the input of :mod:`ipmc.design` and
+:mod:`ipmc.cube`, and what ``config_sha256`` hashes.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import json
+import math
+import re
+from collections.abc import Mapping
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+
+from ipmc.design import PARAMETERS, n_chunks
+
+__all__ = [
+    "MAX_CHUNKS",
+    "ConfigError",
+    "canonical_json",
+    "check_config",
+    "enabled_studies",
+    "load_schema",
+    "sha256_of",
+    "study_spec",
+    "validate_schema",
+]
+
+MAX_CHUNKS = 1000
+"""Most chunk jobs one study may create (Snakemake costs ~1-2 s per job: never a job per point)."""
+
+KINDS = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
+
+
+class ConfigError(ValueError):
+    """The configuration is invalid; the message lists every problem, one per line."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        n = len(self.problems)
+        head = f"invalid configuration ({n} problem{'s' if n != 1 else ''}):"
+        super().__init__("\n".join([head, *(f"  - {p}" for p in self.problems)]))
+
+
+# --------------------------------------------------------------------------------------------
+# JSON schema with readable messages
+# --------------------------------------------------------------------------------------------
+
+
+def load_schema(path: str | Path) -> dict:
+    """Read the YAML (or JSON) schema file."""
+    import yaml
+
+    with open(path, encoding="utf-8") as f:
+        return yaml.safe_load(f)
+
+
+def _key_path(path) -> str:
+    return ".".join(str(p) for p in path) or "<top level>"
+
+
+def _short(value) -> str:
+    text = json.dumps(value, default=str) if not isinstance(value, str) else repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _looks_numeric(value) -> bool:
+    if not isinstance(value, str):
+        return False
+    try:
+        float(value)
+    except ValueError:
+        return False
+    return True
+
+
+def _format_schema_error(error) -> str:
+    where = _key_path(error.absolute_path)
+    schema = error.schema if isinstance(error.schema, Mapping) else {}
+    allowed = schema.get("description", "")
+    v = error.validator
+    if v == "additionalProperties" and schema.get("additionalProperties") is False:
+        keys = sorted(schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(keys))
+        hints = []
+        for key in extra:
+            close = difflib.get_close_matches(str(key), keys, n=1)
+            hints.append(f"{key!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        return f"{where}: unknown key {', '.join(hints)}; allowed keys: {', '.join(keys)}"
+    if v == "enum":
+        choices = [str(c) for c in error.validator_value]
+        close = difflib.get_close_matches(str(error.instance), choices, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        return f"{where}: {_short(error.instance)} is not allowed{hint}; allowed: {', '.join(choices)}"
+    if v == "type" and _looks_numeric(error.instance):
+        return (
+            f"{where}: {error.instance!r} is a string, not a number - YAML reads exponents "
+            f"only with a dot and a sign (write e.g. 1.0e-5, 4.5e+8); allowed: {allowed}"
+        )
+    if v == "required":
+        return f"{where}: missing key ({error.message})"
+    text = f"{where}: {_short(error.instance)} - {error.message}"
+    if v == "propertyNames" or (error.absolute_path and v == "pattern"):
+        text = f"{where}: {error.message}"
+    return f"{text}; allowed: {allowed}" if allowed else text
+
+
+def _leaf_errors(error):
+    """Descend into combinators (anyOf/oneOf/allOf) only where that sharpens the message."""
+    if error.validator in ("anyOf", "oneOf") and error.context:
+        # one line naming the alternatives is clearer than one per branch
+        return [error]
+    return [error]
+
+
+def _validator(schema: Mapping, fill_defaults: bool):
+    from jsonschema import Draft202012Validator, validators
+
+    if not fill_defaults:
+        return Draft202012Validator(schema)
+    validate_properties = Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, subschema):
+        # Same rule as snakemake.utils.validate: a property absent from the config takes the
+        # schema's `default` (deep-copied: defaults are never shared between studies).
+        if isinstance(instance, dict):
+            for name, prop in properties.items():
+                if isinstance(prop, Mapping) and "default" in prop:
+                    instance.setdefault(name, copy.deepcopy(prop["default"]))
+        yield from validate_properties(validator, properties, instance, subschema)
+
+    cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    return cls(schema)
+
+
+def validate_schema(config: dict, schema: Mapping, *, fill_defaults: bool = True) -> list[str]:
+    """Problems of ``config`` against ``schema`` (empty when valid); fills defaults in place."""
+    errors = []
+    for error in _validator(schema, False).iter_errors(config):
+        errors.extend(_leaf_errors(error))
+    if errors:
+        errors.sort(key=lambda e: (list(map(str, e.absolute_path)), e.validator))
+        return list(dict.fromkeys(_format_schema_error(e) for e in errors))
+    if fill_defaults:
+        _validator(schema, True).validate(config)
+    return []
+
+
+# --------------------------------------------------------------------------------------------
+# Checks beyond JSON schema
+# --------------------------------------------------------------------------------------------
+
+
+def _check_axis(path: str, axis: Mapping, problems: list[str]) -> None:
+    keys = set(axis)
+    if "values" in keys:
+        other = sorted(keys - {"values"})
+        if other:
+            problems.append(
+                f"{path}: give either `values` or `min`/`max` with `step` or `num`, not both "
+                f"(found values and {', '.join(other)})"
+            )
+            return
+        values = list(axis["values"])
+        if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+            problems.append(f"{path}.values: {_short(values)} - must be strictly increasing")
+        return
+    missing = [k for k in ("min", "max") if k not in keys]
+    if missing:
+        problems.append(
+            f"{path}: {_short(dict(axis))} - missing {', '.join(missing)}; an axis is "
+            "{values: [...]}, {min, max, step} or {min, max, num[, scale]}"
+        )
+        return
+    lo, hi = axis["min"], axis["max"]
+    if lo > hi:
+        problems.append(f"{path}: min = {lo} > max = {hi}; allowed: min <= max")
+        return
+    if ("step" in keys) == ("num" in keys):
+        problems.append(
+            f"{path}: {_short(dict(axis))} - give exactly one of `step` (spacing) or `num` "
+            "(number of values)"
+        )
+        return
+    scale = axis.get("scale", "linear")
+    if "step" in keys:
+        if scale == "log":
+            problems.append(f"{path}.scale: 'log' needs `num`, not `step`")
+        try:
+            ratio = (Decimal(repr(float(hi))) - Decimal(repr(float(lo)))) / Decimal(
+                repr(float(axis["step"]))
+            )
+        except (InvalidOperation, ZeroDivisionError):
+            problems.append(f"{path}.step: {axis['step']} - must be > 0")
+            return
+        if ratio != ratio.to_integral_value():
+            problems.append(
+                f"{path}: max - min = {hi - lo:g} is not a whole number of steps of "
+                f"{axis['step']} ({float(ratio):g} steps); allowed: max = min + k step"
+            )
+        elif ratio + 1 > 100000:
+            problems.append(f"{path}: {int(ratio) + 1} values - allowed: at most 100000")
+        return
+    num = axis["num"]
+    if num == 1 and lo != hi:
+        problems.append(f"{path}: num = 1 needs min == max (got min = {lo}, max = {hi})")
+    if num > 1 and lo == hi:
+        problems.append(f"{path}: min == max = {lo} with num = {num}; allowed: min < max")
+    if scale == "log" and lo <= 0:
+        problems.append(f"{path}.min: {lo} - a log axis needs min > 0")
+
+
+def _check_domain(path: str, name: str, values, problems: list[str]) -> None:
+    p = PARAMETERS[name]
+    for v in values:
+        below = v < p.lower or (v == p.lower and not p.lower_inclusive)
+        if below or v > p.upper:
+            low = "[" if p.lower_inclusive else "("
+            problems.append(
+                f"{path}: {v} is outside the domain of {name}, "
+                f"{low}{p.lower:g}, {p.upper:g}] {p.units}"
+            )
+            return
+
+
+def _check_distribution(path: str, name: str, dist: Mapping, problems: list[str]) -> None:
+    kind = dist["distribution"]
+    needs = {
+        "normal": {"mean", "cov"},
+        "lognormal": {"mean", "cov"},
+        "uniform": {"lower", "upper"},
+        "truncnorm": {"mean", "cov", "lower", "upper"},
+    }[kind]
+    given = set(dist) - {"distribution", "relative"}
+    missing, extra = sorted(needs - given), sorted(given - needs)
+    if missing or extra:
+        parts = [f"missing {', '.join(missing)}"] * bool(missing)
+        parts += [f"unexpected {', '.join(extra)}"] * bool(extra)
+        problems.append(
+            f"{path}: a {kind} distribution takes {', '.join(sorted(needs))}; {'; '.join(parts)}"
+        )
+        return
+    if kind == "lognormal" and dist["mean"] <= 0:
+        problems.append(f"{path}.mean: {dist['mean']} - a lognormal needs mean > 0")
+    if "lower" in needs:
+        if dist["lower"] >= dist["upper"]:
+            problems.append(
+                f"{path}: lower = {dist['lower']} >= upper = {dist['upper']}; "
+                "allowed: lower < upper"
+            )
+        elif not dist.get("relative", True):
+            _check_domain(f"{path}.lower", name, [dist["lower"]], problems)
+            _check_domain(f"{path}.upper", name, [dist["upper"]], problems)
+        elif dist["lower"] < 0:
+            problems.append(
+                f"{path}.lower: {dist['lower']} - a relative draw multiplies the nominal; "
+                "allowed: lower >= 0"
+            )
+
+
+def _check_study(name: str, study: dict, problems: list[str]) -> None:
+    path = f"studies.{name}"
+    kind = study["kind"]
+    for key in ("frequency", "voltage", "pitch", "speed"):
+        if isinstance(study.get(key), Mapping) and kind != "material_sweeps":
+            _check_axis(f"{path}.{key}", study[key], problems)
+    if kind == "material_sweeps":
+        missing = [s for s in study["species"] if s not in study["speed"]]
+        if missing:
+            problems.append(
+                f"{path}.speed: no speed for species {', '.join(missing)}; every species of "
+                f"{path}.species needs one (m/s)"
+            )
+        params = study["parameters"]
+        for pname, setting in params.items():
+            mode, axis = next(iter(setting.items()))
+            before = len(problems)
+            _check_axis(f"{path}.parameters.{pname}.{mode}", axis, problems)
+            if mode == "value" and len(problems) == before:
+                from ipmc.design import axis_values
+
+                _check_domain(
+                    f"{path}.parameters.{pname}.value", pname, axis_values(axis), problems
+                )
+        for i, pname in enumerate(study.get("one_at_a_time", [])):
+            if pname not in params:
+                problems.append(
+                    f"{path}.one_at_a_time[{i}]: {pname!r} has no axis in {path}.parameters "
+                    f"(defined: {', '.join(params)})"
+                )
+        seen = set()
+        for i, pair in enumerate(study["two_way"]):
+            for pname in pair:
+                if pname not in params:
+                    problems.append(
+                        f"{path}.two_way[{i}]: {pname!r} has no axis in {path}.parameters "
+                        f"(defined: {', '.join(params)})"
+                    )
+            if len(set(pair)) != 2:
+                problems.append(f"{path}.two_way[{i}]: {pair} - a pair needs two distinct names")
+            if frozenset(pair) in seen:
+                problems.append(f"{path}.two_way[{i}]: {pair} - repeats an earlier pair")
+            seen.add(frozenset(pair))
+    if kind == "monte_carlo":
+        n = study["n_samples"]
+        if study["design"] == "sobol" and n & (n - 1):
+            m = n.bit_length() - 1
+            problems.append(
+                f"{path}.n_samples: {n} - design 'sobol' needs a power of two "
+                f"(e.g. {2**m} or {2 ** (m + 1)}); use design 'lhs' or 'random' otherwise"
+            )
+        for pname, dist in study["parameters"].items():
+            _check_distribution(f"{path}.parameters.{pname}", pname, dist, problems)
+
+
+def _check_model(model: Mapping, problems: list[str]) -> None:
+    aero = model["aero"]
+    lo, hi = aero["stall_angle_min"], aero["stall_angle_max"]
+    if lo is not None and hi is not None and lo >= hi:
+        problems.append(
+            f"model.aero: stall_angle_min = {lo} >= stall_angle_max = {hi} (deg); "
+            "allowed: stall_angle_min < stall_angle_max"
+        )
+
+
+def check_config(config: dict, schema_path: str | Path) -> dict:
+    """Validate ``config`` in place (schema, then semantics); fill defaults; raise on problems.
+
+    Raises
+    ------
+    ConfigError
+        With one line per problem: ``key.path: value - what is wrong; allowed: ...``.
+    """
+    problems = validate_schema(config, load_schema(schema_path))
+    if problems:
+        raise ConfigError(problems)
+    _check_model(config["model"], problems)
+    for name, study in config["studies"].items():
+        _check_study(name, study, problems)
+    if not problems:
+        for name in config["studies"]:
+            spec = study_spec(config, name)
+            count = n_chunks(spec)
+            if count > MAX_CHUNKS:
+                problems.append(
+                    f"studies.{name}.chunk_size: {spec['chunk_size']} makes {count} chunk jobs; "
+                    f"allowed: at most {MAX_CHUNKS} jobs per study (raise chunk_size to at "
+                    f"least {math.ceil(count * spec['chunk_size'] / MAX_CHUNKS)})"
+                )
+    if problems:
+        raise ConfigError(problems)
+    return config
+
+
+# --------------------------------------------------------------------------------------------
+# Study specifications
+# --------------------------------------------------------------------------------------------
+
+
+def canonical_json(obj) -> str:
+    """Canonical JSON: sorted keys, no whitespace, ASCII (the input of ``config_sha256``)."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+
+
+def sha256_of(obj) -> str:
+    """SHA-256 hex digest of :func:`canonical_json` of ``obj``."""
+    return hashlib.sha256(canonical_json(obj).encode("ascii")).hexdigest()
+
+
+def _plain(obj):
+    """Plain JSON types (Snakemake may hand OrderedDicts)."""
+    return json.loads(json.dumps(obj))
+
+
+def study_spec(config: Mapping, name: str) -> dict:
+    """Self-contained specification of study ``name`` of a checked config.
+
+    The study's section (defaults filled) with its ``name``, the resolved default of
+    ``one_at_a_time`` (material sweeps), and the whole ``model`` section. ``execution`` knobs
+    are left out: they change how a job runs, never what it computes.
+    """
+    study = _plain(config["studies"][name])
+    if study["kind"] == "material_sweeps":
+        study.setdefault("one_at_a_time", list(study["parameters"]))
+    study.pop("enabled", None)
+    return {"name": name, **study, "model": _plain(config["model"])}
+
+
+def enabled_studies(config: Mapping, kind: str | None = None) -> list[str]:
+    """Names of the enabled studies (of one ``kind``), in config order."""
+    return [
+        name
+        for name, study in config["studies"].items()
+        if study.get("enabled", True) and (kind is None or study["kind"] == kind)
+    ]
+
+
+def name_regex(names) -> str:
+    """A wildcard constraint matching exactly ``names`` (and nothing when empty)."""
+    return "|".join(re.escape(n) for n in names) if names else "(?!x)x"

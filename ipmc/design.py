@@ -1,0 +1,437 @@
+"""Designs of a parametric study: grids, unit-hypercube samples, input distributions, chunks.
+
+A *design* is an :class:`xarray.Dataset` whose dimensions are the study's axes (``species``,
+``method``, ``voltage``, ``pitch``, ``speed``, ``frequency``, ``case``, ``sample``, ...), with one
+coordinate per axis and one data variable per non-nominal model input (a Monte-Carlo draw, a
+swept material property), each with ``units`` and ``long_name``. The study's cube
+(:mod:`ipmc.cube`) is the design plus the outputs.
+
+The points of a design are its grid points in C order (last dimension fastest); a *chunk* is a
+contiguous range of those flat indices. Everything here is a pure function of the study
+specification (:func:`ipmc.config.study_spec`), so every chunk job rebuilds the same design and
+a point's inputs do not depend on how the design is chunked.
+
+Units: the study specification and the design use the units of the config file (SI, except
+angles in degrees); :mod:`ipmc.cube` converts to the physics' radians.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from decimal import Decimal
+
+import numpy as np
+import xarray as xr
+
+from ipmc.geometry import SPECIES
+
+__all__ = [
+    "PARAMETERS",
+    "Parameter",
+    "axis_values",
+    "build_design",
+    "chunk_bounds",
+    "chunk_points",
+    "design_dims",
+    "design_shape",
+    "marginal",
+    "n_chunks",
+    "n_points",
+    "sample_inputs",
+    "unit_design",
+]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A model input that a study may sweep or sample.
+
+    ``group`` says which object of the physics it belongs to (``ipmc.material.IPMC``,
+    ``ipmc.geometry.Wing`` or ``ipmc.aero.AeroParams``); ``lower``/``upper`` bound its physical
+    domain (a point outside is masked, not evaluated).
+    """
+
+    group: str
+    units: str
+    long_name: str
+    lower: float = 0.0
+    lower_inclusive: bool = False
+    upper: float = math.inf
+
+
+PARAMETERS: Mapping[str, Parameter] = {
+    "density": Parameter("material", "kg m-3", "IPMC mass density"),
+    "youngs_modulus": Parameter("material", "Pa", "IPMC storage (Young's) modulus"),
+    "loss_factor": Parameter("material", "1", "IPMC hysteretic loss factor", 0.0, True),
+    "strain_scale": Parameter("material", "1", "scale k_d of the seed's strain coefficient"),
+    "permittivity": Parameter("material", "F m-1", "IPMC dielectric permittivity"),
+    "length": Parameter("geometry", "m", "free wing length L_f"),
+    "width": Parameter("geometry", "m", "wing width (chord) b"),
+    "thickness": Parameter("geometry", "m", "IPMC thickness h"),
+    "clamp_length": Parameter("geometry", "m", "clamped electroded length L_c", 0.0, True),
+    "suction_efficiency": Parameter(
+        "aero", "1", "leading-edge suction efficiency eta_s", 0.0, True, 1.0
+    ),
+    "crossflow_drag": Parameter(
+        "aero", "1", "cross-flow drag coefficient of the separated plate", 0.0, True
+    ),
+    "air_density": Parameter("aero", "kg m-3", "air density"),
+    "kinematic_viscosity": Parameter("aero", "m2 s-1", "kinematic viscosity of air"),
+}
+"""Inputs a sweep or a Monte-Carlo study may vary (the aerodynamic ones are those that
+:class:`ipmc.aero.AeroParams` accepts as arrays; its other fields are scalar-only)."""
+
+CONDITIONS: Mapping[str, tuple[str, str]] = {
+    "species": ("1", "wing species (geometry of ipmc.geometry.SPECIES)"),
+    "method": ("1", "aerodynamic integration method"),
+    "voltage": ("V", "amplitude of the harmonic drive voltage"),
+    "pitch": ("degree", "pitch angle of the flapping axis theta_a"),
+    "speed": ("m s-1", "flight speed U"),
+    "frequency": ("Hz", "drive frequency"),
+    "sample": ("1", "Monte-Carlo sample index"),
+    "case": ("1", "sweep case index"),
+}
+"""Operating-condition axes: name -> (UDUNITS units, long_name)."""
+
+
+# --------------------------------------------------------------------------------------------
+# Axes
+# --------------------------------------------------------------------------------------------
+
+
+def axis_values(axis: Mapping) -> np.ndarray:
+    """Coordinate values of an axis specification (config units).
+
+    Forms (validated by :mod:`ipmc.config`): ``{values: [...]}``; ``{min, max, step}`` (linear,
+    both ends included, ``max - min`` a whole number of steps: values are ``min + k step``
+    computed in decimal so that ``5.1`` in the grid is the float ``5.1``); ``{min, max, num}``
+    with ``scale: linear`` (default) or ``log`` (geometric; computed as powers of two so that
+    a factor axis symmetric about 1 contains exactly 1.0).
+    """
+    if "values" in axis:
+        return np.asarray(axis["values"], dtype=float)
+    lo, hi = float(axis["min"]), float(axis["max"])
+    if "step" in axis:
+        d_lo, d_step = Decimal(repr(lo)), Decimal(repr(float(axis["step"])))
+        count = int((Decimal(repr(hi)) - d_lo) / d_step) + 1
+        return np.array([float(d_lo + k * d_step) for k in range(count)])
+    num = int(axis["num"])
+    if num == 1:
+        return np.array([lo])
+    if axis.get("scale", "linear") == "log":
+        return np.exp2(np.linspace(np.log2(lo), np.log2(hi), num))
+    return np.linspace(lo, hi, num)
+
+
+# --------------------------------------------------------------------------------------------
+# Unit-hypercube designs and marginal distributions
+# --------------------------------------------------------------------------------------------
+
+
+def unit_design(kind: str, n: int, d: int, seed: int) -> np.ndarray:
+    """``n`` points in the unit hypercube ``[0, 1)^d``, shape ``(n, d)``.
+
+    Parameters
+    ----------
+    kind : {"random", "lhs", "sobol"}
+        ``random``: ``numpy.random.Generator(PCG64(seed)).random``; ``lhs``: Latin hypercube
+        (``scipy.stats.qmc.LatinHypercube``); ``sobol``: scrambled Sobol sequence
+        (``scipy.stats.qmc.Sobol``), which keeps its balance properties only for ``n`` a power
+        of two (anything else is refused).
+    n, d : int
+        Number of points (>= 1) and of dimensions (>= 1).
+    seed : int
+        Seed of the generator [-], >= 0: the same seed gives the same design.
+    """
+    from scipy.stats import qmc  # imported here: scipy.stats costs ~0.4 s per job otherwise
+
+    rng = np.random.default_rng(seed)
+    if kind == "random":
+        return rng.random((n, d))
+    if kind == "lhs":
+        return qmc.LatinHypercube(d, rng=rng).random(n)
+    if kind == "sobol":
+        m = int(n).bit_length() - 1
+        if n < 1 or 2**m != n:
+            raise ValueError(
+                f"a Sobol design needs a power of two number of samples, got n={n}; "
+                f"use {2**m} or {2 ** (m + 1)}, or design 'lhs' or 'random'"
+            )
+        return qmc.Sobol(d, scramble=True, rng=rng).random_base2(m)
+    raise ValueError(f"design kind must be one of ['lhs', 'random', 'sobol'], got {kind!r}")
+
+
+def marginal(spec: Mapping):
+    """The frozen ``scipy.stats`` distribution of one uncertain input.
+
+    ``spec`` keys (config units): ``distribution`` and
+    - ``normal``: ``mean``, ``cov`` (coefficient of variation: std = cov |mean|);
+    - ``lognormal``: ``mean`` > 0, ``cov`` of the variable itself (not of its logarithm):
+      ``sigma_ln = sqrt(ln(1 + cov^2))``, ``mu_ln = ln(mean) - sigma_ln^2 / 2``;
+    - ``uniform``: ``lower`` < ``upper``;
+    - ``truncnorm``: the parent normal's ``mean`` and ``cov``, truncated to ``[lower, upper]``.
+    """
+    from scipy import stats
+
+    kind = spec["distribution"]
+    if kind == "uniform":
+        return stats.uniform(loc=spec["lower"], scale=spec["upper"] - spec["lower"])
+    mean, cov = float(spec["mean"]), float(spec["cov"])
+    std = cov * abs(mean)
+    if kind == "normal":
+        return stats.norm(loc=mean, scale=std)
+    if kind == "lognormal":
+        sigma = math.sqrt(math.log1p(cov * cov))
+        return stats.lognorm(s=sigma, scale=mean * math.exp(-0.5 * sigma * sigma))
+    if kind == "truncnorm":
+        a, b = (spec["lower"] - mean) / std, (spec["upper"] - mean) / std
+        return stats.truncnorm(a, b, loc=mean, scale=std)
+    raise ValueError(
+        "distribution must be one of ['lognormal', 'normal', 'truncnorm', 'uniform'], "
+        f"got {kind!r}"
+    )
+
+
+# Keep the inverse CDFs finite: a design point exactly on a face of the unit cube (possible for
+# `random`, 2**-53 probability) would map to +-inf for unbounded marginals.
+_U_EPS = 2.0**-53
+
+
+def sample_inputs(
+    parameters: Mapping[str, Mapping], n: int, design: str, seed: int
+) -> dict[str, np.ndarray]:
+    """Draw ``n`` samples of every input of ``parameters`` (name -> distribution spec).
+
+    The unit design has one column per parameter in the mapping's order; each column goes
+    through its marginal's inverse CDF (inputs are independent). Returns name -> ``(n,)`` array
+    in the spec's units (multipliers when the spec is relative).
+    """
+    names = list(parameters)
+    u = np.clip(unit_design(design, n, len(names), seed), _U_EPS, 1.0 - _U_EPS)
+    return {name: marginal(parameters[name]).ppf(u[:, j]) for j, name in enumerate(names)}
+
+
+# --------------------------------------------------------------------------------------------
+# Study designs
+# --------------------------------------------------------------------------------------------
+
+
+def _condition_coord(name: str, values) -> xr.DataArray:
+    units, long_name = CONDITIONS[name]
+    values = np.asarray(values)
+    attrs = {"long_name": long_name}
+    if values.dtype.kind in "fiu":
+        attrs["units"] = units
+    return xr.DataArray(values, dims=(name,), attrs=attrs)
+
+
+def _dims(spec: Mapping) -> dict[str, np.ndarray]:
+    """Axis name -> coordinate values of a study, in dimension order (cheap: no sampling)."""
+    kind = spec["kind"]
+    species = np.array(spec["species"], dtype=str)
+    if kind == "frequency_response":
+        return {"species": species, "frequency": axis_values(spec["frequency"])}
+    methods = np.array(spec["method"], dtype=str)
+    if kind == "operating_grid":
+        return {
+            "species": species,
+            "method": methods,
+            "voltage": axis_values(spec["voltage"]),
+            "pitch": axis_values(spec["pitch"]),
+            "speed": axis_values(spec["speed"]),
+        }
+    if kind == "material_sweeps":
+        return {"species": species, "method": methods, "case": np.arange(len(_cases(spec)))}
+    if kind == "monte_carlo":
+        return {
+            "species": species,
+            "method": methods,
+            "sample": np.arange(int(spec["n_samples"])),
+            "voltage": axis_values(spec["voltage"]),
+            "pitch": axis_values(spec["pitch"]),
+            "speed": axis_values(spec["speed"]),
+        }
+    raise ValueError(f"unknown study kind {kind!r}")
+
+
+def design_shape(spec: Mapping) -> dict[str, int]:
+    """Dimension name -> length of a study's design (cheap; used at DAG-build time)."""
+    return {name: len(values) for name, values in _dims(spec).items()}
+
+
+def n_points(spec: Mapping) -> int:
+    """Number of grid points of a study's design."""
+    return math.prod(design_shape(spec).values())
+
+
+def n_chunks(spec: Mapping) -> int:
+    """Number of chunks (jobs) of a study: ``ceil(n_points / chunk_size)``."""
+    return -(-n_points(spec) // int(spec["chunk_size"]))
+
+
+def chunk_bounds(spec: Mapping, chunk: int) -> tuple[int, int]:
+    """Flat point range ``[start, stop)`` of chunk number ``chunk`` (0-based)."""
+    total, size = n_points(spec), int(spec["chunk_size"])
+    if not 0 <= chunk < n_chunks(spec):
+        raise ValueError(f"chunk must be in [0, {n_chunks(spec)}), got {chunk}")
+    return chunk * size, min(total, (chunk + 1) * size)
+
+
+def _nominal(species: str, name: str, spec: Mapping) -> float:
+    """Nominal value of a parameter for a species (geometry from SPECIES, rest from model)."""
+    group = PARAMETERS[name].group
+    if group == "geometry":
+        return float(getattr(SPECIES[species], name))
+    return float(spec["model"][group][name])
+
+
+def _parameter_var(name: str, values, dims, note: str) -> xr.DataArray:
+    p = PARAMETERS[name]
+    attrs = {"units": p.units, "long_name": p.long_name, "comment": note}
+    return xr.DataArray(np.asarray(values, dtype=float), dims=dims, attrs=attrs)
+
+
+def _cases(spec: Mapping) -> list[dict[str, float]]:
+    """Material-sweep cases: one dict parameter -> setting per case (one-at-a-time, then the
+    two-way grids in config order, the first parameter of a pair varying slowest)."""
+    settings = {name: axis_values(next(iter(s.values()))) for name, s in spec["parameters"].items()}
+    cases = [{name: v} for name in spec["one_at_a_time"] for v in settings[name]]
+    for a, b in spec["two_way"]:
+        cases += [{a: va, b: vb} for va in settings[a] for vb in settings[b]]
+    return cases
+
+
+def _sweep_label(case: Mapping) -> str:
+    return ":".join(case)
+
+
+def _frequency_response_design(spec: Mapping) -> xr.Dataset:
+    dims = _dims(spec)
+    coords = {name: _condition_coord(name, v) for name, v in dims.items()}
+    coords["voltage"] = xr.DataArray(float(spec["voltage"]), attrs=_cond_attrs("voltage"))
+    return xr.Dataset(coords=coords)
+
+
+def _cond_attrs(name: str) -> dict:
+    units, long_name = CONDITIONS[name]
+    return {"units": units, "long_name": long_name}
+
+
+def _operating_grid_design(spec: Mapping) -> xr.Dataset:
+    return xr.Dataset(coords={name: _condition_coord(name, v) for name, v in _dims(spec).items()})
+
+
+def _material_sweeps_design(spec: Mapping) -> xr.Dataset:
+    dims = _dims(spec)
+    species = list(dims["species"])
+    cases = _cases(spec)
+    coords = {name: _condition_coord(name, v) for name, v in dims.items()}
+    coords["sweep"] = xr.DataArray(
+        np.array([_sweep_label(c) for c in cases], dtype=str),
+        dims=("case",),
+        attrs={"long_name": "swept parameter(s) of the case, ':'-separated for two-way grids"},
+    )
+    data_vars = {}
+    for name, setting in spec["parameters"].items():
+        mode = next(iter(setting))  # "factor" or "value"
+        if mode == "factor":
+            coords[f"{name}_factor"] = xr.DataArray(
+                np.array([c.get(name, 1.0) for c in cases]),
+                dims=("case",),
+                attrs={"units": "1", "long_name": f"multiplier on the nominal {name}"},
+            )
+            values = [[_nominal(s, name, spec) * c.get(name, 1.0) for c in cases] for s in species]
+        else:
+            coords[f"{name}_value"] = xr.DataArray(
+                np.array([c.get(name, np.nan) for c in cases]),
+                dims=("case",),
+                attrs={
+                    "units": PARAMETERS[name].units,
+                    "long_name": f"{name} set by the case (NaN: nominal)",
+                },
+            )
+            values = [[c.get(name, _nominal(s, name, spec)) for c in cases] for s in species]
+        data_vars[name] = _parameter_var(
+            name, values, ("species", "case"), f"value used ({mode} sweep about the nominal)"
+        )
+    for name in ("voltage", "pitch"):
+        coords[name] = xr.DataArray(float(spec[name]), attrs=_cond_attrs(name))
+    data_vars["speed"] = xr.DataArray(
+        np.array([float(spec["speed"][s]) for s in species]),
+        dims=("species",),
+        attrs={**_cond_attrs("speed"), "comment": "per-species operating speed"},
+    )
+    return xr.Dataset(data_vars, coords=coords)
+
+
+def _monte_carlo_design(spec: Mapping) -> xr.Dataset:
+    dims = _dims(spec)
+    species = list(dims["species"])
+    coords = {name: _condition_coord(name, v) for name, v in dims.items()}
+    draws = sample_inputs(
+        spec["parameters"], int(spec["n_samples"]), spec["design"], int(spec["seed"])
+    )
+    data_vars = {}
+    for name, dist in spec["parameters"].items():
+        described = ", ".join(f"{k}={v}" for k, v in dist.items())
+        if not dist["relative"]:
+            data_vars[name] = _parameter_var(name, draws[name], ("sample",), described)
+        elif PARAMETERS[name].group == "geometry":
+            values = [_nominal(s, name, spec) * draws[name] for s in species]
+            data_vars[name] = _parameter_var(
+                name, values, ("species", "sample"), f"nominal times a draw of ({described})"
+            )
+        else:
+            values = _nominal(species[0], name, spec) * draws[name]
+            data_vars[name] = _parameter_var(
+                name, values, ("sample",), f"nominal times a draw of ({described})"
+            )
+    return xr.Dataset(data_vars, coords=coords)
+
+
+_BUILDERS = {
+    "frequency_response": _frequency_response_design,
+    "operating_grid": _operating_grid_design,
+    "material_sweeps": _material_sweeps_design,
+    "monte_carlo": _monte_carlo_design,
+}
+
+
+def build_design(spec: Mapping) -> xr.Dataset:
+    """The design Dataset of a study specification (see the module docstring).
+
+    Its ``design_dims`` attr lists the dimensions in point order (``Dataset.sizes`` follows the order
+    in which variables mention them, which is not the design's).
+    """
+    design = _BUILDERS[spec["kind"]](spec)
+    design.attrs["design_dims"] = " ".join(_dims(spec))
+    return design
+
+
+def design_dims(design: xr.Dataset) -> tuple[str, ...]:
+    """Dimensions of a design (or cube) in point order (C order, last fastest)."""
+    return tuple(design.attrs["design_dims"].split())
+
+
+def chunk_points(design: xr.Dataset, start: int, stop: int) -> dict[str, np.ndarray]:
+    """Inputs of the design points with flat indices ``start <= i < stop``.
+
+    Returns name -> ``(stop - start,)`` array for every dimension coordinate, every scalar
+    coordinate (broadcast) and every data variable of the design (gathered along its dims).
+    """
+    dims = design_dims(design)
+    shape = tuple(design.sizes[d] for d in dims)
+    index = dict(zip(dims, np.unravel_index(np.arange(start, stop), shape), strict=True))
+    n = stop - start
+    points: dict[str, np.ndarray] = {}
+    for name in [*design.coords, *design.data_vars]:
+        var = design[name]
+        if var.ndim == 0:
+            points[name] = np.full(n, var.values[()])
+        else:
+            points[name] = var.values[tuple(index[d] for d in var.dims)]
+    points["point"] = np.arange(start, stop)
+    return points
+

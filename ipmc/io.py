@@ -1,0 +1,216 @@
+"""Disk access of the study layer: netCDF shards and cubes, and provenance.
+
+The only :mod:`ipmc` module that touches disk. Writes are atomic (a temporary name in the target
+directory, renamed when complete), so an interrupted job never leaves a truncated file under the
+final name. Cubes are opened and merged lazily with dask: the merge of a study's shards streams
+them into the cube chunk by chunk, without loading it whole.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import importlib.metadata
+import os
+import platform
+import subprocess
+import uuid
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import ipmc
+from ipmc.config import sha256_of
+
+__all__ = [
+    "PROVENANCE_PACKAGES",
+    "TIMESTAMP_ATTRS",
+    "git_commit",
+    "merge_shards",
+    "open_cube",
+    "open_shards",
+    "package_versions",
+    "provenance",
+    "write_netcdf",
+]
+
+PROVENANCE_PACKAGES = ("numpy", "scipy", "xarray", "netCDF4", "dask", "snakemake")
+"""Packages whose versions every cube records (with Python and ipmc)."""
+
+TIMESTAMP_ATTRS = ("history", "date_created")
+"""Global attrs that carry the time of the run (the only ones that differ between reruns)."""
+
+_COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True}
+
+
+def _encoding(ds: xr.Dataset) -> dict:
+    """Light lossless compression of numeric variables (deterministic)."""
+    return {
+        name: dict(_COMPRESSION)
+        for name, var in ds.variables.items()
+        if var.dtype.kind in "fiub" and var.ndim > 0
+    }
+
+
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` atomically (temporary name in the same directory + rename).
+
+    Dask-backed variables are computed and written chunk by chunk (synchronous scheduler: one
+    core, deterministic).
+    """
+    import dask
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        with dask.config.set(scheduler="synchronous"):
+            ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def open_cube(path: str | os.PathLike, chunks: Mapping | str | None = None) -> xr.Dataset:
+    """Open a cube lazily (dask chunks; ``chunks={}`` keeps the file's own chunking)."""
+    return xr.open_dataset(path, engine="netcdf4", chunks={} if chunks is None else chunks)
+
+
+def _shard_attrs(path: Path) -> dict:
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return dict(ds.attrs)
+
+
+def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.Dataset, dict]:
+    """Open a study's shards lazily as one Dataset along ``point``, in point order.
+
+    Checks, from the shards' attrs only (no data is read), that they were computed from this
+    specification (``config_sha256``) and that together they cover every point exactly once.
+
+    Returns
+    -------
+    (xarray.Dataset, dict)
+        The concatenated shards (dask arrays) and the summed ``n_invalid_<reason>`` counts.
+    """
+    expected = sha256_of(spec)
+    shards = sorted(((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: s[1]["point_start"])
+    position = 0
+    counts: dict[str, int] = {}
+    for path, attrs in shards:
+        if attrs.get("config_sha256") != expected:
+            raise ValueError(
+                f"shard {path} was computed from another configuration "
+                f"(config_sha256 {attrs.get('config_sha256')}, expected {expected}); "
+                "delete it and rerun"
+            )
+        if attrs["point_start"] != position:
+            raise ValueError(
+                f"shard {path} starts at point {attrs['point_start']}, expected {position}: "
+                "shards are missing or overlap"
+            )
+        position = int(attrs["point_stop"])
+        for key, value in attrs.items():
+            if key.startswith("n_invalid_"):
+                counts[key] = counts.get(key, 0) + int(value)
+    ds = xr.open_mfdataset(
+        [str(p) for p, _ in shards],
+        engine="netcdf4",
+        combine="nested",
+        concat_dim="point",
+        data_vars="minimal",
+        coords="minimal",
+        compat="override",
+        join="override",
+        combine_attrs="drop_conflicts",
+        chunks={},
+        parallel=False,
+    )
+    return ds, counts
+
+
+def merge_shards(
+    paths: Sequence[str | os.PathLike],
+    spec: Mapping,
+    output: str | os.PathLike,
+    *,
+    command: str | None = None,
+) -> Path:
+    """Merge a study's shards into its cube at ``output`` (lazily, atomically).
+
+    Parameters
+    ----------
+    paths : sequence of path
+        Every shard of the study (any order).
+    spec : mapping
+        The study specification (:func:`ipmc.config.study_spec`).
+    output : path
+        The cube file, ``results/cubes/{study}.nc``.
+    command : str, optional
+        The command that ran the workflow, recorded in ``history``.
+    """
+    from ipmc.cube import assemble_cube
+
+    shards, counts = open_shards(paths, spec)
+    try:
+        cube = assemble_cube(shards, spec, provenance(command), counts)
+        return write_netcdf(cube, output)
+    finally:
+        shards.close()
+
+
+# --------------------------------------------------------------------------------------------
+# Provenance
+# --------------------------------------------------------------------------------------------
+
+
+def git_commit(directory: str | os.PathLike | None = None) -> str:
+    """Commit of the git work tree holding ``directory`` (default: the ipmc package).
+
+    ``<sha>`` or ``<sha>+dirty`` (tracked files modified); ``"unknown (not a git repository)"``
+    or ``"unknown (no commit yet)"`` when there is none; never raises.
+    """
+    where = Path(directory) if directory is not None else Path(ipmc.__file__).resolve().parent
+
+    def git(*args):
+        return subprocess.run(
+            ["git", "-C", str(where), *args], capture_output=True, text=True, timeout=20
+        )
+
+    try:
+        inside = git("rev-parse", "--is-inside-work-tree")
+        if inside.returncode != 0:
+            return "unknown (not a git repository)"
+        head = git("rev-parse", "--verify", "--quiet", "HEAD")
+        if head.returncode != 0:
+            return "unknown (no commit yet)"
+        dirty = git("status", "--porcelain", "--untracked-files=no")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown (git not available)"
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python, ipmc and :data:`PROVENANCE_PACKAGES` (``"absent"`` if missing)."""
+    versions = {"python": platform.python_version(), "ipmc": ipmc.__version__}
+    for name in PROVENANCE_PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = "absent"
+    return versions
+
+
+def provenance(command: str | None = None) -> dict[str, str]:
+    """Global provenance attrs of a cube (CF ``source``/``history`` plus versions)."""
+    now = _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
+    versions = package_versions()
+    return {
+        "source": f"ipmc {ipmc.__version__} (git {git_commit()})",
+        "history": f"{now}: {command or 'ipmc.io.merge_shards'}",
+        "date_created": now,
+        "package_versions": " ".join(f"{k}={v}" for k, v in versions.items()),
+    }
+

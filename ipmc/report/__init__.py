@@ -1,0 +1,15 @@
+"""The study report: figures (:mod:`~ipmc.report.figures`, matplotlib), one function per
+section (:mod:`~ipmc.report.sections`) and the self-contained HTML file
+(:func:`ipmc.report.build.build_report`, Jinja2 templates in ``templates/``).
+"""
+
+from __future__ import annotations
+
+__all__ = ["build_report"]
+
+
+def build_report(*args, **kwargs):
+    """Lazy alias of :func:`ipmc.report.build.build_report` (keeps ``import ipmc`` light)."""
+    from ipmc.report.build import build_report as _build
+
+    return _build(*args, **kwargs)

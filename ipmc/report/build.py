@@ -1,0 +1,295 @@
+"""Build the self-contained HTML study report from the study's files.
+
+:func:`build_report` loads every input (netCDF cubes and analysis files, JSON documents,
+Snakemake benchmark tables), runs the section functions of :mod:`ipmc.report.sections`, renders
+``templates/report.html`` (Jinja2, autoescape on, inline CSS, figures as data URIs: no external
+URL) and writes the HTML atomically. Optionally the main figures are also written as PNG files
+for Snakemake's own ``--report``.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import hashlib
+import importlib.metadata
+import json
+import os
+import subprocess
+import tempfile
+import time
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import jinja2
+import xarray as xr
+import yaml
+
+from ipmc.report import sections as S
+
+INPUT_KEYS = (
+    "frequency_response",
+    "operating_grid",
+    "material_sweeps",
+    "monte_carlo",
+    "uncertainty",
+    "sensitivity",
+    "sensitivity_maps",
+    "surrogates",
+    "calibration_per_species",
+    "calibration_joint",
+    "reproduction",
+    "benchmarks",
+)
+"""Recognised keys of ``inputs``; per-species keys take a list of files (or a folder)."""
+
+PER_FILE_KEYS = ("uncertainty", "sensitivity", "sensitivity_maps", "surrogates")
+
+MAIN_FIGURES = ("fig-08", "fig-13", "fig-15", "fig-mc-net_lift-speed", "fig-pit")
+"""Figures also written as PNG files for Snakemake's ``--report`` (when present)."""
+
+VERSION_PACKAGES = ("ipmc", "numpy", "scipy", "xarray", "netCDF4", "dask", "scikit-learn",
+                    "SALib", "matplotlib", "jinja2", "snakemake", "pyyaml")  # fmt: skip
+
+DEFAULT_COMMAND = "snakemake -j2 --profile workflow/profiles/default"
+
+
+def _as_list(value) -> list[Path]:
+    if value is None:
+        return []
+    if isinstance(value, str | os.PathLike):
+        p = Path(value)
+        if p.is_dir():
+            return sorted(q for q in p.rglob("*") if q.suffix in (".nc", ".json", ".tsv"))
+        return [p]
+    return [Path(v) for v in value]
+
+
+def _open_nc(path: Path) -> xr.Dataset:
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _read_json_or_csv(path: Path):
+    if path.suffix == ".csv":
+        with path.open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        for r in rows:
+            for k in ("seed", "project", "ratio"):
+                try:
+                    r[k] = float(r[k])
+                except (KeyError, TypeError, ValueError):
+                    pass
+        return rows
+    return json.loads(path.read_text())
+
+
+def _read_benchmark(path: Path) -> dict:
+    with path.open(newline="") as fh:
+        rows = list(csv.DictReader(fh, delimiter="\t"))
+    out = {"jobs": len(rows)}
+    for col in ("s", "max_rss", "cpu_time"):
+        vals = []
+        for r in rows:
+            try:
+                vals.append(float(r[col]))
+            except (KeyError, TypeError, ValueError):
+                continue
+        out[col] = sum(vals) if col != "max_rss" else (max(vals) if vals else None)
+    return out
+
+
+def _benchmark_rule(path: Path, root: Path | None) -> str:
+    """Rule name of a benchmark file ``benchmarks/{rule}[/{wildcards}].tsv``."""
+    parts = path.with_suffix("").parts
+    if "benchmarks" in parts:
+        return parts[parts.index("benchmarks") + 1]
+    return path.stem
+
+
+def load_study(
+    inputs: Mapping[str, object], config: Mapping, report_dir: Path, provenance: Mapping
+) -> S.Study:
+    """Read every input file into a :class:`~ipmc.report.sections.Study`."""
+    study = S.Study(config=config, report_dir=Path(report_dir), provenance=dict(provenance))
+    for key, value in inputs.items():
+        paths = _as_list(value)
+        if key not in PER_FILE_KEYS and key != "benchmarks" and len(paths) > 1:
+            raise ValueError(f"input {key!r} takes one file, got {len(paths)}")
+        for p in paths:
+            if not p.exists():
+                study.missing.append(str(p))
+                continue
+            if key == "benchmarks":
+                rule = _benchmark_rule(p, None)
+                b = _read_benchmark(p)
+                old = study.benchmarks.get(rule)
+                if old:  # several jobs (wildcards) of one rule: sum wall/cpu time, max RSS
+                    b = {"jobs": old["jobs"] + b["jobs"],
+                         "s": (old["s"] or 0) + (b["s"] or 0),
+                         "cpu_time": (old["cpu_time"] or 0) + (b["cpu_time"] or 0),
+                         "max_rss": max(old["max_rss"] or 0, b["max_rss"] or 0)}  # fmt: skip
+                study.benchmarks[rule] = b
+                continue
+            fkey = _file_key(key, p)
+            study.paths[fkey] = p
+            if p.suffix == ".nc":
+                study.datasets[fkey] = _open_nc(p)
+            elif p.suffix in (".json", ".csv"):
+                study.documents[fkey] = _read_json_or_csv(p)
+            if key == "surrogates" and p.suffix == ".json" and p.with_suffix(".nc").exists():
+                nkey = fkey.replace("surrogates/", "surrogate_sets/")
+                study.paths[nkey] = p.with_suffix(".nc")
+                study.datasets[nkey] = _open_nc(p.with_suffix(".nc"))
+    return study
+
+
+def _file_key(key: str, path: Path) -> str:
+    """``operating_grid``; per-species files ``uncertainty/{species}``,
+    ``sensitivity/{species}`` (maps: ``sensitivity/{species}_maps``),
+    ``surrogates/{species}/{target}``."""
+    if key == "surrogates":
+        return f"surrogates/{path.parent.name}/{path.stem}"
+    if key in ("sensitivity", "sensitivity_maps"):
+        return f"sensitivity/{path.stem}"
+    if key in PER_FILE_KEYS:
+        return f"{key}/{path.stem}"
+    return key
+
+
+def git_commit(repo: Path | None = None) -> str:
+    """The current commit of ``repo`` (``+dirty`` when the tree has changes), or ``unknown``."""
+    cwd = str(repo) if repo else None
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
+                             text=True, check=True, timeout=10).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=cwd, capture_output=True, text=True, timeout=10).stdout  # fmt: skip
+        return sha + ("+dirty" if dirty.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str]:
+    """Installed versions of ``names`` (``not installed`` when absent)."""
+    out = {}
+    for n in names:
+        try:
+            out[n] = importlib.metadata.version(n)
+        except importlib.metadata.PackageNotFoundError:
+            out[n] = "not installed"
+    return out
+
+
+def default_provenance(config: Mapping, config_path: str | os.PathLike | None = None) -> dict:
+    """Config YAML and sha256, git commit, versions, the reproducing command."""
+    if config_path and Path(config_path).exists():
+        raw = Path(config_path).read_bytes()
+        yaml_text = raw.decode()
+    else:
+        yaml_text = yaml.safe_dump(dict(config), sort_keys=False)
+        raw = yaml_text.encode()
+    command = DEFAULT_COMMAND
+    if config_path and Path(config_path).name != "config.yaml":
+        command += f" --configfile {Path(config_path).as_posix()}"
+    return {
+        "config_path": str(config_path) if config_path else "(in memory)",
+        "config_yaml": yaml_text,
+        "config_sha256": hashlib.sha256(raw).hexdigest(),
+        "git_commit": git_commit(Path(config_path).resolve().parent if config_path else None),
+        "versions": package_versions(),
+        "command": command,
+    }
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("ipmc.report", "templates"),
+        autoescape=jinja2.select_autoescape(["html"], default=True),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["fmt"] = S.fmt
+    return env
+
+
+def render(sections: list[S.Section], *, title: str, provenance: Mapping) -> str:
+    """The HTML text of the report."""
+    return _environment().get_template("report.html").render(
+        title=title, sections=sections, provenance=provenance
+    )
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def build_report(
+    inputs: Mapping[str, object],
+    config: Mapping,
+    output: str | os.PathLike,
+    *,
+    config_path: str | os.PathLike | None = None,
+    provenance: Mapping | None = None,
+    figures_dir: str | os.PathLike | None = None,
+    figure_names: Iterable[str] = MAIN_FIGURES,
+    title: str = "IPMC flapping-wing study",
+    strict: bool = False,
+) -> Path:
+    """Write the self-contained HTML report to ``output`` (atomically) and return its path.
+
+    Parameters
+    ----------
+    inputs : mapping
+        File paths by key (:data:`INPUT_KEYS`); the per-species keys take lists (or a folder).
+        Missing keys or files leave their sections out with a note.
+    config : mapping
+        The study configuration that ran (decides which studies were disabled).
+    output : path
+        The HTML file, normally ``results/report/index.html``.
+    config_path : path, optional
+        The config file (its bytes give the sha256 shown in the provenance section).
+    provenance : mapping, optional
+        Overrides of :func:`default_provenance` (``git_commit``, ``command``, ``versions``...).
+    figures_dir : path, optional
+        Also write :data:`MAIN_FIGURES` there as ``{figure id}.png`` (Snakemake ``--report``).
+    strict : bool
+        Raise on a failing section instead of replacing it by a note (tests).
+    """
+    start = time.perf_counter()
+    output = Path(output)
+    prov = default_provenance(config, config_path)
+    prov.update(provenance or {})
+    prov.setdefault("generated", _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC"))
+    study = load_study(inputs, config, output.parent, prov)
+    sections = S.all_sections(study, strict=strict)
+    prov["build_seconds"] = f"{time.perf_counter() - start:.1f}"
+    html = render(sections, title=title, provenance=prov)
+    _write_atomic(output, html.encode("utf-8"))
+    if figures_dir is not None:
+        figs = {f.id: f for s in sections for f in s.figures}
+        for name in figure_names:
+            fig = figs.get(name)
+            data = fig.image.png if fig else _placeholder_png()
+            _write_atomic(Path(figures_dir) / f"{name}.png", data)
+    return output
+
+
+def _placeholder_png() -> bytes:
+    """A small PNG saying the figure is left out (keeps Snakemake's declared outputs)."""
+    from ipmc.report import figures as F
+
+    fig, axes = F._new(width=4.0, height=1.2)
+    axes[0, 0].axis("off")
+    axes[0, 0].text(0.5, 0.5, "left out: input disabled in the config", ha="center", va="center")
+    return F.encode(fig).png

@@ -1,0 +1,439 @@
+"""Figures of the study report (matplotlib, Agg backend), returned as inline PNG data URIs.
+
+House rules: one colour per species, defined once (:data:`SPECIES_COLOURS`); every axis carries
+its unit; figures are drawn at :data:`DPI` so that they are legible at 100 % zoom without being
+large files. Every figure function takes plain arrays (already in display units) and returns a
+:class:`matplotlib.figure.Figure`; :func:`encode` turns it into a :class:`FigureImage`.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from ipmc.units import GRAM_FORCE  # noqa: E402
+
+DPI = 110
+"""Resolution of the inline PNGs [dots per inch]: 6.4 in wide -> 704 px, sharp at 100 %."""
+
+SPECIES_COLOURS: dict[str, str] = {
+    "aeshna_multicolor": "#1b9e77",
+    "anax_parthenope_julius": "#d95f02",
+    "sympetrum_frequens": "#7570b3",
+    "validation_beam": "#444444",
+}
+"""The one colour of each species (Okabe-Ito/ColorBrewer Dark2, colour-blind safe)."""
+
+SPECIES_LABELS: dict[str, str] = {
+    "aeshna_multicolor": "Aeshna multicolor",
+    "anax_parthenope_julius": "Anax parthenope julius",
+    "sympetrum_frequens": "Sympetrum frequens",
+    "validation_beam": "validation beam 38 x 3 x 0.3 mm",
+}
+_FALLBACK = ("#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#1f78b4")
+
+# Conversion factors from the cubes' SI units (UDUNITS spelling) to the report's display units.
+_SCALE: dict[tuple[str, str], float] = {
+    ("m", "mm"): 1e3,
+    ("N", "gf"): 1.0 / GRAM_FORCE,
+    ("N", "mN"): 1e3,
+    ("kg", "mg"): 1e6,
+    ("kg", "g"): 1e3,
+    ("Pa", "GPa"): 1e-9,
+    ("W", "mW"): 1e3,
+    ("1", "%"): 1e2,
+}
+_ALIASES = {
+    "m s-1": "m/s",
+    "m/s": "m/s",
+    "meter": "m",
+    "metre": "m",
+    "degrees": "deg",
+    "degree": "deg",
+    "radian": "rad",
+    "radians": "rad",
+    "newton": "N",
+    "hertz": "Hz",
+    "": "1",
+    "dimensionless": "1",
+}
+
+
+def canonical_unit(unit: str | None) -> str:
+    """The report's spelling of a UDUNITS string (``'m s-1'`` -> ``'m/s'``)."""
+    unit = "" if unit is None else str(unit).strip()
+    return _ALIASES.get(unit, unit)
+
+
+def convert(values, from_unit: str | None, to_unit: str | None):
+    """Convert ``values`` between units (the report's only unit conversion).
+
+    Angles convert between ``rad`` and ``deg``; the other pairs are in ``_SCALE``. Equal units
+    (or ``to_unit=None``) return the values unchanged; an unknown pair raises ``ValueError``.
+    """
+    src, dst = canonical_unit(from_unit), canonical_unit(to_unit) if to_unit else None
+    arr = np.asarray(values, dtype=float)
+    if dst is None or src == dst:
+        return arr
+    if (src, dst) == ("rad", "deg"):
+        return np.rad2deg(arr)
+    if (src, dst) == ("deg", "rad"):
+        return np.deg2rad(arr)
+    if (src, dst) in _SCALE:
+        return arr * _SCALE[(src, dst)]
+    if (dst, src) in _SCALE:
+        return arr / _SCALE[(dst, src)]
+    raise ValueError(f"no conversion from {from_unit!r} to {to_unit!r}")
+
+
+def species_key(name: str) -> str:
+    """Canonical species key: lower case, non-alphanumerics as ``_`` ('Anax parthenope')."""
+    return re.sub(r"[^0-9a-z]+", "_", str(name).lower()).strip("_")
+
+
+def species_colour(name: str) -> str:
+    """The colour of a species; unknown names get a stable colour from a fallback list."""
+    key = species_key(name)
+    if key in SPECIES_COLOURS:
+        return SPECIES_COLOURS[key]
+    return _FALLBACK[sum(map(ord, key)) % len(_FALLBACK)]
+
+
+def species_label(name: str) -> str:
+    """Display name of a species (binomial, capitalised genus)."""
+    key = species_key(name)
+    return SPECIES_LABELS.get(key, str(name).replace("_", " ").capitalize())
+
+
+@dataclass(frozen=True)
+class FigureImage:
+    """One encoded figure: PNG bytes, its data URI and pixel size."""
+
+    png: bytes
+    width: int
+    height: int
+
+    @property
+    def uri(self) -> str:
+        """``data:image/png;base64,...`` for an inline ``<img src>``."""
+        return "data:image/png;base64," + base64.b64encode(self.png).decode("ascii")
+
+
+def encode(fig: Figure) -> FigureImage:
+    """Render ``fig`` to PNG at :data:`DPI`, close it, return the encoded image."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
+    width, height = (int(round(v)) for v in fig.get_size_inches() * DPI)
+    plt.close(fig)
+    return FigureImage(buf.getvalue(), width, height)
+
+
+def _new(ncols: int = 1, nrows: int = 1, width: float = 6.4, height: float = 3.6, **kw):
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kw
+    )
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3, linewidth=0.6)
+        ax.tick_params(labelsize=9)
+    return fig, axes
+
+
+def _label(text: str, unit: str | None) -> str:
+    unit = canonical_unit(unit)
+    return f"{text} [{unit}]" if unit and unit != "1" else f"{text} [-]"
+
+
+def species_lines(
+    x: Mapping[str, np.ndarray] | np.ndarray,
+    curves: Mapping[str, np.ndarray],
+    *,
+    xlabel: tuple[str, str],
+    ylabel: tuple[str, str],
+    marks: Mapping[str, tuple[float, float]] | None = None,
+    title: str | None = None,
+    logy: bool = False,
+    separate: bool = False,
+) -> Figure:
+    """One curve per species in its colour; optional seed values as open markers.
+
+    ``x`` is one shared abscissa or one per species; ``marks`` maps a species to a seed point
+    (drawn as a hollow diamond and labelled "seed" in the legend). ``separate`` gives each
+    species its own panel (for curves of very different magnitudes, as in the seed's Fig. 8).
+    """
+    names = list(curves)
+    n = len(names) if separate else 1
+    fig, axes = _new(ncols=n, width=6.4 if n == 1 else 3.3 * n, height=3.4)
+    seed_drawn = False
+    for i, name in enumerate(names):
+        ax = axes[0, i if separate else 0]
+        xs = x[name] if isinstance(x, Mapping) else x
+        ax.plot(xs, curves[name], color=species_colour(name), lw=1.8, label=species_label(name))
+        if marks and name in marks and np.all(np.isfinite(marks[name])):
+            ax.plot(*marks[name], marker="D", ms=7, mfc="none", mec=species_colour(name), mew=1.6,
+                    ls="none", label="seed" if not seed_drawn or separate else None)  # fmt: skip
+            seed_drawn = True
+        if separate:
+            ax.set_title(species_label(name), fontsize=10, style="italic")
+    for ax in axes.flat:
+        ax.set_xlabel(_label(*xlabel), fontsize=10)
+        ax.set_ylabel(_label(*ylabel), fontsize=10)
+        if logy:
+            ax.set_yscale("log")
+        ax.legend(fontsize=8, frameon=False)
+    if title and not separate:
+        axes[0, 0].set_title(title, fontsize=10)
+    return fig
+
+
+def mode_shapes(
+    span: np.ndarray,
+    shapes: Mapping[str, np.ndarray],
+    frequencies: Mapping[str, np.ndarray],
+) -> Figure:
+    """First mode shapes per species (one panel each) with their natural frequencies [Hz]."""
+    names = list(shapes)
+    fig, axes = _new(ncols=len(names), width=3.3 * len(names), height=3.2, sharey=True)
+    styles = ("-", "--", ":", "-.")
+    for ax, name in zip(axes[0], names, strict=True):
+        for m, (shape, fn) in enumerate(zip(shapes[name], frequencies[name], strict=False)):
+            ax.plot(span, shape, color=species_colour(name), ls=styles[m % 4], lw=1.8,
+                    label=f"mode {m + 1}: {fn:.3g} Hz")  # fmt: skip
+        ax.axhline(0, color="0.5", lw=0.6)
+        ax.set_title(species_label(name), fontsize=10, style="italic")
+        ax.set_xlabel(_label("position along span x/L", "1"), fontsize=10)
+        ax.legend(fontsize=8, frameon=False)
+    axes[0, 0].set_ylabel(_label("normalised deflection", "1"), fontsize=10)
+    return fig
+
+
+def grouped_lines(
+    x: np.ndarray,
+    curves: Mapping[str, Mapping[str, np.ndarray]],
+    *,
+    xlabel: tuple[str, str],
+    ylabel: tuple[str, str],
+    group_label: str,
+    zero_line: bool = False,
+) -> Figure:
+    """One panel per species, one line style per group (voltage, method...)."""
+    names = list(curves)
+    fig, axes = _new(ncols=len(names), width=3.3 * len(names), height=3.3)
+    styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 3)))
+    for ax, name in zip(axes[0], names, strict=True):
+        for g, (group, y) in enumerate(curves[name].items()):
+            ax.plot(x, y, color=species_colour(name), ls=styles[g % len(styles)], lw=1.6,
+                    alpha=1.0 - 0.12 * g, label=f"{group_label} {group}")  # fmt: skip
+        if zero_line:
+            ax.axhline(0, color="0.3", lw=0.8)
+        ax.set_title(species_label(name), fontsize=10, style="italic")
+        ax.set_xlabel(_label(*xlabel), fontsize=10)
+        ax.legend(fontsize=7.5, frameon=False)
+    axes[0, 0].set_ylabel(_label(*ylabel), fontsize=10)
+    return fig
+
+
+def bands(
+    x: np.ndarray,
+    quantiles: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+    *,
+    xlabel: tuple[str, str],
+    ylabel: tuple[str, str],
+    zero_line: bool = False,
+) -> Figure:
+    """Median line and 5-95 % band per species (``quantiles[species] = (q05, q50, q95)``)."""
+    fig, axes = _new()
+    ax = axes[0, 0]
+    for name, (lo, mid, hi) in quantiles.items():
+        c = species_colour(name)
+        ax.fill_between(x, lo, hi, color=c, alpha=0.2, lw=0)
+        ax.plot(x, mid, color=c, lw=1.8, label=f"{species_label(name)} (median, 5-95 %)")
+    if zero_line:
+        ax.axhline(0, color="0.3", lw=0.8)
+    ax.set_xlabel(_label(*xlabel), fontsize=10)
+    ax.set_ylabel(_label(*ylabel), fontsize=10)
+    ax.legend(fontsize=8, frameon=False)
+    return fig
+
+
+def sobol_bars(
+    inputs: Sequence[str],
+    indices: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray]]],
+    *,
+    title: str,
+) -> Figure:
+    """First-order and total Sobol indices with confidence intervals, per source side by side.
+
+    ``indices[source][kind] = (value, half_width)``, ``kind`` in ``{"S1", "ST"}``, ``source``
+    e.g. ``"solver"``/``"surrogate"``.
+    """
+    sources = list(indices)
+    kinds = ("S1", "ST")
+    fig, axes = _new(width=6.4, height=0.5 * len(inputs) + 1.6)
+    ax = axes[0, 0]
+    y = np.arange(len(inputs))
+    n = len(sources) * len(kinds)
+    h = 0.8 / n
+    colours = {"S1": ("#4c72b0", "#9ab3d9"), "ST": ("#c44e52", "#e4a3a5")}
+    k = 0
+    for kind in kinds:
+        for s, source in enumerate(sources):
+            val, err = indices[source][kind]
+            ax.barh(y - 0.4 + h * (k + 0.5), val, h, xerr=err, color=colours[kind][s % 2],
+                    error_kw={"lw": 0.8, "capsize": 2}, label=f"{kind} ({source})")  # fmt: skip
+            k += 1
+    ax.set_yticks(y, [i.replace("_", " ") for i in inputs], fontsize=9)
+    ax.invert_yaxis()
+    ax.set_xlabel(_label("Sobol index", "1"), fontsize=10)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, frameon=False, loc="lower right")
+    return fig
+
+
+def morris(
+    mu_star: Mapping[str, np.ndarray],
+    sigma: Mapping[str, np.ndarray],
+    inputs: Sequence[str],
+    *,
+    unit: str,
+    title: str,
+) -> Figure:
+    """Morris screening: mu* against sigma, one marker colour per species."""
+    fig, axes = _new(height=3.8)
+    ax = axes[0, 0]
+    for name in mu_star:
+        c = species_colour(name)
+        ax.scatter(mu_star[name], sigma[name], color=c, s=28, label=species_label(name))
+        for m, s, lab in zip(mu_star[name], sigma[name], inputs, strict=True):
+            ax.annotate(lab.replace("_", " "), (m, s), fontsize=7, color=c,
+                        xytext=(3, 2), textcoords="offset points")  # fmt: skip
+    ax.set_xlabel(_label("mu* (mean |elementary effect|)", unit), fontsize=10)
+    ax.set_ylabel(_label("sigma (std of elementary effects)", unit), fontsize=10)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, frameon=False)
+    return fig
+
+
+def heatmaps(
+    maps: Mapping[str, np.ndarray],
+    x: np.ndarray,
+    y: np.ndarray,
+    *,
+    xlabel: tuple[str, str],
+    ylabel: tuple[str, str],
+    title: str,
+    cbar_label: str,
+) -> Figure:
+    """One heat map per input on a shared colour scale [0, 1] (indices vs two grid dims)."""
+    names = list(maps)
+    ncols = min(len(names), 3)
+    nrows = int(np.ceil(len(names) / ncols))
+    fig, axes = _new(ncols=ncols, nrows=nrows, width=3.0 * ncols + 0.8, height=2.5 * nrows + 0.5)
+    mesh = None
+    for ax, name in zip(axes.flat, names, strict=False):
+        ax.grid(False)
+        mesh = ax.pcolormesh(x, y, maps[name], vmin=0.0, vmax=1.0, cmap="viridis", shading="auto")
+        ax.set_title(name.replace("_", " "), fontsize=9)
+        ax.set_xlabel(_label(*xlabel), fontsize=9)
+        ax.set_ylabel(_label(*ylabel), fontsize=9)
+    for ax in list(axes.flat)[len(names) :]:
+        ax.set_visible(False)
+    if mesh is not None:
+        fig.colorbar(mesh, ax=axes, label=cbar_label, shrink=0.9)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def parity(
+    y_true: np.ndarray,
+    y_pred: np.ndarray,
+    y_std: np.ndarray | None,
+    *,
+    name: str,
+    quantity: str,
+    unit: str,
+) -> Figure:
+    """Predicted vs solver value with 90 % predictive intervals (1.645 sigma)."""
+    fig, axes = _new(width=3.4, height=3.3)
+    ax = axes[0, 0]
+    c = species_colour(name)
+    err = None if y_std is None else 1.645 * np.asarray(y_std)
+    ax.errorbar(y_true, y_pred, yerr=err, fmt="o", ms=3, color=c, ecolor=c, elinewidth=0.7,
+                alpha=0.8)  # fmt: skip
+    both = np.concatenate([np.ravel(y_true), np.ravel(y_pred)])
+    both = both[np.isfinite(both)]
+    if both.size:
+        lo, hi = both.min(), both.max()
+        ax.plot([lo, hi], [lo, hi], color="0.3", lw=0.8)
+    ax.set_xlabel(_label(f"solver {quantity}", unit), fontsize=9)
+    ax.set_ylabel(_label(f"surrogate {quantity}", unit), fontsize=9)
+    ax.set_title(f"{species_label(name)}: {quantity}", fontsize=9, style="italic")
+    return fig
+
+
+def pit_histograms(pit: Mapping[str, np.ndarray], *, bins: int = 10) -> Figure:
+    """Probability-integral-transform histograms: flat at 1 means calibrated intervals."""
+    fig, axes = _new(height=3.2)
+    ax = axes[0, 0]
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    for label, values in pit.items():
+        name = label.split(":")[0]
+        vals = np.asarray(values, dtype=float)
+        vals = vals[np.isfinite(vals)]
+        if vals.size == 0:
+            continue
+        dens, _ = np.histogram(vals, bins=edges, density=True)
+        ax.stairs(dens, edges, color=species_colour(name), lw=1.4, label=label.replace("_", " "))
+    ax.axhline(1.0, color="0.2", lw=0.9, ls="--", label="calibrated")
+    ax.set_xlabel(_label("PIT value (predictive CDF at the solver value)", "1"), fontsize=10)
+    ax.set_ylabel(_label("density", "1"), fontsize=10)
+    ax.legend(fontsize=7, frameon=False, ncol=2)
+    return fig
+
+
+def refinement(
+    history: Mapping[str, tuple[np.ndarray, np.ndarray]], *, ylabel: tuple[str, str]
+) -> Figure:
+    """Active-refinement history: error metric vs training-set size, one line per surrogate."""
+    fig, axes = _new(height=3.2)
+    ax = axes[0, 0]
+    styles = ("-", "--", ":", "-.")
+    for i, (label, (n, err)) in enumerate(history.items()):
+        name = label.split(":")[0]
+        ax.plot(n, err, marker="o", ms=3, color=species_colour(name), ls=styles[i % 4],
+                label=label.replace("_", " "))  # fmt: skip
+    ax.set_yscale("log")
+    ax.set_xlabel(_label("training points", "1"), fontsize=10)
+    ax.set_ylabel(_label(*ylabel), fontsize=10)
+    ax.legend(fontsize=7, frameon=False, ncol=2)
+    return fig
+
+
+def residual_bars(residuals: Mapping[str, Mapping[str, float]], *, xlabel: str) -> Figure:
+    """Relative residual per target (``residuals[species][target]``), one colour per species."""
+    targets = sorted({t for r in residuals.values() for t in r})
+    names = list(residuals)
+    fig, axes = _new(height=0.45 * max(len(targets), 1) * max(len(names), 1) ** 0.5 + 1.6)
+    ax = axes[0, 0]
+    y = np.arange(len(targets))
+    h = 0.8 / max(len(names), 1)
+    for i, name in enumerate(names):
+        vals = [residuals[name].get(t, np.nan) for t in targets]
+        ax.barh(y - 0.4 + h * (i + 0.5), vals, h, color=species_colour(name),
+                label=species_label(name))  # fmt: skip
+    ax.axvline(0, color="0.2", lw=0.8)
+    ax.set_yticks(y, [t.replace("_", " ") for t in targets], fontsize=9)
+    ax.invert_yaxis()
+    ax.set_xlabel(xlabel, fontsize=10)
+    ax.legend(fontsize=8, frameon=False)
+    return fig

@@ -1,0 +1,814 @@
+"""Assumed-modes electromechanical IPMC cantilever in the frequency domain (seed eqs 1-27).
+
+Section 1 of ``docs/model.md``. The wing is an Euler-Bernoulli cantilever (free length
+``L_f``, width ``b``, thickness ``h``) expanded in the clamped-free modes ``Phi_n`` (seed eq. 9),
+driven by a voltage ``v`` over one electrode pair of length ``L_t`` (seed eq. 11). The modal
+system of seed eq. 26 with free deflection (``f = 0``) reads
+
+    [[K - w^2 M, Psi], [Psi^T, Cinv]] {A; q} = {0; v}
+
+with diagonal ``M_nn = rho b h L_f``, ``K_nn = c11 b h^3 L_f beta_n^4 / 12``,
+``Psi_n = -h13 h^2 Phi_n'(L_f) / (2 L_t)`` and ``Cinv = h / (eps33 b L_t)``.
+
+Closed form used here (the coupling has rank one): eliminating ``q`` shows that the voltage
+loads the beam like a tip moment ``M_eff = M_v / (1 - kappa G_Theta)``, with
+``M_v = d c11 b h v / 2`` and ``kappa = d^2 c11^2 b h^3 / (4 eps33 L_t)``, where ``G_W`` and
+``G_Theta`` are the beam's tip deflection and tip slope per unit tip moment. Then
+``W = G_W M_eff``, ``Theta = G_Theta M_eff`` and ``q = C v + (d c11 b h / 2) Theta`` with
+``C = eps33 b L_t / h``. With the plain modal sums this is exactly the seed's system solved by
+Sherman-Morrison. By default ``G_W`` and ``G_Theta`` carry the residual static flexibility of
+the truncated modes (model.md sec. 1, "Modal truncation"), and the same correction enters the
+deflection shape; ``static_correction=False`` gives the seed's plain modal sum.
+
+Size of the coupling with the defaults: ``kappa G_Theta -> 3 d(0)^2 c11 L_f / (eps33 L_t)``
+= 0.55 % at DC (a softening: the static deflection is 0.56 % above ``3 d V L^2/h^2``). At the
+first resonance ``|d|`` is ~180 times smaller and ``d(j w)`` nearly imaginary, so the term is
+~1e-7 and of the opposite sign (it moves ``f`` of the peak by +1e-7 to +5e-7 relative).
+
+In dimensionless form, with ``Omega^2 = w^2 rho b h L_f^4 / EI`` (complex, ``EI = c11 b h^3/12``)
+and ``r_n = 1 / (lambda_n^4 - Omega^2)``:
+
+    G_W     = L_f^2/EI (1/2 + Omega^2 sum_n a_n r_n / lambda_n^4),  a_n = Phi_n(L_f) L_f Phi_n'(L_f)
+    G_Theta = L_f/EI   (1   + Omega^2 sum_n c_n^2 r_n / lambda_n^4), c_n = L_f Phi_n'(L_f)
+
+(static correction) or ``L_f^2/EI sum a_n r_n`` and ``L_f/EI sum c_n^2 r_n`` (plain sum).
+
+Every field of :class:`~ipmc.geometry.Wing` and :class:`~ipmc.material.IPMC`, the frequency and
+the voltage broadcast together; the evaluation runs in cache-sized blocks over the broadcast
+points (``numpy.nditer`` buffering), with no Python loop over points or frequencies.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from ipmc import _checks
+from ipmc.geometry import Wing
+from ipmc.material import IPMC, seed_strain_transfer
+
+DEFAULT_N_MODES = 6
+"""Number of assumed modes used by default [choice, model.md sec. 1]."""
+
+SEARCH_BRACKET = (0.5, 1.5)
+"""Bracket of the first-mode peak search, as multiples of ``f_1`` [choice].
+
+Wide enough for the peak of ``|W|``: for one mode and ``|d| ~ 1/f`` the peak sits at
+``f_1 sqrt(2/3)`` or above for every loss factor at which it exists (eta < 1/sqrt(3)); and
+below the tip-deflection antiresonance (2.81 ``f_1``).
+"""
+
+_BLOCK = 4096  # points per evaluation block: keeps every temporary in cache
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_GRID_POINTS = 21
+
+
+# --------------------------------------------------------------------------------------------
+# Clamped-free modes
+
+
+@dataclass(frozen=True)
+class CantileverModes:
+    """Clamped-free Euler-Bernoulli modes ``n = 1 .. n_modes`` (seed eqs 9-10), dimensionless.
+
+    Attributes
+    ----------
+    eigenvalues : numpy.ndarray
+        ``lambda_n = beta_n L_f``, roots of ``cos(lambda) cosh(lambda) = -1`` [-].
+    sigma : numpy.ndarray
+        ``sigma_n = (sinh lambda_n - sin lambda_n) / (cosh lambda_n + cos lambda_n)`` [-]
+        (equal, at the roots, to the seed's eq. 10 form ``(cosh + cos)/(sinh + sin)``).
+    tip_value : numpy.ndarray
+        ``Phi_n(L_f)`` [-] (= 2 (-1)^(n+1)).
+    tip_slope : numpy.ndarray
+        ``L_f Phi_n'(L_f)`` [-] (-> 2 lambda_n (-1)^(n+1) for large n).
+
+    Notes
+    -----
+    The textbook form ``cosh - cos - sigma (sinh - sin)`` cancels catastrophically above
+    ``lambda ~ 12`` (model.md sec. 1, numerics). Here it is written as
+    ``(1+sigma)/2 e^(-lambda xi) + g e^(lambda (xi-1)) - cos(lambda xi) + sigma sin(lambda xi)``
+    with ``g = (1 - sigma) e^lambda / 2 = (e^-lambda + cos lambda + sin lambda) /
+    (1 + e^(-2 lambda) + 2 cos(lambda) e^-lambda)``, which is exact and stable for every n
+    and tends to the asymptotic values (``sigma_n -> 1``, ``lambda_n -> (n - 1/2) pi``) by
+    itself.
+    """
+
+    eigenvalues: np.ndarray
+    sigma: np.ndarray
+    growth: np.ndarray = field(repr=False)
+    tip_value: np.ndarray = field(repr=False)
+    tip_slope: np.ndarray = field(repr=False)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes."""
+        return int(self.eigenvalues.size)
+
+    def _parts(self, xi):
+        xi = np.asarray(xi, dtype=float)[..., None]
+        lam = self.eigenvalues
+        lx = lam * xi
+        decay = 0.5 * (1.0 + self.sigma) * np.exp(-lx)
+        rise = self.growth * np.exp(lam * (xi - 1.0))
+        return lam, lx, decay, rise
+
+    def shape(self, xi):
+        """``Phi_n(xi L_f)`` [-] at ``xi = x / L_f`` in [0, 1]; mode on a new last axis."""
+        _, lx, decay, rise = self._parts(xi)
+        return decay + rise - np.cos(lx) + self.sigma * np.sin(lx)
+
+    def slope(self, xi):
+        """``L_f Phi_n'(xi L_f)`` [-] at ``xi = x / L_f``; mode on a new last axis."""
+        lam, lx, decay, rise = self._parts(xi)
+        return lam * (-decay + rise + np.sin(lx) + self.sigma * np.cos(lx))
+
+    def curvature(self, xi):
+        """``L_f^2 Phi_n''(xi L_f)`` [-] at ``xi = x / L_f``; mode on a new last axis."""
+        lam, lx, decay, rise = self._parts(xi)
+        return lam**2 * (decay + rise + np.cos(lx) - self.sigma * np.sin(lx))
+
+
+def _readonly(arr):
+    arr = np.array(arr, dtype=float)
+    arr.setflags(write=False)
+    return arr
+
+
+@lru_cache(maxsize=64)
+def cantilever_modes(n_modes: int = DEFAULT_N_MODES) -> CantileverModes:
+    """The first ``n_modes`` clamped-free modes (seed eqs 9-10), computed once and cached.
+
+    Parameters
+    ----------
+    n_modes : int
+        Number of modes, >= 1.
+    """
+    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
+    n = np.arange(1, n_modes + 1, dtype=float)
+    lam = (n - 0.5) * np.pi
+    # Newton on cos(lambda) + sech(lambda) = 0 (the frequency equation divided by cosh,
+    # well conditioned for every n); sech and tanh through exp(-lambda), no overflow.
+    for _ in range(50):
+        e = np.exp(-lam)
+        sech = 2.0 * e / (1.0 + e * e)
+        tanh = (1.0 - e * e) / (1.0 + e * e)
+        step = (np.cos(lam) + sech) / (-np.sin(lam) - tanh * sech)
+        lam = lam - step
+        if np.all(np.abs(step) <= 1e-15 * lam):
+            break
+    e = np.exp(-lam)
+    cos, sin = np.cos(lam), np.sin(lam)
+    norm = 1.0 + e * e + 2.0 * cos * e  # (cosh + cos) * 2 e^-lambda
+    sigma = (1.0 - e * e - 2.0 * sin * e) / norm  # seed eq. 10 (sinh - sin)/(cosh + cos)
+    growth = (e + cos + sin) / norm  # (1 - sigma) e^lambda / 2
+    tip_value = 0.5 * (1.0 + sigma) * e + growth - cos + sigma * sin
+    tip_slope = lam * (-0.5 * (1.0 + sigma) * e + growth + sin + sigma * cos)
+    return CantileverModes(
+        eigenvalues=_readonly(lam),
+        sigma=_readonly(sigma),
+        growth=_readonly(growth),
+        tip_value=_readonly(tip_value),
+        tip_slope=_readonly(tip_slope),
+    )
+
+
+@lru_cache(maxsize=64)
+def _modal_weights(n_modes: int, static_correction: bool, blocked: bool) -> np.ndarray:
+    """Weights (n_modes, 2 or 3) of the modal sums for W, Theta (and the tip-force compliance)."""
+    modes = cantilever_modes(n_modes)
+    lam4 = modes.eigenvalues**4
+    columns = [
+        modes.tip_value * modes.tip_slope,  # a_n = Phi_n(L) L Phi_n'(L)
+        modes.tip_slope**2,  # c_n^2
+    ]
+    if blocked:
+        columns.append(modes.tip_value**2)  # Phi_n(L)^2, tip force -> tip deflection
+    weights = np.stack(columns, axis=-1)
+    if static_correction:
+        weights = weights / lam4[:, None]
+    return _readonly(weights)
+
+
+# --------------------------------------------------------------------------------------------
+# Validation of the inputs
+
+
+def _check_model(wing, material) -> None:
+    if not isinstance(wing, Wing):
+        raise TypeError(f"wing must be an ipmc.geometry.Wing, got {type(wing).__name__}")
+    if not isinstance(material, IPMC):
+        raise TypeError(f"material must be an ipmc.material.IPMC, got {type(material).__name__}")
+
+
+def _fields(wing: Wing, material: IPMC) -> dict[str, np.ndarray]:
+    """The model's inputs in kernel order, by full name."""
+    return {
+        "Wing.length": np.asarray(wing.length),
+        "Wing.clamp_length": np.asarray(wing.clamp_length),
+        "Wing.width": np.asarray(wing.width),
+        "Wing.thickness": np.asarray(wing.thickness),
+        "IPMC.density": np.asarray(material.density),
+        "IPMC.youngs_modulus": np.asarray(material.youngs_modulus),
+        "IPMC.loss_factor": np.asarray(material.loss_factor),
+        "IPMC.strain_scale": np.asarray(material.strain_scale),
+        "IPMC.permittivity": np.asarray(material.permittivity),
+    }
+
+
+def _validated(wing, material, n_modes, **arrays):
+    """Check every input before any computation.
+
+    Returns ``(n_modes, model inputs by name, checked frequency/voltage, broadcast shape)``.
+    """
+    _check_model(wing, material)
+    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
+    inputs = _fields(wing, material)
+    checked = {}
+    for name, value in arrays.items():
+        if name == "frequency":
+            checked[name] = _checks.check_positive("frequency", value, "Hz")
+        elif name == "voltage":
+            checked[name] = _checks.check_finite("voltage", value, "V")
+        else:  # pragma: no cover - programming error
+            raise TypeError(f"unexpected input {name}")
+    shape = _checks.check_broadcastable(
+        {**{k: v.shape for k, v in inputs.items()}, **{k: v.shape for k, v in checked.items()}}
+    )
+    return n_modes, inputs, checked, shape
+
+
+# --------------------------------------------------------------------------------------------
+# Kernels: one block of broadcast points, 1-D arrays
+
+
+def _modal_sums(omega2_re, omega2_im, weights):
+    """``sum_n w_nk / (lambda_n^4 - Omega^2)`` for each column k: complex array (k, points).
+
+    Real arithmetic, mode-major (contiguous over the points): ``1 / (x - j y) =
+    (x + j y) / (x^2 + y^2)`` with ``x = lambda_n^4 - Re Omega^2`` and ``y = Im Omega^2``,
+    which does not depend on n and factors out of the imaginary part.
+    """
+    lam4 = cantilever_modes(weights.shape[0]).eigenvalues[:, None] ** 4
+    x = lam4 - omega2_re
+    inv = np.multiply(x, x)
+    inv += omega2_im * omega2_im
+    np.reciprocal(inv, out=inv)
+    imag = weights.T @ inv
+    imag *= omega2_im
+    x *= inv
+    return weights.T @ x + 1j * imag
+
+
+def _dimensionless(length, thickness, density, modulus, loss, omega):
+    """Real and imaginary parts of ``Omega^2 = w^2 rho b h L^4 / EI`` (module docstring)."""
+    # EI = c11 b h^3 / 12 with c11 = Y (1 + j eta) (model.md sec. 1); 1/(1 + j eta) =
+    # (1 - j eta) / (1 + eta^2)
+    l2 = length * length
+    real = (
+        (omega * omega)
+        * (12.0 * density * l2 * l2)
+        / (thickness * thickness * modulus * (1.0 + loss * loss))
+    )
+    return real, -loss * real
+
+
+def _free_kernel(
+    L, Lc, b, h, rho, Y, eta, kd, eps, f, v, *, out, n_modes, static_correction, coupling
+):
+    """Free response of one block into ``out``: W, Theta, q, i, M_eff, Omega^2 (module doc)."""
+    w_out, theta_out, q_out, i_out, moment_out, omega2_out = out
+    omega = 2.0 * np.pi * f
+    d = kd * seed_strain_transfer(omega)  # seed eq. 42 scaled (model.md sec. 1)
+    om2_re, om2_im = _dimensionless(L, h, rho, Y, eta, omega)
+    omega2_out.real, omega2_out.imag = om2_re, om2_im
+    sums = _modal_sums(om2_re, om2_im, _modal_weights(n_modes, static_correction, False))
+    if static_correction:
+        t_w = np.multiply(omega2_out, sums[0], out=sums[0])
+        t_w += 0.5  # G_W EI / L^2
+        t_theta = np.multiply(omega2_out, sums[1], out=sums[1])
+        t_theta += 1.0  # G_Theta EI / L
+    else:
+        t_w, t_theta = sums[0], sums[1]
+    c11 = Y + 1j * (Y * eta)  # model.md sec. 1: c11 = Y (1 + j eta)
+    moment_per_volt = d * c11
+    moment_per_volt *= 0.5 * b * h  # M_v / v = d c11 b h / 2
+    total = L + Lc
+    scale = (6.0 * v) / (h * h) * d
+    if coupling:
+        # kappa G_Theta = d^2 c11^2 b h^3 / (4 eps L_t) * 12 L t_theta / (c11 b h^3)
+        feedback = d * d
+        feedback *= c11
+        feedback *= t_theta
+        feedback *= -3.0 * L / (eps * total)
+        feedback += 1.0
+        np.reciprocal(feedback, out=feedback)
+        # W = G_W M_eff = (12 L^2 t_w / (c11 b h^3)) (d c11 b h v / 2) feedback
+        scale *= feedback
+        np.multiply(moment_per_volt, feedback, out=moment_out)
+        moment_out *= v
+    else:
+        np.multiply(moment_per_volt, v, out=moment_out)
+    np.multiply(scale, t_theta, out=theta_out)
+    theta_out *= L
+    np.multiply(scale, t_w, out=w_out)
+    w_out *= L * L
+    q_out[...] = eps * b * total * v / h  # C v, C = 1 / Cinv (seed eq. 27 block)
+    if coupling:
+        # Cinv q = v - Psi^T A = v + h13 h^2 Theta / (2 L_t)
+        q_out += moment_per_volt * theta_out
+    np.multiply(q_out, 1j * omega, out=i_out)
+
+
+def _blocked_kernel(
+    L, Lc, b, h, rho, Y, eta, kd, eps, f, v, *, out, n_modes, static_correction, coupling
+):
+    """Blocked tip force of one block: the force the tip exerts on a support holding W = 0."""
+    omega = 2.0 * np.pi * f
+    d = kd * seed_strain_transfer(omega)
+    om2_re, om2_im = _dimensionless(L, h, rho, Y, eta, omega)
+    omega2 = om2_re + 1j * om2_im
+    sums = _modal_sums(om2_re, om2_im, _modal_weights(n_modes, static_correction, True))
+    if static_correction:
+        t_w = 0.5 + omega2 * sums[0]
+        t_theta = 1.0 + omega2 * sums[1]
+        t_force = 1.0 / 3.0 + omega2 * sums[2]  # H_WW EI / L^3 (tip force compliance)
+    else:
+        t_w, t_theta, t_force = sums[0], sums[1], sums[2]
+    c11 = Y + 1j * (Y * eta)
+    if coupling:
+        # tip slope when blocked: (G_Theta - G_W^2 / H_WW) M_eff (reciprocity H_ThetaF = G_W)
+        t_blocked = t_theta - t_w * t_w / t_force
+        feedback = 1.0 / (1.0 - 3.0 * d * d * c11 * L * t_blocked / (eps * (L + Lc)))
+    else:
+        feedback = 1.0
+    moment = 0.5 * d * c11 * b * h * v * feedback
+    out[0][...] = moment * t_w / (L * t_force)
+
+
+def _run(kernel, inputs, n_outputs, **options):
+    """Evaluate ``kernel`` over the broadcast of ``inputs`` in blocks; return complex arrays."""
+    operands = [np.asarray(a, dtype=float) for a in inputs] + [None] * n_outputs
+    flags = [["readonly"]] * len(inputs) + [["writeonly", "allocate"]] * n_outputs
+    dtypes = [np.float64] * len(inputs) + [np.complex128] * n_outputs
+    it = np.nditer(
+        operands,
+        flags=["external_loop", "buffered", "zerosize_ok"],
+        op_flags=flags,
+        op_dtypes=dtypes,
+        buffersize=_BLOCK,
+    )
+    n_in = len(inputs)
+    with it:
+        for block in it:
+            kernel(*block[:n_in], out=block[n_in:], **options)
+        return tuple(it.operands[n_in:])
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Free (unloaded) response of the IPMC cantilever to a harmonic voltage.
+
+    Complex amplitudes: a quantity ``X`` is ``Re[X exp(j 2 pi f t)]`` in time. All arrays have
+    the broadcast shape of the inputs (:attr:`shape`), except :attr:`modal_amplitudes`.
+
+    Attributes
+    ----------
+    frequency : numpy.ndarray
+        Frequency ``f`` [Hz], as given.
+    voltage : numpy.ndarray
+        Voltage amplitude ``v`` [V], as given.
+    tip_deflection : numpy.ndarray
+        Tip deflection ``W = w(L_f)`` [m], complex.
+    tip_slope : numpy.ndarray
+        Tip slope ``Theta = w'(L_f)`` [rad], complex.
+    charge : numpy.ndarray
+        Electrode charge ``q`` [C], complex.
+    current : numpy.ndarray
+        Current ``i = j 2 pi f q`` [A], complex.
+    actuation_moment : numpy.ndarray
+        Effective actuation moment ``M_eff`` [N m], complex: the voltage's load on the beam,
+        a uniform bending moment (equivalent to a tip moment), including the coupling.
+    frequency_parameter : numpy.ndarray
+        ``Omega^2 = w^2 rho b h L_f^4 / EI`` [-], complex (module docstring); the modal
+        amplitudes are ``A_n = L_f Phi_n'(L_f) (M_eff L_f^2 / EI) / (lambda_n^4 - Omega^2)``.
+    wing, material : Wing, IPMC
+        The inputs (for the deflection shape).
+    n_modes : int
+        Number of assumed modes.
+    static_correction : bool
+        Whether the residual static flexibility of the truncated modes is included.
+    coupling : bool
+        Whether the electrical equation feels the beam (two-way coupling).
+    """
+
+    frequency: np.ndarray
+    voltage: np.ndarray
+    tip_deflection: np.ndarray
+    tip_slope: np.ndarray
+    charge: np.ndarray
+    current: np.ndarray
+    actuation_moment: np.ndarray
+    frequency_parameter: np.ndarray = field(repr=False)
+    wing: Wing = field(repr=False)
+    material: IPMC = field(repr=False)
+    n_modes: int = DEFAULT_N_MODES
+    static_correction: bool = True
+    coupling: bool = True
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the response."""
+        return np.shape(self.tip_deflection)
+
+    def _reduced_moment(self):
+        """``M_eff L_f^2 / EI`` [m], shape :attr:`shape`."""
+        w = self.wing
+        bending = self.material.complex_modulus * w.width * np.asarray(w.thickness) ** 3 / 12.0
+        return self.actuation_moment * np.asarray(w.length) ** 2 / bending
+
+    def _amplitudes(self, subtract_static: bool):
+        modes = cantilever_modes(self.n_modes)
+        lam4 = modes.eigenvalues**4
+        om2 = self.frequency_parameter[..., None]
+        factor = modes.tip_slope * self._reduced_moment()[..., None]
+        if subtract_static:
+            # A_n - A_n,static = c_n m (1/(lambda^4 - Omega^2) - 1/lambda^4)
+            return factor * om2 / (lam4 * (lam4 - om2))
+        return factor / (lam4 - om2)
+
+    @property
+    def modal_amplitudes(self):
+        """Modal amplitudes ``A_n`` [m], complex, shape ``shape + (n_modes,)``.
+
+        ``(K_nn - w^2 M_nn) A_n = Phi_n'(L_f) M_eff``; with ``static_correction=False`` these
+        solve the seed's system (eq. 26) exactly. Computed on access.
+        """
+        return self._amplitudes(subtract_static=False)
+
+    def _positions(self, x):
+        x = _checks.check_finite("x", x, "m")
+        length = np.asarray(self.wing.length)[..., None]
+        xi = x / length
+        bad = ~((xi >= 0.0) & (xi <= 1.0 + 1e-12))
+        if bad.any():
+            first = np.broadcast_to(x, bad.shape)[bad].ravel()[0]
+            raise ValueError(
+                f"x must lie in [0, Wing.length], got {float(first)!r} m "
+                f"(one of {int(np.count_nonzero(bad))} bad entries); "
+                "allowed range: [0, free length] of each wing"
+            )
+        return x, np.minimum(xi, 1.0), length
+
+    def deflection(self, x):
+        """Deflection shape ``w(x)`` [m], complex, at positions ``x`` [m] along the free length.
+
+        Parameters
+        ----------
+        x : array_like
+            Positions from the clamp [m], in ``[0, Wing.length]``; its last axis is the
+            position axis, broadcast against ``shape + (1,)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``w(x)``, shape ``broadcast(shape + (1,), x.shape)``. With the static correction,
+            ``w = M_eff x^2 / (2 EI) + sum_n Phi_n(x) (A_n - A_n,static)`` (model.md sec. 1).
+        """
+        x, xi, _ = self._positions(x)
+        modes = cantilever_modes(self.n_modes)
+        phi = modes.shape(xi)
+        amps = self._amplitudes(self.static_correction)[..., None, :]
+        w = np.sum(phi * amps, axis=-1)
+        if self.static_correction:
+            reduced = self._reduced_moment()[..., None]
+            w = w + reduced * 0.5 * xi * xi
+        return w
+
+    def slope(self, x):
+        """Slope shape ``dw/dx`` [rad], complex, at positions ``x`` [m]; see :meth:`deflection`."""
+        x, xi, length = self._positions(x)
+        modes = cantilever_modes(self.n_modes)
+        dphi = modes.slope(xi)
+        amps = self._amplitudes(self.static_correction)[..., None, :]
+        s = np.sum(dphi * amps, axis=-1)
+        if self.static_correction:
+            s = s + self._reduced_moment()[..., None] * xi
+        return s / length
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """First-mode resonance of the free IPMC cantilever (model.md sec. 1, "Operating point").
+
+    All arrays have the broadcast shape of the wing, the material and the voltage.
+
+    Attributes
+    ----------
+    frequency : numpy.ndarray
+        Frequency of the first-mode peak of ``|W(f)|`` [Hz] (independent of the voltage).
+    tip_deflection : numpy.ndarray
+        Tip deflection amplitude ``|W|`` at that frequency [m].
+    flapping_angle : numpy.ndarray
+        ``atan(|W| / L_f)`` [rad] (model.md sec. 1 [choice]).
+    tip_slope_angle : numpy.ndarray
+        ``atan(|Theta|)`` [rad].
+    peak_found : numpy.ndarray
+        Boolean: True where ``|W|`` has a local maximum inside the search bracket
+        :data:`SEARCH_BRACKET` (False at very high loss factors, where ``|W|`` only falls
+        with frequency and the result sits on the bracket's edge).
+    response : FrequencyResponse
+        The complex response at ``frequency`` (phase, charge, current, shape).
+    """
+
+    frequency: np.ndarray
+    tip_deflection: np.ndarray
+    flapping_angle: np.ndarray
+    tip_slope_angle: np.ndarray
+    peak_found: np.ndarray
+    response: FrequencyResponse = field(repr=False)
+
+
+# --------------------------------------------------------------------------------------------
+# Public functions
+
+
+def natural_frequencies(wing: Wing, material: IPMC, n_modes: int = DEFAULT_N_MODES):
+    """Natural frequencies of the uncoupled cantilever [Hz] (storage modulus ``Y``).
+
+    ``f_n = lambda_n^2 / (2 pi L_f^2) sqrt(Y h^2 / (12 rho))`` (model.md sec. 1).
+
+    Parameters
+    ----------
+    wing : Wing
+        Geometry.
+    material : IPMC
+        Material.
+    n_modes : int
+        Number of modes, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``broadcast(wing, material) + (n_modes,)``, last axis = mode.
+    """
+    n_modes, inputs, _, _ = _validated(wing, material, n_modes)
+    lam = cantilever_modes(n_modes).eigenvalues
+    length = inputs["Wing.length"][..., None]
+    speed = np.sqrt(
+        inputs["IPMC.youngs_modulus"]
+        * inputs["Wing.thickness"] ** 2
+        / (12.0 * inputs["IPMC.density"])
+    )[..., None]
+    return lam**2 / (2.0 * np.pi * length**2) * speed
+
+
+def frequency_response(
+    wing: Wing,
+    material: IPMC,
+    frequency,
+    voltage=1.0,
+    n_modes: int = DEFAULT_N_MODES,
+    *,
+    static_correction: bool = True,
+    coupling: bool = True,
+) -> FrequencyResponse:
+    """Free response of the electromechanical IPMC cantilever to a harmonic voltage.
+
+    Parameters
+    ----------
+    wing : Wing
+        Geometry (array fields broadcast).
+    material : IPMC
+        Material (array fields broadcast).
+    frequency : float or array_like
+        Frequency ``f`` [Hz], finite and > 0.
+    voltage : float or array_like
+        Voltage amplitude ``v`` [V], finite.
+    n_modes : int
+        Number of assumed modes, >= 1 (default 6; use at least 4).
+    static_correction : bool
+        Add the residual static flexibility of the truncated modes (default, model.md sec. 1);
+        False gives the seed's plain modal sum.
+    coupling : bool
+        Two-way electromechanical coupling (default, seed eq. 26). False drops ``Psi^T A``
+        from the electrical equation: the beam feels ``M_v`` and ``q = C v``.
+
+    Returns
+    -------
+    FrequencyResponse
+        Arrays of shape ``broadcast(wing, material, frequency, voltage)``.
+    """
+    n_modes, inputs, checked, _ = _validated(
+        wing, material, n_modes, frequency=frequency, voltage=voltage
+    )
+    f, v = checked["frequency"], checked["voltage"]
+    outputs = _run(
+        _free_kernel,
+        [*inputs.values(), f, v],
+        6,
+        n_modes=n_modes,
+        static_correction=bool(static_correction),
+        coupling=bool(coupling),
+    )
+    for arr in outputs:
+        arr.setflags(write=False)
+    w, theta, q, i, moment, omega2 = outputs
+    return FrequencyResponse(
+        frequency=_readonly(f),
+        voltage=_readonly(v),
+        tip_deflection=w,
+        tip_slope=theta,
+        charge=q,
+        current=i,
+        actuation_moment=moment,
+        wing=wing,
+        material=material,
+        n_modes=n_modes,
+        static_correction=bool(static_correction),
+        coupling=bool(coupling),
+        frequency_parameter=omega2,
+    )
+
+
+def _peak_frequency(inputs, f1, n_modes, static_correction, coupling, rtol):
+    """Vectorized bounded search of the first-mode peak of |W(f)| at unit voltage."""
+    options = dict(n_modes=n_modes, static_correction=static_correction, coupling=coupling)
+    values = list(inputs.values())
+
+    def magnitude(ratio, expand=False):
+        fields_ = [a[..., None] for a in values] if expand else values
+        freq = (f1[..., None] if expand else f1) * ratio
+        return np.abs(_run(_free_kernel, [*fields_, freq, 1.0], 6, **options)[0])
+
+    lo, hi = SEARCH_BRACKET
+    grid = np.linspace(lo, hi, _GRID_POINTS)
+    mag = magnitude(grid, expand=True)  # (..., K)
+    inner = (mag[..., 1:-1] >= mag[..., :-2]) & (mag[..., 1:-1] >= mag[..., 2:])
+    found = inner.any(axis=-1)
+    masked = np.where(inner, mag[..., 1:-1], -np.inf)
+    k = np.where(found, np.argmax(masked, axis=-1) + 1, np.argmax(mag, axis=-1))
+    k = np.clip(k, 1, _GRID_POINTS - 2)
+    a = grid[k - 1]
+    b = grid[k + 1]
+    # golden-section search for the maximum on [a, b] (ratios f / f1)
+    c = b - _GOLDEN * (b - a)
+    d = a + _GOLDEN * (b - a)
+    fc, fd = magnitude(c), magnitude(d)
+    n_iter = math.ceil(math.log(rtol / (2.0 * (grid[1] - grid[0]))) / math.log(_GOLDEN))
+    for _ in range(max(n_iter, 0)):
+        left = fc > fd  # the maximum lies in [a, d]
+        a = np.where(left, a, c)
+        b = np.where(left, d, b)
+        c_new = np.where(left, b - _GOLDEN * (b - a), d)
+        d_new = np.where(left, c, a + _GOLDEN * (b - a))
+        probe = np.where(left, c_new, d_new)
+        fp = magnitude(probe)
+        fc, fd = np.where(left, fp, fd), np.where(left, fc, fp)
+        c, d = c_new, d_new
+    ratio = np.where(fc > fd, c, d)
+    edge = (ratio <= lo * (1.0 + rtol)) | (ratio >= hi * (1.0 - rtol))
+    return f1 * ratio, found & ~edge
+
+
+def operating_point(
+    wing: Wing,
+    material: IPMC,
+    voltage=1.0,
+    n_modes: int = DEFAULT_N_MODES,
+    *,
+    static_correction: bool = True,
+    coupling: bool = True,
+    rtol: float = 1e-8,
+) -> OperatingPoint:
+    """First-mode resonance: the peak of ``|W(f)|`` near ``f_1`` (model.md sec. 1).
+
+    A bounded local search on all points at once: ``|W|`` on a grid of ratios ``f / f_1`` over
+    :data:`SEARCH_BRACKET` picks the highest interior local maximum, then a golden-section
+    search narrows it to ``rtol`` (relative to ``f_1``). The response is linear in the
+    voltage, so the search runs once at 1 V on the broadcast shape of wing and material.
+
+    Parameters
+    ----------
+    wing, material : Wing, IPMC
+        Model inputs (array fields broadcast).
+    voltage : float or array_like
+        Voltage amplitude ``v`` [V], finite; broadcasts with wing and material.
+    n_modes : int
+        Number of assumed modes, >= 1.
+    static_correction, coupling : bool
+        As in :func:`frequency_response`.
+    rtol : float
+        Width of the final golden-section bracket relative to ``f_1`` [-], in [1e-12, 1e-3].
+
+    Returns
+    -------
+    OperatingPoint
+    """
+    n_modes, inputs, checked, shape = _validated(wing, material, n_modes, voltage=voltage)
+    rtol = float(_checks.check_in_range("rtol", rtol, 1e-12, 1e-3))
+    f1 = natural_frequencies(wing, material, 1)[..., 0]
+    f_peak, found = _peak_frequency(
+        inputs, f1, n_modes, bool(static_correction), bool(coupling), rtol
+    )
+    response = frequency_response(
+        wing,
+        material,
+        f_peak,
+        checked["voltage"],
+        n_modes,
+        static_correction=static_correction,
+        coupling=coupling,
+    )
+    amplitude = np.abs(response.tip_deflection)
+    length = np.asarray(wing.length)
+    return OperatingPoint(
+        frequency=np.broadcast_to(f_peak, shape),
+        tip_deflection=amplitude,
+        flapping_angle=np.arctan(amplitude / length),
+        tip_slope_angle=np.arctan(np.abs(response.tip_slope)),
+        peak_found=np.broadcast_to(found, shape),
+        response=response,
+    )
+
+
+def blocked_force(
+    wing: Wing,
+    material: IPMC,
+    frequency=None,
+    voltage=1.0,
+    n_modes: int = DEFAULT_N_MODES,
+    *,
+    static_correction: bool = True,
+    coupling: bool = True,
+):
+    """Blocked tip force [N], complex: the force on a rigid support that holds ``W = 0``.
+
+    Static (``frequency=None``): the ``f -> 0`` limit of the model,
+    ``3 d(0) c11 b h v / (4 L_f)`` divided by the coupling factor
+    ``1 - 3 d(0)^2 c11 L_f / (4 eps33 L_t)`` (model.md sec. 1 closed form; real when the
+    loss factor is 0). With a frequency, the same balance with the modal tip-force compliance
+    ``H_WW``: ``F = G_W M_eff / H_WW``.
+
+    Parameters
+    ----------
+    wing, material : Wing, IPMC
+        Model inputs (array fields broadcast).
+    frequency : None, float or array_like
+        None for the static value, else ``f`` [Hz], finite and > 0.
+    voltage : float or array_like
+        Voltage amplitude ``v`` [V], finite.
+    n_modes : int
+        Number of assumed modes, >= 1 (the static value does not depend on it with the
+        static correction).
+    static_correction, coupling : bool
+        As in :func:`frequency_response`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex force amplitude, positive in the direction of the free deflection.
+    """
+    arrays = (
+        {"voltage": voltage} if frequency is None else {"frequency": frequency, "voltage": voltage}
+    )
+    n_modes, inputs, checked, _ = _validated(wing, material, n_modes, **arrays)
+    f = checked.get("frequency", np.zeros(()))
+    (force,) = _run(
+        _blocked_kernel,
+        [*inputs.values(), f, checked["voltage"]],
+        1,
+        n_modes=n_modes,
+        static_correction=bool(static_correction),
+        coupling=bool(coupling),
+    )
+    return force
+
+
+def wing_mass(wing: Wing, material: IPMC):
+    """Wing mass ``rho b h L_t`` [kg] (model.md sec. 3), over the electroded total length."""
+    _check_model(wing, material)
+    return (
+        np.asarray(material.density)
+        * np.asarray(wing.width)
+        * np.asarray(wing.thickness)
+        * wing.total_length
+    )
+
+
+def capacitance(wing: Wing, material: IPMC):
+    """Electrode capacitance ``C = eps33 b L_t / h`` [F] (inverse of seed's ``C^-1``)."""
+    _check_model(wing, material)
+    return (
+        np.asarray(material.permittivity)
+        * np.asarray(wing.width)
+        * wing.total_length
+        / np.asarray(wing.thickness)
+    )

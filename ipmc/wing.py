@@ -1,0 +1,391 @@
+"""Structure-to-aerodynamics coupling: cycle-mean lift, thrust and power of an IPMC wing.
+
+model.md section 3. The wing flaps at its operating point (the first-mode resonance of the
+electromechanical cantilever, :func:`ipmc.structure.operating_point`); the deflection at that
+frequency drives DeLaurier's strip theory (:mod:`ipmc.aero`). No torsion: every strip keeps the
+pitch ``theta = theta_a`` (the seed's pitch angle) and ``theta_w = 0``. The chord is the wing
+width ``b``; the aspect ratio of a pair is ``AR = (2 L_f)^2 / (2 L_f b) = 2 L_f / b``.
+
+Two span integrations (``method``):
+
+- ``"section75"`` (the seed's): rigid flapping ``Gamma(t) = Gamma_max cos(wt)`` with
+  ``Gamma_max`` the operating flapping angle, the kinematics of the strip at ``y = 0.75 L_f``
+  (``hd = y Gamma_max w sin(wt)``), its loads per unit span times ``L_f``, the lift times
+  ``cos(Gamma)``;
+- ``"strip"``: ``n_strips`` midpoint strips over the free length moving with the elastic shape,
+  ``w(y, t) = Re[W(y) e^{jwt}]``, ``hd = -dw/dt``, ``Gamma = atan(dw/dy)``.
+
+Cycle means over ``n_phase`` equally spaced phases (end point excluded) of one wing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ipmc import _checks, structure
+from ipmc.aero import (
+    AeroParams,
+    _angle_factors,
+    _deficiency_parts,
+    _strip_kernel,
+    finite_span_terms,
+    skin_friction_coefficient,
+)
+from ipmc.units import STANDARD_GRAVITY
+
+__all__ = ["METHODS", "Performance", "performance"]
+
+METHODS = ("section75", "strip")
+SECTION_STATION = 0.75
+"""Span station of the seed's representative section, as a fraction of ``L_f`` (seed sec. 4)."""
+
+# Elements (points x strips x phases) evaluated at once: small enough for the temporaries of
+# the strip kernel (~40 arrays) to stay in cache, large enough to amortise numpy's overhead.
+_CHUNK_ELEMENTS = 1 << 16
+
+
+@dataclass(frozen=True)
+class Performance:
+    """Cycle means of one wing (arrays of the broadcast design shape), SI units.
+
+    Attributes
+    ----------
+    frequency : ndarray
+        Flapping (operating) frequency [Hz].
+    flapping_angle : ndarray
+        Flapping amplitude ``atan(|W(L_f)| / L_f)`` at the voltage [rad].
+    tip_deflection : ndarray
+        Tip deflection amplitude ``|W(L_f)|`` at the voltage [m].
+    lift : ndarray
+        Mean lift of one wing [N].
+    thrust : ndarray
+        Mean thrust of one wing [N].
+    power : ndarray
+        Mean aerodynamic input power of one wing [W].
+    efficiency : ndarray
+        Propulsive efficiency ``thrust * speed / power`` [-]; NaN where thrust or power <= 0.
+    wing_mass : ndarray
+        Mass of one wing ``rho b h L_t`` [kg].
+    net_lift_pair : ndarray
+        Net lift of a pair of wings ``2 (lift - wing_mass g)`` [N].
+    attached_fraction : ndarray
+        Fraction of the cycle (and of the strips) with attached flow [-].
+    """
+
+    frequency: np.ndarray
+    flapping_angle: np.ndarray
+    tip_deflection: np.ndarray
+    lift: np.ndarray
+    thrust: np.ndarray
+    power: np.ndarray
+    efficiency: np.ndarray
+    wing_mass: np.ndarray
+    net_lift_pair: np.ndarray
+    attached_fraction: np.ndarray
+
+
+def performance(
+    wing,
+    material,
+    *,
+    pitch,
+    speed,
+    voltage=1.0,
+    method="section75",
+    aero: AeroParams = AeroParams(),  # noqa: B008 -- frozen, immutable default
+    n_phase=180,
+    n_strips=20,
+    n_modes=6,
+) -> Performance:
+    """Cycle-mean lift, thrust and power of an IPMC wing flapping at its operating point.
+
+    Every array input broadcasts (numpy rules) with the wing's and the material's fields: a
+    grid (species x voltage x pitch x speed) or a Monte-Carlo sample of materials is one call.
+
+    Parameters
+    ----------
+    wing : ipmc.geometry.Wing
+        Wing geometry (length ``L_f``, width = chord ``b``, thickness, clamp length) [m].
+    material : ipmc.material.IPMC
+        IPMC material.
+    pitch : array_like
+        Pitch angle of the flapping axis ``theta_a`` (= chord pitch, no torsion) [rad], finite.
+    speed : array_like
+        Flight speed ``U`` [m/s], > 0.
+    voltage : array_like
+        Amplitude of the harmonic drive voltage [V], finite; the response is linear in it.
+    method : {"section75", "strip"}
+        Span integration (module docstring).
+    aero : ipmc.aero.AeroParams
+        Aerodynamic parameters.
+    n_phase : int
+        Phases per cycle, >= 16.
+    n_strips : int
+        Strips over the free length for ``method="strip"``, >= 1.
+    n_modes : int
+        Assumed modes of the structure.
+
+    Returns
+    -------
+    Performance
+        Cycle means per wing (and the pair's net lift), each of the broadcast shape.
+    """
+    _checks.check_choice("method", method, set(METHODS))
+    n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
+    n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
+    pitch = _checks.check_finite("pitch", pitch, "rad")
+    speed = _checks.check_positive("speed", speed, "m/s")
+    voltage = _checks.check_finite("voltage", voltage, "V")
+    if not isinstance(aero, AeroParams):
+        raise ValueError(f"aero must be an ipmc.aero.AeroParams, got {aero!r}")
+    base_shape = _checks.check_broadcastable({"wing": wing.shape, "material": material.shape})
+    shape = _checks.check_broadcastable(
+        {
+            "wing/material": base_shape,
+            "pitch": pitch.shape,
+            "speed": speed.shape,
+            "voltage": voltage.shape,
+        }
+    )
+
+    # -- structure, once per wing/material (the response is linear in the voltage) ----------
+    response = _unit_voltage_response(wing, material, n_modes, n_strips if method == "strip" else 0)
+    n_base = max(1, math.prod(base_shape))
+    index = np.broadcast_to(np.arange(n_base).reshape(base_shape), shape).ravel()
+    flat = {
+        name: np.broadcast_to(value, shape).ravel()
+        for name, value in (("pitch", pitch), ("speed", speed), ("voltage", voltage))
+    }
+
+    n = index.size
+    lift = np.empty(n)
+    thrust = np.empty(n)
+    power = np.empty(n)
+    attached = np.empty(n)
+    phase = np.arange(n_phase) * (2.0 * math.pi / n_phase)
+    basis = _harmonic_basis(np.sin(phase), np.cos(phase))
+    per_point = n_phase * (n_strips if method == "strip" else 1)
+    step = max(1, _CHUNK_ELEMENTS // per_point)
+    kernel = _section75_chunk if method == "section75" else _strip_chunk
+    for start in range(0, n, step):
+        sl = slice(start, min(n, start + step))
+        out = kernel(
+            response,
+            index[sl],
+            flat["pitch"][sl],
+            flat["speed"][sl],
+            flat["voltage"][sl],
+            basis,
+            aero,
+        )
+        lift[sl], thrust[sl], power[sl], attached[sl] = out
+
+    lift = lift.reshape(shape)
+    thrust = thrust.reshape(shape)
+    power = power.reshape(shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        efficiency = np.where((thrust > 0) & (power > 0), thrust * speed / power, np.nan)
+    mass = np.broadcast_to(response["wing_mass"], shape)
+    tip = np.abs(voltage) * np.broadcast_to(response["tip_deflection"], shape)
+    return Performance(
+        frequency=np.broadcast_to(response["frequency"], shape).copy(),
+        flapping_angle=np.arctan(tip / np.broadcast_to(response["length"], shape)),
+        tip_deflection=tip,
+        lift=lift,
+        thrust=thrust,
+        power=power,
+        efficiency=efficiency,
+        wing_mass=mass.copy(),
+        net_lift_pair=2.0 * (lift - mass * STANDARD_GRAVITY),
+        attached_fraction=attached.reshape(shape),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Structure at unit voltage
+# --------------------------------------------------------------------------------------------
+
+
+def _unit_voltage_response(wing, material, n_modes, n_strips):
+    """Operating point at 1 V on the wing/material broadcast shape, as flat arrays.
+
+    Returns a dict with ``frequency``, ``length``, ``chord``, ``tip_deflection`` (|W(L_f)| at
+    1 V), ``wing_mass`` (all of the base shape) and, when ``n_strips`` > 0, the flat
+    ``shape``/``slope`` arrays (n_base, n_strips) of the complex deflection ``W(y)`` and
+    ``dW/dy`` at the strip midpoints at 1 V.
+    """
+    op = structure.operating_point(wing, material, voltage=1.0, n_modes=n_modes)
+    base = np.broadcast_shapes(np.shape(op.frequency), wing.shape, material.shape)
+    out = {
+        "frequency": np.broadcast_to(op.frequency, base),
+        "length": np.broadcast_to(wing.length, base),
+        "chord": np.broadcast_to(wing.width, base),
+        "tip_deflection": np.broadcast_to(op.tip_deflection, base),
+        "wing_mass": np.broadcast_to(structure.wing_mass(wing, material), base),
+    }
+    if n_strips:
+        y = (np.arange(n_strips) + 0.5) / n_strips * np.asarray(wing.length)[..., None]
+        shape_y, slope_y = _shape_and_slope(op, y)
+        out["shape"] = np.broadcast_to(shape_y, (*base, n_strips)).reshape(-1, n_strips)
+        out["slope"] = np.broadcast_to(slope_y, (*base, n_strips)).reshape(-1, n_strips)
+    out["flat"] = {
+        name: np.asarray(out[name]).reshape(-1)
+        for name in ("frequency", "length", "chord", "tip_deflection")
+    }
+    return out
+
+
+def _shape_and_slope(op, y):
+    """Complex ``W(y)`` and ``dW/dy`` of the operating point at stations ``y`` [m] (last axis)."""
+    return op.response.deflection(y), op.response.slope(y)
+
+
+# --------------------------------------------------------------------------------------------
+# Chunk kernels: the loads of ipmc.aero on (points, [strips,] phases) arrays
+# --------------------------------------------------------------------------------------------
+
+
+def _aero_coefficients(speed, chord, frequency, aspect_ratio, pitch, aero):
+    """Per-point quantities of the strip theory that do not depend on the phase."""
+    k = math.pi * frequency * chord / speed
+    f, g_over_k = _deficiency_parts(k, aspect_ratio, aero.exact_theodorsen)
+    jones, downwash = finite_span_terms(aspect_ratio, pitch, aero)
+    factors = _angle_factors(
+        speed=speed,
+        chord=chord,
+        f=f,
+        g_over_k=g_over_k,
+        jones=jones,
+        downwash=downwash,
+        mean_pitch=pitch,
+    )
+    coeffs = {
+        "f": f,
+        "g_over_k": g_over_k,
+        "jones": jones,
+        "downwash": downwash,
+        "friction": skin_friction_coefficient(speed, chord, aero),
+        "cos_pitch": np.cos(pitch),
+        "sin_pitch": np.sin(pitch),
+    }
+    return coeffs, factors
+
+
+def _mean_loads(speed, chord, pitch, hd, hdd, angle, coeffs, aero, lift_weight, mean_axis):
+    """Means over ``mean_axis`` of lift (weighted by ``cos Gamma``), thrust, power and
+    attachment, from ipmc.aero's kernel for the no-torsion wing (theta = theta_bar = theta_a,
+    no pitch rate)."""
+    return _strip_kernel(
+        speed=speed,
+        chord=chord,
+        plunge_velocity=hd,
+        plunge_acceleration=hdd,
+        pitch_minus_mean=None,  # theta = theta_bar (no torsion)
+        cos_q=None,  # q = theta - theta_a = 0
+        sin_q=None,
+        pitch_rate=None,
+        pitch_acceleration=None,
+        mean_pitch=pitch,
+        params=aero,
+        angle=angle,
+        mean_axis=mean_axis,
+        lift_weight=lift_weight,
+        **coeffs,
+    )
+
+
+def _harmonic_basis(sin_phase, cos_phase):
+    """Rows ``1, sin(wt), cos(wt)``: harmonic signals are coefficient triples times this."""
+    return np.stack([np.ones_like(sin_phase), sin_phase, cos_phase])
+
+
+def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
+    flat = response["flat"]
+    length = flat["length"][index]
+    chord = flat["chord"][index]
+    frequency = flat["frequency"][index]
+    omega = 2.0 * math.pi * frequency
+    gamma_max = np.arctan(np.abs(voltage) * flat["tip_deflection"][index] / length)
+    coeffs, (a_v, a_a, a_0) = _aero_coefficients(
+        speed, chord, frequency, 2.0 * length / chord, pitch, aero
+    )
+    # hd = y Gamma_max w sin(wt) at y = 0.75 L_f, hdd = y Gamma_max w^2 cos(wt),
+    # Gamma = Gamma_max cos(wt); angle = a_v hd + a_a hdd + a_0 (DeLaurier eq. 3)
+    amplitude = SECTION_STATION * length * gamma_max * omega
+    zero = np.zeros_like(amplitude)
+    a_0 = np.broadcast_to(a_0, zero.shape)
+    harmonics = np.stack(
+        [
+            np.stack([zero, amplitude, zero], axis=-1),  # hd
+            np.stack([zero, zero, amplitude * omega], axis=-1),  # hdd
+            np.stack([a_0, a_v * amplitude, a_a * amplitude * omega], axis=-1),  # angle
+            np.stack([zero, zero, gamma_max], axis=-1),  # Gamma
+        ]
+    )
+    harmonics = harmonics @ basis  # (4, points, phases), each signal contiguous
+    hd, hdd, angle, gamma = harmonics
+    col = (slice(None), None)
+    coeffs = {name: value[col] for name, value in coeffs.items()}
+    cos_gamma = np.cos(gamma, out=gamma)  # seed eq. 37: the lift counts with cos(Gamma)
+    lift, thrust, power, attached = _mean_loads(
+        speed[col], chord[col], pitch[col], hd, hdd, angle, coeffs, aero, cos_gamma, -1
+    )
+    return length * lift[:, 0], length * thrust[:, 0], length * power[:, 0], attached[:, 0]
+
+
+def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
+    flat = response["flat"]
+    length = flat["length"][index]
+    chord = flat["chord"][index]
+    frequency = flat["frequency"][index]
+    omega = 2.0 * math.pi * frequency
+    coeffs, factors = _aero_coefficients(speed, chord, frequency, 2.0 * length / chord, pitch, aero)
+    col = (slice(None), None)
+    a_v, a_a, a_0 = (np.broadcast_to(a, omega.shape)[col] for a in factors)
+    w = response["shape"][index] * voltage[col]  # (points, strips), complex, at the voltage
+    dw = response["slope"][index] * voltage[col]
+    om = omega[col]
+    # w(y,t) = Re[W e^{jwt}]: hd = -dw/dt = w (Wr sin + Wi cos), hdd = w^2 (Wr cos - Wi sin),
+    # dw/dy = W'r cos - W'i sin; angle = a_v hd + a_a hdd + a_0 (DeLaurier eq. 3)
+    hd_s, hd_c = om * w.real, om * w.imag
+    hdd_s, hdd_c = -om * om * w.imag, om * om * w.real
+    zero = np.zeros_like(hd_s)
+    harmonics = (
+        np.stack(
+            [
+                np.stack([zero, hd_s, hd_c], axis=-1),
+                np.stack([zero, hdd_s, hdd_c], axis=-1),
+                np.stack(
+                    [
+                        np.broadcast_to(a_0, zero.shape),
+                        a_v * hd_s + a_a * hdd_s,
+                        a_v * hd_c + a_a * hdd_c,
+                    ],
+                    axis=-1,
+                ),
+                np.stack([zero, -dw.imag, dw.real], axis=-1),
+            ]
+        )
+        @ basis
+    )  # (4, points, strips, phases), each signal contiguous
+    hd, hdd, angle, slope = harmonics
+    col3 = (slice(None), None, None)
+    coeffs = {name: np.broadcast_to(value, omega.shape)[col3] for name, value in coeffs.items()}
+    # cos(Gamma) = cos(atan(dw/dy)) = 1 / sqrt(1 + (dw/dy)^2), seed eq. 37, in place
+    cos_gamma = np.multiply(slope, slope, out=slope)
+    cos_gamma += 1.0
+    np.sqrt(cos_gamma, out=cos_gamma)
+    np.divide(1.0, cos_gamma, out=cos_gamma)
+    lift, thrust, power, attached = _mean_loads(
+        speed[col3], chord[col3], pitch[col3], hd, hdd, angle, coeffs, aero, cos_gamma, (-2, -1)
+    )
+    # midpoint rule over the free length: sum over strips = mean over strips times L_f
+    return (
+        length * lift[:, 0, 0],
+        length * thrust[:, 0, 0],
+        length * power[:, 0, 0],
+        attached[:, 0, 0],
+    )

@@ -1,0 +1,274 @@
+"""Unit tests of ipmc.aero: parameters, bad input, broadcasting, the separated-flow branch."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+
+import numpy as np
+import pytest
+
+from ipmc.aero import AeroParams, SectionLoads, lift_deficiency, section_loads
+
+RHO = 1.225
+
+BASE = dict(
+    speed=3.0,
+    chord=0.01,
+    frequency=20.0,
+    plunge_velocity=0.1,
+    plunge_acceleration=5.0,
+    pitch=0.1,
+    pitch_rate=0.0,
+    pitch_acceleration=0.0,
+    mean_pitch=0.1,
+    axis_pitch=0.1,
+    aspect_ratio=8.0,
+)
+
+
+def loads(**changes):
+    kwargs = {**BASE, **changes}
+    params = kwargs.pop("params", AeroParams())
+    return section_loads(**kwargs, params=params)
+
+
+def test_defaults_and_frozen():
+    p = AeroParams()
+    assert p.air_density == 1.225
+    assert p.zero_lift_angle == 0.0
+    assert p.suction_efficiency == 0.98
+    assert p.friction == "laminar"
+    assert p.kinematic_viscosity == 1.5e-5
+    assert p.moment_coefficient == 0.0
+    assert p.stall_angle_max == pytest.approx(math.radians(13))
+    assert p.stall_angle_min == -math.inf
+    assert p.crossflow_drag == 1.98
+    assert p.exact_theodorsen is False
+    assert p.finite_span is True
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.air_density = 1.0
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "fragment"),
+    [
+        ("friction", "turbulent", "friction"),
+        ("friction", -0.01, "friction"),
+        ("friction", None, "friction"),
+        ("air_density", 0.0, "air_density"),
+        ("suction_efficiency", 1.5, "suction_efficiency"),
+        ("kinematic_viscosity", -1.0, "kinematic_viscosity"),
+        ("stall_angle_min", 0.3, "stall_angle_min must be < stall_angle_max"),
+        ("stall_angle_max", math.nan, "stall_angle_max"),
+        ("crossflow_drag", -1.0, "crossflow_drag"),
+        ("zero_lift_angle", math.inf, "zero_lift_angle"),
+    ],
+)
+def test_params_bad_input(field, value, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        AeroParams(**{field: value})
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "allowed"),
+    [
+        ("speed", 0.0, r"\(0, inf\)"),
+        ("speed", -3.0, r"\(0, inf\)"),
+        ("chord", 0.0, r"\(0, inf\)"),
+        ("frequency", 0.0, r"\(0, inf\)"),
+        ("frequency", math.nan, r"\(0, inf\)"),
+        ("pitch", math.nan, "finite"),
+        ("pitch", math.inf, "finite"),
+        ("mean_pitch", math.inf, "finite"),
+        ("axis_pitch", math.nan, "finite"),
+        ("pitch_rate", math.nan, "finite"),
+        ("pitch_acceleration", math.inf, "finite"),
+        ("plunge_velocity", math.nan, "finite"),
+        ("plunge_acceleration", math.nan, "finite"),
+        ("aspect_ratio", 0.0, r"\(0, inf\]"),
+    ],
+)
+def test_section_loads_bad_input(name, value, allowed):
+    with pytest.raises(ValueError) as info:
+        loads(**{name: value})
+    message = str(info.value)
+    assert message.startswith(name)
+    assert repr(float(value)) in message
+    assert re.search(allowed, message)
+
+
+def test_bad_array_entry_is_reported():
+    with pytest.raises(ValueError, match=r"speed .*-1\.0 \(one of 1 bad entries\)"):
+        loads(speed=np.array([1.0, -1.0, 2.0]))
+
+
+def test_lift_deficiency_bad_input():
+    with pytest.raises(ValueError, match="k must be >= 0"):
+        lift_deficiency(-0.1)
+    with pytest.raises(ValueError, match="aspect_ratio must be > 0"):
+        lift_deficiency(0.1, aspect_ratio=0.0)
+
+
+def test_broadcasting_and_types():
+    speed = np.array([2.0, 3.0, 4.0])[:, None]
+    phase = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+    result = loads(speed=speed, plunge_velocity=0.2 * np.sin(phase), plunge_acceleration=0.0)
+    assert isinstance(result, SectionLoads)
+    for field in dataclasses.fields(SectionLoads):
+        assert getattr(result, field.name).shape == (3, 8), field.name
+    assert result.attached.dtype == bool
+    scalar = loads()
+    assert scalar.lift.shape == ()
+    # broadcasting gives the same numbers as one call per point
+    single = loads(speed=3.0, plunge_velocity=0.2 * np.sin(phase[3]), plunge_acceleration=0.0)
+    assert result.lift[1, 3] == pytest.approx(float(single.lift), rel=1e-14)
+
+
+def test_lift_deficiency_shapes():
+    assert np.shape(lift_deficiency(np.ones((2, 3)), aspect_ratio=np.ones(3) * 8)) == (2, 3)
+    assert isinstance(lift_deficiency(0.2), np.complexfloating)
+
+
+def test_force_resolution():
+    # seed eqs 35-36: lift and thrust are the normal/chordwise forces rotated by theta
+    r = loads()
+    theta = BASE["pitch"]
+    assert float(r.lift) == pytest.approx(
+        float(r.normal) * math.cos(theta) + float(r.chordwise) * math.sin(theta), rel=1e-14
+    )
+    assert float(r.thrust) == pytest.approx(
+        float(r.chordwise) * math.cos(theta) - float(r.normal) * math.sin(theta), rel=1e-14
+    )
+
+
+def test_laminar_friction_of_a_plate_at_zero_incidence():
+    # No motion, theta = 0, no camber: the only force is the two-sided Blasius friction drag
+    # (Cd)_f = 2 * 1.328 / sqrt(Re) on q c, Re = U c / nu.
+    speed, chord = 3.0, 0.01
+    r = loads(
+        speed=speed,
+        chord=chord,
+        plunge_velocity=0.0,
+        plunge_acceleration=0.0,
+        pitch=0.0,
+        mean_pitch=0.0,
+        axis_pitch=0.0,
+    )
+    cdf = 2 * 1.328 / math.sqrt(speed * chord / 1.5e-5)
+    assert float(r.thrust) == pytest.approx(-cdf * 0.5 * RHO * speed**2 * chord, rel=1e-14)
+    assert float(r.lift) == 0.0
+    assert float(r.power) == 0.0
+    constant = loads(
+        plunge_velocity=0.0,
+        plunge_acceleration=0.0,
+        pitch=0.0,
+        mean_pitch=0.0,
+        axis_pitch=0.0,
+        params=AeroParams(friction=0.02),
+    )
+    assert float(constant.thrust) == pytest.approx(-0.02 * 0.5 * RHO * 3.0**2 * 0.01, rel=1e-14)
+
+
+def test_separated_flow_branch():
+    # A plate held at 30 deg, no motion: alpha_LE > 13 deg, so the flow is separated and
+    # dN = Cdcf (rho/2) V_hat V_n c with V_n = U sin(theta), V_hat = U (DeLaurier eq. 17-18),
+    # no chordwise force, lift = dN cos(theta), thrust = -dN sin(theta), no power.
+    theta = math.radians(30.0)
+    speed, chord = 3.0, 0.01
+    r = loads(
+        speed=speed,
+        chord=chord,
+        plunge_velocity=0.0,
+        plunge_acceleration=0.0,
+        pitch=theta,
+        mean_pitch=theta,
+        axis_pitch=theta,
+    )
+    assert not r.attached
+    normal = 1.98 * 0.5 * RHO * speed * speed * math.sin(theta) * chord
+    assert float(r.normal) == pytest.approx(normal, rel=1e-14)
+    assert float(r.chordwise) == 0.0
+    assert float(r.lift) == pytest.approx(normal * math.cos(theta), rel=1e-14)
+    assert float(r.thrust) == pytest.approx(-normal * math.sin(theta), rel=1e-14)
+    assert float(r.power) == 0.0
+    # switching stall off gives the attached branch instead
+    r_att = loads(
+        plunge_velocity=0.0,
+        plunge_acceleration=0.0,
+        pitch=theta,
+        mean_pitch=theta,
+        axis_pitch=theta,
+        params=AeroParams(stall_angle_max=math.inf),
+    )
+    assert r_att.attached
+    assert float(r_att.normal) > float(r.normal)
+
+
+def test_separated_apparent_mass_is_halved():
+    theta = math.radians(30.0)
+    common = dict(pitch=theta, mean_pitch=theta, axis_pitch=theta, plunge_velocity=0.0)
+    a = loads(plunge_acceleration=10.0, **common)
+    b = loads(plunge_acceleration=0.0, **common)
+    c = loads(plunge_acceleration=10.0, params=AeroParams(stall_angle_max=math.inf), **common)
+    assert not a.attached
+    assert float(a.normal) - float(b.normal) == pytest.approx(
+        0.5 * float(c.normal_apparent), rel=1e-12
+    )
+
+
+def test_stall_min_bound():
+    down = dict(pitch=-0.4, mean_pitch=-0.4, axis_pitch=-0.4)
+    r = loads(**down, params=AeroParams(stall_angle_min=math.radians(-13)))
+    assert not r.attached
+    assert loads(**down).attached  # default stall_angle_min = -inf
+
+
+def test_pure_plunge_mean_lift_vanishes():
+    # symmetric plunge of a plate at theta = 0: alpha'(t + T/2) = -alpha'(t), so the mean lift
+    # is zero to rounding and the mean thrust is positive (Knoller-Betz effect).
+    phase = np.arange(64) * 2 * np.pi / 64
+    omega = 2 * np.pi * 20
+    r = loads(
+        plunge_velocity=0.02 * omega * np.sin(phase),
+        plunge_acceleration=0.02 * omega**2 * np.cos(phase),
+        pitch=0.0,
+        mean_pitch=0.0,
+        axis_pitch=0.0,
+        params=AeroParams(friction=0.0, stall_angle_max=math.inf),
+    )
+    assert abs(r.lift.mean()) < 1e-12 * np.abs(r.lift).max()
+    assert r.thrust.mean() > 0
+
+
+def test_torsion_terms_enter():
+    # pitch rate and the moment coefficient only change the result when torsion is present
+    base = loads()
+    with_rate = loads(pitch_rate=2.0, pitch_acceleration=30.0)
+    assert float(with_rate.lift) != float(base.lift)
+    cm = loads(pitch_rate=2.0, params=AeroParams(moment_coefficient=-0.05))
+    no_cm = loads(pitch_rate=2.0)
+    # dP gains -dMac * thd = -Cmac (rho U V/2) c^2 thd: positive for Cmac < 0, thd > 0
+    assert float(cm.power) > float(no_cm.power)
+    assert float(cm.lift) == float(no_cm.lift)
+    assert loads(params=AeroParams(moment_coefficient=-0.05)).power == base.power
+
+
+def test_pitch_about_axis_changes_velocity_components():
+    # theta != theta_a (q != 0): the chordwise component of the plunge, hd sin q, enters Vx
+    a = loads(pitch=0.12, mean_pitch=0.1, axis_pitch=0.1)
+    b = loads(pitch=0.12, mean_pitch=0.1, axis_pitch=0.0)
+    assert float(a.lift) != float(b.lift)
+
+
+def test_camber_adds_lift():
+    flat = loads()
+    cambered = loads(params=AeroParams(zero_lift_angle=math.radians(2)))
+    assert float(cambered.lift) > float(flat.lift)
+
+
+def test_exact_and_scherer_close():
+    a = loads()
+    b = loads(params=AeroParams(exact_theodorsen=True))
+    assert float(a.lift) == pytest.approx(float(b.lift), rel=0.05)

@@ -1,0 +1,175 @@
+"""Unit tests of ipmc.calibration on analytic models (known optimum, known diagnostics)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ipmc.calibration import Parameter, Target, calibrate, calibrate_joint, consistency_verdict
+
+TRUE = {"a": 2.0, "b": 0.7, "c": 1.3}
+PARAMS = [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0), Parameter("c", 0.0, 5.0, "linear")]
+
+
+def toy(p):
+    a, b, c = p["a"], p["b"], p["c"]
+    return {"f": a * b, "g": a / b**2, "h": a + c, "k": a * np.sqrt(c) - 3.0}
+
+
+def _targets(values=None, kinds=None):
+    out = toy({k: np.array([v]) for k, v in TRUE.items()}) if values is None else values
+    kinds = kinds or {"k": "relative"}
+    return [Target(k, float(np.ravel(v)[0]), kind=kinds.get(k, "log")) for k, v in out.items()]
+
+
+def test_recovers_exact_parameters_with_zero_cost():
+    r = calibrate(toy, PARAMS, _targets(), n_starts=3)
+    for k, v in TRUE.items():
+        assert r["parameters"][k]["value"] == pytest.approx(v, rel=1e-8)
+    assert r["cost"] < 1e-20 and r["success"]
+    assert r["dof"] == 1 and r["rank"] == 3
+    assert r["parameters"]["a"]["se_status"] == "ok"
+    # k is negative at the truth (2 sqrt(1.3) - 3 < 0): the relative residual handles it
+    assert r["targets"]["k"]["reported"] < 0 and r["targets"]["k"]["kind"] == "relative"
+    json.dumps(r, allow_nan=False)
+
+
+def test_inconsistent_targets_leave_a_residual_and_pulls_balance():
+    values = {"f": 1.4, "g": 4.08, "h": 3.3, "k": 10.0}
+    r = calibrate(toy, PARAMS, _targets(values), n_starts=4)
+    assert r["cost"] > 1e-2
+    assert math.isclose(sum(t["cost_share"] for t in r["targets"].values()), 1.0)
+    # at an interior optimum the gradient vanishes: the pulls on each parameter cancel (to the
+    # optimizer's ftol = 1e-10 on the cost, i.e. ~1e-5 on the gradient)
+    for name, pulls in r["pulls"].items():
+        if not r["parameters"][name]["at_bound"]:
+            assert abs(sum(pulls.values())) < 1e-4 * max(map(abs, pulls.values()))
+    assert all(math.isfinite(r["parameters"][k]["se"]) for k in TRUE)
+
+
+def test_log_residual_definition():
+    r = calibrate(lambda p: {"y": 2.0 * p["a"]}, [Parameter("a", 1.0, 2.0)], [Target("y", 8.0)])
+    # the best a is the upper bound 2 -> y = 4: residual log(4/8), at_bound flagged
+    assert r["parameters"]["a"]["at_bound"] and r["parameters"]["a"]["value"] == pytest.approx(2)
+    assert r["targets"]["y"]["residual"] == pytest.approx(math.log(0.5))
+    assert r["targets"]["y"]["ratio"] == pytest.approx(0.5)
+    assert any("at a bound" in n for n in r["notes"])
+
+
+def test_underdetermined_gives_nan_standard_errors():
+    r = calibrate(
+        lambda p: {"y": p["a"] * p["b"]},
+        [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0)],
+        [Target("y", 2.0)],
+        n_starts=2,
+    )
+    assert r["cost"] < 1e-20 and r["dof"] == -1
+    assert all(p["se"] is None and p["se_status"] == "underdetermined" for p in r["parameters"].values())
+    assert any("under-determined" in n for n in r["notes"])
+
+
+def test_uninformed_parameter_is_not_identified():
+    r = calibrate(
+        lambda p: {"y": p["a"], "z": 2 * p["a"] ** 2 + 0 * p["b"], "w": p["a"]},
+        [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0)],
+        [Target("y", 2.0), Target("z", 9.0), Target("w", 2.1)],
+        n_starts=2,
+    )
+    assert r["parameters"]["b"]["se_status"] == "not_identified"
+    assert r["parameters"]["a"]["se_status"] == "ok"
+    assert r["rank"] == 1
+
+
+def test_failed_model_region_is_penalised_not_fatal():
+    def fragile(p):
+        y = p["a"] ** 2
+        return {"y": np.where(p["a"] > 3.0, np.nan, y)}
+
+    r = calibrate(fragile, [Parameter("a", 0.5, 10.0)], [Target("y", 4.0)], n_starts=4)
+    assert r["parameters"]["a"]["value"] == pytest.approx(2.0, rel=1e-8)
+    assert not r["targets"]["y"]["penalised"]
+
+
+def test_fixed_inputs_and_initial_start():
+    seen = {}
+
+    def model(p):
+        seen.update({k: np.asarray(v).shape for k, v in p.items()})
+        return {"y": p["a"] * p["scale"]}
+
+    r = calibrate(
+        model, [Parameter("a", 0.1, 10.0, initial=1.0)], [Target("y", 6.0)], fixed={"scale": 3.0}
+    )
+    assert r["parameters"]["a"]["value"] == pytest.approx(2.0)
+    assert "scale" in seen and r["fixed"] == {"scale": 3.0}
+    assert len(r["starts"]) == 8 + 1  # LHS starts + the initial point
+
+
+def test_joint_shared_and_per_group_parameters():
+    def make(k):
+        return lambda p: {"f": p["a"] * k, "g": p["a"] * p["c"]}
+
+    models = {"one": make(1.0), "two": make(2.0)}
+    targets = {
+        "one": [Target("f", 2.0), Target("g", 2.0)],
+        "two": [Target("f", 4.0), Target("g", 6.0)],
+    }
+    params = [Parameter("a", 0.1, 10.0), Parameter("c", 0.1, 10.0)]
+    r = calibrate_joint(models, params, targets, per_group=["c"], n_starts=3)
+    assert set(r["parameters"]) == {"a", "c[one]", "c[two]"}
+    assert r["parameters"]["a"]["value"] == pytest.approx(2.0)
+    assert r["parameters"]["c[one]"]["value"] == pytest.approx(1.0)
+    assert r["parameters"]["c[two]"]["value"] == pytest.approx(3.0)
+    assert set(r["by_group"]) == {"one", "two"} and "f" in r["by_group"]["two"]
+    json.dumps(r, allow_nan=False)
+
+
+def test_verdict_quantifies_joint_misfit():
+    # one shared scale k: f_g = k * size_g; reported sizes imply k = 1 and k = 4
+    models = {g: (lambda s: lambda p: {"frequency": p["k"] * s})(s) for g, s in [("x", 1), ("y", 1)]}
+    targets = {"x": [Target("frequency", 1.0)], "y": [Target("frequency", 4.0)]}
+    joint = calibrate_joint(models, [Parameter("k", 0.1, 10.0)], targets, n_starts=2)
+    per = {
+        g: calibrate(models[g], [Parameter("k", 0.1, 10.0)], targets[g], n_starts=2)
+        for g in models
+    }
+    v = consistency_verdict(joint, per, parameter="k")
+    # log-space optimum: k = 2, ratios 2 and 0.5, factor 2 off for both
+    assert v["frequency_ratio_model_over_reported"]["x"] == pytest.approx(2.0, rel=1e-6)
+    assert v["frequency_ratio_model_over_reported"]["y"] == pytest.approx(0.5, rel=1e-6)
+    assert v["max_factor_off"] == pytest.approx(2.0, rel=1e-6)
+    assert not v["consistent_within_10pct"]
+    assert "y/frequency" in v["pulls"]["k"]["up"] and "x/frequency" in v["pulls"]["k"]["down"]
+    assert v["k_per_group"] == pytest.approx({"x": 1.0, "y": 4.0})
+    assert v["joint_cost_minus_sum_per_group"] == pytest.approx(math.log(2) ** 2)
+    json.dumps(v, allow_nan=False)
+
+
+@pytest.mark.parametrize(
+    ("factory", "match"),
+    [
+        (lambda: Parameter("a", 0.0, 1.0), "lower must be > 0 for scale='log'"),
+        (lambda: Parameter("a", 2.0, 1.0), "lower < upper"),
+        (lambda: Parameter("a", 1.0, 2.0, "exp"), "scale"),
+        (lambda: Parameter("a", 1.0, 2.0, initial=3.0), "initial"),
+        (lambda: Target("y", 0.0), "!= 0"),
+        (lambda: Target("y", -1.0), "kind='relative'"),
+        (lambda: Target("y", 1.0, weight=-1.0), "weight"),
+    ],
+)
+def test_bad_specs(factory, match):
+    with pytest.raises(ValueError, match=match):
+        factory()
+
+
+def test_bad_calls():
+    p = [Parameter("a", 0.1, 10.0)]
+    with pytest.raises(ValueError, match="no output 'y'"):
+        calibrate(lambda q: {"z": q["a"]}, p, [Target("y", 1.0)])
+    with pytest.raises(ValueError, match="both fitted and fixed"):
+        calibrate(lambda q: {"y": q["a"]}, p, [Target("y", 1.0)], fixed={"a": 1.0})
+    with pytest.raises(ValueError, match="n_starts"):
+        calibrate(lambda q: {"y": q["a"]}, p, [Target("y", 1.0)], n_starts=0)

@@ -1,0 +1,210 @@
+"""Unit tests of ipmc.sensitivity on analytic models (closed-form indices)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy import stats
+
+from ipmc.sensitivity import (
+    compare,
+    evaluate,
+    make_problem,
+    morris,
+    sensitivity_map,
+    sobol_indices,
+)
+
+COEF = {"a": 1.0, "b": 2.0, "c": 0.0}
+PROBLEM = make_problem({"a": (0.0, 1.0), "b": (0.0, 1.0), "c": (0.0, 1.0)})
+
+
+def linear(p):
+    y = sum(COEF[k] * p[k] for k in COEF)
+    return {"y": y, "z": p["a"] - p["b"]}
+
+
+def test_linear_additive_indices():
+    # additive model, equal input variances: S1 = ST = a_i^2 / sum a^2 = 0.2, 0.8, 0
+    ds = sobol_indices(linear, PROBLEM, 2**10, seed=1, targets=["y"])
+    assert ds["S1"].dims == ("target", "input")
+    np.testing.assert_allclose(ds["S1"].sel(target="y"), [0.2, 0.8, 0.0], atol=0.03)
+    np.testing.assert_allclose(ds["ST"].sel(target="y"), [0.2, 0.8, 0.0], atol=0.03)
+    assert ds["status"].sel(target="y") == "ok"
+    assert ds.attrs["n_evaluations"] == 2**10 * 5
+    assert ds["S1"].attrs["units"] == "1"
+
+
+def test_all_targets_by_default_and_seed_reproducible():
+    a = sobol_indices(linear, PROBLEM, 2**8, seed=3)
+    b = sobol_indices(linear, PROBLEM, 2**8, seed=3)
+    assert list(a["target"].values) == ["y", "z"]
+    xr.testing.assert_identical(a, b)
+
+
+def test_transform_maps_unit_cube_to_distributions():
+    # normal inputs through the inverse CDF: y = a + 2 b with sd(a) = 1, sd(b) = 0.25
+    # => variances 1 and 0.25: S_a = 0.8, S_b = 0.2
+    def transform(u):
+        return {
+            "a": stats.norm.ppf(u[:, 0]),
+            "b": stats.norm.ppf(u[:, 1], scale=0.25),
+            "c": u[:, 2],
+        }
+
+    ds = sobol_indices(linear, PROBLEM, 2**11, seed=0, transform=transform, targets=["y"])
+    np.testing.assert_allclose(ds["ST"].sel(target="y"), [0.8, 0.2, 0.0], atol=0.04)
+
+
+def test_second_order():
+    def product(p):
+        return {"y": (p["a"] - 0.5) * (p["b"] - 0.5)}
+
+    ds = sobol_indices(product, PROBLEM, 2**10, seed=0, calc_second_order=True)
+    # pure interaction: S1 = 0, S2(a, b) = 1
+    np.testing.assert_allclose(ds["S1"].sel(target="y"), 0.0, atol=0.05)
+    assert abs(float(ds["S2"].sel(target="y", input="a", input_2="b")) - 1.0) < 0.1
+
+
+def _failing(p):
+    y = p["a"] + 2 * p["b"]
+    return {"y": np.where(p["a"] > 0.9, np.nan, y)}
+
+
+def test_nonfinite_policy_nan():
+    ds = sobol_indices(_failing, PROBLEM, 2**8, seed=0)
+    assert np.isnan(ds["S1"]).all() and np.isnan(ds["ST_conf"]).all()
+    assert int(ds["n_nonfinite"].sel(target="y")) > 0
+    assert ds["status"].sel(target="y") == "nonfinite"
+
+
+def test_nonfinite_policy_drop_blocks_keeps_structure():
+    ds = sobol_indices(_failing, PROBLEM, 2**10, seed=0, nonfinite="drop_blocks")
+    dropped = int(ds["n_dropped_blocks"].sel(target="y"))
+    # a block fails when A or B or an AB row has a > 0.9: about 1 - 0.9^2 of the blocks
+    assert 0.12 * 2**10 < dropped < 0.26 * 2**10
+    assert ds["status"].sel(target="y") == "dropped_blocks"
+    assert np.isfinite(ds["ST"]).all()
+    # conditional on a <= 0.9 the variances are 0.81/12 and 4/12: S_a ~ 0.17
+    assert abs(float(ds["ST"].sel(target="y", input="a")) - 0.81 / 4.81) < 0.05
+
+
+def test_constant_output_is_flagged():
+    ds = sobol_indices(lambda p: {"y": np.ones_like(p["a"])}, PROBLEM, 2**6, seed=0)
+    assert ds["status"].sel(target="y") == "constant"
+    assert np.isnan(ds["S1"]).all()
+
+
+def test_chunked_evaluation_matches():
+    calls = []
+
+    def counted(p):
+        calls.append(len(p["a"]))
+        return linear(p)
+
+    a = sobol_indices(counted, PROBLEM, 2**8, seed=2)
+    assert calls == [2**8 * 5]
+    calls.clear()
+    b = sobol_indices(counted, PROBLEM, 2**8, seed=2, chunk_size=300)
+    assert max(calls) == 300 and sum(calls) == 2**8 * 5
+    xr.testing.assert_allclose(a, b)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"n_base": 1000}, "n_base must be a power of 2"),
+        ({"n_base": 1}, "n_base"),
+        ({"nonfinite": "drop"}, "nonfinite"),
+        ({"conf_level": 1.5}, "conf_level"),
+        ({"seed": -1}, "seed"),
+        ({"targets": ["nope"]}, "no target 'nope'"),
+    ],
+)
+def test_bad_arguments(kwargs, match):
+    args = {"n_base": 2**6, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        sobol_indices(linear, PROBLEM, **args)
+
+
+def test_bad_problem():
+    with pytest.raises(ValueError, match="bounds of input 'a'"):
+        make_problem({"a": (1.0, 0.0)})
+    with pytest.raises(ValueError, match="names"):
+        sobol_indices(linear, {"bounds": [[0, 1]]}, 2**4)
+
+
+def test_morris_linear_exact():
+    # elementary effect of a_i x_i per unit-cube step is exactly a_i (range 1): mu* = |a_i|
+    ds = morris(linear, PROBLEM, 20, seed=0, targets=["y"])
+    np.testing.assert_allclose(ds["mu_star"].sel(target="y"), [1.0, 2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(ds["sigma"].sel(target="y"), 0.0, atol=1e-12)
+    np.testing.assert_allclose(ds["mu_star_normalized"].sel(target="y"), [0.5, 1.0, 0.0])
+    assert ds.attrs["n_evaluations"] == 20 * 4
+
+
+def test_morris_drops_failed_trajectories():
+    ds = morris(_failing, PROBLEM, 40, seed=0, nonfinite="drop_blocks")
+    assert int(ds["n_dropped_trajectories"].sel(target="y")) > 0
+    np.testing.assert_allclose(ds["mu_star"].sel(target="y"), [1.0, 2.0, 0.0], atol=1e-12)
+    assert np.isnan(morris(_failing, PROBLEM, 40, seed=0)["mu_star"]).all()
+
+
+def _fake(s1, conf):
+    dims = ("target", "input")
+    arr = np.array([s1])
+    c = np.full_like(arr, conf)
+    return xr.Dataset(
+        {"S1": (dims, arr), "S1_conf": (dims, c), "ST": (dims, arr), "ST_conf": (dims, c)},
+        coords={"target": ["y"], "input": ["a", "b"]},
+    )
+
+
+def test_compare_flags_disjoint_intervals_only():
+    direct = _fake([0.50, 0.20], 0.02)
+    surrogate = _fake([0.53, 0.30], 0.02)  # a: |0.03| <= 0.04 agrees; b: 0.10 > 0.04
+    table = compare(direct, surrogate)
+    assert table["disagree"].dims == ("target", "input", "index")
+    assert table["disagree"].sel(input="a").values.tolist() == [[False, False]]
+    assert table["disagree"].sel(input="b").values.tolist() == [[True, True]]
+    assert int(table["n_disagree"].sel(target="y")) == 2
+    np.testing.assert_allclose(table["difference"].sel(input="b"), -0.10)
+
+
+def test_compare_rejects_mismatched_inputs():
+    other = _fake([0.5, 0.2], 0.01).assign_coords(input=["a", "c"])
+    with pytest.raises(ValueError, match="different inputs"):
+        compare(_fake([0.5, 0.2], 0.01), other)
+
+
+def test_sensitivity_map_batched_and_analytic():
+    calls = []
+
+    def model(p):
+        calls.append({k: np.shape(v) for k, v in p.items()})
+        # y = v * a + s * b: ST_a = v^2 / (v^2 + s^2) (equal input variances)
+        return {"y": p["voltage"] * p["a"] + p["speed"] * p["b"] + 0 * p["c"]}
+
+    volts, speeds = [1.0, 2.0, 3.0], [1.0, 4.0]
+    ds = sensitivity_map(
+        model, PROBLEM, {"voltage": volts, "speed": speeds}, 2**10, target="y", seed=0
+    )
+    assert len(calls) == 1
+    assert calls[0]["a"] == (2**10 * 5, 1, 1) and calls[0]["voltage"] == (1, 3, 1)
+    assert ds["ST"].dims == ("input", "voltage", "speed")
+    v = np.array(volts)[:, None]
+    s = np.array(speeds)[None, :]
+    np.testing.assert_allclose(ds["ST"].sel(input="a"), v**2 / (v**2 + s**2), atol=0.04)
+    np.testing.assert_allclose(ds["ST"].sel(input="c"), 0.0, atol=1e-12)
+    assert (ds["status"] == "ok").all()
+
+
+def test_sensitivity_map_rejects_grid_clash():
+    with pytest.raises(ValueError, match="also uncertain inputs"):
+        sensitivity_map(linear, PROBLEM, {"a": [1.0]}, 2**4, target="y")
+
+
+def test_evaluate_broadcasts_scalar_outputs():
+    out = evaluate(lambda p: {"k": 1.0, "y": p["a"]}, {"a": np.arange(4.0)})
+    np.testing.assert_array_equal(out["k"], np.ones(4))

@@ -1,0 +1,21 @@
+# Local runs on a 2-core workstation:
+#   snakemake --workflow-profile workflow/profiles/default
+# (Snakemake finds `profiles/default` next to the Snakefile by itself; this one lives under
+# workflow/, so name it.) Threads and resources live here, not in config/config.yaml.
+cores: 2
+printshellcmds: true
+show-failed-logs: true
+# A run killed mid-way leaves its running jobs marked incomplete: recompute those, keep the rest.
+rerun-incomplete: true
+latency-wait: 5
+default-resources:
+  mem_mb: 1000
+  runtime: 10
+set-threads:
+  solve_frequency_response: 1
+  solve_operating_grid: 1
+  solve_material_sweeps: 1
+  solve_monte_carlo: 1
+  merge_frequency_response: 1
+  merge_sweep: 1
+  merge_monte_carlo: 1

@@ -1,0 +1,33 @@
+# Stage `montecarlo`: sampled uncertain inputs on a grid of operating conditions.
+
+
+rule solve_monte_carlo:
+    output:
+        SHARD,
+    log:
+        "results/logs/solve_monte_carlo/{study}_{chunk}.log",
+    wildcard_constraints:
+        study=studies_of("monte_carlo"),
+        chunk=r"\d+",
+    group:
+        "solve"
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+        delay=DEBUG_DELAY_S,
+    script:
+        "../scripts/solve_chunk.py"
+
+
+rule merge_monte_carlo:
+    input:
+        study_shards,
+    output:
+        CUBE,
+    log:
+        "results/logs/merge_monte_carlo/{study}.log",
+    wildcard_constraints:
+        study=studies_of("monte_carlo"),
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+    script:
+        "../scripts/merge_cube.py"

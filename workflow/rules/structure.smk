@@ -1,0 +1,33 @@
+# Stage `structure`: the frequency_response studies (tip response vs drive frequency).
+
+
+rule solve_frequency_response:
+    output:
+        SHARD,
+    log:
+        "results/logs/solve_frequency_response/{study}_{chunk}.log",
+    wildcard_constraints:
+        study=studies_of("frequency_response"),
+        chunk=r"\d+",
+    group:
+        "solve"
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+        delay=DEBUG_DELAY_S,
+    script:
+        "../scripts/solve_chunk.py"
+
+
+rule merge_frequency_response:
+    input:
+        study_shards,
+    output:
+        CUBE,
+    log:
+        "results/logs/merge_frequency_response/{study}.log",
+    wildcard_constraints:
+        study=studies_of("frequency_response"),
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+    script:
+        "../scripts/merge_cube.py"

@@ -1,0 +1,50 @@
+# Stage `sweep`: grid studies, operating_grid and material_sweeps.
+
+
+rule solve_operating_grid:
+    output:
+        SHARD,
+    log:
+        "results/logs/solve_operating_grid/{study}_{chunk}.log",
+    wildcard_constraints:
+        study=studies_of("operating_grid"),
+        chunk=r"\d+",
+    group:
+        "solve"
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+        delay=DEBUG_DELAY_S,
+    script:
+        "../scripts/solve_chunk.py"
+
+
+rule solve_material_sweeps:
+    output:
+        SHARD,
+    log:
+        "results/logs/solve_material_sweeps/{study}_{chunk}.log",
+    wildcard_constraints:
+        study=studies_of("material_sweeps"),
+        chunk=r"\d+",
+    group:
+        "solve"
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+        delay=DEBUG_DELAY_S,
+    script:
+        "../scripts/solve_chunk.py"
+
+
+rule merge_sweep:
+    input:
+        study_shards,
+    output:
+        CUBE,
+    log:
+        "results/logs/merge_sweep/{study}.log",
+    wildcard_constraints:
+        study=studies_of("operating_grid", "material_sweeps"),
+    params:
+        spec=lambda wildcards: spec(wildcards.study),
+    script:
+        "../scripts/merge_cube.py"

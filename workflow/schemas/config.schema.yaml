@@ -1,0 +1,543 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: IPMC flapping-wing study pipeline configuration
+description: >
+  Strict schema of config/config.yaml. Every object refuses unknown keys. Units: SI, except
+  angles in degrees [deg]. Checks that JSON schema cannot express (min <= max, whole number of
+  steps, Sobol sample counts, cross-references between keys) live in ipmc/config.py and run at
+  parse time with this schema. A pipeline stage adds one top-level property here and its
+  definitions under $defs (a section per stage, marked below).
+type: object
+additionalProperties: false
+required: [studies]
+properties:
+  model:
+    $ref: "#/$defs/model"
+    default: {}
+  execution:
+    $ref: "#/$defs/execution"
+    default: {}
+  studies:
+    $ref: "#/$defs/studies"
+
+$defs:
+  # ------------------------------------------------------------------------------------------
+  # shared: the nominal model and execution knobs
+  # ------------------------------------------------------------------------------------------
+  model:
+    type: object
+    additionalProperties: false
+    description: nominal physics shared by every study (docs/model.md)
+    properties:
+      n_modes:
+        type: integer
+        minimum: 4
+        maximum: 50
+        default: 6
+        description: number of assumed clamped-free modes [1], 4 to 50 (model.md sec. 1 asks for >= 4)
+      n_phase:
+        type: integer
+        minimum: 8
+        maximum: 3600
+        default: 180
+        description: phases per flapping cycle for the cycle means [1], 8 to 3600
+      n_strips:
+        type: integer
+        minimum: 1
+        maximum: 500
+        default: 20
+        description: span strips of the `strip` method [1], 1 to 500
+      material:
+        $ref: "#/$defs/material"
+        default: {}
+      aero:
+        $ref: "#/$defs/aero"
+        default: {}
+
+  material:
+    type: object
+    additionalProperties: false
+    description: nominal IPMC material (ipmc.material.IPMC)
+    properties:
+      density:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 20000
+        default: 2000.0
+        description: IPMC mass density [kg/m^3], in (0, 20000]
+      youngs_modulus:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e+12
+        default: 4.546e+8
+        description: storage (Young's) modulus [Pa], in (0, 1e12]
+      loss_factor:
+        type: number
+        minimum: 0
+        maximum: 10
+        default: 0.045
+        description: hysteretic loss factor [1], in [0, 10]
+      strain_scale:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0e-5
+        description: scale k_d of the seed's strain coefficient [1], in (0, 1]
+      permittivity:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 3.0e-2
+        description: dielectric permittivity [F/m], in (0, 1000]
+
+  aero:
+    type: object
+    additionalProperties: false
+    description: nominal aerodynamic parameters (ipmc.aero.AeroParams), angles in degrees
+    properties:
+      air_density:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 1.225
+        description: air density [kg/m^3], in (0, 100]
+      zero_lift_angle:
+        type: number
+        minimum: -30
+        maximum: 30
+        default: 0.0
+        description: zero-lift angle alpha0 [deg], in [-30, 30]
+      suction_efficiency:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.98
+        description: leading-edge suction efficiency eta_s [1], in [0, 1]
+      friction:
+        anyOf:
+          - const: laminar
+          - type: number
+            minimum: 0
+            maximum: 1
+        default: laminar
+        description: skin-friction drag coefficient [1] - the string 'laminar' (Blasius flat plate) or a constant in [0, 1]
+      kinematic_viscosity:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e-2
+        default: 1.5e-5
+        description: kinematic viscosity of air [m^2/s], in (0, 1e-2]
+      moment_coefficient:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: 0.0
+        description: section moment coefficient about the aerodynamic centre Cmac [1], in [-1, 1]
+      stall_angle_max:
+        type: [number, "null"]
+        minimum: -90
+        maximum: 90
+        default: 13.0
+        description: upper stall angle of alpha_LE [deg], in [-90, 90]; null switches upper stall off
+      stall_angle_min:
+        type: [number, "null"]
+        minimum: -90
+        maximum: 90
+        default: null
+        description: lower stall angle of alpha_LE [deg], in [-90, 90]; null (default) switches lower stall off
+      crossflow_drag:
+        type: number
+        minimum: 0
+        maximum: 10
+        default: 1.98
+        description: cross-flow drag coefficient of the separated plate [1], in [0, 10]
+      exact_theodorsen:
+        type: boolean
+        default: false
+        description: true for the exact Theodorsen function, false for Scherer's rational form
+      finite_span:
+        type: boolean
+        default: true
+        description: apply Jones' finite-span factor and the downwash (false - 2-D section)
+
+  execution:
+    type: object
+    additionalProperties: false
+    description: knobs that change how jobs run, never what they compute (not part of config_sha256)
+    properties:
+      debug_delay_s:
+        type: number
+        minimum: 0
+        maximum: 60
+        default: 0.0
+        description: >
+          TEST AID ONLY [s], in [0, 60] - every chunk job sleeps this long before solving so
+          that tests/workflow/test_resume.py can kill a run in the middle of the fan-out. Keep 0.
+
+  # ------------------------------------------------------------------------------------------
+  # axes: {values: [...]}, {min, max, step} or {min, max, num[, scale]}
+  # ------------------------------------------------------------------------------------------
+  axis:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    description: >
+      an axis - either {values: [v1, v2, ...]} (strictly increasing), or {min, max, step}
+      (linear, both ends included, max - min a whole number of steps), or {min, max, num} with
+      optional scale linear (default) or log
+    properties:
+      values:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+        description: explicit, strictly increasing coordinate values
+      min:
+        type: number
+        description: first value of the axis
+      max:
+        type: number
+        description: last value of the axis, >= min
+      step:
+        type: number
+        exclusiveMinimum: 0
+        description: spacing of a linear axis, > 0
+      num:
+        type: integer
+        minimum: 1
+        maximum: 100000
+        description: number of values, 1 to 100000
+      scale:
+        enum: [linear, log]
+        description: spacing of a {min, max, num} axis - linear (default) or log (geometric)
+
+  voltage_axis:
+    description: drive-voltage amplitude axis [V], values in (0, 7] (EMI-Tf ionic-liquid IPMCs work up to 7 V, seed sec. 1)
+    allOf:
+      - $ref: "#/$defs/axis"
+      - properties:
+          min: {exclusiveMinimum: 0, maximum: 7, description: "first voltage [V], in (0, 7]"}
+          max: {exclusiveMinimum: 0, maximum: 7, description: "last voltage [V], in (0, 7]"}
+          values:
+            items: {exclusiveMinimum: 0, maximum: 7, description: "voltage [V], in (0, 7]"}
+
+  pitch_axis:
+    description: pitch angle of the flapping axis [deg], values in [-45, 45]
+    allOf:
+      - $ref: "#/$defs/axis"
+      - properties:
+          min: {minimum: -45, maximum: 45, description: "first pitch angle [deg], in [-45, 45]"}
+          max: {minimum: -45, maximum: 45, description: "last pitch angle [deg], in [-45, 45]"}
+          values:
+            items: {minimum: -45, maximum: 45, description: "pitch angle [deg], in [-45, 45]"}
+
+  speed_axis:
+    description: flight-speed axis [m/s], values in (0, 100]
+    allOf:
+      - $ref: "#/$defs/axis"
+      - properties:
+          min: {exclusiveMinimum: 0, maximum: 100, description: "first speed [m/s], in (0, 100]"}
+          max: {exclusiveMinimum: 0, maximum: 100, description: "last speed [m/s], in (0, 100]"}
+          values:
+            items: {exclusiveMinimum: 0, maximum: 100, description: "speed [m/s], in (0, 100]"}
+
+  frequency_axis:
+    description: drive-frequency axis [Hz], values in (0, 1000]
+    allOf:
+      - $ref: "#/$defs/axis"
+      - properties:
+          min: {exclusiveMinimum: 0, maximum: 1000, description: "first frequency [Hz], in (0, 1000]"}
+          max: {exclusiveMinimum: 0, maximum: 1000, description: "last frequency [Hz], in (0, 1000]"}
+          values:
+            items: {exclusiveMinimum: 0, maximum: 1000, description: "frequency [Hz], in (0, 1000]"}
+
+  factor_axis:
+    description: multiplier on a nominal value [1], values in (0, 100]
+    allOf:
+      - $ref: "#/$defs/axis"
+      - properties:
+          min: {exclusiveMinimum: 0, maximum: 100, description: "first factor [1], in (0, 100]"}
+          max: {exclusiveMinimum: 0, maximum: 100, description: "last factor [1], in (0, 100]"}
+          values:
+            items: {exclusiveMinimum: 0, maximum: 100, description: "factor [1], in (0, 100]"}
+
+  # ------------------------------------------------------------------------------------------
+  # stage `studies` (issue 5): named studies -> results/cubes/{name}.nc
+  # ------------------------------------------------------------------------------------------
+  studies:
+    type: object
+    minProperties: 1
+    description: named studies; a name (lower case, digits, '_') is the cube's file name results/cubes/{name}.nc
+    propertyNames:
+      pattern: "^[a-z][a-z0-9_]{0,63}$"
+      description: study name - lower-case letter, then lower-case letters, digits or '_' (at most 64)
+    additionalProperties:
+      $ref: "#/$defs/study"
+
+  study:
+    type: object
+    required: [kind]
+    description: a study; its `kind` selects the keys it takes (each kind's schema below is strict)
+    properties:
+      kind:
+        enum: [frequency_response, operating_grid, material_sweeps, monte_carlo]
+        description: what the study computes (one of frequency_response, operating_grid, material_sweeps, monte_carlo)
+    allOf:
+      - if: {properties: {kind: {const: frequency_response}}, required: [kind]}
+        then: {$ref: "#/$defs/frequency_response"}
+      - if: {properties: {kind: {const: operating_grid}}, required: [kind]}
+        then: {$ref: "#/$defs/operating_grid"}
+      - if: {properties: {kind: {const: material_sweeps}}, required: [kind]}
+        then: {$ref: "#/$defs/material_sweeps"}
+      - if: {properties: {kind: {const: monte_carlo}}, required: [kind]}
+        then: {$ref: "#/$defs/monte_carlo"}
+
+  enabled:
+    type: boolean
+    default: true
+    description: run this study (true) or skip it (false)
+
+  species_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
+      description: a wing of ipmc.geometry.SPECIES
+    description: wings to study (ipmc.geometry.SPECIES), no repeats
+
+  method_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      enum: [section75, strip]
+      description: section75 (the seed's 3/4-span section) or strip (elastic shape over strips)
+    description: aerodynamic integration methods, no repeats
+
+  chunk_size:
+    type: integer
+    minimum: 1
+    maximum: 10000000
+    description: design points per chunk job [1], 1 to 1e7; pick it so a job takes seconds to a minute
+
+  voltage:
+    type: number
+    exclusiveMinimum: 0
+    maximum: 7
+    description: drive-voltage amplitude [V], in (0, 7] (EMI-Tf IPMC limit, seed sec. 1)
+
+  pitch:
+    type: number
+    minimum: -45
+    maximum: 45
+    description: pitch angle of the flapping axis [deg], in [-45, 45]
+
+  parameter_name:
+    enum:
+      - density
+      - youngs_modulus
+      - loss_factor
+      - strain_scale
+      - permittivity
+      - length
+      - width
+      - thickness
+      - clamp_length
+      - suction_efficiency
+      - crossflow_drag
+      - air_density
+      - kinematic_viscosity
+    description: a model input that studies may vary (ipmc.design.PARAMETERS)
+
+  frequency_response:
+    type: object
+    additionalProperties: false
+    description: tip response vs drive frequency (the seed's Figs 4 and 8)
+    properties:
+      kind: {const: frequency_response}
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
+      voltage:
+        $ref: "#/$defs/voltage"
+        default: 1.0
+      frequency:
+        $ref: "#/$defs/frequency_axis"
+        default: {min: 0.5, max: 40.0, step: 0.025}
+      chunk_size:
+        $ref: "#/$defs/chunk_size"
+        default: 20000
+
+  operating_grid:
+    type: object
+    additionalProperties: false
+    description: every performance output on a species x method x voltage x pitch x speed grid
+    properties:
+      kind: {const: operating_grid}
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+      method:
+        $ref: "#/$defs/method_list"
+        default: [section75, strip]
+      voltage:
+        $ref: "#/$defs/voltage_axis"
+        default: {min: 0.5, max: 7.0, step: 0.5}
+      pitch:
+        $ref: "#/$defs/pitch_axis"
+        default: {min: 0.0, max: 15.0, step: 0.25}
+      speed:
+        $ref: "#/$defs/speed_axis"
+        default: {min: 1.0, max: 10.0, step: 0.1}
+      chunk_size:
+        $ref: "#/$defs/chunk_size"
+        default: 20000
+
+  material_sweeps:
+    type: object
+    additionalProperties: false
+    required: [parameters]
+    description: one-at-a-time and two-way sweeps of material and geometry about each species' nominal design
+    properties:
+      kind: {const: material_sweeps}
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+      method:
+        $ref: "#/$defs/method_list"
+        default: [section75, strip]
+      voltage:
+        $ref: "#/$defs/voltage"
+        default: 1.0
+      pitch:
+        $ref: "#/$defs/pitch"
+        default: 6.5
+      speed:
+        type: object
+        description: flight speed per species [m/s], each in (0, 100]; every studied species needs one
+        propertyNames:
+          enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
+          description: a wing of ipmc.geometry.SPECIES
+        additionalProperties:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 100
+          description: flight speed [m/s], in (0, 100]
+        default: {aeshna_multicolor: 7.1, anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}
+      parameters:
+        type: object
+        minProperties: 1
+        description: swept parameters, name -> {factor - axis of multipliers on the nominal} or {value - axis of values [SI]}
+        propertyNames: {$ref: "#/$defs/parameter_name"}
+        additionalProperties: {$ref: "#/$defs/sweep_setting"}
+      one_at_a_time:
+        type: array
+        uniqueItems: true
+        items: {$ref: "#/$defs/parameter_name"}
+        description: parameters swept one at a time (others nominal); default - every key of `parameters`
+      two_way:
+        type: array
+        default: []
+        description: pairs [a, b] of parameters swept on a full two-way grid (a varies slowest)
+        items:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {$ref: "#/$defs/parameter_name"}
+          description: a pair [a, b] of distinct keys of `parameters`
+      chunk_size:
+        $ref: "#/$defs/chunk_size"
+        default: 5000
+
+  sweep_setting:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    maxProperties: 1
+    description: exactly one of {factor - multipliers on the nominal [1]} or {value - absolute values in the parameter's SI unit}
+    properties:
+      factor: {$ref: "#/$defs/factor_axis"}
+      value: {$ref: "#/$defs/axis"}
+
+  monte_carlo:
+    type: object
+    additionalProperties: false
+    required: [parameters]
+    description: uncertain inputs sampled N times, each sample evaluated at every operating condition
+    properties:
+      kind: {const: monte_carlo}
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+      method:
+        $ref: "#/$defs/method_list"
+        default: [section75]
+      n_samples:
+        type: integer
+        minimum: 2
+        maximum: 1048576
+        default: 4096
+        description: number of samples N [1], 2 to 2^20 (a power of two for design sobol)
+      design:
+        enum: [random, lhs, sobol]
+        default: sobol
+        description: sampling design - random (numpy PCG64), lhs (Latin hypercube) or sobol (scrambled), scipy.stats.qmc
+      seed:
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+        default: 20240611
+        description: seed of the design's random generator [1], 0 to 2^32 - 1 (recorded in the cube)
+      voltage:
+        $ref: "#/$defs/voltage_axis"
+        default: {values: [1.0, 3.0, 5.0, 7.0]}
+      pitch:
+        $ref: "#/$defs/pitch_axis"
+        default: {values: [6.5]}
+      speed:
+        $ref: "#/$defs/speed_axis"
+        default: {values: [2.0, 4.0, 6.0, 8.0]}
+      parameters:
+        type: object
+        minProperties: 1
+        description: uncertain inputs, name -> distribution (independent marginals)
+        propertyNames: {$ref: "#/$defs/parameter_name"}
+        additionalProperties: {$ref: "#/$defs/distribution"}
+      chunk_size:
+        $ref: "#/$defs/chunk_size"
+        default: 50000
+
+  distribution:
+    type: object
+    additionalProperties: false
+    required: [distribution]
+    description: >
+      a marginal distribution - normal and lognormal take mean and cov; uniform takes lower
+      and upper; truncnorm takes mean, cov (of the parent normal), lower and upper
+    properties:
+      distribution:
+        enum: [normal, lognormal, uniform, truncnorm]
+        description: family of the marginal (normal, lognormal, uniform, truncnorm)
+      mean:
+        type: number
+        description: mean (of the parent normal for truncnorm), in the parameter's unit or [1] if relative
+      cov:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        description: coefficient of variation std/|mean| [1], in (0, 10]
+      lower:
+        type: number
+        description: lower bound (uniform, truncnorm), < upper
+      upper:
+        type: number
+        description: upper bound (uniform, truncnorm), > lower
+      relative:
+        type: boolean
+        default: true
+        description: true - the draw multiplies the nominal value (mean, lower, upper in [1]); false - the draw is the value itself (SI unit)
