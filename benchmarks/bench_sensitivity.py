@@ -1,17 +1,21 @@
 """Benchmark: Sobol analysis on the solver (N = 2^12) and on GP surrogates (N = 2^15).
 
-Issue #7's speed target: each of the two analyses, all three species x all targets, under
-2 minutes on this machine. The direct analysis evaluates ``N (D + 2)`` solver points per
-species in one batched :func:`ipmc.wing.performance` call (``calc_second_order=False``); the
-surrogate analysis evaluates ``N (D + 2)`` GP predictions per species and target. The GPs are
-fitted here on a small Latin-hypercube training set of solver runs (``--n-train``); their
-fitting time is reported separately and is not part of the surrogate-side Sobol time.
+Issue #7's speed target: each of the two analyses, all three species x all targets (lift,
+thrust, net lift of a pair), under 2 minutes on this machine.
 
-Inputs (D = 6, uniform, +-20 % about the model defaults, clamp length 0-2 mm): Young's modulus,
-loss factor, strain scale, density, thickness, clamp length; operating point: 1 V, pitch
-6.5 deg, each species at the seed's speed of maximum lift (model.md sec. 5).
+- Inputs: the uncertain inputs of the ``monte_carlo`` study of ``config/config.yaml`` (D = 8,
+  their marginals through :func:`ipmc.sensitivity.study_problem`), operating point 1 V, pitch
+  6.5 deg, each species at the seed's speed of maximum lift (model.md sec. 5).
+- Direct: ``N (D + 2)`` solver points per species in one batched
+  :func:`ipmc.wing.performance` evaluation (two calls: the suction efficiency is applied by
+  exact superposition, :data:`ipmc.sensitivity.LINEAR_AERO`).
+- Surrogate: one GP per species and target (:func:`ipmc.surrogate.fit`) on ``--n-train``
+  Latin-hypercube solver runs in the unit cube of the inputs' quantiles (so the surrogate's
+  bounds contain every Sobol point); ``N (D + 2)`` GP predictions per species and target.
+  The fitting time is reported separately and is not part of the surrogate-side Sobol time.
 
-Run: ``.venv/bin/python benchmarks/bench_sensitivity.py [--quick]``.
+Run: ``.venv/bin/python benchmarks/bench_sensitivity.py [--quick]``. Prints JSON and the total
+indices of both routes with the comparison flags.
 """
 
 from __future__ import annotations
@@ -19,63 +23,75 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
+import yaml
 from scipy.stats import qmc
 
 from ipmc import surrogate
+from ipmc.config import check_config, study_spec
 from ipmc.geometry import SPECIES
 from ipmc.sensitivity import (
     PERFORMANCE_TARGETS,
+    compare,
     make_problem,
     performance_model,
     sobol_indices,
+    study_problem,
     surrogate_model,
 )
 
+ROOT = Path(__file__).resolve().parents[1]
 SPEED = {"aeshna_multicolor": 7.1, "anax_parthenope_julius": 5.1, "sympetrum_frequens": 4.0}
 PITCH = np.radians(6.5)
-BOUNDS = {
-    "youngs_modulus": (0.8 * 4.546e8, 1.2 * 4.546e8),
-    "loss_factor": (0.8 * 0.045, 1.2 * 0.045),
-    "strain_scale": (0.8e-5, 1.2e-5),
-    "density": (1600.0, 2400.0),
-    "thickness": (0.24e-3, 0.36e-3),
-    "clamp_length": (0.0, 2e-3),
-}
 
 
-def _direct(n_base: int) -> tuple[float, dict]:
-    problem = make_problem(BOUNDS)
+def _spec():
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    config = check_config(config, ROOT / "workflow/schemas/config.schema.yaml")
+    return study_spec(config, "monte_carlo")
+
+
+def _solver(spec, species):
+    problem, transform = study_problem(spec, species)
+    model = performance_model(SPECIES[species], pitch=PITCH, speed=SPEED[species])
+    return problem, transform, model
+
+
+def _direct(spec, n_base):
     t0 = time.perf_counter()
     out = {}
-    for s, speed in SPEED.items():
-        model = performance_model(SPECIES[s], pitch=PITCH, speed=speed)
-        out[s] = sobol_indices(model, problem, n_base, seed=0)
+    for s in SPEED:
+        problem, transform, model = _solver(spec, s)
+        out[s] = sobol_indices(model, problem, n_base, seed=0, transform=transform)
     return time.perf_counter() - t0, out
 
 
-def _fit_surrogates(n_train: int) -> tuple[float, dict]:
+def _fit(spec, n_train):
     t0 = time.perf_counter()
-    names = list(BOUNDS)
-    lo = np.array([BOUNDS[n][0] for n in names])
-    hi = np.array([BOUNDS[n][1] for n in names])
-    x = lo + qmc.LatinHypercube(d=len(names), seed=1).random(n_train) * (hi - lo)
-    inputs = {n: x[:, j] for j, n in enumerate(names)}
     fitted = {}
-    for s, speed in SPEED.items():
-        y = performance_model(SPECIES[s], pitch=PITCH, speed=speed)(inputs)
+    for s in SPEED:
+        problem, transform, model = _solver(spec, s)
+        names = problem["names"]
+        u = qmc.LatinHypercube(d=len(names), seed=1).random(n_train)
+        y = model(transform(u))
+        x = {n: u[:, j] for j, n in enumerate(names)}
+        unit = {n: (0.0, 1.0) for n in names}
         fitted[s] = {
-            t: surrogate.fit(inputs, y[t], name=t, bounds=BOUNDS, n_restarts=1)
+            t: surrogate.fit(x, y[t], name=t, bounds=unit, n_restarts=1)
             for t in PERFORMANCE_TARGETS
         }
     return time.perf_counter() - t0, fitted
 
 
-def _surrogate(fitted: dict, n_base: int) -> tuple[float, dict]:
-    problem = make_problem(BOUNDS)
+def _surrogate(spec, fitted, n_base):
     t0 = time.perf_counter()
-    out = {s: sobol_indices(surrogate_model(fitted[s]), problem, n_base, seed=0) for s in fitted}
+    out = {}
+    for s in SPEED:
+        names = _solver(spec, s)[0]["names"]
+        unit = make_problem({n: (0.0, 1.0) for n in names})  # the GP's inputs are the u's
+        out[s] = sobol_indices(surrogate_model(fitted[s]), unit, n_base, seed=0)
     return time.perf_counter() - t0, out
 
 
@@ -88,11 +104,13 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     if args.quick:
         args.n_direct, args.n_surrogate, args.n_train = 2**8, 2**10, 64
-    d = len(BOUNDS)
-    t_direct, direct = _direct(args.n_direct)
-    t_fit, fitted = _fit_surrogates(args.n_train)
-    t_sur, sur = _surrogate(fitted, args.n_surrogate)
+    spec = _spec()
+    d = len(spec["parameters"])
+    t_direct, direct = _direct(spec, args.n_direct)
+    t_fit, fitted = _fit(spec, args.n_train)
+    t_sur, sur = _surrogate(spec, fitted, args.n_surrogate)
     result = {
+        "inputs": list(spec["parameters"]),
         "direct": {
             "n_base": args.n_direct,
             "evaluations_per_species": args.n_direct * (d + 2),
@@ -109,9 +127,11 @@ def main(argv=None) -> dict:
     }
     print(json.dumps(result, indent=2))
     for s in SPEED:
-        print(f"\n{s}: ST direct | surrogate")
+        table = compare(direct[s], sur[s])
+        print(f"\n{s}: ST direct, ST surrogate, disagreements per target")
         print(direct[s]["ST"].round(3).to_pandas().to_string())
         print(sur[s]["ST"].round(3).to_pandas().to_string())
+        print(table["n_disagree"].to_pandas().to_string())
     return result
 
 

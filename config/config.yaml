@@ -11,7 +11,8 @@
 #   {min: a, max: b, num: n}       n values, `scale: linear` (default) or `scale: log`
 #
 # Each entry of `studies` is one cube, results/cubes/{name}.nc; its `kind` says what it
-# computes. Add a study by adding an entry (any name, any kind); `enabled: false` skips one.
+# computes. Add a study by adding an entry (any name, any kind); `enabled: false` leaves it
+# out of `snakemake` (all), but `snakemake results/cubes/{name}.nc` still builds it.
 
 # ------------------------------------------------------------------------------------------
 # The nominal model shared by every study (docs/model.md). Studies vary inputs around it.
@@ -70,7 +71,7 @@ studies:
     voltage: {min: 0.5, max: 7.0, step: 0.5}    # [V] 14 values; EMI-Tf IPMCs work up to 7 V
     pitch: {min: 0.0, max: 15.0, step: 0.25}    # [deg] 61 values
     speed: {min: 1.0, max: 10.0, step: 0.1}     # [m/s] 91 values
-    chunk_size: 24000                           # [points/job] 466284 points: 20 jobs
+    chunk_size: 48000                           # [points/job] 466284 points: 10 jobs
 
   # One-at-a-time and two-way sweeps about each species' nominal design, at the seed's
   # operating condition: pitch 6.5 deg (its cruise choice, seed sec. 5), 1 V, and per species
@@ -101,7 +102,7 @@ studies:
       - [youngs_modulus, thickness]   # stiffness EI ~ Y h^3 against the actuation moment
       - [length, width]               # planform: frequency ~ 1/L^2, aspect ratio 2 L / b
       - [strain_scale, loss_factor]   # actuation against damping at resonance
-    chunk_size: 4000                # [points/job] 3 x 2 x 2100 cases = 12600 points: 4 jobs
+    chunk_size: 4000                # [points/job] 3 x 2 x 2096 cases = 12576 points: 4 jobs
 
   # Uncertainty propagation: N samples of uncertain inputs (independent marginals) on a small
   # voltage x speed grid. Relative draws multiply the nominal (so mean 1.0); absolute draws
@@ -136,4 +137,4 @@ studies:
       length: {distribution: normal, mean: 1.0, cov: 0.01}
       width: {distribution: normal, mean: 1.0, cov: 0.01}
       suction_efficiency: {distribution: uniform, lower: 0.5, upper: 1.0, relative: false}
-    chunk_size: 16384               # [points/job] 3 x 2 x 4096 x 16 = 393216 points: 24 jobs
+    chunk_size: 32768               # [points/job] 3 x 2 x 4096 x 16 = 393216 points: 12 jobs

@@ -36,7 +36,7 @@ studies:
     species: [sympetrum_frequens, validation_beam]
     voltage: 1.0                                # [V]
     frequency: {min: 2.0, max: 30.0, step: 2.0}   # [Hz] 15 values
-    chunk_size: 20                              # [points/job] 30 points: 2 jobs
+    chunk_size: 100                             # [points/job] 30 points: 1 job
 
   operating_grid:
     kind: operating_grid

@@ -262,6 +262,20 @@ def _angle_factors(*, speed, chord, f, g_over_k, jones, downwash, mean_pitch):
     return a_v, a_a, mean_pitch - downwash
 
 
+def _mean_product(x, y, axis):
+    """``mean(x * y, axis, keepdims=True)`` without the product array when the axes are the
+    trailing ones of two equal-shape arrays (one matrix product per leading index)."""
+    x, y = np.asarray(x), np.asarray(y)
+    axes = tuple(sorted(a % x.ndim for a in np.atleast_1d(axis))) if x.ndim else ()
+    trailing = axes == tuple(range(x.ndim - len(axes), x.ndim))
+    if x.shape != y.shape or not axes or not trailing:
+        return np.mean(x * y, axis=axis, keepdims=True)
+    lead = x.shape[: x.ndim - len(axes)]
+    count = math.prod(x.shape[x.ndim - len(axes) :])
+    dot = np.reshape(x, (*lead, 1, count)) @ np.reshape(y, (*lead, count, 1))
+    return np.reshape(dot, (*lead, *([1] * len(axes)))) / count
+
+
 def _strip_kernel(
     *,
     speed,
@@ -390,11 +404,13 @@ def _strip_kernel(
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
     vn_mid = hd_n if thd is None else hd_n + (0.5 * c) * thd
 
-    # input power, attached: DeLaurier eq. (21)
+    # input power, attached: DeLaurier eq. (21). Without pitch rate and with q = 0 it is
+    # dN hd in both flow states (eq. 22 too), so it is formed once dN is final.
+    power_is_normal_times_hd = thd is None and sin_q is None
     if thd is None:
         normal = n_circ
         normal += n_app
-        power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
+        power = None if power_is_normal_times_hd else np.multiply(normal, hd_n, out=g)
     else:
         power = np.multiply(n_app, vn_mid, out=new())
         power += n_circ * (hd_n + (0.25 * c) * thd)
@@ -410,35 +426,46 @@ def _strip_kernel(
 
     if not attached.all():
         # separated flow, DeLaurier eqs (17)-(20), (22), evaluated where it applies only
-        mask = ~attached
+        flat = np.flatnonzero(~attached)
+        where = np.unravel_index(flat, shape) if shape else ()
 
         def pick(a):
-            return np.broadcast_to(a, shape)[mask]
+            # the entries of a (broadcast to `shape`) where the flow separates; length-1 axes
+            # are indexed with 0 so that per-point arrays gather without broadcasting
+            a = np.asarray(a)
+            if a.shape == shape and a.flags.c_contiguous:
+                return a.reshape(-1)[flat]
+            a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape)
+            return a[tuple(0 if n == 1 else i for i, n in zip(where, a.shape, strict=True))]
 
         vn_s = pick(vn_mid) + pick(u * sin_pitch)
         vx_s = pick(vx)
         v_hat = np.sqrt(vx_s * vx_s + vn_s * vn_s)
-        n_app_s = 0.5 * n_app[mask]
+        n_app_s = 0.5 * n_app.reshape(-1)[flat]
         n_sep = pick((0.5 * rho * params.crossflow_drag) * c) * v_hat * vn_s + n_app_s
-        normal[mask] = n_sep
-        chord_force[mask] = 0.0
-        power[mask] = n_sep * pick(vn_mid)
-        n_app[mask] = n_app_s
+        normal.reshape(-1)[flat] = n_sep
+        chord_force.reshape(-1)[flat] = 0.0
+        if power is not None:
+            power.reshape(-1)[flat] = n_sep * pick(vn_mid)
+        n_app.reshape(-1)[flat] = n_app_s
 
     if mean_axis is not None:  # seed eqs 35-37 on the cycle (and span) means
-        n_m, c_m, p_m, a_m = (
-            np.mean(a, axis=mean_axis, keepdims=True)
-            for a in (normal, chord_force, power, attached)
+        n_m, c_m, a_m = (
+            np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force, attached)
         )
+        if power is None:
+            p_m = _mean_product(normal, hd_n, mean_axis)
+        else:
+            p_m = np.mean(power, axis=mean_axis, keepdims=True)
         if lift_weight is None:
             n_w, c_w = n_m, c_m
         else:
-            n_w = np.mean(np.multiply(normal, lift_weight, out=normal), mean_axis, keepdims=True)
-            c_w = np.mean(
-                np.multiply(chord_force, lift_weight, out=chord_force), mean_axis, keepdims=True
-            )
+            n_w = _mean_product(normal, lift_weight, mean_axis)
+            c_w = _mean_product(chord_force, lift_weight, mean_axis)
         return n_w * cos_pitch + c_w * sin_pitch, c_m * cos_pitch - n_m * sin_pitch, p_m, a_m
 
+    if power is None:
+        power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
     # seed eqs 35-36
     lift = normal * cos_pitch + chord_force * sin_pitch
     thrust = chord_force * cos_pitch - normal * sin_pitch

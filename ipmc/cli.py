@@ -130,6 +130,131 @@ def cmd_peak(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# performance (ipmc.wing)
+
+
+def _finite_or_none(value):
+    """A float, or None for NaN (JSON null: e.g. the efficiency where it is undefined)."""
+    value = float(value)
+    return None if np.isnan(value) else value
+
+
+def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
+    from ipmc.wing import METHODS
+
+    parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
+    parser.add_argument("--voltage", type=float, default=1.0, help="voltage amplitude [V]")
+    parser.add_argument(
+        "--pitch", type=float, required=True, help="pitch angle of the flapping axis [deg]"
+    )
+    parser.add_argument("--speed", type=float, required=True, help="flight speed [m/s]")
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default="section75",
+        help="span integration (default: %(default)s)",
+    )
+    parser.add_argument("--n-phase", type=int, default=180, help="phases per flapping cycle")
+    parser.add_argument("--n-strips", type=int, default=20, help="strips for --method strip")
+    parser.add_argument(
+        "--n-modes", type=int, default=DEFAULT_N_MODES, help="number of assumed modes"
+    )
+    _add_json_flag(parser)
+
+
+def cmd_performance(args: argparse.Namespace) -> int:
+    """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
+    from ipmc.wing import performance
+
+    result = performance(
+        SPECIES[args.species],
+        IPMC(),
+        pitch=units.deg_to_rad(args.pitch),
+        speed=args.speed,
+        voltage=args.voltage,
+        method=args.method,
+        n_phase=args.n_phase,
+        n_strips=args.n_strips,
+        n_modes=args.n_modes,
+    )
+    lift = float(result.lift)
+    payload = {
+        "species": args.species,
+        "voltage_v": args.voltage,
+        "pitch_deg": args.pitch,
+        "speed_m_s": args.speed,
+        "method": args.method,
+        "operating_frequency_hz": float(result.frequency),
+        "flapping_angle_deg": float(units.rad_to_deg(result.flapping_angle)),
+        "lift_n": lift,
+        "lift_gf": float(units.newton_to_gram_force(lift)),
+        "thrust_n": float(result.thrust),
+        "power_w": float(result.power),
+        "efficiency": _finite_or_none(result.efficiency),
+        "wing_mass_kg": float(result.wing_mass),
+        "net_lift_pair_gf": float(units.newton_to_gram_force(result.net_lift_pair)),
+        "attached_fraction": float(result.attached_fraction),
+    }
+    efficiency = payload["efficiency"]
+    lines = [
+        f"species                 {args.species}",
+        f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
+        f"method                  {args.method}",
+        f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
+        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg",
+        f"mean lift (one wing)    {lift:.6g} N = {payload['lift_gf']:.4g} gf",
+        f"mean thrust (one wing)  {payload['thrust_n']:.6g} N",
+        f"mean power (one wing)   {payload['power_w']:.6g} W",
+        "efficiency              "
+        + ("n/a (thrust or power <= 0)" if efficiency is None else f"{efficiency:.4g}"),
+        f"wing mass               {payload['wing_mass_kg'] * 1e6:.4g} mg",
+        f"net lift of a pair      {payload['net_lift_pair_gf']:.4g} gf",
+        f"attached flow           {100 * payload['attached_fraction']:.3g} % of the cycle",
+    ]
+    emit(payload, lines, args.json)
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# reproduce (ipmc.reproduction)
+
+
+def _add_reproduce_arguments(parser: argparse.ArgumentParser) -> None:
+    from ipmc.wing import METHODS
+
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default="section75",
+        help="span integration (default: %(default)s)",
+    )
+    _add_json_flag(parser)
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """The seed's three-species comparison: every seed number beside the project's."""
+    from dataclasses import asdict
+
+    from ipmc.reproduction import NOTE_THRESHOLD, SweepSettings, format_table, reproduce
+
+    rows = reproduce(method=args.method)
+    payload = {
+        "method": args.method,
+        "note_threshold": NOTE_THRESHOLD,
+        "sweeps": asdict(SweepSettings()),
+        "rows": [{**row, "ratio": _finite_or_none(row["ratio"])} for row in rows],
+    }
+    lines = [
+        f"The seed's comparison (model.md sec. 5), method {args.method}, project defaults;",
+        f"a note explains every row that differs by more than {100 * NOTE_THRESHOLD:.0f} %.",
+        "",
+        *format_table(rows),
+    ]
+    emit(payload, lines, args.json)
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # registry and entry point
 
 
@@ -150,6 +275,18 @@ SUBCOMMANDS: tuple[Subcommand, ...] = (
         "first-mode resonance of a species' wing: frequency, tip deflection, flapping angle",
         _add_peak_arguments,
         cmd_peak,
+    ),
+    Subcommand(
+        "performance",
+        "cycle-mean lift, thrust, power and net lift of a species' wing (DeLaurier strip theory)",
+        _add_performance_arguments,
+        cmd_performance,
+    ),
+    Subcommand(
+        "reproduce",
+        "the seed's three-species comparison, every seed number beside the project's",
+        _add_reproduce_arguments,
+        cmd_reproduce,
     ),
 )
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import difflib
 import hashlib
+import itertools
 import json
 import math
 import re
@@ -33,6 +34,7 @@ __all__ = [
     "enabled_studies",
     "load_schema",
     "sha256_of",
+    "study_names",
     "study_spec",
     "validate_schema",
 ]
@@ -67,7 +69,10 @@ def load_schema(path: str | Path) -> dict:
 
 
 def _key_path(path) -> str:
-    return ".".join(str(p) for p in path) or "<top level>"
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text or "<top level>"
 
 
 def _short(value) -> str:
@@ -88,7 +93,7 @@ def _looks_numeric(value) -> bool:
 def _format_schema_error(error) -> str:
     where = _key_path(error.absolute_path)
     schema = error.schema if isinstance(error.schema, Mapping) else {}
-    allowed = schema.get("description", "")
+    allowed = " ".join(str(schema.get("description", "")).split())
     v = error.validator
     if v == "additionalProperties" and schema.get("additionalProperties") is False:
         keys = sorted(schema.get("properties", {}))
@@ -102,7 +107,8 @@ def _format_schema_error(error) -> str:
         choices = [str(c) for c in error.validator_value]
         close = difflib.get_close_matches(str(error.instance), choices, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        return f"{where}: {_short(error.instance)} is not allowed{hint}; allowed: {', '.join(choices)}"
+        choices_text = ", ".join(choices)
+        return f"{where}: {_short(error.instance)} is not allowed{hint}; allowed: {choices_text}"
     if v == "type" and _looks_numeric(error.instance):
         return (
             f"{where}: {error.instance!r} is a string, not a number - YAML reads exponents "
@@ -110,18 +116,17 @@ def _format_schema_error(error) -> str:
         )
     if v == "required":
         return f"{where}: missing key ({error.message})"
-    text = f"{where}: {_short(error.instance)} - {error.message}"
-    if v == "propertyNames" or (error.absolute_path and v == "pattern"):
+    shown = _short(error.instance)
+    message = error.message
+    # jsonschema's messages mostly start with the value itself: show it once
+    for prefix in (repr(error.instance), shown):
+        if message.startswith(prefix):
+            message = message[len(prefix) :].lstrip()
+            break
+    text = f"{where}: {shown} {message}"
+    if v == "propertyNames" or v == "pattern":
         text = f"{where}: {error.message}"
     return f"{text}; allowed: {allowed}" if allowed else text
-
-
-def _leaf_errors(error):
-    """Descend into combinators (anyOf/oneOf/allOf) only where that sharpens the message."""
-    if error.validator in ("anyOf", "oneOf") and error.context:
-        # one line naming the alternatives is clearer than one per branch
-        return [error]
-    return [error]
 
 
 def _validator(schema: Mapping, fill_defaults: bool):
@@ -146,9 +151,7 @@ def _validator(schema: Mapping, fill_defaults: bool):
 
 def validate_schema(config: dict, schema: Mapping, *, fill_defaults: bool = True) -> list[str]:
     """Problems of ``config`` against ``schema`` (empty when valid); fills defaults in place."""
-    errors = []
-    for error in _validator(schema, False).iter_errors(config):
-        errors.extend(_leaf_errors(error))
+    errors = list(_validator(schema, False).iter_errors(config))
     if errors:
         errors.sort(key=lambda e: (list(map(str, e.absolute_path)), e.validator))
         return list(dict.fromkeys(_format_schema_error(e) for e in errors))
@@ -173,7 +176,7 @@ def _check_axis(path: str, axis: Mapping, problems: list[str]) -> None:
             )
             return
         values = list(axis["values"])
-        if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(values)):
             problems.append(f"{path}.values: {_short(values)} - must be strictly increasing")
         return
     missing = [k for k in ("min", "max") if k not in keys]
@@ -227,9 +230,10 @@ def _check_domain(path: str, name: str, values, problems: list[str]) -> None:
         below = v < p.lower or (v == p.lower and not p.lower_inclusive)
         if below or v > p.upper:
             low = "[" if p.lower_inclusive else "("
+            high = ")" if math.isinf(p.upper) else "]"
             problems.append(
-                f"{path}: {v} is outside the domain of {name}, "
-                f"{low}{p.lower:g}, {p.upper:g}] {p.units}"
+                f"{path}: {v} is outside the domain of {name}; "
+                f"allowed: {low}{p.lower:g}, {p.upper:g}{high} (units {p.units})"
             )
             return
 
@@ -399,11 +403,12 @@ def study_spec(config: Mapping, name: str) -> dict:
 
 def enabled_studies(config: Mapping, kind: str | None = None) -> list[str]:
     """Names of the enabled studies (of one ``kind``), in config order."""
-    return [
-        name
-        for name, study in config["studies"].items()
-        if study.get("enabled", True) and (kind is None or study["kind"] == kind)
-    ]
+    return [n for n in study_names(config, kind) if config["studies"][n].get("enabled", True)]
+
+
+def study_names(config: Mapping, kind: str | None = None) -> list[str]:
+    """Names of every study (of one ``kind``), enabled or not, in config order."""
+    return [n for n, s in config["studies"].items() if kind is None or s["kind"] == kind]
 
 
 def name_regex(names) -> str:

@@ -26,7 +26,7 @@ import numpy as np
 import xarray as xr
 
 from ipmc.aero import AeroParams
-from ipmc.config import sha256_of
+from ipmc.config import canonical_json, sha256_of
 from ipmc.design import (
     PARAMETERS,
     build_design,
@@ -155,9 +155,14 @@ def _in_domain(values: Mapping[str, np.ndarray]) -> np.ndarray:
     return ok
 
 
+def _angle(value_deg, default: float) -> float:
+    """Config angle [deg] (``None``: +-inf) to the physics' radians."""
+    return default if value_deg is None else math.radians(value_deg)
+
+
 def _aero(model_aero: Mapping, overrides: Mapping[str, float]) -> AeroParams:
-    a = dict(model_aero)
-    inf = math.inf
+    """AeroParams from the model section (degrees -> radians) and per-group overrides."""
+    a = model_aero
     kwargs = {
         "air_density": a["air_density"],
         "zero_lift_angle": math.radians(a["zero_lift_angle"]),
@@ -165,16 +170,23 @@ def _aero(model_aero: Mapping, overrides: Mapping[str, float]) -> AeroParams:
         "friction": a["friction"],
         "kinematic_viscosity": a["kinematic_viscosity"],
         "moment_coefficient": a["moment_coefficient"],
-        "stall_angle_max": inf if a["stall_angle_max"] is None else math.radians(a["stall_angle_max"]),
-        "stall_angle_min": -inf
-        if a["stall_angle_min"] is None
-        else math.radians(a["stall_angle_min"]),
+        "stall_angle_max": _angle(a["stall_angle_max"], math.inf),
+        "stall_angle_min": _angle(a["stall_angle_min"], -math.inf),
         "crossflow_drag": a["crossflow_drag"],
         "exact_theodorsen": bool(a["exact_theodorsen"]),
         "finite_span": bool(a["finite_span"]),
     }
     kwargs.update({k: float(v) for k, v in overrides.items()})
     return AeroParams(**kwargs)
+
+
+def _wing_material(values: Mapping[str, np.ndarray], idx: np.ndarray) -> tuple[Wing, IPMC]:
+    """Wing and IPMC of the points ``idx`` (1-D array fields)."""
+    fields = {
+        group: {k: values[k][idx] for k, p in PARAMETERS.items() if p.group == group}
+        for group in ("geometry", "material")
+    }
+    return Wing(**fields["geometry"]), IPMC(**fields["material"])
 
 
 def _evaluate_performance(points, spec, reason, failures):
@@ -203,13 +215,7 @@ def _evaluate_performance(points, spec, reason, failures):
             aero = _aero(model["aero"], dict(zip(varying, row, strict=True)))
 
             def solve(idx, aero=aero, method=str(method)):
-                wing = Wing(
-                    length=values["length"][idx],
-                    width=values["width"][idx],
-                    thickness=values["thickness"][idx],
-                    clamp_length=values["clamp_length"][idx],
-                )
-                material = IPMC(**{k: values[k][idx] for k in PARAMETERS if PARAMETERS[k].group == "material"})
+                wing, material = _wing_material(values, idx)
                 with np.errstate(all="ignore"):
                     result = performance(
                         wing,
@@ -245,13 +251,7 @@ def _evaluate_frequency_response(points, spec, reason, failures):
     out = {name: np.full(n, np.nan) for name in FREQUENCY_OUTPUTS}
 
     def solve(idx):
-        wing = Wing(
-            length=values["length"][idx],
-            width=values["width"][idx],
-            thickness=values["thickness"][idx],
-            clamp_length=values["clamp_length"][idx],
-        )
-        material = IPMC(**{k: values[k][idx] for k in PARAMETERS if PARAMETERS[k].group == "material"})
+        wing, material = _wing_material(values, idx)
         with np.errstate(all="ignore"):
             r = frequency_response(
                 wing, material, frequency[idx], voltage[idx], int(model["n_modes"])
@@ -313,7 +313,8 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
     xarray.Dataset
         Dims ``(point,)``; every output variable (units, long_name), ``invalid_reason``
         (int8 flags); attrs ``config_sha256``, ``chunk``, ``point_start``, ``point_stop`` and
-        ``n_invalid_<reason>`` counts. Values do not depend on the chunking.
+        ``n_invalid_<reason>`` counts. Values do not depend on the chunking (up to the last
+        bits: numpy's SIMD kernels treat the tail of an array differently).
     """
     if delay > 0:
         time.sleep(delay)
@@ -423,7 +424,7 @@ def assemble_cube(
         "study": spec["name"],
         "study_kind": kind,
         "design_dims": " ".join(dims),
-        "config": _canonical(spec),
+        "config": canonical_json(spec),
         "config_sha256": sha256_of(spec),
         "seed": int(spec["seed"]) if "seed" in spec else "none (deterministic grid)",
         "n_points": int(n_points(spec)),
@@ -432,12 +433,6 @@ def assemble_cube(
         "invalid_fraction": n_invalid / max(1, n_points(spec)),
     }
     return cube
-
-
-def _canonical(spec: Mapping) -> str:
-    from ipmc.config import canonical_json
-
-    return canonical_json(spec)
 
 
 def sweep(cube: xr.Dataset, name: str) -> xr.Dataset:

@@ -18,7 +18,7 @@ angles in degrees); :mod:`ipmc.cube` converts to the physics' radians.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from decimal import Decimal
 
@@ -80,8 +80,7 @@ PARAMETERS: Mapping[str, Parameter] = {
     "air_density": Parameter("aero", "kg m-3", "air density"),
     "kinematic_viscosity": Parameter("aero", "m2 s-1", "kinematic viscosity of air"),
 }
-"""Inputs a sweep or a Monte-Carlo study may vary (the aerodynamic ones are those that
-:class:`ipmc.aero.AeroParams` accepts as arrays; its other fields are scalar-only)."""
+"""Inputs a sweep or a Monte-Carlo study may vary, name -> :class:`Parameter`."""
 
 CONDITIONS: Mapping[str, tuple[str, str]] = {
     "species": ("1", "wing species (geometry of ipmc.geometry.SPECIES)"),
@@ -176,6 +175,9 @@ def marginal(spec: Mapping):
     from scipy import stats
 
     kind = spec["distribution"]
+    families = ["lognormal", "normal", "truncnorm", "uniform"]
+    if kind not in families:
+        raise ValueError(f"distribution must be one of {families}, got {kind!r}")
     if kind == "uniform":
         return stats.uniform(loc=spec["lower"], scale=spec["upper"] - spec["lower"])
     mean, cov = float(spec["mean"]), float(spec["cov"])
@@ -185,13 +187,8 @@ def marginal(spec: Mapping):
     if kind == "lognormal":
         sigma = math.sqrt(math.log1p(cov * cov))
         return stats.lognorm(s=sigma, scale=mean * math.exp(-0.5 * sigma * sigma))
-    if kind == "truncnorm":
-        a, b = (spec["lower"] - mean) / std, (spec["upper"] - mean) / std
-        return stats.truncnorm(a, b, loc=mean, scale=std)
-    raise ValueError(
-        "distribution must be one of ['lognormal', 'normal', 'truncnorm', 'uniform'], "
-        f"got {kind!r}"
-    )
+    a, b = (spec["lower"] - mean) / std, (spec["upper"] - mean) / std
+    return stats.truncnorm(a, b, loc=mean, scale=std)
 
 
 # Keep the inverse CDFs finite: a design point exactly on a face of the unit cube (possible for
@@ -204,11 +201,12 @@ def sample_inputs(
 ) -> dict[str, np.ndarray]:
     """Draw ``n`` samples of every input of ``parameters`` (name -> distribution spec).
 
-    The unit design has one column per parameter in the mapping's order; each column goes
-    through its marginal's inverse CDF (inputs are independent). Returns name -> ``(n,)`` array
-    in the spec's units (multipliers when the spec is relative).
+    The unit design has one column per parameter, in sorted name order (so the samples depend
+    on the configuration's content, which ``config_sha256`` hashes, not on the order of its
+    keys); each column goes through its marginal's inverse CDF (independent inputs). Returns
+    name -> ``(n,)`` array in the spec's units (multipliers when the spec is relative).
     """
-    names = list(parameters)
+    names = sorted(parameters)
     u = np.clip(unit_design(design, n, len(names), seed), _U_EPS, 1.0 - _U_EPS)
     return {name: marginal(parameters[name]).ppf(u[:, j]) for j, name in enumerate(names)}
 
@@ -402,8 +400,8 @@ _BUILDERS = {
 def build_design(spec: Mapping) -> xr.Dataset:
     """The design Dataset of a study specification (see the module docstring).
 
-    Its ``design_dims`` attr lists the dimensions in point order (``Dataset.sizes`` follows the order
-    in which variables mention them, which is not the design's).
+    Its ``design_dims`` attr lists the dimensions in point order (``Dataset.sizes`` follows the
+    order in which variables mention them, which is not the design's).
     """
     design = _BUILDERS[spec["kind"]](spec)
     design.attrs["design_dims"] = " ".join(_dims(spec))
@@ -434,4 +432,3 @@ def chunk_points(design: xr.Dataset, start: int, stop: int) -> dict[str, np.ndar
             points[name] = var.values[tuple(index[d] for d in var.dims)]
     points["point"] = np.arange(start, stop)
     return points
-

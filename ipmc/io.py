@@ -17,7 +17,6 @@ import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import numpy as np
 import xarray as xr
 
 import ipmc
@@ -96,7 +95,9 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
         The concatenated shards (dask arrays) and the summed ``n_invalid_<reason>`` counts.
     """
     expected = sha256_of(spec)
-    shards = sorted(((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: s[1]["point_start"])
+    shards = sorted(
+        ((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: s[1]["point_start"]
+    )
     position = 0
     counts: dict[str, int] = {}
     for path, attrs in shards:
@@ -213,4 +214,3 @@ def provenance(command: str | None = None) -> dict[str, str]:
         "date_created": now,
         "package_versions": " ".join(f"{k}={v}" for k, v in versions.items()),
     }
-

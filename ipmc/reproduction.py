@@ -297,7 +297,7 @@ def reproduce(
     aero: AeroParams = AeroParams(),  # noqa: B008 -- frozen, immutable default
     method: str = "section75",
     n_phase: int = 180,
-    sweeps: SweepSettings = SweepSettings(),  # noqa: B008 -- frozen, immutable default
+    sweeps: SweepSettings = SweepSettings(),
 ) -> list[dict]:
     """Run the seed's procedure (module docstring) and compare with every seed number.
 

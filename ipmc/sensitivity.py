@@ -66,16 +66,20 @@ Transform = Callable[[np.ndarray], Mapping[str, np.ndarray]]
 NONFINITE_POLICIES = ("nan", "drop_blocks")
 
 __all__ = [
+    "LINEAR_AERO",
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
     "build_physics",
     "compare",
     "evaluate",
     "make_problem",
+    "map_study",
     "morris",
     "performance_model",
     "sensitivity_map",
     "sobol_indices",
+    "sobol_study",
+    "study_problem",
     "surrogate_model",
     "unit_problem",
 ]
@@ -260,7 +264,7 @@ def sobol_indices(
     targets: Sequence[str] | None = None,
     transform: Transform | None = None,
     calc_second_order: bool = False,
-    n_bootstrap: int = 200,
+    n_bootstrap: int = 100,
     conf_level: float = 0.95,
     nonfinite: str = "nan",
     chunk_size: int | None = None,
@@ -285,7 +289,9 @@ def sobol_indices(
     calc_second_order : bool
         Also compute second-order indices ``S2`` (dims target, input, input_2).
     n_bootstrap : int
-        Bootstrap resamples for the confidence intervals.
+        Bootstrap resamples for the confidence intervals (SALib's default 100). SALib
+        materialises ``(N, n_bootstrap)`` index arrays per input, so at ``N = 2^15`` the
+        bootstrap, not the estimate, is the cost of the analysis (~5 s per target at 100).
     conf_level : float
         Confidence level of the intervals; ``*_conf`` are half-widths.
     nonfinite : {"nan", "drop_blocks"}
@@ -414,7 +420,7 @@ def morris(
     targets: Sequence[str] | None = None,
     transform: Transform | None = None,
     num_levels: int = 4,
-    n_bootstrap: int = 200,
+    n_bootstrap: int = 100,
     conf_level: float = 0.95,
     nonfinite: str = "nan",
     chunk_size: int | None = None,
@@ -588,7 +594,7 @@ def sensitivity_map(
     grid: Mapping[str, Sequence[float]],
     n_base: int = 2**10,
     *,
-    target: str,
+    targets: Sequence[str] | None = None,
     seed: int = 0,
     transform: Transform | None = None,
     n_bootstrap: int = 100,
@@ -596,7 +602,7 @@ def sensitivity_map(
     nonfinite: str = "nan",
     chunk_size: int | None = None,
 ) -> xr.Dataset:
-    """Total (and first-order) Sobol indices of ``target`` at every point of an operating grid.
+    """Total (and first-order) Sobol indices of each target at every point of an operating grid.
 
     ``grid`` maps operating variables to coordinates, e.g. ``{"voltage": [...], "speed": [...]}``.
     One Saltelli sample (the same for every grid point, so the maps are comparable across the
@@ -606,8 +612,9 @@ def sensitivity_map(
     analysis then runs once per grid point (a cheap loop over the analysis only; the model is
     never called point by point).
 
-    Returns dims ``(input, *grid)`` with ``ST``, ``ST_conf``, ``S1``, ``S1_conf`` and per grid
-    point ``n_nonfinite`` and ``status``.
+    Returns, for every target (default: every model output), ``{target}_ST``,
+    ``{target}_ST_conf``, ``{target}_S1``, ``{target}_S1_conf`` with dims ``(input, *grid)``
+    and ``{target}_n_nonfinite``, ``{target}_status`` with dims ``grid``.
     """
     problem = _check_problem(problem)
     check_int_at_least("n_base", n_base, 2)
@@ -635,29 +642,9 @@ def sensitivity_map(
         shape = [1] * (ng + 1)
         shape[i + 1] = v.size
         extra[k] = v.reshape(shape)
-    y = evaluate(model, inputs, targets=[target], chunk_size=chunk_size, extra=extra)[target]
+    outputs = evaluate(model, inputs, targets=targets, chunk_size=chunk_size, extra=extra)
     gshape = tuple(v.size for v in gvals)
-    y = np.broadcast_to(y, (n, *gshape)).reshape(n, -1)
-    npts = y.shape[1]
     d = unit["num_vars"]
-    out = {k: np.full((d, npts), np.nan) for k in ("S1", "S1_conf", "ST", "ST_conf")}
-    n_nonfinite = np.zeros(npts, dtype=np.int64)
-    status = np.empty(npts, dtype=object)
-    for p in range(npts):
-        r = _analyze_sobol_1d(
-            y[:, p],
-            unit,
-            n_base,
-            calc_second_order=False,
-            n_bootstrap=n_bootstrap,
-            conf_level=conf_level,
-            seed=seed,
-            nonfinite=nonfinite,
-        )
-        for k in out:
-            out[k][:, p] = r[k]
-        n_nonfinite[p] = r["n_nonfinite"]
-        status[p] = r["status"]
     dims = ("input", *gnames)
     long = {
         "ST": "total Sobol index",
@@ -665,17 +652,49 @@ def sensitivity_map(
         "S1": "first-order Sobol index",
         "S1_conf": "half-width of the bootstrap confidence interval of S1",
     }
-    ds = xr.Dataset(
-        {k: (dims, out[k].reshape(d, *gshape), _index_attrs(long[k])) for k in out},
-        coords={"input": problem["names"], **dict(zip(gnames, gvals, strict=True))},
-    )
-    ds["n_nonfinite"] = (tuple(gnames), n_nonfinite.reshape(gshape), {"units": "1"})
-    ds["status"] = (tuple(gnames), status.astype(str).reshape(gshape))
+    ds = xr.Dataset(coords={"input": problem["names"], **dict(zip(gnames, gvals, strict=True))})
+    for target, y in outputs.items():
+        y = np.broadcast_to(y, (n, *gshape)).reshape(n, -1)
+        npts = y.shape[1]
+        out = {k: np.full((d, npts), np.nan) for k in long}
+        n_nonfinite = np.zeros(npts, dtype=np.int64)
+        status = np.empty(npts, dtype=object)
+        for p in range(npts):
+            r = _analyze_sobol_1d(
+                y[:, p],
+                unit,
+                n_base,
+                calc_second_order=False,
+                n_bootstrap=n_bootstrap,
+                conf_level=conf_level,
+                seed=seed,
+                nonfinite=nonfinite,
+            )
+            for k in out:
+                out[k][:, p] = r[k]
+            n_nonfinite[p] = r["n_nonfinite"]
+            status[p] = r["status"]
+        for k in long:
+            ds[f"{target}_{k}"] = (
+                dims,
+                out[k].reshape(d, *gshape),
+                _index_attrs(f"{long[k]} of {target}"),
+            )
+        ds[f"{target}_n_nonfinite"] = (
+            tuple(gnames),
+            n_nonfinite.reshape(gshape),
+            {"units": "1", "long_name": f"samples with a non-finite {target}"},
+        )
+        ds[f"{target}_status"] = (
+            tuple(gnames),
+            status.astype(str).reshape(gshape),
+            {"long_name": "ok | nonfinite | dropped_blocks | constant"},
+        )
     ds.attrs.update(
         {
-            "target": target,
+            "targets": list(outputs),
             "n_base": n_base,
-            "n_evaluations": int(n * npts),
+            "n_evaluations": int(n * int(np.prod(gshape))),
             "seed": seed,
             "n_bootstrap": n_bootstrap,
             "conf_level": conf_level,
@@ -746,7 +765,8 @@ def performance_model(
     ``performance`` call. Aero parameters are scalar-only in :class:`ipmc.aero.AeroParams`
     at present: when they vary between samples the model groups the samples by distinct aero
     values and makes one call per group (correct but one call per sample for continuous
-    draws; say so when timing).
+    draws). The exception are :data:`LINEAR_AERO` parameters, evaluated exactly by
+    superposition in 1 + k batched calls.
     """
     from ipmc.wing import Performance, performance  # physics import kept local (cheap CLI)
 
@@ -767,9 +787,41 @@ def performance_model(
         if not aero_over:
             res = performance(w, m, aero=aero, **cond, **options)
             return {t: getattr(res, t) for t in targets}
+        if all(k in LINEAR_AERO for k in aero_over):
+            return _linear_aero(performance, w, m, aero, aero_over, cond, targets, options)
         return _grouped_aero(performance, w, m, aero, aero_over, cond, targets, options)
 
     return model
+
+
+LINEAR_AERO = ("suction_efficiency", "crossflow_drag")
+"""Aero parameters that every cycle mean is affine in, additively (model.md sec. 2): ``eta_s``
+enters only the attached-flow suction ``dTs`` and ``Cdcf`` only the separated-flow normal
+force, and whether a strip-phase is attached depends on neither. So
+``F(eta_s, Cdcf) = F(0, 0) + eta_s [F(1, 0) - F(0, 0)] + Cdcf [F(0, 1) - F(0, 0)]`` exactly for
+lift, thrust, power and net lift, and per-sample values cost 1 + k batched calls instead of
+one call per sample (tested against direct calls)."""
+
+_AFFINE_FIELDS = ("lift", "thrust", "power", "net_lift_pair")
+
+
+def _linear_aero(performance, w, m, aero, aero_over, cond, targets, options):
+    """Per-sample linear aero parameters by superposition of 1 + k batched calls."""
+    names = list(aero_over)
+    zero = dataclasses.replace(aero, **{k: 0.0 for k in names})
+    base = performance(w, m, aero=zero, **cond, **options)
+    fields = set(targets) | ({"thrust", "power"} if "efficiency" in targets else set())
+    out = {f: np.array(getattr(base, f), dtype=float) for f in fields}
+    for k in names:
+        unit = performance(w, m, aero=dataclasses.replace(zero, **{k: 1.0}), **cond, **options)
+        for f in fields & set(_AFFINE_FIELDS):
+            out[f] = out[f] + aero_over[k] * (getattr(unit, f) - getattr(base, f))
+    if "efficiency" in targets:
+        speed = np.asarray(cond["speed"], dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t, pw = out["thrust"], out["power"]
+            out["efficiency"] = np.where((t > 0) & (pw > 0), t * speed / pw, np.nan)
+    return {t: out[t] for t in targets}
 
 
 def _grouped_aero(performance, w, m, aero, aero_over, cond, targets, options):
@@ -810,10 +862,12 @@ def surrogate_model(
 ) -> Model:
     """Fitted surrogates (:mod:`ipmc.surrogate`, one per target) as a vectorized model callable.
 
-    ``model(inputs)`` returns, per target, the surrogate's predictive ``mean`` (default; the
-    log-normal mean for a log target) or ``median``. ``fixed`` supplies surrogate inputs that
-    are not Sobol inputs (e.g. a fixed pitch). Points outside a surrogate's training bounds
-    raise (no silent extrapolation).
+    ``model(inputs)`` returns, per target, :func:`ipmc.surrogate.predict`'s ``mean`` (default;
+    the log-normal mean ``exp(mu + s^2/2)`` for a log target) or ``median`` (``exp(mu)``).
+    ``fixed`` supplies surrogate inputs that are not Sobol inputs (e.g. a fixed pitch). Points
+    outside a surrogate's bounds raise (a GP does not extrapolate). Cost: ``predict`` also
+    forms the predictive variance (``n_train^2`` per point), which dominates a large Sobol
+    sample; a mean-only prediction in :mod:`ipmc.surrogate` would cut it several-fold.
     """
     from ipmc import surrogate as _sur
 
@@ -829,3 +883,207 @@ def surrogate_model(
         return {t: getattr(_sur.predict(s, full), statistic) for t, s in surrogates.items()}
 
     return model
+
+
+def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
+    """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
+
+    The inputs are the study's ``parameters`` (in their order) with the same marginals as the
+    Monte-Carlo design: ``u`` goes through :func:`ipmc.design.marginal`'s inverse CDF, and a
+    ``relative`` draw multiplies the species' nominal value (geometry from
+    :data:`ipmc.geometry.SPECIES`, material and aero from the study's ``model`` section),
+    exactly as :mod:`ipmc.design` builds the Monte-Carlo cube. The problem's bounds are the
+    unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
+    """
+    from ipmc import design
+    from ipmc.geometry import SPECIES
+
+    check_choice("species", species, set(SPECIES))
+    params = spec.get("parameters")
+    if spec.get("kind") != "monte_carlo" or not params:
+        raise ValueError(
+            f"spec must be a monte_carlo study with parameters, got kind {spec.get('kind')!r}"
+        )
+    names = list(params)
+    scale = {}
+    for name in names:
+        if not params[name].get("relative", True):
+            scale[name] = 1.0
+        elif design.PARAMETERS[name].group == "geometry":
+            scale[name] = float(getattr(SPECIES[species], name))
+        else:
+            scale[name] = float(spec["model"][design.PARAMETERS[name].group][name])
+    marginals = [design.marginal(params[n]) for n in names]
+    eps = 2.0**-53  # keep inverse CDFs of unbounded marginals finite, as ipmc.design does
+
+    def transform(u):
+        u = np.clip(np.asarray(u, dtype=float), eps, 1.0 - eps)
+        return {n: scale[n] * marginals[j].ppf(u[:, j]) for j, n in enumerate(names)}
+
+    problem = make_problem({n: (0.0, 1.0) for n in names})
+    problem["dists"] = [
+        ", ".join(f"{k}={v}" for k, v in params[n].items()) + f"; nominal {scale[n]:g}"
+        for n in names
+    ]
+    return problem, transform
+
+
+# --------------------------------------------------------------------------------------------
+# study-level entry points (one call per pipeline job)
+# --------------------------------------------------------------------------------------------
+
+
+def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
+    """The solver model of a species at the settings' operating point and nominal model."""
+    from ipmc.geometry import SPECIES
+
+    model_cfg = spec["model"]
+    a = model_cfg["aero"]
+    aero = AeroParams(
+        air_density=a["air_density"],
+        zero_lift_angle=np.deg2rad(a["zero_lift_angle"]),
+        suction_efficiency=a["suction_efficiency"],
+        friction=a["friction"],
+        kinematic_viscosity=a["kinematic_viscosity"],
+        moment_coefficient=a["moment_coefficient"],
+        stall_angle_max=np.inf
+        if a["stall_angle_max"] is None
+        else np.deg2rad(a["stall_angle_max"]),
+        stall_angle_min=-np.inf
+        if a["stall_angle_min"] is None
+        else np.deg2rad(a["stall_angle_min"]),
+        crossflow_drag=a["crossflow_drag"],
+        exact_theodorsen=bool(a["exact_theodorsen"]),
+        finite_span=bool(a["finite_span"]),
+    )
+    material = IPMC(**{k: float(v) for k, v in model_cfg["material"].items()})
+    op = settings["operating_point"]
+    return performance_model(
+        SPECIES[species],
+        material,
+        aero,
+        pitch=float(np.deg2rad(op["pitch"])),
+        speed=float(op["speed"][species]) if fixed_speed else None,
+        voltage=float(op["voltage"]) if fixed_speed else None,
+        targets=tuple(settings["targets"]),
+        method=settings["method"],
+        n_phase=int(model_cfg["n_phase"]),
+        n_strips=int(model_cfg["n_strips"]),
+        n_modes=int(model_cfg["n_modes"]),
+    )
+
+
+def sobol_study(
+    spec: Mapping,
+    species: str,
+    settings: Mapping,
+    surrogates: Mapping[str, object] | None = None,
+) -> xr.Dataset:
+    """Morris screening, direct Sobol and (optionally) surrogate Sobol with the comparison.
+
+    ``spec`` is the ``monte_carlo`` study specification (its input distributions and nominal
+    model); ``settings`` the ``sensitivity`` config section (keys ``method``, ``targets``,
+    ``operating_point`` {voltage [V], pitch [deg], speed {species: m/s}}, ``sobol``
+    {n_base, n_base_surrogate, n_bootstrap, conf_level, seed, nonfinite}, ``morris``
+    {n_trajectories, num_levels}). ``surrogates`` maps targets to fitted surrogates whose
+    inputs are the study's input names (plus any of voltage, pitch [deg], speed fixed at the
+    operating point). Returns one Dataset: ``direct_*`` and ``morris_*`` (dims target, input),
+    and with surrogates ``surrogate_*`` and the :func:`compare` table (``cmp_*``).
+    """
+    problem, transform = study_problem(spec, species)
+    sob = settings["sobol"]
+    common = {
+        "seed": int(sob["seed"]),
+        "transform": transform,
+        "n_bootstrap": int(sob["n_bootstrap"]),
+        "conf_level": float(sob["conf_level"]),
+        "nonfinite": sob["nonfinite"],
+    }
+    model = _operating_model(spec, species, settings, fixed_speed=True)
+    direct = sobol_indices(model, problem, int(sob["n_base"]), **common)
+    mor = settings["morris"]
+    scr = morris(
+        model,
+        problem,
+        int(mor["n_trajectories"]),
+        num_levels=int(mor["num_levels"]),
+        **common,
+    )
+    parts = [_prefixed(direct, "direct"), _prefixed(scr, "morris")]
+    if surrogates:
+        op = settings["operating_point"]
+        fixed = {
+            "voltage": float(op["voltage"]),
+            "pitch": float(op["pitch"]),
+            "speed": float(op["speed"][species]),
+        }
+        sm = surrogate_model(
+            {t: s for t, s in surrogates.items() if t in settings["targets"]},
+            fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
+        )
+        sur = sobol_indices(sm, problem, int(sob["n_base_surrogate"]), **common)
+        parts += [_prefixed(sur, "surrogate"), _prefixed(compare(direct, sur), "cmp")]
+    out = xr.merge(parts, combine_attrs="drop")
+    out.attrs.update(
+        {
+            "species": species,
+            "method": settings["method"],
+            "voltage": float(settings["operating_point"]["voltage"]),
+            "pitch_deg": float(settings["operating_point"]["pitch"]),
+            "speed": float(settings["operating_point"]["speed"][species]),
+            "n_base": int(sob["n_base"]),
+            "n_base_surrogate": int(sob["n_base_surrogate"]) if surrogates else -1,
+            "seed": int(sob["seed"]),
+            "n_bootstrap": int(sob["n_bootstrap"]),
+            "conf_level": float(sob["conf_level"]),
+            "nonfinite_policy": sob["nonfinite"],
+            "input_distributions": "; ".join(
+                f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
+            ),
+            "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
+        }
+    )
+    return out
+
+
+def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
+    out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
+    out.attrs = {}
+    return out
+
+
+def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
+    """Total Sobol indices of every target on the settings' (voltage, speed) grid.
+
+    ``settings["maps"]`` gives ``n_base`` and the ``voltage`` [V] and ``speed`` [m/s] axes
+    (config axis forms); the pitch is the operating point's. One Saltelli sample broadcast
+    over the grid (:func:`sensitivity_map`). Dims ``(input, voltage, speed)``.
+    """
+    from ipmc.design import axis_values
+
+    problem, transform = study_problem(spec, species)
+    sob, maps = settings["sobol"], settings["maps"]
+    model = _operating_model(spec, species, settings, fixed_speed=False)
+    grid = {"voltage": axis_values(maps["voltage"]), "speed": axis_values(maps["speed"])}
+    ds = sensitivity_map(
+        model,
+        problem,
+        grid,
+        int(maps["n_base"]),
+        seed=int(sob["seed"]),
+        transform=transform,
+        n_bootstrap=int(sob["n_bootstrap"]),
+        conf_level=float(sob["conf_level"]),
+        nonfinite=sob["nonfinite"],
+        chunk_size=int(maps.get("chunk_size", 2**14)),
+    )
+    ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
+    ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}
+    ds.attrs.update(
+        {
+            "species": species,
+            "method": settings["method"],
+            "pitch_deg": float(settings["operating_point"]["pitch"]),
+        }
+    )
+    return ds

@@ -32,9 +32,12 @@ Choices, stated once:
   fresh solver output at that input).
 - **Hyperparameters** maximise the log marginal likelihood with L-BFGS-B from the initial guess
   and ``n_restarts`` log-uniform random starts drawn with ``random_state`` (as scikit-learn does).
+  By default the signal and noise variances are then rescaled by leave-one-out cross-validation
+  (``variance_calibration="loo"``, Bachoc 2013): for smooth deterministic targets maximum
+  likelihood alone gives intervals several times too wide.
   The objective and its gradient are computed here, in closed form for the Matern kernel with
-  BLAS-level array operations (several times faster than scikit-learn's generic kernel gradient,
-  which matters for 512 x 10 designs on shared cores); tests check them against scikit-learn's
+  BLAS-level array operations (about three times faster per optimiser start than
+  scikit-learn's generic kernel gradient, which matters for 512 x 10 designs on shared cores); tests check them against scikit-learn's
   ``log_marginal_likelihood``. The fitted Pipeline's GP is built with ``optimizer=None`` and these
   hyperparameters, exactly as :func:`load` rebuilds it.
 - **Prediction** uses the fitted GP's Cholesky factor and dual coefficients, in chunks with
@@ -78,8 +81,8 @@ from ipmc._checks import check_choice, check_int_at_least
 from ipmc.io import write_netcdf
 
 __all__ = [
-    "COVERAGE_LEVELS",
     "COVERAGE_90_RANGE",
+    "COVERAGE_LEVELS",
     "R2_MIN",
     "Prediction",
     "Surrogate",
@@ -146,7 +149,7 @@ class BoundsScaler(TransformerMixin, BaseEstimator):
         self.lower = lower
         self.upper = upper
 
-    def fit(self, X, y=None):  # noqa: N803 -- scikit-learn's argument name
+    def fit(self, X, y=None):
         lower = np.asarray(self.lower, dtype=float)
         upper = np.asarray(self.upper, dtype=float)
         X = np.asarray(X, dtype=float)
@@ -160,7 +163,7 @@ class BoundsScaler(TransformerMixin, BaseEstimator):
         self.n_features_in_ = X.shape[1]
         return self
 
-    def transform(self, X):  # noqa: N803
+    def transform(self, X):
         return (np.asarray(X, dtype=float) - self.data_lower_) / self.data_range_
 
 
@@ -192,14 +195,22 @@ class Surrogate:
     y_train : ndarray (n_train,)
         Training target in natural units.
     theta : ndarray (n_inputs + 2,)
-        Log hyperparameters ``[log constant, log length_scale_1..n, log noise]`` (scikit-learn's
-        ``kernel_.theta`` order). Length scales are in units of each input's range.
+        Maximum-likelihood log hyperparameters ``[log constant, log length_scale_1..n,
+        log noise]`` (scikit-learn's ``kernel_.theta`` order). Length scales are in units of each
+        input's range.
+    variance_calibration : str
+        ``"loo"``: the kernel's signal and noise variances are the maximum-likelihood ones times
+        ``variance_scale``, the mean squared standardised leave-one-out residual (see
+        :func:`fit`); ``"ml"``: plain maximum likelihood (``variance_scale = 1``).
+    variance_scale : float
+        Factor on the ML signal and noise variances in the Pipeline's kernel (scales every
+        predictive variance; leaves the mean unchanged up to the fixed ``JITTER``).
     length_scale_bounds, constant_bounds, noise_bounds : tuple of float
         Optimisation bounds of the hyperparameters.
     n_restarts, random_state : int
         Optimiser restarts and seed used for the hyperparameters.
     log_marginal_likelihood : float
-        At ``theta``, of the (normalised, possibly log) training target.
+        At ``theta`` (the ML hyperparameters), of the normalised (possibly log) training target.
     optimizer_runs : tuple of dict
         One entry per optimiser start: ``start`` (``"initial"``, ``"previous"``, ``"random"``),
         ``log_marginal_likelihood``, ``converged``, ``n_iter``, ``message``.
@@ -222,6 +233,8 @@ class Surrogate:
     x_train: np.ndarray = dataclasses.field(repr=False)
     y_train: np.ndarray = dataclasses.field(repr=False)
     theta: np.ndarray
+    variance_calibration: str
+    variance_scale: float
     length_scale_bounds: tuple[float, float]
     constant_bounds: tuple[float, float]
     noise_bounds: tuple[float, float]
@@ -232,7 +245,7 @@ class Surrogate:
     target_units: str
     input_units: tuple[str, ...]
     pipeline: Pipeline = dataclasses.field(repr=False)
-    _fast: dict = dataclasses.field(repr=False, default_factory=dict)
+    _fast: dict = dataclasses.field(init=False, repr=False, default_factory=dict)
 
     @property
     def n_train(self) -> int:
@@ -240,8 +253,15 @@ class Surrogate:
         return self.x_train.shape[0]
 
     @property
+    def kernel_theta(self) -> np.ndarray:
+        """Log hyperparameters of the Pipeline's kernel: ``theta`` with the variance scale."""
+        out = np.array(self.theta)
+        out[[0, -1]] += math.log(self.variance_scale)
+        return out
+
+    @property
     def constant_value(self) -> float:
-        """Signal variance of the kernel (normalised target units squared)."""
+        """ML signal variance of the kernel (normalised target units squared)."""
         return float(np.exp(self.theta[0]))
 
     @property
@@ -251,7 +271,7 @@ class Surrogate:
 
     @property
     def noise_level(self) -> float:
-        """White-noise variance (normalised target units squared)."""
+        """ML white-noise variance (normalised target units squared)."""
         return float(np.exp(self.theta[-1]))
 
     def hyperparameters(self) -> dict[str, Any]:
@@ -264,6 +284,8 @@ class Surrogate:
                 zip(self.input_names, (np.exp(self.theta[1:-1]) * rng).tolist(), strict=True)
             ),
             "noise_level": self.noise_level,
+            "variance_calibration": self.variance_calibration,
+            "variance_scale": self.variance_scale,
             "nu": self.nu,
             "log_marginal_likelihood": self.log_marginal_likelihood,
         }
@@ -294,7 +316,7 @@ class Surrogate:
         }
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Prediction:
     """A surrogate's predictive distribution at some inputs, in natural units.
 
@@ -395,7 +417,7 @@ def _matrix(inputs, names: Sequence[str], what: str) -> tuple[np.ndarray, tuple[
     if bad.any():
         j = int(np.nonzero(bad.any(axis=0))[0][0])
         raise ValueError(
-            f"{what}: input {names[j]!r} must be finite, got {X[bad[:, j], j][0]!r} "
+            f"{what}: input {names[j]!r} must be finite, got {float(X[bad[:, j], j][0])!r} "
             f"({int(bad[:, j].sum())} bad entries); allowed: any finite real number"
         )
     return X, shape
@@ -454,23 +476,37 @@ def _correlation(r: np.ndarray, nu: float, work: tuple | None = None) -> np.ndar
     return w
 
 
-def _correlation_and_slope(r: np.ndarray, nu: float) -> tuple[np.ndarray, np.ndarray]:
-    """Matern correlation ``M(r)`` and ``-M'(r)/r`` (the factor of the length-scale gradient)."""
+def _correlation_and_slope(r: np.ndarray, nu: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Matern correlation ``M(r)`` and ``-M'(r)/r = k * S(r)``: returns ``(M, S, k)``.
+
+    Overwrites ``r`` (few temporaries: this runs once per likelihood evaluation on n x n).
+    """
     if nu == 0.5:
         m = np.exp(-r)
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.where(r > 0, m / np.where(r > 0, r, 1.0), 0.0)
-        return m, s
+            slope = np.divide(m, r, out=np.zeros_like(r), where=r > 0)
+        return m, slope, 1.0
     if nu == math.inf:
-        m = np.exp(-0.5 * r * r)
-        return m, m
-    if nu == 1.5:
-        t = math.sqrt(3.0) * r
-        e = np.exp(-t)
-        return (1.0 + t) * e, 3.0 * e
-    t = math.sqrt(5.0) * r
-    e = np.exp(-t)
-    return (1.0 + t + t * t / 3.0) * e, (5.0 / 3.0) * (1.0 + t) * e
+        np.square(r, out=r)
+        r *= -0.5
+        m = np.exp(r, out=r)
+        return m, m.copy(), 1.0
+    root = math.sqrt(3.0) if nu == 1.5 else math.sqrt(5.0)
+    t = r
+    t *= root
+    e = np.negative(t)
+    np.exp(e, out=e)  # exp(-t)
+    if nu == 1.5:  # M = (1 + t) e, -M'/r = 3 e
+        t += 1.0
+        t *= e
+        return t, e, 3.0
+    slope = t + 1.0  # -M'/r = (5/3) (1 + t) e
+    slope *= e
+    m = np.square(t, out=t)  # M = (1 + t + t^2/3) e = (1 + t) e + t^2 e / 3
+    m *= e
+    m *= 1.0 / 3.0
+    m += slope
+    return m, slope, 5.0 / 3.0
 
 
 def _log_marginal_likelihood(
@@ -480,37 +516,70 @@ def _log_marginal_likelihood(
     gradient in ``theta = [log c, log l_1..l_d, log noise]`` (Rasmussen & Williams 2006,
     eqs. (2.30) and (5.9)); the same objective as scikit-learn's, with ``alpha = JITTER``.
 
-    ``d K / d log l_k = c (-M'(r)/r) (x_ik - x_jk)^2 / l_k^2``, so with
-    ``G = (alpha alpha^T - K^-1) o c (-M'/r)`` the length-scale gradient is
-    ``sum_i a_ik^2 (G 1)_i - a_k^T G a_k`` with ``a = x / l``: two BLAS products.
+    With ``W = alpha alpha^T - K^-1``: ``dL/dlog c = tr(W c M)/2``, ``dL/dlog noise =
+    noise tr(W)/2``, and, since ``dK/dlog l_k = c (-M'(r)/r) (x_ik - x_jk)^2 / l_k^2``, with
+    ``G = W o (-M'/r)`` and ``a = x / l``: ``dL/dlog l_k = c (sum_i a_ik^2 (G 1)_i - a_k^T G a_k)``
+    (two BLAS products instead of an n x n x d tensor).
     """
     n = xs.shape[0]
     c = math.exp(theta[0])
-    ls = np.exp(theta[1:-1])
     noise = math.exp(theta[-1])
-    a = xs / ls
-    r = cdist(a, a)
-    m, slope = _correlation_and_slope(r, nu)
-    K = c * m
-    K[np.diag_indices(n)] += noise + JITTER
+    a = xs / np.exp(theta[1:-1])
+    m, slope, k = _correlation_and_slope(cdist(a, a), nu)
+    K = m
+    K *= c
+    diag = np.diag_indices(n)
+    K[diag] += noise + JITTER
     try:
         L = cholesky(K, lower=True, check_finite=False)
     except np.linalg.LinAlgError:
         return -np.inf, np.zeros_like(theta)
     alpha = cho_solve((L, True), y, check_finite=False)
     lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(L)).sum()) - 0.5 * n * math.log(2 * np.pi)
-    K_inv, info = lapack.dpotri(L, lower=1)
+    T, info = lapack.dpotri(L, lower=1)  # lower triangle of K^-1; the upper one is L's zeros
     if info != 0:  # pragma: no cover - dpotri fails only when cholesky already has
         return -np.inf, np.zeros_like(theta)
-    K_inv = np.tril(K_inv) + np.tril(K_inv, -1).T
-    inner = np.outer(alpha, alpha)
-    inner -= K_inv
+    W = np.outer(alpha, alpha)
+    W -= T
+    W -= T.T
+    W[diag] += np.diag(T)
+    trace = float(np.trace(W))
     grad = np.empty_like(theta)
-    grad[0] = 0.5 * float(np.sum(inner * (c * m)))
-    grad[-1] = 0.5 * noise * float(np.trace(inner))
-    G = inner * (c * slope)
-    grad[1:-1] = (a * a).T @ G.sum(axis=1) - np.sum(a * (G @ a), axis=0)
+    grad[0] = 0.5 * (float(np.vdot(W, K)) - (noise + JITTER) * trace)  # K - diag = c M
+    grad[-1] = 0.5 * noise * trace
+    G = slope
+    G *= W
+    grad[1:-1] = (c * k) * ((a * a).T @ G.sum(axis=1) - np.sum(a * (G @ a), axis=0))
     return lml, grad
+
+
+def _ml_diagnostics(theta, xs, y, nu) -> tuple[float, float]:
+    """Log marginal likelihood at ``theta`` and the leave-one-out variance scale.
+
+    The scale is the mean squared standardised leave-one-out residual, ``mean_i alpha_i^2 /
+    [K^-1]_ii`` in closed form (Rasmussen & Williams 2006, eq. 5.12): the factor on the kernel's
+    variances that makes the leave-one-out predictive distributions calibrated on average.
+    Maximum likelihood estimates the variance poorly when the kernel is misspecified (a
+    deterministic target smoother than Matern sample paths: its intervals come out several
+    times too wide); cross-validation estimates it robustly (Bachoc 2013, Comput. Stat. Data
+    Anal. 66:55-69).
+    """
+    K = _kernel_matrix(theta, xs, nu)
+    L = cholesky(K, lower=True, check_finite=False)
+    alpha = cho_solve((L, True), y, check_finite=False)
+    n = len(y)
+    lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(L)).sum()) - 0.5 * n * math.log(2 * np.pi)
+    K_inv, _ = lapack.dpotri(L, lower=1)
+    return lml, float(np.mean(alpha**2 / np.diag(K_inv)))
+
+
+def _kernel_matrix(theta, xs, nu) -> np.ndarray:
+    """``K = c M(r) + (noise + JITTER) I`` of the scaled training inputs."""
+    a = xs / np.exp(theta[1:-1])
+    K = _correlation(cdist(a, a), nu)
+    K *= math.exp(theta[0])
+    K[np.diag_indices(len(a))] += math.exp(theta[-1]) + JITTER
+    return K
 
 
 def _optimize(
@@ -528,10 +597,8 @@ def _optimize(
 
     runs, best = [], None
     for kind, theta0 in starts:
-        res = scipy.optimize.minimize(
-            objective, np.clip(theta0, bounds[:, 0], bounds[:, 1]), method="L-BFGS-B",
-            jac=True, bounds=bounds,
-        )  # fmt: skip
+        x0 = np.clip(theta0, bounds[:, 0], bounds[:, 1])
+        res = scipy.optimize.minimize(objective, x0, method="L-BFGS-B", jac=True, bounds=bounds)
         runs.append(
             {
                 "start": kind,
@@ -570,6 +637,7 @@ def _build(
     x_train,
     y_train,
     theta,
+    variance_calibration,
     length_scale_bounds,
     constant_bounds,
     noise_bounds,
@@ -578,11 +646,22 @@ def _build(
     optimizer_runs,
     target_units,
     input_units,
+    variance_scale=None,
 ) -> Surrogate:
-    """Fit the Pipeline at fixed hyperparameters (one Cholesky) and wrap it in a Surrogate."""
+    """Fit the Pipeline at fixed hyperparameters (one Cholesky) and wrap it in a Surrogate.
+
+    ``variance_scale`` None: computed from ``variance_calibration`` (a stored surrogate passes
+    its stored value).
+    """
     z = np.log(y_train) if log_target else y_train
+    xs = (x_train - lower) / (upper - lower)
+    lml, loo_scale = _ml_diagnostics(theta, xs, (z - z.mean()) / z.std(), nu)
+    if variance_scale is None:
+        variance_scale = loo_scale if variance_calibration == "loo" else 1.0
+    kernel_theta = np.array(theta)
+    kernel_theta[[0, -1]] += math.log(variance_scale)
     gp = GaussianProcessRegressor(
-        kernel=_kernel(theta, nu, length_scale_bounds, constant_bounds, noise_bounds),
+        kernel=_kernel(kernel_theta, nu, length_scale_bounds, constant_bounds, noise_bounds),
         alpha=JITTER,
         optimizer=None,
         normalize_y=True,
@@ -604,12 +683,14 @@ def _build(
         x_train=x_train,
         y_train=y_train,
         theta=theta,
+        variance_calibration=str(variance_calibration),
+        variance_scale=float(variance_scale),
         length_scale_bounds=tuple(length_scale_bounds),
         constant_bounds=tuple(constant_bounds),
         noise_bounds=tuple(noise_bounds),
         n_restarts=int(n_restarts),
         random_state=int(random_state),
-        log_marginal_likelihood=float(gp.log_marginal_likelihood_value_),
+        log_marginal_likelihood=lml,
         optimizer_runs=tuple(optimizer_runs),
         target_units=str(target_units),
         input_units=tuple(input_units),
@@ -617,11 +698,30 @@ def _build(
     )
 
 
-def _starts(theta0, bounds, n_restarts, random_state, kind="initial"):
-    rng = np.random.default_rng(random_state)
+def _log_bounds(n_inputs: int, kernel_bounds) -> np.ndarray:
+    """Optimisation bounds of ``theta`` (log hyperparameters), one row per hyperparameter."""
+    ls_b, c_b, n_b = kernel_bounds
+    return np.log(np.array([c_b] + [ls_b] * n_inputs + [n_b]))
+
+
+def _starts(theta0, n_inputs, kernel_bounds, n_restarts, seed, kind):
+    """The initial guess, then ``n_restarts`` log-uniform random starts within the bounds."""
+    bounds = _log_bounds(n_inputs, kernel_bounds)
+    rng = np.random.default_rng(seed)
     starts = [(kind, np.asarray(theta0, dtype=float))]
     starts += [("random", rng.uniform(bounds[:, 0], bounds[:, 1])) for _ in range(n_restarts)]
     return starts
+
+
+def _fit_theta(X, y, lower, upper, log_target, nu, kernel_bounds, starts):
+    """Maximum-likelihood hyperparameters for training data ``X``, ``y`` (natural units)."""
+    z = np.log(y) if log_target else y
+    z_norm = (z - z.mean()) / z.std()  # what normalize_y=True does
+    xs = (X - lower) / (upper - lower)  # what BoundsScaler does
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        theta, _, runs = _optimize(xs, z_norm, nu, _log_bounds(X.shape[1], kernel_bounds), starts)
+    return theta, runs
 
 
 # ---------------------------------------------------------------------------------------------
@@ -642,7 +742,8 @@ def fit(
     random_state: int = 0,
     length_scale_bounds: tuple[float, float] = (1e-2, 1e3),
     constant_bounds: tuple[float, float] = (1e-3, 1e4),
-    noise_bounds: tuple[float, float] = (1e-10, 1e-1),
+    noise_bounds: tuple[float, float] = (1e-8, 1e-1),
+    variance_calibration: str = "loo",
     target_units: str | None = None,
 ) -> Surrogate:
     """Fit a GP surrogate of ``target`` over ``inputs``.
@@ -675,6 +776,12 @@ def fit(
         Bounds of the signal variance and of the white-noise variance, in units of the
         normalised (zero-mean, unit-variance) training target, squared. The noise floor is tiny
         by default because the solver is deterministic.
+    variance_calibration : {"loo", "ml"}
+        ``"loo"`` (default): keep the maximum-likelihood length scales but rescale the kernel's
+        signal and noise variances so that the leave-one-out residuals of the training points
+        are calibrated on average (Bachoc 2013; see :attr:`Surrogate.variance_scale`). For the
+        smooth deterministic targets of this project, plain maximum likelihood (``"ml"``) gives
+        intervals that are far too wide (90 % intervals covering ~100 % of test points).
     target_units : str, optional
         UDUNITS string of the target (default: the DataArray's ``units`` attr or ``""``).
 
@@ -682,7 +789,8 @@ def fit(
     -------
     Surrogate
     """
-    check_choice("nu", float(nu), _NU_CHOICES)
+    check_choice("nu", nu, _NU_CHOICES)
+    check_choice("variance_calibration", variance_calibration, ("loo", "ml"))
     n_restarts = check_int_at_least("n_restarts", n_restarts, 0)
     random_state = check_int_at_least("random_state", random_state, 0)
     ls_b = _check_bound_pair("length_scale_bounds", length_scale_bounds)
@@ -697,35 +805,36 @@ def fit(
         if target_units is None:
             target_units = str(target.attrs.get("units", ""))
     name = "target" if name is None else str(name)
-    y = np.asarray(target, dtype=float)
+    y = np.array(target, dtype=float)  # a copy: the surrogate's arrays are made read-only
     if y.shape != (X.shape[0],):
         raise ValueError(
             f"target must have shape ({X.shape[0]},) to match the inputs, got {y.shape}"
         )
     if not np.all(np.isfinite(y)):
-        raise ValueError(f"target {name!r} must be finite, got {y[~np.isfinite(y)][0]!r}")
+        raise ValueError(f"target {name!r} must be finite, got {float(y[~np.isfinite(y)][0])!r}")
     if X.shape[0] < 3:
         raise ValueError(f"inputs must hold at least 3 training points, got {X.shape[0]}")
     if np.ptp(y) == 0:
-        raise ValueError(f"target {name!r} is constant ({y[0]!r}); a surrogate is pointless")
+        raise ValueError(f"target {name!r} is constant ({float(y[0])!r}); a surrogate is pointless")
     if log_target is None:
         log_target = bool(np.all(y > 0))
     elif log_target and not np.all(y > 0):
         raise ValueError(
-            f"log_target=True needs target {name!r} > 0 everywhere, got {y[y <= 0][0]!r} "
+            f"log_target=True needs target {name!r} > 0 everywhere, got {float(y[y <= 0][0])!r} "
             f"({int(np.sum(y <= 0))} entries <= 0); allowed range: (0, inf)"
         )
     lower, upper, source = _bounds(names, X, bounds)
-    z = np.log(y) if log_target else y
-    z_norm = (z - z.mean()) / z.std()
-    xs = (X - lower) / (upper - lower)
-    opt_bounds = np.log(np.array([c_b] + [ls_b] * len(names) + [n_b]))
     theta0 = np.log(np.r_[1.0, np.full(len(names), 0.5), max(1e-6, 10 * n_b[0])])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        theta, _, runs = _optimize(
-            xs, z_norm, float(nu), opt_bounds, _starts(theta0, opt_bounds, n_restarts, random_state)
-        )
+    theta, runs = _fit_theta(
+        X,
+        y,
+        lower,
+        upper,
+        log_target,
+        float(nu),
+        (ls_b, c_b, n_b),
+        _starts(theta0, len(names), (ls_b, c_b, n_b), n_restarts, random_state, "initial"),
+    )
     return _build(
         name=name,
         input_names=names,
@@ -737,6 +846,7 @@ def fit(
         x_train=X,
         y_train=y,
         theta=theta,
+        variance_calibration=variance_calibration,
         length_scale_bounds=ls_b,
         constant_bounds=c_b,
         noise_bounds=n_b,
@@ -755,7 +865,7 @@ def _bounds(names, X, bounds) -> tuple[np.ndarray, np.ndarray, str]:
         if flat.size:
             n = names[flat[0]]
             raise ValueError(
-                f"input {n!r} is constant in the training set ({lower[flat[0]]!r}); "
+                f"input {n!r} is constant in the training set ({float(lower[flat[0]])!r}); "
                 "drop it or pass its design bounds explicitly"
             )
         return lower, upper, "training"
@@ -786,8 +896,9 @@ def _check_inside(names, X, lower, upper, what) -> None:
         j = int(np.nonzero(~ok.all(axis=0))[0][0])
         bad = X[~ok[:, j], j]
         raise ValueError(
-            f"{what}: input {names[j]!r} = {bad[0]!r} ({bad.size} point(s)) is outside the "
-            f"surrogate's bounds [{lower[j]!r}, {upper[j]!r}]; a GP does not extrapolate. "
+            f"{what}: input {names[j]!r} = {float(bad[0])!r} ({bad.size} point(s)) is outside "
+            f"the surrogate's bounds [{float(lower[j])!r}, {float(upper[j])!r}]; a GP does not "
+            "extrapolate. "
             'Pass out_of_bounds="flag" to predict anyway and get in_bounds=False there.'
         )
 
@@ -799,7 +910,9 @@ def update(surrogate: Surrogate, inputs, target, *, n_restarts: int | None = Non
     surrogate's) random starts. New points must lie inside the bounds.
     """
     s = surrogate
-    n_restarts = s.n_restarts if n_restarts is None else check_int_at_least("n_restarts", n_restarts, 0)
+    if n_restarts is None:
+        n_restarts = s.n_restarts
+    n_restarts = check_int_at_least("n_restarts", n_restarts, 0)
     X_new, shape = _matrix(inputs, s.input_names, "inputs")
     y_new = np.asarray(target, dtype=float).ravel()
     if len(shape) != 1 or y_new.shape != (X_new.shape[0],):
@@ -812,41 +925,43 @@ def update(surrogate: Surrogate, inputs, target, *, n_restarts: int | None = Non
     if s.log_target and not np.all(y_new > 0):
         raise ValueError(
             f"update: target {s.name!r} is modelled in log space and must be > 0, "
-            f"got {y_new[y_new <= 0][0]!r}; allowed range: (0, inf)"
+            f"got {float(y_new[y_new <= 0][0])!r}; allowed range: (0, inf)"
         )
     _check_inside(s.input_names, X_new, s.lower, s.upper, "update inputs")
     X = np.concatenate([s.x_train, X_new])
     y = np.concatenate([s.y_train, y_new])
-    z = np.log(y) if s.log_target else y
-    z_norm = (z - z.mean()) / z.std()
-    xs = (X - s.lower) / (s.upper - s.lower)
-    opt_bounds = np.log(
-        np.array([s.constant_bounds] + [s.length_scale_bounds] * len(s.input_names) + [s.noise_bounds])
+    kernel_bounds = (s.length_scale_bounds, s.constant_bounds, s.noise_bounds)
+    seed = s.random_state + X.shape[0]  # fixed, and new for every training-set size
+    theta, runs = _fit_theta(
+        X,
+        y,
+        s.lower,
+        s.upper,
+        s.log_target,
+        s.nu,
+        kernel_bounds,
+        _starts(s.theta, len(s.input_names), kernel_bounds, n_restarts, seed, "previous"),
     )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        theta, _, runs = _optimize(
-            xs,
-            z_norm,
-            s.nu,
-            opt_bounds,
-            _starts(s.theta, opt_bounds, n_restarts, s.random_state + X.shape[0], "previous"),
-        )
     return _build(
-        **{
-            f.name: getattr(s, f.name)
-            for f in dataclasses.fields(Surrogate)
-            if f.name
-            not in {"x_train", "y_train", "theta", "optimizer_runs", "pipeline", "_fast",
-                    "log_marginal_likelihood", "n_restarts", "lower", "upper"}
-        },  # fmt: skip
+        name=s.name,
+        input_names=s.input_names,
         lower=np.array(s.lower),
         upper=np.array(s.upper),
+        bounds_source=s.bounds_source,
+        log_target=s.log_target,
+        nu=s.nu,
         x_train=X,
         y_train=y,
         theta=theta,
-        optimizer_runs=runs,
+        variance_calibration=s.variance_calibration,
+        length_scale_bounds=s.length_scale_bounds,
+        constant_bounds=s.constant_bounds,
+        noise_bounds=s.noise_bounds,
         n_restarts=n_restarts,
+        random_state=s.random_state,
+        optimizer_runs=runs,
+        target_units=s.target_units,
+        input_units=s.input_units,
     )
 
 
@@ -863,8 +978,8 @@ def _fast_state(s: Surrogate) -> dict:
             linv_f=np.asfortranarray(
                 solve_triangular(gp.L_, np.eye(gp.L_.shape[0]), lower=True, check_finite=False)
             ),
-            c=float(np.exp(s.theta[0])),
-            noise=float(np.exp(s.theta[-1])),
+            c=float(np.exp(s.kernel_theta[0])),
+            noise=float(np.exp(s.kernel_theta[-1])),
             z_mean=float(np.mean(z)),
             z_std=float(np.std(z)),
         )
@@ -1044,9 +1159,7 @@ def audit(
         "hyperparameters": s.hyperparameters(),
         "numerics": numerics,
         "flags": flags,
-        "trusted": not (
-            r2_low or cov_bad or std_bad or bound_flags["length_scale_at_lower_bound"]
-        ),
+        "trusted": not (r2_low or cov_bad or std_bad or bound_flags["length_scale_at_lower_bound"]),
         "thresholds": {
             "r2_min": R2_MIN,
             "coverage_90_range": list(COVERAGE_90_RANGE),
@@ -1251,7 +1364,11 @@ def _to_dataset(s: Surrogate, sha: str) -> xr.Dataset:
                 np.exp(s.theta[1:-1]),
                 {"long_name": "Matern length scale", "units": "1", "comment": "fraction of range"},
             ),
-            "theta": (("hyperparameter",), s.theta, {"long_name": "log hyperparameters"}),
+            "theta": (
+                ("hyperparameter",),
+                s.theta,
+                {"long_name": "maximum-likelihood log hyperparameters (before variance_scale)"},
+            ),
         },
         coords={
             "input": np.array(s.input_names, dtype=object),
@@ -1273,6 +1390,8 @@ def _to_dataset(s: Surrogate, sha: str) -> xr.Dataset:
             "jitter": JITTER,
             "constant_value": s.constant_value,
             "noise_level": s.noise_level,
+            "variance_calibration": s.variance_calibration,
+            "variance_scale": s.variance_scale,
             "length_scale_bounds": np.array(s.length_scale_bounds),
             "constant_bounds": np.array(s.constant_bounds),
             "noise_bounds": np.array(s.noise_bounds),
@@ -1331,7 +1450,10 @@ def save(
         "target_units": s.target_units,
         "inputs": list(s.input_names),
         "input_units": list(s.input_units),
-        "bounds": {n: [float(lo), float(hi)] for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)},
+        "bounds": {
+            n: [float(lo), float(hi)]
+            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
+        },
         "log_target": s.log_target,
         "n_train": s.n_train,
         "training_sha256": sha,
@@ -1391,6 +1513,8 @@ def load(path, *, verify: bool = True) -> Surrogate:
         x_train=np.array(ds["x_train"].values, dtype=float),
         y_train=np.array(ds["y_train"].values, dtype=float),
         theta=np.array(ds["theta"].values, dtype=float),
+        variance_calibration=str(a["variance_calibration"]),
+        variance_scale=float(a["variance_scale"]),
         length_scale_bounds=tuple(float(v) for v in np.atleast_1d(a["length_scale_bounds"])),
         constant_bounds=tuple(float(v) for v in np.atleast_1d(a["constant_bounds"])),
         noise_bounds=tuple(float(v) for v in np.atleast_1d(a["noise_bounds"])),
@@ -1406,7 +1530,7 @@ def load(path, *, verify: bool = True) -> Surrogate:
     sha = training_sha256(s)
     if sha != meta["training_sha256"] or sha != a["training_sha256"]:
         raise ValueError(f"{path}: training-set sha256 {sha} does not match the stored one")
-    s = dataclasses.replace(s, optimizer_runs=tuple(meta.get("optimizer_runs", ())), _fast={})
+    s = dataclasses.replace(s, optimizer_runs=tuple(meta.get("optimizer_runs", ())))
     pred = predict(s, meta["check"]["inputs"], out_of_bounds="flag")
     floor = float(np.std(s.y_train))
     for key in ("mean", "std"):

@@ -257,7 +257,7 @@ def convergence(
     rename = {sample_dim: "n"}
     mean = mean.rename(rename).assign_coords(n=cps).transpose("n", ...)
     se = se.rename(rename).assign_coords(n=cps).transpose("n", ...)
-    cov = se / np.abs(mean)
+    cov = se / np.abs(mean).where(mean != 0)  # NaN, not a 0/0 warning, where the mean is 0
     met = se <= np.maximum(tol * np.abs(mean), atol)
     # holds from checkpoint k to the end  <=>  reverse cumulative "all"
     holds = met.isel(n=slice(None, None, -1)).cumprod("n").isel(n=slice(None, None, -1)) > 0

@@ -12,8 +12,12 @@ Two span integrations (``method``):
   ``Gamma_max`` the operating flapping angle, the kinematics of the strip at ``y = 0.75 L_f``
   (``hd = y Gamma_max w sin(wt)``), its loads per unit span times ``L_f``, the lift times
   ``cos(Gamma)``;
-- ``"strip"``: ``n_strips`` midpoint strips over the free length moving with the elastic shape,
-  ``w(y, t) = Re[W(y) e^{jwt}]``, ``hd = -dw/dt``, ``Gamma = atan(dw/dy)``.
+- ``"strip"``: ``n_strips`` strips over the free length moving with the elastic shape,
+  ``w(y, t) = Re[W(y) e^{jwt}]``, ``hd = -dw/dt``, ``Gamma = atan(dw/dy)``. The strips sit at
+  the Gauss-Legendre nodes of the free length and are weighted by its weights [choice]: the
+  span integral of the smooth elastic loads then converges exponentially with ``n_strips``
+  (a midpoint rule converges as ``n_strips^-2``: 20 midpoint strips leave the power ~1.2e-3
+  off; 20 Gauss strips are converged to ~1e-8 in attached flow).
 
 Cycle means over ``n_phase`` equally spaced phases (end point excluded) of one wing.
 """
@@ -34,6 +38,8 @@ from ipmc.aero import (
     finite_span_terms,
     skin_friction_coefficient,
 )
+from ipmc.geometry import Wing
+from ipmc.material import IPMC
 from ipmc.units import STANDARD_GRAVITY
 
 __all__ = ["METHODS", "Performance", "performance"]
@@ -42,8 +48,9 @@ METHODS = ("section75", "strip")
 SECTION_STATION = 0.75
 """Span station of the seed's representative section, as a fraction of ``L_f`` (seed sec. 4)."""
 
-# Elements (points x strips x phases) evaluated at once: small enough for the temporaries of
-# the strip kernel (~40 arrays) to stay in cache, large enough to amortise numpy's overhead.
+# Elements (points x [strips x] phases) evaluated at once: the kernel keeps ~10 buffers of this
+# size (0.5 MiB each) alive, which stay in a 2 MiB L2 cache, while the Python overhead per chunk
+# (~100 numpy calls) stays below ~10 % of the work; measured best of 2^15 .. 2^19 on this machine.
 _CHUNK_ELEMENTS = 1 << 16
 
 
@@ -133,9 +140,14 @@ def performance(
     Performance
         Cycle means per wing (and the pair's net lift), each of the broadcast shape.
     """
+    if not isinstance(wing, Wing):
+        raise TypeError(f"wing must be an ipmc.geometry.Wing, got {type(wing).__name__}")
+    if not isinstance(material, IPMC):
+        raise TypeError(f"material must be an ipmc.material.IPMC, got {type(material).__name__}")
     _checks.check_choice("method", method, set(METHODS))
     n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
     n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
+    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
     pitch = _checks.check_finite("pitch", pitch, "rad")
     speed = _checks.check_positive("speed", speed, "m/s")
     voltage = _checks.check_finite("voltage", voltage, "V")
@@ -227,7 +239,10 @@ def _unit_voltage_response(wing, material, n_modes, n_strips):
         "wing_mass": np.broadcast_to(structure.wing_mass(wing, material), base),
     }
     if n_strips:
-        y = (np.arange(n_strips) + 0.5) / n_strips * np.asarray(wing.length)[..., None]
+        nodes, weights = np.polynomial.legendre.leggauss(n_strips)
+        # Gauss-Legendre on [0, L_f]: y_i = L_f (1 + x_i) / 2, weights w_i / 2 (sum 1)
+        out["strip_weights"] = 0.5 * weights
+        y = 0.5 * (1.0 + nodes) * np.asarray(wing.length)[..., None]
         shape_y, slope_y = _shape_and_slope(op, y)
         out["shape"] = np.broadcast_to(shape_y, (*base, n_strips)).reshape(-1, n_strips)
         out["slope"] = np.broadcast_to(slope_y, (*base, n_strips)).reshape(-1, n_strips)
@@ -328,7 +343,7 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     harmonics = harmonics @ basis  # (4, points, phases), each signal contiguous
     hd, hdd, angle, gamma = harmonics
     col = (slice(None), None)
-    coeffs = {name: value[col] for name, value in coeffs.items()}
+    coeffs = {name: np.asarray(value)[..., None] for name, value in coeffs.items()}
     cos_gamma = np.cos(gamma, out=gamma)  # seed eq. 37: the lift counts with cos(Gamma)
     lift, thrust, power, attached = _mean_loads(
         speed[col], chord[col], pitch[col], hd, hdd, angle, coeffs, aero, cos_gamma, -1
@@ -344,7 +359,7 @@ def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
     omega = 2.0 * math.pi * frequency
     coeffs, factors = _aero_coefficients(speed, chord, frequency, 2.0 * length / chord, pitch, aero)
     col = (slice(None), None)
-    a_v, a_a, a_0 = (np.broadcast_to(a, omega.shape)[col] for a in factors)
+    a_v, a_a, a_0 = (np.asarray(a)[..., None] for a in factors)
     w = response["shape"][index] * voltage[col]  # (points, strips), complex, at the voltage
     dw = response["slope"][index] * voltage[col]
     om = omega[col]
@@ -353,39 +368,43 @@ def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
     hd_s, hd_c = om * w.real, om * w.imag
     hdd_s, hdd_c = -om * om * w.imag, om * om * w.real
     zero = np.zeros_like(hd_s)
-    harmonics = (
-        np.stack(
-            [
-                np.stack([zero, hd_s, hd_c], axis=-1),
-                np.stack([zero, hdd_s, hdd_c], axis=-1),
-                np.stack(
-                    [
-                        np.broadcast_to(a_0, zero.shape),
-                        a_v * hd_s + a_a * hdd_s,
-                        a_v * hd_c + a_a * hdd_c,
-                    ],
-                    axis=-1,
-                ),
-                np.stack([zero, -dw.imag, dw.real], axis=-1),
-            ]
-        )
-        @ basis
-    )  # (4, points, strips, phases), each signal contiguous
+    coefficients = np.stack(
+        [
+            np.stack([zero, hd_s, hd_c], axis=-1),
+            np.stack([zero, hdd_s, hdd_c], axis=-1),
+            np.stack(
+                [
+                    np.broadcast_to(a_0, zero.shape),
+                    a_v * hd_s + a_a * hdd_s,
+                    a_v * hd_c + a_a * hdd_c,
+                ],
+                axis=-1,
+            ),
+            np.stack([zero, -dw.imag, dw.real], axis=-1),
+        ]
+    )  # (4, points, strips, 3)
+    n_points, n_strips = zero.shape
+    # one matrix product per signal: (points * strips, 3) @ (3, phases)
+    harmonics = (coefficients.reshape(4, n_points * n_strips, 3) @ basis).reshape(
+        4, n_points, n_strips, -1
+    )
     hd, hdd, angle, slope = harmonics
     col3 = (slice(None), None, None)
-    coeffs = {name: np.broadcast_to(value, omega.shape)[col3] for name, value in coeffs.items()}
+    coeffs = {name: np.asarray(value)[..., None, None] for name, value in coeffs.items()}
     # cos(Gamma) = cos(atan(dw/dy)) = 1 / sqrt(1 + (dw/dy)^2), seed eq. 37, in place
     cos_gamma = np.multiply(slope, slope, out=slope)
     cos_gamma += 1.0
     np.sqrt(cos_gamma, out=cos_gamma)
     np.divide(1.0, cos_gamma, out=cos_gamma)
     lift, thrust, power, attached = _mean_loads(
-        speed[col3], chord[col3], pitch[col3], hd, hdd, angle, coeffs, aero, cos_gamma, (-2, -1)
+        speed[col3], chord[col3], pitch[col3], hd, hdd, angle, coeffs, aero, cos_gamma, -1
     )
-    # midpoint rule over the free length: sum over strips = mean over strips times L_f
+    # Gauss-Legendre over the free length: integral = L_f * sum_i (w_i / 2) f(y_i)
+    # (an explicit row sum, not a BLAS product: its order must not depend on the chunk size)
+    weights = response["strip_weights"]
     return (
-        length * lift[:, 0, 0],
-        length * thrust[:, 0, 0],
-        length * power[:, 0, 0],
-        attached[:, 0, 0],
+        length * np.sum(lift[:, :, 0] * weights, axis=-1),
+        length * np.sum(thrust[:, :, 0] * weights, axis=-1),
+        length * np.sum(power[:, :, 0] * weights, axis=-1),
+        np.sum(attached[:, :, 0] * weights, axis=-1),
     )

@@ -27,7 +27,10 @@ import yaml
 
 from ipmc.report import sections as S
 
+CUBE_KINDS = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
+
 INPUT_KEYS = (
+    "cubes",
     "frequency_response",
     "operating_grid",
     "material_sweeps",
@@ -36,20 +39,35 @@ INPUT_KEYS = (
     "sensitivity",
     "sensitivity_maps",
     "surrogates",
+    "calibration",
     "calibration_per_species",
     "calibration_joint",
     "reproduction",
     "benchmarks",
 )
-"""Recognised keys of ``inputs``; per-species keys take a list of files (or a folder)."""
+"""Recognised keys of ``inputs``; per-species keys take a list of files (or a folder).
+``cubes`` takes any list of study cubes: each is filed under its ``study_kind`` attribute
+(the first cube of each kind in the list is used; a cube named after its kind wins)."""
 
 PER_FILE_KEYS = ("uncertainty", "sensitivity", "sensitivity_maps", "surrogates")
 
 MAIN_FIGURES = ("fig-08", "fig-13", "fig-15", "fig-mc-net_lift-speed", "fig-pit")
 """Figures also written as PNG files for Snakemake's ``--report`` (when present)."""
 
-VERSION_PACKAGES = ("ipmc", "numpy", "scipy", "xarray", "netCDF4", "dask", "scikit-learn",
-                    "SALib", "matplotlib", "jinja2", "snakemake", "pyyaml")  # fmt: skip
+VERSION_PACKAGES = (
+    "ipmc",
+    "numpy",
+    "scipy",
+    "xarray",
+    "netCDF4",
+    "dask",
+    "scikit-learn",
+    "SALib",
+    "matplotlib",
+    "jinja2",
+    "snakemake",
+    "pyyaml",
+)
 
 DEFAULT_COMMAND = "snakemake -j2 --profile workflow/profiles/default"
 
@@ -112,6 +130,11 @@ def load_study(
 ) -> S.Study:
     """Read every input file into a :class:`~ipmc.report.sections.Study`."""
     study = S.Study(config=config, report_dir=Path(report_dir), provenance=dict(provenance))
+    inputs = dict(inputs)
+    for kind, path in _cubes_by_kind(_as_list(inputs.pop("cubes", None))).items():
+        inputs.setdefault(kind, path)
+    for p in _as_list(inputs.pop("calibration", None)):  # per_species.json, joint.json
+        inputs.setdefault(f"calibration_{p.stem}", p)
     for key, value in inputs.items():
         paths = _as_list(value)
         if key not in PER_FILE_KEYS and key != "benchmarks" and len(paths) > 1:
@@ -125,23 +148,35 @@ def load_study(
                 b = _read_benchmark(p)
                 old = study.benchmarks.get(rule)
                 if old:  # several jobs (wildcards) of one rule: sum wall/cpu time, max RSS
-                    b = {"jobs": old["jobs"] + b["jobs"],
-                         "s": (old["s"] or 0) + (b["s"] or 0),
-                         "cpu_time": (old["cpu_time"] or 0) + (b["cpu_time"] or 0),
-                         "max_rss": max(old["max_rss"] or 0, b["max_rss"] or 0)}  # fmt: skip
+                    b = {
+                        "jobs": old["jobs"] + b["jobs"],
+                        "s": (old["s"] or 0) + (b["s"] or 0),
+                        "cpu_time": (old["cpu_time"] or 0) + (b["cpu_time"] or 0),
+                        "max_rss": max(old["max_rss"] or 0, b["max_rss"] or 0),
+                    }
                 study.benchmarks[rule] = b
                 continue
+            if key == "surrogates" and p.suffix != ".json":
+                continue  # the training set (.nc) is not shown; the audit (.json) is
             fkey = _file_key(key, p)
             study.paths[fkey] = p
             if p.suffix == ".nc":
                 study.datasets[fkey] = _open_nc(p)
             elif p.suffix in (".json", ".csv"):
                 study.documents[fkey] = _read_json_or_csv(p)
-            if key == "surrogates" and p.suffix == ".json" and p.with_suffix(".nc").exists():
-                nkey = fkey.replace("surrogates/", "surrogate_sets/")
-                study.paths[nkey] = p.with_suffix(".nc")
-                study.datasets[nkey] = _open_nc(p.with_suffix(".nc"))
     return study
+
+
+def _cubes_by_kind(paths: list[Path]) -> dict[str, Path]:
+    """Study cubes filed by their ``study_kind`` attribute (else by file name)."""
+    found: dict[str, list[Path]] = {}
+    for p in paths:
+        if not p.exists():
+            continue
+        with xr.open_dataset(p) as ds:
+            kind = str(ds.attrs.get("study_kind", p.stem))
+        found.setdefault(kind, []).append(p)
+    return {k: next((p for p in v if p.stem == k), v[0]) for k, v in found.items()}
 
 
 def _file_key(key: str, path: Path) -> str:
@@ -161,13 +196,38 @@ def git_commit(repo: Path | None = None) -> str:
     """The current commit of ``repo`` (``+dirty`` when the tree has changes), or ``unknown``."""
     cwd = str(repo) if repo else None
     try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
-                             text=True, check=True, timeout=10).stdout.strip()  # fmt: skip
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=cwd, capture_output=True, text=True, timeout=10).stdout  # fmt: skip
+        sha = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        ).stdout
         return sha + ("+dirty" if dirty.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+def _package_commit(config_path) -> str:
+    """Commit of the config's folder, else of the checkout that holds the ipmc package."""
+    import ipmc
+
+    for where in (
+        Path(config_path).resolve().parent if config_path else None,
+        Path(ipmc.__file__).resolve().parents[1],
+    ):
+        commit = git_commit(where)
+        if commit != "unknown":
+            return commit
+    return "unknown"
 
 
 def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str]:
@@ -196,10 +256,41 @@ def default_provenance(config: Mapping, config_path: str | os.PathLike | None = 
         "config_path": str(config_path) if config_path else "(in memory)",
         "config_yaml": yaml_text,
         "config_sha256": hashlib.sha256(raw).hexdigest(),
-        "git_commit": git_commit(Path(config_path).resolve().parent if config_path else None),
+        "git_commit": _package_commit(config_path),
         "versions": package_versions(),
         "command": command,
     }
+
+
+def run_provenance(
+    config: Mapping, configfiles: Iterable[str | os.PathLike] = (), *, command: str | None = None
+) -> dict:
+    """Provenance of a workflow run: the effective (merged) config rendered as YAML, the
+    sha256 of its canonical JSON (``ipmc.config.sha256_of``), the config files and the command
+    that reproduces the study (``snakemake -j2`` plus the run's ``--configfile`` options)."""
+    from ipmc.config import sha256_of
+
+    files = [Path(f).as_posix() for f in configfiles]
+    extra = [f for f in files if Path(f).as_posix() != "config/config.yaml"]
+    reproduce = "snakemake -j2" + "".join(f" --configfile {f}" for f in extra)
+    prov = {
+        "config_path": ", ".join(files) or "config/config.yaml",
+        "config_yaml": yaml.safe_dump(_plain(config), sort_keys=False),
+        "config_sha256": sha256_of(_plain(config)),
+        "command": reproduce,
+    }
+    if command:
+        prov["command_ran"] = command
+    return prov
+
+
+def _plain(obj):
+    """Plain dicts/lists of a Snakemake config (its Namedlist/dict subclasses dump badly)."""
+    if isinstance(obj, Mapping):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_plain(v) for v in obj]
+    return obj
 
 
 def _environment() -> jinja2.Environment:
@@ -216,8 +307,10 @@ def _environment() -> jinja2.Environment:
 
 def render(sections: list[S.Section], *, title: str, provenance: Mapping) -> str:
     """The HTML text of the report."""
-    return _environment().get_template("report.html").render(
-        title=title, sections=sections, provenance=provenance
+    return (
+        _environment()
+        .get_template("report.html")
+        .render(title=title, sections=sections, provenance=provenance)
     )
 
 

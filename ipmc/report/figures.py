@@ -18,11 +18,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
 
-from ipmc.units import GRAM_FORCE  # noqa: E402
+from ipmc.units import GRAM_FORCE
 
 DPI = 110
 """Resolution of the inline PNGs [dots per inch]: 6.4 in wide -> 704 px, sharp at 100 %."""
@@ -134,9 +134,10 @@ def encode(fig: Figure) -> FigureImage:
     """Render ``fig`` to PNG at :data:`DPI`, close it, return the encoded image."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
-    width, height = (int(round(v)) for v in fig.get_size_inches() * DPI)
     plt.close(fig)
-    return FigureImage(buf.getvalue(), width, height)
+    png = buf.getvalue()
+    # the IHDR chunk: width and height as big-endian uint32 at bytes 16-24
+    return FigureImage(png, int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big"))
 
 
 def _new(ncols: int = 1, nrows: int = 1, width: float = 6.4, height: float = 3.6, **kw):
@@ -180,8 +181,16 @@ def species_lines(
         xs = x[name] if isinstance(x, Mapping) else x
         ax.plot(xs, curves[name], color=species_colour(name), lw=1.8, label=species_label(name))
         if marks and name in marks and np.all(np.isfinite(marks[name])):
-            ax.plot(*marks[name], marker="D", ms=7, mfc="none", mec=species_colour(name), mew=1.6,
-                    ls="none", label="seed" if not seed_drawn or separate else None)  # fmt: skip
+            ax.plot(
+                *marks[name],
+                marker="D",
+                ms=7,
+                mfc="none",
+                mec=species_colour(name),
+                mew=1.6,
+                ls="none",
+                label="seed" if not seed_drawn or separate else None,
+            )
             seed_drawn = True
         if separate:
             ax.set_title(species_label(name), fontsize=10, style="italic")
@@ -207,8 +216,14 @@ def mode_shapes(
     styles = ("-", "--", ":", "-.")
     for ax, name in zip(axes[0], names, strict=True):
         for m, (shape, fn) in enumerate(zip(shapes[name], frequencies[name], strict=False)):
-            ax.plot(span, shape, color=species_colour(name), ls=styles[m % 4], lw=1.8,
-                    label=f"mode {m + 1}: {fn:.3g} Hz")  # fmt: skip
+            ax.plot(
+                span,
+                shape,
+                color=species_colour(name),
+                ls=styles[m % 4],
+                lw=1.8,
+                label=f"mode {m + 1}: {fn:.3g} Hz",
+            )
         ax.axhline(0, color="0.5", lw=0.6)
         ax.set_title(species_label(name), fontsize=10, style="italic")
         ax.set_xlabel(_label("position along span x/L", "1"), fontsize=10)
@@ -232,8 +247,15 @@ def grouped_lines(
     styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 3)))
     for ax, name in zip(axes[0], names, strict=True):
         for g, (group, y) in enumerate(curves[name].items()):
-            ax.plot(x, y, color=species_colour(name), ls=styles[g % len(styles)], lw=1.6,
-                    alpha=1.0 - 0.12 * g, label=f"{group_label} {group}")  # fmt: skip
+            ax.plot(
+                x,
+                y,
+                color=species_colour(name),
+                ls=styles[g % len(styles)],
+                lw=1.6,
+                alpha=max(1.0 - 0.12 * g, 0.4),
+                label=f"{group_label} {group}",
+            )
         if zero_line:
             ax.axhline(0, color="0.3", lw=0.8)
         ax.set_title(species_label(name), fontsize=10, style="italic")
@@ -289,8 +311,15 @@ def sobol_bars(
     for kind in kinds:
         for s, source in enumerate(sources):
             val, err = indices[source][kind]
-            ax.barh(y - 0.4 + h * (k + 0.5), val, h, xerr=err, color=colours[kind][s % 2],
-                    error_kw={"lw": 0.8, "capsize": 2}, label=f"{kind} ({source})")  # fmt: skip
+            ax.barh(
+                y - 0.4 + h * (k + 0.5),
+                val,
+                h,
+                xerr=err,
+                color=colours[kind][s % 2],
+                error_kw={"lw": 0.8, "capsize": 2},
+                label=f"{kind} ({source})",
+            )
             k += 1
     ax.set_yticks(y, [i.replace("_", " ") for i in inputs], fontsize=9)
     ax.invert_yaxis()
@@ -315,8 +344,14 @@ def morris(
         c = species_colour(name)
         ax.scatter(mu_star[name], sigma[name], color=c, s=28, label=species_label(name))
         for m, s, lab in zip(mu_star[name], sigma[name], inputs, strict=True):
-            ax.annotate(lab.replace("_", " "), (m, s), fontsize=7, color=c,
-                        xytext=(3, 2), textcoords="offset points")  # fmt: skip
+            ax.annotate(
+                lab.replace("_", " "),
+                (m, s),
+                fontsize=7,
+                color=c,
+                xytext=(3, 2),
+                textcoords="offset points",
+            )
     ax.set_xlabel(_label("mu* (mean |elementary effect|)", unit), fontsize=10)
     ax.set_ylabel(_label("sigma (std of elementary effects)", unit), fontsize=10)
     ax.set_title(title, fontsize=10)
@@ -354,30 +389,37 @@ def heatmaps(
     return fig
 
 
-def parity(
-    y_true: np.ndarray,
-    y_pred: np.ndarray,
-    y_std: np.ndarray | None,
-    *,
-    name: str,
-    quantity: str,
-    unit: str,
+def parity_grid(
+    entries: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray, np.ndarray | None, str]],
 ) -> Figure:
-    """Predicted vs solver value with 90 % predictive intervals (1.645 sigma)."""
-    fig, axes = _new(width=3.4, height=3.3)
-    ax = axes[0, 0]
-    c = species_colour(name)
-    err = None if y_std is None else 1.645 * np.asarray(y_std)
-    ax.errorbar(y_true, y_pred, yerr=err, fmt="o", ms=3, color=c, ecolor=c, elinewidth=0.7,
-                alpha=0.8)  # fmt: skip
-    both = np.concatenate([np.ravel(y_true), np.ravel(y_pred)])
-    both = both[np.isfinite(both)]
-    if both.size:
-        lo, hi = both.min(), both.max()
-        ax.plot([lo, hi], [lo, hi], color="0.3", lw=0.8)
-    ax.set_xlabel(_label(f"solver {quantity}", unit), fontsize=9)
-    ax.set_ylabel(_label(f"surrogate {quantity}", unit), fontsize=9)
-    ax.set_title(f"{species_label(name)}: {quantity}", fontsize=9, style="italic")
+    """Parity plots, one row per species and one column per target, with 90 % predictive
+    intervals (1.645 sigma); ``entries[(species, target)] = (y_true, y_pred, y_std, unit)``."""
+    species = list(dict.fromkeys(k[0] for k in entries))
+    targets = list(dict.fromkeys(k[1] for k in entries))
+    fig, axes = _new(
+        ncols=len(targets),
+        nrows=len(species),
+        width=2.9 * len(targets) + 0.4,
+        height=2.6 * len(species) + 0.3,
+    )
+    for (name, target), (yt, yp, ys, unit) in entries.items():
+        ax = axes[species.index(name), targets.index(target)]
+        c = species_colour(name)
+        err = None if ys is None else 1.645 * np.asarray(ys)
+        ax.errorbar(yt, yp, yerr=err, fmt="o", ms=2.5, color=c, ecolor=c, elinewidth=0.6, alpha=0.8)
+        both = np.concatenate([np.ravel(yt), np.ravel(yp)])
+        both = both[np.isfinite(both)]
+        if both.size:
+            ax.plot([both.min(), both.max()], [both.min(), both.max()], color="0.3", lw=0.8)
+        ax.set_title(
+            f"{species_label(name)}: {target.replace('_', ' ')}", fontsize=8.5, style="italic"
+        )
+        ax.set_xlabel(_label("solver", unit), fontsize=8.5)
+        ax.set_ylabel(_label("surrogate", unit), fontsize=8.5)
+        ax.tick_params(labelsize=7.5)
+    for ax in axes.flat:
+        if not ax.has_data():
+            ax.set_visible(False)
     return fig
 
 
@@ -410,8 +452,15 @@ def refinement(
     styles = ("-", "--", ":", "-.")
     for i, (label, (n, err)) in enumerate(history.items()):
         name = label.split(":")[0]
-        ax.plot(n, err, marker="o", ms=3, color=species_colour(name), ls=styles[i % 4],
-                label=label.replace("_", " "))  # fmt: skip
+        ax.plot(
+            n,
+            err,
+            marker="o",
+            ms=3,
+            color=species_colour(name),
+            ls=styles[i % 4],
+            label=label.replace("_", " "),
+        )
     ax.set_yscale("log")
     ax.set_xlabel(_label("training points", "1"), fontsize=10)
     ax.set_ylabel(_label(*ylabel), fontsize=10)
@@ -429,8 +478,9 @@ def residual_bars(residuals: Mapping[str, Mapping[str, float]], *, xlabel: str) 
     h = 0.8 / max(len(names), 1)
     for i, name in enumerate(names):
         vals = [residuals[name].get(t, np.nan) for t in targets]
-        ax.barh(y - 0.4 + h * (i + 0.5), vals, h, color=species_colour(name),
-                label=species_label(name))  # fmt: skip
+        ax.barh(
+            y - 0.4 + h * (i + 0.5), vals, h, color=species_colour(name), label=species_label(name)
+        )
     ax.axvline(0, color="0.2", lw=0.8)
     ax.set_yticks(y, [t.replace("_", " ") for t in targets], fontsize=9)
     ax.invert_yaxis()

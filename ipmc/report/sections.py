@@ -93,18 +93,36 @@ STUDY_KEYS: dict[str, str] = {
 SEED_VALUES = {
     # model.md section 5, used only to mark the seed's points on the figures (the reproduction
     # table's numbers come from the reproduction file).
-    "peak_frequency_hz": {"aeshna_multicolor": 21.0, "anax_parthenope_julius": 10.8,
-                          "sympetrum_frequens": 8.4},  # fmt: skip
-    "peak_tip_deflection_mm": {"aeshna_multicolor": 1.12, "anax_parthenope_julius": 5.98,
-                               "sympetrum_frequens": 12.54},  # fmt: skip
-    "flapping_angle_deg": {"aeshna_multicolor": 2.0, "anax_parthenope_julius": 8.0,
-                           "sympetrum_frequens": 12.0},  # fmt: skip
-    "best_pitch_deg": {"aeshna_multicolor": 7.5, "anax_parthenope_julius": 7.6,
-                       "sympetrum_frequens": 7.7},  # fmt: skip
-    "max_lift": {"aeshna_multicolor": (7.1, 0.06), "anax_parthenope_julius": (5.1, 0.99),
-                 "sympetrum_frequens": (4.0, 1.16)},  # fmt: skip
-    "thrust_n": {"aeshna_multicolor": 0.008, "anax_parthenope_julius": 0.01,
-                 "sympetrum_frequens": 0.007},  # fmt: skip
+    "peak_frequency_hz": {
+        "aeshna_multicolor": 21.0,
+        "anax_parthenope_julius": 10.8,
+        "sympetrum_frequens": 8.4,
+    },
+    "peak_tip_deflection_mm": {
+        "aeshna_multicolor": 1.12,
+        "anax_parthenope_julius": 5.98,
+        "sympetrum_frequens": 12.54,
+    },
+    "flapping_angle_deg": {
+        "aeshna_multicolor": 2.0,
+        "anax_parthenope_julius": 8.0,
+        "sympetrum_frequens": 12.0,
+    },
+    "best_pitch_deg": {
+        "aeshna_multicolor": 7.5,
+        "anax_parthenope_julius": 7.6,
+        "sympetrum_frequens": 7.7,
+    },
+    "max_lift": {
+        "aeshna_multicolor": (7.1, 0.06),
+        "anax_parthenope_julius": (5.1, 0.99),
+        "sympetrum_frequens": (4.0, 1.16),
+    },
+    "thrust_n": {
+        "aeshna_multicolor": 0.008,
+        "anax_parthenope_julius": 0.01,
+        "sympetrum_frequens": 0.007,
+    },
     "validation_resonance_hz": 16.0,
 }
 
@@ -119,8 +137,23 @@ SECTION_TITLES = {
 }
 
 
-DIM_KEYS = frozenset({"species", "frequency", "voltage", "pitch", "speed", "method", "sample",
-                      "mode", "span", "input", "target", "index", "statistic"})  # fmt: skip
+DIM_KEYS = frozenset(
+    {
+        "species",
+        "frequency",
+        "voltage",
+        "pitch",
+        "speed",
+        "method",
+        "sample",
+        "mode",
+        "span",
+        "input",
+        "target",
+        "index",
+        "statistic",
+    }
+)
 
 
 def pick(ds: xr.Dataset | None, key: str) -> str | None:
@@ -236,12 +269,23 @@ class Study:
 
     def keyed(self, prefix: str) -> dict[str, str]:
         """``{name: key}`` for the per-species files ``prefix/name``."""
-        return {k.split("/", 1)[1]: k for k in {**self.datasets, **self.documents}
-                if k.startswith(prefix + "/")}  # fmt: skip
+        return {
+            k.split("/", 1)[1]: k
+            for k in {**self.datasets, **self.documents}
+            if k.startswith(prefix + "/")
+        }
 
     def rel(self, key: str) -> str:
         """Path of file ``key`` relative to the report folder (for ``data-source``)."""
         return Path(os.path.relpath(self.paths[key], self.report_dir)).as_posix()
+
+    def shown_path(self, key: str) -> str:
+        """Path of file ``key`` as shown to the reader (relative to the working directory)."""
+        path = Path(self.paths[key])
+        try:
+            return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+        except ValueError:
+            return path.as_posix()
 
     def enabled(self, study: str) -> bool:
         """Whether the config enables ``study`` (a section's inputs); unknown studies: True."""
@@ -335,8 +379,15 @@ def value_cell(
     return Cell(fmt(shown, sig), json.dumps(source, sort_keys=True), raw, True)
 
 
-def json_cell(study: Study, key: str, path: Sequence, *, to: str | None = None,
-              unit: str | None = None, sig: int = 3) -> Cell:  # fmt: skip
+def json_cell(
+    study: Study,
+    key: str,
+    path: Sequence,
+    *,
+    to: str | None = None,
+    unit: str | None = None,
+    sig: int = 3,
+) -> Cell:
     """A cell holding ``study.documents[key][path[0]][path[1]]...``, converted to ``to``."""
     obj = study.documents[key]
     for p in path:
@@ -345,7 +396,12 @@ def json_cell(study: Study, key: str, path: Sequence, *, to: str | None = None,
         return Cell(str(obj) if obj is not None else "–")
     raw = float(obj)
     shown = float(F.convert(raw, unit, to)) if to else raw
-    source = {"file": study.rel(key), "json": list(path), "units": unit or "", "to": to or unit or ""}
+    source = {
+        "file": study.rel(key),
+        "json": list(path),
+        "units": unit or "",
+        "to": to or unit or "",
+    }
     return Cell(fmt(shown, sig), json.dumps(source, sort_keys=True), raw, True)
 
 
@@ -491,26 +547,41 @@ def section_summary(study: Study) -> Section:
     for i, name in enumerate(_species(og)):
         best = best_speed_index(study, og, i)
         row = [text(F.species_label(name))]
-        row.append(value_cell(study, "operating_grid", fvar, _fill(og, fvar, best))
-                   if fvar else text(None))  # fmt: skip
-        row.append(value_cell(study, "operating_grid", avar, _fill(og, avar, best), to="deg")
-                   if avar else text(None))  # fmt: skip
+        row.append(
+            value_cell(study, "operating_grid", fvar, _fill(og, fvar, best)) if fvar else text(None)
+        )
+        row.append(
+            value_cell(study, "operating_grid", avar, _fill(og, avar, best), to="deg")
+            if avar
+            else text(None)
+        )
         row.append(value_cell(study, "operating_grid", lift, best, to="gf"))
         speed = _selected(og, best, "speed", "m/s")
         row.append(Cell(fmt(speed), None, speed, True))
-        row.append(value_cell(study, "operating_grid", thrust, _fill(og, thrust, best))
-                   if thrust else text(None))  # fmt: skip
+        row.append(
+            value_cell(study, "operating_grid", thrust, _fill(og, thrust, best))
+            if thrust
+            else text(None)
+        )
         key = unc.get(F.species_key(name)) or unc.get(name)
         net_cells, p_cell = _net_lift_uncertainty(study, key, og, best)
+        if net_cells is None:
+            net_cells, p_cell = _net_lift_from_cube(study, name, og, best)
         if net_cells is None:  # no Monte-Carlo study: the deterministic value, no band
             c = value_cell(study, "operating_grid", net, _fill(og, net, best), to="gf")
             net_cells, p_cell = [c, text("no Monte-Carlo study"), text(None)], text(None)
         row += [*net_cells, p_cell]
         rows.append(row)
-        facts[name] = {"speed": speed, "lift": row[3].value, "median": net_cells[0].value,
-                       "p": p_cell.value}  # fmt: skip
-    sel = {k: _selected(og, best, k, u) for k, u in (("method", None), ("pitch", "deg"),
-                                                     ("voltage", "V"))}  # fmt: skip
+        facts[name] = {
+            "speed": speed,
+            "lift": row[3].value,
+            "median": net_cells[0].value,
+            "p": p_cell.value,
+        }
+    sel = {
+        k: _selected(og, best, k, u)
+        for k, u in (("method", None), ("pitch", "deg"), ("voltage", "V"))
+    }
     sec.blocks.append(
         Table(
             "summary-table",
@@ -548,12 +619,36 @@ def _net_lift_uncertainty(study: Study, key: str | None, og: xr.Dataset, best: M
     def stat(label):
         if label not in labels:
             return text(None)
-        return value_cell(study, key, var, _fill(ds, var, {**isel, sdim: labels.index(label)}),
-                          to="gf")  # fmt: skip
+        return value_cell(
+            study, key, var, _fill(ds, var, {**isel, sdim: labels.index(label)}), to="gf"
+        )
 
     pvar = f"{var}_p_positive"
     p = value_cell(study, key, pvar, _fill(ds, pvar, isel), sig=2) if pvar in ds else text(None)
     return [stat("q50"), stat("q05"), stat("q95")], p
+
+
+def _net_lift_from_cube(study: Study, name: str, og: xr.Dataset, best: Mapping):
+    """As :func:`_net_lift_uncertainty`, straight from the Monte-Carlo cube: quantiles and
+    the fraction of positive values over ``sample`` (non-finite samples excluded)."""
+    mc = study.ds("monte_carlo")
+    var, smp = pick(mc, "net_lift"), pick(mc, "sample")
+    i = _index(mc, "species", name) if mc is not None else None
+    if var is None or smp is None or i is None:
+        return None, None
+    isel = {pick(mc, "species"): i}
+    for dim, unit in (("method", None), ("voltage", "V"), ("pitch", "deg"), ("speed", "m/s")):
+        value = _selected(og, best, dim, unit)
+        dname = pick(mc, dim)
+        if value is not None and dname in mc[var].dims:
+            isel[dname] = _index(mc, dim, value, unit) or 0
+    isel.update({d: 0 for d in mc[var].dims if d not in isel and d != smp})
+    cells = [
+        value_cell(study, "monte_carlo", var, isel, to="gf", reduce={"quantile": qq, "dim": smp})
+        for qq in (0.5, 0.05, 0.95)
+    ]
+    p = value_cell(study, "monte_carlo", var, isel, reduce={"p_positive": smp}, sig=2)
+    return cells, p
 
 
 def _conclusion(facts: Mapping[str, Mapping], voltage) -> str:
@@ -575,13 +670,15 @@ def _conclusion(facts: Mapping[str, Mapping], voltage) -> str:
             f"{F.species_label(s)} lifts most at {fmt(f['speed'])} m/s ({fmt(_gf(f['lift']))} gf "
             f"per wing; net lift of a pair, median {fmt(_gf(f['median']))} gf, {ptxt})"
         )
-    lifting = [s for s, f in facts.items() if finite(f["median"]) and f["median"] > 0]
-    verdict = (
-        f"{', '.join(F.species_label(s) for s in lifting)} lift{'s' if len(lifting) == 1 else ''}"
-        " more than {'its' if len(lifting) == 1 else 'their'} own weight"
-        if lifting
-        else "No wing pair lifts its own weight"
-    ).replace("{'its' if len(lifting) == 1 else 'their'}", "its" if len(lifting) == 1 else "their")
+    lifting = [
+        F.species_label(s) for s, f in facts.items() if finite(f["median"]) and f["median"] > 0
+    ]
+    if not lifting:
+        verdict = "No wing pair lifts its own weight"
+    elif len(lifting) == 1:
+        verdict = f"Only the {lifting[0]} pair lifts more than its own weight"
+    else:
+        verdict = f"The {' and '.join(lifting)} pairs lift more than their own weight"
     return (
         f"At {fmt(voltage)} V: " + "; ".join(parts) + f". {verdict} at this voltage. "
         f"{F.species_label(carry)} carries the largest payload, {F.species_label(fast)} suits "
@@ -613,6 +710,7 @@ def section_reproduction(study: Study) -> Section:
                 [
                     text(r.get("quantity")),
                     text(F.species_label(r["species"]) if r.get("species") else "–"),
+                    text(r.get("unit", "")),
                     json_cell(study, "reproduction", _rpath(study, i, "seed")),
                     json_cell(study, "reproduction", _rpath(study, i, "project")),
                     json_cell(study, "reproduction", _rpath(study, i, "ratio")),
@@ -620,10 +718,13 @@ def section_reproduction(study: Study) -> Section:
                 ]
             )
         sec.blocks.append(
-            Table("reproduction-table",
-                  "Every number of the seed (model.md section 5) beside the project's; "
-                  "ratio = project / seed.",
-                  ["quantity", "species", "seed", "project", "ratio", "note"], table)  # fmt: skip
+            Table(
+                "reproduction-table",
+                "Every number of the seed (model.md section 5) beside the project's; "
+                "ratio = project / seed.",
+                ["quantity", "species", "unit", "seed", "project", "ratio", "note"],
+                table,
+            )
         )
     else:
         sec.blocks.append(Note(left_out(study, "reproduction", ["reproduction"]) or ""))
@@ -682,47 +783,83 @@ def _frequency_figures(study: Study, fr: xr.Dataset) -> list:
     vv = pick(fr, "validation_tip_deflection")
     beam = None
     if w and VALIDATION in [F.species_key(s) for s in allsp]:
-        beam = _line(fr, w, {sdim: [F.species_key(s) for s in allsp].index(VALIDATION)}, "mm",
-                     free=fdim)  # fmt: skip
+        beam = _line(
+            fr, w, {sdim: [F.species_key(s) for s in allsp].index(VALIDATION)}, "mm", free=fdim
+        )
     elif vv:
         beam = _line(fr, vv, {}, "mm", free=fdim)
     if beam is not None:
-        fig = F.species_lines(f, {VALIDATION: beam}, xlabel=("frequency", "Hz"),
-                              ylabel=("tip deflection at 1 V", "mm"), logy=True)  # fmt: skip
+        fig = F.species_lines(
+            f,
+            {VALIDATION: beam},
+            xlabel=("frequency", "Hz"),
+            ylabel=("tip deflection at 1 V", "mm"),
+            logy=True,
+        )
         ax = fig.axes[0]
         ax.axvline(SEED_VALUES["validation_resonance_hz"], color="0.4", ls=":", lw=1)
-        ax.text(SEED_VALUES["validation_resonance_hz"], ax.get_ylim()[1], " seed: 16 Hz",
-                va="top", fontsize=8)  # fmt: skip
-        out.append(Figure("fig-04", "Seed Fig. 4: free tip deflection of the 38 x 3 x 0.3 mm "
-                          "validation beam at 1 V; dotted: the seed's 16 Hz resonance.",
-                          F.encode(fig)))  # fmt: skip
+        ax.text(
+            SEED_VALUES["validation_resonance_hz"],
+            ax.get_ylim()[1],
+            " seed: 16 Hz",
+            va="top",
+            fontsize=8,
+        )
+        out.append(
+            Figure(
+                "fig-04",
+                "Seed Fig. 4: free tip deflection of the 38 x 3 x 0.3 mm "
+                "validation beam at 1 V; dotted: the seed's 16 Hz resonance.",
+                F.encode(fig),
+            )
+        )
     ms, fn = pick(fr, "mode_shape"), pick(fr, "natural_frequency")
     caption = "Seed Fig. 7: first three mode shapes and natural frequencies"
     try:
         if ms and fn:
             span = _coord(fr, "span")
             idx = {s: allsp.index(s) for s in species}
-            shapes = {s: fr[ms].isel({sdim: i}).transpose(pick(fr, "mode"), ...).values[:3]
-                      for s, i in idx.items()}  # fmt: skip
+            shapes = {
+                s: fr[ms].isel({sdim: i}).transpose(pick(fr, "mode"), ...).values[:3]
+                for s, i in idx.items()
+            }
             freqs = {s: fr[fn].isel({sdim: i}).values[:3] for s, i in idx.items()}
         else:
             span, shapes, freqs = _model_modes(study, species)
-            caption += (" (clamped-free modes and f_n of ipmc.structure with the config's "
-                        "material: the cubes hold no mode shapes)")  # fmt: skip
+            caption += (
+                " (clamped-free modes and f_n of ipmc.structure with the config's "
+                "material: the cubes hold no mode shapes)"
+            )
         if shapes:
-            out.append(Figure("fig-07", caption + ".",
-                              F.encode(F.mode_shapes(span, shapes, freqs))))  # fmt: skip
+            out.append(
+                Figure("fig-07", caption + ".", F.encode(F.mode_shapes(span, shapes, freqs)))
+            )
     except (ImportError, TypeError, ValueError) as exc:
         out.append(Note(f"left out: Fig. 7 ({type(exc).__name__}: {exc})"))
     if w and species and fdim in fr[w].dims:
         curves = {s: _line(fr, w, {sdim: allsp.index(s)}, "mm", free=fdim) for s in species}
-        marks = {s: (SEED_VALUES["peak_frequency_hz"].get(F.species_key(s), np.nan),
-                     SEED_VALUES["peak_tip_deflection_mm"].get(F.species_key(s), np.nan))
-                 for s in species}  # fmt: skip
-        fig = F.species_lines(f, curves, xlabel=("frequency", "Hz"),
-                              ylabel=("tip deflection at 1 V", "mm"), marks=marks, separate=True)  # fmt: skip
-        out.append(Figure("fig-08", "Seed Fig. 8: tip deflection amplitude at 1 V; diamonds: "
-                          "the seed's peaks.", F.encode(fig)))  # fmt: skip
+        marks = {
+            s: (
+                SEED_VALUES["peak_frequency_hz"].get(F.species_key(s), np.nan),
+                SEED_VALUES["peak_tip_deflection_mm"].get(F.species_key(s), np.nan),
+            )
+            for s in species
+        }
+        fig = F.species_lines(
+            f,
+            curves,
+            xlabel=("frequency", "Hz"),
+            ylabel=("tip deflection at 1 V", "mm"),
+            marks=marks,
+            separate=True,
+        )
+        out.append(
+            Figure(
+                "fig-08",
+                "Seed Fig. 8: tip deflection amplitude at 1 V; diamonds: the seed's peaks.",
+                F.encode(fig),
+            )
+        )
         a = pick(fr, "flapping_angle")
         if a and fdim in fr[a].dims:
             angles = {s: _line(fr, a, {sdim: allsp.index(s)}, "deg", free=fdim) for s in species}
@@ -730,16 +867,33 @@ def _frequency_figures(study: Study, fr: xr.Dataset) -> list:
         else:
             from ipmc.geometry import SPECIES
 
-            angles = {s: np.rad2deg(np.arctan(curves[s] * 1e-3 / SPECIES[F.species_key(s)].length))
-                      for s in species if F.species_key(s) in SPECIES}  # fmt: skip
+            angles = {
+                s: np.rad2deg(np.arctan(curves[s] * 1e-3 / SPECIES[F.species_key(s)].length))
+                for s in species
+                if F.species_key(s) in SPECIES
+            }
             how = " (atan(|W| / L_f) of the tip deflection above, L_f of ipmc.geometry)"
-        marks = {s: (SEED_VALUES["peak_frequency_hz"].get(F.species_key(s), np.nan),
-                     SEED_VALUES["flapping_angle_deg"].get(F.species_key(s), np.nan))
-                 for s in angles}  # fmt: skip
-        fig = F.species_lines(f, angles, xlabel=("frequency", "Hz"),
-                              ylabel=("flapping angle at 1 V", "deg"), marks=marks)  # fmt: skip
-        out.append(Figure("fig-10", f"Seed Fig. 10: flapping angle at 1 V{how}; diamonds: the "
-                          "seed's values.", F.encode(fig)))  # fmt: skip
+        marks = {
+            s: (
+                SEED_VALUES["peak_frequency_hz"].get(F.species_key(s), np.nan),
+                SEED_VALUES["flapping_angle_deg"].get(F.species_key(s), np.nan),
+            )
+            for s in angles
+        }
+        fig = F.species_lines(
+            f,
+            angles,
+            xlabel=("frequency", "Hz"),
+            ylabel=("flapping angle at 1 V", "deg"),
+            marks=marks,
+        )
+        out.append(
+            Figure(
+                "fig-10",
+                f"Seed Fig. 10: flapping angle at 1 V{how}; diamonds: the seed's values.",
+                F.encode(fig),
+            )
+        )
     return out
 
 
@@ -760,21 +914,35 @@ def _operating_figures(study: Study, og: xr.Dataset) -> list:
         ):
             if var is None:
                 continue
-            curves = {s: _line(og, var, {**at3, sdim: i}, unit, free=pdim)
-                      for i, s in enumerate(species)}  # fmt: skip
+            curves = {
+                s: _line(og, var, {**at3, sdim: i}, unit, free=pdim) for i, s in enumerate(species)
+            }
             marks = None
             if var == lift:
-                marks = {s: (SEED_VALUES["best_pitch_deg"].get(F.species_key(s), np.nan),
-                             float(np.nanmax(curves[s])) if np.isfinite(curves[s]).any()
-                             else np.nan) for s in species}  # fmt: skip
-            fig = F.species_lines(pitch, curves, xlabel=("pitch angle", "deg"),
-                                  ylabel=(label, unit), marks=marks)  # fmt: skip
+                marks = {
+                    s: (
+                        SEED_VALUES["best_pitch_deg"].get(F.species_key(s), np.nan),
+                        float(np.nanmax(curves[s])) if np.isfinite(curves[s]).any() else np.nan,
+                    )
+                    for s in species
+                }
+            fig = F.species_lines(
+                pitch, curves, xlabel=("pitch angle", "deg"), ylabel=(label, unit), marks=marks
+            )
             fig.axes[0].axhline(0, color="0.3", lw=0.7)
-            out.append(Figure(fid, f"Seed Fig. {seedfig}: {label} vs pitch at {u_txt} m/s, "
-                              f"{v_txt} V"
-                              + ("; diamonds: the seed's pitch of maximum lift (at the "
-                                 "project's maximum)." if marks else "."),
-                              F.encode(fig)))  # fmt: skip
+            out.append(
+                Figure(
+                    fid,
+                    f"Seed Fig. {seedfig}: {label} vs pitch at {u_txt} m/s, "
+                    f"{v_txt} V"
+                    + (
+                        "; diamonds: the seed's pitch of maximum lift (at the project's maximum)."
+                        if marks
+                        else "."
+                    ),
+                    F.encode(fig),
+                )
+            )
     if udim in og.dims:
         sel = operating_selection(study, og, speed=None)
         p_txt = fmt(_selected(og, sel, "pitch", "deg"))
@@ -785,35 +953,64 @@ def _operating_figures(study: Study, og: xr.Dataset) -> list:
         ):
             if var is None:
                 continue
-            curves = {s: _line(og, var, {**sel, sdim: i}, unit, free=udim)
-                      for i, s in enumerate(species)}  # fmt: skip
+            curves = {
+                s: _line(og, var, {**sel, sdim: i}, unit, free=udim) for i, s in enumerate(species)
+            }
             if var == lift:
-                marks = {s: SEED_VALUES["max_lift"].get(F.species_key(s), (np.nan, np.nan))
-                         for s in species}  # fmt: skip
+                marks = {
+                    s: SEED_VALUES["max_lift"].get(F.species_key(s), (np.nan, np.nan))
+                    for s in species
+                }
             else:
-                marks = {s: (SEED_VALUES["max_lift"].get(F.species_key(s), (np.nan,))[0],
-                             SEED_VALUES["thrust_n"].get(F.species_key(s), np.nan))
-                         for s in species}  # fmt: skip
-            fig = F.species_lines(speed, curves, xlabel=("flight speed", "m/s"),
-                                  ylabel=(label, unit), marks=marks)  # fmt: skip
+                marks = {
+                    s: (
+                        SEED_VALUES["max_lift"].get(F.species_key(s), (np.nan,))[0],
+                        SEED_VALUES["thrust_n"].get(F.species_key(s), np.nan),
+                    )
+                    for s in species
+                }
+            fig = F.species_lines(
+                speed, curves, xlabel=("flight speed", "m/s"), ylabel=(label, unit), marks=marks
+            )
             fig.axes[0].axhline(0, color="0.3", lw=0.7)
-            out.append(Figure(fid, f"Seed Fig. {seedfig}: {label} vs flight speed at pitch "
-                              f"{p_txt} deg, {v_txt} V; diamonds: the seed's values.",
-                              F.encode(fig)))  # fmt: skip
+            out.append(
+                Figure(
+                    fid,
+                    f"Seed Fig. {seedfig}: {label} vs flight speed at pitch "
+                    f"{p_txt} deg, {v_txt} V; diamonds: the seed's values.",
+                    F.encode(fig),
+                )
+            )
         if net and vdim in og[net].dims:
             base = {k: v for k, v in sel.items() if k != vdim}
             volts = og[vdim].values
+            wanted = _report_setting(study, "voltages", (1.0, 3.0, 5.0, 7.0))
+            chosen = sorted({_index(og, "voltage", v, "V") for v in wanted} - {None})
             curves = {
-                s: {f"{fmt(v)} V": _line(og, net, {**base, sdim: i, vdim: j}, "gf", free=udim)
-                    for j, v in enumerate(volts)}
+                s: {
+                    f"{fmt(volts[j])} V": _line(
+                        og, net, {**base, sdim: i, vdim: j}, "gf", free=udim
+                    )
+                    for j in chosen
+                }
                 for i, s in enumerate(species)
-            }  # fmt: skip
-            fig = F.grouped_lines(speed, curves, xlabel=("flight speed", "m/s"),
-                                  ylabel=("net lift of a pair", "gf"), group_label="",
-                                  zero_line=True)  # fmt: skip
-            out.append(Figure("fig-15", "Seed Fig. 15: net lift of a pair 2 (L - m g) vs flight "
-                              f"speed at pitch {p_txt} deg, one line per voltage.",
-                              F.encode(fig)))  # fmt: skip
+            }
+            fig = F.grouped_lines(
+                speed,
+                curves,
+                xlabel=("flight speed", "m/s"),
+                ylabel=("net lift of a pair", "gf"),
+                group_label="",
+                zero_line=True,
+            )
+            out.append(
+                Figure(
+                    "fig-15",
+                    "Seed Fig. 15: net lift of a pair 2 (L - m g) vs flight "
+                    f"speed at pitch {p_txt} deg, one line per voltage.",
+                    F.encode(fig),
+                )
+            )
     return out
 
 
@@ -825,51 +1022,46 @@ def _operating_figures(study: Study, og: xr.Dataset) -> list:
 def section_comparison(study: Study) -> Section:
     """Monte-Carlo 5-95 % bands vs speed and vs voltage; section75 vs strip."""
     sec = Section("comparison", SECTION_TITLES["comparison"])
-    note = left_out(study, "comparison", ["uncertainty"])
     unc = study.keyed("uncertainty")
+    mc = study.ds("monte_carlo")
+    names = list(unc) or (_species(mc) if mc is not None else [])
+    note = None if names else left_out(study, "comparison", ["monte_carlo"])
     if note:
         sec.blocks.append(Note(note))
-    else:
-        for var_key, unit, label in (
-            ("lift", "gf", "mean lift per wing"),
-            ("thrust", "mN", "mean thrust per wing"),
-            ("net_lift", "gf", "net lift of a pair"),
-        ):
-            for axis, xunit in (("speed", "m/s"), ("voltage", "V")):
-                q, x, where = {}, None, ""
-                for name, key in unc.items():
-                    ds = study.datasets[key]
-                    var, sdim, adim = pick(ds, var_key), pick(ds, "statistic"), pick(ds, axis)
-                    if var is None or sdim is None or adim not in ds[var].dims:
-                        continue
-                    labels = [str(s) for s in ds[sdim].values.tolist()]
-                    if not {"q05", "q50", "q95"} <= set(labels) or ds.sizes[adim] < 2:
-                        continue
-                    other = {axis: None}
-                    if axis == "voltage":  # at the species' best-lift speed
-                        other["speed"] = _best_speed_of(study, name)
-                    fix = operating_selection(study, ds, **other)
-                    q[name] = tuple(
-                        _line(ds, var, {**fix, sdim: labels.index(lab)}, unit, free=adim)
-                        for lab in ("q05", "q50", "q95")
-                    )
-                    x = _coord(ds, axis, xunit)
-                    rest = {k: v for k, v in fix.items() if k != adim}
-                    where = ", ".join(
-                        f"{k} {fmt(_selected(ds, rest, k, u)) if u else _selected(ds, rest, k)}"
-                        for k, u in (("method", None), ("pitch", "deg"), ("voltage", "V"))
-                        if pick(ds, k) in rest
-                    )
-                if not q:
+    for var_key, unit, label in (
+        ("lift", "gf", "mean lift per wing"),
+        ("thrust", "mN", "mean thrust per wing"),
+        ("net_lift", "gf", "net lift of a pair"),
+    ):
+        for axis, xunit in (("speed", "m/s"), ("voltage", "V")):
+            q, x, where = {}, None, ""
+            for name in names:
+                other = {axis: None}
+                if axis == "voltage":  # at the species' best-lift speed
+                    other["speed"] = _best_speed_of(study, name)
+                got = _band_lines(study, name, var_key, axis, other, unit)
+                if got is None:
                     continue
-                fig = F.bands(x, q, xlabel=("flight speed" if axis == "speed" else "voltage",
-                                            xunit), ylabel=(label, unit),
-                              zero_line=var_key != "lift")  # fmt: skip
-                extra = "" if axis == "speed" else ", at each species' best-lift speed"
-                sec.blocks.append(Figure(f"fig-mc-{var_key}-{axis}",
-                                         f"{label.capitalize()} vs {axis} ({where}{extra}): "
-                                         "median and 5-95 % band of the Monte-Carlo study.",
-                                         F.encode(fig)))  # fmt: skip
+                q[name], x, where = got
+                x = F.convert(x[0], x[1], xunit)
+            if not q:
+                continue
+            fig = F.bands(
+                x,
+                q,
+                xlabel=("flight speed" if axis == "speed" else "voltage", xunit),
+                ylabel=(label, unit),
+                zero_line=var_key != "lift",
+            )
+            extra = "" if axis == "speed" else ", at each species' best-lift speed"
+            sec.blocks.append(
+                Figure(
+                    f"fig-mc-{var_key}-{axis}",
+                    f"{label.capitalize()} vs {axis} ({where}{extra}): "
+                    "median and 5-95 % band of the Monte-Carlo study.",
+                    F.encode(fig),
+                )
+            )
     og = study.ds("operating_grid")
     mdim = pick(og, "method")
     if og is not None and mdim in og.dims and og.sizes[mdim] > 1:
@@ -878,20 +1070,79 @@ def section_comparison(study: Study) -> Section:
         speed = _coord(og, "speed", "m/s")
         lift = pick(og, "lift")
         curves = {
-            s: {str(m): _line(og, lift, {**sel, pick(og, "species"): i, mdim: j}, "gf", free=udim)
-                for j, m in enumerate(og[mdim].values.tolist())}
+            s: {
+                str(m): _line(og, lift, {**sel, pick(og, "species"): i, mdim: j}, "gf", free=udim)
+                for j, m in enumerate(og[mdim].values.tolist())
+            }
             for i, s in enumerate(_species(og))
-        }  # fmt: skip
-        fig = F.grouped_lines(speed, curves, xlabel=("flight speed", "m/s"),
-                              ylabel=("mean lift per wing", "gf"), group_label="")  # fmt: skip
-        sec.blocks.append(Figure("fig-methods", "Section75 (rigid flapping, strip at 75 % span, "
-                                 "the seed's) vs strip (elastic shape, N strips) method: lift vs "
-                                 "flight speed.", F.encode(fig)))  # fmt: skip
+        }
+        fig = F.grouped_lines(
+            speed,
+            curves,
+            xlabel=("flight speed", "m/s"),
+            ylabel=("mean lift per wing", "gf"),
+            group_label="",
+        )
+        sec.blocks.append(
+            Figure(
+                "fig-methods",
+                "Section75 (rigid flapping, strip at 75 % span, "
+                "the seed's) vs strip (elastic shape, N strips) method: lift vs "
+                "flight speed.",
+                F.encode(fig),
+            )
+        )
         sec.blocks.append(_method_table(study, og))
     elif og is not None:
-        sec.blocks.append(Paragraph("The operating grid has a single aerodynamic method; the "
-                                    "section75 vs strip comparison is left out."))  # fmt: skip
+        sec.blocks.append(
+            Paragraph(
+                "The operating grid has a single aerodynamic method; the "
+                "section75 vs strip comparison is left out."
+            )
+        )
     return sec
+
+
+def _band_lines(study: Study, name: str, var_key: str, axis: str, other: Mapping, unit: str):
+    """(q05, q50, q95) of ``var_key`` along ``axis`` for species ``name``, the axis values
+    with their unit, and a description of the fixed conditions; from the species'
+    uncertainty file, else straight from the Monte-Carlo cube (quantiles over ``sample``);
+    None when neither has the variable along ``axis`` with 2+ values."""
+    key = study.keyed("uncertainty").get(name)
+    ds = study.datasets.get(key) if key else study.ds("monte_carlo")
+    if ds is None:
+        return None
+    var, adim = pick(ds, var_key), pick(ds, axis)
+    if var is None or adim not in ds[var].dims or ds.sizes[adim] < 2:
+        return None
+    fix = operating_selection(study, ds, **other)
+    if key:
+        sdim = pick(ds, "statistic")
+        labels = [str(v) for v in ds[sdim].values.tolist()] if sdim else []
+        if not {"q05", "q50", "q95"} <= set(labels):
+            return None
+        lines = tuple(
+            _line(ds, var, {**fix, sdim: labels.index(lab)}, unit, free=adim)
+            for lab in ("q05", "q50", "q95")
+        )
+    else:
+        i = _index(ds, "species", name)
+        smp = pick(ds, "sample")
+        if i is None or smp is None:
+            return None
+        fix[pick(ds, "species")] = i
+        da = ds[var].isel({k: v for k, v in fix.items() if k in ds[var].dims})
+        da = da.isel({d: 0 for d in da.dims if d not in (adim, smp)}).transpose(smp, adim)
+        vals = F.convert(da.values, ds[var].attrs.get("units", ""), unit)
+        with np.errstate(all="ignore"):
+            lines = tuple(np.nanquantile(vals, qq, axis=0) for qq in (0.05, 0.5, 0.95))
+    rest = {k: v for k, v in fix.items() if k != adim}
+    where = ", ".join(
+        f"{k} {fmt(_selected(ds, rest, k, u))} {u}" if u else f"{k} {_selected(ds, rest, k)}"
+        for k, u in (("method", None), ("pitch", "deg"), ("voltage", "V"))
+        if pick(ds, k) in rest
+    )
+    return lines, (ds[adim].values, ds[adim].attrs.get("units", "")), where
 
 
 def _best_speed_of(study: Study, name: str) -> float:
@@ -909,16 +1160,26 @@ def _method_table(study: Study, og: xr.Dataset) -> Table:
     rows = []
     for i, name in enumerate(_species(og)):
         best = best_speed_index(study, og, i)
-        row = [text(F.species_label(name)),
-               Cell(fmt(_selected(og, best, "speed", "m/s")), None, None, True)]  # fmt: skip
+        row = [
+            text(F.species_label(name)),
+            Cell(fmt(_selected(og, best, "speed", "m/s")), None, None, True),
+        ]
         for var, unit in ((lift, "gf"), (thrust, "mN")):
             for j, _m in enumerate(methods):
                 row.append(value_cell(study, "operating_grid", var, {**best, mdim: j}, to=unit))
         rows.append(row)
-    header = (["species", "speed [m/s]"] + [f"lift {m} [gf]" for m in methods]
-              + [f"thrust {m} [mN]" for m in methods])  # fmt: skip
-    return Table("methods-table", "Both methods at each species' best-lift speed of the "
-                 "section75 method.", header, rows)  # fmt: skip
+    header = (
+        ["species", "speed [m/s]"]
+        + [f"lift {m} [gf]" for m in methods]
+        + [f"thrust {m} [mN]" for m in methods]
+    )
+    return Table(
+        "methods-table",
+        "Both methods at each species' best-lift speed of the section75 method.",
+        header,
+        rows,
+    )
+
 
 # --------------------------------------------------------------------------------------------
 # 4. sensitivity
@@ -946,11 +1207,16 @@ def section_sensitivity(study: Study) -> Section:
         sides = _sobol_sides(ds, tdim, ti)
         if sides:
             fig = F.sobol_bars(inputs, sides, title=f"{F.species_label(name)}: {primary}")
-            sec.blocks.append(Figure(f"fig-sobol-{F.species_key(name)}",
-                                     f"Sobol first-order (S1) and total (ST) indices of "
-                                     f"{primary} for {F.species_label(name)}, with their "
-                                     "bootstrap confidence intervals; solver and surrogate side "
-                                     "by side.", F.encode(fig)))  # fmt: skip
+            sec.blocks.append(
+                Figure(
+                    f"fig-sobol-{F.species_key(name)}",
+                    f"Sobol first-order (S1) and total (ST) indices of "
+                    f"{primary} for {F.species_label(name)}, with their "
+                    "bootstrap confidence intervals; solver and surrogate side "
+                    "by side.",
+                    F.encode(fig),
+                )
+            )
         s1, st = pick(ds, "S1"), pick(ds, "ST")
         for t, target in enumerate(targets):
             for j, inp in enumerate(inputs):
@@ -963,8 +1229,11 @@ def section_sensitivity(study: Study) -> Section:
                     xdim = pick(ds, "index")
                     idx = [str(v) for v in ds[xdim].values.tolist()]
                     for lab in ("S1", "ST"):
-                        row.append(value_cell(study, key, sur, {**isel, xdim: idx.index(lab)},
-                                              sig=2) if lab in idx else text(None))  # fmt: skip
+                        row.append(
+                            value_cell(study, key, sur, {**isel, xdim: idx.index(lab)}, sig=2)
+                            if lab in idx
+                            else text(None)
+                        )
                 else:
                     row += [text(None), text(None)]
                 rows.append(row)
@@ -975,16 +1244,37 @@ def section_sensitivity(study: Study) -> Section:
             sg[name] = ds[s].isel({tdim: ti}).values if tdim else ds[s].values
             mu_unit = ds[m].attrs.get("units", "")
             inputs_m = inputs
-    sec.blocks.append(Table("sobol-table", "Sobol indices with bootstrap confidence half-widths "
-                            "(solver), and the surrogate's indices.",
-                            ["species", "output", "input", "S1", "± S1", "ST", "± ST",
-                             "S1 (surrogate)", "ST (surrogate)"], rows))  # fmt: skip
+    sec.blocks.append(
+        Table(
+            "sobol-table",
+            "Sobol indices with bootstrap confidence half-widths "
+            "(solver), and the surrogate's indices.",
+            [
+                "species",
+                "output",
+                "input",
+                "S1",
+                "± S1",
+                "ST",
+                "± ST",
+                "S1 (surrogate)",
+                "ST (surrogate)",
+            ],
+            rows,
+        )
+    )
     if mu:
-        fig = F.morris(mu, sg, inputs_m, unit=mu_unit or "output units",
-                       title=f"Morris screening of {mtarget}")  # fmt: skip
-        sec.blocks.append(Figure("fig-morris", f"Morris screening of {mtarget}: mean absolute "
-                                 "elementary effect mu* vs its spread sigma (unit-cube steps).",
-                                 F.encode(fig)))  # fmt: skip
+        fig = F.morris(
+            mu, sg, inputs_m, unit=mu_unit or "output units", title=f"Morris screening of {mtarget}"
+        )
+        sec.blocks.append(
+            Figure(
+                "fig-morris",
+                f"Morris screening of {mtarget}: mean absolute "
+                "elementary effect mu* vs its spread sigma (unit-cube steps).",
+                F.encode(fig),
+            )
+        )
     for name, key in maps.items():
         ds = study.datasets[key]
         var = pick(ds, "ST")
@@ -996,14 +1286,23 @@ def section_sensitivity(study: Study) -> Section:
         da = da.isel({d: 0 for d in extra})
         grids = {str(inp): da.isel({idim: j}).values for j, inp in enumerate(ds[idim].values)}
         target = ds.attrs.get("target", "the output")
-        fig = F.heatmaps(grids, _coord(ds, "speed", "m/s"), _coord(ds, "voltage", "V"),
-                         xlabel=("flight speed", "m/s"), ylabel=("voltage", "V"),
-                         title=f"{F.species_label(name)}: total Sobol index of {target}",
-                         cbar_label="ST [-]")  # fmt: skip
-        sec.blocks.append(Figure(f"fig-map-{F.species_key(name)}",
-                                 f"Sensitivity map of {F.species_label(name)}: total Sobol index "
-                                 f"of {target} per input over voltage and flight speed.",
-                                 F.encode(fig)))  # fmt: skip
+        fig = F.heatmaps(
+            grids,
+            _coord(ds, "speed", "m/s"),
+            _coord(ds, "voltage", "V"),
+            xlabel=("flight speed", "m/s"),
+            ylabel=("voltage", "V"),
+            title=f"{F.species_label(name)}: total Sobol index of {target}",
+            cbar_label="ST [-]",
+        )
+        sec.blocks.append(
+            Figure(
+                f"fig-map-{F.species_key(name)}",
+                f"Sensitivity map of {F.species_label(name)}: total Sobol index "
+                f"of {target} per input over voltage and flight speed.",
+                F.encode(fig),
+            )
+        )
     return sec
 
 
@@ -1024,10 +1323,12 @@ def _sobol_sides(ds: xr.Dataset, tdim: str | None, ti: int) -> dict:
         idx = [str(v) for v in ds[xdim].values.tolist()]
         for label, v, c in (("solver", d, dc), ("surrogate", s, sc)):
             out[label] = {
-                k: (ds[v].isel({**sel, xdim: idx.index(k)}).values,
-                    ds[c].isel({**sel, xdim: idx.index(k)}).values if c else 0.0)
+                k: (
+                    ds[v].isel({**sel, xdim: idx.index(k)}).values,
+                    ds[c].isel({**sel, xdim: idx.index(k)}).values if c else 0.0,
+                )
                 for k in ("S1", "ST")
-            }  # fmt: skip
+            }
         return out
     s1, st = pick(ds, "S1"), pick(ds, "ST")
     if s1 and st:
@@ -1051,55 +1352,111 @@ def section_surrogate(study: Study) -> Section:
     if sec.note:
         return sec
     audits = {k.split("/", 1)[1]: k for k in study.documents if k.startswith("surrogates/")}
-    rows, pit, hist = [], {}, {}
-    parity_figs = []
+    rows, pit, hist, parity = [], {}, {}, {}
     for label, key in sorted(audits.items()):
         doc = study.documents[key]
         name, target = label.split("/", 1) if "/" in label else (label, "")
-        cov = doc.get("coverage", {})
-        row = [text(F.species_label(name)), text(target)]
+        target = str(doc.get("target", target))
+        name = str((doc.get("meta") or {}).get("species", name))
+        # ipmc.surrogate.save: the audit is nested under "audit"; a bare audit dict also works
+        nested = isinstance(doc.get("audit"), Mapping)
+        audit = doc["audit"] if nested else doc
+        base = ["audit"] if nested else []
+        unit = doc.get("target_units") or audit.get("target_units") or doc.get("units")
+        cov = audit.get("coverage") or {}
+        row = [text(F.species_label(name)), text(target), text(audit.get("n_test"))]
         for k in ("r2", "rmse"):
-            row.append(json_cell(study, key, [k], unit=doc.get("units")) if k in doc else text(None))
+            ok = audit.get(k) is not None
+            row.append(json_cell(study, key, [*base, k], unit=unit) if ok else text(None))
         for level in ("0.5", "0.9", "0.95"):
             ck = next((c for c in cov if _same_level(c, level)), None)
-            row.append(json_cell(study, key, ["coverage", ck], sig=2) if ck else text(None))
-        flags = doc.get("flags") or []
-        row.append(Cell(", ".join(map(str, flags)) if flags else "none"))
+            row.append(json_cell(study, key, [*base, "coverage", ck], sig=2) if ck else text(None))
+        row.append(text(_flag_text(audit.get("flags"), audit.get("trusted"))))
         rows.append(row)
-        if doc.get("pit") is not None:
-            pit[f"{name}:{target}"] = np.asarray(doc["pit"], dtype=float)
-        ref = doc.get("refinement") or doc.get("refinement_history") or []
-        if ref:
-            n = [r.get("n_train", i) for i, r in enumerate(ref)]
-            err = [r.get("rmse", np.nan) for r in ref]
-            hist[f"{name}:{target}"] = (np.asarray(n, float), np.asarray(err, float))
-        nc = key.replace("surrogates/", "surrogate_sets/")
-        ds = study.datasets.get(nc)
-        if ds is not None:
-            yt, yp, ys = pick(ds, "y_true"), pick(ds, "y_pred"), pick(ds, "y_std")
-            if yt and yp:
-                unit = ds[yt].attrs.get("units", doc.get("units", ""))
-                parity_figs.append(Figure(
-                    f"fig-parity-{F.species_key(name)}-{F.species_key(target)}",
-                    f"Parity of the {target} surrogate for {F.species_label(name)} on held-out "
-                    "solver points; bars: 90 % predictive intervals.",
-                    F.encode(F.parity(ds[yt].values, ds[yp].values,
-                                      ds[ys].values if ys else None,
-                                      name=name, quantity=target, unit=unit))))  # fmt: skip
-    sec.blocks.append(Table("coverage-table", "Held-out validation of each surrogate: R², RMSE, "
-                            "empirical coverage of the 50/90/95 % predictive intervals, flags.",
-                            ["species", "target", "R²", "RMSE", "coverage 50 %",
-                             "coverage 90 %", "coverage 95 %", "flags"], rows))  # fmt: skip
-    sec.blocks += parity_figs
+        if audit.get("pit") is not None:
+            pit[f"{name}:{target}"] = np.asarray(audit["pit"], dtype=float)
+        ref = doc.get("history") or audit.get("refinement") or doc.get("refinement") or []
+        pts = [(r.get("n_train"), r.get("rmse")) for r in ref if isinstance(r, Mapping)]
+        pts = [(n, e) for n, e in pts if n is not None and e is not None]
+        if pts:
+            hist[f"{name}:{target}"] = tuple(np.asarray(v, float) for v in zip(*pts, strict=True))
+        test = audit.get("test") or {}
+        y, mean = test.get("y", test.get("y_true")), test.get("mean", test.get("y_pred"))
+        if y is not None and mean is not None:
+            std = test.get("std", test.get("y_std"))
+            parity[(name, target)] = (
+                np.asarray(y, float),
+                np.asarray(mean, float),
+                None if std is None else np.asarray(std, float),
+                unit or "",
+            )
+    sec.blocks.append(
+        Table(
+            "coverage-table",
+            "Held-out validation of each surrogate: R², RMSE, "
+            "empirical coverage of the 50/90/95 % predictive intervals, flags.",
+            [
+                "species",
+                "target",
+                "test points",
+                "R²",
+                "RMSE",
+                "coverage 50 %",
+                "coverage 90 %",
+                "coverage 95 %",
+                "flags",
+            ],
+            rows,
+        )
+    )
+    if parity:
+        sec.blocks.append(
+            Figure(
+                "fig-parity",
+                "Parity of each surrogate on held-out solver points (one row per species, one "
+                "column per target); bars: 90 % predictive intervals.",
+                F.encode(F.parity_grid(parity)),
+            )
+        )
     if pit:
-        sec.blocks.append(Figure("fig-pit", "Calibration (PIT) of the predictive distributions: "
-                                 "a flat histogram at density 1 means calibrated intervals.",
-                                 F.encode(F.pit_histograms(pit))))  # fmt: skip
+        sec.blocks.append(
+            Figure(
+                "fig-pit",
+                "Calibration (PIT) of the predictive distributions: "
+                "a flat histogram at density 1 means calibrated intervals.",
+                F.encode(F.pit_histograms(pit)),
+            )
+        )
     if hist:
-        sec.blocks.append(Figure("fig-refinement", "Active-refinement history: held-out RMSE vs "
-                                 "training-set size.",
-                                 F.encode(F.refinement(hist, ylabel=("RMSE", "output units")))))  # fmt: skip
+        sec.blocks.append(
+            Figure(
+                "fig-refinement",
+                "Active-refinement history: held-out RMSE vs training-set size.",
+                F.encode(F.refinement(hist, ylabel=("RMSE", "output units"))),
+            )
+        )
     return sec
+
+
+def _flag_text(flags, trusted) -> str:
+    """The raised flags of an audit (dict of bool / count / list, or a list of names)."""
+    if isinstance(flags, Mapping):
+        raised = []
+        for k, v in flags.items():
+            if isinstance(v, bool):
+                if v:
+                    raised.append(k)
+            elif isinstance(v, int | float):
+                if v:
+                    raised.append(f"{k} = {fmt(v)}")
+            elif v:
+                raised.append(f"{k}: {', '.join(map(str, v))}")
+    else:
+        raised = [str(f) for f in flags or []]
+    out = ", ".join(raised) if raised else "none"
+    if trusted is not None:
+        out += " (trusted)" if trusted else " (NOT trusted)"
+    return out
 
 
 def _same_level(key: str, level: str) -> bool:
@@ -1117,75 +1474,126 @@ def _same_level(key: str, level: str) -> bool:
 
 
 def section_calibration(study: Study) -> Section:
-    """Best-fit parameters with errors, residual per target, the consistency verdict."""
+    """Best-fit parameters with errors, residual per target, the consistency verdict.
+
+    Reads ``ipmc.calibration.calibrate_seed``'s output: ``per_species.json`` =
+    ``{species: result}`` and ``joint.json`` = the joint result (with ``by_group`` and
+    ``verdict``); a result has ``parameters[name] = {value, se, se_status, at_bound, ...}``
+    and ``targets[name] = {reported, model, ratio, residual, ...}``.
+    """
     sec = Section("calibration", SECTION_TITLES["calibration"])
     keys = [k for k in ("calibration_per_species", "calibration_joint") if k in study.documents]
     if not keys:
         sec.note = left_out(study, "calibration", ["calibration"])
         return sec
     prow, rrow, resid = [], [], {}
-    for key in keys:
-        doc = study.documents[key]
-        if key == "calibration_joint":
-            fits = {"joint (all species)": ([], doc)}
-        else:
-            per = doc.get("species", doc)
-            fits = {s: ([*(["species"] if "species" in doc else []), s], v)
-                    for s, v in per.items() if isinstance(v, Mapping)}  # fmt: skip
-        for label, (path, fit) in fits.items():
-            for pname, p in (fit.get("parameters") or {}).items():
-                if not isinstance(p, Mapping):
-                    continue
-                unit = p.get("units", p.get("unit", ""))
-                base = [*path, "parameters", pname]
-                err_key = next((k for k in ("error", "std", "se", "stderr") if k in p), None)
-                prow.append([
-                    text(F.species_label(label) if path else label),
+    fits = []  # (key, label, path prefix, result)
+    if "calibration_per_species" in study.documents:
+        doc = study.documents["calibration_per_species"]
+        pre = ["per_species"] if isinstance(doc.get("per_species"), Mapping) else []
+        per = doc["per_species"] if pre else doc
+        for name, res in per.items():
+            if isinstance(res, Mapping) and "parameters" in res:
+                fits.append(("calibration_per_species", name, [*pre, name], res))
+    joint = None
+    if "calibration_joint" in study.documents:
+        doc = study.documents["calibration_joint"]
+        pre = ["joint"] if isinstance(doc.get("joint"), Mapping) else []
+        joint = doc["joint"] if pre else doc
+        fits.append(("calibration_joint", "joint", pre, joint))
+    for key, label, pre, res in fits:
+        shown = "joint (all species)" if label == "joint" else F.species_label(label)
+        for pname, p in (res.get("parameters") or {}).items():
+            if not isinstance(p, Mapping):
+                continue
+            unit = _parameter_unit(pname)
+            base = [*pre, "parameters", pname]
+            se = p.get("se")
+            prow.append(
+                [
+                    text(shown),
                     text(pname),
                     json_cell(study, key, [*base, "value"], unit=unit),
-                    json_cell(study, key, [*base, err_key], unit=unit) if err_key else text(None),
+                    json_cell(study, key, [*base, "se"], unit=unit)
+                    if isinstance(se, int | float)
+                    else text(p.get("se_status", "–")),
                     text(unit),
-                ])  # fmt: skip
-            res = fit.get("residuals") or {}
-            nested = res and all(isinstance(v, Mapping) and "seed" not in v for v in res.values())
-            groups = res.items() if nested else [(label, res)]
-            for sname, targets in groups:
-                for tname, r in targets.items():
-                    base = [*path, "residuals", *([sname] if nested else []), tname]
-                    unit = r.get("units", "") if isinstance(r, Mapping) else ""
-                    if not isinstance(r, Mapping):
-                        rrow.append([text(label), text(sname), text(tname), text(None), text(None),
-                                     json_cell(study, key, base)])  # fmt: skip
-                        continue
-                    rrow.append([
-                        text(label if path == [] else "per species"),
-                        text(F.species_label(sname)),
-                        text(tname),
-                        json_cell(study, key, [*base, "seed"], unit=unit) if "seed" in r else text(None),
-                        json_cell(study, key, [*base, "model"], unit=unit) if "model" in r else text(None),
-                        json_cell(study, key, [*base, "residual"]) if "residual" in r else text(None),
-                    ])  # fmt: skip
-                    if key == "calibration_joint" and "residual" in r:
-                        resid.setdefault(sname, {})[tname] = float(r["residual"])
-    sec.blocks.append(Table("calibration-parameters", "Best-fit parameters and their standard "
-                            "errors (file units).",
-                            ["fit", "parameter", "value", "standard error", "unit"], prow))  # fmt: skip
-    sec.blocks.append(Table("calibration-residuals", "Residual per target: seed value, "
-                            "calibrated model value, residual.",
-                            ["fit", "species", "target", "seed", "model", "residual"], rrow))  # fmt: skip
-    if resid:
-        sec.blocks.append(Figure("fig-residuals", "Residuals of the joint calibration per target.",
-                                 F.encode(F.residual_bars(resid, xlabel="residual [-]"))))  # fmt: skip
-    joint = study.documents.get("calibration_joint")
-    if isinstance(joint, Mapping):
-        verdict = joint.get("verdict") or joint.get("consistency", {})
+                    text("yes" if p.get("at_bound") else "no"),
+                ]
+            )
+        groups = res.get("by_group")
+        if isinstance(groups, Mapping):
+            items = [(g, [*pre, "by_group", g], t) for g, t in groups.items()]
+        else:
+            items = [(label, [*pre, "targets"], res.get("targets") or {})]
+        for group, tpath, targets in items:
+            for tname, t in targets.items():
+                if not isinstance(t, Mapping):
+                    continue
+                row = [text(shown), text(F.species_label(group)), text(tname)]
+                for item in ("reported", "model", "ratio", "residual"):
+                    ok = isinstance(t.get(item), int | float)
+                    row.append(json_cell(study, key, [*tpath, tname, item]) if ok else text(None))
+                rrow.append(row)
+                if label == "joint" and isinstance(t.get("residual"), int | float):
+                    resid.setdefault(group, {})[tname] = float(t["residual"])
+    if joint is not None:
+        verdict = joint.get("verdict") or {}
         if isinstance(verdict, Mapping):
-            verdict = verdict.get("verdict") or verdict.get("message") or json.dumps(verdict)
-        stats = ", ".join(f"{k} = {fmt(joint[k])}" for k in ("chi2", "dof", "p_value") if k in joint)
-        cons = joint.get("consistent")
-        head = ("Consistent" if cons else "Not consistent") if cons is not None else "Verdict"
-        sec.blocks.insert(0, Paragraph(f"{head}: {verdict}" + (f" ({stats})" if stats else "")))
+            cons = verdict.get("consistent_within_10pct")
+            head = {True: "Consistent", False: "Not consistent"}.get(cons, "Verdict")
+            extra = ""
+            if isinstance(verdict.get("max_factor_off"), int | float):
+                extra = (
+                    f" One set of parameters misses the worst species "
+                    f"({F.species_label(str(verdict.get('worst_group')))}) by a factor "
+                    f"{fmt(verdict['max_factor_off'])}."
+                )
+            summary = verdict.get("summary") or verdict.get("text") or ""
+            sec.blocks.append(
+                Paragraph(
+                    f"{head} (the seed's numbers under one set of parameters, within "
+                    f"10 %): {summary}{extra}"
+                )
+            )
+        else:
+            sec.blocks.append(Paragraph(f"Verdict: {verdict}"))
+    sec.blocks.append(
+        Table(
+            "calibration-parameters",
+            "Best-fit parameters and their standard errors (delta method for log-scaled "
+            "parameters; 'underdetermined' when there are no more targets than parameters).",
+            ["fit", "parameter", "value", "standard error", "unit", "at a bound"],
+            prow,
+        )
+    )
+    sec.blocks.append(
+        Table(
+            "calibration-residuals",
+            "Residual per target: the seed's reported value, the calibrated model's, their "
+            "ratio and the weighted residual (log or relative, see ipmc.calibration).",
+            ["fit", "species", "target", "reported", "model", "ratio", "residual"],
+            rrow,
+        )
+    )
+    if resid:
+        sec.blocks.append(
+            Figure(
+                "fig-residuals",
+                "Weighted residuals of the joint calibration per target and species.",
+                F.encode(F.residual_bars(resid, xlabel="weighted residual [-]")),
+            )
+        )
     return sec
+
+
+def _parameter_unit(name: str) -> str:
+    try:
+        from ipmc.design import PARAMETERS
+    except ImportError:
+        return ""
+    p = PARAMETERS.get(name)
+    return F.canonical_unit(getattr(p, "units", "")) if p is not None else ""
 
 
 # --------------------------------------------------------------------------------------------
@@ -1197,42 +1605,82 @@ def section_provenance(study: Study) -> Section:
     """Config (rendered) and sha256, commit, versions, seeds, timings, the command."""
     sec = Section("provenance", SECTION_TITLES["provenance"])
     prov = study.provenance
-    sec.blocks.append(Paragraph("Reproduce this study with: " + prov.get("command", "")))
-    sec.blocks.append(Table("provenance-table", "Run identity.", ["item", "value"], [
-        [text("config file"), text(prov.get("config_path", "–"))],
-        [text("config sha256"), text(prov.get("config_sha256", "–"))],
-        [text("git commit"), text(prov.get("git_commit", "–"))],
-        [text("generated"), text(prov.get("generated", "–"))],
-        [text("report build time [s]"), text(prov.get("build_seconds", "–"))],
-    ]))  # fmt: skip
+    sec.blocks.append(Paragraph("Reproduce this study with:"))
+    sec.blocks.append(Preformatted(prov.get("command", "")))
+    if prov.get("command_ran"):
+        sec.blocks.append(Paragraph("The command that ran: " + prov["command_ran"]))
+    sec.blocks.append(
+        Table(
+            "provenance-table",
+            "Run identity.",
+            ["item", "value"],
+            [
+                [text("config file(s)"), text(prov.get("config_path", "–"))],
+                [text("config sha256"), text(prov.get("config_sha256", "–"))],
+                [text("git commit"), text(prov.get("git_commit", "–"))],
+                [text("generated"), text(prov.get("generated", "–"))],
+            ],
+        )
+    )
     sec.blocks.append(Preformatted(prov.get("config_yaml", "")))
     rows = []
     for key, ds in sorted(study.datasets.items()):
         a = ds.attrs
         if not any(k in a for k in ("seed", "config_sha256", "source")):
             continue
-        rows.append([text(study.rel(key)), text(a.get("seed", "–")),
-                     text(str(a.get("config_sha256", "–"))[:16]), text(a.get("source", "–"))])  # fmt: skip
-    sec.blocks.append(Table("seeds-table", "Seeds and provenance attributes of every study file "
-                            "(config sha256 shortened to 16 hex digits).",
-                            ["file", "seed", "config sha256", "source"], rows))  # fmt: skip
+        rows.append(
+            [
+                text(study.shown_path(key)),
+                text(a.get("seed", "–")),
+                text(str(a.get("config_sha256", "–"))[:16]),
+                text(a.get("source", "–")),
+            ]
+        )
+    sec.blocks.append(
+        Table(
+            "seeds-table",
+            "Seeds and provenance attributes of every study file "
+            "(config sha256 shortened to 16 hex digits).",
+            ["file", "seed", "config sha256", "source"],
+            rows,
+        )
+    )
     if study.benchmarks:
         brows = []
         for rule, b in sorted(study.benchmarks.items()):
-            brows.append([text(rule), Cell(fmt(b.get("s"), 3), None, b.get("s"), True),
-                          Cell(fmt(b.get("max_rss"), 3), None, b.get("max_rss"), True),
-                          Cell(fmt(b.get("cpu_time"), 3), None, b.get("cpu_time"), True),
-                          text(b.get("jobs", 1))])  # fmt: skip
+            brows.append(
+                [
+                    text(rule),
+                    Cell(fmt(b.get("s"), 3), None, b.get("s"), True),
+                    Cell(fmt(b.get("max_rss"), 3), None, b.get("max_rss"), True),
+                    Cell(fmt(b.get("cpu_time"), 3), None, b.get("cpu_time"), True),
+                    text(b.get("jobs", 1)),
+                ]
+            )
         total = sum(float(b.get("s") or 0) for b in study.benchmarks.values())
-        sec.blocks.append(Table("timings-table", f"Wall time per rule from Snakemake's benchmark "
-                                f"files (sum over jobs; total {fmt(total)} s of job time).",
-                                ["rule", "wall time [s]", "max RSS [MB]", "CPU time [s]",
-                                 "jobs"], brows))  # fmt: skip
+        sec.blocks.append(
+            Table(
+                "timings-table",
+                f"Wall time per rule from Snakemake's benchmark "
+                f"files (sum over jobs; total {fmt(total)} s of job time).",
+                ["rule", "wall time [s]", "max RSS [MB]", "CPU time [s]", "jobs"],
+                brows,
+            )
+        )
     else:
-        sec.blocks.append(Paragraph("No benchmark files were given: timings per rule are not "
-                                    "available for this run."))  # fmt: skip
-    sec.blocks.append(Table("versions-table", "Package versions.", ["package", "version"],
-                            [[text(k), text(v)] for k, v in prov.get("versions", {}).items()]))  # fmt: skip
+        sec.blocks.append(
+            Paragraph(
+                "No benchmark files were given: timings per rule are not available for this run."
+            )
+        )
+    sec.blocks.append(
+        Table(
+            "versions-table",
+            "Package versions.",
+            ["package", "version"],
+            [[text(k), text(v)] for k, v in prov.get("versions", {}).items()],
+        )
+    )
     return sec
 
 
@@ -1265,6 +1713,11 @@ def all_sections(study: Study, *, strict: bool = False) -> list[Section]:
         except Exception as exc:
             if strict:
                 raise
-            out.append(Section(sid, SECTION_TITLES[sid],
-                               note=f"left out: this section failed ({type(exc).__name__}: {exc})"))  # fmt: skip
+            out.append(
+                Section(
+                    sid,
+                    SECTION_TITLES[sid],
+                    note=f"left out: this section failed ({type(exc).__name__}: {exc})",
+                )
+            )
     return out

@@ -16,13 +16,23 @@ import xarray as xr
 
 SPECIES = ("aeshna_multicolor", "anax_parthenope_julius", "sympetrum_frequens")
 _PEAK_HZ = {"aeshna_multicolor": 21.0, "anax_parthenope_julius": 10.8, "sympetrum_frequens": 8.4}
-_PEAK_M = {"aeshna_multicolor": 1.12e-3, "anax_parthenope_julius": 5.98e-3,
-           "sympetrum_frequens": 12.54e-3}  # fmt: skip
+_PEAK_M = {
+    "aeshna_multicolor": 1.12e-3,
+    "anax_parthenope_julius": 5.98e-3,
+    "sympetrum_frequens": 12.54e-3,
+}
 _LENGTH = {"aeshna_multicolor": 0.040, "anax_parthenope_julius": 0.053, "sympetrum_frequens": 0.067}
-_MASS = {"aeshna_multicolor": 240e-6, "anax_parthenope_julius": 382e-6, "sympetrum_frequens": 265e-6}
+_MASS = {
+    "aeshna_multicolor": 240e-6,
+    "anax_parthenope_julius": 382e-6,
+    "sympetrum_frequens": 265e-6,
+}
 _BEST_SPEED = {"aeshna_multicolor": 7.1, "anax_parthenope_julius": 5.1, "sympetrum_frequens": 4.0}
-_BEST_LIFT_GF = {"aeshna_multicolor": 0.06, "anax_parthenope_julius": 0.99,
-                 "sympetrum_frequens": 1.16}  # fmt: skip
+_BEST_LIFT_GF = {
+    "aeshna_multicolor": 0.06,
+    "anax_parthenope_julius": 0.99,
+    "sympetrum_frequens": 1.16,
+}
 INPUTS = ("youngs_modulus", "loss_factor", "strain_scale", "thickness", "air_density")
 OUTPUTS = ("lift", "thrust", "net_lift_pair")
 GF = 9.80665e-3
@@ -101,9 +111,7 @@ def operating_grid() -> xr.Dataset:
     speed = np.linspace(1.0, 8.0, 15)
     methods = ["section75", "strip"]
     v, p, u = np.meshgrid(voltage, pitch, speed, indexing="ij")
-    lift = np.stack(
-        [np.stack([_lift_curve(s, u, p, v) * k for k in (1.0, 0.85)]) for s in SPECIES]
-    )
+    lift = np.stack([np.stack([_lift_curve(s, u, p, v) * k for k in (1.0, 0.85)]) for s in SPECIES])
     thrust = np.stack(
         [
             np.stack([(0.01 - 0.002 * (np.rad2deg(p) - 6.5)) * np.tanh(v) * k for k in (1.0, 0.9)])
@@ -126,8 +134,13 @@ def operating_grid() -> xr.Dataset:
                 np.arctan(np.outer([_PEAK_M[s] / _LENGTH[s] for s in SPECIES], voltage)),
             ),
         },
-        coords={"species": list(SPECIES), "method": methods, "voltage": voltage, "pitch": pitch,
-                "speed": speed},  # fmt: skip
+        coords={
+            "species": list(SPECIES),
+            "method": methods,
+            "voltage": voltage,
+            "pitch": pitch,
+            "speed": speed,
+        },
     )
     meta = {
         "lift": ("N", "cycle-mean lift of one wing"),
@@ -231,71 +244,102 @@ def sensitivity(species: str) -> tuple[xr.Dataset, xr.Dataset]:
     return ds, maps
 
 
-def surrogate(species: str, target: str) -> tuple[xr.Dataset, dict]:
+def surrogate(species: str, target: str) -> dict:
+    """The JSON of ``ipmc.surrogate.save`` (audit nested, refinement ``history``), plus the
+    held-out predictions under ``audit.test`` for the parity plot."""
     rng = np.random.default_rng(len(species) * 31 + len(target))
     n = 40
     y = rng.normal(0.0, 1.0, n) * 1e-3
     std = np.full(n, 2e-4)
     pred = y + rng.normal(0.0, 1.0, n) * 2e-4
-    ds = xr.Dataset(
-        {"y_true": ("test_point", y), "y_pred": ("test_point", pred), "y_std": ("test_point", std)},
-        coords={"test_point": np.arange(n)},
-    )
-    for k in ("y_true", "y_pred", "y_std"):
-        ds[k].attrs["units"] = "N"
     audit = {
-        "species": species,
         "target": target,
-        "units": "N",
+        "target_units": "N",
+        "n_train": 50,
+        "n_test": n,
         "r2": float(1 - np.var(pred - y) / np.var(y)),
         "rmse": float(np.sqrt(np.mean((pred - y) ** 2))),
         "coverage": {"0.5": 0.52, "0.9": 0.88, "0.95": 0.93},
         "pit": rng.uniform(0, 1, n).tolist(),
-        "flags": [] if target != "thrust" else ["coverage_90_low"],
-        "refinement": [
-            {"iteration": i, "n_train": 20 + 10 * i, "rmse": 1e-3 / (1 + i), "max_std": 5e-4 / (1 + i)}
+        "flags": {
+            "r2_below_min": False,
+            "coverage_90_out_of_range": target == "thrust",
+            "length_scale_at_lower_bound": [],
+            "n_out_of_bounds": 0,
+        },
+        "trusted": target != "thrust",
+        "test": {"y": y.tolist(), "mean": pred.tolist(), "std": std.tolist()},
+    }
+    return {
+        "format": "ipmc-surrogate-1",
+        "target": target,
+        "target_units": "N",
+        "n_train": 50,
+        "audit": audit,
+        "history": [
+            {"round": i, "n_train": 20 + 10 * i, "rmse": 1e-3 / (1 + i), "r2": 0.9}
             for i in range(4)
         ],
+        "meta": {"species": species},
     }
-    return ds, audit
+
+
+def _fit(value_scale: float, targets: dict) -> dict:
+    return {
+        "parameters": {
+            "youngs_modulus": {
+                "value": 0.9e9 * value_scale,
+                "se": 0.05e9,
+                "se_status": "ok",
+                "at_bound": False,
+                "scale": "log",
+            },
+            "strain_scale": {
+                "value": 1.1e-5,
+                "se": None,
+                "se_status": "underdetermined",
+                "at_bound": False,
+                "scale": "log",
+            },
+        },
+        "targets": targets,
+        "cost": 0.5,
+        "dof": 1,
+    }
+
+
+def _target(reported: float, ratio: float) -> dict:
+    return {
+        "reported": reported,
+        "model": reported * ratio,
+        "ratio": ratio,
+        "residual": float(np.log(ratio)),
+        "weight": 1.0,
+        "kind": "log",
+    }
 
 
 def calibration() -> tuple[dict, dict]:
-    per = {}
-    for s in SPECIES:
-        per[s] = {
-            "parameters": {
-                "youngs_modulus": {"value": 0.9e9, "error": 0.05e9, "units": "Pa"},
-                "loss_factor": {"value": 0.05, "error": 0.01, "units": "1"},
-            },
-            "residuals": {
-                "peak_frequency": {"seed": _PEAK_HZ[s], "model": _PEAK_HZ[s] * 1.01, "units": "Hz",
-                                   "residual": 0.01},  # fmt: skip
-                "peak_tip_deflection": {"seed": _PEAK_M[s], "model": _PEAK_M[s] * 0.9, "units": "m",
-                                        "residual": -0.1},  # fmt: skip
-            },
-            "chi2": 0.5,
-            "dof": 0,
-        }
-    joint = {
-        "parameters": {
-            "youngs_modulus": {"value": 0.95e9, "error": 0.2e9, "units": "Pa"},
-            "loss_factor": {"value": 0.06, "error": 0.02, "units": "1"},
-        },
-        "residuals": {
-            s: {
-                "peak_frequency": {"seed": _PEAK_HZ[s], "model": _PEAK_HZ[s] * f, "units": "Hz",
-                                   "residual": f - 1}  # fmt: skip
-                for f in [1.2]
-            }
-            for s in SPECIES
-        },
-        "chi2": 42.0,
-        "dof": 4,
-        "p_value": 1e-8,
-        "consistent": False,
-        "verdict": "The seed's peak frequencies are not consistent with one set of material "
-        "properties (chi2/dof = 10.5).",
+    """``per_species.json`` and ``joint.json`` in the layout of ipmc.calibration.calibrate_seed."""
+    per = {
+        s: _fit(
+            1.0,
+            {"frequency": _target(_PEAK_HZ[s], 1.01), "tip_deflection": _target(_PEAK_M[s], 0.9)},
+        )
+        for s in SPECIES
+    }
+    by_group = {
+        s: {"frequency": _target(_PEAK_HZ[s], r)}
+        for s, r in zip(SPECIES, (1.3, 0.8, 1.1), strict=True)
+    }
+    joint = _fit(1.05, {f"{g}/{t}": v for g, ts in by_group.items() for t, v in ts.items()})
+    joint["by_group"] = by_group
+    joint["verdict"] = {
+        "focus": "frequency",
+        "worst_group": SPECIES[0],
+        "max_factor_off": 1.3,
+        "consistent_within_10pct": False,
+        "summary": "At the joint optimum the frequency ratios model/reported are 1.3, 0.8, 1.1.",
     }
     return per, joint
 
@@ -309,14 +353,37 @@ def uncertainty(mc_species: xr.Dataset) -> xr.Dataset:
 
 
 def reproduction_rows() -> list[dict]:
-    rows = [{"quantity": "validation beam resonance (Hz)", "species": "validation_beam",
-             "seed": 16.0, "project": 16.0, "ratio": 1.0, "note": "closed form"}]  # fmt: skip
+    rows = [
+        {
+            "quantity": "validation beam resonance (Hz)",
+            "species": "validation_beam",
+            "seed": 16.0,
+            "project": 16.0,
+            "ratio": 1.0,
+            "note": "closed form",
+        }
+    ]
     for s in SPECIES:
-        rows.append({"quantity": "frequency of the peak (Hz)", "species": s, "seed": _PEAK_HZ[s],
-                     "project": _PEAK_HZ[s] * 0.7, "ratio": 0.7, "note": "1/L^2 law"})  # fmt: skip
-        rows.append({"quantity": "peak tip deflection at 1 V (mm)", "species": s,
-                     "seed": _PEAK_M[s] * 1e3, "project": _PEAK_M[s] * 1.1e3, "ratio": 1.1,
-                     "note": ""})  # fmt: skip
+        rows.append(
+            {
+                "quantity": "frequency of the peak (Hz)",
+                "species": s,
+                "seed": _PEAK_HZ[s],
+                "project": _PEAK_HZ[s] * 0.7,
+                "ratio": 0.7,
+                "note": "1/L^2 law",
+            }
+        )
+        rows.append(
+            {
+                "quantity": "peak tip deflection at 1 V (mm)",
+                "species": s,
+                "seed": _PEAK_M[s] * 1e3,
+                "project": _PEAK_M[s] * 1.1e3,
+                "ratio": 1.1,
+                "note": "",
+            }
+        )
     return rows
 
 
@@ -343,9 +410,8 @@ def write_study(root: str | Path, *, n_sample: int = 64) -> dict[str, object]:
         maps.append(str(root / "sensitivity" / f"{s}_maps.nc"))
         (root / "surrogates" / s).mkdir(parents=True, exist_ok=True)
         for t in OUTPUTS:
-            ds, audit = surrogate(s, t)
-            ds.to_netcdf(root / "surrogates" / s / f"{t}.nc")
-            (root / "surrogates" / s / f"{t}.json").write_text(json.dumps(audit, indent=1))
+            doc = surrogate(s, t)
+            (root / "surrogates" / s / f"{t}.json").write_text(json.dumps(doc, indent=1))
             surr.append(str(root / "surrogates" / s / f"{t}.json"))
     unc = []
     (root / "uncertainty").mkdir(exist_ok=True)
@@ -370,8 +436,14 @@ def write_study(root: str | Path, *, n_sample: int = 64) -> dict[str, object]:
     bench = root / "benchmarks"
     bench.mkdir(exist_ok=True)
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-    for rule, sec in {"frequency_response": 1.5, "operating_grid": 12.25, "monte_carlo": 30.0}.items():
-        (bench / f"{rule}.tsv").write_text(header + f"{sec}\t0:00:{int(sec):02d}\t100\t200\t90\t95\t1\t2\t80\t{sec}\n")
+    for rule, sec in {
+        "frequency_response": 1.5,
+        "operating_grid": 12.25,
+        "monte_carlo": 30.0,
+    }.items():
+        (bench / f"{rule}.tsv").write_text(
+            header + f"{sec}\t0:00:{int(sec):02d}\t100\t200\t90\t95\t1\t2\t80\t{sec}\n"
+        )
     paths["benchmarks"] = sorted(str(p) for p in bench.glob("*.tsv"))
     return paths
 

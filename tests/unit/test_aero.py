@@ -272,3 +272,73 @@ def test_exact_and_scherer_close():
     a = loads()
     b = loads(params=AeroParams(exact_theodorsen=True))
     assert float(a.lift) == pytest.approx(float(b.lift), rel=0.05)
+
+
+def _reference_loads(u, c, f, hd, hdd, th, thd, thdd, thb, tha, ar, p):
+    """model.md section 2 transcribed line by line, scalar maths (an independent reference)."""
+    rho = p.air_density
+    k = c * 2 * math.pi * f / (2 * u)
+    c1, c2 = 0.5 * ar / (2.32 + ar), 0.181 + 0.772 / ar
+    big_f = 1 - c1 * k * k / (k * k + c2 * c2)
+    g_over_k = -c1 * c2 / (k * k + c2 * c2)
+    q = th - tha
+    a0 = p.zero_lift_angle
+    alpha = (hd * math.cos(q) + 0.75 * c * thd + u * (th - thb)) / u
+    alpha_dot = (hdd * math.cos(q) - hd * thd * math.sin(q) + 0.75 * c * thdd + u * thd) / u
+    w0 = 2 * (a0 + thb) / (2 + ar)
+    alpha_r = ar / (2 + ar) * (big_f * alpha + c / (2 * u) * g_over_k * alpha_dot) - w0
+    vx = u * math.cos(th) - hd * math.sin(q)
+    v = math.sqrt(vx**2 + (u * (alpha_r + thb) - 0.5 * c * thd) ** 2)
+    n_c = rho * u * v / 2 * 2 * math.pi * (alpha_r + a0 + thb) * c
+    n_a = rho * math.pi * c * c / 4 * (u * alpha_dot - 0.25 * c * thdd)
+    t_s = p.suction_efficiency * 2 * math.pi * (alpha_r + thb - c * thd / (4 * u)) ** 2
+    t_s *= rho * u * v / 2 * c
+    d_camber = -2 * math.pi * a0 * (alpha_r + thb) * rho * u * v / 2 * c
+    cdf = 2 * 1.328 / math.sqrt(u * c / p.kinematic_viscosity)
+    f_x = t_s - d_camber - cdf * rho * vx**2 / 2 * c
+    n = n_c + n_a
+    m_ac = p.moment_coefficient * rho * u * v / 2 * c * c
+    m_a = -(rho * math.pi * c**3 * u * thd / 16 + rho * math.pi * c**4 * thdd / 128)
+    power = (
+        f_x * hd * math.sin(q)
+        + n_c * (hd * math.cos(q) + 0.25 * c * thd)
+        + n_a * (hd * math.cos(q) + 0.5 * c * thd)
+        - (m_ac + m_a) * thd
+    )
+    alpha_le = alpha_r + thb - 0.75 * c * thd / u
+    attached = p.stall_angle_min <= alpha_le <= p.stall_angle_max
+    if not attached:
+        vn = hd * math.cos(q) + 0.5 * c * thd + u * math.sin(th)
+        n = p.crossflow_drag * rho * math.sqrt(vx**2 + vn**2) * vn / 2 * c + 0.5 * n_a
+        f_x = 0.0
+        power = n * (hd * math.cos(q) + 0.5 * c * thd)
+    lift = n * math.cos(th) + f_x * math.sin(th)
+    thrust = f_x * math.cos(th) - n * math.sin(th)
+    return lift, thrust, power, attached
+
+
+def test_against_line_by_line_transcription_of_model_md():
+    # random states including torsion, camber, a moment coefficient and both stall bounds;
+    # all evaluated in ONE broadcast call (exercises the separated-flow subset path)
+    rng = np.random.default_rng(7)
+    n = 400
+    args = [
+        rng.uniform(1, 10, n),  # speed
+        rng.uniform(0.005, 0.02, n),  # chord
+        rng.uniform(1, 30, n),  # frequency
+        rng.normal(0, 0.5, n),  # plunge velocity
+        rng.normal(0, 50, n),  # plunge acceleration
+        rng.normal(0.1, 0.15, n),  # pitch
+        rng.normal(0, 5, n),  # pitch rate
+        rng.normal(0, 300, n),  # pitch acceleration
+        rng.normal(0.1, 0.1, n),  # mean pitch
+        rng.normal(0.1, 0.1, n),  # axis pitch
+        rng.uniform(2, 15, n),  # aspect ratio
+    ]
+    params = AeroParams(zero_lift_angle=0.02, moment_coefficient=-0.03, stall_angle_min=-0.2)
+    result = section_loads(*args, params=params)
+    expected = np.array([_reference_loads(*a, params) for a in zip(*args, strict=True)])
+    assert 0 < np.count_nonzero(expected[:, 3]) < n  # both branches present
+    np.testing.assert_array_equal(result.attached, expected[:, 3].astype(bool))
+    for i, field in enumerate(("lift", "thrust", "power")):
+        np.testing.assert_allclose(getattr(result, field), expected[:, i], rtol=1e-11, atol=1e-15)

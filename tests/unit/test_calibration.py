@@ -8,7 +8,17 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.calibration import Parameter, Target, calibrate, calibrate_joint, consistency_verdict
+from ipmc.calibration import (
+    Parameter,
+    Target,
+    calibrate,
+    calibrate_joint,
+    consistency_verdict,
+    seed_model,
+    seed_targets,
+    structure_model,
+)
+from ipmc.geometry import SPECIES
 
 TRUE = {"a": 2.0, "b": 0.7, "c": 1.3}
 PARAMS = [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0), Parameter("c", 0.0, 5.0, "linear")]
@@ -67,7 +77,9 @@ def test_underdetermined_gives_nan_standard_errors():
         n_starts=2,
     )
     assert r["cost"] < 1e-20 and r["dof"] == -1
-    assert all(p["se"] is None and p["se_status"] == "underdetermined" for p in r["parameters"].values())
+    assert all(
+        p["se"] is None and p["se_status"] == "underdetermined" for p in r["parameters"].values()
+    )
     assert any("under-determined" in n for n in r["notes"])
 
 
@@ -128,13 +140,15 @@ def test_joint_shared_and_per_group_parameters():
 
 
 def test_verdict_quantifies_joint_misfit():
-    # one shared scale k: f_g = k * size_g; reported sizes imply k = 1 and k = 4
-    models = {g: (lambda s: lambda p: {"frequency": p["k"] * s})(s) for g, s in [("x", 1), ("y", 1)]}
+    # one shared k, f = k for both groups; their reported values imply k = 1 and k = 4
+    def frequency(p):
+        return {"frequency": p["k"]}
+
+    models = {"x": frequency, "y": frequency}
     targets = {"x": [Target("frequency", 1.0)], "y": [Target("frequency", 4.0)]}
     joint = calibrate_joint(models, [Parameter("k", 0.1, 10.0)], targets, n_starts=2)
     per = {
-        g: calibrate(models[g], [Parameter("k", 0.1, 10.0)], targets[g], n_starts=2)
-        for g in models
+        g: calibrate(models[g], [Parameter("k", 0.1, 10.0)], targets[g], n_starts=2) for g in models
     }
     v = consistency_verdict(joint, per, parameter="k")
     # log-space optimum: k = 2, ratios 2 and 0.5, factor 2 off for both
@@ -173,3 +187,113 @@ def test_bad_calls():
         calibrate(lambda q: {"y": q["a"]}, p, [Target("y", 1.0)], fixed={"a": 1.0})
     with pytest.raises(ValueError, match="n_starts"):
         calibrate(lambda q: {"y": q["a"]}, p, [Target("y", 1.0)], n_starts=0)
+
+
+# --------------------------------------------------------------------------------------------
+# physics adapters
+# --------------------------------------------------------------------------------------------
+
+
+def test_refined_peak_is_exact_for_a_parabola():
+    from ipmc.calibration import _refined_peak
+
+    x = np.linspace(0.0, 1.0, 11)
+    y = np.stack([-((x - 0.37) ** 2) + 2.0, x])  # interior peak; increasing (edge)
+    other = np.stack([3.0 * x, 3.0 * x])
+    xp, yp, edge, op = _refined_peak(x, y, other)
+    assert xp[0] == pytest.approx(0.37) and yp[0] == pytest.approx(2.0)
+    assert op[0] == pytest.approx(3 * 0.37)  # a linear curve is interpolated exactly
+    assert edge.tolist() == [False, True] and xp[1] == 1.0 and yp[1] == 1.0 and op[1] == 3.0
+
+
+def test_seed_targets_come_from_the_reproduction_table():
+    from ipmc.reproduction import SEED_VALUES
+    from ipmc.units import gram_force_to_newton
+
+    t = {x.name: x for x in seed_targets("aeshna_multicolor", {"frequency": 1.0})}
+    seed = {(v.quantity, v.species): v.value for v in SEED_VALUES}
+    assert t["frequency"].value == seed[("frequency of the peak", "aeshna_multicolor")]
+    assert t["tip_deflection"].value == pytest.approx(1.12e-3)
+    assert t["flapping_angle"].value == pytest.approx(math.radians(2.0))
+    assert t["net_lift_pair"].value == pytest.approx(float(gram_force_to_newton(0.80)))
+    assert t["net_lift_pair"].kind == "relative" and t["thrust_at_max_lift"].kind == "relative"
+    assert t["max_lift"].weight == 0.0 and t["frequency"].weight == 1.0
+    # default: structural targets fitted, the aerodynamic procedure's only reported
+    d = {x.name: x.weight for x in seed_targets("aeshna_multicolor")}
+    assert d["tip_deflection"] == 1.0 and d["thrust_at_max_lift"] == 0.0
+    with pytest.raises(ValueError, match="unknown targets"):
+        seed_targets("aeshna_multicolor", {"lift": 1.0})
+
+
+@pytest.fixture(scope="module")
+def reproduction_rows():
+    from ipmc.reproduction import reproduce
+
+    return {(r["quantity"], r["species"]): r["project"] for r in reproduce()}
+
+
+@pytest.mark.parametrize("species", ["anax_parthenope_julius", "aeshna_multicolor"])
+def test_seed_model_matches_the_reproduction(reproduction_rows, species):
+    # same procedure, coarser sweeps + parabolic refinement: structure identical; peaks within
+    # the reproduction's grid step (0.05 deg / 0.05 m/s) plus the parabola's error at the
+    # stall kink (0.2 deg); forces at the same speed to 1e-3
+    from ipmc.units import newton_to_gram_force
+
+    out = {k: float(v[0]) for k, v in seed_model(species)({"density": np.array([2000.0])}).items()}
+    rows = reproduction_rows
+    assert out["frequency"] == pytest.approx(rows[("frequency of the peak", species)], rel=1e-9)
+    assert out["tip_deflection"] * 1e3 == pytest.approx(
+        rows[("peak tip deflection at 1 V", species)], rel=1e-9
+    )
+    assert out["wing_mass"] * 1e6 == pytest.approx(rows[("wing mass", species)], rel=1e-12)
+    assert math.degrees(out["pitch_of_max_lift"]) == pytest.approx(
+        rows[("pitch of max lift at 3 m/s", species)], abs=0.2
+    )
+    assert out["speed_of_max_lift"] == pytest.approx(rows[("speed of max lift", species)], abs=0.05)
+    assert float(newton_to_gram_force(out["max_lift"])) == pytest.approx(
+        rows[("max lift vs speed at 6.5 deg", species)], rel=1e-3
+    )
+    assert out["thrust_at_max_lift"] == pytest.approx(
+        rows[("thrust at the max-lift speed", species)], rel=1e-3
+    )
+    label = "net lift of a pair at 5 V" if species == "aeshna_multicolor" else "net lift of a pair"
+    assert float(newton_to_gram_force(out["net_lift_pair"])) == pytest.approx(
+        rows[(label, species)], rel=1e-3
+    )
+
+
+def test_seed_model_aero_parameters_per_set():
+
+    model = seed_model("sympetrum_frequens")
+    both = model({"suction_efficiency": np.array([0.5, 0.9])})
+    one = model({"suction_efficiency": np.array([0.9])})
+    assert both["thrust_at_max_lift"][1] == pytest.approx(one["thrust_at_max_lift"][0])
+    assert both["thrust_at_max_lift"][0] < both["thrust_at_max_lift"][1]
+    with pytest.raises(ValueError, match="operating conditions"):
+        model({"speed": np.array([3.0])})
+
+
+def test_structure_model_rejects_non_structural_inputs():
+
+    with pytest.raises(ValueError, match="Wing/IPMC fields only"):
+        structure_model(SPECIES["aeshna_multicolor"])({"suction_efficiency": np.array([0.5])})
+    with pytest.raises(ValueError, match="unknown model inputs"):
+        structure_model(SPECIES["aeshna_multicolor"])({"modulus": np.array([0.5])})
+
+
+def test_seed_calibration_layout():
+    # a tiny budget: this checks the plumbing and the output layout, not the fit
+    from ipmc.calibration import DEFAULT_PARAMETERS, seed_calibration
+
+    r = seed_calibration(["anax_parthenope_julius"], DEFAULT_PARAMETERS[:2], n_starts=1, max_nfev=3)
+    per = r["per_species"]["anax_parthenope_julius"]
+    assert set(per["parameters"]) == {"youngs_modulus", "loss_factor"}
+    assert "frequency" in per["targets"] and per["targets"]["net_lift_pair"]["kind"] == "relative"
+    assert set(per["diagnostics"]) == {
+        "pitch_of_max_lift_at_sweep_edge",
+        "speed_of_max_lift_at_sweep_edge",
+    }
+    joint = r["joint"]
+    assert "verdict" in joint and "frequency_ratio_model_over_reported" in joint["verdict"]
+    assert joint["setup"]["species"] == ["anax_parthenope_julius"]
+    json.dumps(r, allow_nan=False)

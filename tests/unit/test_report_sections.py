@@ -33,6 +33,20 @@ TO_DISPLAY = {
 }
 
 
+@pytest.fixture
+def cheap_png(monkeypatch):
+    """Skip the PNG rendering (the slow part) in tests that do not look at the figures."""
+    import matplotlib.pyplot as plt
+
+    png = F.encode(plt.figure(figsize=(0.1, 0.1)))
+
+    def encode(fig):
+        plt.close(fig)
+        return png
+
+    monkeypatch.setattr(F, "encode", encode)
+
+
 @pytest.fixture(scope="module")
 def study_files(tmp_path_factory):
     root = tmp_path_factory.mktemp("study") / "results"
@@ -42,8 +56,13 @@ def study_files(tmp_path_factory):
 @pytest.fixture(scope="module")
 def report(study_files):
     root, inputs = study_files
-    out = build_report(inputs, synthetic.SYNTHETIC_CONFIG, root / "report" / "index.html",
-                       strict=True, figures_dir=root / "report" / "figures")  # fmt: skip
+    out = build_report(
+        inputs,
+        synthetic.SYNTHETIC_CONFIG,
+        root / "report" / "index.html",
+        strict=True,
+        figures_dir=root / "report" / "figures",
+    )
     return out, out.read_text()
 
 
@@ -139,9 +158,25 @@ def test_table_values_come_from_the_files(report):
     cells = _parse(html).cells
     assert len(cells) > 100
     sample = random.Random(0).sample(cells, 60) + cells[:10]  # fixed sample + the summary table
+    _check_cells(out.parent, sample)
+
+
+def test_summary_without_uncertainty_files_reads_the_monte_carlo_cube(
+    study_files, tmp_path, cheap_png
+):
+    _, inputs = study_files
+    kept = {k: v for k, v in inputs.items() if k != "uncertainty"}
+    out = build_report(kept, synthetic.SYNTHETIC_CONFIG, tmp_path / "index.html", strict=True)
+    cells = _parse(out.read_text()).cells
+    reduced = [c for c in cells if "reduce" in json.loads(c[0])]
+    assert len(reduced) == 4 * len(synthetic.SPECIES)  # median, 5 %, 95 %, P(> 0)
+    _check_cells(out.parent, reduced)
+
+
+def _check_cells(report_dir: Path, sample) -> None:
     for source_json, value, shown in sample:
         source = json.loads(source_json)
-        truth = _truth(out.parent, source)
+        truth = _truth(report_dir, source)
         assert float(value) == pytest.approx(truth, rel=1e-12, abs=1e-300), source
         if shown.strip() in ("n/a", "–"):
             assert not math.isfinite(truth)
@@ -165,21 +200,35 @@ def test_summary_table_rows_per_species(study):
     assert "carries the largest payload" in sec.blocks[0].text
 
 
-def test_reproduction_section_has_table_and_seed_figures(study):
+def test_reproduction_section_has_table_and_seed_figures(study, cheap_png):
     sec = S.section_reproduction(study)
     ids = [f.id for f in sec.figures]
-    for fig in ("fig-04", "fig-07", "fig-08", "fig-10", "fig-11", "fig-12", "fig-13", "fig-14",
-                "fig-15"):  # fmt: skip
+    for fig in (
+        "fig-04",
+        "fig-07",
+        "fig-08",
+        "fig-10",
+        "fig-11",
+        "fig-12",
+        "fig-13",
+        "fig-14",
+        "fig-15",
+    ):
         assert fig in ids
     table = next(b for b in sec.blocks if isinstance(b, S.Table))
-    assert table.header == ["quantity", "species", "seed", "project", "ratio", "note"]
+    assert table.header == ["quantity", "species", "unit", "seed", "project", "ratio", "note"]
     assert len(table.rows) == len(synthetic.reproduction_rows())
 
 
-def test_other_sections_build(study):
+def test_other_sections_build(study, cheap_png):
     built = {}
-    for func in (S.section_comparison, S.section_sensitivity, S.section_surrogate,
-                 S.section_calibration, S.section_provenance):  # fmt: skip
+    for func in (
+        S.section_comparison,
+        S.section_sensitivity,
+        S.section_surrogate,
+        S.section_calibration,
+        S.section_provenance,
+    ):
         sec = built[sec_id] = func(study) if (sec_id := func.__name__) else None
         assert sec.note is None, func.__name__
         assert sec.blocks, func.__name__
@@ -188,12 +237,18 @@ def test_other_sections_build(study):
     assert built["section_calibration"].blocks[0].text.startswith("Not consistent")
 
 
-def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path):
-    root, inputs = study_files
-    config = {**synthetic.SYNTHETIC_CONFIG, "monte_carlo": {"enabled": False},
-              "sensitivity": {"enabled": False}}  # fmt: skip
-    kept = {k: v for k, v in inputs.items() if k not in ("monte_carlo", "uncertainty",
-                                                         "sensitivity", "sensitivity_maps")}  # fmt: skip
+def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png):
+    _, inputs = study_files
+    config = {
+        **synthetic.SYNTHETIC_CONFIG,
+        "monte_carlo": {"enabled": False},
+        "sensitivity": {"enabled": False},
+    }
+    kept = {
+        k: v
+        for k, v in inputs.items()
+        if k not in ("monte_carlo", "uncertainty", "sensitivity", "sensitivity_maps")
+    }
     html = build_report(kept, config, tmp_path / "index.html", strict=True).read_text()
     assert "left out: study monte_carlo is disabled in the config" in html
     assert "left out: study sensitivity is disabled in the config" in html
@@ -201,17 +256,24 @@ def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path):
     assert _parse(html).h2 == list(S.SECTION_TITLES.values())
 
 
-def test_report_builds_with_no_inputs_at_all(tmp_path):
+def test_report_builds_with_no_inputs_at_all(tmp_path, cheap_png):
     html = build_report({}, {}, tmp_path / "index.html", strict=True).read_text()
     assert _parse(html).h2 == list(S.SECTION_TITLES.values())
     assert html.count('class="note"') == 6  # every section but provenance
 
 
-def test_missing_file_is_a_note_not_a_crash(study_files, tmp_path):
+def test_missing_file_is_a_note_not_a_crash(study_files, tmp_path, cheap_png):
     _, inputs = study_files
-    html = build_report({**inputs, "calibration_joint": tmp_path / "nope.json",
-                         "calibration_per_species": tmp_path / "nope2.json"}, {},
-                        tmp_path / "index.html", strict=True).read_text()  # fmt: skip
+    html = build_report(
+        {
+            **inputs,
+            "calibration_joint": tmp_path / "nope.json",
+            "calibration_per_species": tmp_path / "nope2.json",
+        },
+        {},
+        tmp_path / "index.html",
+        strict=True,
+    ).read_text()
     assert "left out: input calibration was not produced by this run" in html
 
 
@@ -250,9 +312,17 @@ def test_unit_conversion():
 
 @pytest.mark.parametrize(
     ("value", "expected"),
-    [(0.0594, "0.0594"), (1.0, "1.00"), (12.345, "12.3"), (1234.5, "1234"), (2.5e-5, "2.50e-05"),
-     (float("nan"), "n/a"), (None, "–"), (-0.364, "-0.364")],
-)  # fmt: skip
+    [
+        (0.0594, "0.0594"),
+        (1.0, "1.00"),
+        (12.345, "12.3"),
+        (1234.5, "1234"),
+        (2.5e-5, "2.50e-05"),
+        (float("nan"), "n/a"),
+        (None, "–"),
+        (-0.364, "-0.364"),
+    ],
+)
 def test_fmt(value, expected):
     assert S.fmt(value) == expected
 

@@ -1,7 +1,7 @@
 """The HTML report is one self-contained file: no external src/href/url(), no scripts.
 
-``check_self_contained`` is also applied by tests/workflow/test_report_browser.py to the report
-of the tiny study.
+The report of the tiny study gets the same guarantee from tests/workflow/test_report_browser.py
+(a real browser that blocks and records every non-file, non-data request).
 """
 
 from __future__ import annotations
@@ -10,8 +10,10 @@ import re
 from html.parser import HTMLParser
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import pytest
 
+from ipmc.report import figures as F
 from ipmc.report import synthetic
 from ipmc.report.build import build_report
 
@@ -42,12 +44,15 @@ def external_references(html: str) -> list[str]:
     for tag, attr, value in parser.refs:
         v = value.strip()
         if attr == "style":
-            bad += [u for u in re.findall(r"url\(\s*['\"]?([^'\")]+)", v) if not u.startswith(ALLOWED)]
+            bad += [
+                u for u in re.findall(r"url\(\s*['\"]?([^'\")]+)", v) if not u.startswith(ALLOWED)
+            ]
         elif not v.startswith(ALLOWED):
             bad.append(f"<{tag} {attr}={v[:80]!r}>")
     for block in re.findall(r"<style[^>]*>(.*?)</style>", html, flags=re.S | re.I):
-        bad += [u for u in re.findall(r"url\(\s*['\"]?([^'\")]+)", block)
-                if not u.startswith(ALLOWED)]  # fmt: skip
+        bad += [
+            u for u in re.findall(r"url\(\s*['\"]?([^'\")]+)", block) if not u.startswith(ALLOWED)
+        ]
         bad += re.findall(r"@import[^;]*", block)
     if "script" in parser.tags:
         bad.append("<script> element")
@@ -62,10 +67,20 @@ def check_self_contained(path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def report_path(tmp_path_factory):
+    """The synthetic report, every figure a tiny PNG (rendering is not what is tested here)."""
     root = tmp_path_factory.mktemp("selfcontained") / "results"
     inputs = synthetic.write_study(root, n_sample=16)
-    return build_report(inputs, synthetic.SYNTHETIC_CONFIG, root / "report" / "index.html",
-                        strict=True)  # fmt: skip
+    tiny = F.encode(plt.figure(figsize=(0.1, 0.1)))
+
+    def encode(fig):
+        plt.close(fig)
+        return tiny
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(F, "encode", encode)
+        return build_report(
+            inputs, synthetic.SYNTHETIC_CONFIG, root / "report" / "index.html", strict=True
+        )
 
 
 def test_report_has_no_external_reference(report_path):

@@ -188,23 +188,97 @@ def test_sensitivity_map_batched_and_analytic():
 
     volts, speeds = [1.0, 2.0, 3.0], [1.0, 4.0]
     ds = sensitivity_map(
-        model, PROBLEM, {"voltage": volts, "speed": speeds}, 2**10, target="y", seed=0
+        model, PROBLEM, {"voltage": volts, "speed": speeds}, 2**10, targets=["y"], seed=0
     )
     assert len(calls) == 1
     assert calls[0]["a"] == (2**10 * 5, 1, 1) and calls[0]["voltage"] == (1, 3, 1)
-    assert ds["ST"].dims == ("input", "voltage", "speed")
+    assert ds["y_ST"].dims == ("input", "voltage", "speed")
+    assert set(ds.data_vars) == {
+        f"y_{k}" for k in ("ST", "ST_conf", "S1", "S1_conf", "n_nonfinite", "status")
+    }
     v = np.array(volts)[:, None]
     s = np.array(speeds)[None, :]
-    np.testing.assert_allclose(ds["ST"].sel(input="a"), v**2 / (v**2 + s**2), atol=0.04)
-    np.testing.assert_allclose(ds["ST"].sel(input="c"), 0.0, atol=1e-12)
-    assert (ds["status"] == "ok").all()
+    np.testing.assert_allclose(ds["y_ST"].sel(input="a"), v**2 / (v**2 + s**2), atol=0.04)
+    np.testing.assert_allclose(ds["y_ST"].sel(input="c"), 0.0, atol=1e-12)
+    assert (ds["y_status"] == "ok").all()
 
 
 def test_sensitivity_map_rejects_grid_clash():
     with pytest.raises(ValueError, match="also uncertain inputs"):
-        sensitivity_map(linear, PROBLEM, {"a": [1.0]}, 2**4, target="y")
+        sensitivity_map(linear, PROBLEM, {"a": [1.0]}, 2**4)
 
 
 def test_evaluate_broadcasts_scalar_outputs():
     out = evaluate(lambda p: {"k": 1.0, "y": p["a"]}, {"a": np.arange(4.0)})
     np.testing.assert_array_equal(out["k"], np.ones(4))
+
+
+# --------------------------------------------------------------------------------------------
+# the solver and a surrogate as model callables
+# --------------------------------------------------------------------------------------------
+
+
+def test_performance_model_matches_a_direct_call():
+    from ipmc.geometry import SPECIES
+    from ipmc.material import IPMC
+    from ipmc.sensitivity import performance_model
+    from ipmc.wing import performance
+
+    wing = SPECIES["anax_parthenope_julius"]
+    y = np.array([3e8, 6e8])
+    model = performance_model(wing, pitch=np.radians(6.5), speed=5.0)
+    out = model({"youngs_modulus": y})
+    ref = performance(wing, IPMC(youngs_modulus=y), pitch=np.radians(6.5), speed=5.0)
+    np.testing.assert_allclose(out["lift"], ref.lift, rtol=1e-12)
+    np.testing.assert_allclose(out["net_lift_pair"], ref.net_lift_pair, rtol=1e-12)
+    # aero parameters that vary between samples: one call per distinct value, same answer
+    both = model({"youngs_modulus": y, "suction_efficiency": np.array([0.5, 0.98])})
+    np.testing.assert_allclose(both["thrust"][1], ref.thrust[1], rtol=1e-12)
+    assert both["thrust"][0] < both["thrust"][1]
+    with pytest.raises(ValueError, match="unknown model inputs"):
+        model({"young": y})
+    with pytest.raises(ValueError, match="neither fixed nor inputs"):
+        performance_model(wing, pitch=0.1)({"youngs_modulus": y})
+
+
+def test_surrogate_model_is_a_model_callable():
+    from ipmc import surrogate
+    from ipmc.sensitivity import surrogate_model
+
+    rng = np.random.default_rng(0)
+    x = {"a": rng.random(30), "b": rng.random(30)}
+    sur = surrogate.fit(
+        x, 1.0 + x["a"] + 2 * x["b"], name="y", n_restarts=0, bounds={"a": (0, 1), "b": (0, 1)}
+    )
+    model = surrogate_model({"y": sur}, fixed={"b": 0.5})
+    out = model({"a": np.array([0.2, 0.4])})
+    np.testing.assert_allclose(out["y"], [2.2, 2.4], rtol=1e-2)
+    prob = make_problem({"a": (0.0, 1.0), "b": (0.0, 1.0)})
+    ds = sobol_indices(surrogate_model({"y": sur}), prob, 2**8, seed=0)
+    np.testing.assert_allclose(ds["ST"].sel(target="y"), [0.2, 0.8], atol=0.06)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_linear_aero_superposition_is_exact(method):
+    # partly separated flow (12 deg pitch, 5 V, 3 m/s): both eta_s and Cdcf matter
+    from ipmc.aero import AeroParams
+    from ipmc.geometry import SPECIES
+    from ipmc.material import IPMC
+    from ipmc.sensitivity import performance_model
+    from ipmc.wing import performance
+
+    rng = np.random.default_rng(0)
+    eta, cd = rng.uniform(0.3, 1.0, 3), rng.uniform(0.5, 3.0, 3)
+    y = 4.5e8 * rng.uniform(0.5, 2.0, 3)
+    kw = {"pitch": np.radians(12.0), "speed": 3.0, "voltage": 5.0, "method": method}
+    fields = ("lift", "thrust", "power", "efficiency", "net_lift_pair")
+    wing = SPECIES["sympetrum_frequens"]
+    out = performance_model(wing, targets=fields, **kw)(
+        {"suction_efficiency": eta, "crossflow_drag": cd, "youngs_modulus": y}
+    )
+    for i in range(3):
+        aero = AeroParams(suction_efficiency=eta[i], crossflow_drag=cd[i])
+        ref = performance(wing, IPMC(youngs_modulus=y[i]), aero=aero, **kw)
+        assert 0.0 < float(ref.attached_fraction) < 1.0
+        for f in fields:
+            np.testing.assert_allclose(out[f][i], getattr(ref, f), rtol=1e-10, atol=1e-15)

@@ -8,12 +8,12 @@ Sources
 - Tabulated F(k), G(k) to 4 decimals, e.g. Bisplinghoff, Ashley & Halfman (1955),
   *Aeroelasticity*, Table 5-1; model.md section 4 quotes F(0.1) = 0.832, G(0.1) = -0.172.
 - Scherer's rational form (Scherer 1968, as used by DeLaurier 1993, eqs 4-6) is a one-pole fit
-  ``C ~ 1 - C1 k / (k - i C2)`` with ``C1 = 0.5, C2 = 0.181`` in 2-D; a single pole cannot follow
-  the logarithmic behaviour of the exact ``G`` at small ``k``, and its error is "a few
-  hundredths" (model.md / DeLaurier 1993 Fig. 3 show the two curves on top of each other to that
-  level). The envelope tested below, 0.065 in F and in G over k in [0.01, 5], is the measured
-  maximum deviation of that fit (0.059 in F near k = 0.07, 0.061 in G near k = 0.18) rounded up:
-  it pins the fit's known quality, so a wrong C1/C2 (e.g. 0.5/0.3) or a sign slip fails it.
+  ``C ~ 1 - C1 k / (k - i C2)`` with ``C1 = 0.5, C2 = 0.181`` in 2-D. A single pole cannot follow
+  the logarithmic behaviour of the exact ``G`` at small ``k``; its error is known to be a few
+  hundredths. No published bound was at hand to cite, so the envelope tested below is this
+  project's own measurement of the fit against scipy's Hankel functions over k in [0.01, 5]:
+  max |dF| = 0.059 (near k = 0.07), max |dG| = 0.061 (near k = 0.18), rounded up to 0.065. It
+  pins the fit's quality: a wrong C1/C2 (e.g. 0.5/0.3) or a sign slip fails it.
 """
 
 from __future__ import annotations

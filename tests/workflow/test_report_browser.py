@@ -13,15 +13,17 @@ with a message, except in CI (``CI`` set), where they fail.
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import re
-import shutil
-import subprocess
-import sys
 import time
+from html import unescape
 from pathlib import Path
 
+import numpy as np
 import pytest
+import xarray as xr
 
 from ipmc.report import sections as S
 from ipmc.report import synthetic
@@ -106,8 +108,9 @@ def test_synthetic_report_in_browser(tmp_path):
     _require_chromium()
     root = tmp_path / "results"
     inputs = synthetic.write_study(root, n_sample=16)
-    report = build_report(inputs, synthetic.SYNTHETIC_CONFIG, root / "report" / "index.html",
-                          strict=True)  # fmt: skip
+    report = build_report(
+        inputs, synthetic.SYNTHETIC_CONFIG, root / "report" / "index.html", strict=True
+    )
     _assert_report_ok(report)
 
 
@@ -119,13 +122,13 @@ def test_synthetic_report_in_browser(tmp_path):
 def _has_report_rule(repo: Path) -> bool:
     rules = repo / "workflow" / "rules" / "report.smk"
     snakefile = repo / "Snakefile"
-    return (rules.exists() and snakefile.exists()
-            and "report.smk" in snakefile.read_text())  # fmt: skip
+    return rules.exists() and snakefile.exists() and "report.smk" in snakefile.read_text()
 
 
 @pytest.fixture(scope="session")
-def tiny_study_report(repo_root, tmp_path_factory) -> Path:
-    """``results/report/index.html`` of the tiny study, run in a temporary copy.
+def tiny_study_report(request, repo_root) -> Path:
+    """``results/report/index.html`` of the tiny study (the session's ``tiny_study`` run of
+    tests/workflow/conftest.py: config/test.yaml with -j2 in a temporary folder).
 
     ``IPMC_TINY_STUDY_DIR`` may name the folder of a finished tiny-study run to reuse.
     """
@@ -136,15 +139,10 @@ def tiny_study_report(repo_root, tmp_path_factory) -> Path:
         if os.environ.get("CI"):
             pytest.fail("the Snakefile does not include workflow/rules/report.smk")
         pytest.skip("the pipeline's report rule is not wired into the Snakefile yet")
-    work = tmp_path_factory.mktemp("tiny_study")
-    shutil.copy2(repo_root / "Snakefile", work / "Snakefile")
-    for d in ("config", "workflow"):
-        shutil.copytree(repo_root / d, work / d)
-    cmd = [sys.executable, "-m", "snakemake", "-j2", "--configfile", "config/test.yaml",
-           "--directory", str(work), "-s", str(work / "Snakefile"), "results/report/index.html"]  # fmt: skip
-    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1800)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    return work / "results" / "report" / "index.html"
+    run = request.getfixturevalue("tiny_study")
+    report = run.workdir / "results" / "report" / "index.html"
+    assert report.exists(), "the tiny study wrote no results/report/index.html (rule all?)"
+    return report
 
 
 @pytest.mark.slow
@@ -156,3 +154,57 @@ def test_tiny_study_report_in_browser(tiny_study_report):
     assert "<script" not in html
     seen = _assert_report_ok(tiny_study_report)
     assert seen["seconds"] < 120
+
+
+# One source of truth, on the real files: every sourced cell of the tiny study's report is
+# re-read from its file (independently of ipmc.report) and compared with its stored value and
+# its displayed text. Display units are converted here with constants written out on purpose.
+_TO_DISPLAY = {
+    ("N", "gf"): 1 / 9.80665e-3,  # 1 gf = 9.80665e-3 N (CGPM 1901)
+    ("N", "mN"): 1e3,
+    ("m", "mm"): 1e3,
+    ("rad", "deg"): 180 / math.pi,
+    ("kg", "mg"): 1e6,
+}
+
+
+def _sourced_cells(html: str) -> list[tuple[dict, float, str]]:
+    cells = re.findall(
+        r'<td class="num" data-source="([^"]*)" data-value="([^"]*)"[^>]*>([^<]*)<', html
+    )
+    return [(json.loads(unescape(s)), float(v), unescape(t)) for s, v, t in cells]
+
+
+def _file_value(report_dir: Path, source: dict) -> float:
+    path = report_dir / source["file"]
+    if "json" in source:
+        obj = json.loads(path.read_text())
+        for k in source["json"]:
+            obj = obj[k]
+        return float(obj)
+    with xr.open_dataset(path) as ds:
+        vals = np.asarray(ds[source["var"]].isel(source["isel"]).values, dtype=float)
+    red = source.get("reduce")
+    if red is None:
+        return float(vals)
+    vals = vals[np.isfinite(vals)]
+    return float(np.quantile(vals, red["quantile"]) if "quantile" in red else np.mean(vals > 0))
+
+
+def test_tiny_study_report_numbers_come_from_the_files(tiny_study_report):
+    html = tiny_study_report.read_text(encoding="utf-8")
+    cells = _sourced_cells(html)
+    assert len(cells) >= 10, "too few sourced table cells"
+    for source, value, shown in cells:
+        truth = _file_value(tiny_study_report.parent, source)
+        assert value == pytest.approx(truth, rel=1e-12, nan_ok=True), source
+        if not math.isfinite(truth):
+            assert shown in ("n/a", "∞", "−∞"), source
+            continue
+        scale = 1.0
+        if source["units"] != source["to"] and "p_positive" not in (source.get("reduce") or {}):
+            scale = _TO_DISPLAY[(source["units"], source["to"])]
+        mantissa, _, exponent = shown.lower().partition("e")
+        decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        half = 0.5 * 10.0 ** (-decimals + (int(exponent) if exponent else 0))
+        assert abs(float(shown) - truth * scale) <= half * (1 + 1e-9), source

@@ -4,7 +4,7 @@ import os
 import shlex
 import sys
 
-from ipmc.config import enabled_studies, name_regex, study_spec
+from ipmc.config import enabled_studies, name_regex, study_names, study_spec
 from ipmc.design import n_chunks
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
@@ -21,8 +21,9 @@ def spec(study):
 
 
 def studies_of(*kinds):
-    """Wildcard constraint matching the enabled studies of the given kinds."""
-    return name_regex([s for k in kinds for s in enabled_studies(config, k)])
+    """Wildcard constraint matching the studies of the given kinds (disabled ones too: a
+    disabled study is left out of `all` but builds when its cube is asked for)."""
+    return name_regex([s for k in kinds for s in study_names(config, k)])
 
 
 def study_shards(wildcards):

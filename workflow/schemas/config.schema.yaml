@@ -191,22 +191,22 @@ $defs:
         uniqueItems: true
         items:
           type: number
-        description: explicit, strictly increasing coordinate values
+        description: explicit, strictly increasing coordinate values [unit of the axis]
       min:
         type: number
-        description: first value of the axis
+        description: first value of the axis [unit of the axis]
       max:
         type: number
-        description: last value of the axis, >= min
+        description: last value of the axis [unit of the axis], >= min
       step:
         type: number
         exclusiveMinimum: 0
-        description: spacing of a linear axis, > 0
+        description: spacing of a linear axis [unit of the axis], > 0
       num:
         type: integer
         minimum: 1
         maximum: 100000
-        description: number of values, 1 to 100000
+        description: number of values [1], 1 to 100000
       scale:
         enum: [linear, log]
         description: spacing of a {min, max, num} axis - linear (default) or log (geometric)
@@ -525,7 +525,7 @@ $defs:
         description: family of the marginal (normal, lognormal, uniform, truncnorm)
       mean:
         type: number
-        description: mean (of the parent normal for truncnorm), in the parameter's unit or [1] if relative
+        description: mean (of the parent normal for truncnorm) [the parameter's unit, or 1 if relative]
       cov:
         type: number
         exclusiveMinimum: 0
@@ -533,10 +533,10 @@ $defs:
         description: coefficient of variation std/|mean| [1], in (0, 10]
       lower:
         type: number
-        description: lower bound (uniform, truncnorm), < upper
+        description: lower bound (uniform, truncnorm) [the parameter's unit, or 1 if relative], < upper
       upper:
         type: number
-        description: upper bound (uniform, truncnorm), > lower
+        description: upper bound (uniform, truncnorm) [the parameter's unit, or 1 if relative], > lower
       relative:
         type: boolean
         default: true

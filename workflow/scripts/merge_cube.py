@@ -5,7 +5,7 @@ import logging
 import os
 import sys
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115 -- lives as long as the job
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
 logging.basicConfig(
     stream=sys.stderr, level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s"
 )

@@ -40,27 +40,47 @@ default-resources:
   ?if os.environ.get("IPMC_SLURM_ACCOUNT"):
     slurm_account: ?repr(os.environ["IPMC_SLURM_ACCOUNT"])
 
-# Per-rule resources, Python expressions in `attempt` (and `input`, `threads`).
+# Per-rule resources, Python expressions in `attempt` (and `input`, `threads`); they override
+# default-resources. One entry per rule of workflow/rules/*.smk.
 set-resources:
-  # One chunk of the design solved: vectorised numpy over the chunk's points, small.
-  solve_chunk:
+  # One chunk of a study solved: vectorised numpy over the chunk's points (chunk_size in the
+  # config sets the points per job), a few hundred MB.
+  solve_frequency_response: &solve
     mem_mb: 2000 * attempt
     runtime: 30 * attempt
-  # The merge opens the shards lazily (dask chunks) and streams them into one cube, so its
-  # memory does not grow with the cube; the wall time does (I/O bound).
-  merge_cube:
+  solve_operating_grid: *solve
+  solve_material_sweeps: *solve
+  solve_monte_carlo: *solve
+  # A merge opens the shards lazily (dask chunks) and streams them into the cube, so its
+  # memory does not grow with the cube; its wall time does (I/O: ~1 min per GB, generously).
+  merge_frequency_response: &merge
     mem_mb: 4000 * attempt
-    runtime: max(30, int(input.size_mb / 100)) * attempt
+    runtime: max(30, int(input.size_mb / 1000 * 2)) * attempt
+  merge_sweep: *merge
+  merge_monte_carlo: *merge
 
-# The chunked fan-out mapped to Slurm jobs: the chunk jobs form group `chunks`, and every
-# 8 independent chunk jobs are packed into one Slurm job (one sbatch, one queue wait, one
-# Snakemake start-up), run one after the other inside it. Raise the number when chunks are
-# seconds long, lower it (down to 1) when they are hours long. An alternative for many
-# long chunks is job arrays (slurm-array-jobs: solve_chunk), which do not combine with groups.
+# The chunked fan-out mapped to Slurm jobs. The chunk rules are in group `solve`
+# (workflow/rules/*.smk); here every 8 independent chunk jobs are packed into one Slurm job
+# (one sbatch, one queue wait, one Snakemake start-up). Raise the number when chunks take
+# seconds, lower it (down to 1) when they take hours. The merges (one per study) form group
+# `merge`, up to 4 per Slurm job. An alternative for many long chunks is Slurm job arrays
+# (slurm-array-jobs: solve_monte_carlo,...), which do not combine with groups.
 groups:
-  solve_chunk: chunks
+  merge_frequency_response: merge
+  merge_sweep: merge
+  merge_monte_carlo: merge
 group-components:
-  chunks: 8
+  solve: 8
+  merge: 4
+# The width of one group job, i.e. what one Slurm job of the group may use: cores and memory
+# [MB]. Snakemake stacks the group's jobs in layers that fit this width, asks Slurm for the
+# widest layer and for the sum of the layers' runtimes, and runs the layers one after the
+# other inside the job. (These limits are "local" in Snakemake's resource scopes: they bound
+# one group job, not the whole workflow.)
+#   IPMC_SLURM_GROUP_CORES  (default 8)   IPMC_SLURM_GROUP_MEM_MB  (default 16000)
+cores: ?int(os.environ.get("IPMC_SLURM_GROUP_CORES", "8"))
+resources:
+  mem_mb: ?int(os.environ.get("IPMC_SLURM_GROUP_MEM_MB", "16000"))
 
 # Executor options (snakemake --help, section "slurm executor settings").
 # First status query this many seconds [s] after submission; afterwards the plugin backs off

@@ -1,0 +1,248 @@
+"""Unit tests of ipmc.wing.performance: coupling, broadcasting, chunking, bad input.
+
+The fast (harmonic, no-torsion) path of ``performance`` is checked against the general
+:func:`ipmc.aero.section_loads` driven by kinematics written out here from model.md sec. 3.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import ipmc.wing as wing_module
+from ipmc import structure
+from ipmc.aero import AeroParams, section_loads
+from ipmc.geometry import SPECIES, Wing
+from ipmc.material import IPMC
+from ipmc.units import STANDARD_GRAVITY
+from ipmc.wing import Performance, performance
+
+AESHNA = SPECIES["aeshna_multicolor"]
+SYMPETRUM = SPECIES["sympetrum_frequens"]
+MATERIAL = IPMC()
+PITCH = math.radians(6.5)
+
+
+def _phases(n):
+    return np.arange(n) * 2 * np.pi / n
+
+
+def test_section75_matches_section_loads():
+    # model.md sec. 3: rigid flapping Gamma = Gamma_max cos(wt), strip at y = 0.75 L_f,
+    # loads per unit span times L_f, lift times cos(Gamma). Rounding-level agreement.
+    for wing, speed, voltage in ((AESHNA, 3.0, 1.0), (SYMPETRUM, 2.0, 3.0)):
+        op = structure.operating_point(wing, MATERIAL, voltage=voltage)
+        f, gamma_max, length = float(op.frequency), float(op.flapping_angle), wing.length
+        omega = 2 * np.pi * f
+        phase = _phases(180)
+        y = 0.75 * length
+        loads = section_loads(
+            speed,
+            wing.width,
+            f,
+            y * gamma_max * omega * np.sin(phase),
+            y * gamma_max * omega**2 * np.cos(phase),
+            PITCH,
+            0.0,
+            0.0,
+            PITCH,
+            PITCH,
+            2 * length / wing.width,
+        )
+        result = performance(wing, MATERIAL, pitch=PITCH, speed=speed, voltage=voltage)
+        lift = length * np.mean(loads.lift * np.cos(gamma_max * np.cos(phase)))
+        assert float(result.lift) == pytest.approx(lift, rel=1e-12)
+        assert float(result.thrust) == pytest.approx(length * loads.thrust.mean(), rel=1e-12)
+        assert float(result.power) == pytest.approx(length * loads.power.mean(), rel=1e-12)
+        assert float(result.attached_fraction) == pytest.approx(loads.attached.mean())
+
+
+def test_strip_matches_section_loads():
+    # model.md sec. 3: w(y,t) = Re[W(y) e^{jwt}], hd = -dw/dt, hdd = -d2w/dt2,
+    # Gamma = atan(dw/dy), strips at the Gauss-Legendre nodes of the free length.
+    n_strips, n_phase, speed, voltage = 7, 64, 2.5, 2.0
+    wing = SYMPETRUM
+    op = structure.operating_point(wing, MATERIAL, voltage=voltage)
+    f = float(op.frequency)
+    omega = 2 * np.pi * f
+    nodes, gauss_weights = np.polynomial.legendre.leggauss(n_strips)
+    y = 0.5 * (1 + nodes) * wing.length
+    shape = op.response.deflection(y)[:, None]  # complex W(y) at the voltage
+    slope = op.response.slope(y)[:, None]
+    rotating = np.exp(1j * _phases(n_phase))[None, :]
+    w_dot = np.real(1j * omega * shape * rotating)
+    w_ddot = np.real(-(omega**2) * shape * rotating)
+    gamma = np.arctan(np.real(slope * rotating))
+    loads = section_loads(
+        speed,
+        wing.width,
+        f,
+        -w_dot,
+        -w_ddot,
+        PITCH,
+        0,
+        0,
+        PITCH,
+        PITCH,
+        2 * wing.length / wing.width,
+    )
+    dy = 0.5 * wing.length * gauss_weights  # strip widths of the Gauss rule
+    result = performance(
+        wing,
+        MATERIAL,
+        pitch=PITCH,
+        speed=speed,
+        voltage=voltage,
+        method="strip",
+        n_strips=n_strips,
+        n_phase=n_phase,
+    )
+    assert float(result.lift) == pytest.approx(
+        np.sum(dy * np.mean(loads.lift * np.cos(gamma), axis=-1)), rel=1e-12
+    )
+    assert float(result.thrust) == pytest.approx(
+        np.sum(dy * np.mean(loads.thrust, axis=-1)), rel=1e-12
+    )
+    assert float(result.power) == pytest.approx(
+        np.sum(dy * np.mean(loads.power, axis=-1)), rel=1e-12
+    )
+
+
+def test_broadcasting_shapes_and_fields():
+    species = [SPECIES[n] for n in ("aeshna_multicolor", "anax_parthenope_julius")]
+    wing = Wing(
+        length=np.array([w.length for w in species])[:, None],
+        width=np.array([w.width for w in species])[:, None],
+        thickness=0.3e-3,
+    )
+    voltage = np.array([1.0, 2.0, 3.0])[:, None, None]
+    result = performance(wing, MATERIAL, pitch=PITCH, speed=np.linspace(2, 6, 4), voltage=voltage)
+    assert isinstance(result, Performance)
+    for field in dataclasses.fields(Performance):
+        assert np.shape(getattr(result, field.name)) == (3, 2, 4), field.name
+    # each entry equals the single-point call
+    single = performance(
+        species[1], MATERIAL, pitch=PITCH, speed=np.linspace(2, 6, 4)[2], voltage=2.0
+    )
+    assert result.lift[1, 1, 2] == pytest.approx(float(single.lift), rel=1e-13)
+    assert result.frequency[0, 0, 0] == pytest.approx(
+        float(structure.operating_point(species[0], MATERIAL).frequency), rel=1e-12
+    )
+
+
+def test_monte_carlo_material_sample():
+    moduli = np.array([3.5e8, 4.5e8, 5.5e8])
+    sample = performance(
+        AESHNA, IPMC(youngs_modulus=moduli), pitch=PITCH, speed=3.0, method="strip", n_strips=5
+    )
+    for i, modulus in enumerate(moduli):
+        one = performance(
+            AESHNA, IPMC(youngs_modulus=modulus), pitch=PITCH, speed=3.0, method="strip", n_strips=5
+        )
+        assert sample.lift[i] == pytest.approx(float(one.lift), rel=1e-12)
+        assert sample.frequency[i] == pytest.approx(float(one.frequency), rel=1e-12)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_chunking_does_not_change_results(monkeypatch, method):
+    kwargs = dict(pitch=np.radians(np.linspace(0, 15, 13))[:, None], speed=np.linspace(1, 10, 7))
+    whole = performance(SYMPETRUM, MATERIAL, method=method, n_strips=4, **kwargs)
+    monkeypatch.setattr(wing_module, "_CHUNK_ELEMENTS", 1)  # one point per chunk
+    pieces = performance(SYMPETRUM, MATERIAL, method=method, n_strips=4, **kwargs)
+    # equal up to rounding (BLAS may sum the harmonic products in another order per size)
+    np.testing.assert_array_equal(whole.attached_fraction, pieces.attached_fraction)
+    for field in ("lift", "thrust", "power"):
+        a, b = getattr(whole, field), getattr(pieces, field)
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
+
+
+def test_voltage_linearity_and_sign():
+    one = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=1.0)
+    two = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=2.0)
+    minus = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=-2.0)
+    assert float(two.tip_deflection) == pytest.approx(2 * float(one.tip_deflection), rel=1e-14)
+    assert float(two.flapping_angle) == pytest.approx(
+        math.atan(2 * math.tan(float(one.flapping_angle))), rel=1e-14
+    )
+    # a voltage of opposite sign is the same motion half a period later: same cycle means
+    assert float(minus.lift) == pytest.approx(float(two.lift), rel=1e-12)
+    assert float(minus.power) == pytest.approx(float(two.power), rel=1e-12)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_wing_held_still_is_the_steady_section_times_span(method):
+    # 0 V: no flapping, the lift of the steady section per unit span times L_f
+    result = performance(AESHNA, MATERIAL, pitch=PITCH, speed=4.0, voltage=0.0, method=method)
+    steady = section_loads(
+        4.0, AESHNA.width, 1.0, 0, 0, PITCH, 0, 0, PITCH, PITCH, 2 * AESHNA.length / AESHNA.width
+    )
+    assert float(result.lift) == pytest.approx(AESHNA.length * float(steady.lift), rel=1e-12)
+    assert float(result.thrust) == pytest.approx(AESHNA.length * float(steady.thrust), rel=1e-12)
+    assert float(result.power) == 0.0
+
+
+def test_efficiency_mass_and_net_lift():
+    # 1 V, 3 m/s: net drag; 5 V, 4 m/s: the flapping wing produces thrust
+    speed = np.array([3.0, 4.0])
+    result = performance(SYMPETRUM, MATERIAL, pitch=PITCH, speed=speed, voltage=[1.0, 5.0])
+    assert result.thrust[0] < 0 and np.isnan(result.efficiency[0])
+    assert result.thrust[1] > 0 and result.power[1] > 0
+    assert result.efficiency[1] == pytest.approx(
+        result.thrust[1] * speed[1] / result.power[1], rel=1e-14
+    )
+    mass = float(structure.wing_mass(SYMPETRUM, MATERIAL))
+    np.testing.assert_allclose(result.wing_mass, mass, rtol=1e-15)
+    np.testing.assert_allclose(
+        result.net_lift_pair, 2 * (result.lift - mass * STANDARD_GRAVITY), rtol=1e-14
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        (dict(speed=0.0), r"speed must be finite and > 0, got 0\.0"),
+        (dict(speed=-1.0), r"speed must be finite and > 0, got -1\.0"),
+        (dict(pitch=math.nan), r"pitch must be finite, got nan"),
+        (dict(pitch=math.inf), r"pitch must be finite, got inf"),
+        (dict(voltage=math.nan), r"voltage must be finite"),
+        (dict(n_phase=15), r"n_phase must be an integer >= 16, got 15"),
+        (dict(n_phase=180.0), r"n_phase must be an integer >= 16, got 180\.0"),
+        (dict(n_strips=0), r"n_strips must be an integer >= 1, got 0"),
+        (dict(method="rigid"), r"method must be one of \['section75', 'strip'\], got 'rigid'"),
+        (dict(aero="default"), r"aero must be an ipmc.aero.AeroParams"),
+        (dict(speed=np.ones(3), pitch=np.ones(4)), r"must broadcast together"),
+    ],
+)
+def test_bad_input(kwargs, fragment):
+    arguments = dict(pitch=PITCH, speed=3.0) | kwargs
+    with pytest.raises(ValueError, match=fragment):
+        performance(AESHNA, MATERIAL, **arguments)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+@pytest.mark.parametrize(
+    "aero",
+    [
+        AeroParams(friction=0.01, finite_span=False),
+        AeroParams(exact_theodorsen=True, zero_lift_angle=0.01, stall_angle_min=-0.1),
+    ],
+)
+def test_non_default_aero_parameters(method, aero):
+    # scalar per-point coefficients (constant friction, no Jones factor) and the exact C(k)
+    speeds = np.array([2.0, 5.0])
+    result = performance(AESHNA, MATERIAL, pitch=PITCH, speed=speeds, aero=aero, method=method)
+    one = performance(AESHNA, MATERIAL, pitch=PITCH, speed=5.0, aero=aero, method=method)
+    assert result.lift.shape == (2,)
+    assert result.lift[1] == pytest.approx(float(one.lift), rel=1e-13)
+    assert result.lift[1] != pytest.approx(
+        float(performance(AESHNA, MATERIAL, pitch=PITCH, speed=5.0, method=method).lift),
+        rel=1e-6,
+    )
+
+
+def test_unknown_friction_is_rejected_with_the_allowed_values():
+    with pytest.raises(ValueError, match=r"friction must be one of \['laminar'\], got 'turbulent'"):
+        performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, aero=AeroParams(friction="turbulent"))

@@ -1,0 +1,228 @@
+"""A Monte-Carlo cube several times larger than the memory of the process is merged and reduced.
+
+The merge rule's library call (:func:`ipmc.io.merge_shards`) and the uncertainty reduction
+(:func:`ipmc.uncertainty.summarize`: mean, std, quantiles over ``sample``) run in a subprocess
+whose address space is capped with ``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes,
+several times below the cube's size in memory. They succeed only because every step is lazy
+(dask chunks, netCDF written chunk by chunk); the control test shows that the eager path (load
+the cube) dies under the same cap, so the cap really binds.
+
+The shards are synthetic, in the exact format of ``ipmc.cube.evaluate_chunk`` (same variables,
+attrs and ``config_sha256``), for a real Monte-Carlo study specification built from
+config/test.yaml: solving 67 million points would take hours, and the merge and the reduction
+do not care where the numbers come from. Their values are chosen so that (i) every statistic
+has a closed form, checked below, and (ii) zlib compresses them well, so that the test writes
+a few hundred MB to disk while the cube holds :data:`CUBE_BYTES` bytes in memory.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from ipmc.config import check_config, sha256_of, study_spec
+from ipmc.cube import PERFORMANCE_OUTPUTS, _reason_attrs
+from ipmc.design import chunk_bounds, n_chunks, n_points
+from ipmc.io import write_netcdf
+
+REPO = Path(__file__).resolve().parents[2]
+
+LIMIT = 1024 * 2**20
+"""Address-space cap of the subprocess [bytes]: 1 GiB. Importing numpy, scipy, xarray, dask,
+netCDF4 and ipmc alone takes about 350-450 MiB of it (VmSize, measured on the project's
+machines)."""
+
+N_SAMPLES = 2**20  # [1] Monte-Carlo samples
+VOLTAGES = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]  # [V]
+SPEEDS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]  # [m/s]
+N_OPS = len(VOLTAGES) * len(SPEEDS)  # operating points per sample (one pitch)
+CHUNK_SIZE = 2**22  # [points/shard]: 16 shards of 340 MB each in memory
+LEVELS = 1024  # distinct sample values per operating point (see _values)
+
+# 10 float64 outputs + int8 invalid_reason per point in a shard, + bool `valid` in the cube
+CUBE_BYTES = N_SAMPLES * N_OPS * (8 * len(PERFORMANCE_OUTPUTS) + 1 + 1)
+
+# Runs in the capped subprocess: argv = limit, mode, work dir. Environment: one BLAS thread and
+# two malloc arenas, so that idle thread pools do not eat the address space.
+CHILD = textwrap.dedent(
+    """
+    import json, resource, sys
+    from pathlib import Path
+
+    limit, mode, work = int(sys.argv[1]), sys.argv[2], Path(sys.argv[3])
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    import xarray as xr
+
+    from ipmc.io import merge_shards, open_cube, write_netcdf
+    from ipmc.uncertainty import summarize
+
+    spec = json.loads((work / "spec.json").read_text())
+    shards = sorted(str(p) for p in (work / "shards").glob("*.nc"))
+    cube_path = work / "cube.nc"
+    if mode == "lazy":
+        # what rule merge_monte_carlo and a reader of the study layer do
+        merge_shards(shards, spec, cube_path, command="test_large_cube")
+        cube = open_cube(cube_path)
+        write_netcdf(summarize(cube, "sample"), work / "summary.nc")
+    elif mode == "eager":
+        # the same reduction on a cube loaded whole
+        cube = xr.open_dataset(cube_path, engine="netcdf4").load()
+        summarize(cube, "sample")
+    peak = next(l for l in open("/proc/self/status") if l.startswith("VmPeak"))
+    print(peak.split(":")[1].strip())
+    """
+)
+
+CHILD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MALLOC_ARENA_MAX": "2"}
+
+
+def _spec() -> dict:
+    """The Monte-Carlo specification of config/test.yaml, scaled up (checked like a config)."""
+    config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    study = config["studies"]["monte_carlo"]
+    study.update(
+        n_samples=N_SAMPLES,
+        voltage={"values": VOLTAGES},
+        speed={"values": SPEEDS},
+        chunk_size=CHUNK_SIZE,
+    )
+    config["studies"] = {"monte_carlo": study}
+    check_config(config, REPO / "workflow" / "schemas" / "config.schema.yaml")
+    return study_spec(config, "monte_carlo")
+
+
+def _values(points: np.ndarray, k: int) -> np.ndarray:
+    """Output ``k`` at flat points ``points``: ``k + op + (sample mod LEVELS) / LEVELS``.
+
+    Points are in C order of (species, method, sample, voltage, pitch, speed) with one species,
+    method and pitch, so ``sample = point // N_OPS`` and ``op = point % N_OPS``. The fractions
+    are exact in binary, so the quantiles below are exact too.
+    """
+    sample, op = np.divmod(points, N_OPS)
+    return k + op + (sample % LEVELS) / LEVELS
+
+
+def _write_shards(spec: dict, folder: Path) -> None:
+    """The study's shards, in the format of ipmc.cube.evaluate_chunk."""
+    folder.mkdir()
+    for chunk in range(n_chunks(spec)):
+        start, stop = chunk_bounds(spec, chunk)
+        points = np.arange(start, stop)
+        data_vars = {
+            name: xr.Variable(("point",), _values(points, k), {"units": u, "long_name": ln})
+            for k, (name, (u, ln)) in enumerate(PERFORMANCE_OUTPUTS.items())
+        }
+        data_vars["invalid_reason"] = xr.Variable(
+            ("point",), np.zeros(points.size, np.int8), _reason_attrs()
+        )
+        attrs = {
+            "study": spec["name"],
+            "config_sha256": sha256_of(spec),
+            "chunk": chunk,
+            "point_start": start,
+            "point_stop": stop,
+            "n_invalid_input_out_of_domain": 0,
+            "n_invalid_non_finite_output": 0,
+            "n_invalid_solver_error": 0,
+        }
+        shard = xr.Dataset(data_vars, coords={"point": points}, attrs=attrs)
+        write_netcdf(shard, folder / f"{chunk}.nc")
+
+
+def _run_capped(mode: str, work: Path) -> subprocess.CompletedProcess:
+    import os
+
+    return subprocess.run(
+        [sys.executable, "-c", CHILD, str(LIMIT), mode, str(work)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, **CHILD_ENV},
+    )
+
+
+@pytest.fixture(scope="module")
+def large_study(tmp_path_factory):
+    """A work folder with spec.json and the shards of a cube of CUBE_BYTES bytes."""
+    work = tmp_path_factory.mktemp("large_cube")
+    spec = _spec()
+    assert n_points(spec) == N_SAMPLES * N_OPS
+    (work / "spec.json").write_text(json.dumps(spec))
+    t0 = time.perf_counter()
+    _write_shards(spec, work / "shards")
+    print(f"shards written in {time.perf_counter() - t0:.1f} s")
+    return work
+
+
+def _disk_bytes(paths) -> int:
+    return sum(Path(p).stat().st_size for p in paths)
+
+
+@pytest.mark.slow
+def test_merge_and_reduce_a_cube_larger_than_memory(large_study):
+    assert CUBE_BYTES > 4 * LIMIT, "the cube must be several times the memory cap"
+    t0 = time.perf_counter()
+    proc = _run_capped("lazy", large_study)
+    elapsed = time.perf_counter() - t0
+    assert proc.returncode == 0, f"lazy merge + reduction failed under the cap:\n{proc.stderr}"
+    print(
+        f"cube {CUBE_BYTES / 2**30:.2f} GiB in memory "
+        f"({_disk_bytes([large_study / 'cube.nc']) / 2**20:.0f} MiB on disk), "
+        f"cap {LIMIT / 2**30:.2f} GiB, VmPeak {proc.stdout.strip()}, {elapsed:.1f} s"
+    )
+
+    with xr.open_dataset(large_study / "cube.nc", engine="netcdf4") as cube:
+        assert dict(cube.sizes) == {
+            "species": 1,
+            "method": 1,
+            "sample": N_SAMPLES,
+            "voltage": len(VOLTAGES),
+            "pitch": 1,
+            "speed": len(SPEEDS),
+        }
+        # spot check of the merge: the first and last sample of the first and last shard
+        lift = cube["lift"].isel(species=0, method=0, pitch=0)
+        k = list(PERFORMANCE_OUTPUTS).index("lift")
+        for s in (0, N_SAMPLES - 1):
+            expected = _values(s * N_OPS + np.arange(N_OPS), k).reshape(len(VOLTAGES), -1)
+            np.testing.assert_array_equal(lift.isel(sample=s).values, expected)
+
+    # closed forms: for op point j, output k takes k + j + i/LEVELS, i = 0..LEVELS-1, each
+    # N_SAMPLES/LEVELS times; np.quantile of that sample is the reference (linear method)
+    levels = (np.arange(N_SAMPLES) % LEVELS) / LEVELS
+    op = np.arange(N_OPS).reshape(len(VOLTAGES), len(SPEEDS))
+    with xr.open_dataset(large_study / "summary.nc", engine="netcdf4") as summary:
+        for k, name in enumerate(PERFORMANCE_OUTPUTS):
+            got = summary[name].isel(species=0, method=0, pitch=0)
+            for stat, value in [
+                ("mean", levels.mean()),
+                ("std", levels.std(ddof=1)),
+                ("q05", np.quantile(levels, 0.05)),
+                ("q50", np.quantile(levels, 0.5)),
+                ("q95", np.quantile(levels, 0.95)),
+            ]:
+                offset = 0.0 if stat == "std" else k + op
+                np.testing.assert_allclose(
+                    got.sel(statistic=stat).values, offset + value, rtol=1e-12, atol=1e-12
+                )
+            assert (summary[f"{name}_n_valid"] == N_SAMPLES).all()
+
+
+@pytest.mark.slow
+def test_eager_load_fails_under_the_same_cap(large_study):
+    """Control: loading the cube whole needs more than the cap (so the cap is binding)."""
+    if not (large_study / "cube.nc").exists():
+        pytest.skip("needs the cube of test_merge_and_reduce_a_cube_larger_than_memory")
+    proc = _run_capped("eager", large_study)
+    assert proc.returncode != 0, "the eager path fit under the cap: the cap proves nothing"
+    assert "MemoryError" in proc.stderr or "Unable to allocate" in proc.stderr, proc.stderr

@@ -1,0 +1,66 @@
+"""Static checks of the workflow: snakemake --lint, snakefmt --check, dry runs."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ipmc.config import check_config, study_spec
+from ipmc.design import n_chunks
+
+pytestmark = pytest.mark.slow
+
+
+def test_snakemake_lint_reports_only_the_allowed_lint(wf):
+    proc = subprocess.run(
+        [sys.executable, "-m", "tests.workflow.lint_check"],
+        cwd=wf.REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_snakefmt_check(wf):
+    snakefmt = str(Path(sys.executable).with_name("snakefmt"))
+    proc = subprocess.run(
+        [snakefmt, "--check", "Snakefile", "workflow/rules"],
+        cwd=wf.REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
+    config = wf.REPO / "config" / "config.yaml"
+    proc = wf.run(tmp_path, "-n", configfile=config)
+    checked = check_config(
+        yaml.safe_load(config.read_text()), wf.REPO / "workflow/schemas/config.schema.yaml"
+    )
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", proc.stdout, re.MULTILINE))
+    for name, study in checked["studies"].items():
+        chunks = n_chunks(study_spec(checked, name))
+        assert int(counts[f"solve_{study['kind']}"]) == chunks
+        assert 1 <= chunks <= 40  # seconds-long jobs, never one job per point
+    assert int(counts["total"]) < 80
+    assert not (tmp_path / "results").exists()
+
+
+def test_bad_config_stops_the_run_before_any_job(wf, tmp_path):
+    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config["studies"]["operating_grid"]["voltage"] = {"min": 1.0, "max": 9.0, "step": 0.5}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    proc = wf.run(tmp_path, check=False, configfile=bad)
+    assert proc.returncode != 0
+    output = proc.stdout + proc.stderr
+    assert "studies.operating_grid.voltage.max: 9.0 is greater than the maximum of 7" in output
+    assert not (tmp_path / "results").exists()

@@ -1,0 +1,115 @@
+"""config/test.yaml end to end: every cube, its dimensions, units, mask and provenance."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from ipmc.config import check_config, sha256_of, study_spec
+from ipmc.design import n_chunks
+from ipmc.geometry import SPECIES
+from ipmc.material import IPMC
+from ipmc.wing import performance
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+STUDIES = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
+CONFIG = check_config(
+    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    REPO / "workflow/schemas/config.schema.yaml",
+)
+DIMS = {
+    "frequency_response": ("species", "frequency"),
+    "operating_grid": ("species", "method", "voltage", "pitch", "speed"),
+    "material_sweeps": ("species", "method", "case"),
+    "monte_carlo": ("species", "method", "sample", "voltage", "pitch", "speed"),
+}
+
+
+def test_tiny_study_runs_in_seconds(tiny_study):
+    print(f"tiny study: {tiny_study.seconds:.1f} s")
+    # ~15 s on 2 idle cores (13 jobs of ~2 s, mostly Python start-up); generous for shared CI
+    assert tiny_study.seconds < 120
+
+
+def test_every_job_has_its_log_and_nothing_lands_in_the_repository(tiny_study):
+    logs = tiny_study.workdir / "results" / "logs"
+    for name in STUDIES:
+        kind = CONFIG["studies"][name]["kind"]
+        for chunk in range(n_chunks(study_spec(CONFIG, name))):
+            log = logs / f"solve_{kind}" / f"{name}_{chunk}.log"
+            assert "solved in" in log.read_text()
+        assert list(logs.glob(f"merge_*/{name}.log"))
+    after = sorted(str(p.relative_to(REPO)) for p in (REPO / "results").rglob("*"))
+    assert after == tiny_study.repo_results_before
+
+
+@pytest.mark.parametrize("name", STUDIES)
+def test_cube_is_labelled_masked_and_traceable(tiny_study, name):
+    with xr.open_dataset(tiny_study.cube(name)) as cube:  # one call opens the whole cube
+        assert cube.attrs["design_dims"].split() == list(DIMS[name])
+        for var in cube.variables.values():
+            assert var.attrs.get("long_name"), var.name
+            if var.dtype.kind in "fiu":
+                assert var.attrs.get("units"), var.name
+        assert cube["valid"].dtype == bool and cube["valid"].dims == DIMS[name]
+        assert bool(cube["valid"].all()) and cube.attrs["n_invalid"] == 0
+        reason = cube["invalid_reason"]
+        assert reason.attrs["flag_meanings"].split() == [
+            "ok",
+            "input_out_of_domain",
+            "non_finite_output",
+            "solver_error",
+        ]
+        attrs = cube.attrs
+        assert attrs["Conventions"] == "CF-1.8"
+        assert attrs["title"].startswith("IPMC flapping wing")
+        assert attrs["source"].startswith("ipmc 0.1.0 (git ")
+        assert attrs["config_sha256"] == sha256_of(study_spec(CONFIG, name))
+        assert yaml.safe_load(attrs["config"])["kind"] == CONFIG["studies"][name]["kind"]
+        assert "snakemake" in attrs["history"] and "test.yaml" in attrs["history"]
+        for package in ("numpy", "scipy", "xarray", "netCDF4", "snakemake"):
+            assert f"{package}=" in attrs["package_versions"]
+        expected_seed = 12345 if name == "monte_carlo" else "none (deterministic grid)"
+        assert attrs["seed"] == expected_seed
+
+
+def test_frequency_response_stores_complex_values_portably(wf, tiny_study):
+    cube = wf.load_cube(tiny_study.cube("frequency_response"))
+    re_, im = cube["tip_deflection_real"], cube["tip_deflection_imag"]
+    np.testing.assert_allclose(cube["tip_deflection_amplitude"], np.hypot(re_, im), rtol=1e-12)
+    np.testing.assert_allclose(
+        cube["tip_deflection_phase"], np.degrees(np.arctan2(im, re_)), atol=1e-9
+    )
+    assert cube["tip_deflection_phase"].attrs["units"] == "degree"
+
+
+def test_operating_grid_cube_matches_the_physics(wf, tiny_study):
+    cube = wf.load_cube(tiny_study.cube("operating_grid"))
+    direct = performance(
+        SPECIES["anax_parthenope_julius"],
+        IPMC(),
+        pitch=math.radians(12.0),
+        speed=2.0,
+        voltage=1.0,
+        method="section75",
+        n_phase=32,
+        n_strips=4,
+    )
+    # dict form: `method` is also a keyword of Dataset.sel (the interpolation method)
+    point = cube.sel(
+        {
+            "species": "anax_parthenope_julius",
+            "method": "section75",
+            "voltage": 1.0,
+            "pitch": 12.0,
+            "speed": 2.0,
+        }
+    )
+    assert float(point["thrust"]) == pytest.approx(float(direct.thrust), rel=1e-12)
+    assert float(point["net_lift_pair"]) == pytest.approx(float(direct.net_lift_pair), rel=1e-12)

@@ -1,0 +1,57 @@
+# Stage `report`: the self-contained HTML study report (ipmc.report.build.build_report) and
+# the main figures as PNG files for Snakemake's own report (`snakemake --report`).
+
+
+REPORT = "results/report/index.html"
+
+
+# Files of the optional stage `name`: its target function `{name}_targets()`, or [] while the
+# stage is absent (a lambda, not a def: `snakemake --lint` wants functions in common.smk).
+stage_targets = lambda name: list(globals().get(f"{name}_targets", list)())
+
+
+rule report:
+    input:
+        cubes=study_cubes(),
+        uncertainty=stage_targets("uncertainty"),
+        sensitivity=stage_targets("sensitivity"),
+        sensitivity_maps=stage_targets("sensitivity_maps"),
+        surrogates=stage_targets("surrogate"),
+        calibration=stage_targets("calibration"),
+        reproduction=stage_targets("reproduction"),
+    output:
+        html=report(REPORT, caption="../report/index.rst", category="Study report"),
+        fig_08=report(
+            "results/report/figures/fig-08.png",
+            caption="../report/fig_08.rst",
+            category="Reproduction of the seed",
+        ),
+        fig_13=report(
+            "results/report/figures/fig-13.png",
+            caption="../report/fig_13.rst",
+            category="Reproduction of the seed",
+        ),
+        fig_15=report(
+            "results/report/figures/fig-15.png",
+            caption="../report/fig_15.rst",
+            category="Reproduction of the seed",
+        ),
+        fig_mc=report(
+            "results/report/figures/fig-mc-net_lift-speed.png",
+            caption="../report/fig_mc.rst",
+            category="Uncertainty",
+        ),
+        fig_pit=report(
+            "results/report/figures/fig-pit.png",
+            caption="../report/fig_pit.rst",
+            category="Surrogate audit",
+        ),
+    log:
+        "results/logs/report/report.log",
+    benchmark:
+        "results/benchmarks/report/report.tsv"
+    params:
+        configfiles=[str(p) for p in workflow.configfiles],
+        benchmarks="results/benchmarks",
+    script:
+        "../scripts/report.py"
