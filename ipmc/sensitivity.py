@@ -937,25 +937,12 @@ def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_sp
     """The solver model of a species at the settings' operating point and nominal model."""
     from ipmc.geometry import SPECIES
 
+    # the config -> AeroParams mapping of the cubes (degrees -> radians, null -> inf); private
+    # in ipmc.cube, reused rather than duplicated (a public name there would be better)
+    from ipmc.cube import _aero
+
     model_cfg = spec["model"]
-    a = model_cfg["aero"]
-    aero = AeroParams(
-        air_density=a["air_density"],
-        zero_lift_angle=np.deg2rad(a["zero_lift_angle"]),
-        suction_efficiency=a["suction_efficiency"],
-        friction=a["friction"],
-        kinematic_viscosity=a["kinematic_viscosity"],
-        moment_coefficient=a["moment_coefficient"],
-        stall_angle_max=np.inf
-        if a["stall_angle_max"] is None
-        else np.deg2rad(a["stall_angle_max"]),
-        stall_angle_min=-np.inf
-        if a["stall_angle_min"] is None
-        else np.deg2rad(a["stall_angle_min"]),
-        crossflow_drag=a["crossflow_drag"],
-        exact_theodorsen=bool(a["exact_theodorsen"]),
-        finite_span=bool(a["finite_span"]),
-    )
+    aero = _aero(model_cfg["aero"], {})
     material = IPMC(**{k: float(v) for k, v in model_cfg["material"].items()})
     op = settings["operating_point"]
     return performance_model(

@@ -227,7 +227,7 @@ def _unit_voltage_response(wing, material, n_modes, n_strips):
     Returns a dict with ``frequency``, ``length``, ``chord``, ``tip_deflection`` (|W(L_f)| at
     1 V), ``wing_mass`` (all of the base shape) and, when ``n_strips`` > 0, the flat
     ``shape``/``slope`` arrays (n_base, n_strips) of the complex deflection ``W(y)`` and
-    ``dW/dy`` at the strip midpoints at 1 V.
+    ``dW/dy`` at the strip (Gauss-Legendre) stations at 1 V.
     """
     op = structure.operating_point(wing, material, voltage=1.0, n_modes=n_modes)
     base = np.broadcast_shapes(np.shape(op.frequency), wing.shape, material.shape)
