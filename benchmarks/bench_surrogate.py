@@ -10,9 +10,10 @@ the leading-edge suction efficiency, voltage, speed; pitch fixed at 6.5 deg), it
 2. fits one surrogate per target (lift, thrust, net lift of a pair, power, operating frequency,
    flapping angle, tip deflection) with the library defaults, timing each fit, and audits it on
    the test set (R^2, 90 % coverage, trusted);
-3. times (CPU time of the process, one thread) the surrogate's prediction (mean and std) on 1e5 points, and the solver on the same
-   1e5 points: ``section75`` and ``strip`` (one vectorised call each; the suction efficiency held
-   at its nominal value, because ``AeroParams`` takes scalars only) and the structure alone
+3. times the surrogate's prediction (mean and std) on 1e5 points, and the solver on the same
+   1e5 points (CPU time of the process, one thread): ``section75`` and ``strip`` (one vectorised
+   call each; the suction efficiency held at its nominal value, because ``AeroParams`` takes
+   scalars only) and the structure alone
    (``structure.operating_point``, all that frequency, flapping angle and tip deflection need);
    plus the cost of one solver call per point, which is what a design that varies an
    aerodynamic parameter continuously costs today.

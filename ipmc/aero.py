@@ -15,8 +15,7 @@ on the air. Every quantity is per unit span [N/m, W/m]; angles are in radians.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from numbers import Real
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy.special import hankel2
@@ -32,6 +31,12 @@ _TWO_PI = 2.0 * math.pi
 class AeroParams:
     """Aerodynamic parameters of the strip theory (model.md section 2, all [choice]).
 
+    Every numeric field may be a scalar or a numpy array; the arrays broadcast with each other
+    and with the other inputs of :func:`section_loads` and :func:`ipmc.wing.performance` (a
+    Monte-Carlo sample of aerodynamic parameters is one call). Scalars are stored as ``float``,
+    arrays as read-only float arrays (copies of the input); ``shape`` is their broadcast shape.
+    The booleans ``exact_theodorsen`` and ``finite_span`` are scalars.
+
     Parameters
     ----------
     air_density : float
@@ -40,9 +45,9 @@ class AeroParams:
         Angle of the section's zero-lift line ``alpha0`` [rad]; 0 for the flat IPMC plate.
     suction_efficiency : float
         Leading-edge suction efficiency ``eta_s`` [-], in [0, 1].
-    friction : "laminar" or float
+    friction : "laminar" or float or array_like
         Skin-friction drag coefficient ``(Cd)_f`` [-]: ``"laminar"`` for the two-sided Blasius
-        flat plate ``2 * 1.328 / sqrt(U c / nu)``, or a constant >= 0.
+        flat plate ``2 * 1.328 / sqrt(U c / nu)``, or a constant >= 0 (or an array of them).
     kinematic_viscosity : float
         Kinematic viscosity of air ``nu`` [m^2/s] (used by ``friction="laminar"``).
     moment_coefficient : float
@@ -71,33 +76,108 @@ class AeroParams:
     finite_span: bool = True
 
     def __post_init__(self):
-        _scalar_positive("air_density", self.air_density, "kg/m^3")
-        _scalar_finite("zero_lift_angle", self.zero_lift_angle, "rad")
-        _checks.check_in_range("suction_efficiency", self.suction_efficiency, 0.0, 1.0)
+        checked = {
+            "air_density": _checks.check_positive("air_density", self.air_density, "kg/m^3"),
+            "zero_lift_angle": _checks.check_finite("zero_lift_angle", self.zero_lift_angle, "rad"),
+            "suction_efficiency": _checks.check_in_range(
+                "suction_efficiency", self.suction_efficiency, 0.0, 1.0
+            ),
+        }
         if isinstance(self.friction, str):
             _checks.check_choice("friction", self.friction, {"laminar"})
-        elif isinstance(self.friction, Real) and not isinstance(self.friction, bool):
-            _checks.check_nonnegative("friction", self.friction)
         else:
-            raise ValueError(
-                f"friction must be 'laminar' or a number >= 0 (a constant skin-friction drag "
-                f"coefficient), got {self.friction!r}"
-            )
-        _scalar_positive("kinematic_viscosity", self.kinematic_viscosity, "m^2/s")
-        _scalar_finite("moment_coefficient", self.moment_coefficient)
+            checked["friction"] = _checks.check_nonnegative("friction", _friction(self.friction))
+        checked["kinematic_viscosity"] = _checks.check_positive(
+            "kinematic_viscosity", self.kinematic_viscosity, "m^2/s"
+        )
+        checked["moment_coefficient"] = _checks.check_finite(
+            "moment_coefficient", self.moment_coefficient
+        )
         for name in ("stall_angle_max", "stall_angle_min"):
-            value = getattr(self, name)
-            if not isinstance(value, Real) or math.isnan(value):
-                raise ValueError(f"{name} must be a real angle [rad] or +-inf, got {value!r}")
-        if not self.stall_angle_min < self.stall_angle_max:
+            checked[name] = _stall_angle(name, getattr(self, name))
+        checked["crossflow_drag"] = _checks.check_nonnegative("crossflow_drag", self.crossflow_drag)
+        _checks.check_broadcastable(
+            {f"AeroParams.{name}": np.shape(v) for name, v in checked.items()}
+        )
+        low, high = np.broadcast_arrays(checked["stall_angle_min"], checked["stall_angle_max"])
+        bad = ~(low < high)
+        if bad.any():
+            extra = f" (one of {int(np.count_nonzero(bad))} bad entries)" if bad.ndim else ""
             raise ValueError(
                 f"stall_angle_min must be < stall_angle_max, got stall_angle_min="
-                f"{self.stall_angle_min!r} rad and stall_angle_max={self.stall_angle_max!r} rad"
+                f"{float(low[bad].ravel()[0])!r} rad and stall_angle_max="
+                f"{float(high[bad].ravel()[0])!r} rad{extra}"
             )
-        _checks.check_nonnegative("crossflow_drag", self.crossflow_drag)
         for name in ("exact_theodorsen", "finite_span"):
             if not isinstance(getattr(self, name), bool | np.bool_):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        for name, value in checked.items():
+            object.__setattr__(self, name, _checks.frozen_value(value))
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the numeric fields (``()`` when all are scalars)."""
+        return np.broadcast_shapes(*(np.shape(getattr(self, name)) for name in _NUMERIC_FIELDS))
+
+
+_NUMERIC_FIELDS = (
+    "air_density",
+    "zero_lift_angle",
+    "suction_efficiency",
+    "friction",
+    "kinematic_viscosity",
+    "moment_coefficient",
+    "stall_angle_max",
+    "stall_angle_min",
+    "crossflow_drag",
+)
+"""The fields of :class:`AeroParams` that may be arrays (``friction`` unless ``"laminar"``)."""
+
+
+def _friction(value):
+    """A number or an array of numbers (not booleans, not strings) as a float array."""
+    arr = None
+    if not isinstance(value, bool | str | bytes | np.bool_):
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None or arr.dtype.kind not in "iuf":
+        raise ValueError(
+            f"friction must be 'laminar' or a number >= 0 (a constant skin-friction drag "
+            f"coefficient) or an array of such numbers, got {value!r}"
+        )
+    return arr.astype(float)
+
+
+def _stall_angle(name, value):
+    """A real angle [rad] or +-inf (or an array of them); NaN is rejected."""
+    arr = None
+    if not isinstance(value, str | bytes):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None:
+        raise ValueError(f"{name} must be a real angle [rad] or +-inf, got {value!r}")
+    bad = np.isnan(arr)
+    if bad.any():
+        raise ValueError(
+            f"{name} must be a real angle [rad] or +-inf, got {_checks._describe(arr, bad)}"
+        )
+    return arr
+
+
+def _replace_unchecked(params: AeroParams, values) -> AeroParams:
+    """A copy of ``params`` with the numeric fields ``values`` replaced, without validation.
+
+    Internal: ``values`` must be slices or reshapes of ``params``' own (validated) arrays, e.g.
+    the per-point columns of one chunk in :mod:`ipmc.wing`.
+    """
+    new = object.__new__(AeroParams)
+    for name in (f.name for f in fields(AeroParams)):
+        object.__setattr__(new, name, values.get(name, getattr(params, name)))
+    return new
 
 
 def _check_lower(name, value, *, strict, unit=""):
@@ -111,18 +191,6 @@ def _check_lower(name, value, *, strict, unit=""):
             f"{' ' + unit if unit else ''}; allowed range: {interval}"
         )
     return arr
-
-
-def _scalar_positive(name, value, unit=""):
-    if np.ndim(value) != 0:
-        raise ValueError(f"{name} must be a scalar, got {value!r}")
-    _checks.check_positive(name, value, unit)
-
-
-def _scalar_finite(name, value, unit=""):
-    if np.ndim(value) != 0:
-        raise ValueError(f"{name} must be a scalar, got {value!r}")
-    _checks.check_finite(name, value, unit)
 
 
 @dataclass(frozen=True)
@@ -248,7 +316,8 @@ def skin_friction_coefficient(speed, chord, params: AeroParams):
     if isinstance(params.friction, str):  # two-sided laminar (Blasius) flat plate
         reynolds = np.asarray(speed) * np.asarray(chord) / params.kinematic_viscosity
         return 2.0 * 1.328 / np.sqrt(reynolds)
-    return np.float64(params.friction)
+    friction = params.friction
+    return np.float64(friction) if np.ndim(friction) == 0 else np.asarray(friction)
 
 
 def _angle_factors(*, speed, chord, f, g_over_k, jones, downwash, mean_pitch):
@@ -327,8 +396,14 @@ def _strip_kernel(
     inputs = (
         u, c, f, g_over_k, hd, plunge_acceleration, cos_pitch, sin_pitch, pitch_minus_mean,
         cos_q, sin_q, thd, thdd, mean_pitch, jones, downwash, friction, angle, lift_weight,
+        rho, alpha0, params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
+        params.crossflow_drag, None if thd is None else params.moment_coefficient,
     )  # fmt: skip
     shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
+    # scalar fast paths (the parameters may be arrays that broadcast with the other inputs)
+    no_camber = np.ndim(alpha0) == 0 and alpha0 == 0.0
+    stall_min = params.stall_angle_min
+    no_stall_min = np.ndim(stall_min) == 0 and stall_min == -math.inf
 
     def new():
         # Fresh full-shape buffer. The large temporaries below are updated in place: besides
@@ -381,7 +456,7 @@ def _strip_kernel(
         g *= math.pi * rho * c * u
 
     # attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34)
-    n_circ = np.multiply(g, angle if alpha0 == 0.0 else angle + alpha0, out=new())
+    n_circ = np.multiply(g, angle if no_camber else angle + alpha0, out=new())
     v2_dot = u_alpha_dot if thdd is None else u_alpha_dot - (0.25 * c) * thdd
     n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=new())
     if thd is None:
@@ -391,7 +466,7 @@ def _strip_kernel(
         np.multiply(suction_angle, suction_angle, out=angle2)
         chord_force = angle2
     chord_force *= params.suction_efficiency
-    if alpha0 != 0.0:
+    if not no_camber:
         chord_force += alpha0 * angle  # - dD_camber
     chord_force *= g
     chord_force -= (0.5 * rho * c) * friction * (vx * vx)  # - dD_f
@@ -399,8 +474,8 @@ def _strip_kernel(
     # stall test, DeLaurier eq. (16): attached while alpha_min <= alpha_LE <= alpha_max
     alpha_le = angle if thd is None else angle - (0.75 * c) * thd * inv_u
     attached = np.less_equal(alpha_le, params.stall_angle_max, out=np.empty(shape, dtype=bool))
-    if params.stall_angle_min != -math.inf:
-        attached &= alpha_le >= params.stall_angle_min
+    if not no_stall_min:
+        attached &= alpha_le >= stall_min
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
     vn_mid = hd_n if thd is None else hd_n + (0.5 * c) * thd
 

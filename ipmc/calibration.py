@@ -39,7 +39,9 @@ covariance of the transformed parameters ``t`` (``log x`` or ``x``) is
 scale is estimated from the misfit). Standard errors are therefore NaN when the problem is
 under-determined (``n_targets <= p``: no degrees of freedom for ``s^2``) and ``inf`` for
 parameters in a direction that the targets do not inform (singular ``J``); both cases are
-stated in the result. For log parameters ``se`` is the delta-method ``x * se_log``.
+stated in the result, and ``"poorly_determined"`` when ``se_log > 1`` (log parameters) or
+``se`` exceeds the bound range (linear). For log parameters ``se`` is the delta-method
+``x * se_log``.
 
 The seed's numbers
 ------------------
@@ -81,7 +83,10 @@ __all__ = [
     "Target",
     "calibrate",
     "calibrate_joint",
+    "calibrated_reproduction",
+    "calibration_study",
     "consistency_verdict",
+    "parameters_from_names",
     "seed_calibration",
     "seed_model",
     "seed_targets",
@@ -379,14 +384,21 @@ def calibrate(
             entry["se"] = _num(x * se_t[j])
         else:
             entry["se"] = _num(se_t[j])
-        entry["se_status"] = (
-            "ok"
-            if math.isfinite(se_t[j])
-            else ("not_identified" if se_t[j] == math.inf else "underdetermined")
-        )
+        if not math.isfinite(se_t[j]):
+            status = "not_identified" if se_t[j] == math.inf else "underdetermined"
+        elif se_t[j] > (1.0 if q.scale == "log" else q.upper - q.lower):
+            status = "poorly_determined"  # se_log > 1 (a factor e) or se > the bound range
+        else:
+            status = "ok"
+        entry["se_status"] = status
         if q.initial is not None:
             entry["initial"] = float(q.initial)
         param_out[q.name] = entry
+    poor = [k for k, e in param_out.items() if e["se_status"] == "poorly_determined"]
+    if poor:
+        notes.append(
+            "poorly determined (se_log > 1, or se wider than the bounds): " + ", ".join(poor)
+        )
     if any(e["at_bound"] for e in param_out.values()):
         notes.append(
             "parameters at a bound: "
@@ -744,8 +756,8 @@ def seed_model(
     (:data:`COARSE_STEPS`) with parabolic peak refinement, which makes the peak quantities
     continuous in the parameters (the reproduction's fine-grid argmax is a staircase that a
     gradient-based fit cannot use). A maximum on the edge of a sweep is returned as that edge.
-    Aero parameters (``suction_efficiency``, ``zero_lift_angle``, ...) are scalar fields of
-    :class:`ipmc.aero.AeroParams`, so sets that differ in them are evaluated one call per set.
+    Aero parameters (``suction_efficiency``, ``zero_lift_angle``, ...) vary per set like the
+    material (array fields of :class:`ipmc.aero.AeroParams`, one value per set).
 
     Outputs (SI): ``wing_mass`` [kg], ``tip_deflection`` [m], ``frequency`` [Hz],
     ``flapping_angle`` [rad], ``pitch_of_max_lift`` [rad], ``max_lift`` [N],
@@ -778,8 +790,7 @@ def seed_model(
     case_speed = np.r_[np.full(n_p, sweeps.pitch_sweep_speed), np.tile(speed, len(volts))]
     case_volt = np.r_[np.ones(n_p), np.repeat(volts, n_s)]
 
-    def run(w, m, a):
-        shape = np.broadcast_shapes(w.shape, m.shape)
+    def run(w, m, a, shape):
         w2 = dataclasses.replace(
             w, **{f: np.reshape(np.broadcast_to(getattr(w, f), shape), (-1, 1)) for f in _W}
         )
@@ -795,33 +806,19 @@ def seed_model(
             method=method,
             aero=a,
             n_phase=n_phase,
-        ), wing_mass(w2, m2)[:, 0]
+        ), np.broadcast_to(wing_mass(w2, m2)[:, 0], (int(np.prod(shape)),))
 
     def model(params):
         w, m, aero_over, cond = build_physics(params, wing, material, aero)
         if cond:
             raise ValueError(f"seed_model fixes the operating conditions, got {sorted(cond)!r}")
-        if aero_over:
-            rows = np.broadcast_shapes(w.shape, m.shape, *(v.shape for v in aero_over.values()))
-            n = int(np.prod(rows))
-            parts = []
-            for i in range(n):
-                a = dataclasses.replace(
-                    aero,
-                    **{k: float(np.broadcast_to(v, rows).ravel()[i]) for k, v in aero_over.items()},
-                )
-                wi = dataclasses.replace(
-                    w, **{f: np.broadcast_to(getattr(w, f), rows).ravel()[i] for f in _W}
-                )
-                mi = dataclasses.replace(
-                    m, **{f: np.broadcast_to(getattr(m, f), rows).ravel()[i] for f in _M}
-                )
-                parts.append(run(wi, mi, a))
-            perf = {f: np.concatenate([getattr(p, f) for p, _ in parts]) for f in _PERF}
-            mass = np.concatenate([ms for _, ms in parts])
-        else:
-            p, mass = run(w, m, aero)
-            perf = {f: getattr(p, f) for f in _PERF}
+        shape = np.broadcast_shapes(w.shape, m.shape, *(v.shape for v in aero_over.values()))
+        a = dataclasses.replace(
+            aero,
+            **{k: np.reshape(np.broadcast_to(v, shape), (-1, 1)) for k, v in aero_over.items()},
+        )
+        p, mass = run(w, m, a, shape)
+        perf = {f: getattr(p, f) for f in _PERF}
         lift, thrust, net = perf["lift"], perf["thrust"], perf["net_lift_pair"]
         pitch_pk, _, pitch_edge = _refined_peak(units.deg_to_rad(pitch_deg), lift[:, :n_p])
         sl1 = slice(n_p, n_p + n_s)
@@ -883,23 +880,25 @@ def seed_calibration(
     method: str = "section75",
     n_phase: int = 180,
     max_nfev: int = 200,
+    material=None,
+    aero=None,
 ) -> dict:
     """Calibrate to the seed's numbers, per species and jointly, with the consistency verdict.
 
-    ``parameters`` are fitted (see :data:`DEFAULT_PARAMETERS`, :data:`OPTIONAL_PARAMETERS`);
-    ``weights`` per target name (:data:`SEED_TARGETS`, over :data:`DEFAULT_WEIGHTS`); in the
-    joint fit every parameter is
-    shared by the species ("one material", one clamp fixture) except those in ``per_group``.
-    Returns ``{"per_species": {species: result}, "joint": result}`` with the joint result
-    carrying ``verdict`` (:func:`consistency_verdict` on the peak frequency and on Young's
-    modulus). JSON-serializable.
+    ``parameters`` are fitted (see :data:`DEFAULT_PARAMETERS`, :data:`OPTIONAL_PARAMETERS`)
+    about the nominal ``material`` and ``aero`` (defaults: the package defaults); ``weights``
+    per target name (:data:`SEED_TARGETS`, over :data:`DEFAULT_WEIGHTS`); in the joint fit
+    every parameter is shared by the species ("one material", one clamp fixture) except those
+    in ``per_group``. Returns ``{"per_species": {species: result}, "joint": result}`` with the
+    joint result carrying ``verdict`` (:func:`consistency_verdict` on the peak frequency and
+    on Young's modulus). JSON-serializable.
     """
     from ipmc.reproduction import SPECIES_NAMES
 
     names = list(SPECIES_NAMES if species is None else species)
     for s in names:
         check_choice("species", s, set(SPECIES_NAMES))
-    models = {s: seed_model(s, method=method, n_phase=n_phase) for s in names}
+    models = {s: seed_model(s, material, aero, method=method, n_phase=n_phase) for s in names}
     targets = {s: seed_targets(s, weights) for s in names}
     opts = {"n_starts": n_starts, "seed": seed, "max_nfev": max_nfev}
     per_species = {s: calibrate(models[s], parameters, targets[s], **opts) for s in names}
@@ -919,8 +918,7 @@ def seed_calibration(
         res["diagnostics"] = _edge_diagnostics(models[s], res["parameters"], s, per_group=())
     joint["setup"] = setup
     joint["diagnostics"] = {
-        s: _edge_diagnostics(models[s], joint["parameters"], s, per_group=per_group)
-        for s in names
+        s: _edge_diagnostics(models[s], joint["parameters"], s, per_group=per_group) for s in names
     }
     return {"per_species": per_species, "joint": joint}
 
@@ -939,3 +937,116 @@ def _edge_diagnostics(model, fitted, group, *, per_group) -> dict:
         "pitch_of_max_lift_at_sweep_edge": bool(out["pitch_at_edge"][0]),
         "speed_of_max_lift_at_sweep_edge": bool(out["speed_at_edge"][0]),
     }
+
+
+def parameters_from_names(names: Sequence[str], bounds: Mapping | None = None) -> list[Parameter]:
+    """Calibration parameters by name (:data:`DEFAULT_PARAMETERS` + :data:`OPTIONAL_PARAMETERS`),
+    with optional ``bounds`` overrides ``{name: [lower, upper]}`` in SI units (radians for the
+    zero-lift angle)."""
+    known = {p.name: p for p in (*DEFAULT_PARAMETERS, *OPTIONAL_PARAMETERS)}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"unknown calibration parameters {unknown!r}; allowed {list(known)!r}")
+    bounds = dict(bounds or {})
+    extra = [n for n in bounds if n not in names]
+    if extra:
+        raise ValueError(f"bounds given for parameters that are not fitted: {extra!r}")
+    out = []
+    for n in names:
+        p = known[n]
+        if n in bounds:
+            lo, hi = (float(v) for v in bounds[n])
+            initial = p.initial if p.initial is not None and lo <= p.initial <= hi else None
+            p = Parameter(n, lo, hi, p.scale, initial)
+        out.append(p)
+    return out
+
+
+def calibrated_reproduction(
+    result: Mapping, model_config: Mapping | None = None, *, method: str = "section75"
+) -> dict:
+    """Rerun the seed comparison (:func:`ipmc.reproduction.reproduce`) with calibrated values.
+
+    ``result`` is :func:`seed_calibration`'s output; ``model_config`` the pipeline's ``model``
+    section (nominal material, aero and ``n_phase``; default: the package defaults). Returns
+    ``{"joint": rows, "per_species": rows, "applied": {...}, "not_applied": {...}}``:
+    ``joint`` with the joint fit's material
+    for every species, ``per_species`` with each species' own fit (its rows only). Material
+    fields (Young's modulus, loss factor, strain scale) and aero fields (suction efficiency,
+    zero-lift angle) are applied; the clamp length is not (the reproduction uses the species'
+    geometry) and is listed under ``not_applied``.
+    """
+    import dataclasses
+
+    from ipmc.aero import AeroParams
+    from ipmc.material import IPMC
+    from ipmc.reproduction import reproduce
+
+    options = {"method": method}
+    if model_config is None:
+        material, aero = IPMC(), AeroParams()
+    else:
+        from ipmc.cube import _aero  # the cubes' config -> AeroParams mapping (deg -> rad)
+
+        material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
+        aero = _aero(model_config["aero"], {})
+        options["n_phase"] = int(model_config["n_phase"])
+    mat_fields = {f.name for f in dataclasses.fields(IPMC)}
+    aero_fields = {f.name for f in dataclasses.fields(AeroParams)}
+
+    def split(params):
+        m = {k: v["value"] for k, v in params.items() if k in mat_fields}
+        a = {k: v["value"] for k, v in params.items() if k in aero_fields}
+        rest = {k: v["value"] for k, v in params.items() if k not in mat_fields | aero_fields}
+        return m, a, rest
+
+    def run(params):
+        m, a, rest = split(params)
+        rows = reproduce(
+            dataclasses.replace(material, **m), aero=dataclasses.replace(aero, **a), **options
+        )
+        return rows, {**m, **a}, rest
+
+    joint_rows, applied, skipped = run(result["joint"]["parameters"])
+    out = {
+        "joint": joint_rows,
+        "per_species": [],
+        "applied": {"joint": applied},
+        "not_applied": {"joint": skipped},
+    }
+    for species, res in result["per_species"].items():
+        rows, applied, skipped = run(res["parameters"])
+        out["per_species"] += [r for r in rows if r["species"] == species]
+        out["applied"][species] = applied
+        out["not_applied"][species] = skipped
+    return out
+
+
+def calibration_study(settings: Mapping, model_config: Mapping) -> dict:
+    """:func:`seed_calibration` from the pipeline's ``calibration`` and ``model`` sections.
+
+    ``settings`` keys: ``species``, ``parameters`` (names), ``bounds`` ({name: [lower,
+    upper]} in SI, degrees for ``zero_lift_angle``), ``weights``, ``per_species_in_joint``,
+    ``n_starts``, ``seed``, ``max_nfev``, ``method``. The nominal material and aero parameters
+    are the ``model`` section's (the cubes' mapping, :mod:`ipmc.cube`).
+    """
+    from ipmc.cube import _aero  # the cubes' config -> AeroParams mapping (deg -> rad)
+    from ipmc.material import IPMC
+
+    bounds = {k: list(v) for k, v in (settings.get("bounds") or {}).items()}
+    if "zero_lift_angle" in bounds:
+        bounds["zero_lift_angle"] = [math.radians(v) for v in bounds["zero_lift_angle"]]
+    result = seed_calibration(
+        list(settings["species"]),
+        parameters_from_names(list(settings["parameters"]), bounds),
+        weights=settings.get("weights") or None,
+        per_group=list(settings.get("per_species_in_joint") or ()),
+        n_starts=int(settings["n_starts"]),
+        seed=int(settings["seed"]),
+        method=settings["method"],
+        n_phase=int(model_config["n_phase"]),
+        max_nfev=int(settings["max_nfev"]),
+        material=IPMC(**{k: float(v) for k, v in model_config["material"].items()}),
+        aero=_aero(model_config["aero"], {}),
+    )
+    return result

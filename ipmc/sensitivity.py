@@ -12,7 +12,8 @@ and an analytic test function are interchangeable:
   either linearly onto ``bounds`` or, when ``transform`` is given, by ``transform(u)`` with
   ``u`` of shape ``(n, D)`` returning a dict of input arrays; pass the Monte-Carlo design's
   inverse-CDF map (:mod:`ipmc.design`) there so that the Sobol indices refer to the same input
-  distributions as the uncertainty study. ``bounds`` are then only used to validate ``u``.
+  distributions as the uncertainty study (:func:`study_problem` builds both from a
+  ``monte_carlo`` study); ``bounds`` are then not used for the mapping.
 
 Sobol indices use SALib's Saltelli/Sobol' sampler (``SALib.sample.sobol.sample``, scrambled,
 seeded) and estimator (``SALib.analyze.sobol.analyze``: Saltelli et al. 2010 for first order,
@@ -40,6 +41,13 @@ shifts every later block and corrupts all indices, so it is never done. Two expl
 
 An output that is constant over the whole sample has no variance to decompose: its indices
 are NaN with ``status = "constant"``.
+
+Models and study entry points
+-----------------------------
+:func:`performance_model` wraps the solver (:func:`ipmc.wing.performance`, all samples, aero
+parameters included, in one batched call);
+:func:`surrogate_model` wraps fitted :mod:`ipmc.surrogate` GPs. :func:`sobol_study` and
+:func:`map_study` are the pipeline's one-call entry points (workflow/rules/sensitivity.smk).
 """
 
 from __future__ import annotations
@@ -66,7 +74,6 @@ Transform = Callable[[np.ndarray], Mapping[str, np.ndarray]]
 NONFINITE_POLICIES = ("nan", "drop_blocks")
 
 __all__ = [
-    "LINEAR_AERO",
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
     "build_physics",
@@ -612,9 +619,10 @@ def sensitivity_map(
     analysis then runs once per grid point (a cheap loop over the analysis only; the model is
     never called point by point).
 
-    Returns, for every target (default: every model output), ``{target}_ST``,
-    ``{target}_ST_conf``, ``{target}_S1``, ``{target}_S1_conf`` with dims ``(input, *grid)``
-    and ``{target}_n_nonfinite``, ``{target}_status`` with dims ``grid``.
+    Returns ``ST``, ``ST_conf``, ``S1``, ``S1_conf`` with dims ``(target, input, *grid)`` (one
+    ``(input, *grid)`` cube per target; targets default to every model output, in model
+    order, and ``attrs["target"]`` names the first) and ``n_nonfinite``, ``status`` with dims
+    ``(target, *grid)``.
     """
     problem = _check_problem(problem)
     check_int_at_least("n_base", n_base, 2)
@@ -643,22 +651,16 @@ def sensitivity_map(
         shape[i + 1] = v.size
         extra[k] = v.reshape(shape)
     outputs = evaluate(model, inputs, targets=targets, chunk_size=chunk_size, extra=extra)
+    names = list(outputs)
     gshape = tuple(v.size for v in gvals)
+    npts = int(np.prod(gshape))
     d = unit["num_vars"]
-    dims = ("input", *gnames)
-    long = {
-        "ST": "total Sobol index",
-        "ST_conf": "half-width of the bootstrap confidence interval of ST",
-        "S1": "first-order Sobol index",
-        "S1_conf": "half-width of the bootstrap confidence interval of S1",
-    }
-    ds = xr.Dataset(coords={"input": problem["names"], **dict(zip(gnames, gvals, strict=True))})
-    for target, y in outputs.items():
-        y = np.broadcast_to(y, (n, *gshape)).reshape(n, -1)
-        npts = y.shape[1]
-        out = {k: np.full((d, npts), np.nan) for k in long}
-        n_nonfinite = np.zeros(npts, dtype=np.int64)
-        status = np.empty(npts, dtype=object)
+    keys = ("ST", "ST_conf", "S1", "S1_conf")
+    out = {k: np.full((len(names), d, npts), np.nan) for k in keys}
+    n_nonfinite = np.zeros((len(names), npts), dtype=np.int64)
+    status = np.empty((len(names), npts), dtype=object)
+    for i, target in enumerate(names):
+        y = np.broadcast_to(outputs[target], (n, *gshape)).reshape(n, npts)
         for p in range(npts):
             r = _analyze_sobol_1d(
                 y[:, p],
@@ -670,31 +672,40 @@ def sensitivity_map(
                 seed=seed,
                 nonfinite=nonfinite,
             )
-            for k in out:
-                out[k][:, p] = r[k]
-            n_nonfinite[p] = r["n_nonfinite"]
-            status[p] = r["status"]
-        for k in long:
-            ds[f"{target}_{k}"] = (
-                dims,
-                out[k].reshape(d, *gshape),
-                _index_attrs(f"{long[k]} of {target}"),
-            )
-        ds[f"{target}_n_nonfinite"] = (
-            tuple(gnames),
-            n_nonfinite.reshape(gshape),
-            {"units": "1", "long_name": f"samples with a non-finite {target}"},
-        )
-        ds[f"{target}_status"] = (
-            tuple(gnames),
-            status.astype(str).reshape(gshape),
-            {"long_name": "ok | nonfinite | dropped_blocks | constant"},
-        )
+            for k in keys:
+                out[k][i, :, p] = r[k]
+            n_nonfinite[i, p] = r["n_nonfinite"]
+            status[i, p] = r["status"]
+    long = {
+        "ST": "total Sobol index",
+        "ST_conf": "half-width of the bootstrap confidence interval of ST",
+        "S1": "first-order Sobol index",
+        "S1_conf": "half-width of the bootstrap confidence interval of S1",
+    }
+    dims = ("target", "input", *gnames)
+    ds = xr.Dataset(
+        {k: (dims, out[k].reshape(len(names), d, *gshape), _index_attrs(long[k])) for k in keys},
+        coords={
+            "target": names,
+            "input": problem["names"],
+            **dict(zip(gnames, gvals, strict=True)),
+        },
+    )
+    ds["n_nonfinite"] = (
+        ("target", *gnames),
+        n_nonfinite.reshape(len(names), *gshape),
+        {"units": "1", "long_name": "samples with a non-finite output"},
+    )
+    ds["status"] = (
+        ("target", *gnames),
+        status.astype(str).reshape(len(names), *gshape),
+        {"long_name": "ok | nonfinite | dropped_blocks | constant"},
+    )
     ds.attrs.update(
         {
-            "targets": list(outputs),
+            "target": names[0],
             "n_base": n_base,
-            "n_evaluations": int(n * int(np.prod(gshape))),
+            "n_evaluations": int(n * npts),
             "seed": seed,
             "n_bootstrap": n_bootstrap,
             "conf_level": conf_level,
@@ -762,11 +773,8 @@ def performance_model(
     ``material``), the aero parameters and the conditions ``pitch`` [rad], ``speed`` [m/s],
     ``voltage`` [V] (over the defaults given here), all broadcasting, and returns the
     ``targets`` (fields of :class:`ipmc.wing.Performance`). Every sample is evaluated in one
-    ``performance`` call. Aero parameters are scalar-only in :class:`ipmc.aero.AeroParams`
-    at present: when they vary between samples the model groups the samples by distinct aero
-    values and makes one call per group (correct but one call per sample for continuous
-    draws). The exception are :data:`LINEAR_AERO` parameters, evaluated exactly by
-    superposition in 1 + k batched calls.
+    ``performance`` call, aero parameters included (array fields of
+    :class:`ipmc.aero.AeroParams` broadcast with the design).
     """
     from ipmc.wing import Performance, performance  # physics import kept local (cheap CLI)
 
@@ -784,74 +792,11 @@ def performance_model(
         missing = [k for k, v in cond.items() if v is None]
         if missing:
             raise ValueError(f"operating conditions {missing!r} are neither fixed nor inputs")
-        if not aero_over:
-            res = performance(w, m, aero=aero, **cond, **options)
-            return {t: getattr(res, t) for t in targets}
-        if all(k in LINEAR_AERO for k in aero_over):
-            return _linear_aero(performance, w, m, aero, aero_over, cond, targets, options)
-        return _grouped_aero(performance, w, m, aero, aero_over, cond, targets, options)
+        a = dataclasses.replace(aero, **aero_over) if aero_over else aero
+        res = performance(w, m, aero=a, **cond, **options)
+        return {t: getattr(res, t) for t in targets}
 
     return model
-
-
-LINEAR_AERO = ("suction_efficiency", "crossflow_drag")
-"""Aero parameters that every cycle mean is affine in, additively (model.md sec. 2): ``eta_s``
-enters only the attached-flow suction ``dTs`` and ``Cdcf`` only the separated-flow normal
-force, and whether a strip-phase is attached depends on neither. So
-``F(eta_s, Cdcf) = F(0, 0) + eta_s [F(1, 0) - F(0, 0)] + Cdcf [F(0, 1) - F(0, 0)]`` exactly for
-lift, thrust, power and net lift, and per-sample values cost 1 + k batched calls instead of
-one call per sample (tested against direct calls)."""
-
-_AFFINE_FIELDS = ("lift", "thrust", "power", "net_lift_pair")
-
-
-def _linear_aero(performance, w, m, aero, aero_over, cond, targets, options):
-    """Per-sample linear aero parameters by superposition of 1 + k batched calls."""
-    names = list(aero_over)
-    zero = dataclasses.replace(aero, **{k: 0.0 for k in names})
-    base = performance(w, m, aero=zero, **cond, **options)
-    fields = set(targets) | ({"thrust", "power"} if "efficiency" in targets else set())
-    out = {f: np.array(getattr(base, f), dtype=float) for f in fields}
-    for k in names:
-        unit = performance(w, m, aero=dataclasses.replace(zero, **{k: 1.0}), **cond, **options)
-        for f in fields & set(_AFFINE_FIELDS):
-            out[f] = out[f] + aero_over[k] * (getattr(unit, f) - getattr(base, f))
-    if "efficiency" in targets:
-        speed = np.asarray(cond["speed"], dtype=float)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t, pw = out["thrust"], out["power"]
-            out["efficiency"] = np.where((t > 0) & (pw > 0), t * speed / pw, np.nan)
-    return {t: out[t] for t in targets}
-
-
-def _grouped_aero(performance, w, m, aero, aero_over, cond, targets, options):
-    """One performance call per distinct combination of aero parameter values."""
-    arrays = {**aero_over}
-    shape = np.broadcast_shapes(
-        w.shape, m.shape, *(np.shape(v) for v in cond.values()), *(v.shape for v in arrays.values())
-    )
-    names = list(arrays)
-    table = np.stack([np.broadcast_to(arrays[k], shape).ravel() for k in names], axis=-1)
-    uniq, inverse = np.unique(table, axis=0, return_inverse=True)
-    out = {t: np.empty(table.shape[0]) for t in targets}
-    full = {
-        **{f: np.broadcast_to(np.asarray(getattr(w, f)), shape).ravel() for f in _WING_FIELDS},
-    }
-    mat = {f: np.broadcast_to(np.asarray(getattr(m, f)), shape).ravel() for f in _MATERIAL_FIELDS}
-    cnd = {k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel() for k, v in cond.items()}
-    for g, row in enumerate(uniq):
-        sel = np.flatnonzero(inverse.ravel() == g)
-        a = dataclasses.replace(aero, **{k: float(v) for k, v in zip(names, row, strict=True)})
-        res = performance(
-            Wing(**{f: v[sel] for f, v in full.items()}),
-            IPMC(**{f: v[sel] for f, v in mat.items()}),
-            aero=a,
-            **{k: v[sel] for k, v in cnd.items()},
-            **options,
-        )
-        for t in targets:
-            out[t][sel] = np.asarray(getattr(res, t))
-    return {t: v.reshape(shape) for t, v in out.items()}
 
 
 def surrogate_model(
@@ -859,19 +804,27 @@ def surrogate_model(
     *,
     fixed: Mapping[str, float] | None = None,
     statistic: str = "mean",
+    out_of_bounds: str = "raise",
 ) -> Model:
     """Fitted surrogates (:mod:`ipmc.surrogate`, one per target) as a vectorized model callable.
 
     ``model(inputs)`` returns, per target, :func:`ipmc.surrogate.predict`'s ``mean`` (default;
     the log-normal mean ``exp(mu + s^2/2)`` for a log target) or ``median`` (``exp(mu)``).
-    ``fixed`` supplies surrogate inputs that are not Sobol inputs (e.g. a fixed pitch). Points
-    outside a surrogate's bounds raise (a GP does not extrapolate). Cost: ``predict`` also
-    forms the predictive variance (``n_train^2`` per point), which dominates a large Sobol
-    sample; a mean-only prediction in :mod:`ipmc.surrogate` would cut it several-fold.
+    ``fixed`` supplies surrogate inputs that are not Sobol inputs (e.g. a fixed pitch).
+
+    A GP does not extrapolate: ``out_of_bounds="raise"`` refuses points outside a surrogate's
+    bounds; ``"clip"`` moves them onto the bounds (the tails of unbounded marginals, beyond
+    the training range, are then evaluated at its edge) and counts them in the callable's
+    ``n_clipped`` dict (points with at least one clipped input, per target).
+
+    Cost: ``predict`` also forms the predictive variance (``n_train^2`` per point), which
+    dominates a large Sobol sample; a mean-only prediction in :mod:`ipmc.surrogate` would cut
+    it several-fold.
     """
     from ipmc import surrogate as _sur
 
     check_choice("statistic", statistic, ("mean", "median"))
+    check_choice("out_of_bounds", out_of_bounds, ("raise", "clip"))
     if not surrogates:
         raise ValueError("surrogates must map at least one target to a fitted Surrogate")
     fixed = dict(fixed or {})
@@ -880,8 +833,21 @@ def surrogate_model(
         shape = np.broadcast_shapes(*(np.shape(v) for v in inputs.values()))
         full = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in inputs.items()}
         full.update({k: np.full(shape, float(v)) for k, v in fixed.items() if k not in full})
-        return {t: getattr(_sur.predict(s, full), statistic) for t, s in surrogates.items()}
+        out = {}
+        for t, s in surrogates.items():
+            x = full
+            if out_of_bounds == "clip":
+                x = dict(full)
+                outside = np.zeros(shape, dtype=bool)
+                for j, name in enumerate(s.input_names):
+                    lo, hi = float(s.lower[j]), float(s.upper[j])
+                    outside |= (full[name] < lo) | (full[name] > hi)
+                    x[name] = np.clip(full[name], lo, hi)
+                model.n_clipped[t] = model.n_clipped.get(t, 0) + int(outside.sum())
+            out[t] = getattr(_sur.predict(s, x), statistic)
+        return out
 
+    model.n_clipped = {}
     return model
 
 
@@ -935,11 +901,10 @@ def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
 
 def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
     """The solver model of a species at the settings' operating point and nominal model."""
-    from ipmc.geometry import SPECIES
-
     # the config -> AeroParams mapping of the cubes (degrees -> radians, null -> inf); private
     # in ipmc.cube, reused rather than duplicated (a public name there would be better)
     from ipmc.cube import _aero
+    from ipmc.geometry import SPECIES
 
     model_cfg = spec["model"]
     aero = _aero(model_cfg["aero"], {})
@@ -974,8 +939,13 @@ def sobol_study(
     {n_base, n_base_surrogate, n_bootstrap, conf_level, seed, nonfinite}, ``morris``
     {n_trajectories, num_levels}). ``surrogates`` maps targets to fitted surrogates whose
     inputs are the study's input names (plus any of voltage, pitch [deg], speed fixed at the
-    operating point). Returns one Dataset: ``direct_*`` and ``morris_*`` (dims target, input),
-    and with surrogates ``surrogate_*`` and the :func:`compare` table (``cmp_*``).
+    operating point). Returns one Dataset with dims (target, input): the solver's
+    :func:`sobol_indices` variables unprefixed (``S1``, ``S1_conf``, ``ST``, ``ST_conf``,
+    ``n_nonfinite``, ``status``...), :func:`morris`'s prefixed ``morris_``, and with surrogates
+    the :func:`compare` table (``direct``, ``direct_conf``, ``surrogate``, ``surrogate_conf``,
+    ``difference``, ``disagree`` over an ``index`` dim S1/ST, ``n_disagree``) and
+    ``surrogate_n_nonfinite``, ``surrogate_status``, ``surrogate_n_clipped`` (Sobol points
+    outside a surrogate's training bounds, predicted at the nearest bound).
     """
     problem, transform = study_problem(spec, species)
     sob = settings["sobol"]
@@ -996,7 +966,7 @@ def sobol_study(
         num_levels=int(mor["num_levels"]),
         **common,
     )
-    parts = [_prefixed(direct, "direct"), _prefixed(scr, "morris")]
+    parts = [_plain(direct), _prefixed(scr, "morris")]
     if surrogates:
         op = settings["operating_point"]
         fixed = {
@@ -1007,9 +977,23 @@ def sobol_study(
         sm = surrogate_model(
             {t: s for t, s in surrogates.items() if t in settings["targets"]},
             fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
+            out_of_bounds="clip",
         )
         sur = sobol_indices(sm, problem, int(sob["n_base_surrogate"]), **common)
-        parts += [_prefixed(sur, "surrogate"), _prefixed(compare(direct, sur), "cmp")]
+        clipped = xr.DataArray(
+            [sm.n_clipped.get(t, 0) for t in sur["target"].values],
+            dims="target",
+            attrs={
+                "units": "1",
+                "long_name": "Sobol points outside the surrogate's bounds"
+                " (predicted at the nearest bound)",
+            },
+        )
+        parts += [
+            _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
+            xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
+            _plain(compare(direct, sur)),
+        ]
     out = xr.merge(parts, combine_attrs="drop")
     out.attrs.update(
         {
@@ -1030,6 +1014,12 @@ def sobol_study(
             "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
         }
     )
+    return out
+
+
+def _plain(ds: xr.Dataset) -> xr.Dataset:
+    out = ds.copy()
+    out.attrs = {}
     return out
 
 

@@ -257,10 +257,17 @@ def _modal_sums(omega2_re, omega2_im, weights):
     inv = np.multiply(x, x)
     inv += omega2_im * omega2_im
     np.reciprocal(inv, out=inv)
-    imag = weights.T @ inv
-    imag *= omega2_im
     x *= inv
-    return weights.T @ x + 1j * imag
+    # Explicit sums over the (few) modes, not a BLAS product: BLAS may pick its kernel by the
+    # number of points, and its rounding would then (through the peak search) make a point's
+    # result depend on how many points share the call. This order is the same for every point.
+    real = weights[0][:, None] * x[0]
+    imag = weights[0][:, None] * inv[0]
+    for n in range(1, weights.shape[0]):
+        real += weights[n][:, None] * x[n]
+        imag += weights[n][:, None] * inv[n]
+    imag *= omega2_im
+    return real + 1j * imag
 
 
 def _dimensionless(length, thickness, density, modulus, loss, omega):

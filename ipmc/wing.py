@@ -31,9 +31,11 @@ import numpy as np
 
 from ipmc import _checks, structure
 from ipmc.aero import (
+    _NUMERIC_FIELDS,
     AeroParams,
     _angle_factors,
     _deficiency_parts,
+    _replace_unchecked,
     _strip_kernel,
     finite_span_terms,
     skin_friction_coefficient,
@@ -109,8 +111,9 @@ def performance(
 ) -> Performance:
     """Cycle-mean lift, thrust and power of an IPMC wing flapping at its operating point.
 
-    Every array input broadcasts (numpy rules) with the wing's and the material's fields: a
-    grid (species x voltage x pitch x speed) or a Monte-Carlo sample of materials is one call.
+    Every array input broadcasts (numpy rules) with the wing's, the material's and the aero
+    parameters' fields: a grid (species x voltage x pitch x speed) or a Monte-Carlo sample of
+    materials, geometries and aerodynamic parameters is one call.
 
     Parameters
     ----------
@@ -127,7 +130,8 @@ def performance(
     method : {"section75", "strip"}
         Span integration (module docstring).
     aero : ipmc.aero.AeroParams
-        Aerodynamic parameters.
+        Aerodynamic parameters; array-valued fields broadcast with the design like ``pitch``
+        (e.g. a Monte-Carlo sample of ``suction_efficiency`` together with a material sample).
     n_phase : int
         Phases per cycle, >= 16.
     n_strips : int
@@ -160,6 +164,7 @@ def performance(
             "pitch": pitch.shape,
             "speed": speed.shape,
             "voltage": voltage.shape,
+            "aero": aero.shape,
         }
     )
 
@@ -170,6 +175,13 @@ def performance(
     flat = {
         name: np.broadcast_to(value, shape).ravel()
         for name, value in (("pitch", pitch), ("speed", speed), ("voltage", voltage))
+    }
+    # array-valued aero parameters, flattened like pitch/speed/voltage (none when all are
+    # scalars: the kernels then get ``aero`` itself)
+    aero_flat = {
+        name: np.broadcast_to(getattr(aero, name), shape).ravel()
+        for name in _NUMERIC_FIELDS
+        if np.ndim(getattr(aero, name))
     }
 
     n = index.size
@@ -184,6 +196,9 @@ def performance(
     kernel = _section75_chunk if method == "section75" else _strip_chunk
     for start in range(0, n, step):
         sl = slice(start, min(n, start + step))
+        chunk_aero = aero
+        if aero_flat:  # per-point values of this chunk, shape (points,)
+            chunk_aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
         out = kernel(
             response,
             index[sl],
@@ -191,7 +206,7 @@ def performance(
             flat["speed"][sl],
             flat["voltage"][sl],
             basis,
-            aero,
+            chunk_aero,
         )
         lift[sl], thrust[sl], power[sl], attached[sl] = out
 
@@ -289,6 +304,14 @@ def _aero_coefficients(speed, chord, frequency, aspect_ratio, pitch, aero):
     return coeffs, factors
 
 
+def _aero_columns(aero, axes):
+    """``aero`` with its array fields (per point, shape (points,)) as columns (points, 1...)
+    that broadcast against the phase (and strip) axes; ``aero`` itself when all are scalars."""
+    arrays = {name: getattr(aero, name) for name in _NUMERIC_FIELDS}
+    arrays = {k: v.reshape(-1, *(1,) * axes) for k, v in arrays.items() if np.ndim(v)}
+    return _replace_unchecked(aero, arrays) if arrays else aero
+
+
 def _mean_loads(speed, chord, pitch, hd, hdd, angle, coeffs, aero, lift_weight, mean_axis):
     """Means over ``mean_axis`` of lift (weighted by ``cos Gamma``), thrust, power and
     attachment, from ipmc.aero's kernel for the no-torsion wing (theta = theta_bar = theta_a,
@@ -346,7 +369,16 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     coeffs = {name: np.asarray(value)[..., None] for name, value in coeffs.items()}
     cos_gamma = np.cos(gamma, out=gamma)  # seed eq. 37: the lift counts with cos(Gamma)
     lift, thrust, power, attached = _mean_loads(
-        speed[col], chord[col], pitch[col], hd, hdd, angle, coeffs, aero, cos_gamma, -1
+        speed[col],
+        chord[col],
+        pitch[col],
+        hd,
+        hdd,
+        angle,
+        coeffs,
+        _aero_columns(aero, 1),
+        cos_gamma,
+        -1,
     )
     return length * lift[:, 0], length * thrust[:, 0], length * power[:, 0], attached[:, 0]
 
@@ -397,7 +429,16 @@ def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
     np.sqrt(cos_gamma, out=cos_gamma)
     np.divide(1.0, cos_gamma, out=cos_gamma)
     lift, thrust, power, attached = _mean_loads(
-        speed[col3], chord[col3], pitch[col3], hd, hdd, angle, coeffs, aero, cos_gamma, -1
+        speed[col3],
+        chord[col3],
+        pitch[col3],
+        hd,
+        hdd,
+        angle,
+        coeffs,
+        _aero_columns(aero, 2),
+        cos_gamma,
+        -1,
     )
     # Gauss-Legendre over the free length: integral = L_f * sum_i (w_i / 2) f(y_i)
     # (an explicit row sum, not a BLAS product: its order must not depend on the chunk size)

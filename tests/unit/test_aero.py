@@ -342,3 +342,117 @@ def test_against_line_by_line_transcription_of_model_md():
     np.testing.assert_array_equal(result.attached, expected[:, 3].astype(bool))
     for i, field in enumerate(("lift", "thrust", "power")):
         np.testing.assert_allclose(getattr(result, field), expected[:, i], rtol=1e-11, atol=1e-15)
+
+
+# --------------------------------------------------------------------------------------------
+# Array-valued parameters (a Monte-Carlo sample of AeroParams is one call)
+# --------------------------------------------------------------------------------------------
+
+N_SAMPLE = 7
+_RNG = np.random.default_rng(11)
+SAMPLE = dict(
+    suction_efficiency=_RNG.uniform(0.5, 1.0, N_SAMPLE),
+    zero_lift_angle=_RNG.uniform(-0.03, 0.03, N_SAMPLE),
+    air_density=_RNG.uniform(1.0, 1.3, N_SAMPLE),
+    friction=_RNG.uniform(0.0, 0.02, N_SAMPLE),
+    stall_angle_max=_RNG.uniform(0.1, 0.3, N_SAMPLE),
+    stall_angle_min=_RNG.uniform(-0.3, -0.1, N_SAMPLE),
+    moment_coefficient=_RNG.uniform(-0.05, 0.0, N_SAMPLE),
+    crossflow_drag=_RNG.uniform(1.5, 2.0, N_SAMPLE),
+)
+
+
+def test_array_params_are_stored_read_only_and_scalars_as_floats():
+    values = np.array([0.6, 0.7, 0.8])
+    p = AeroParams(suction_efficiency=values, friction=[0.01, 0.02, 0.0], air_density=1)
+    assert p.shape == (3,)
+    assert AeroParams().shape == ()
+    assert AeroParams(stall_angle_max=np.ones((2, 1)), air_density=np.ones(4)).shape == (2, 4)
+    assert type(p.air_density) is float and type(p.zero_lift_angle) is float
+    assert p.friction.dtype == float and not p.friction.flags.writeable
+    assert not p.suction_efficiency.flags.writeable
+    values[0] = 0.1  # the caller's array is copied
+    assert p.suction_efficiency[0] == 0.6
+    assert AeroParams(air_density=1, friction=0.02) == AeroParams(air_density=1.0, friction=0.02)
+    assert repr(AeroParams(friction=0.02)) == repr(AeroParams(friction=np.float64(0.02)))
+    assert AeroParams(stall_angle_min=np.array(-math.inf)).stall_angle_min == -math.inf
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("air_density", [1.2, 0.0, -1.0], r"^air_density must be finite and > 0, got 0\.0 "
+         r"\(one of 2 bad entries\) kg/m\^3; allowed range: \(0, inf\)$"),
+        ("suction_efficiency", [0.5, 1.5], r"^suction_efficiency must lie in \[0\.0, 1\.0\], "
+         r"got 1\.5 \(one of 1 bad entries\)$"),
+        ("zero_lift_angle", [0.0, math.nan], r"^zero_lift_angle must be finite, got nan"),
+        ("friction", [0.01, -0.02], r"^friction must be finite and >= 0, got -0\.02 "
+         r"\(one of 1 bad entries\)"),
+        ("friction", [True, False], r"^friction must be 'laminar' or a number"),
+        ("friction", ["laminar"], r"^friction must be 'laminar' or a number"),
+        ("kinematic_viscosity", [1e-5, math.inf], r"^kinematic_viscosity must be finite and > 0, "
+         r"got inf \(one of 1 bad entries\)"),
+        ("moment_coefficient", [math.inf], r"^moment_coefficient must be finite, got inf"),
+        ("stall_angle_max", [0.2, math.nan], r"^stall_angle_max must be a real angle \[rad\] or "
+         r"\+-inf, got nan \(one of 1 bad entries\)"),
+        ("stall_angle_max", [0.2, -0.5, 0.1], r"^stall_angle_min must be < stall_angle_max, got "
+         r"stall_angle_min=-0\.4 rad and stall_angle_max=-0\.5 rad \(one of 1 bad entries\)$"),
+        ("crossflow_drag", [2.0, -1.0], r"^crossflow_drag must be finite and >= 0, got -1\.0"),
+        ("air_density", [1.0, 1.1, 1.2], r"must broadcast together.*AeroParams\.air_density "
+         r"\(3,\).*AeroParams\.crossflow_drag \(2,\)"),
+    ],
+)  # fmt: skip
+def test_array_params_bad_entries(field, value, message):
+    others = {"stall_angle_min": -0.4}
+    if field == "air_density" and len(value) == 3 and min(value) > 0:
+        others["crossflow_drag"] = np.ones(2)  # (3,) against (2,): no broadcast
+    with pytest.raises(ValueError, match=message):
+        AeroParams(**{field: np.asarray(value)}, **others)
+
+
+def _torsion_args(phase):
+    return dict(
+        speed=3.0,
+        chord=0.012,
+        frequency=20.0,
+        plunge_velocity=0.5 * np.sin(phase),
+        plunge_acceleration=60.0 * np.cos(phase),
+        pitch=0.1 + 0.2 * np.sin(phase),
+        pitch_rate=2.0 * np.cos(phase),
+        pitch_acceleration=30.0 * np.sin(phase),
+        mean_pitch=0.1,
+        axis_pitch=0.05,
+        aspect_ratio=8.0,
+    )
+
+
+@pytest.mark.parametrize("friction", ["constant", "laminar"])
+def test_array_params_equal_the_loop_of_scalar_calls(friction):
+    # Bit-identical: the parameters enter only through element-wise +, *, sqrt and comparisons
+    # with the same operands in the same order, whether a parameter is a float or a column of
+    # an array (no reduction or transcendental function acts on a parameter).
+    sample = dict(SAMPLE)
+    if friction == "laminar":
+        sample.pop("friction")
+        sample["kinematic_viscosity"] = _RNG.uniform(1e-5, 2e-5, N_SAMPLE)
+    phase = np.arange(32) * 2 * np.pi / 32
+    args = _torsion_args(phase)
+    result = section_loads(**args, params=AeroParams(**{k: v[:, None] for k, v in sample.items()}))
+    assert result.lift.shape == (N_SAMPLE, 32)
+    assert 0 < result.attached.mean() < 1  # both flow states present
+    for i in range(N_SAMPLE):
+        one = section_loads(**args, params=AeroParams(**{k: v[i] for k, v in sample.items()}))
+        for field in dataclasses.fields(SectionLoads):
+            np.testing.assert_array_equal(
+                getattr(result, field.name)[i], getattr(one, field.name), err_msg=field.name
+            )
+
+
+def test_array_params_broadcast_with_the_other_arguments():
+    eta = np.array([0.6, 0.8, 1.0])[:, None]
+    speed = np.array([2.0, 3.0, 4.0, 5.0])
+    result = loads(speed=speed, params=AeroParams(suction_efficiency=eta))
+    assert result.lift.shape == (3, 4)
+    assert loads(params=AeroParams(zero_lift_angle=np.zeros(5))).lift.shape == (5,)
+    single = loads(speed=4.0, params=AeroParams(suction_efficiency=0.8))
+    assert result.thrust[1, 2] == float(single.thrust)

@@ -297,3 +297,37 @@ def test_seed_calibration_layout():
     assert "verdict" in joint and "frequency_ratio_model_over_reported" in joint["verdict"]
     assert joint["setup"]["species"] == ["anax_parthenope_julius"]
     json.dumps(r, allow_nan=False)
+
+
+def test_parameters_from_names():
+    from ipmc.calibration import parameters_from_names
+
+    ps = parameters_from_names(
+        ["youngs_modulus", "zero_lift_angle"], {"youngs_modulus": [2e8, 2e9]}
+    )
+    assert [p.name for p in ps] == ["youngs_modulus", "zero_lift_angle"]
+    assert (ps[0].lower, ps[0].upper, ps[0].scale) == (2e8, 2e9, "log")
+    assert ps[1].scale == "linear"
+    with pytest.raises(ValueError, match="unknown calibration parameters"):
+        parameters_from_names(["modulus"])
+    with pytest.raises(ValueError, match="not fitted"):
+        parameters_from_names(["loss_factor"], {"strain_scale": [1e-6, 1e-4]})
+
+
+def test_calibrated_reproduction_applies_the_fitted_material():
+    from ipmc.calibration import calibrated_reproduction
+
+    def fit(y):
+        return {"parameters": {"youngs_modulus": {"value": y}, "clamp_length": {"value": 0.0}}}
+
+    result = {"joint": fit(9e8), "per_species": {"sympetrum_frequens": fit(1.2e9)}}
+    out = calibrated_reproduction(result)
+    assert out["applied"]["joint"] == {"youngs_modulus": 9e8}
+    assert out["not_applied"]["sympetrum_frequens"] == {"clamp_length": 0.0}
+    assert {r["species"] for r in out["per_species"]} == {"sympetrum_frequens"}
+    f = {
+        r["species"]: r["project"] for r in out["joint"] if r["quantity"] == "frequency of the peak"
+    }
+    # f ~ sqrt(Y): 0.9 GPa instead of 0.4546 GPa raises the frequency by ~sqrt(1.98)
+    assert 1.3 < f["anax_parthenope_julius"] / 8.22 < 1.5
+    json.dumps(out, allow_nan=False)

@@ -7,6 +7,7 @@ import pytest
 import xarray as xr
 from scipy import stats
 
+from ipmc.geometry import SPECIES
 from ipmc.sensitivity import (
     compare,
     evaluate,
@@ -192,15 +193,14 @@ def test_sensitivity_map_batched_and_analytic():
     )
     assert len(calls) == 1
     assert calls[0]["a"] == (2**10 * 5, 1, 1) and calls[0]["voltage"] == (1, 3, 1)
-    assert ds["y_ST"].dims == ("input", "voltage", "speed")
-    assert set(ds.data_vars) == {
-        f"y_{k}" for k in ("ST", "ST_conf", "S1", "S1_conf", "n_nonfinite", "status")
-    }
+    assert ds["ST"].dims == ("target", "input", "voltage", "speed")
+    assert set(ds.data_vars) == {"ST", "ST_conf", "S1", "S1_conf", "n_nonfinite", "status"}
+    ds = ds.sel(target="y")
     v = np.array(volts)[:, None]
     s = np.array(speeds)[None, :]
-    np.testing.assert_allclose(ds["y_ST"].sel(input="a"), v**2 / (v**2 + s**2), atol=0.04)
-    np.testing.assert_allclose(ds["y_ST"].sel(input="c"), 0.0, atol=1e-12)
-    assert (ds["y_status"] == "ok").all()
+    np.testing.assert_allclose(ds["ST"].sel(input="a"), v**2 / (v**2 + s**2), atol=0.04)
+    np.testing.assert_allclose(ds["ST"].sel(input="c"), 0.0, atol=1e-12)
+    assert (ds["status"] == "ok").all()
 
 
 def test_sensitivity_map_rejects_grid_clash():
@@ -219,7 +219,6 @@ def test_evaluate_broadcasts_scalar_outputs():
 
 
 def test_performance_model_matches_a_direct_call():
-    from ipmc.geometry import SPECIES
     from ipmc.material import IPMC
     from ipmc.sensitivity import performance_model
     from ipmc.wing import performance
@@ -231,7 +230,7 @@ def test_performance_model_matches_a_direct_call():
     ref = performance(wing, IPMC(youngs_modulus=y), pitch=np.radians(6.5), speed=5.0)
     np.testing.assert_allclose(out["lift"], ref.lift, rtol=1e-12)
     np.testing.assert_allclose(out["net_lift_pair"], ref.net_lift_pair, rtol=1e-12)
-    # aero parameters that vary between samples: one call per distinct value, same answer
+    # aero parameters that vary between samples
     both = model({"youngs_modulus": y, "suction_efficiency": np.array([0.5, 0.98])})
     np.testing.assert_allclose(both["thrust"][1], ref.thrust[1], rtol=1e-12)
     assert both["thrust"][0] < both["thrust"][1]
@@ -259,26 +258,145 @@ def test_surrogate_model_is_a_model_callable():
 
 
 @pytest.mark.parametrize("method", ["section75", "strip"])
-def test_linear_aero_superposition_is_exact(method):
-    # partly separated flow (12 deg pitch, 5 V, 3 m/s): both eta_s and Cdcf matter
+def test_aero_parameters_per_sample_match_scalar_calls(method):
+    # partly separated flow (12 deg pitch, 5 V, 3 m/s): eta_s, Cdcf and alpha0 all matter
     from ipmc.aero import AeroParams
-    from ipmc.geometry import SPECIES
     from ipmc.material import IPMC
     from ipmc.sensitivity import performance_model
     from ipmc.wing import performance
 
     rng = np.random.default_rng(0)
     eta, cd = rng.uniform(0.3, 1.0, 3), rng.uniform(0.5, 3.0, 3)
+    a0 = np.radians(rng.uniform(-2.0, 2.0, 3))
     y = 4.5e8 * rng.uniform(0.5, 2.0, 3)
     kw = {"pitch": np.radians(12.0), "speed": 3.0, "voltage": 5.0, "method": method}
     fields = ("lift", "thrust", "power", "efficiency", "net_lift_pair")
     wing = SPECIES["sympetrum_frequens"]
     out = performance_model(wing, targets=fields, **kw)(
-        {"suction_efficiency": eta, "crossflow_drag": cd, "youngs_modulus": y}
+        {
+            "suction_efficiency": eta,
+            "crossflow_drag": cd,
+            "zero_lift_angle": a0,
+            "youngs_modulus": y,
+        }
     )
     for i in range(3):
-        aero = AeroParams(suction_efficiency=eta[i], crossflow_drag=cd[i])
+        aero = AeroParams(suction_efficiency=eta[i], crossflow_drag=cd[i], zero_lift_angle=a0[i])
         ref = performance(wing, IPMC(youngs_modulus=y[i]), aero=aero, **kw)
         assert 0.0 < float(ref.attached_fraction) < 1.0
         for f in fields:
             np.testing.assert_allclose(out[f][i], getattr(ref, f), rtol=1e-10, atol=1e-15)
+
+
+# --------------------------------------------------------------------------------------------
+# study entry points
+# --------------------------------------------------------------------------------------------
+
+MODEL = {
+    "n_modes": 6,
+    "n_phase": 32,
+    "n_strips": 4,
+    "material": {
+        "density": 2000.0,
+        "youngs_modulus": 4.546e8,
+        "loss_factor": 0.045,
+        "strain_scale": 1e-5,
+        "permittivity": 3e-2,
+    },
+    "aero": {
+        "air_density": 1.225,
+        "zero_lift_angle": 0.0,
+        "suction_efficiency": 0.98,
+        "friction": "laminar",
+        "kinematic_viscosity": 1.5e-5,
+        "moment_coefficient": 0.0,
+        "stall_angle_max": 13.0,
+        "stall_angle_min": None,
+        "crossflow_drag": 1.98,
+        "exact_theodorsen": False,
+        "finite_span": True,
+    },
+}
+SPEC = {
+    "kind": "monte_carlo",
+    "model": MODEL,
+    "parameters": {
+        "youngs_modulus": {"distribution": "lognormal", "mean": 1.0, "cov": 0.1, "relative": True},
+        "thickness": {"distribution": "normal", "mean": 1.0, "cov": 0.05, "relative": True},
+        "suction_efficiency": {
+            "distribution": "uniform",
+            "lower": 0.5,
+            "upper": 1.0,
+            "relative": False,
+        },
+    },
+}
+SETTINGS = {
+    "method": "section75",
+    "targets": ["lift", "thrust"],
+    "operating_point": {"voltage": 1.0, "pitch": 6.5, "speed": {"sympetrum_frequens": 4.0}},
+    "sobol": {
+        "n_base": 64,
+        "n_base_surrogate": 64,
+        "n_bootstrap": 20,
+        "conf_level": 0.95,
+        "seed": 1,
+        "nonfinite": "nan",
+    },
+    "morris": {"n_trajectories": 8, "num_levels": 4},
+    "maps": {"n_base": 32, "voltage": {"values": [1.0, 5.0]}, "speed": {"values": [2.0, 4.0, 6.0]}},
+}
+
+
+def test_study_problem_uses_the_design_marginals():
+    from ipmc.design import marginal
+    from ipmc.sensitivity import study_problem
+
+    problem, transform = study_problem(SPEC, "sympetrum_frequens")
+    assert problem["names"] == list(SPEC["parameters"])
+    u = np.array([[0.1, 0.5, 0.9]])
+    x = transform(u)
+    ym = marginal(SPEC["parameters"]["youngs_modulus"]).ppf(0.1) * 4.546e8
+    assert x["youngs_modulus"][0] == pytest.approx(ym)
+    assert x["thickness"][0] == pytest.approx(SPECIES["sympetrum_frequens"].thickness)
+    assert x["suction_efficiency"][0] == pytest.approx(0.95)
+    with pytest.raises(ValueError, match="monte_carlo"):
+        study_problem({"kind": "operating_grid"}, "sympetrum_frequens")
+
+
+def test_sobol_and_map_studies_layout():
+    from ipmc.sensitivity import map_study, sobol_study
+
+    ds = sobol_study(SPEC, "sympetrum_frequens", SETTINGS)
+    assert ds["ST"].dims == ("target", "input")
+    assert list(ds["target"].values) == ["lift", "thrust"]
+    assert "morris_mu_star" in ds and "surrogate" not in ds
+    assert ds.attrs["speed"] == 4.0 and "youngs_modulus" in ds.attrs["input_distributions"]
+    maps = map_study(SPEC, "sympetrum_frequens", SETTINGS)
+    assert maps["ST"].dims == ("target", "input", "voltage", "speed")
+    assert maps["ST"].shape == (2, 3, 2, 3) and maps["speed"].attrs["units"] == "m s-1"
+    assert maps.attrs["target"] == "lift"
+
+
+def test_sobol_study_with_a_surrogate():
+    from ipmc import surrogate
+    from ipmc.sensitivity import performance_model, sobol_study, study_problem
+
+    _, transform = study_problem(SPEC, "sympetrum_frequens")
+    u = np.random.default_rng(3).random((24, 3)) * 0.8 + 0.1  # inner quantiles only
+    x = transform(u)
+    model = performance_model(
+        SPECIES["sympetrum_frequens"],
+        pitch=np.radians(6.5),
+        speed=4.0,
+        targets=("lift",),
+        n_phase=32,
+    )
+    sur = surrogate.fit(x, model(x)["lift"], name="lift", n_restarts=0)
+    settings = {**SETTINGS, "targets": ["lift"]}
+    ds = sobol_study(SPEC, "sympetrum_frequens", settings, surrogates={"lift": sur})
+    assert {"direct", "surrogate", "disagree", "n_disagree", "surrogate_n_clipped"} <= set(ds)
+    assert ds["disagree"].dims == ("target", "input", "index")
+    # the tails beyond the 10-90 % training range are clipped, not extrapolated
+    assert 0 < int(ds["surrogate_n_clipped"].sel(target="lift")) < 64 * 5
+    np.testing.assert_allclose(ds["direct"].sel(index="ST"), ds["ST"])

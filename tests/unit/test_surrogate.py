@@ -1,4 +1,4 @@
-"""Unit tests of :mod:`ipmc.surrogate` (small training sets, few optimiser restarts, fixed seeds)."""
+"""Unit tests of :mod:`ipmc.surrogate`: small training sets, few optimiser restarts, fixed seeds."""
 
 from __future__ import annotations
 
@@ -218,9 +218,15 @@ def test_predict_broadcasts_and_ignores_extra_variables(fitted):
 
 def test_dataset_inputs_carry_units_and_broadcast():
     train = _points(30, seed=9)
-    ds = xr.Dataset({k: ("point", v, {"units": u}) for (k, v), u in zip(train.items(), "VKm")})
-    s = sur.fit(ds, xr.DataArray(_smooth(train), name="power", attrs={"units": "W"}), bounds=BOUNDS,
-                n_restarts=0)  # fmt: skip
+    ds = xr.Dataset(
+        {k: ("point", v, {"units": u}) for (k, v), u in zip(train.items(), "VKm", strict=True)}
+    )
+    s = sur.fit(
+        ds,
+        xr.DataArray(_smooth(train), name="power", attrs={"units": "W"}),
+        bounds=BOUNDS,
+        n_restarts=0,
+    )
     assert (s.name, s.target_units, s.input_units) == ("power", "W", ("V", "K", "m"))
     grid = xr.Dataset(coords={"a": [0.5, 1.0], "b": [0.0, 0.2, 0.4]}).assign(c=15.0)
     assert sur.predict(s, grid).mean.shape == (2, 3)
@@ -257,7 +263,7 @@ def test_bad_training_data_raise_clear_errors():
         sur.fit({**train, "c": np.full(12, 3.0)}, y)
     with pytest.raises(ValueError, match="is constant"):
         sur.fit(train, np.ones(12))
-    with pytest.raises(ValueError, match="must be an xarray.Dataset or a mapping"):
+    with pytest.raises(ValueError, match=r"must be an xarray\.Dataset or a mapping"):
         sur.fit(np.zeros((12, 3)), y)
 
 
@@ -267,8 +273,13 @@ def test_bad_training_data_raise_clear_errors():
 def test_save_load_round_trip_reproduces_predictions(fitted, tmp_path):
     test = _points(40, seed=12)
     report = sur.audit(fitted, test, _smooth(test))
-    nc, js = sur.save(fitted, tmp_path / "aeshna" / "lift.nc", audit=report, check_inputs=test,
-                      extra_meta={"species": "aeshna"})  # fmt: skip
+    nc, js = sur.save(
+        fitted,
+        tmp_path / "aeshna" / "lift.nc",
+        audit=report,
+        check_inputs=test,
+        extra_meta={"species": "aeshna"},
+    )
     loaded = sur.load(nc)  # verifies the stored check predictions to 1e-10
     x = _points(100, seed=13)
     a, b = sur.predict(fitted, x), sur.predict(loaded, x)
@@ -349,8 +360,16 @@ def test_refine_runs_the_callback_and_records_each_round(fitted):
         return _smooth(points)
 
     test = _points(100, seed=15)
-    refined, history = sur.refine(fitted, _points(200, seed=16), evaluate, rounds=2, batch_size=5,
-                                  test_inputs=test, test_target=_smooth(test), n_restarts=0)  # fmt: skip
+    refined, history = sur.refine(
+        fitted,
+        _points(200, seed=16),
+        evaluate,
+        rounds=2,
+        batch_size=5,
+        test_inputs=test,
+        test_target=_smooth(test),
+        n_restarts=0,
+    )
     assert [h["round"] for h in history] == [0, 1, 2]
     assert [h["n_train"] for h in history] == [60, 65, 70]
     assert refined.n_train == 70 and len(calls) == 2
@@ -362,7 +381,20 @@ def test_refine_runs_the_callback_and_records_each_round(fitted):
 
 
 def test_update_refuses_points_outside_the_bounds(fitted):
-    with pytest.raises(ValueError, match="update inputs: input 'a' = 3.0"):
+    with pytest.raises(ValueError, match=r"update inputs: input 'a' = 3\.0"):
         sur.update(fitted, {"a": [3.0], "b": [0.0], "c": [15.0]}, [1.0])
     with pytest.raises(ValueError, match="log space and must be > 0"):
         sur.update(fitted, {"a": [1.0], "b": [0.0], "c": [15.0]}, [-1.0])
+
+
+def test_refine_leaves_out_points_the_solver_could_not_evaluate(fitted):
+    def evaluate(points):
+        y = _smooth(points)
+        y[0] = np.nan  # e.g. a point the cube masks as a solver error
+        return y
+
+    refined, history = sur.refine(
+        fitted, _points(50, seed=17), evaluate, rounds=1, batch_size=4, n_restarts=0
+    )
+    assert refined.n_train == fitted.n_train + 3
+    assert history[0]["n_failed_next"] == 1 and "r2" not in history[0]

@@ -246,3 +246,97 @@ def test_non_default_aero_parameters(method, aero):
 def test_unknown_friction_is_rejected_with_the_allowed_values():
     with pytest.raises(ValueError, match=r"friction must be one of \['laminar'\], got 'turbulent'"):
         performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, aero=AeroParams(friction="turbulent"))
+
+
+# --------------------------------------------------------------------------------------------
+# Array-valued aero parameters (a Monte-Carlo sample of AeroParams is one call)
+# --------------------------------------------------------------------------------------------
+
+N_SAMPLE = 7
+_RNG = np.random.default_rng(5)
+AERO_SAMPLE = dict(
+    suction_efficiency=_RNG.uniform(0.5, 1.0, N_SAMPLE),
+    zero_lift_angle=_RNG.uniform(-0.03, 0.03, N_SAMPLE),
+    air_density=_RNG.uniform(1.0, 1.3, N_SAMPLE),
+    friction=_RNG.uniform(0.0, 0.02, N_SAMPLE),
+    stall_angle_max=_RNG.uniform(0.1, 0.3, N_SAMPLE),
+    stall_angle_min=_RNG.uniform(-0.3, -0.1, N_SAMPLE),
+    crossflow_drag=_RNG.uniform(1.5, 2.0, N_SAMPLE),
+)
+MODULI = _RNG.uniform(3.5e8, 5.5e8, N_SAMPLE)
+
+
+@pytest.mark.parametrize("friction", ["constant", "laminar"])
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_aero_sample_equals_the_loop_of_scalar_calls(method, friction):
+    # One call with arrays of 7 aero parameters and a material sample against 7 calls with
+    # scalar AeroParams. Bit-identical: the reference calls keep the same material array (so
+    # the structure and the chunk, 7 points, are the same; the vectorised operating point
+    # itself differs from a one-point call at ~1e-9, a matter of ipmc.structure), and the
+    # parameters enter the kernel only element-wise with the same operations in the same
+    # order whether they are floats or per-point columns.
+    sample = dict(AERO_SAMPLE)
+    if friction == "laminar":
+        sample.pop("friction")
+        sample["kinematic_viscosity"] = _RNG.uniform(1e-5, 2e-5, N_SAMPLE)
+    material = IPMC(youngs_modulus=MODULI)
+    kwargs = dict(pitch=0.15, speed=3.0, voltage=4.0, method=method, n_strips=6)
+    result = performance(SYMPETRUM, material, aero=AeroParams(**sample), **kwargs)
+    assert result.lift.shape == (N_SAMPLE,)
+    assert np.all((result.attached_fraction > 0) & (result.attached_fraction < 1))
+    for i in range(N_SAMPLE):
+        one = performance(
+            SYMPETRUM, material, aero=AeroParams(**{k: v[i] for k, v in sample.items()}), **kwargs
+        )
+        for field in dataclasses.fields(Performance):
+            a, b = getattr(result, field.name)[i], getattr(one, field.name)[i]
+            np.testing.assert_array_equal(a, b, err_msg=field.name)
+    # and against one-point calls (single material, single aero): up to the structure's
+    # vectorisation (~1e-9 relative in the operating point)
+    for i in (0, N_SAMPLE - 1):
+        one = performance(
+            SYMPETRUM,
+            IPMC(youngs_modulus=MODULI[i]),
+            aero=AeroParams(**{k: v[i] for k, v in sample.items()}),
+            **kwargs,
+        )
+        for field in ("lift", "thrust", "power"):
+            assert getattr(result, field)[i] == pytest.approx(float(getattr(one, field)), rel=1e-7)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_aero_arrays_broadcast_with_the_design(method):
+    eta = np.array([0.5, 0.75, 1.0])[:, None]
+    speed = np.array([2.0, 3.0, 5.0, 8.0])
+    aero = AeroParams(suction_efficiency=eta, stall_angle_max=0.25)
+    result = performance(SYMPETRUM, MATERIAL, pitch=PITCH, speed=speed, aero=aero, method=method)
+    for field in dataclasses.fields(Performance):
+        assert np.shape(getattr(result, field.name)) == (3, 4), field.name
+    for i, j in ((0, 0), (1, 3), (2, 1)):
+        one = performance(
+            SYMPETRUM,
+            MATERIAL,
+            pitch=PITCH,
+            speed=speed[j],
+            aero=AeroParams(suction_efficiency=float(eta[i, 0]), stall_angle_max=0.25),
+            method=method,
+        )
+        assert result.thrust[i, j] == pytest.approx(float(one.thrust), rel=1e-13)
+        assert result.power[i, j] == pytest.approx(float(one.power), rel=1e-13)
+    # more suction, more thrust
+    assert np.all(np.diff(result.thrust, axis=0) > 0)
+    with pytest.raises(ValueError, match=r"must broadcast together.*aero \(3, 1\)"):
+        performance(SYMPETRUM, MATERIAL, pitch=np.ones(2), speed=speed, aero=aero)
+
+
+@pytest.mark.parametrize("method", ["section75", "strip"])
+def test_chunking_does_not_change_results_with_aero_arrays(monkeypatch, method):
+    aero = AeroParams(**{k: v[:, None] for k, v in AERO_SAMPLE.items()})
+    kwargs = dict(pitch=PITCH, speed=np.linspace(1, 10, 5), method=method, n_strips=4, aero=aero)
+    whole = performance(SYMPETRUM, MATERIAL, **kwargs)
+    monkeypatch.setattr(wing_module, "_CHUNK_ELEMENTS", 1)  # one point per chunk
+    pieces = performance(SYMPETRUM, MATERIAL, **kwargs)
+    np.testing.assert_array_equal(whole.attached_fraction, pieces.attached_fraction)
+    for field in ("lift", "thrust", "power"):
+        a, b = getattr(whole, field), getattr(pieces, field)
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))

@@ -63,8 +63,14 @@ def cubic(x):
 def _case(f, low, high, n_train, seed, **fit_kwargs):
     x = low + (high - low) * unit_design("lhs", n_train, 3, seed)
     bounds = dict.fromkeys(NAMES, (low, high))
-    s = sur.fit(dict(zip(NAMES, x.T, strict=True)), f(x), bounds=bounds, n_restarts=2,
-                random_state=seed, **fit_kwargs)  # fmt: skip
+    s = sur.fit(
+        dict(zip(NAMES, x.T, strict=True)),
+        f(x),
+        bounds=bounds,
+        n_restarts=2,
+        random_state=seed,
+        **fit_kwargs,
+    )
     x_test = np.random.default_rng(1000 + seed).uniform(low, high, (1000, 3))
     return sur.audit(s, dict(zip(NAMES, x_test.T, strict=True)), f(x_test))
 

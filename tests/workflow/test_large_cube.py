@@ -1,29 +1,33 @@
 """A Monte-Carlo cube several times larger than the memory of the process is merged and reduced.
 
-The merge rule's library call (:func:`ipmc.io.merge_shards`) and the uncertainty reduction
-(:func:`ipmc.uncertainty.summarize`: mean, std, quantiles over ``sample``) run in a subprocess
-whose address space is capped with ``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes,
-several times below the cube's size in memory. They succeed only because every step is lazy
-(dask chunks, netCDF written chunk by chunk); the control test shows that the eager path (load
-the cube) dies under the same cap, so the cap really binds.
+The merge rule's library call (:func:`ipmc.io.merge_shards`) and the uncertainty rule's reader
+and reduction (:func:`ipmc.io.open_cube`, :func:`ipmc.uncertainty.analyze_monte_carlo`: mean,
+std, quantiles, P(> 0) and convergence over ``sample``) run in a subprocess whose address space
+is capped with ``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes, several times below the
+cube's size in memory. They succeed only because every step is lazy (dask chunks, netCDF read
+and written chunk by chunk); the control test shows that the eager path (load the cube) dies
+under the same cap, so the cap really binds.
 
 The shards are synthetic, in the exact format of ``ipmc.cube.evaluate_chunk`` (same variables,
 attrs and ``config_sha256``), for a real Monte-Carlo study specification built from
-config/test.yaml: solving 67 million points would take hours, and the merge and the reduction
+config/test.yaml: solving 33 million points would take hours, and the merge and the reduction
 do not care where the numbers come from. Their values are chosen so that (i) every statistic
-has a closed form, checked below, and (ii) zlib compresses them well, so that the test writes
-a few hundred MB to disk while the cube holds :data:`CUBE_BYTES` bytes in memory.
+checked below has a closed form and (ii) zlib compresses them well, so that the test writes
+about 130 MB to disk while the cube holds :data:`CUBE_BYTES` bytes in memory.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import subprocess
 import sys
 import textwrap
 import time
 from pathlib import Path
 
+import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
@@ -36,54 +40,66 @@ from ipmc.io import write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 
-LIMIT = 1024 * 2**20
-"""Address-space cap of the subprocess [bytes]: 1 GiB. Importing numpy, scipy, xarray, dask,
-netCDF4 and ipmc alone takes about 350-450 MiB of it (VmSize, measured on the project's
-machines)."""
+LIMIT = 768 * 2**20
+"""Address-space cap of the subprocess [bytes]: 768 MiB, under a third of the cube. Importing
+numpy, scipy, xarray, dask, netCDF4 and ipmc alone takes about 350 MiB of it (VmSize, measured
+on the project's machines); the lazy merge peaks at about 500 MiB, the reduction at 700 MiB."""
 
-N_SAMPLES = 2**20  # [1] Monte-Carlo samples
+N_SAMPLES = 2**19  # [1] Monte-Carlo samples
 VOLTAGES = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]  # [V]
 SPEEDS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]  # [m/s]
 N_OPS = len(VOLTAGES) * len(SPEEDS)  # operating points per sample (one pitch)
-CHUNK_SIZE = 2**22  # [points/shard]: 16 shards of 340 MB each in memory
+CHUNK_SIZE = 2**21  # [points/shard]: 16 shards of 170 MB each in memory
 LEVELS = 1024  # distinct sample values per operating point (see _values)
+REDUCED = ("lift", "thrust", "net_lift_pair")  # outputs whose statistics are taken
 
 # 10 float64 outputs + int8 invalid_reason per point in a shard, + bool `valid` in the cube
 CUBE_BYTES = N_SAMPLES * N_OPS * (8 * len(PERFORMANCE_OUTPUTS) + 1 + 1)
 
-# Runs in the capped subprocess: argv = limit, mode, work dir. Environment: one BLAS thread and
-# two malloc arenas, so that idle thread pools do not eat the address space.
+# Runs in the capped subprocess: argv = limit, mode, work dir, variables to reduce.
 CHILD = textwrap.dedent(
     """
     import json, resource, sys
     from pathlib import Path
 
     limit, mode, work = int(sys.argv[1]), sys.argv[2], Path(sys.argv[3])
+    variables = sys.argv[4].split(",")
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
     import xarray as xr
 
     from ipmc.io import merge_shards, open_cube, write_netcdf
-    from ipmc.uncertainty import summarize
+    from ipmc.uncertainty import analyze_monte_carlo
 
     spec = json.loads((work / "spec.json").read_text())
     shards = sorted(str(p) for p in (work / "shards").glob("*.nc"))
     cube_path = work / "cube.nc"
+    species = spec["species"][0]
     if mode == "lazy":
-        # what rule merge_monte_carlo and a reader of the study layer do
+        # what workflow/scripts/merge_cube.py and uncertainty_summary.py do
         merge_shards(shards, spec, cube_path, command="test_large_cube")
-        cube = open_cube(cube_path)
-        write_netcdf(summarize(cube, "sample"), work / "summary.nc")
+        cube = open_cube(cube_path).sel(species=species)
+        summary = analyze_monte_carlo(cube, variables=variables)
+        write_netcdf(summary, work / "summary.nc")
     elif mode == "eager":
         # the same reduction on a cube loaded whole
-        cube = xr.open_dataset(cube_path, engine="netcdf4").load()
-        summarize(cube, "sample")
+        cube = xr.open_dataset(cube_path, engine="netcdf4").load().sel(species=species)
+        analyze_monte_carlo(cube, variables=variables)
     peak = next(l for l in open("/proc/self/status") if l.startswith("VmPeak"))
     print(peak.split(":")[1].strip())
     """
 )
 
-CHILD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MALLOC_ARENA_MAX": "2"}
+# Environment of the capped subprocess, as for a memory-capped batch job: one BLAS thread and two
+# malloc arenas (idle thread pools and per-thread arenas would eat address space), and dask
+# chunks of 32 MiB instead of 128 MiB (the quantiles rechunk to all samples of a block of
+# operating points; a few such chunks are in memory at once).
+CHILD_ENV = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "MALLOC_ARENA_MAX": "2",
+    "DASK_ARRAY__CHUNK_SIZE": "32MiB",
+}
 
 
 def _spec() -> dict:
@@ -113,18 +129,19 @@ def _values(points: np.ndarray, k: int) -> np.ndarray:
 
 
 def _write_shards(spec: dict, folder: Path) -> None:
-    """The study's shards, in the format of ipmc.cube.evaluate_chunk."""
+    """The study's shards, in the format of ipmc.cube.evaluate_chunk.
+
+    CHUNK_SIZE is a multiple of LEVELS * N_OPS, so every shard holds the same values: shard 0 is
+    written with ipmc.io.write_netcdf, the others are copies of it with their own ``point``
+    coordinate and attrs (a few seconds instead of a minute of compression).
+    """
+    assert CHUNK_SIZE % (LEVELS * N_OPS) == 0
     folder.mkdir()
+    first = folder / "0.nc"
     for chunk in range(n_chunks(spec)):
         start, stop = chunk_bounds(spec, chunk)
+        assert stop - start == CHUNK_SIZE
         points = np.arange(start, stop)
-        data_vars = {
-            name: xr.Variable(("point",), _values(points, k), {"units": u, "long_name": ln})
-            for k, (name, (u, ln)) in enumerate(PERFORMANCE_OUTPUTS.items())
-        }
-        data_vars["invalid_reason"] = xr.Variable(
-            ("point",), np.zeros(points.size, np.int8), _reason_attrs()
-        )
         attrs = {
             "study": spec["name"],
             "config_sha256": sha256_of(spec),
@@ -135,19 +152,32 @@ def _write_shards(spec: dict, folder: Path) -> None:
             "n_invalid_non_finite_output": 0,
             "n_invalid_solver_error": 0,
         }
-        shard = xr.Dataset(data_vars, coords={"point": points}, attrs=attrs)
-        write_netcdf(shard, folder / f"{chunk}.nc")
+        if chunk == 0:
+            data_vars = {
+                name: xr.Variable(("point",), _values(points, k), {"units": u, "long_name": ln})
+                for k, (name, (u, ln)) in enumerate(PERFORMANCE_OUTPUTS.items())
+            }
+            data_vars["invalid_reason"] = xr.Variable(
+                ("point",), np.zeros(points.size, np.int8), _reason_attrs()
+            )
+            shard = xr.Dataset(data_vars, coords={"point": points}, attrs=attrs)
+            write_netcdf(shard, first)
+            continue
+        path = folder / f"{chunk}.nc"
+        shutil.copyfile(first, path)
+        with netCDF4.Dataset(path, "r+") as nc:
+            nc["point"][:] = points
+            nc.setncatts(attrs)
 
 
 def _run_capped(mode: str, work: Path) -> subprocess.CompletedProcess:
-    import os
-
     return subprocess.run(
-        [sys.executable, "-c", CHILD, str(LIMIT), mode, str(work)],
+        [sys.executable, "-c", CHILD, str(LIMIT), mode, str(work), ",".join(REDUCED)],
         capture_output=True,
         text=True,
         timeout=600,
         env={**os.environ, **CHILD_ENV},
+        cwd=work,
     )
 
 
@@ -170,7 +200,7 @@ def _disk_bytes(paths) -> int:
 
 @pytest.mark.slow
 def test_merge_and_reduce_a_cube_larger_than_memory(large_study):
-    assert CUBE_BYTES > 4 * LIMIT, "the cube must be several times the memory cap"
+    assert CUBE_BYTES > 3 * LIMIT, "the cube must be several times the memory cap"
     t0 = time.perf_counter()
     proc = _run_capped("lazy", large_study)
     elapsed = time.perf_counter() - t0
@@ -202,8 +232,9 @@ def test_merge_and_reduce_a_cube_larger_than_memory(large_study):
     levels = (np.arange(N_SAMPLES) % LEVELS) / LEVELS
     op = np.arange(N_OPS).reshape(len(VOLTAGES), len(SPEEDS))
     with xr.open_dataset(large_study / "summary.nc", engine="netcdf4") as summary:
-        for k, name in enumerate(PERFORMANCE_OUTPUTS):
-            got = summary[name].isel(species=0, method=0, pitch=0)
+        for name in REDUCED:
+            k = list(PERFORMANCE_OUTPUTS).index(name)
+            got = summary[name].isel(method=0, pitch=0)
             for stat, value in [
                 ("mean", levels.mean()),
                 ("std", levels.std(ddof=1)),

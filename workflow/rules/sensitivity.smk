@@ -1,0 +1,82 @@
+# Stage `sensitivity` (issue 7): uncertainty statistics of the Monte-Carlo cube, Sobol indices
+# (solver; surrogates too when the surrogate stage provides them), Morris screening and
+# total-index maps over a voltage x speed grid. Config sections `sensitivity`, `uncertainty`.
+#
+#     results/uncertainty/{species}.nc          ipmc.uncertainty.analyze_monte_carlo of the
+#                                               `uncertainty.study` cube, one species
+#     results/sensitivity/{species}.nc          ipmc.sensitivity.sobol_study: S1/ST with
+#                                               bootstrap intervals, Morris, solver vs surrogate
+#     results/sensitivity/{species}_maps.nc     ipmc.sensitivity.map_study: ST over (voltage, speed)
+#     results/logs/{rule}/{species}.log
+
+
+UNCERTAINTY = "results/uncertainty/{species}.nc"
+SENSITIVITY = "results/sensitivity/{species}.nc"
+SENSITIVITY_MAPS = "results/sensitivity/{species}_maps.nc"
+
+# Target functions of the stage (lambdas, not defs: `snakemake --lint` wants defs in common.smk).
+uncertainty_species = lambda: (
+    config["studies"][config["uncertainty"]["study"]]["species"]
+    if config["uncertainty"]["study"] in enabled_studies(config, "monte_carlo")
+    else []
+)
+uncertainty_targets = lambda: expand(UNCERTAINTY, species=uncertainty_species())
+sensitivity_species = lambda: (
+    config["sensitivity"]["species"] if config["sensitivity"]["enabled"] else []
+)
+sensitivity_targets = lambda: expand(SENSITIVITY, species=sensitivity_species())
+sensitivity_maps_targets = lambda: expand(
+    SENSITIVITY_MAPS, species=sensitivity_species()
+)
+# Surrogates of a species, when the surrogate stage defines `surrogate_files(species)`
+# (netCDF files of ipmc.surrogate.save, one per target) and `sensitivity.surrogate` is true.
+sensitivity_surrogates = lambda wildcards: (
+    globals()["surrogate_files"](wildcards.species)
+    if config["sensitivity"]["surrogate"] and "surrogate_files" in globals()
+    else []
+)
+
+
+rule uncertainty:
+    input:
+        cube=lambda wildcards: expand(CUBE, study=config["uncertainty"]["study"]),
+    output:
+        UNCERTAINTY,
+    log:
+        "results/logs/uncertainty/{species}.log",
+    wildcard_constraints:
+        species=name_regex(uncertainty_species()),
+    params:
+        settings=config["uncertainty"],
+    script:
+        "../scripts/uncertainty_summary.py"
+
+
+rule sensitivity_sobol:
+    input:
+        surrogates=sensitivity_surrogates,
+    output:
+        SENSITIVITY,
+    log:
+        "results/logs/sensitivity_sobol/{species}.log",
+    wildcard_constraints:
+        species=name_regex(sensitivity_species()),
+    params:
+        spec=lambda wildcards: spec(config["sensitivity"]["study"]),
+        settings=config["sensitivity"],
+    script:
+        "../scripts/sensitivity_sobol.py"
+
+
+rule sensitivity_maps:
+    output:
+        SENSITIVITY_MAPS,
+    log:
+        "results/logs/sensitivity_maps/{species}.log",
+    wildcard_constraints:
+        species=name_regex(sensitivity_species()),
+    params:
+        spec=lambda wildcards: spec(config["sensitivity"]["study"]),
+        settings=config["sensitivity"],
+    script:
+        "../scripts/sensitivity_maps.py"
