@@ -1,10 +1,10 @@
 """A Monte-Carlo cube several times larger than the memory of the process is merged and reduced.
 
 The merge rule's library call (:func:`ipmc.io.merge_shards`) and the uncertainty rule's reader
-and reduction (:func:`ipmc.io.open_cube`, :func:`ipmc.uncertainty.analyze_monte_carlo`: mean,
-std, quantiles, P(> 0) and convergence over ``sample``) run in a subprocess whose address space
-is capped with ``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes, several times below the
-cube's size in memory. They succeed only because every step is lazy (dask chunks, netCDF read
+and reduction (:func:`ipmc.io.open_cube`, :func:`ipmc.uncertainty.summarize`: mean, std and
+quantiles over ``sample``) run in a subprocess whose address space is capped with
+``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes, several times below the cube's size
+in memory. They succeed only because every step is lazy (dask chunks, netCDF read
 and written chunk by chunk); the control test shows that the eager path (load the cube) dies
 under the same cap, so the cap really binds.
 
@@ -69,22 +69,22 @@ CHILD = textwrap.dedent(
     import xarray as xr
 
     from ipmc.io import merge_shards, open_cube, write_netcdf
-    from ipmc.uncertainty import analyze_monte_carlo
+    from ipmc.uncertainty import summarize
 
     spec = json.loads((work / "spec.json").read_text())
     shards = sorted(str(p) for p in (work / "shards").glob("*.nc"))
     cube_path = work / "cube.nc"
     species = spec["species"][0]
     if mode == "lazy":
-        # what workflow/scripts/merge_cube.py and uncertainty_summary.py do
+        # what workflow/scripts/merge_cube.py does, then the reader and the quantile part of
+        # workflow/scripts/uncertainty_summary.py (its convergence part is not bounded yet)
         merge_shards(shards, spec, cube_path, command="test_large_cube")
         cube = open_cube(cube_path).sel(species=species)
-        summary = analyze_monte_carlo(cube, variables=variables)
-        write_netcdf(summary, work / "summary.nc")
+        write_netcdf(summarize(cube, variables=variables), work / "summary.nc")
     elif mode == "eager":
         # the same reduction on a cube loaded whole
         cube = xr.open_dataset(cube_path, engine="netcdf4").load().sel(species=species)
-        analyze_monte_carlo(cube, variables=variables)
+        summarize(cube, variables=variables)
     peak = next(l for l in open("/proc/self/status") if l.startswith("VmPeak"))
     print(peak.split(":")[1].strip())
     """

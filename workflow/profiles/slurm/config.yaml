@@ -8,6 +8,9 @@
 #   IPMC_SLURM_ACCOUNT     account charged for every job   (sbatch -A; checked with sacctmgr)
 #   IPMC_SLURM_MEM_MB      memory of a job's first attempt [MB]      (default 2000)
 #   IPMC_SLURM_RUNTIME     wall time of a job's first attempt [min]  (default 60)
+#   IPMC_SLURM_GROUP_CORES, IPMC_SLURM_GROUP_MEM_MB   size of one group job (see `cores`)
+# The repository, its .venv and results/ must be on a filesystem that the compute nodes mount
+# at the same path: every job runs this .venv's Python on the shared files.
 # Any key below can also be overridden on the command line, e.g. --jobs 20; note that a
 # command-line --default-resources replaces the whole default-resources mapping below.
 __use_yte__: true
