@@ -6,7 +6,8 @@
 #
 # Each run goes to a fresh temporary directory (never results/). A run has two invocations:
 # the fan-out (`--until` the solve rules: every chunk job) and then the merge of the cubes;
-# each includes Snakemake's own start-up (~3 s). The speed-up is fan-out(-j1) / fan-out(-j2).
+# each includes Snakemake's own start-up (~3 s). The speed-up is fan-out(-j1) / fan-out(-j2);
+# on a shared machine it is only meaningful when the load average stays near 0 (printed).
 # Targets (issue 5): the whole study < 10 min with -j2; fan-out speed-up >= 1.6.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +35,7 @@ run() {  # run <jobs> -> prints "<fan-out s> <merge s> <total s> <chunk jobs>"
 
 echo "# bench_pipeline: $CONFIG on $(nproc) cores, $(date -u +%Y-%m-%dT%H:%MZ)"
 echo "# load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+awk '$1 > 0.5 { print "# WARNING: the machine is busy; other work inflates the times (and the speed-up)" }' /proc/loadavg
 read -r f1 m1 w1 n1 < <(run 1)
 read -r f2 m2 w2 n2 < <(run 2)
 echo "# load average after:  $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -160,8 +160,8 @@ def _angle(value_deg, default: float) -> float:
     return default if value_deg is None else math.radians(value_deg)
 
 
-def _aero(model_aero: Mapping, overrides: Mapping[str, float]) -> AeroParams:
-    """AeroParams from the model section (degrees -> radians) and per-group overrides."""
+def _aero(model_aero: Mapping, overrides: Mapping[str, np.ndarray]) -> AeroParams:
+    """AeroParams from the model section (degrees -> radians) and per-point overrides (SI)."""
     a = model_aero
     kwargs = {
         "air_density": a["air_density"],
@@ -176,7 +176,7 @@ def _aero(model_aero: Mapping, overrides: Mapping[str, float]) -> AeroParams:
         "exact_theodorsen": bool(a["exact_theodorsen"]),
         "finite_span": bool(a["finite_span"]),
     }
-    kwargs.update({k: float(v) for k, v in overrides.items()})
+    kwargs.update(overrides)
     return AeroParams(**kwargs)
 
 
@@ -200,41 +200,34 @@ def _evaluate_performance(points, spec, reason, failures):
     n = len(voltage)
     out = {name: np.full(n, np.nan) for name in PERFORMANCE_OUTPUTS}
 
-    # AeroParams takes scalars only (its arrays do not broadcast inside ipmc.wing), so the
-    # points are grouped by the aerodynamic inputs that vary: one physics call per group.
-    varying = [k for k in PARAMETERS if PARAMETERS[k].group == "aero" and k in points]
-    key = np.stack([values[k] for k in varying], axis=1) if varying else np.zeros((n, 0))
+    # the aerodynamic inputs that vary go to AeroParams as per-point arrays (they broadcast)
+    varying = [k for k, p in PARAMETERS.items() if p.group == "aero" and k in points]
     methods = np.asarray(points["method"])
     for method in np.unique(methods):
-        in_method = ok & (methods == method)
-        if not in_method.any():
-            continue
-        groups, inverse = np.unique(key[in_method], axis=0, return_inverse=True)
-        method_idx = np.flatnonzero(in_method)
-        for g, row in enumerate(groups):
-            aero = _aero(model["aero"], dict(zip(varying, row, strict=True)))
 
-            def solve(idx, aero=aero, method=str(method)):
-                wing, material = _wing_material(values, idx)
-                with np.errstate(all="ignore"):
-                    result = performance(
-                        wing,
-                        material,
-                        pitch=pitch[idx],
-                        speed=speed[idx],
-                        voltage=voltage[idx],
-                        method=method,
-                        aero=aero,
-                        n_phase=int(model["n_phase"]),
-                        n_strips=int(model["n_strips"]),
-                        n_modes=int(model["n_modes"]),
-                    )
-                return {name: np.asarray(getattr(result, name)) for name in PERFORMANCE_OUTPUTS}
+        def solve(idx, method=str(method)):
+            wing, material = _wing_material(values, idx)
+            aero = _aero(model["aero"], {k: values[k][idx] for k in varying})
+            with np.errstate(all="ignore"):
+                result = performance(
+                    wing,
+                    material,
+                    pitch=pitch[idx],
+                    speed=speed[idx],
+                    voltage=voltage[idx],
+                    method=method,
+                    aero=aero,
+                    n_phase=int(model["n_phase"]),
+                    n_strips=int(model["n_strips"]),
+                    n_modes=int(model["n_modes"]),
+                )
+            return {name: np.asarray(getattr(result, name)) for name in PERFORMANCE_OUTPUTS}
 
-            solved = _bisect(solve, method_idx[inverse.ravel() == g], failures)
-            if solved:
-                for name in PERFORMANCE_OUTPUTS:
-                    out[name][solved["idx"]] = solved[name]
+        idx = np.flatnonzero(ok & (methods == method))
+        solved = _bisect(solve, idx, failures) if len(idx) else None
+        if solved:
+            for name in PERFORMANCE_OUTPUTS:
+                out[name][solved["idx"]] = solved[name]
     out["flapping_angle"] = rad_to_deg(out["flapping_angle"])
     required = [k for k in PERFORMANCE_OUTPUTS if k not in _MAY_BE_NAN]
     return out, required
