@@ -41,8 +41,19 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/structure.smk"
 include: "workflow/rules/sweep.smk"
 include: "workflow/rules/montecarlo.smk"
+include: "workflow/rules/reproduction.smk"
+include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/calibration.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
     input:
         study_cubes(),
+        reproduction_targets(),
+        uncertainty_targets(),
+        sensitivity_targets(),
+        sensitivity_maps_targets(),
+        calibration_targets(),
+        calibration_reproduction_targets(),
+        REPORT,

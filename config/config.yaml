@@ -138,3 +138,80 @@ studies:
       width: {distribution: normal, mean: 1.0, cov: 0.01}
       suction_efficiency: {distribution: uniform, lower: 0.5, upper: 1.0, relative: false}
     chunk_size: 32768               # [points/job] 3 x 2 x 4096 x 16 = 393216 points: 12 jobs
+
+# ------------------------------------------------------------------------------------------
+# Stage `uncertainty` (issue 7): statistics of the Monte-Carlo cube, per species and operating
+# point -> results/uncertainty/{species}.nc. Runs when its study is enabled.
+# ------------------------------------------------------------------------------------------
+uncertainty:
+  study: monte_carlo          # the monte_carlo study summarised (results/cubes/{study}.nc)
+  variables: [frequency, tip_deflection, flapping_angle, lift, thrust, power, efficiency, net_lift_pair]
+  positive: [net_lift_pair, thrust]   # P(x > 0) with a binomial interval
+  quantiles: [0.05, 0.5, 0.95]        # [1] quantile levels (5/50/95 %)
+  conf_level: 0.95                    # [1] level of the P(> 0) intervals
+  interval: wilson                    # wilson | clopper_pearson
+  cov_tol: 0.01                       # [1] N suffices when se(mean) <= max(cov_tol |mean|, atol)
+  atol:                               # [cube unit] absolute floor of that rule (outputs near 0)
+    net_lift_pair: 1.0e-4             # [N] ~0.01 gf
+    thrust: 1.0e-5                    # [N]
+
+# ------------------------------------------------------------------------------------------
+# Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
+# Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
+# the unit cube and mapped through the same inverse CDFs (ipmc.sensitivity.study_problem).
+#   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver, and
+#                                          surrogates when available) + Morris
+#   results/sensitivity/{species}_maps.nc  ST over the (voltage, speed) grid of `maps`
+# ------------------------------------------------------------------------------------------
+sensitivity:
+  enabled: true
+  study: monte_carlo          # whose `parameters` (distributions) and `model` are used
+  species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+  method: section75           # aerodynamic integration of the solver runs
+  targets: [net_lift_pair, lift, thrust]   # analysed outputs; the first heads the maps
+  operating_point:            # where the Sobol and Morris indices are computed
+    voltage: 1.0              # [V]
+    pitch: 6.5                # [deg] the seed's cruise pitch
+    speed:                    # [m/s] per species: the seed's speed of maximum lift
+      aeshna_multicolor: 7.1
+      anax_parthenope_julius: 5.1
+      sympetrum_frequens: 4.0
+  sobol:
+    n_base: 4096              # [1] N on the solver (power of 2): N (D + 2) runs per species
+    n_base_surrogate: 32768   # [1] N on the surrogates (power of 2)
+    n_bootstrap: 100          # [1] bootstrap resamples of the intervals (SALib's default)
+    conf_level: 0.95          # [1] confidence level; *_conf are half-widths
+    seed: 7                   # [1] scrambled Sobol sequence seed (bootstrap uses seed + 1)
+    nonfinite: "nan"          # failed points: "nan" (indices NaN + count) | drop_blocks
+  morris:
+    n_trajectories: 100       # [1] r trajectories: r (D + 1) runs
+    num_levels: 4             # [1] grid levels (even)
+  maps:
+    n_base: 1024              # [1] N at every grid point (one sample broadcast over the grid)
+    voltage: {values: [1.0, 3.0, 5.0, 7.0]}          # [V]
+    speed: {values: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]}   # [m/s]
+    chunk_size: 16384         # [rows/call] memory bound (rows x 40 grid points per call)
+  surrogate: true             # also on the surrogates when the surrogate stage provides them
+
+# ------------------------------------------------------------------------------------------
+# Stage `calibration` (issue 7): fit to the seed's numbers (docs/model.md sec. 5), per species
+# and jointly (one material) -> results/calibration/{per_species,joint}.json, and the seed
+# comparison rerun with the fitted materials -> results/calibration/reproduction.json
+# ------------------------------------------------------------------------------------------
+calibration:
+  enabled: true
+  species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+  # fitted: youngs_modulus, loss_factor, strain_scale (log scale), clamp_length (linear, from 0);
+  # optional: suction_efficiency (log), zero_lift_angle (linear)
+  parameters: [youngs_modulus, loss_factor, strain_scale, clamp_length]
+  bounds: {}                  # name -> [lower, upper] [SI; deg for zero_lift_angle]; defaults:
+                              # Y 0.1-5 GPa, eta 0.005-0.5, k_d 1e-7-1e-3, L_c 0-5 mm
+  weights: {}                 # target -> weight over the defaults: 1 for wing_mass,
+                              # tip_deflection, frequency, flapping_angle; 0 (reported, not
+                              # fitted) for pitch_of_max_lift, max_lift, speed_of_max_lift,
+                              # thrust_at_max_lift, net_lift_pair (see ipmc.calibration)
+  per_species_in_joint: []    # parameters with one value per species in the joint fit
+  n_starts: 8                 # [1] Latin-hypercube starts (plus the defaults)
+  seed: 0                     # [1] seed of the starts
+  max_nfev: 200               # [1] evaluation budget per start
+  method: section75           # aerodynamic integration of the seed's procedure

@@ -83,3 +83,44 @@ studies:
       loss_factor: {distribution: truncnorm, mean: 1.0, cov: 0.2, lower: 0.5, upper: 1.5}
       suction_efficiency: {distribution: uniform, lower: 0.5, upper: 1.0, relative: false}
     chunk_size: 32                  # [points/job] 16 x 4 = 64 points: 2 jobs
+
+uncertainty:
+  study: monte_carlo
+  variables: [lift, thrust, net_lift_pair]
+  positive: [net_lift_pair, thrust]
+  quantiles: [0.05, 0.5, 0.95]
+  conf_level: 0.95
+  interval: wilson
+  cov_tol: 0.01
+  atol: {net_lift_pair: 1.0e-4, thrust: 1.0e-5}
+
+sensitivity:
+  enabled: true
+  study: monte_carlo
+  species: [sympetrum_frequens]
+  method: section75
+  targets: [net_lift_pair, lift, thrust]
+  operating_point:
+    voltage: 1.0              # [V]
+    pitch: 6.5                # [deg]
+    speed: {sympetrum_frequens: 4.0}   # [m/s]
+  sobol: {n_base: 64, n_base_surrogate: 128, n_bootstrap: 20, conf_level: 0.95, seed: 7, nonfinite: "nan"}
+  morris: {n_trajectories: 8, num_levels: 4}
+  maps:
+    n_base: 32
+    voltage: {values: [1.0, 5.0]}       # [V]
+    speed: {values: [3.0, 5.0]}         # [m/s]
+    chunk_size: 16384
+  surrogate: true
+
+calibration:
+  enabled: true
+  species: [anax_parthenope_julius, sympetrum_frequens]
+  parameters: [youngs_modulus, strain_scale]
+  bounds: {}
+  weights: {}
+  per_species_in_joint: []
+  n_starts: 1
+  seed: 0
+  max_nfev: 20
+  method: section75

@@ -180,6 +180,18 @@ def _aero(model_aero: Mapping, overrides: Mapping[str, np.ndarray]) -> AeroParam
     return AeroParams(**kwargs)
 
 
+def aero_params(model_aero: Mapping, overrides: Mapping[str, np.ndarray] | None = None) -> AeroParams:
+    """:class:`~ipmc.aero.AeroParams` of the config's ``model.aero`` section (angles in degrees
+    there, radians here), with optional per-point overrides in SI units (arrays broadcast)."""
+    return _aero(model_aero, overrides or {})
+
+
+def nominal_model(model_config: Mapping) -> tuple[IPMC, AeroParams]:
+    """The nominal material and aerodynamic parameters of the config's ``model`` section."""
+    material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
+    return material, aero_params(model_config["aero"])
+
+
 def _wing_material(values: Mapping[str, np.ndarray], idx: np.ndarray) -> tuple[Wing, IPMC]:
     """Wing and IPMC of the points ``idx`` (1-D array fields)."""
     fields = {
@@ -202,7 +214,7 @@ def _evaluate_performance(points, spec, reason, failures):
 
     # the aerodynamic inputs that vary go to AeroParams as per-point arrays (they broadcast)
     varying = [k for k, p in PARAMETERS.items() if p.group == "aero" and k in points]
-    methods = np.asarray(points["method"])
+    methods = np.asarray(points["aero_method"])
     for method in np.unique(methods):
 
         def solve(idx, method=str(method)):
@@ -432,7 +444,7 @@ def sweep(cube: xr.Dataset, name: str) -> xr.Dataset:
     """One sweep of a material_sweeps cube on dimensions named after its parameters.
 
     ``name`` is a parameter (a one-at-a-time sweep) or ``"a:b"`` (a two-way grid). The result
-    has dims ``(species, method, <a>_factor | <a>_value [, <b>_...])``.
+    has dims ``(species, aero_method, <a>_factor | <a>_value [, <b>_...])``.
     """
     sub = cube.isel(case=np.flatnonzero(cube["sweep"].values == name))
     if sub.sizes["case"] == 0:

@@ -84,7 +84,8 @@ PARAMETERS: Mapping[str, Parameter] = {
 
 CONDITIONS: Mapping[str, tuple[str, str]] = {
     "species": ("1", "wing species (geometry of ipmc.geometry.SPECIES)"),
-    "method": ("1", "aerodynamic integration method"),
+    # not `method`: that name is a keyword of xarray's Dataset.sel (the fill method)
+    "aero_method": ("1", "aerodynamic span-integration method (section75 or strip)"),
     "voltage": ("V", "amplitude of the harmonic drive voltage"),
     "pitch": ("degree", "pitch angle of the flapping axis theta_a"),
     "speed": ("m s-1", "flight speed U"),
@@ -235,17 +236,17 @@ def _dims(spec: Mapping) -> dict[str, np.ndarray]:
     if kind == "operating_grid":
         return {
             "species": species,
-            "method": methods,
+            "aero_method": methods,
             "voltage": axis_values(spec["voltage"]),
             "pitch": axis_values(spec["pitch"]),
             "speed": axis_values(spec["speed"]),
         }
     if kind == "material_sweeps":
-        return {"species": species, "method": methods, "case": np.arange(len(_cases(spec)))}
+        return {"species": species, "aero_method": methods, "case": np.arange(len(_cases(spec)))}
     if kind == "monte_carlo":
         return {
             "species": species,
-            "method": methods,
+            "aero_method": methods,
             "sample": np.arange(int(spec["n_samples"])),
             "voltage": axis_values(spec["voltage"]),
             "pitch": axis_values(spec["pitch"]),

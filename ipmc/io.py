@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata
+import json
 import os
 import platform
 import subprocess
@@ -42,14 +43,29 @@ TIMESTAMP_ATTRS = ("history", "date_created")
 
 _COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True}
 
+CHUNK_CACHE_BYTES = 4 * 2**20
+"""HDF5 chunk cache per open variable [bytes]. netCDF4's default, 64 MiB per variable and per
+file, would keep a decompressed chunk of every variable of every open shard (a merge holds them
+all open): the whole cube. Dask reads and writes whole chunks once, so no cache is needed."""
+
+
+def _small_chunk_cache() -> None:
+    """Applies to the files opened after the call."""
+    import netCDF4
+
+    netCDF4.set_chunk_cache(size=CHUNK_CACHE_BYTES)
+
 
 def _encoding(ds: xr.Dataset) -> dict:
-    """Light lossless compression of numeric variables (deterministic)."""
-    return {
-        name: dict(_COMPRESSION)
-        for name, var in ds.variables.items()
-        if var.dtype.kind in "fiub" and var.ndim > 0
-    }
+    """Light lossless compression of numeric variables (deterministic); dask-backed variables
+    are stored in netCDF chunks equal to their dask chunks, so each chunk is written once."""
+    encoding = {}
+    for name, var in ds.variables.items():
+        if var.dtype.kind in "fiub" and var.ndim > 0:
+            encoding[name] = dict(_COMPRESSION)
+            if var.chunks is not None:
+                encoding[name]["chunksizes"] = tuple(max(1, int(c[0])) for c in var.chunks)
+    return encoding
 
 
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
@@ -60,6 +76,7 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """
     import dask
 
+    _small_chunk_cache()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
@@ -73,13 +90,28 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     return path
 
 
+def write_json(obj, path: str | os.PathLike) -> Path:
+    """Write ``obj`` as strict JSON (no NaN/inf: use ``None``) to ``path`` atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        tmp.write_text(json.dumps(obj, indent=1, allow_nan=False) + "\n")
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
 def open_cube(path: str | os.PathLike, chunks: Mapping | str | None = None) -> xr.Dataset:
     """Open a cube lazily (dask chunks; ``chunks={}`` keeps the file's own chunking)."""
+    _small_chunk_cache()
     return xr.open_dataset(path, engine="netcdf4", chunks={} if chunks is None else chunks)
 
 
 def _shard_attrs(path: Path) -> dict:
-    with xr.open_dataset(path, engine="netcdf4") as ds:
+    with xr.open_dataset(path, engine="netcdf4", create_default_indexes=False) as ds:
         return dict(ds.attrs)
 
 
@@ -94,6 +126,7 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
     (xarray.Dataset, dict)
         The concatenated shards (dask arrays) and the summed ``n_invalid_<reason>`` counts.
     """
+    _small_chunk_cache()
     expected = sha256_of(spec)
     shards = sorted(
         ((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: s[1]["point_start"]
@@ -128,6 +161,8 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
         combine_attrs="drop_conflicts",
         chunks={},
         parallel=False,
+        # no pandas index of `point` (8 bytes per point, loaded eagerly per shard)
+        create_default_indexes=False,
     )
     return ds, counts
 

@@ -15,6 +15,8 @@ there; the net lift of a pair, ``2 (L - m g)``, is quoted at that speed (for Aes
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import math
 from dataclasses import dataclass
 
@@ -339,6 +341,19 @@ def reproduce(
             }
         )
     return rows
+
+
+def reproduce_study(model_config: Mapping, *, method: str = "section75") -> dict:
+    """The seed comparison for the pipeline's ``model`` config section, JSON-ready.
+
+    Returns ``{"rows": reproduce(...), "material": ..., "method": ...}`` with the nominal
+    material and aerodynamic parameters of ``model_config`` (see :func:`ipmc.cube.nominal_model`).
+    """
+    from ipmc.cube import nominal_model
+
+    material, aero = nominal_model(model_config)
+    rows = reproduce(material, aero=aero, method=method, n_phase=int(model_config["n_phase"]))
+    return {"rows": rows, "method": method, "model": dict(model_config)}
 
 
 def format_table(rows: list[dict]) -> list[str]:

@@ -120,7 +120,7 @@ def operating_grid() -> xr.Dataset:
     )
     mass = np.array([_MASS[s] for s in SPECIES])
     net = 2 * (lift - mass[:, None, None, None, None] * 9.80665)
-    dims = ("species", "method", "voltage", "pitch", "speed")
+    dims = ("species", "aero_method", "voltage", "pitch", "speed")
     ds = xr.Dataset(
         {
             "lift": (dims, lift),
@@ -136,7 +136,7 @@ def operating_grid() -> xr.Dataset:
         },
         coords={
             "species": list(SPECIES),
-            "method": methods,
+            "aero_method": methods,
             "voltage": voltage,
             "pitch": pitch,
             "speed": speed,

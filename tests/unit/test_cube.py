@@ -88,7 +88,7 @@ def test_values_match_a_direct_physics_call():
         pitch=math.radians(points["pitch"][i]),
         speed=points["speed"][i],
         voltage=points["voltage"][i],
-        method=str(points["method"][i]),
+        method=str(points["aero_method"][i]),
         aero=AeroParams(),
         n_phase=32,
         n_strips=4,
@@ -186,11 +186,11 @@ def _assemble(spec) -> xr.Dataset:
 def test_cube_puts_each_point_at_its_coordinates():
     spec = _spec("operating_grid")
     c = _assemble(spec)
-    assert tuple(c["lift"].dims) == ("species", "method", "voltage", "pitch", "speed")
+    assert tuple(c["lift"].dims) == ("species", "aero_method", "voltage", "pitch", "speed")
     assert c["valid"].dtype == bool and bool(c["valid"].all())
     point = {
         "species": "sympetrum_frequens",
-        "method": "strip",
+        "aero_method": "strip",
         "voltage": 5.0,
         "pitch": 6.0,
         "speed": 4.0,
@@ -208,7 +208,7 @@ def test_cube_puts_each_point_at_its_coordinates():
     assert float(c["lift"].sel(point)) == pytest.approx(float(direct.lift), rel=1e-12)
     assert c.attrs["config_sha256"] == sha256_of(spec)
     assert c.attrs["n_points"] == 72 and c.attrs["n_invalid"] == 0
-    assert c.attrs["design_dims"] == "species method voltage pitch speed"
+    assert c.attrs["design_dims"] == "species aero_method voltage pitch speed"
 
 
 def test_monte_carlo_cube_stores_the_sampled_inputs():
@@ -218,7 +218,7 @@ def test_monte_carlo_cube_stores_the_sampled_inputs():
     assert c["youngs_modulus"].attrs["units"] == "Pa"
     assert c.attrs["seed"] == 12345
     # each sample's inputs reach the physics: lift varies over samples at fixed condition
-    lift = c["lift"].isel(species=0, method=0, voltage=0, pitch=0, speed=0).values
+    lift = c["lift"].isel(species=0, aero_method=0, voltage=0, pitch=0, speed=0).values
     assert np.unique(lift).size == 16
 
 
@@ -232,7 +232,7 @@ def test_cube_refuses_shards_that_do_not_fit_the_design():
 def test_sweep_views_have_dimensions_named_after_the_parameters():
     c = _assemble(_spec("material_sweeps"))
     one = cube.sweep(c, "youngs_modulus")
-    assert set(one["lift"].dims) == {"species", "method", "youngs_modulus_factor"}
+    assert set(one["lift"].dims) == {"species", "aero_method", "youngs_modulus_factor"}
     assert one["youngs_modulus_factor"].values.tolist() == pytest.approx([0.5, 1.0, 2.0])
     two = cube.sweep(c, "youngs_modulus:thickness")
     assert two["lift"].sizes["youngs_modulus_factor"] == 3

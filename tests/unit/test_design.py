@@ -134,7 +134,7 @@ def test_sample_inputs_maps_columns_in_name_order_whatever_the_key_order():
 def test_operating_grid_design_dims_and_units():
     spec = _spec("operating_grid")
     d = design.build_design(spec)
-    assert design.design_dims(d) == ("species", "method", "voltage", "pitch", "speed")
+    assert design.design_dims(d) == ("species", "aero_method", "voltage", "pitch", "speed")
     assert design.n_points(spec) == 2 * 2 * 2 * 3 * 3
     assert d["pitch"].attrs["units"] == "degree" and d["speed"].attrs["units"] == "m s-1"
     assert d["pitch"].values.tolist() == [0.0, 6.0, 12.0]

@@ -214,14 +214,14 @@ def test_merge_and_reduce_a_cube_larger_than_memory(large_study):
     with xr.open_dataset(large_study / "cube.nc", engine="netcdf4") as cube:
         assert dict(cube.sizes) == {
             "species": 1,
-            "method": 1,
+            "aero_method": 1,
             "sample": N_SAMPLES,
             "voltage": len(VOLTAGES),
             "pitch": 1,
             "speed": len(SPEEDS),
         }
         # spot check of the merge: the first and last sample of the first and last shard
-        lift = cube["lift"].isel(species=0, method=0, pitch=0)
+        lift = cube["lift"].isel(species=0, aero_method=0, pitch=0)
         k = list(PERFORMANCE_OUTPUTS).index("lift")
         for s in (0, N_SAMPLES - 1):
             expected = _values(s * N_OPS + np.arange(N_OPS), k).reshape(len(VOLTAGES), -1)
@@ -234,7 +234,7 @@ def test_merge_and_reduce_a_cube_larger_than_memory(large_study):
     with xr.open_dataset(large_study / "summary.nc", engine="netcdf4") as summary:
         for name in REDUCED:
             k = list(PERFORMANCE_OUTPUTS).index(name)
-            got = summary[name].isel(method=0, pitch=0)
+            got = summary[name].isel(aero_method=0, pitch=0)
             for stat, value in [
                 ("mean", levels.mean()),
                 ("std", levels.std(ddof=1)),

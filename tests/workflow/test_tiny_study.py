@@ -25,9 +25,9 @@ CONFIG = check_config(
 )
 DIMS = {
     "frequency_response": ("species", "frequency"),
-    "operating_grid": ("species", "method", "voltage", "pitch", "speed"),
-    "material_sweeps": ("species", "method", "case"),
-    "monte_carlo": ("species", "method", "sample", "voltage", "pitch", "speed"),
+    "operating_grid": ("species", "aero_method", "voltage", "pitch", "speed"),
+    "material_sweeps": ("species", "aero_method", "case"),
+    "monte_carlo": ("species", "aero_method", "sample", "voltage", "pitch", "speed"),
 }
 
 
@@ -105,7 +105,7 @@ def test_operating_grid_cube_matches_the_physics(wf, tiny_study):
     point = cube.sel(
         {
             "species": "anax_parthenope_julius",
-            "method": "section75",
+            "aero_method": "section75",
             "voltage": 1.0,
             "pitch": 12.0,
             "speed": 2.0,

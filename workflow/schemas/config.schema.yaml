@@ -18,6 +18,15 @@ properties:
     default: {}
   studies:
     $ref: "#/$defs/studies"
+  sensitivity:
+    $ref: "#/$defs/sensitivity"
+    default: {}
+  uncertainty:
+    $ref: "#/$defs/uncertainty"
+    default: {}
+  calibration:
+    $ref: "#/$defs/calibration"
+    default: {}
 
 $defs:
   # ------------------------------------------------------------------------------------------
@@ -541,3 +550,180 @@ $defs:
         type: boolean
         default: true
         description: true - the draw multiplies the nominal value (mean, lower, upper in [1]); false - the draw is the value itself (SI unit)
+
+  # ------------------------------------------------------------------------------------------
+  # stages `sensitivity` and `uncertainty` (issue 7): workflow/rules/sensitivity.smk
+  # ------------------------------------------------------------------------------------------
+  power_of_two:
+    type: integer
+    enum: [2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768, 65536, 131072, 262144]
+    description: a power of two [1], 2 to 2^18 (Sobol' sequence balance)
+
+  performance_output:
+    enum: [frequency, flapping_angle, tip_deflection, lift, thrust, power, efficiency, wing_mass, net_lift_pair, attached_fraction]
+    description: an output of ipmc.wing.performance (a cube variable of the performance studies)
+
+  sensitivity:
+    type: object
+    additionalProperties: false
+    description: Sobol indices (solver and surrogate), Morris screening and total-index maps per species
+    properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      study:
+        type: string
+        default: monte_carlo
+        description: the monte_carlo study whose input distributions (and nominal model) define the inputs
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+      method:
+        enum: [section75, strip]
+        default: section75
+        description: aerodynamic span integration of the solver runs (section75 is the seed's)
+      targets:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/performance_output"}
+        default: [net_lift_pair, lift, thrust]
+        description: outputs analysed; the first is the maps' headline target
+      operating_point:
+        type: object
+        additionalProperties: false
+        description: where the Sobol and Morris indices are computed
+        properties:
+          voltage: {type: number, exclusiveMinimum: 0, maximum: 7, default: 1.0, description: "drive amplitude [V], in (0, 7]"}
+          pitch: {type: number, minimum: -45, maximum: 45, default: 6.5, description: "pitch of the flapping axis [deg], in [-45, 45]"}
+          speed:
+            type: object
+            minProperties: 1
+            description: flight speed per species [m/s], in (0, 100]; every analysed species needs one
+            propertyNames: {enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]}
+            additionalProperties: {type: number, exclusiveMinimum: 0, maximum: 100}
+            default: {aeshna_multicolor: 7.1, anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}
+        default: {}
+      sobol:
+        type: object
+        additionalProperties: false
+        description: Saltelli/Sobol sampling and analysis (SALib)
+        properties:
+          n_base: {$ref: "#/$defs/power_of_two", default: 4096, description: "base samples N on the solver [1], power of two: N (D + 2) solver runs per species"}
+          n_base_surrogate: {$ref: "#/$defs/power_of_two", default: 32768, description: "base samples N on the surrogates [1], power of two"}
+          n_bootstrap: {type: integer, minimum: 10, maximum: 10000, default: 100, description: "bootstrap resamples of the confidence intervals [1], 10 to 10000"}
+          conf_level: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95, description: "confidence level of the intervals [1], in [0.5, 0.999]"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 7, description: "seed of the scrambled Sobol sequence [1] (bootstrap: seed + 1)"}
+          nonfinite:
+            enum: ["nan", drop_blocks]
+            default: "nan"
+            description: failed points - nan (the target's indices are NaN, with a count) or drop_blocks (drop whole Saltelli blocks, conditional indices)
+        default: {}
+      morris:
+        type: object
+        additionalProperties: false
+        description: Morris elementary-effects screening (SALib), unit cube
+        properties:
+          n_trajectories: {type: integer, minimum: 2, maximum: 100000, default: 100, description: "trajectories r [1]: r (D + 1) solver runs"}
+          num_levels: {type: integer, enum: [2, 4, 6, 8, 10, 12], default: 4, description: "grid levels p [1], even"}
+        default: {}
+      maps:
+        type: object
+        additionalProperties: false
+        description: total Sobol indices at every (voltage, speed) point (one sample broadcast over the grid)
+        properties:
+          n_base: {$ref: "#/$defs/power_of_two", default: 1024, description: "base samples N at every grid point [1], power of two"}
+          voltage: {$ref: "#/$defs/voltage_axis", default: {values: [1.0, 3.0, 5.0, 7.0]}}
+          speed: {$ref: "#/$defs/speed_axis", default: {values: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]}}
+          chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 16384, description: "Saltelli rows per solver call [1] (memory bound: rows x grid points)"}
+        default: {}
+      surrogate:
+        type: boolean
+        default: true
+        description: also analyse the surrogates (when the surrogate stage provides surrogate_files) and compare
+
+  uncertainty:
+    type: object
+    additionalProperties: false
+    description: statistics of a monte_carlo cube per species and operating point
+    properties:
+      study:
+        type: string
+        default: monte_carlo
+        description: the monte_carlo study whose cube is summarised (runs when that study is enabled)
+      variables:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/performance_output"}
+        default: [frequency, tip_deflection, flapping_angle, lift, thrust, power, efficiency, net_lift_pair]
+        description: cube variables summarised
+      positive:
+        type: array
+        uniqueItems: true
+        items: {$ref: "#/$defs/performance_output"}
+        default: [net_lift_pair, thrust]
+        description: variables whose probability of being > 0 is estimated, with an interval
+      quantiles:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0, maximum: 1}
+        default: [0.05, 0.5, 0.95]
+        description: quantile levels [1], in [0, 1], distinct at percent resolution
+      conf_level: {type: number, minimum: 0.5, maximum: 0.9999, default: 0.95, description: "level of the probability intervals [1]"}
+      interval: {enum: [wilson, clopper_pearson], default: wilson, description: "binomial interval of P(> 0)"}
+      cov_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01, description: "stopping rule: converged when se(mean) <= max(cov_tol |mean|, atol) [1]"}
+      atol:
+        type: object
+        description: absolute floor of the stopping rule per variable [the variable's cube unit], >= 0; missing - 0
+        propertyNames: {$ref: "#/$defs/performance_output"}
+        additionalProperties: {type: number, minimum: 0}
+        default: {net_lift_pair: 1.0e-4, thrust: 1.0e-5}
+
+  # ------------------------------------------------------------------------------------------
+  # stage `calibration` (issue 7): workflow/rules/calibration.smk
+  # ------------------------------------------------------------------------------------------
+  calibration:
+    type: object
+    additionalProperties: false
+    description: fit of uncertain parameters to the seed's reported numbers (model.md sec. 5), per species and joint
+    properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      species:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]}
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+        description: species fitted (the seed reports numbers for these three)
+      parameters:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [youngs_modulus, loss_factor, strain_scale, clamp_length, suction_efficiency, zero_lift_angle]}
+        default: [youngs_modulus, loss_factor, strain_scale, clamp_length]
+        description: fitted parameters (ipmc.calibration.DEFAULT_PARAMETERS, OPTIONAL_PARAMETERS)
+      bounds:
+        type: object
+        description: bound overrides, name -> [lower, upper] [SI; deg for zero_lift_angle]; only fitted parameters
+        propertyNames: {enum: [youngs_modulus, loss_factor, strain_scale, clamp_length, suction_efficiency, zero_lift_angle]}
+        additionalProperties: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+        default: {}
+      weights:
+        type: object
+        description: target weights >= 0 over the defaults (1 for wing_mass, tip_deflection, frequency, flapping_angle; 0 - reported, not fitted - for the aerodynamic targets)
+        propertyNames: {enum: [wing_mass, tip_deflection, frequency, flapping_angle, pitch_of_max_lift, max_lift, speed_of_max_lift, thrust_at_max_lift, net_lift_pair]}
+        additionalProperties: {type: number, minimum: 0}
+        default: {}
+      per_species_in_joint:
+        type: array
+        uniqueItems: true
+        items: {enum: [youngs_modulus, loss_factor, strain_scale, clamp_length, suction_efficiency, zero_lift_angle]}
+        default: []
+        description: parameters given one value per species in the joint fit (all others shared - one material)
+      n_starts: {type: integer, minimum: 1, maximum: 200, default: 8, description: "Latin-hypercube starts of the optimizer [1] (plus the defaults)"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the starts [1]"}
+      max_nfev: {type: integer, minimum: 1, maximum: 100000, default: 200, description: "evaluation budget per start [1]"}
+      method:
+        enum: [section75, strip]
+        default: section75
+        description: aerodynamic span integration of the seed procedure (section75 is the seed's)

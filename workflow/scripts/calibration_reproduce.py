@@ -5,7 +5,6 @@ import json
 import logging
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
@@ -14,22 +13,7 @@ logging.basicConfig(
 )
 
 from ipmc.calibration import calibrated_reproduction  # noqa: E402
-from ipmc.io import provenance  # noqa: E402
-
-
-def write_json(obj, path):
-    """Strict JSON, atomically (ipmc.io has no JSON writer yet; replace by it when it does)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(obj, f, indent=1, allow_nan=False)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are world-readable like the cubes
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+from ipmc.io import provenance, write_json  # noqa: E402
 
 
 fits = {
