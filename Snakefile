@@ -10,6 +10,9 @@
 #     results/cubes/{study}.nc                     the study's cube: design x outputs, provenance
 #     results/logs/{rule}/{study}_{chunk}.log      log of one chunk job
 #     results/logs/{rule}/{study}.log              log of one merge job
+#     results/surrogates/{species}/data.nc         surrogate designs of a species, solver outputs
+#     results/surrogates/{species}/{target}.nc     GP surrogate of one target (+ .json: audit)
+#     results/logs/{rule}/{species}[_{target}].log log of one surrogate job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
 # chunks of a study is ceil(design points / chunk_size), known when the DAG is built.
@@ -42,6 +45,7 @@ include: "workflow/rules/structure.smk"
 include: "workflow/rules/sweep.smk"
 include: "workflow/rules/montecarlo.smk"
 include: "workflow/rules/reproduction.smk"
+include: "workflow/rules/surrogate.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/report.smk"
@@ -51,6 +55,7 @@ rule all:
     input:
         study_cubes(),
         reproduction_targets(),
+        surrogate_targets(),
         uncertainty_targets(),
         sensitivity_targets(),
         sensitivity_maps_targets(),

@@ -156,6 +156,56 @@ uncertainty:
     thrust: 1.0e-5                    # [N]
 
 # ------------------------------------------------------------------------------------------
+# Stage `surrogate` (issue 6): a Gaussian-process surrogate per species and target over the
+# uncertain inputs of `study` plus voltage and speed (and pitch), trained and audited on fresh
+# space-filling designs run through the solver (not on the Monte-Carlo cube):
+#   results/surrogates/{species}/data.nc         training/test/candidate designs, solver outputs
+#   results/surrogates/{species}/{target}.nc     training set + hyperparameters (no pickle)
+#   results/surrogates/{species}/{target}.json   audit per refinement round, test predictions,
+#                                                training-set sha256, package versions, seeds
+# Cost: one fit of 512 points x 10 inputs with 3 restarts and 2 refinement rounds takes
+# 10-16 s of one core (5 restarts: 17-26 s, same optimum on lift), so 7 targets x 3 species
+# take ~2.5 min on 2 cores.
+# ------------------------------------------------------------------------------------------
+surrogates:
+  enabled: true
+  study: monte_carlo          # monte_carlo study supplying the uncertain inputs (distributions),
+                              # the species and the nominal model
+  species: null               # wings modelled; null: the study's species
+  method: section75           # aerodynamic integration of the solver runs: section75 | strip
+  targets:                    # modelled output -> log space: auto (if every value > 0) | true | false
+    lift: auto                # [N] one wing
+    thrust: false             # [N] one wing; can be < 0, so linear
+    net_lift_pair: false      # [N] pair of wings minus their weight; can be < 0
+    power: auto               # [W] one wing
+    frequency: auto           # [Hz] flapping (first-resonance) frequency
+    flapping_angle: auto      # [deg]
+    tip_deflection: auto      # [m] amplitude
+  inputs:
+    quantile: 1.0e-3          # [1] box of each uncertain input: [q, 1 - q] quantiles of its marginal
+    voltage: {min: 1.0, max: 7.0}   # [V] drive amplitude range
+    speed: {min: 2.0, max: 8.0}     # [m/s] flight-speed range
+    pitch: null               # [deg] {min, max} makes pitch an input; null: the study's pitch
+                              # (fixed when it has one value, else an input over its range)
+  design:
+    kind: lhs                 # lhs | sobol (every size a power of two) | random (ipmc.design.unit_design)
+    n_train: 512              # [1] training points run through the solver
+    n_test: 256               # [1] held-out test points run through the solver (the audit)
+    n_candidates: 4096        # [1] refinement candidates (only the picked ones are solved)
+    seed: 20240612            # [1] training design; test: seed + 1, candidates: seed + 2
+  refine:
+    rounds: 2                 # [1] active-refinement rounds (0: none)
+    batch_size: 32            # [1] points of largest predictive std solved and added per round
+  gp:
+    nu: 2.5                   # [1] Matern smoothness: 0.5 | 1.5 | 2.5
+    n_restarts: 3             # [1] optimiser restarts besides the initial guess (per refit too)
+    random_state: 0           # [1] seed of the restarts
+    length_scale_bounds: [1.0e-2, 1.0e+3]   # [1] fractions of each input's range
+    constant_bounds: [1.0e-3, 1.0e+4]       # [1] signal variance of the normalised target
+    noise_bounds: [1.0e-8, 1.0e-1]         # [1] white-noise variance of the normalised target
+    variance_calibration: loo # loo: variances rescaled by leave-one-out residuals | ml
+
+# ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
 # the unit cube and mapped through the same inverse CDFs (ipmc.sensitivity.study_problem).

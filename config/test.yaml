@@ -94,6 +94,21 @@ uncertainty:
   cov_tol: 0.01
   atol: {net_lift_pair: 1.0e-4, thrust: 1.0e-5}
 
+surrogates:
+  enabled: true
+  study: monte_carlo
+  species: null                 # the study's: sympetrum_frequens
+  method: section75
+  targets: {lift: auto, thrust: false, net_lift_pair: false}
+  inputs:
+    quantile: 1.0e-3            # [1]
+    voltage: {min: 1.0, max: 5.0}   # [V]
+    speed: {min: 3.0, max: 5.0}     # [m/s]
+    pitch: null                 # [deg] the study's 6.5
+  design: {kind: lhs, n_train: 40, n_test: 20, n_candidates: 64, seed: 20240612}
+  refine: {rounds: 1, batch_size: 8}
+  gp: {nu: 2.5, n_restarts: 1, random_state: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+
 sensitivity:
   enabled: true
   study: monte_carlo

@@ -986,10 +986,9 @@ def calibrated_reproduction(
     if model_config is None:
         material, aero = IPMC(), AeroParams()
     else:
-        from ipmc.cube import _aero  # the cubes' config -> AeroParams mapping (deg -> rad)
+        from ipmc.cube import nominal_model  # the cubes' config mapping (deg -> rad)
 
-        material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
-        aero = _aero(model_config["aero"], {})
+        material, aero = nominal_model(model_config)
         options["n_phase"] = int(model_config["n_phase"])
     mat_fields = {f.name for f in dataclasses.fields(IPMC)}
     aero_fields = {f.name for f in dataclasses.fields(AeroParams)}
@@ -1030,7 +1029,7 @@ def calibration_study(settings: Mapping, model_config: Mapping) -> dict:
     ``n_starts``, ``seed``, ``max_nfev``, ``method``. The nominal material and aero parameters
     are the ``model`` section's (the cubes' mapping, :mod:`ipmc.cube`).
     """
-    from ipmc.cube import _aero  # the cubes' config -> AeroParams mapping (deg -> rad)
+    from ipmc.cube import aero_params  # the cubes' config -> AeroParams mapping (deg -> rad)
     from ipmc.material import IPMC
 
     bounds = {k: list(v) for k, v in (settings.get("bounds") or {}).items()}
@@ -1047,6 +1046,6 @@ def calibration_study(settings: Mapping, model_config: Mapping) -> dict:
         n_phase=int(model_config["n_phase"]),
         max_nfev=int(settings["max_nfev"]),
         material=IPMC(**{k: float(v) for k, v in model_config["material"].items()}),
-        aero=_aero(model_config["aero"], {}),
+        aero=aero_params(model_config["aero"]),
     )
     return result

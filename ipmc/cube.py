@@ -48,6 +48,7 @@ __all__ = [
     "REASONS",
     "assemble_cube",
     "evaluate_chunk",
+    "evaluate_points",
     "sweep",
 ]
 
@@ -180,7 +181,9 @@ def _aero(model_aero: Mapping, overrides: Mapping[str, np.ndarray]) -> AeroParam
     return AeroParams(**kwargs)
 
 
-def aero_params(model_aero: Mapping, overrides: Mapping[str, np.ndarray] | None = None) -> AeroParams:
+def aero_params(
+    model_aero: Mapping, overrides: Mapping[str, np.ndarray] | None = None
+) -> AeroParams:
     """:class:`~ipmc.aero.AeroParams` of the config's ``model.aero`` section (angles in degrees
     there, radians here), with optional per-point overrides in SI units (arrays broadcast)."""
     return _aero(model_aero, overrides or {})
@@ -299,6 +302,67 @@ def _reason_attrs() -> dict:
         "flag_values": np.array(list(REASONS), dtype=np.int8),
         "flag_meanings": " ".join(REASONS.values()),
     }
+
+
+def evaluate_points(
+    points: Mapping[str, np.ndarray], spec: Mapping
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Solve arbitrary design points of study ``spec`` (e.g. a surrogate's training set).
+
+    The same evaluation and failure masking as :func:`evaluate_chunk`, for points that are not
+    in the study's design.
+
+    Parameters
+    ----------
+    points : mapping of str to array
+        Inputs per point, all broadcasting to one 1-D shape ``(n,)``, in the cube's units:
+        ``species`` (a key of :data:`ipmc.geometry.SPECIES`) and, for the performance kinds,
+        ``aero_method`` (``section75`` or ``strip``), ``voltage`` [V], ``pitch`` [deg] and
+        ``speed`` [m/s]; for ``frequency_response``, ``voltage`` [V] and ``frequency`` [Hz].
+        Any input of :data:`ipmc.design.PARAMETERS` given here (absolute values, SI) replaces
+        its nominal (the species' geometry, the spec's ``model`` material and aero).
+    spec : mapping
+        A study specification (:func:`ipmc.config.study_spec`): its ``kind`` selects the
+        outputs and its ``model`` section supplies the nominal inputs.
+
+    Returns
+    -------
+    (dict of str to ndarray, ndarray of int8)
+        The outputs by name (:data:`PERFORMANCE_OUTPUTS` or :data:`FREQUENCY_OUTPUTS`), in the
+        cube's units (angles in degrees), NaN where the point is invalid; and the
+        ``invalid_reason`` code of every point (:data:`REASONS`, 0 = valid).
+
+    Raises
+    ------
+    RuntimeError
+        When every evaluated point raised (a systematic failure, as in :func:`evaluate_chunk`).
+    """
+    evaluator, _ = _EVALUATORS[spec["kind"]]
+    keys = list(points)
+    arrays = np.broadcast_arrays(*(np.asarray(points[k]) for k in keys))
+    if arrays[0].ndim != 1:
+        raise ValueError(f"points must broadcast to one 1-D shape, got {arrays[0].shape}")
+    pts = dict(zip(keys, arrays, strict=True))
+    n = arrays[0].shape[0]
+    pts["point"] = np.arange(n)
+    reason = np.zeros(n, dtype=np.int8)
+    failures = _Failures()
+    out, required = evaluator(pts, spec, reason, failures)
+    evaluated = reason == 0
+    if failures.index:
+        reason[np.concatenate(failures.index)] = 3
+        if evaluated.any() and np.all(reason[evaluated] == 3):
+            raise RuntimeError(
+                f"every evaluated point of study {spec['name']!r} failed: "
+                f"{next(iter(failures.messages))}"
+            )
+    finite = np.all([np.isfinite(out[k]) for k in required], axis=0)
+    reason[(reason == 0) & ~finite] = 2
+    for name in out:
+        out[name][reason != 0] = np.nan
+    for message, count in failures.messages.items():
+        log.warning("%d point(s) raised %s", count, message)
+    return out, reason
 
 
 def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Dataset:

@@ -15,9 +15,8 @@ there; the net lift of a pair, ``2 (L - m g)``, is quoted at that speed (for Aes
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np

@@ -901,14 +901,12 @@ def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
 
 def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
     """The solver model of a species at the settings' operating point and nominal model."""
-    # the config -> AeroParams mapping of the cubes (degrees -> radians, null -> inf); private
-    # in ipmc.cube, reused rather than duplicated (a public name there would be better)
-    from ipmc.cube import _aero
+    # the config mapping of the cubes (degrees -> radians, null -> inf)
+    from ipmc.cube import nominal_model
     from ipmc.geometry import SPECIES
 
     model_cfg = spec["model"]
-    aero = _aero(model_cfg["aero"], {})
-    material = IPMC(**{k: float(v) for k, v in model_cfg["material"].items()})
+    material, aero = nominal_model(model_cfg)
     op = settings["operating_point"]
     return performance_model(
         SPECIES[species],

@@ -37,7 +37,11 @@ BAD = [
     (
         "unknown top-level key",
         lambda c: c.update(studys=c.pop("studies")),
-        ["<top level>: unknown key 'studys' (did you mean 'studies'?)", "allowed keys: execution"],
+        [
+            "<top level>: unknown key 'studys' (did you mean 'studies'?)",
+            "allowed keys: ",
+            "execution, model",
+        ],
     ),
     (
         "unknown study key",

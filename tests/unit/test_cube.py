@@ -247,3 +247,19 @@ def test_sweep_views_have_dimensions_named_after_the_parameters():
     )
     with pytest.raises(ValueError, match="no sweep 'width'"):
         cube.sweep(c, "width")
+
+
+def test_evaluate_points_matches_the_chunk_evaluation_and_masks_bad_points():
+    spec = _spec("monte_carlo")
+    shard = cube.evaluate_chunk(spec, 0)
+    pts = design.chunk_points(design.build_design(spec), 0, 5)
+    pts.pop("point")
+    pts["thickness"] = pts["thickness"].copy()
+    pts["thickness"][2] = -1.0  # outside the model's domain
+    out, reason = cube.evaluate_points(pts, spec)
+    assert reason.dtype == np.int8 and list(reason) == [0, 0, 1, 0, 0]
+    assert set(out) == set(cube.PERFORMANCE_OUTPUTS)
+    ok = [0, 1, 3, 4]
+    for name in ("lift", "flapping_angle", "frequency"):  # flapping_angle in degrees, as the cube
+        assert np.isnan(out[name][2])
+        np.testing.assert_allclose(out[name][ok], shard[name].values[ok], rtol=1e-12)

@@ -27,6 +27,9 @@ properties:
   calibration:
     $ref: "#/$defs/calibration"
     default: {}
+  surrogates:
+    $ref: "#/$defs/surrogates"
+    default: {}
 
 $defs:
   # ------------------------------------------------------------------------------------------
@@ -623,7 +626,7 @@ $defs:
         description: Morris elementary-effects screening (SALib), unit cube
         properties:
           n_trajectories: {type: integer, minimum: 2, maximum: 100000, default: 100, description: "trajectories r [1]: r (D + 1) solver runs"}
-          num_levels: {type: integer, enum: [2, 4, 6, 8, 10, 12], default: 4, description: "grid levels p [1], even"}
+          num_levels: {type: integer, minimum: 2, maximum: 12, enum: [2, 4, 6, 8, 10, 12], default: 4, description: "grid levels p [1], even, 2 to 12"}
         default: {}
       maps:
         type: object
@@ -727,3 +730,127 @@ $defs:
         enum: [section75, strip]
         default: section75
         description: aerodynamic span integration of the seed procedure (section75 is the seed's)
+
+  # ------------------------------------------------------------------------------------------
+  # stage `surrogate` (issue 6): workflow/rules/surrogate.smk
+  # ------------------------------------------------------------------------------------------
+  log_target:
+    enum: [auto, true, false]
+    description: model the target in log space - true, false (linear; for targets that can be <= 0), or auto (log when every training value is > 0)
+
+  surrogate_range:
+    type: object
+    additionalProperties: false
+    required: [min, max]
+    description: range of a surrogate input {min, max} [unit of the input], min < max (checked when the designs are built)
+    properties:
+      min: {type: number, description: "lower edge of the input's design box [unit of the input]"}
+      max: {type: number, description: "upper edge of the input's design box [unit of the input], > min"}
+
+  surrogates:
+    type: object
+    additionalProperties: false
+    description: Gaussian-process surrogates per species and target over the Monte-Carlo study's uncertain inputs plus voltage and speed (and pitch)
+    properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      study:
+        type: string
+        default: monte_carlo
+        description: the monte_carlo study supplying the uncertain inputs (their distributions), the species and the nominal model
+      species:
+        oneOf:
+          - type: "null"
+          - $ref: "#/$defs/species_list"
+        default: null
+        description: wings to model (ipmc.geometry.SPECIES); null - the study's species
+      method:
+        enum: [section75, strip]
+        default: section75
+        description: aerodynamic span integration of the solver runs (section75 is the seed's)
+      targets:
+        type: object
+        minProperties: 1
+        additionalProperties: false
+        description: modelled outputs, name -> log_target (auto, true, false); an output left out is not modelled
+        properties:
+          lift: {$ref: "#/$defs/log_target", description: "cycle-mean lift of one wing [N]"}
+          thrust: {$ref: "#/$defs/log_target", description: "cycle-mean thrust of one wing [N] (can be < 0)"}
+          net_lift_pair: {$ref: "#/$defs/log_target", description: "net lift of a pair of wings [N] (can be < 0)"}
+          power: {$ref: "#/$defs/log_target", description: "cycle-mean aerodynamic input power of one wing [W]"}
+          frequency: {$ref: "#/$defs/log_target", description: "flapping (first-resonance) frequency [Hz]"}
+          flapping_angle: {$ref: "#/$defs/log_target", description: "flapping angle [deg]"}
+          tip_deflection: {$ref: "#/$defs/log_target", description: "tip deflection amplitude [m]"}
+        default: {lift: auto, thrust: false, net_lift_pair: false, power: auto, frequency: auto, flapping_angle: auto, tip_deflection: auto}
+      inputs:
+        type: object
+        additionalProperties: false
+        description: the design box of the surrogates' inputs
+        properties:
+          quantile:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.25
+            default: 1.0e-3
+            description: q [1], in (0, 0.25] - the box of each uncertain input is its marginal's [q, 1 - q] quantiles (the design is space-filling in probability)
+          voltage:
+            allOf:
+              - $ref: "#/$defs/surrogate_range"
+              - properties:
+                  min: {exclusiveMinimum: 0, maximum: 7}
+                  max: {exclusiveMinimum: 0, maximum: 7}
+            default: {min: 1.0, max: 7.0}
+            description: drive-voltage range [V], in (0, 7]
+          speed:
+            allOf:
+              - $ref: "#/$defs/surrogate_range"
+              - properties:
+                  min: {exclusiveMinimum: 0, maximum: 100}
+                  max: {exclusiveMinimum: 0, maximum: 100}
+            default: {min: 2.0, max: 8.0}
+            description: flight-speed range [m/s], in (0, 100]
+          pitch:
+            oneOf:
+              - type: "null"
+              - allOf:
+                  - $ref: "#/$defs/surrogate_range"
+                  - properties:
+                      min: {minimum: -45, maximum: 45}
+                      max: {minimum: -45, maximum: 45}
+            default: null
+            description: pitch range [deg], in [-45, 45], to make pitch an input; null - the study's pitch (fixed if it has one value, else an input over its range)
+        default: {}
+      design:
+        type: object
+        additionalProperties: false
+        description: the space-filling designs (scipy.stats.qmc via ipmc.design.unit_design); training seed, test seed + 1, candidates seed + 2
+        properties:
+          kind:
+            enum: [lhs, sobol, random]
+            default: lhs
+            description: lhs (Latin hypercube), sobol (scrambled; every size a power of two) or random
+          n_train: {type: integer, minimum: 8, maximum: 20000, default: 512, description: "training points run through the solver [1], 8 to 20000 (GP cost ~ n^3)"}
+          n_test: {type: integer, minimum: 4, maximum: 100000, default: 256, description: "held-out test points run through the solver [1], 4 to 100000"}
+          n_candidates: {type: integer, minimum: 1, maximum: 1000000, default: 4096, description: "candidate pool of the refinement [1] (only the picked ones are solved), >= rounds x batch_size"}
+          seed: {type: integer, minimum: 0, maximum: 4294967293, default: 20240612, description: "seed of the training design [1] (test: seed + 1, candidates: seed + 2)"}
+        default: {}
+      refine:
+        type: object
+        additionalProperties: false
+        description: active refinement - per round, the batch of candidates of largest predictive std (conditioned on the batch so far) is solved and the GP refitted
+        properties:
+          rounds: {type: integer, minimum: 0, maximum: 20, default: 2, description: "refinement rounds [1], 0 to 20"}
+          batch_size: {type: integer, minimum: 1, maximum: 10000, default: 32, description: "points added per round [1]"}
+        default: {}
+      gp:
+        type: object
+        additionalProperties: false
+        description: the Gaussian process (ipmc.surrogate.fit)
+        properties:
+          nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
+          n_restarts: {type: integer, minimum: 0, maximum: 50, default: 3, description: "random restarts of the hyperparameter optimiser [1], besides the initial guess (and per refit)"}
+          random_state: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the restarts [1]"}
+          length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
+          constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
+          noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
+          variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+        default: {}

@@ -1,11 +1,9 @@
 """Calibration to the seed's numbers, per species and joint: ipmc.calibration.calibration_study."""
 
 # ruff: noqa: F821 -- `snakemake` is injected by Snakemake's script directive
-import json
 import logging
 import os
 import sys
-from pathlib import Path
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
 logging.basicConfig(
@@ -17,7 +15,6 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 from ipmc.calibration import calibration_study  # noqa: E402
 from ipmc.config import sha256_of  # noqa: E402
 from ipmc.io import provenance, write_json  # noqa: E402
-
 
 with threadpool_limits(limits=snakemake.threads):
     result = calibration_study(snakemake.params.settings, snakemake.params.model)

@@ -15,7 +15,6 @@ logging.basicConfig(
 from ipmc.calibration import calibrated_reproduction  # noqa: E402
 from ipmc.io import provenance, write_json  # noqa: E402
 
-
 fits = {
     "per_species": json.loads(Path(snakemake.input.per_species).read_text())["per_species"],
     "joint": json.loads(Path(snakemake.input.joint).read_text())["joint"],

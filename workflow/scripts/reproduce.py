@@ -16,4 +16,6 @@ from ipmc.reproduction import reproduce_study  # noqa: E402
 result = reproduce_study(snakemake.params.model)
 result["provenance"] = provenance(os.environ.get("IPMC_WORKFLOW_COMMAND"))
 write_json(result, snakemake.output[0])
-logging.getLogger("reproduction").info("wrote %s (%d rows)", snakemake.output[0], len(result["rows"]))
+logging.getLogger("reproduction").info(
+    "wrote %s (%d rows)", snakemake.output[0], len(result["rows"])
+)
