@@ -90,18 +90,23 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     return path
 
 
-def write_json(obj, path: str | os.PathLike) -> Path:
-    """Write ``obj`` as strict JSON (no NaN/inf: use ``None``) to ``path`` atomically."""
+def write_bytes(data: bytes, path: str | os.PathLike) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary name in the same directory + rename)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
     try:
-        tmp.write_text(json.dumps(obj, indent=1, allow_nan=False) + "\n")
+        tmp.write_bytes(data)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def write_json(obj, path: str | os.PathLike) -> Path:
+    """Write ``obj`` as strict JSON (no NaN/inf: use ``None``) to ``path`` atomically."""
+    return write_bytes((json.dumps(obj, indent=1, allow_nan=False) + "\n").encode(), path)
 
 
 def open_cube(path: str | os.PathLike, chunks: Mapping | str | None = None) -> xr.Dataset:
@@ -228,10 +233,10 @@ def git_commit(directory: str | os.PathLike | None = None) -> str:
     return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
 
 
-def package_versions() -> dict[str, str]:
-    """Versions of Python, ipmc and :data:`PROVENANCE_PACKAGES` (``"absent"`` if missing)."""
+def package_versions(names: Sequence[str] = PROVENANCE_PACKAGES) -> dict[str, str]:
+    """Versions of Python, ipmc and the packages ``names`` (``"absent"`` if missing)."""
     versions = {"python": platform.python_version(), "ipmc": ipmc.__version__}
-    for name in PROVENANCE_PACKAGES:
+    for name in names:
         try:
             versions[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:

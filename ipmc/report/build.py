@@ -12,11 +12,8 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import hashlib
-import importlib.metadata
 import json
 import os
-import subprocess
-import tempfile
 import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -25,6 +22,7 @@ import jinja2
 import xarray as xr
 import yaml
 
+from ipmc.io import git_commit, package_versions, write_bytes
 from ipmc.report import sections as S
 
 CUBE_KINDS = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
@@ -192,30 +190,6 @@ def _file_key(key: str, path: Path) -> str:
     return key
 
 
-def git_commit(repo: Path | None = None) -> str:
-    """The current commit of ``repo`` (``+dirty`` when the tree has changes), or ``unknown``."""
-    cwd = str(repo) if repo else None
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=cwd,
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=10,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=cwd,
-            capture_output=True,
-            text=True,
-            timeout=10,
-        ).stdout
-        return sha + ("+dirty" if dirty.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def _package_commit(config_path) -> str:
     """Commit of the config's folder, else of the checkout that holds the ipmc package."""
     import ipmc
@@ -225,20 +199,9 @@ def _package_commit(config_path) -> str:
         Path(ipmc.__file__).resolve().parents[1],
     ):
         commit = git_commit(where)
-        if commit != "unknown":
+        if not commit.startswith("unknown"):
             return commit
     return "unknown"
-
-
-def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str]:
-    """Installed versions of ``names`` (``not installed`` when absent)."""
-    out = {}
-    for n in names:
-        try:
-            out[n] = importlib.metadata.version(n)
-        except importlib.metadata.PackageNotFoundError:
-            out[n] = "not installed"
-    return out
 
 
 def default_provenance(config: Mapping, config_path: str | os.PathLike | None = None) -> dict:
@@ -257,7 +220,7 @@ def default_provenance(config: Mapping, config_path: str | os.PathLike | None = 
         "config_yaml": yaml_text,
         "config_sha256": hashlib.sha256(raw).hexdigest(),
         "git_commit": _package_commit(config_path),
-        "versions": package_versions(),
+        "versions": package_versions(VERSION_PACKAGES),
         "command": command,
     }
 
@@ -314,19 +277,6 @@ def render(sections: list[S.Section], *, title: str, provenance: Mapping) -> str
     )
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def build_report(
     inputs: Mapping[str, object],
     config: Mapping,
@@ -368,13 +318,13 @@ def build_report(
     sections = S.all_sections(study, strict=strict)
     prov["build_seconds"] = f"{time.perf_counter() - start:.1f}"
     html = render(sections, title=title, provenance=prov)
-    _write_atomic(output, html.encode("utf-8"))
+    write_bytes(html.encode("utf-8"), output)
     if figures_dir is not None:
         figs = {f.id: f for s in sections for f in s.figures}
         for name in figure_names:
             fig = figs.get(name)
             data = fig.image.png if fig else _placeholder_png()
-            _write_atomic(Path(figures_dir) / f"{name}.png", data)
+            write_bytes(data, Path(figures_dir) / f"{name}.png")
     return output
 
 
