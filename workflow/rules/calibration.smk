@@ -27,6 +27,8 @@ rule calibration:
         joint=CALIBRATION_JOINT,
     log:
         "results/logs/calibration/calibration.log",
+    benchmark:
+        "results/benchmarks/calibration/calibration.tsv"
     params:
         settings=config["calibration"],
         model=config["model"],
@@ -42,6 +44,8 @@ rule calibration_reproduction:
         CALIBRATION_REPRODUCTION,
     log:
         "results/logs/calibration_reproduction/calibration.log",
+    benchmark:
+        "results/benchmarks/calibration_reproduction/calibration.tsv"
     params:
         model=config["model"],
         method=config["calibration"]["method"],

@@ -6,6 +6,8 @@ rule solve_monte_carlo:
         SHARD,
     log:
         "results/logs/solve_monte_carlo/{study}_{chunk}.log",
+    benchmark:
+        "results/benchmarks/solve_monte_carlo/{study}_{chunk}.tsv"
     wildcard_constraints:
         study=studies_of("monte_carlo"),
         chunk=r"\d+",
@@ -25,6 +27,8 @@ rule merge_monte_carlo:
         CUBE,
     log:
         "results/logs/merge_monte_carlo/{study}.log",
+    benchmark:
+        "results/benchmarks/merge_monte_carlo/{study}.tsv"
     wildcard_constraints:
         study=studies_of("monte_carlo"),
     params:

@@ -15,6 +15,8 @@ rule reproduction:
         REPRODUCTION,
     log:
         "results/logs/reproduction/reproduction.log",
+    benchmark:
+        "results/benchmarks/reproduction/reproduction.tsv"
     params:
         model=config["model"],
     script:

@@ -44,6 +44,8 @@ rule uncertainty:
         UNCERTAINTY,
     log:
         "results/logs/uncertainty/{species}.log",
+    benchmark:
+        "results/benchmarks/uncertainty/{species}.tsv"
     wildcard_constraints:
         species=name_regex(uncertainty_species()),
     params:
@@ -59,6 +61,8 @@ rule sensitivity_sobol:
         SENSITIVITY,
     log:
         "results/logs/sensitivity_sobol/{species}.log",
+    benchmark:
+        "results/benchmarks/sensitivity_sobol/{species}.tsv"
     wildcard_constraints:
         species=name_regex(sensitivity_species()),
     params:
@@ -73,6 +77,8 @@ rule sensitivity_maps:
         SENSITIVITY_MAPS,
     log:
         "results/logs/sensitivity_maps/{species}.log",
+    benchmark:
+        "results/benchmarks/sensitivity_maps/{species}.tsv"
     wildcard_constraints:
         species=name_regex(sensitivity_species()),
     params:

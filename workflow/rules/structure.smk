@@ -6,6 +6,8 @@ rule solve_frequency_response:
         SHARD,
     log:
         "results/logs/solve_frequency_response/{study}_{chunk}.log",
+    benchmark:
+        "results/benchmarks/solve_frequency_response/{study}_{chunk}.tsv"
     wildcard_constraints:
         study=studies_of("frequency_response"),
         chunk=r"\d+",
@@ -25,6 +27,8 @@ rule merge_frequency_response:
         CUBE,
     log:
         "results/logs/merge_frequency_response/{study}.log",
+    benchmark:
+        "results/benchmarks/merge_frequency_response/{study}.tsv"
     wildcard_constraints:
         study=studies_of("frequency_response"),
     params:

@@ -6,6 +6,8 @@ rule solve_operating_grid:
         SHARD,
     log:
         "results/logs/solve_operating_grid/{study}_{chunk}.log",
+    benchmark:
+        "results/benchmarks/solve_operating_grid/{study}_{chunk}.tsv"
     wildcard_constraints:
         study=studies_of("operating_grid"),
         chunk=r"\d+",
@@ -23,6 +25,8 @@ rule solve_material_sweeps:
         SHARD,
     log:
         "results/logs/solve_material_sweeps/{study}_{chunk}.log",
+    benchmark:
+        "results/benchmarks/solve_material_sweeps/{study}_{chunk}.tsv"
     wildcard_constraints:
         study=studies_of("material_sweeps"),
         chunk=r"\d+",
@@ -42,6 +46,8 @@ rule merge_sweep:
         CUBE,
     log:
         "results/logs/merge_sweep/{study}.log",
+    benchmark:
+        "results/benchmarks/merge_sweep/{study}.tsv"
     wildcard_constraints:
         study=studies_of("operating_grid", "material_sweeps"),
     params:
