@@ -17,6 +17,12 @@ Workflow (the library stays pure: the solver is called by the caller, through a 
     sur = load("results/surrogates/aeshna/lift.nc")      # no optimizer run; verified
     pred = predict(sur, inputs)                          # natural units
 
+Study level (the pipeline's surrogate stage, config section ``surrogates``):
+:func:`training_data` builds a species' training, test and candidate designs over the
+``monte_carlo`` study's uncertain inputs plus voltage and speed (and pitch) and runs the first
+two through the solver (:func:`ipmc.cube.evaluate_points`); :func:`fit_target` fits, refines
+(the solver evaluates each batch) and audits one target; :func:`save_study_surrogate` stores it.
+
 Choices, stated once:
 
 - **Scaling.** Inputs are mapped to ``[0, 1]`` with the surrogate's *bounds* (the design box when

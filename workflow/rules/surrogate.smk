@@ -9,7 +9,7 @@
 #                                                 set and hyperparameters (no pickle)
 #     results/surrogates/{species}/{target}.json  audit (per refinement round too), test-set
 #                                                 predictions, training-set sha256, versions, seed
-#     results/logs/{rule}/{species}[_{target}].log
+#     results/logs/{rule}/{species}[_{target}].log, results/benchmarks/{rule}/... (.tsv)
 
 
 SURROGATE_DATA = "results/surrogates/{species}/data.nc"
@@ -49,6 +49,8 @@ rule surrogate_data:
         SURROGATE_DATA,
     log:
         "results/logs/surrogate_data/{species}.log",
+    benchmark:
+        "results/benchmarks/surrogate_data/{species}.tsv"
     wildcard_constraints:
         species=name_regex(surrogate_species()),
     params:
@@ -66,6 +68,8 @@ rule surrogate_fit:
         audit=SURROGATE_AUDIT,
     log:
         "results/logs/surrogate_fit/{species}_{target}.log",
+    benchmark:
+        "results/benchmarks/surrogate_fit/{species}_{target}.tsv"
     wildcard_constraints:
         species=name_regex(surrogate_species()),
         target=name_regex(surrogate_target_names()),
