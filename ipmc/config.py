@@ -338,6 +338,43 @@ def _check_model(model: Mapping, problems: list[str]) -> None:
         )
 
 
+def _check_stages(config: Mapping, problems: list[str]) -> None:
+    """Cross-references of the analysis stages that JSON schema cannot express."""
+    studies = config["studies"]
+    mc = sorted(k for k, v in studies.items() if v.get("kind") == "monte_carlo")
+    for section in ("uncertainty", "sensitivity", "surrogates"):
+        block = config.get(section)
+        if not isinstance(block, Mapping) or not block.get("enabled", True):
+            continue
+        name = block.get("study")
+        if section == "uncertainty" and name not in studies:
+            continue  # no `enabled` key: the stage runs only when its study exists
+        if name not in mc:
+            hint = "" if section == "uncertainty" else f", or set {section}.enabled: false"
+            problems.append(
+                f"{section}.study: {_short(name)} - must name a monte_carlo study of "
+                f"`studies`; allowed: {', '.join(mc) or '(none defined)'}{hint}"
+            )
+    sens = config.get("sensitivity")
+    if isinstance(sens, Mapping) and sens.get("enabled", True):
+        speeds = (sens.get("operating_point") or {}).get("speed") or {}
+        missing = [sp for sp in sens.get("species", []) if sp not in speeds]
+        if missing:
+            problems.append(
+                f"sensitivity.operating_point.speed: no speed for {', '.join(missing)}; "
+                "allowed: a speed [m/s] for every species in sensitivity.species"
+            )
+    sur = config.get("surrogates")
+    if isinstance(sur, Mapping) and sur.get("enabled", True):
+        for name, rng in (sur.get("inputs") or {}).items():
+            if isinstance(rng, Mapping) and {"min", "max"} <= set(rng):
+                if not rng["min"] < rng["max"]:
+                    problems.append(
+                        f"surrogates.inputs.{name}: min = {rng['min']} >= max = {rng['max']}; "
+                        "allowed: min < max"
+                    )
+
+
 def check_config(config: dict, schema_path: str | Path) -> dict:
     """Validate ``config`` in place (schema, then semantics); fill defaults; raise on problems.
 
@@ -352,6 +389,7 @@ def check_config(config: dict, schema_path: str | Path) -> dict:
     _check_model(config["model"], problems)
     for name, study in config["studies"].items():
         _check_study(name, study, problems)
+    _check_stages(config, problems)
     if not problems:
         for name in config["studies"]:
             spec = study_spec(config, name)

@@ -85,7 +85,7 @@ STUDY_KEYS: dict[str, str] = {
     "monte_carlo": "monte_carlo",
     "uncertainty": "monte_carlo",
     "sensitivity": "sensitivity",
-    "surrogates": "surrogate",
+    "surrogates": "surrogates",
     "calibration": "calibration",
     "reproduction": "reproduction",
 }

@@ -179,6 +179,24 @@ BAD = [
         lambda c: og(c).update(enabled="yes"),
         ["studies.operating_grid.enabled: 'yes' is not of type 'boolean'"],
     ),
+    (
+        "analysis stage names a study that is not a Monte Carlo",
+        lambda c: c["sensitivity"].update(study="operating_grid"),
+        [
+            "sensitivity.study: 'operating_grid' - must name a monte_carlo study",
+            "or set sensitivity.enabled: false",
+        ],
+    ),
+    (
+        "sensitivity species without an operating speed",
+        lambda c: c["sensitivity"].update(species=["aeshna_multicolor", "sympetrum_frequens"]),
+        ["sensitivity.operating_point.speed: no speed for aeshna_multicolor"],
+    ),
+    (
+        "surrogate input range with min >= max",
+        lambda c: c["surrogates"]["inputs"].update(voltage={"min": 5.0, "max": 2.0}),
+        ["surrogates.inputs.voltage: min = 5.0 >= max = 2.0", "allowed: min < max"],
+    ),
 ]
 
 
@@ -216,7 +234,12 @@ def test_shipped_configs_are_valid(path):
 
 
 def test_defaults_are_filled_in():
-    config = {"studies": {"grid": {"kind": "operating_grid"}}}
+    config = {
+        "studies": {"grid": {"kind": "operating_grid"}},
+        # the stages built on a Monte-Carlo study must be switched off without one
+        "sensitivity": {"enabled": False},
+        "surrogates": {"enabled": False},
+    }
     check_config(config, SCHEMA)
     grid = config["studies"]["grid"]
     assert grid["voltage"] == {"min": 0.5, "max": 7.0, "step": 0.5}
