@@ -57,13 +57,10 @@ Choices, stated once:
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import hashlib
 import json
 import math
-import os
-import tempfile
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -83,7 +80,7 @@ from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 from sklearn.pipeline import Pipeline
 
 from ipmc._checks import check_choice, check_int_at_least
-from ipmc.io import package_versions, provenance, write_netcdf
+from ipmc.io import package_versions, provenance, write_bytes, write_netcdf
 
 __all__ = [
     "COVERAGE_90_RANGE",
@@ -1340,23 +1337,6 @@ def _json_path(path: Path) -> Path:
     return path.with_suffix(".json")
 
 
-@contextlib.contextmanager
-def _atomic(path: Path):
-    """Yield a temporary path beside ``path``; move it onto ``path`` only if the block succeeds.
-
-    (For the JSON; private until :mod:`ipmc.io` has a text counterpart of ``write_netcdf``.)
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.remove(tmp)
-
-
 def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
     ds = xr.Dataset(
         {
@@ -1487,8 +1467,7 @@ def save(
     json_path = _json_path(path)
     # netCDF first, JSON (the seal load() requires) last; each write is atomic
     write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
-    with _atomic(json_path) as tmp:
-        tmp.write_text(text + "\n")
+    write_bytes((text + "\n").encode(), json_path)
     return path, json_path
 
 
