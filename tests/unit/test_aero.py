@@ -271,6 +271,9 @@ def test_camber_adds_lift():
 def test_exact_and_scherer_close():
     a = loads()
     b = loads(params=AeroParams(exact_theodorsen=True))
+    # 5 %: Scherer's form differs from the exact C(k) by up to 0.065 in F and G (measured
+    # envelope, tests/validation/test_theodorsen.py); the lift, dominated by its steady part,
+    # differs by less
     assert float(a.lift) == pytest.approx(float(b.lift), rel=0.05)
 
 

@@ -55,6 +55,7 @@ def test_transform_maps_unit_cube_to_distributions():
         }
 
     ds = sobol_indices(linear, PROBLEM, 2**11, seed=0, transform=transform, targets=["y"])
+    # 0.04: about twice the total-index estimator's Monte-Carlo error at N = 2^11
     np.testing.assert_allclose(ds["ST"].sel(target="y"), [0.8, 0.2, 0.0], atol=0.04)
 
 
@@ -63,7 +64,9 @@ def test_second_order():
         return {"y": (p["a"] - 0.5) * (p["b"] - 0.5)}
 
     ds = sobol_indices(product, PROBLEM, 2**10, seed=0, calc_second_order=True)
-    # pure interaction: S1 = 0, S2(a, b) = 1
+    # pure interaction: S1 = 0, S2(a, b) = 1; tolerances: the Saltelli estimators' Monte-Carlo
+    # error at N = 2^10 is ~1/sqrt(N) = 0.03 for S1, about twice that for S2 (a difference of
+    # two estimates)
     np.testing.assert_allclose(ds["S1"].sel(target="y"), 0.0, atol=0.05)
     assert abs(float(ds["S2"].sel(target="y", input="a", input_2="b")) - 1.0) < 0.1
 
@@ -87,7 +90,8 @@ def test_nonfinite_policy_drop_blocks_keeps_structure():
     assert 0.12 * 2**10 < dropped < 0.26 * 2**10
     assert ds["status"].sel(target="y") == "dropped_blocks"
     assert np.isfinite(ds["ST"]).all()
-    # conditional on a <= 0.9 the variances are 0.81/12 and 4/12: S_a ~ 0.17
+    # conditional on a <= 0.9 the variances are 0.81/12 and 4/12: S_a ~ 0.17 (0.05: the
+    # estimator's Monte-Carlo error on the ~0.8 N kept blocks, ~1/sqrt(N) = 0.03, plus margin)
     assert abs(float(ds["ST"].sel(target="y", input="a")) - 0.81 / 4.81) < 0.05
 
 
