@@ -60,15 +60,7 @@ DISTRIBUTIONS = {
     "suction_efficiency": {"distribution": "uniform", "lower": 0.5, "upper": 1.0},
 }
 OPERATING = {"voltage": (1.0, 7.0), "speed": (2.0, 8.0)}  # [V], [m/s]
-TARGETS = (
-    "lift",
-    "thrust",
-    "net_lift_pair",
-    "power",
-    "frequency",
-    "flapping_angle",
-    "tip_deflection",
-)
+TARGETS = sur.STUDY_TARGETS
 STRUCTURE_TARGETS = ("frequency", "flapping_angle", "tip_deflection")
 LINEAR = ("thrust", "net_lift_pair")  # negative somewhere: natural units; the rest: log if > 0
 

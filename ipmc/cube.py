@@ -304,6 +304,22 @@ def _reason_attrs() -> dict:
     }
 
 
+def _mask_invalid(out, required, reason, failures: _Failures, what: str) -> None:
+    """Set the reason codes of failed (3) and non-finite (2) points and NaN their outputs, in
+    place; raise when every evaluated point failed (a systematic error, not a bad point)."""
+    evaluated = reason == 0
+    if failures.index:
+        reason[np.concatenate(failures.index)] = 3
+        if evaluated.any() and np.all(reason[evaluated] == 3):
+            raise RuntimeError(
+                f"every evaluated point of {what} failed: {next(iter(failures.messages))}"
+            )
+    finite = np.all([np.isfinite(out[k]) for k in required], axis=0)
+    reason[(reason == 0) & ~finite] = 2
+    for name in out:
+        out[name][reason != 0] = np.nan
+
+
 def evaluate_points(
     points: Mapping[str, np.ndarray], spec: Mapping
 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
@@ -348,18 +364,7 @@ def evaluate_points(
     reason = np.zeros(n, dtype=np.int8)
     failures = _Failures()
     out, required = evaluator(pts, spec, reason, failures)
-    evaluated = reason == 0
-    if failures.index:
-        reason[np.concatenate(failures.index)] = 3
-        if evaluated.any() and np.all(reason[evaluated] == 3):
-            raise RuntimeError(
-                f"every evaluated point of study {spec['name']!r} failed: "
-                f"{next(iter(failures.messages))}"
-            )
-    finite = np.all([np.isfinite(out[k]) for k in required], axis=0)
-    reason[(reason == 0) & ~finite] = 2
-    for name in out:
-        out[name][reason != 0] = np.nan
+    _mask_invalid(out, required, reason, failures, f"study {spec['name']!r}")
     for message, count in failures.messages.items():
         log.warning("%d point(s) raised %s", count, message)
     return out, reason
@@ -396,19 +401,7 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
     out, required = evaluator(points, spec, reason, failures)
     elapsed = time.perf_counter() - t0
 
-    evaluated = reason == 0
-    if failures.index:
-        failed = np.concatenate(failures.index)
-        reason[failed] = 3
-        if np.all(reason[np.flatnonzero(evaluated)] == 3) and evaluated.any():
-            raise RuntimeError(
-                f"every evaluated point of chunk {chunk} of study {spec['name']!r} failed: "
-                f"{next(iter(failures.messages))}"
-            )
-    finite = np.all([np.isfinite(out[k]) for k in required], axis=0)
-    reason[(reason == 0) & ~finite] = 2
-    for name in out:
-        out[name][reason != 0] = np.nan
+    _mask_invalid(out, required, reason, failures, f"chunk {chunk} of study {spec['name']!r}")
 
     counts = {f"n_invalid_{REASONS[k]}": int(np.count_nonzero(reason == k)) for k in REASONS if k}
     n_bad = sum(counts.values())
