@@ -24,7 +24,7 @@ from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from ipmc.config import check_config
+from ipmc.study.config import check_config
 
 min_version("9.0")
 
@@ -32,7 +32,7 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-# ipmc.config first: it names the key path, the value and what is allowed, and also checks
+# ipmc.study.config first: it names the key path, the value and what is allowed, and also checks
 # what JSON schema cannot (min <= max, whole steps, Sobol sample counts, cross-references).
 check_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 

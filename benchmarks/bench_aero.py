@@ -1,4 +1,4 @@
-"""Benchmark: ``ipmc.wing.performance`` on whole designs in one call (issue #4).
+"""Benchmark: ``ipmc.physics.wing.performance`` on whole designs in one call (issue #4).
 
 Run as ``.venv/bin/python benchmarks/bench_aero.py [--points N] [--strip-points M]
 [--memory-points K]``. It pins numpy's BLAS to one thread (set before numpy is imported) and
@@ -32,9 +32,10 @@ import tracemalloc  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from ipmc.geometry import SPECIES, Wing  # noqa: E402
-from ipmc.material import IPMC  # noqa: E402
-from ipmc.wing import performance  # noqa: E402
+from ipmc.physics.geometry import Wing  # noqa: E402
+from ipmc.physics.material import IPMC  # noqa: E402
+from ipmc.physics.wing import performance  # noqa: E402
+from ipmc.seed import SPECIES  # noqa: E402
 
 NAMES = ("aeshna_multicolor", "anax_parthenope_julius", "sympetrum_frequens")
 

@@ -4,12 +4,13 @@ Issue #7's speed target: each of the two analyses, all three species x all targe
 thrust, net lift of a pair), under 2 minutes on this machine.
 
 - Inputs: the uncertain inputs of the ``monte_carlo`` study of ``config/config.yaml`` (D = 8,
-  their marginals through :func:`ipmc.sensitivity.study_problem`), operating point 1 V, pitch
+  their marginals through :func:`ipmc.analysis.sensitivity.study_problem`), operating point 1 V,
+  pitch
   6.5 deg, each species at the seed's speed of maximum lift (model.md sec. 5).
 - Direct: ``N (D + 2)`` solver points per species in one batched
-  :func:`ipmc.wing.performance` evaluation (two calls: the suction efficiency is applied by
-  exact superposition, :data:`ipmc.sensitivity.LINEAR_AERO`).
-- Surrogate: one GP per species and target (:func:`ipmc.surrogate.fit`) on ``--n-train``
+  :func:`ipmc.physics.wing.performance` evaluation (two calls: the suction efficiency is applied by
+  exact superposition, :data:`ipmc.analysis.sensitivity.LINEAR_AERO`).
+- Surrogate: one GP per species and target (:func:`ipmc.analysis.surrogate.fit`) on ``--n-train``
   Latin-hypercube solver runs in the unit cube of the inputs' quantiles (so the surrogate's
   bounds contain every Sobol point); ``N (D + 2)`` GP predictions per species and target.
   The fitting time is reported separately and is not part of the surrogate-side Sobol time.
@@ -29,10 +30,8 @@ import numpy as np
 import yaml
 from scipy.stats import qmc
 
-from ipmc import surrogate
-from ipmc.config import check_config, study_spec
-from ipmc.geometry import SPECIES
-from ipmc.sensitivity import (
+from ipmc.analysis import surrogate
+from ipmc.analysis.sensitivity import (
     PERFORMANCE_TARGETS,
     compare,
     make_problem,
@@ -41,6 +40,8 @@ from ipmc.sensitivity import (
     study_problem,
     surrogate_model,
 )
+from ipmc.seed import SPECIES
+from ipmc.study.config import check_config, study_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEED = {"aeshna_multicolor": 7.1, "anax_parthenope_julius": 5.1, "sympetrum_frequens": 4.0}

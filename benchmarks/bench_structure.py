@@ -20,9 +20,9 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from ipmc.geometry import Wing  # noqa: E402
-from ipmc.material import IPMC  # noqa: E402
-from ipmc.structure import cantilever_modes, frequency_response  # noqa: E402
+from ipmc.physics.geometry import Wing  # noqa: E402
+from ipmc.physics.material import IPMC  # noqa: E402
+from ipmc.physics.structure import cantilever_modes, frequency_response  # noqa: E402
 
 
 def design(points: int, seed: int = 0):

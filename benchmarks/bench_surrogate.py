@@ -5,7 +5,8 @@ One core (BLAS threads pinned before numpy is imported). For one species (defaul
 the 10 inputs of a monte-carlo study plus the operating point (7 material/geometry multipliers,
 the leading-edge suction efficiency, voltage, speed; pitch fixed at 6.5 deg), it
 
-1. runs the real solver (``ipmc.wing.performance``, ``section75``) on a Latin-hypercube training
+1. runs the real solver (``ipmc.physics.wing.performance``, ``section75``) on a Latin-hypercube
+training
    set (default 512 points) and test set (256 points);
 2. fits one surrogate per target (lift, thrust, net lift of a pair, power, operating frequency,
    flapping angle, tip deflection) with the library defaults, timing each fit, and audits it on
@@ -36,13 +37,15 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from ipmc import structure  # noqa: E402
-from ipmc import surrogate as sur  # noqa: E402
-from ipmc.aero import AeroParams  # noqa: E402
-from ipmc.design import marginal, unit_design  # noqa: E402
-from ipmc.geometry import SPECIES, Wing  # noqa: E402
-from ipmc.material import IPMC  # noqa: E402
-from ipmc.wing import performance  # noqa: E402
+from ipmc.analysis import surrogate as sur  # noqa: E402
+from ipmc.physics import structure  # noqa: E402
+from ipmc.physics.aero import AeroParams  # noqa: E402
+from ipmc.physics.geometry import Wing  # noqa: E402
+from ipmc.physics.material import IPMC  # noqa: E402
+from ipmc.physics.wing import performance  # noqa: E402
+from ipmc.seed import SPECIES  # noqa: E402
+from ipmc.stages.surrogate import STUDY_TARGETS  # noqa: E402
+from ipmc.study.design import marginal, unit_design  # noqa: E402
 
 PITCH = math.radians(6.5)  # the seed's cruise pitch [rad]
 
@@ -60,7 +63,7 @@ DISTRIBUTIONS = {
     "suction_efficiency": {"distribution": "uniform", "lower": 0.5, "upper": 1.0},
 }
 OPERATING = {"voltage": (1.0, 7.0), "speed": (2.0, 8.0)}  # [V], [m/s]
-TARGETS = sur.STUDY_TARGETS
+TARGETS = STUDY_TARGETS
 STRUCTURE_TARGETS = ("frequency", "flapping_angle", "tip_deflection")
 LINEAR = ("thrust", "net_lift_pair")  # negative somewhere: natural units; the rest: log if > 0
 

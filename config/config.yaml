@@ -21,13 +21,13 @@ model:
   n_modes: 6          # [1] assumed clamped-free modes of the structure (model.md sec. 1: >= 4)
   n_phase: 180        # [1] phases per flapping cycle for the cycle means (model.md sec. 2)
   n_strips: 20        # [1] span strips of the `strip` method (model.md sec. 3)
-  material:           # ipmc.material.IPMC
+  material:           # ipmc.physics.material.IPMC
     density: 2000.0             # [kg/m^3] IPMC density rho (seed sec. 4)
     youngs_modulus: 4.546e+8    # [Pa] storage modulus Y: validation beam resonates at 16 Hz
     loss_factor: 0.045          # [1] hysteretic loss factor eta, c11 = Y (1 + j eta)
     strain_scale: 1.0e-5        # [1] k_d scaling the seed's strain coefficient (eq. 42)
     permittivity: 3.0e-2        # [F/m] dielectric permittivity eps33
-  aero:               # ipmc.aero.AeroParams (DeLaurier 1993 strip theory)
+  aero:               # ipmc.physics.aero.AeroParams (DeLaurier 1993 strip theory)
     air_density: 1.225          # [kg/m^3] sea-level standard air
     zero_lift_angle: 0.0        # [deg] alpha0 of the section (0: flat IPMC plate)
     suction_efficiency: 0.98    # [1] leading-edge suction efficiency eta_s (DeLaurier)
@@ -188,7 +188,7 @@ surrogates:
     pitch: null               # [deg] {min, max} makes pitch an input; null: the study's pitch
                               # (fixed when it has one value, else an input over its range)
   design:
-    kind: lhs                 # lhs | sobol (every size a power of two) | random (ipmc.design.unit_design)
+    kind: lhs                 # lhs | sobol (every size a power of two) | random (ipmc.study.design.unit_design)
     n_train: 512              # [1] training points run through the solver
     n_test: 256               # [1] held-out test points run through the solver (the audit)
     n_candidates: 4096        # [1] refinement candidates (only the picked ones are solved)
@@ -208,7 +208,7 @@ surrogates:
 # ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
-# the unit cube and mapped through the same inverse CDFs (ipmc.sensitivity.study_problem).
+# the unit cube and mapped through the same inverse CDFs (ipmc.analysis.sensitivity.study_problem).
 #   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver, and
 #                                          surrogates when available) + Morris
 #   results/sensitivity/{species}_maps.nc  ST over the (voltage, speed) grid of `maps`
@@ -259,7 +259,7 @@ calibration:
   weights: {}                 # target -> weight over the defaults: 1 for wing_mass,
                               # tip_deflection, frequency, flapping_angle; 0 (reported, not
                               # fitted) for pitch_of_max_lift, max_lift, speed_of_max_lift,
-                              # thrust_at_max_lift, net_lift_pair (see ipmc.calibration)
+                              # thrust_at_max_lift, net_lift_pair (see ipmc.analysis.calibration)
   per_species_in_joint: []    # parameters with one value per species in the joint fit
   n_starts: 8                 # [1] Latin-hypercube starts (plus the defaults)
   seed: 0                     # [1] seed of the starts

@@ -2,11 +2,12 @@
 
 Physics core (pure numpy/scipy, SI units, angles in radians, frequencies in Hz):
 
-- :mod:`ipmc.geometry`  -- wing geometry (:class:`~ipmc.geometry.Wing`) and the seed's species
-- :mod:`ipmc.material`  -- IPMC material laws (:class:`~ipmc.material.IPMC`)
-- :mod:`ipmc.structure` -- assumed-modes electromechanical cantilever, frequency domain
-- :mod:`ipmc.aero`      -- DeLaurier (1993) modified strip theory
-- :mod:`ipmc.wing`      -- structure-to-aero coupling: cycle-mean lift, thrust, power
+- :mod:`ipmc.physics.geometry`  -- wing geometry (:class:`~ipmc.physics.geometry.Wing`) and the
+seed's species
+- :mod:`ipmc.physics.material`  -- IPMC material laws (:class:`~ipmc.physics.material.IPMC`)
+- :mod:`ipmc.physics.structure` -- assumed-modes electromechanical cantilever, frequency domain
+- :mod:`ipmc.physics.aero`      -- DeLaurier (1993) modified strip theory
+- :mod:`ipmc.physics.wing`      -- structure-to-aero coupling: cycle-mean lift, thrust, power
 
 The model and every choice it makes are documented in ``docs/model.md`` of the project.
 """

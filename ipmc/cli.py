@@ -20,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ipmc import __version__, units
-from ipmc.geometry import SPECIES
-from ipmc.material import IPMC
-from ipmc.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
+from ipmc import __version__
+from ipmc.physics import units
+from ipmc.physics.material import IPMC
+from ipmc.physics.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
+from ipmc.seed import SPECIES
 
 
 def _jsonable(value):
@@ -130,7 +131,7 @@ def cmd_peak(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
-# performance (ipmc.wing)
+# performance (ipmc.physics.wing)
 
 
 def _finite_or_none(value):
@@ -140,7 +141,7 @@ def _finite_or_none(value):
 
 
 def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
-    from ipmc.wing import METHODS
+    from ipmc.physics.wing import METHODS
 
     parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
     parser.add_argument("--voltage", type=float, default=1.0, help="voltage amplitude [V]")
@@ -164,7 +165,7 @@ def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
 
 def cmd_performance(args: argparse.Namespace) -> int:
     """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
-    from ipmc.wing import performance
+    from ipmc.physics.wing import performance
 
     result = performance(
         SPECIES[args.species],
@@ -216,11 +217,11 @@ def cmd_performance(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
-# reproduce (ipmc.reproduction)
+# reproduce (ipmc.analysis.reproduction)
 
 
 def _add_reproduce_arguments(parser: argparse.ArgumentParser) -> None:
-    from ipmc.wing import METHODS
+    from ipmc.physics.wing import METHODS
 
     parser.add_argument(
         "--method",
@@ -235,7 +236,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """The seed's three-species comparison: every seed number beside the project's."""
     from dataclasses import asdict
 
-    from ipmc.reproduction import NOTE_THRESHOLD, SweepSettings, format_table, reproduce
+    from ipmc.analysis.reproduction import NOTE_THRESHOLD, format_table, reproduce
+    from ipmc.seed import SweepSettings
 
     rows = reproduce(method=args.method)
     payload = {

@@ -22,8 +22,8 @@ import jinja2
 import xarray as xr
 import yaml
 
-from ipmc.io import git_commit, package_versions, write_bytes
 from ipmc.report import sections as S
+from ipmc.study.io import git_commit, package_versions, write_bytes
 
 CUBE_KINDS = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
 
@@ -229,9 +229,9 @@ def run_provenance(
     config: Mapping, configfiles: Iterable[str | os.PathLike] = (), *, command: str | None = None
 ) -> dict:
     """Provenance of a workflow run: the effective (merged) config rendered as YAML, the
-    sha256 of its canonical JSON (``ipmc.config.sha256_of``), the config files and the command
+    sha256 of its canonical JSON (``ipmc.study.config.sha256_of``), the config files and the command
     that reproduces the study (``snakemake -j2`` plus the run's ``--configfile`` options)."""
-    from ipmc.config import sha256_of
+    from ipmc.study.config import sha256_of
 
     files = [Path(f).as_posix() for f in configfiles]
     extra = [f for f in files if Path(f).as_posix() != "config/config.yaml"]

@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from ipmc.units import GRAM_FORCE
+from ipmc.physics.units import GRAM_FORCE
 
 DPI = 110
 """Resolution of the inline PNGs [dots per inch]: 6.4 in wide -> 704 px, sharp at 100 %."""

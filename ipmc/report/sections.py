@@ -751,12 +751,13 @@ VALIDATION = "validation_beam"
 def _model_modes(study: Study, species: Sequence[str], n: int = 3):
     """Mode shapes and natural frequencies from the model (no cube stores them).
 
-    ``ipmc.structure`` with the config's material (``model.material``) and the seed's
-    geometries (``ipmc.geometry.SPECIES``); returns (x/L, {species: (n, x)}, {species: (n,)}).
+    ``ipmc.physics.structure`` with the config's material (``model.material``) and the seed's
+    geometries (``ipmc.physics.geometry.SPECIES``); returns (x/L, {species: (n, x)}, {species:
+    (n,)}).
     """
-    from ipmc.geometry import SPECIES
-    from ipmc.material import IPMC
-    from ipmc.structure import cantilever_modes, natural_frequencies
+    from ipmc.physics.material import IPMC
+    from ipmc.physics.structure import cantilever_modes, natural_frequencies
+    from ipmc.seed import SPECIES
 
     material = (study.config.get("model") or {}).get("material") or {}
     mat = IPMC(**{k: float(v) for k, v in material.items()})
@@ -827,7 +828,7 @@ def _frequency_figures(study: Study, fr: xr.Dataset) -> list:
         else:
             span, shapes, freqs = _model_modes(study, species)
             caption += (
-                " (clamped-free modes and f_n of ipmc.structure with the config's "
+                " (clamped-free modes and f_n of ipmc.physics.structure with the config's "
                 "material: the cubes hold no mode shapes)"
             )
         if shapes:
@@ -865,14 +866,14 @@ def _frequency_figures(study: Study, fr: xr.Dataset) -> list:
             angles = {s: _line(fr, a, {sdim: allsp.index(s)}, "deg", free=fdim) for s in species}
             how = ""
         else:
-            from ipmc.geometry import SPECIES
+            from ipmc.seed import SPECIES
 
             angles = {
                 s: np.rad2deg(np.arctan(curves[s] * 1e-3 / SPECIES[F.species_key(s)].length))
                 for s in species
                 if F.species_key(s) in SPECIES
             }
-            how = " (atan(|W| / L_f) of the tip deflection above, L_f of ipmc.geometry)"
+            how = " (atan(|W| / L_f) of the tip deflection above, L_f of ipmc.physics.geometry)"
         marks = {
             s: (
                 SEED_VALUES["peak_frequency_hz"].get(F.species_key(s), np.nan),
@@ -1358,7 +1359,8 @@ def section_surrogate(study: Study) -> Section:
         name, target = label.split("/", 1) if "/" in label else (label, "")
         target = str(doc.get("target", target))
         name = str((doc.get("meta") or {}).get("species", name))
-        # ipmc.surrogate.save: the audit is nested under "audit"; a bare audit dict also works
+        # ipmc.analysis.surrogate.save: the audit is nested under "audit"; a bare audit dict also
+        # works
         nested = isinstance(doc.get("audit"), Mapping)
         audit = doc["audit"] if nested else doc
         base = ["audit"] if nested else []
@@ -1476,7 +1478,7 @@ def _same_level(key: str, level: str) -> bool:
 def section_calibration(study: Study) -> Section:
     """Best-fit parameters with errors, residual per target, the consistency verdict.
 
-    Reads ``ipmc.calibration.calibrate_seed``'s output: ``per_species.json`` =
+    Reads ``ipmc.analysis.calibration.calibrate_seed``'s output: ``per_species.json`` =
     ``{species: result}`` and ``joint.json`` = the joint result (with ``by_group`` and
     ``verdict``); a result has ``parameters[name] = {value, se, se_status, at_bound, ...}``
     and ``targets[name] = {reported, model, ratio, residual, ...}``.
@@ -1571,7 +1573,7 @@ def section_calibration(study: Study) -> Section:
         Table(
             "calibration-residuals",
             "Residual per target: the seed's reported value, the calibrated model's, their "
-            "ratio and the weighted residual (log or relative, see ipmc.calibration).",
+            "ratio and the weighted residual (log or relative, see ipmc.analysis.calibration).",
             ["fit", "species", "target", "reported", "model", "ratio", "residual"],
             rrow,
         )
@@ -1589,7 +1591,7 @@ def section_calibration(study: Study) -> Section:
 
 def _parameter_unit(name: str) -> str:
     try:
-        from ipmc.design import PARAMETERS
+        from ipmc.study.design import PARAMETERS
     except ImportError:
         return ""
     p = PARAMETERS.get(name)

@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from ipmc.io import TIMESTAMP_ATTRS
+from ipmc.study.io import TIMESTAMP_ATTRS
 
 pytestmark = pytest.mark.cluster
 

@@ -1,4 +1,5 @@
-"""Unit tests of ipmc.aero: parameters, bad input, broadcasting, the separated-flow branch."""
+"""Unit tests of ipmc.physics.aero: parameters, bad input, broadcasting, the separated-flow
+branch."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from ipmc.aero import AeroParams, SectionLoads, lift_deficiency, section_loads
+from ipmc.physics.aero import AeroParams, SectionLoads, lift_deficiency, section_loads
 
 RHO = 1.225
 

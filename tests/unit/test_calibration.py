@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.calibration on analytic models (known optimum, known diagnostics)."""
+"""Unit tests of ipmc.analysis.calibration on analytic models (known optimum, known diagnostics)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.calibration import (
+from ipmc.analysis.calibration import (
     Parameter,
     Target,
     calibrate,
@@ -18,7 +18,7 @@ from ipmc.calibration import (
     seed_targets,
     structure_model,
 )
-from ipmc.geometry import SPECIES
+from ipmc.seed import SPECIES
 
 TRUE = {"a": 2.0, "b": 0.7, "c": 1.3}
 PARAMS = [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0), Parameter("c", 0.0, 5.0, "linear")]
@@ -195,7 +195,7 @@ def test_bad_calls():
 
 
 def test_refined_peak_is_exact_for_a_parabola():
-    from ipmc.calibration import _refined_peak
+    from ipmc.analysis.calibration import _refined_peak
 
     x = np.linspace(0.0, 1.0, 11)
     y = np.stack([-((x - 0.37) ** 2) + 2.0, x])  # interior peak; increasing (edge)
@@ -207,8 +207,8 @@ def test_refined_peak_is_exact_for_a_parabola():
 
 
 def test_seed_targets_come_from_the_reproduction_table():
-    from ipmc.reproduction import SEED_VALUES
-    from ipmc.units import gram_force_to_newton
+    from ipmc.physics.units import gram_force_to_newton
+    from ipmc.seed import SEED_VALUES
 
     t = {x.name: x for x in seed_targets("aeshna_multicolor", {"frequency": 1.0})}
     seed = {(v.quantity, v.species): v.value for v in SEED_VALUES}
@@ -227,7 +227,7 @@ def test_seed_targets_come_from_the_reproduction_table():
 
 @pytest.fixture(scope="module")
 def reproduction_rows():
-    from ipmc.reproduction import reproduce
+    from ipmc.analysis.reproduction import reproduce
 
     return {(r["quantity"], r["species"]): r["project"] for r in reproduce()}
 
@@ -237,7 +237,7 @@ def test_seed_model_matches_the_reproduction(reproduction_rows, species):
     # same procedure, coarser sweeps + parabolic refinement: structure identical; peaks within
     # the reproduction's grid step (0.05 deg / 0.05 m/s) plus the parabola's error at the
     # stall kink (0.2 deg); forces at the same speed to 1e-3
-    from ipmc.units import newton_to_gram_force
+    from ipmc.physics.units import newton_to_gram_force
 
     out = {k: float(v[0]) for k, v in seed_model(species)({"density": np.array([2000.0])}).items()}
     rows = reproduction_rows
@@ -283,7 +283,7 @@ def test_structure_model_rejects_non_structural_inputs():
 
 def test_seed_calibration_layout():
     # a tiny budget: this checks the plumbing and the output layout, not the fit
-    from ipmc.calibration import DEFAULT_PARAMETERS, seed_calibration
+    from ipmc.analysis.calibration import DEFAULT_PARAMETERS, seed_calibration
 
     r = seed_calibration(["anax_parthenope_julius"], DEFAULT_PARAMETERS[:2], n_starts=1, max_nfev=3)
     per = r["per_species"]["anax_parthenope_julius"]
@@ -300,7 +300,7 @@ def test_seed_calibration_layout():
 
 
 def test_parameters_from_names():
-    from ipmc.calibration import parameters_from_names
+    from ipmc.analysis.calibration import parameters_from_names
 
     ps = parameters_from_names(
         ["youngs_modulus", "zero_lift_angle"], {"youngs_modulus": [2e8, 2e9]}
@@ -315,7 +315,7 @@ def test_parameters_from_names():
 
 
 def test_calibrated_reproduction_applies_the_fitted_material():
-    from ipmc.calibration import calibrated_reproduction
+    from ipmc.stages.calibration import calibrated_reproduction
 
     def fit(y):
         return {"parameters": {"youngs_modulus": {"value": y}, "clamp_length": {"value": 0.0}}}

@@ -8,10 +8,10 @@ import math
 import pytest
 
 from ipmc import cli
-from ipmc.geometry import SPECIES
-from ipmc.material import IPMC
-from ipmc.units import GRAM_FORCE
-from ipmc.wing import performance
+from ipmc.physics.material import IPMC
+from ipmc.physics.units import GRAM_FORCE
+from ipmc.physics.wing import performance
+from ipmc.seed import SPECIES
 
 KEYS = (
     "operating_frequency_hz",

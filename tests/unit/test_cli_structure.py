@@ -7,7 +7,7 @@ import json
 import pytest
 
 from ipmc import cli
-from ipmc.geometry import SPECIES
+from ipmc.seed import SPECIES
 
 
 def _run(capsys, *argv):

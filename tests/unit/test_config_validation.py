@@ -1,5 +1,6 @@
 """The config is checked strictly before any job: each bad config gets a message that names the
-key path, the value and what is allowed (ipmc.config + workflow/schemas/config.schema.yaml)."""
+key path, the value and what is allowed (ipmc.study.config +
+workflow/schemas/config.schema.yaml)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from ipmc.aero import AeroParams
-from ipmc.config import ConfigError, check_config, load_schema, sha256_of, study_spec
-from ipmc.material import IPMC
+from ipmc.physics.aero import AeroParams
+from ipmc.physics.material import IPMC
+from ipmc.study.config import ConfigError, check_config, load_schema, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"

@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.cube: chunk evaluation, failure masking, cube assembly, sweeps."""
+"""Unit tests of ipmc.study.cube: chunk evaluation, failure masking, cube assembly, sweeps."""
 
 from __future__ import annotations
 
@@ -11,12 +11,12 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc import cube, design
-from ipmc.aero import AeroParams
-from ipmc.config import check_config, sha256_of, study_spec
-from ipmc.geometry import SPECIES
-from ipmc.material import IPMC
-from ipmc.wing import performance
+from ipmc.physics.aero import AeroParams
+from ipmc.physics.material import IPMC
+from ipmc.physics.wing import performance
+from ipmc.seed import SPECIES
+from ipmc.study import cube, design
+from ipmc.study.config import check_config, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
@@ -134,7 +134,7 @@ def test_points_the_physics_raises_on_are_isolated_and_masked(monkeypatch, caplo
 
     monkeypatch.setattr(cube, "performance", fragile)
     spec = _spec("operating_grid", chunk_size=1000)
-    with caplog.at_level("WARNING", logger="ipmc.cube"):
+    with caplog.at_level("WARNING", logger="ipmc.study.cube"):
         shard = cube.evaluate_chunk(spec, 0)
     speed = design.chunk_points(design.build_design(spec), 0, 72)["speed"]
     np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(speed > 5.5, 3, 0))

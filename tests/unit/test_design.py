@@ -1,4 +1,5 @@
-"""Unit tests of ipmc.design: axes, unit-hypercube designs, marginals, study designs, chunks."""
+"""Unit tests of ipmc.study.design: axes, unit-hypercube designs, marginals, study designs,
+chunks."""
 
 from __future__ import annotations
 
@@ -13,9 +14,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ipmc import design
-from ipmc.config import check_config, study_spec
-from ipmc.geometry import SPECIES
+from ipmc.seed import SPECIES
+from ipmc.study import design
+from ipmc.study.config import check_config, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"

@@ -1,4 +1,4 @@
-"""ipmc.geometry: the Wing dataclass and the seed's species table."""
+"""ipmc.physics.geometry: the Wing dataclass and the seed's species table."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ipmc.geometry import SPECIES, Wing
+from ipmc.physics.geometry import Wing
+from ipmc.seed import SPECIES
 
 
 def test_wing_stores_si_fields_and_derived_lengths():

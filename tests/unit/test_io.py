@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.io: atomic writes, lazy shard merge, provenance."""
+"""Unit tests of ipmc.study.io: atomic writes, lazy shard merge, provenance."""
 
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc import cube, design, io
-from ipmc.config import check_config, sha256_of, study_spec
+from ipmc.stages.cubes import merge_shards
+from ipmc.study import cube, design, io
+from ipmc.study.config import check_config, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
@@ -69,7 +70,7 @@ def test_merge_is_lazy_ordered_and_equals_the_in_memory_cube(tmp_path):
     np.testing.assert_array_equal(shards["point"], np.arange(72))  # sorted by point_start
     shards.close()
 
-    out = io.merge_shards(list(reversed(paths)), spec, tmp_path / "cube.nc", command="pytest")
+    out = merge_shards(list(reversed(paths)), spec, tmp_path / "cube.nc", command="pytest")
     merged = io.open_cube(out)
     assert isinstance(merged["lift"].data, dask.array.Array)
     memory = xr.concat(
@@ -94,7 +95,7 @@ def test_merge_refuses_missing_or_foreign_shards(tmp_path):
 
 def test_cube_round_trips_flags_strings_and_attrs(tmp_path):
     spec = _spec("material_sweeps")
-    out = io.merge_shards(_write_shards(spec, tmp_path), spec, tmp_path / "ms.nc")
+    out = merge_shards(_write_shards(spec, tmp_path), spec, tmp_path / "ms.nc")
     with xr.open_dataset(out) as ds:
         assert ds["valid"].dtype == bool
         assert ds["sweep"].values[0] == "youngs_modulus"

@@ -1,4 +1,4 @@
-"""ipmc.material: the IPMC dataclass and its material laws (model.md sec. 1)."""
+"""ipmc.physics.material: the IPMC dataclass and its material laws (model.md sec. 1)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ipmc.material import IPMC, seed_strain_dc
+from ipmc.physics.material import IPMC, seed_strain_dc
 
 
 def test_defaults_are_model_md_values():

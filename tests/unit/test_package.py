@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import ipmc
-from ipmc import _checks, units
+from ipmc.physics import checks as _checks
+from ipmc.physics import units
 
 
 def test_version_is_a_string():

@@ -1,4 +1,4 @@
-"""The report's sections, built from small synthetic study files (ipmc.report.synthetic).
+"""The report's sections, built from small synthetic study files (tests.fixtures.synthetic_study).
 
 Also the "one source of truth" check: table cells carry ``data-source``/``data-value``; a sample
 of them is re-read here from the files, independently of ipmc.report, and compared with both
@@ -19,8 +19,8 @@ import xarray as xr
 
 from ipmc.report import figures as F
 from ipmc.report import sections as S
-from ipmc.report import synthetic
 from ipmc.report.build import build_report, load_study
+from tests.fixtures import synthetic_study as synthetic
 
 # Independent conversion table (file units -> display units), written out here on purpose
 # rather than imported from ipmc.report.figures: 1 gf = 9.80665e-3 N (CGPM 1901).

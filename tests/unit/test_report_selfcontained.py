@@ -14,8 +14,8 @@ import matplotlib.pyplot as plt
 import pytest
 
 from ipmc.report import figures as F
-from ipmc.report import synthetic
 from ipmc.report.build import build_report
+from tests.fixtures import synthetic_study as synthetic
 
 URL_ATTRS = {"src", "href", "srcset", "action", "poster", "data", "formaction", "background"}
 ALLOWED = ("data:", "#")

@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.sensitivity on analytic models (closed-form indices)."""
+"""Unit tests of ipmc.analysis.sensitivity on analytic models (closed-form indices)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ import pytest
 import xarray as xr
 from scipy import stats
 
-from ipmc.geometry import SPECIES
-from ipmc.sensitivity import (
+from ipmc.analysis.sensitivity import (
     compare,
     evaluate,
     make_problem,
@@ -16,6 +15,7 @@ from ipmc.sensitivity import (
     sensitivity_map,
     sobol_indices,
 )
+from ipmc.seed import SPECIES
 
 COEF = {"a": 1.0, "b": 2.0, "c": 0.0}
 PROBLEM = make_problem({"a": (0.0, 1.0), "b": (0.0, 1.0), "c": (0.0, 1.0)})
@@ -223,9 +223,9 @@ def test_evaluate_broadcasts_scalar_outputs():
 
 
 def test_performance_model_matches_a_direct_call():
-    from ipmc.material import IPMC
-    from ipmc.sensitivity import performance_model
-    from ipmc.wing import performance
+    from ipmc.analysis.sensitivity import performance_model
+    from ipmc.physics.material import IPMC
+    from ipmc.physics.wing import performance
 
     wing = SPECIES["anax_parthenope_julius"]
     y = np.array([3e8, 6e8])
@@ -245,8 +245,8 @@ def test_performance_model_matches_a_direct_call():
 
 
 def test_surrogate_model_is_a_model_callable():
-    from ipmc import surrogate
-    from ipmc.sensitivity import surrogate_model
+    from ipmc.analysis import surrogate
+    from ipmc.analysis.sensitivity import surrogate_model
 
     rng = np.random.default_rng(0)
     x = {"a": rng.random(30), "b": rng.random(30)}
@@ -264,10 +264,10 @@ def test_surrogate_model_is_a_model_callable():
 @pytest.mark.parametrize("method", ["section75", "strip"])
 def test_aero_parameters_per_sample_match_scalar_calls(method):
     # partly separated flow (12 deg pitch, 5 V, 3 m/s): eta_s, Cdcf and alpha0 all matter
-    from ipmc.aero import AeroParams
-    from ipmc.material import IPMC
-    from ipmc.sensitivity import performance_model
-    from ipmc.wing import performance
+    from ipmc.analysis.sensitivity import performance_model
+    from ipmc.physics.aero import AeroParams
+    from ipmc.physics.material import IPMC
+    from ipmc.physics.wing import performance
 
     rng = np.random.default_rng(0)
     eta, cd = rng.uniform(0.3, 1.0, 3), rng.uniform(0.5, 3.0, 3)
@@ -353,8 +353,8 @@ SETTINGS = {
 
 
 def test_study_problem_uses_the_design_marginals():
-    from ipmc.design import marginal
-    from ipmc.sensitivity import study_problem
+    from ipmc.stages.sensitivity import study_problem
+    from ipmc.study.design import marginal
 
     problem, transform = study_problem(SPEC, "sympetrum_frequens")
     assert problem["names"] == list(SPEC["parameters"])
@@ -369,7 +369,7 @@ def test_study_problem_uses_the_design_marginals():
 
 
 def test_sobol_and_map_studies_layout():
-    from ipmc.sensitivity import map_study, sobol_study
+    from ipmc.stages.sensitivity import map_study, sobol_study
 
     ds = sobol_study(SPEC, "sympetrum_frequens", SETTINGS)
     assert ds["ST"].dims == ("target", "input")
@@ -383,8 +383,9 @@ def test_sobol_and_map_studies_layout():
 
 
 def test_sobol_study_with_a_surrogate():
-    from ipmc import surrogate
-    from ipmc.sensitivity import performance_model, sobol_study, study_problem
+    from ipmc.analysis import surrogate
+    from ipmc.analysis.sensitivity import performance_model
+    from ipmc.stages.sensitivity import sobol_study, study_problem
 
     _, transform = study_problem(SPEC, "sympetrum_frequens")
     u = np.random.default_rng(3).random((24, 3)) * 0.8 + 0.1  # inner quantiles only

@@ -1,4 +1,5 @@
-"""ipmc.structure: closed-form coupled solution, broadcasting, shapes, bad input, properties."""
+"""ipmc.physics.structure: closed-form coupled solution, broadcasting, shapes, bad input,
+properties."""
 
 from __future__ import annotations
 
@@ -7,10 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ipmc import structure
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.structure import (
+from ipmc.physics import structure
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.structure import (
     blocked_force,
     cantilever_modes,
     capacitance,
@@ -19,6 +20,7 @@ from ipmc.structure import (
     operating_point,
     wing_mass,
 )
+from ipmc.seed import SPECIES
 
 WING = SPECIES["anax_parthenope_julius"]
 STRONG = IPMC(strain_scale=1e-4, permittivity=0.1)  # 3 d^2 c11 / eps ~ 17 % at DC
@@ -186,9 +188,9 @@ def test_bad_voltage_is_rejected(bad, no_computation):
 
 
 def test_wrong_model_types_are_rejected():
-    with pytest.raises(TypeError, match=r"wing must be an ipmc\.geometry\.Wing"):
+    with pytest.raises(TypeError, match=r"wing must be an ipmc\.physics\.geometry\.Wing"):
         frequency_response(IPMC(), IPMC(), 1.0)
-    with pytest.raises(TypeError, match=r"material must be an ipmc\.material\.IPMC"):
+    with pytest.raises(TypeError, match=r"material must be an ipmc\.physics\.material\.IPMC"):
         wing_mass(WING, WING)
 
 

@@ -1,4 +1,5 @@
-"""Unit tests of :mod:`ipmc.surrogate`: small training sets, few optimiser restarts, fixed seeds."""
+"""Unit tests of :mod:`ipmc.analysis.surrogate`: small training sets, few optimiser restarts,
+fixed seeds."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from scipy.stats import qmc
 from sklearn.gaussian_process import GaussianProcessRegressor
 from threadpoolctl import threadpool_limits
 
-from ipmc import surrogate as sur
+from ipmc.analysis import surrogate as sur
 
 NAMES = ("a", "b", "c")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0), "c": (10.0, 20.0)}

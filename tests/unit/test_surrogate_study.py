@@ -1,4 +1,4 @@
-"""Unit tests of the study layer of ipmc.surrogate: training_data and fit_target."""
+"""Unit tests of the study layer of ipmc.analysis.surrogate: training_data and fit_target."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
-from ipmc import cube, design, surrogate
-from ipmc.config import check_config, study_spec
+from ipmc.stages import surrogate
+from ipmc.study import cube, design
+from ipmc.study.config import check_config, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(

@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.uncertainty (hand-computed statistics, laziness, validation)."""
+"""Unit tests of ipmc.analysis.uncertainty (hand-computed statistics, laziness, validation)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from ipmc.uncertainty import (
+from ipmc.analysis.uncertainty import (
     analyze_monte_carlo,
     convergence,
     default_checkpoints,

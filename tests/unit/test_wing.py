@@ -1,7 +1,7 @@
-"""Unit tests of ipmc.wing.performance: coupling, broadcasting, chunking, bad input.
+"""Unit tests of ipmc.physics.wing.performance: coupling, broadcasting, chunking, bad input.
 
 The fast (harmonic, no-torsion) path of ``performance`` is checked against the general
-:func:`ipmc.aero.section_loads` driven by kinematics written out here from model.md sec. 3.
+:func:`ipmc.physics.aero.section_loads` driven by kinematics written out here from model.md sec. 3.
 """
 
 from __future__ import annotations
@@ -12,13 +12,14 @@ import math
 import numpy as np
 import pytest
 
-import ipmc.wing as wing_module
-from ipmc import structure
-from ipmc.aero import AeroParams, section_loads
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.units import STANDARD_GRAVITY
-from ipmc.wing import Performance, performance
+import ipmc.physics.wing as wing_module
+from ipmc.physics import structure
+from ipmc.physics.aero import AeroParams, section_loads
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.units import STANDARD_GRAVITY
+from ipmc.physics.wing import Performance, performance
+from ipmc.seed import SPECIES
 
 AESHNA = SPECIES["aeshna_multicolor"]
 SYMPETRUM = SPECIES["sympetrum_frequens"]
@@ -212,7 +213,7 @@ def test_efficiency_mass_and_net_lift():
         (dict(n_phase=180.0), r"n_phase must be an integer >= 16, got 180\.0"),
         (dict(n_strips=0), r"n_strips must be an integer >= 1, got 0"),
         (dict(method="rigid"), r"method must be one of \['section75', 'strip'\], got 'rigid'"),
-        (dict(aero="default"), r"aero must be an ipmc.aero.AeroParams"),
+        (dict(aero="default"), r"aero must be an ipmc.physics.aero.AeroParams"),
         (dict(speed=np.ones(3), pitch=np.ones(4)), r"must broadcast together"),
     ],
 )
@@ -272,7 +273,7 @@ def test_aero_sample_equals_the_loop_of_scalar_calls(method, friction):
     # One call with arrays of 7 aero parameters and a material sample against 7 calls with
     # scalar AeroParams. Bit-identical: the reference calls keep the same material array (so
     # the structure and the chunk, 7 points, are the same; the vectorised operating point
-    # itself differs from a one-point call at ~1e-9, a matter of ipmc.structure), and the
+    # itself differs from a one-point call at ~1e-9, a matter of ipmc.physics.structure), and the
     # parameters enter the kernel only element-wise with the same operations in the same
     # order whether they are floats or per-point columns.
     sample = dict(AERO_SAMPLE)

@@ -1,4 +1,5 @@
-"""Discretisation convergence of ipmc.wing.performance (model.md sec. 2, "show convergence").
+"""Discretisation convergence of ipmc.physics.wing.performance (model.md sec. 2, "show
+convergence").
 
 Phases. In attached flow every signal of the no-torsion wing is a smooth periodic function of
 the phase, and the mean over N equally spaced phases (end point excluded) of such a function
@@ -7,7 +8,7 @@ phases agree to rounding. Where the dynamic-stall switch cuts in during the cycl
 and the phase mean converges only like 1/N, erratically (measured for Anax, 6.5 deg, 3 m/s, 3 V,
 against 11520 phases: lift error 3.3e-3, 4.8e-3, 7.4e-4, 1.3e-3, 2.6e-4 at 180 ... 2880 phases).
 
-Strips. The strips sit at the Gauss-Legendre nodes of the free length (ipmc.wing docstring),
+Strips. The strips sit at the Gauss-Legendre nodes of the free length (ipmc.physics.wing docstring),
 so the span integral of the smooth elastic loads converges exponentially: measured for Anax at
 6.5 deg, 3 m/s, 1 V, lift, thrust and power at 10, 20, 40 and 160 strips agree to ~1e-14 (a
 midpoint rule, the earlier choice, left the power 1.2e-3 off at 20 strips and converged as
@@ -23,9 +24,10 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.wing import performance
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.wing import performance
+from ipmc.seed import SPECIES
 
 NAMES = ("aeshna_multicolor", "anax_parthenope_julius", "sympetrum_frequens")
 MATERIAL = IPMC()

@@ -1,7 +1,8 @@
 """Calibration recovers known parameters from targets the model itself produced.
 
 Two models, as the issue asks: a fully analytic toy (power laws, exact optimum known), and the
-structure (:func:`ipmc.structure.operating_point`: first-mode peak frequency and tip deflection
+structure (:func:`ipmc.physics.structure.operating_point`: first-mode peak frequency and tip
+deflection
 at 1 V) of two seed species fitted jointly for Young's modulus and the strain scale. Targets are
 the model's own outputs at known "true" parameters, so the truth is an exact zero-residual
 optimum; tolerance 1e-3 relative (the issue's), far above the optimizer's tolerance (1e-10 on
@@ -22,7 +23,7 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.calibration import (
+from ipmc.analysis.calibration import (
     Parameter,
     Target,
     calibrate,
@@ -30,7 +31,7 @@ from ipmc.calibration import (
     consistency_verdict,
     structure_model,
 )
-from ipmc.geometry import SPECIES
+from ipmc.seed import SPECIES
 
 TRUE = {"youngs_modulus": 7.3e8, "strain_scale": 1.7e-5}
 PARAMS = [

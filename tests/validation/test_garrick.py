@@ -12,8 +12,8 @@ Tolerance 1e-4 relative (the issue's): DeLaurier's dynamic pressure uses ``V = U
 alpha'^2)`` where linear theory has ``U``; with ``k h0 / b = 1e-3`` that is a relative change of
 order 1e-6, and the 64-phase mean of a trigonometric polynomial of degree < 64 is exact.
 For the exact case the reference ``F, G`` come from scipy's Hankel functions written out here;
-for Scherer's form they come from :func:`ipmc.aero.lift_deficiency`, which is legitimate only for
-the claim "the thrust is Garrick's with the same F, G" (the F, G themselves are checked in
+for Scherer's form they come from :func:`ipmc.physics.aero.lift_deficiency`, which is legitimate
+only for the claim "the thrust is Garrick's with the same F, G" (the F, G themselves are checked in
 test_theodorsen.py).
 """
 
@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from scipy.special import hankel2
 
-from ipmc.aero import AeroParams, lift_deficiency, section_loads
+from ipmc.physics.aero import AeroParams, lift_deficiency, section_loads
 
 RHO = 1.225
 SPEED = 4.0

@@ -1,4 +1,4 @@
-"""SALib route of :func:`ipmc.sensitivity.sobol_indices` on the Ishigami function.
+"""SALib route of :func:`ipmc.analysis.sensitivity.sobol_indices` on the Ishigami function.
 
 Source: Ishigami, T. and Homma, T. (1990), "An importance quantification technique in
 uncertainty analysis for computer models", Proc. ISUMA '90, 398-403;
@@ -20,7 +20,7 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.sensitivity import make_problem, sobol_indices
+from ipmc.analysis.sensitivity import make_problem, sobol_indices
 
 A, B = 7.0, 0.1
 

@@ -15,7 +15,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from ipmc.structure import cantilever_modes
+from ipmc.physics.structure import cantilever_modes
 
 # model.md sec. 1 (7 significant digits as published)
 PUBLISHED_LAMBDA = [1.875104, 4.694091, 7.854757, 10.995541, 14.137168]

@@ -21,7 +21,7 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.aero import AeroParams, section_loads
+from ipmc.physics.aero import AeroParams, section_loads
 
 RHO = 1.225
 SPEED = 3.0

@@ -1,7 +1,7 @@
-"""The seed's three-species comparison (ipmc.reproduction) and the project's pinned values.
+"""The seed's three-species comparison (ipmc.analysis.reproduction) and the project's pinned values.
 
 Sources: the seed's reported numbers, model.md section 5 (transcribed again here, by hand,
-independently of ``ipmc.reproduction.SEED_VALUES``); the project's own values are pinned in
+independently of ``ipmc.analysis.reproduction.SEED_VALUES``); the project's own values are pinned in
 ``data/reproduction_pinned.json``, computed once with the command stored in that file and
 reviewed (the full table is in the file).
 
@@ -25,7 +25,8 @@ from pathlib import Path
 import pytest
 
 from ipmc import __version__
-from ipmc.reproduction import NOTE_THRESHOLD, SEED_VALUES, reproduce
+from ipmc.analysis.reproduction import NOTE_THRESHOLD, reproduce
+from ipmc.seed import SEED_VALUES
 
 PIN = Path(__file__).parent / "data" / "reproduction_pinned.json"
 COMMAND = ".venv/bin/python tests/validation/test_reproduction.py --regenerate"
@@ -134,7 +135,7 @@ def _regenerate():
     payload = {
         "command": COMMAND,
         "ipmc_version": __version__,
-        "what": "project values of ipmc.reproduction.reproduce() with the project defaults",
+        "what": "project values of ipmc.analysis.reproduction.reproduce() with the defaults",
         "tolerance": "1e-6 relative (detects unintended changes; regenerate on purpose)",
         "project_values": {_key(r): r["project"] for r in table},
         "table": table,

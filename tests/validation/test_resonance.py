@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from ipmc.geometry import SPECIES
-from ipmc.material import IPMC
-from ipmc.structure import (
+from ipmc.physics.material import IPMC
+from ipmc.physics.structure import (
     frequency_response,
     natural_frequencies,
     operating_point,
     wing_mass,
 )
+from ipmc.seed import SPECIES
 
 # lambda_n of the clamped-free beam (published, model.md sec. 1)
 LAMBDA = np.array([1.875104, 4.694091, 7.854757, 10.995541, 14.137168])

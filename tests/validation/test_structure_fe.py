@@ -20,9 +20,10 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_banded
 
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.structure import frequency_response
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.structure import frequency_response
+from ipmc.seed import SPECIES
 
 FREQUENCIES = np.linspace(0.5, 40.0, 80)  # Hz, the band of the issue
 BAND = 3  # half bandwidth of the Hermite beam with (w, w') per node, and of the border

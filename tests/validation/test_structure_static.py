@@ -14,9 +14,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.structure import blocked_force, frequency_response
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.structure import blocked_force, frequency_response
+from ipmc.seed import SPECIES
 
 LOW = 1e-7  # Hz: Omega^2 ~ (f/f_1)^2 lambda_1^4 ~ 1e-15, so the dynamics are gone
 

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from scipy.special import hankel2
 
-from ipmc.aero import AeroParams, lift_deficiency, section_loads
+from ipmc.physics.aero import AeroParams, lift_deficiency, section_loads
 
 # (k, F, G), 4 decimals, Theodorsen / Bisplinghoff-Ashley-Halfman Table 5-1.
 TABLE = [
@@ -39,7 +39,7 @@ TABLE = [
 
 
 def theodorsen_reference(k):
-    """The exact C(k) written out independently of ipmc.aero (scipy Hankel functions)."""
+    """The exact C(k) written out independently of ipmc.physics.aero (scipy Hankel functions)."""
     h1 = hankel2(1, k)
     h0 = hankel2(0, k)
     return h1 / (h1 + 1j * h0)

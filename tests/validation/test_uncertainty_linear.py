@@ -20,7 +20,7 @@ import pytest
 import xarray as xr
 from scipy import stats
 
-from ipmc.uncertainty import analyze_monte_carlo
+from ipmc.analysis.uncertainty import analyze_monte_carlo
 
 N = 20_000
 C0 = 0.3

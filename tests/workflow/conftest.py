@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import pytest
 import xarray as xr
 
-from ipmc.io import TIMESTAMP_ATTRS
+from ipmc.study.io import TIMESTAMP_ATTRS
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

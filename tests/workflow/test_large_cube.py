@@ -1,14 +1,16 @@
 """A Monte-Carlo cube several times larger than the memory of the process is merged and reduced.
 
-The merge rule's library call (:func:`ipmc.io.merge_shards`) and the uncertainty rule's reader
-and reduction (:func:`ipmc.io.open_cube`, :func:`ipmc.uncertainty.summarize`: mean, std and
+The merge rule's library call (:func:`ipmc.stages.cubes.merge_shards`) and the uncertainty rule's
+reader
+and reduction (:func:`ipmc.study.io.open_cube`, :func:`ipmc.analysis.uncertainty.summarize`: mean,
+std and
 quantiles over ``sample``) run in a subprocess whose address space is capped with
 ``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes, several times below the cube's size
 in memory. They succeed only because every step is lazy (dask chunks, netCDF read
 and written chunk by chunk); the control test shows that the eager path (load the cube) dies
 under the same cap, so the cap really binds.
 
-The shards are synthetic, in the exact format of ``ipmc.cube.evaluate_chunk`` (same variables,
+The shards are synthetic, in the exact format of ``ipmc.study.cube.evaluate_chunk`` (same variables,
 attrs and ``config_sha256``), for a real Monte-Carlo study specification built from
 config/test.yaml: solving 33 million points would take hours, and the merge and the reduction
 do not care where the numbers come from. Their values are chosen so that (i) every statistic
@@ -33,10 +35,10 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc.config import check_config, sha256_of, study_spec
-from ipmc.cube import PERFORMANCE_OUTPUTS, _reason_attrs
-from ipmc.design import chunk_bounds, n_chunks, n_points
-from ipmc.io import write_netcdf
+from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.cube import PERFORMANCE_OUTPUTS, _reason_attrs
+from ipmc.study.design import chunk_bounds, n_chunks, n_points
+from ipmc.study.io import write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -68,8 +70,9 @@ CHILD = textwrap.dedent(
 
     import xarray as xr
 
-    from ipmc.io import merge_shards, open_cube, write_netcdf
-    from ipmc.uncertainty import summarize
+    from ipmc.stages.cubes import merge_shards
+    from ipmc.study.io import open_cube, write_netcdf
+    from ipmc.analysis.uncertainty import summarize
 
     spec = json.loads((work / "spec.json").read_text())
     shards = sorted(str(p) for p in (work / "shards").glob("*.nc"))
@@ -129,10 +132,10 @@ def _values(points: np.ndarray, k: int) -> np.ndarray:
 
 
 def _write_shards(spec: dict, folder: Path) -> None:
-    """The study's shards, in the format of ipmc.cube.evaluate_chunk.
+    """The study's shards, in the format of ipmc.study.cube.evaluate_chunk.
 
     CHUNK_SIZE is a multiple of LEVELS * N_OPS, so every shard holds the same values: shard 0 is
-    written with ipmc.io.write_netcdf, the others are copies of it with their own ``point``
+    written with ipmc.study.io.write_netcdf, the others are copies of it with their own ``point``
     coordinate and attrs (a few seconds instead of a minute of compression).
     """
     assert CHUNK_SIZE % (LEVELS * N_OPS) == 0

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from ipmc.config import check_config, study_spec
-from ipmc.design import n_chunks
+from ipmc.study.config import check_config, study_spec
+from ipmc.study.design import n_chunks
 
 pytestmark = pytest.mark.slow
 

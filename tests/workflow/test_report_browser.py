@@ -1,6 +1,7 @@
 """The HTML report opened in a real headless browser (Debian's chromium via playwright).
 
-Two reports are checked: the synthetic one (ipmc.report.synthetic, seconds) and the report of
+Two reports are checked: the synthetic one (tests.fixtures.synthetic_study, seconds) and the
+report of
 the tiny study (``config/test.yaml``, run by Snakemake in a temporary copy of the workflow).
 For each: no console error, every image decoded (naturalWidth > 0), all seven section
 headings, no request to any network address (only ``file:`` and ``data:``), and a full-page
@@ -26,8 +27,8 @@ import pytest
 import xarray as xr
 
 from ipmc.report import sections as S
-from ipmc.report import synthetic
 from ipmc.report.build import build_report
+from tests.fixtures import synthetic_study as synthetic
 
 CHROMIUM = Path(os.environ.get("IPMC_CHROMIUM", "/usr/bin/chromium"))
 LAUNCH_ARGS = [

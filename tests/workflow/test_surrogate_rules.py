@@ -10,8 +10,8 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc import surrogate
-from ipmc.config import check_config
+from ipmc.analysis import surrogate
+from ipmc.study.config import check_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

@@ -10,11 +10,11 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc.config import check_config, sha256_of, study_spec
-from ipmc.design import n_chunks
-from ipmc.geometry import SPECIES
-from ipmc.material import IPMC
-from ipmc.wing import performance
+from ipmc.physics.material import IPMC
+from ipmc.physics.wing import performance
+from ipmc.seed import SPECIES
+from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.design import n_chunks
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

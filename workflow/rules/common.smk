@@ -4,8 +4,8 @@ import os
 import shlex
 import sys
 
-from ipmc.config import enabled_studies, name_regex, study_names, study_spec
-from ipmc.design import n_chunks
+from ipmc.study.config import enabled_studies, name_regex, study_names, study_spec
+from ipmc.study.design import n_chunks
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
 # the environment (not `params:`, which would make -j1 and -j2 runs rerun each other's jobs).
@@ -16,7 +16,7 @@ CUBE = "results/cubes/{study}.nc"
 
 
 def spec(study):
-    """The study's specification (ipmc.config.study_spec): the jobs' one parameter."""
+    """The study's specification (ipmc.study.config.study_spec): the jobs' one parameter."""
     return study_spec(config, study)
 
 

@@ -1,7 +1,7 @@
 # Stage `reproduction`: the seed's three-species comparison (model.md sec. 5) with the
 # config's nominal model: every seed number beside the project's, the ratio and a note.
 #
-#     results/reproduction/seed_comparison.json    rows of ipmc.reproduction.reproduce
+#     results/reproduction/seed_comparison.json    rows of ipmc.analysis.reproduction.reproduce
 #     results/logs/reproduction/reproduction.log
 
 

@@ -2,11 +2,11 @@
 # (solver; surrogates too when the surrogate stage provides them), Morris screening and
 # total-index maps over a voltage x speed grid. Config sections `sensitivity`, `uncertainty`.
 #
-#     results/uncertainty/{species}.nc          ipmc.uncertainty.analyze_monte_carlo of the
+#     results/uncertainty/{species}.nc          ipmc.analysis.uncertainty.analyze_monte_carlo of the
 #                                               `uncertainty.study` cube, one species
-#     results/sensitivity/{species}.nc          ipmc.sensitivity.sobol_study: S1/ST with
+#     results/sensitivity/{species}.nc          ipmc.analysis.sensitivity.sobol_study: S1/ST with
 #                                               bootstrap intervals, Morris, solver vs surrogate
-#     results/sensitivity/{species}_maps.nc     ipmc.sensitivity.map_study: ST over (voltage, speed)
+#     results/sensitivity/{species}_maps.nc     ipmc.analysis.sensitivity.map_study: ST over (voltage, speed)
 #     results/logs/{rule}/{species}.log
 
 
@@ -29,7 +29,7 @@ sensitivity_maps_targets = lambda: expand(
     SENSITIVITY_MAPS, species=sensitivity_species()
 )
 # Surrogates of a species, when the surrogate stage defines `surrogate_files(species)`
-# (netCDF files of ipmc.surrogate.save, one per target) and `sensitivity.surrogate` is true.
+# (netCDF files of ipmc.analysis.surrogate.save, one per target) and `sensitivity.surrogate` is true.
 sensitivity_surrogates = lambda wildcards: (
     globals()["surrogate_files"](wildcards.species)
     if config["sensitivity"]["surrogate"] and "surrogate_files" in globals()

@@ -68,7 +68,7 @@ $defs:
   material:
     type: object
     additionalProperties: false
-    description: nominal IPMC material (ipmc.material.IPMC)
+    description: nominal IPMC material (ipmc.physics.material.IPMC)
     properties:
       density:
         type: number
@@ -104,7 +104,7 @@ $defs:
   aero:
     type: object
     additionalProperties: false
-    description: nominal aerodynamic parameters (ipmc.aero.AeroParams), angles in degrees
+    description: nominal aerodynamic parameters (ipmc.physics.aero.AeroParams), angles in degrees
     properties:
       air_density:
         type: number
@@ -315,8 +315,8 @@ $defs:
     uniqueItems: true
     items:
       enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
-      description: a wing of ipmc.geometry.SPECIES
-    description: wings to study (ipmc.geometry.SPECIES), no repeats
+      description: a wing of ipmc.physics.geometry.SPECIES
+    description: wings to study (ipmc.physics.geometry.SPECIES), no repeats
 
   method_list:
     type: array
@@ -360,7 +360,7 @@ $defs:
       - crossflow_drag
       - air_density
       - kinematic_viscosity
-    description: a model input that studies may vary (ipmc.design.PARAMETERS)
+    description: a model input that studies may vary (ipmc.study.design.PARAMETERS)
 
   frequency_response:
     type: object
@@ -433,7 +433,7 @@ $defs:
         description: flight speed per species [m/s], each in (0, 100]; every studied species needs one
         propertyNames:
           enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
-          description: a wing of ipmc.geometry.SPECIES
+          description: a wing of ipmc.physics.geometry.SPECIES
         additionalProperties:
           type: number
           exclusiveMinimum: 0
@@ -564,7 +564,7 @@ $defs:
 
   performance_output:
     enum: [frequency, flapping_angle, tip_deflection, lift, thrust, power, efficiency, wing_mass, net_lift_pair, attached_fraction]
-    description: an output of ipmc.wing.performance (a cube variable of the performance studies)
+    description: an output of ipmc.physics.wing.performance (a cube variable of the performance studies)
 
   sensitivity:
     type: object
@@ -704,7 +704,7 @@ $defs:
         uniqueItems: true
         items: {enum: [youngs_modulus, loss_factor, strain_scale, clamp_length, suction_efficiency, zero_lift_angle]}
         default: [youngs_modulus, loss_factor, strain_scale, clamp_length]
-        description: fitted parameters (ipmc.calibration.DEFAULT_PARAMETERS, OPTIONAL_PARAMETERS)
+        description: fitted parameters (ipmc.analysis.calibration.DEFAULT_PARAMETERS, OPTIONAL_PARAMETERS)
       bounds:
         type: object
         description: bound overrides, name -> [lower, upper] [SI; deg for zero_lift_angle]; only fitted parameters
@@ -762,7 +762,7 @@ $defs:
           - type: "null"
           - $ref: "#/$defs/species_list"
         default: null
-        description: wings to model (ipmc.geometry.SPECIES); null - the study's species
+        description: wings to model (ipmc.physics.geometry.SPECIES); null - the study's species
       method:
         enum: [section75, strip]
         default: section75
@@ -822,7 +822,7 @@ $defs:
       design:
         type: object
         additionalProperties: false
-        description: the space-filling designs (scipy.stats.qmc via ipmc.design.unit_design); training seed, test seed + 1, candidates seed + 2
+        description: the space-filling designs (scipy.stats.qmc via ipmc.study.design.unit_design); training seed, test seed + 1, candidates seed + 2
         properties:
           kind:
             enum: [lhs, sobol, random]
@@ -844,7 +844,7 @@ $defs:
       gp:
         type: object
         additionalProperties: false
-        description: the Gaussian process (ipmc.surrogate.fit)
+        description: the Gaussian process (ipmc.analysis.surrogate.fit)
         properties:
           nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
           n_restarts: {type: integer, minimum: 0, maximum: 50, default: 3, description: "random restarts of the hyperparameter optimiser [1], besides the initial guess (and per refit)"}

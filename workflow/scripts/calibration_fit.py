@@ -1,29 +1,17 @@
-"""Calibration to the seed's numbers, per species and joint: ipmc.calibration.calibration_study."""
+"""Calibration to the seed's numbers: ipmc.stages.calibration.run_calibration."""
 
 # ruff: noqa: F821 -- `snakemake` is injected by Snakemake's script directive
-import logging
-import os
-import sys
+from ipmc.stages.common import log_to
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
-logging.basicConfig(
-    stream=sys.stderr, level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s"
+command = log_to(snakemake.log[0])
+
+from ipmc.stages.calibration import run_calibration  # noqa: E402
+
+run_calibration(
+    snakemake.params.settings,
+    snakemake.params.model,
+    snakemake.output.per_species,
+    snakemake.output.joint,
+    command=command,
+    threads=snakemake.threads,
 )
-
-from threadpoolctl import threadpool_limits  # noqa: E402
-
-from ipmc.calibration import calibration_study  # noqa: E402
-from ipmc.config import sha256_of  # noqa: E402
-from ipmc.io import provenance, write_json  # noqa: E402
-
-with threadpool_limits(limits=snakemake.threads):
-    result = calibration_study(snakemake.params.settings, snakemake.params.model)
-meta = {
-    **provenance(os.environ.get("IPMC_WORKFLOW_COMMAND")),
-    "config_sha256": sha256_of(
-        {"calibration": snakemake.params.settings, "model": snakemake.params.model}
-    ),
-}
-write_json({"provenance": meta, "per_species": result["per_species"]}, snakemake.output.per_species)
-write_json({"provenance": meta, "joint": result["joint"]}, snakemake.output.joint)
-logging.getLogger("calibration").info("verdict: %s", result["joint"]["verdict"]["summary"])

@@ -1,21 +1,10 @@
-"""Merge a study's shards into its cube (lazily, with dask): ipmc.io.merge_shards."""
+"""Merge a study's shards into its cube (lazily): ipmc.stages.cubes.merge_shards."""
 
 # ruff: noqa: F821 -- `snakemake` is injected by Snakemake's script directive
-import logging
-import os
-import sys
+from ipmc.stages.common import log_to
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
-logging.basicConfig(
-    stream=sys.stderr, level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s"
-)
+command = log_to(snakemake.log[0])
 
-from ipmc.io import merge_shards  # noqa: E402
+from ipmc.stages.cubes import merge_shards  # noqa: E402
 
-path = merge_shards(
-    snakemake.input,
-    snakemake.params.spec,
-    snakemake.output[0],
-    command=os.environ.get("IPMC_WORKFLOW_COMMAND"),
-)
-logging.getLogger("merge_cube").info("wrote %s from %d shards", path, len(snakemake.input))
+merge_shards(snakemake.input, snakemake.params.spec, snakemake.output[0], command=command)

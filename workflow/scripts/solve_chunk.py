@@ -1,21 +1,16 @@
-"""Solve one chunk of a study into its netCDF shard: ipmc.cube.evaluate_chunk, then write."""
+"""Solve one chunk of a study into its netCDF shard: ipmc.stages.cubes.solve_chunk."""
 
 # ruff: noqa: F821 -- `snakemake` is injected by Snakemake's script directive
-import logging
-import sys
+from ipmc.stages.common import log_to
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # the job's log, open until exit
-logging.basicConfig(
-    stream=sys.stderr, level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s"
+command = log_to(snakemake.log[0])
+
+from ipmc.stages.cubes import solve_chunk  # noqa: E402
+
+solve_chunk(
+    snakemake.params.spec,
+    int(snakemake.wildcards.chunk),
+    snakemake.output[0],
+    delay=snakemake.params.delay,
+    threads=snakemake.threads,
 )
-
-from threadpoolctl import threadpool_limits  # noqa: E402
-
-from ipmc.cube import evaluate_chunk  # noqa: E402
-from ipmc.io import write_netcdf  # noqa: E402
-
-with threadpool_limits(limits=snakemake.threads):
-    shard = evaluate_chunk(
-        snakemake.params.spec, int(snakemake.wildcards.chunk), delay=snakemake.params.delay
-    )
-write_netcdf(shard, snakemake.output[0])

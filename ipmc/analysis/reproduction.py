@@ -16,112 +16,20 @@ there; the net lift of a pair, ``2 (L - m g)``, is quoted at that speed (for Aes
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
-from ipmc import structure, units
-from ipmc.aero import AeroParams
-from ipmc.geometry import SPECIES, Wing
-from ipmc.material import IPMC
-from ipmc.wing import performance
+from ipmc.physics import structure, units
+from ipmc.physics.aero import AeroParams
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.wing import performance
+from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, VALIDATION_BEAM, SeedValue, SweepSettings
 
-__all__ = [
-    "NOTE_THRESHOLD",
-    "SEED_VALUES",
-    "SPECIES_NAMES",
-    "SeedValue",
-    "SweepSettings",
-    "reproduce",
-]
+__all__ = ["NOTE_THRESHOLD", "format_table", "reproduce"]
 
-SPECIES_NAMES = ("aeshna_multicolor", "anax_parthenope_julius", "sympetrum_frequens")
 NOTE_THRESHOLD = 0.10
 """Relative difference above which a row gets a note (the issue's 10 %)."""
-
-
-@dataclass(frozen=True)
-class SeedValue:
-    """One number reported by the seed, with its provenance."""
-
-    quantity: str
-    species: str
-    unit: str
-    value: float
-    source: str
-
-
-def _seed_values():
-    rows = []
-
-    def add(quantity, unit, values, source):
-        for species, value in zip((*SPECIES_NAMES, "validation_beam"), values, strict=False):
-            if value is not None:
-                rows.append(SeedValue(quantity, species, unit, float(value), source))
-
-    add("wing length", "mm", (40, 53, 67), "seed Table 1")
-    add("wing width", "mm", (10, 12, 6.6), "seed Table 1")
-    add("wing mass", "mg", (240, 382, 265), "seed sec. 4, text before Fig. 7")
-    add("peak tip deflection at 1 V", "mm", (1.12, 5.98, 12.54), "seed sec. 4, Fig. 8 text")
-    add("frequency of the peak", "Hz", (21, 10.8, 8.4), "seed sec. 4, Fig. 8 text")
-    add("flapping angle at 1 V", "deg", (2, 8, 12), "seed sec. 4, Fig. 10 text")
-    add("pitch of max lift at 3 m/s", "deg", (7.5, 7.6, 7.7), "seed sec. 4, Fig. 11 text")
-    add("max lift vs speed at 6.5 deg", "gf", (0.06, 0.99, 1.16), "seed sec. 4, Fig. 13 text")
-    add("speed of max lift", "m/s", (7.1, 5.1, 4.0), "seed sec. 4, Figs 13-14 text")
-    add("thrust at the max-lift speed", "N", (0.008, 0.01, 0.007), "seed sec. 4, Fig. 14 text")
-    add("net lift of a pair", "gf", (None, 1.2, 1.8), "seed sec. 4, Fig. 15 text (1 V)")
-    rows.append(
-        SeedValue(
-            "net lift of a pair at 5 V",
-            "aeshna_multicolor",
-            "gf",
-            0.80,
-            "seed sec. 4, Fig. 15(a) text (5 V, at 7.1 m/s)",
-        )
-    )
-    rows.append(
-        SeedValue(
-            "frequency of the peak", "validation_beam", "Hz", 16.0, "seed sec. 4, Fig. 4 text"
-        )
-    )
-    return tuple(rows)
-
-
-SEED_VALUES = _seed_values()
-"""Every number of model.md section 5, as :class:`SeedValue` records."""
-
-
-@dataclass(frozen=True)
-class SweepSettings:
-    """The seed's sweeps (sec. 4) at the resolution used here (the seed gives none).
-
-    Attributes
-    ----------
-    pitch_max_deg, pitch_step_deg : float
-        Pitch sweep 0 .. ``pitch_max_deg`` [deg] in steps of ``pitch_step_deg``.
-    pitch_sweep_speed : float
-        Flight speed of the pitch sweep [m/s].
-    speed_min, speed_max, speed_step : float
-        Speed sweep [m/s].
-    speed_sweep_pitch_deg : float
-        Pitch of the speed sweep [deg].
-    high_voltage : float
-        The voltage of the seed's Aeshna net-lift figure [V].
-    """
-
-    pitch_max_deg: float = 15.0
-    pitch_step_deg: float = 0.05
-    pitch_sweep_speed: float = 3.0
-    speed_min: float = 1.0
-    speed_max: float = 10.0
-    speed_step: float = 0.05
-    speed_sweep_pitch_deg: float = 6.5
-    high_voltage: float = 5.0
-
-
-def _grid(low, high, step):
-    return np.linspace(low, high, round((high - low) / step) + 1)
 
 
 def _species_wing(names):
@@ -140,7 +48,7 @@ def _species_wing(names):
 
 def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
     """The project's numbers for every seed quantity, plus diagnostics for the notes."""
-    names = SPECIES_NAMES
+    names = DRAGONFLIES
     wing = _species_wing(names)
     rows = {}
     diag = {}
@@ -153,11 +61,11 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
         rows[("peak tip deflection at 1 V", name)] = op.tip_deflection[i, 0] * 1e3
         rows[("frequency of the peak", name)] = op.frequency[i, 0]
         rows[("flapping angle at 1 V", name)] = units.rad_to_deg(op.flapping_angle[i, 0])
-    beam = structure.operating_point(SPECIES["validation_beam"], material)
-    rows[("frequency of the peak", "validation_beam")] = float(beam.frequency)
+    beam = structure.operating_point(SPECIES[VALIDATION_BEAM], material)
+    rows[("frequency of the peak", VALIDATION_BEAM)] = float(beam.frequency)
 
     common = dict(method=method, aero=aero, n_phase=n_phase)
-    pitch_deg = _grid(0.0, sweeps.pitch_max_deg, sweeps.pitch_step_deg)
+    pitch_deg = sweeps.pitch_values()
     by_pitch = performance(
         wing,
         material,
@@ -165,7 +73,7 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
         speed=sweeps.pitch_sweep_speed,
         **common,
     )
-    speed = _grid(sweeps.speed_min, sweeps.speed_max, sweeps.speed_step)
+    speed = sweeps.speed_values()
     voltage = np.array([1.0, sweeps.high_voltage])[:, None, None]
     by_speed = performance(
         wing,
@@ -298,7 +206,7 @@ def reproduce(
     aero: AeroParams = AeroParams(),  # noqa: B008 -- frozen, immutable default
     method: str = "section75",
     n_phase: int = 180,
-    sweeps: SweepSettings = SweepSettings(),
+    sweeps: SweepSettings = SweepSettings(),  # noqa: B008 -- frozen, immutable default
 ) -> list[dict]:
     """Run the seed's procedure (module docstring) and compare with every seed number.
 
@@ -340,19 +248,6 @@ def reproduce(
             }
         )
     return rows
-
-
-def reproduce_study(model_config: Mapping, *, method: str = "section75") -> dict:
-    """The seed comparison for the pipeline's ``model`` config section, JSON-ready.
-
-    Returns ``{"rows": reproduce(...), "material": ..., "method": ...}`` with the nominal
-    material and aerodynamic parameters of ``model_config`` (see :func:`ipmc.cube.nominal_model`).
-    """
-    from ipmc.cube import nominal_model
-
-    material, aero = nominal_model(model_config)
-    rows = reproduce(material, aero=aero, method=method, n_phase=int(model_config["n_phase"]))
-    return {"rows": rows, "method": method, "model": dict(model_config)}
 
 
 def format_table(rows: list[dict]) -> list[str]:

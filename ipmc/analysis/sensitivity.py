@@ -11,7 +11,7 @@ and an analytic test function are interchangeable:
   (``num_vars`` is optional). Samples are drawn in the unit hypercube and mapped to the inputs
   either linearly onto ``bounds`` or, when ``transform`` is given, by ``transform(u)`` with
   ``u`` of shape ``(n, D)`` returning a dict of input arrays; pass the Monte-Carlo design's
-  inverse-CDF map (:mod:`ipmc.design`) there so that the Sobol indices refer to the same input
+  inverse-CDF map (:mod:`ipmc.study.design`) there so that the Sobol indices refer to the same input
   distributions as the uncertainty study (:func:`study_problem` builds both from a
   ``monte_carlo`` study); ``bounds`` are then not used for the mapping.
 
@@ -44,9 +44,9 @@ are NaN with ``status = "constant"``.
 
 Models and study entry points
 -----------------------------
-:func:`performance_model` wraps the solver (:func:`ipmc.wing.performance`, all samples, aero
+:func:`performance_model` wraps the solver (:func:`ipmc.physics.wing.performance`, all samples, aero
 parameters included, in one batched call);
-:func:`surrogate_model` wraps fitted :mod:`ipmc.surrogate` GPs. :func:`sobol_study` and
+:func:`surrogate_model` wraps fitted :mod:`ipmc.analysis.surrogate` GPs. :func:`sobol_study` and
 :func:`map_study` are the pipeline's one-call entry points (workflow/rules/sensitivity.smk).
 """
 
@@ -63,10 +63,11 @@ from SALib.analyze import sobol as _sobol_analyze
 from SALib.sample import morris as _morris_sample
 from SALib.sample import sobol as _sobol_sample
 
-from ipmc._checks import check_choice, check_in_range, check_int_at_least
-from ipmc.aero import AeroParams
-from ipmc.geometry import Wing
-from ipmc.material import IPMC
+from ipmc.physics.aero import AeroParams
+from ipmc.physics.checks import check_choice, check_in_range, check_int_at_least
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.study.adapters import CONDITIONS, build_physics
 
 Model = Callable[[Mapping[str, np.ndarray]], Mapping[str, np.ndarray]]
 Transform = Callable[[np.ndarray], Mapping[str, np.ndarray]]
@@ -76,17 +77,13 @@ NONFINITE_POLICIES = ("nan", "drop_blocks")
 __all__ = [
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
-    "build_physics",
     "compare",
     "evaluate",
     "make_problem",
-    "map_study",
     "morris",
     "performance_model",
     "sensitivity_map",
     "sobol_indices",
-    "sobol_study",
-    "study_problem",
     "surrogate_model",
     "unit_problem",
 ]
@@ -723,38 +720,6 @@ def sensitivity_map(
 PERFORMANCE_TARGETS = ("lift", "thrust", "net_lift_pair")
 """Default Sobol targets of the solver: mean lift and thrust of one wing, net lift of a pair."""
 
-_MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
-_WING_FIELDS = tuple(f.name for f in dataclasses.fields(Wing))
-_AERO_FIELDS = tuple(f.name for f in dataclasses.fields(AeroParams))
-_CONDITIONS = ("pitch", "speed", "voltage")
-
-
-def build_physics(
-    inputs: Mapping[str, np.ndarray],
-    wing: Wing,
-    material: IPMC,
-    aero: AeroParams,
-) -> tuple[Wing, IPMC, dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Split an input dict into a Wing, an IPMC, aero overrides and operating conditions.
-
-    Names of :class:`~ipmc.geometry.Wing` and :class:`~ipmc.material.IPMC` fields replace the
-    fields of ``wing``/``material`` (arrays broadcast); names of
-    :class:`~ipmc.aero.AeroParams` fields are returned as aero overrides; ``pitch`` [rad],
-    ``speed`` [m/s] and ``voltage`` [V] as conditions. Any other name is a ValueError.
-    """
-    known = set(_MATERIAL_FIELDS) | set(_WING_FIELDS) | set(_AERO_FIELDS) | set(_CONDITIONS)
-    unknown = sorted(k for k in inputs if k not in known)
-    if unknown:
-        raise ValueError(
-            f"unknown model inputs {unknown!r}; allowed: fields of IPMC {_MATERIAL_FIELDS}, "
-            f"of Wing {_WING_FIELDS}, of AeroParams {_AERO_FIELDS}, and {_CONDITIONS}"
-        )
-    w = dataclasses.replace(wing, **{k: v for k, v in inputs.items() if k in _WING_FIELDS})
-    m = dataclasses.replace(material, **{k: v for k, v in inputs.items() if k in _MATERIAL_FIELDS})
-    aero_over = {k: np.asarray(v, dtype=float) for k, v in inputs.items() if k in _AERO_FIELDS}
-    cond = {k: np.asarray(v, dtype=float) for k, v in inputs.items() if k in _CONDITIONS}
-    return w, m, aero_over, cond
-
 
 def performance_model(
     wing: Wing,
@@ -767,16 +732,16 @@ def performance_model(
     targets: Sequence[str] = PERFORMANCE_TARGETS,
     **options,
 ) -> Model:
-    """The solver :func:`ipmc.wing.performance` as a vectorized model callable.
+    """The solver :func:`ipmc.physics.wing.performance` as a vectorized model callable.
 
     The returned ``model(inputs)`` accepts any fields of Wing/IPMC (over the given ``wing`` and
     ``material``), the aero parameters and the conditions ``pitch`` [rad], ``speed`` [m/s],
     ``voltage`` [V] (over the defaults given here), all broadcasting, and returns the
-    ``targets`` (fields of :class:`ipmc.wing.Performance`). Every sample is evaluated in one
+    ``targets`` (fields of :class:`ipmc.physics.wing.Performance`). Every sample is evaluated in one
     ``performance`` call, aero parameters included (array fields of
-    :class:`ipmc.aero.AeroParams` broadcast with the design).
+    :class:`ipmc.physics.aero.AeroParams` broadcast with the design).
     """
-    from ipmc.wing import Performance, performance  # physics import kept local (cheap CLI)
+    from ipmc.physics.wing import Performance, performance  # physics import kept local (cheap CLI)
 
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
@@ -788,7 +753,7 @@ def performance_model(
 
     def model(inputs):
         w, m, aero_over, cond = build_physics(inputs, wing, material, aero)
-        cond = {k: cond.get(k, defaults[k]) for k in _CONDITIONS}
+        cond = {k: cond.get(k, defaults[k]) for k in CONDITIONS}
         missing = [k for k, v in cond.items() if v is None]
         if missing:
             raise ValueError(f"operating conditions {missing!r} are neither fixed nor inputs")
@@ -806,9 +771,11 @@ def surrogate_model(
     statistic: str = "mean",
     out_of_bounds: str = "raise",
 ) -> Model:
-    """Fitted surrogates (:mod:`ipmc.surrogate`, one per target) as a vectorized model callable.
+    """Fitted surrogates (:mod:`ipmc.analysis.surrogate`, one per target) as a vectorized model
+    callable.
 
-    ``model(inputs)`` returns, per target, :func:`ipmc.surrogate.predict`'s ``mean`` (default;
+    ``model(inputs)`` returns, per target, :func:`ipmc.analysis.surrogate.predict`'s ``mean``
+    (default;
     the log-normal mean ``exp(mu + s^2/2)`` for a log target) or ``median`` (``exp(mu)``).
     ``fixed`` supplies surrogate inputs that are not Sobol inputs (e.g. a fixed pitch).
 
@@ -818,10 +785,11 @@ def surrogate_model(
     ``n_clipped`` dict (points with at least one clipped input, per target).
 
     Cost: ``predict`` also forms the predictive variance (``n_train^2`` per point), which
-    dominates a large Sobol sample; a mean-only prediction in :mod:`ipmc.surrogate` would cut
+    dominates a large Sobol sample; a mean-only prediction in :mod:`ipmc.analysis.surrogate` would
+    cut
     it several-fold.
     """
-    from ipmc import surrogate as _sur
+    from ipmc.analysis import surrogate as _sur
 
     check_choice("statistic", statistic, ("mean", "median"))
     check_choice("out_of_bounds", out_of_bounds, ("raise", "clip"))
@@ -849,216 +817,3 @@ def surrogate_model(
 
     model.n_clipped = {}
     return model
-
-
-def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
-    """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
-
-    The inputs are the study's ``parameters`` (in their order) with the same marginals as the
-    Monte-Carlo design: ``u`` goes through :func:`ipmc.design.marginal`'s inverse CDF, and a
-    ``relative`` draw multiplies the species' nominal value (geometry from
-    :data:`ipmc.geometry.SPECIES`, material and aero from the study's ``model`` section),
-    exactly as :mod:`ipmc.design` builds the Monte-Carlo cube. The problem's bounds are the
-    unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
-    """
-    from ipmc import design
-    from ipmc.geometry import SPECIES
-
-    check_choice("species", species, set(SPECIES))
-    params = spec.get("parameters")
-    if spec.get("kind") != "monte_carlo" or not params:
-        raise ValueError(
-            f"spec must be a monte_carlo study with parameters, got kind {spec.get('kind')!r}"
-        )
-    names = list(params)
-    scale = {}
-    for name in names:
-        if not params[name].get("relative", True):
-            scale[name] = 1.0
-        elif design.PARAMETERS[name].group == "geometry":
-            scale[name] = float(getattr(SPECIES[species], name))
-        else:
-            scale[name] = float(spec["model"][design.PARAMETERS[name].group][name])
-    marginals = [design.marginal(params[n]) for n in names]
-    eps = 2.0**-53  # keep inverse CDFs of unbounded marginals finite, as ipmc.design does
-
-    def transform(u):
-        u = np.clip(np.asarray(u, dtype=float), eps, 1.0 - eps)
-        return {n: scale[n] * marginals[j].ppf(u[:, j]) for j, n in enumerate(names)}
-
-    problem = make_problem({n: (0.0, 1.0) for n in names})
-    problem["dists"] = [
-        ", ".join(f"{k}={v}" for k, v in params[n].items()) + f"; nominal {scale[n]:g}"
-        for n in names
-    ]
-    return problem, transform
-
-
-# --------------------------------------------------------------------------------------------
-# study-level entry points (one call per pipeline job)
-# --------------------------------------------------------------------------------------------
-
-
-def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
-    """The solver model of a species at the settings' operating point and nominal model."""
-    # the config mapping of the cubes (degrees -> radians, null -> inf)
-    from ipmc.cube import nominal_model
-    from ipmc.geometry import SPECIES
-
-    model_cfg = spec["model"]
-    material, aero = nominal_model(model_cfg)
-    op = settings["operating_point"]
-    return performance_model(
-        SPECIES[species],
-        material,
-        aero,
-        pitch=float(np.deg2rad(op["pitch"])),
-        speed=float(op["speed"][species]) if fixed_speed else None,
-        voltage=float(op["voltage"]) if fixed_speed else None,
-        targets=tuple(settings["targets"]),
-        method=settings["method"],
-        n_phase=int(model_cfg["n_phase"]),
-        n_strips=int(model_cfg["n_strips"]),
-        n_modes=int(model_cfg["n_modes"]),
-    )
-
-
-def sobol_study(
-    spec: Mapping,
-    species: str,
-    settings: Mapping,
-    surrogates: Mapping[str, object] | None = None,
-) -> xr.Dataset:
-    """Morris screening, direct Sobol and (optionally) surrogate Sobol with the comparison.
-
-    ``spec`` is the ``monte_carlo`` study specification (its input distributions and nominal
-    model); ``settings`` the ``sensitivity`` config section (keys ``method``, ``targets``,
-    ``operating_point`` {voltage [V], pitch [deg], speed {species: m/s}}, ``sobol``
-    {n_base, n_base_surrogate, n_bootstrap, conf_level, seed, nonfinite}, ``morris``
-    {n_trajectories, num_levels}). ``surrogates`` maps targets to fitted surrogates whose
-    inputs are the study's input names (plus any of voltage, pitch [deg], speed fixed at the
-    operating point). Returns one Dataset with dims (target, input): the solver's
-    :func:`sobol_indices` variables unprefixed (``S1``, ``S1_conf``, ``ST``, ``ST_conf``,
-    ``n_nonfinite``, ``status``...), :func:`morris`'s prefixed ``morris_``, and with surrogates
-    the :func:`compare` table (``direct``, ``direct_conf``, ``surrogate``, ``surrogate_conf``,
-    ``difference``, ``disagree`` over an ``index`` dim S1/ST, ``n_disagree``) and
-    ``surrogate_n_nonfinite``, ``surrogate_status``, ``surrogate_n_clipped`` (Sobol points
-    outside a surrogate's training bounds, predicted at the nearest bound).
-    """
-    problem, transform = study_problem(spec, species)
-    sob = settings["sobol"]
-    common = {
-        "seed": int(sob["seed"]),
-        "transform": transform,
-        "n_bootstrap": int(sob["n_bootstrap"]),
-        "conf_level": float(sob["conf_level"]),
-        "nonfinite": sob["nonfinite"],
-    }
-    model = _operating_model(spec, species, settings, fixed_speed=True)
-    direct = sobol_indices(model, problem, int(sob["n_base"]), **common)
-    mor = settings["morris"]
-    scr = morris(
-        model,
-        problem,
-        int(mor["n_trajectories"]),
-        num_levels=int(mor["num_levels"]),
-        **common,
-    )
-    parts = [_plain(direct), _prefixed(scr, "morris")]
-    if surrogates:
-        op = settings["operating_point"]
-        fixed = {
-            "voltage": float(op["voltage"]),
-            "pitch": float(op["pitch"]),
-            "speed": float(op["speed"][species]),
-        }
-        sm = surrogate_model(
-            {t: s for t, s in surrogates.items() if t in settings["targets"]},
-            fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
-            out_of_bounds="clip",
-        )
-        sur = sobol_indices(sm, problem, int(sob["n_base_surrogate"]), **common)
-        clipped = xr.DataArray(
-            [sm.n_clipped.get(t, 0) for t in sur["target"].values],
-            dims="target",
-            attrs={
-                "units": "1",
-                "long_name": "Sobol points outside the surrogate's bounds"
-                " (predicted at the nearest bound)",
-            },
-        )
-        parts += [
-            _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
-            xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
-            _plain(compare(direct, sur)),
-        ]
-    out = xr.merge(parts, combine_attrs="drop")
-    out.attrs.update(
-        {
-            "species": species,
-            "method": settings["method"],
-            "voltage": float(settings["operating_point"]["voltage"]),
-            "pitch_deg": float(settings["operating_point"]["pitch"]),
-            "speed": float(settings["operating_point"]["speed"][species]),
-            "n_base": int(sob["n_base"]),
-            "n_base_surrogate": int(sob["n_base_surrogate"]) if surrogates else -1,
-            "seed": int(sob["seed"]),
-            "n_bootstrap": int(sob["n_bootstrap"]),
-            "conf_level": float(sob["conf_level"]),
-            "nonfinite_policy": sob["nonfinite"],
-            "input_distributions": "; ".join(
-                f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
-            ),
-            "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
-        }
-    )
-    return out
-
-
-def _plain(ds: xr.Dataset) -> xr.Dataset:
-    out = ds.copy()
-    out.attrs = {}
-    return out
-
-
-def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
-    out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
-    out.attrs = {}
-    return out
-
-
-def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
-    """Total Sobol indices of every target on the settings' (voltage, speed) grid.
-
-    ``settings["maps"]`` gives ``n_base`` and the ``voltage`` [V] and ``speed`` [m/s] axes
-    (config axis forms); the pitch is the operating point's. One Saltelli sample broadcast
-    over the grid (:func:`sensitivity_map`). Dims ``(input, voltage, speed)``.
-    """
-    from ipmc.design import axis_values
-
-    problem, transform = study_problem(spec, species)
-    sob, maps = settings["sobol"], settings["maps"]
-    model = _operating_model(spec, species, settings, fixed_speed=False)
-    grid = {"voltage": axis_values(maps["voltage"]), "speed": axis_values(maps["speed"])}
-    ds = sensitivity_map(
-        model,
-        problem,
-        grid,
-        int(maps["n_base"]),
-        seed=int(sob["seed"]),
-        transform=transform,
-        n_bootstrap=int(sob["n_bootstrap"]),
-        conf_level=float(sob["conf_level"]),
-        nonfinite=sob["nonfinite"],
-        chunk_size=int(maps.get("chunk_size", 2**14)),
-    )
-    ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
-    ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}
-    ds.attrs.update(
-        {
-            "species": species,
-            "method": settings["method"],
-            "pitch_deg": float(settings["operating_point"]["pitch"]),
-        }
-    )
-    return ds

@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ipmc import _checks
+from ipmc.physics import checks as _checks
 
 SEED_STRAIN_GAIN = -216.0
 """Gain of the seed's strain-coefficient transfer function [m/V * rad/s] (seed eq. 42)."""
@@ -63,7 +63,7 @@ class IPMC:
     """Material of an ionic polymer metal composite (IPMC) actuator.
 
     Every field may be a scalar or a numpy array; the arrays broadcast with each other (and
-    with the wing's fields, the frequency and the voltage in :mod:`ipmc.structure`). Scalars
+    with the wing's fields, the frequency and the voltage in :mod:`ipmc.physics.structure`). Scalars
     are stored as ``float``, arrays as read-only float arrays (copies of the input).
 
     Parameters

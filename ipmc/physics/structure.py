@@ -33,7 +33,8 @@ and ``r_n = 1 / (lambda_n^4 - Omega^2)``:
 
 (static correction) or ``L_f^2/EI sum a_n r_n`` and ``L_f/EI sum c_n^2 r_n`` (plain sum).
 
-Every field of :class:`~ipmc.geometry.Wing` and :class:`~ipmc.material.IPMC`, the frequency and
+Every field of :class:`~ipmc.physics.geometry.Wing` and :class:`~ipmc.physics.material.IPMC`, the
+frequency and
 the voltage broadcast together; the evaluation runs in cache-sized blocks over the broadcast
 points (``numpy.nditer`` buffering), with no Python loop over points or frequencies.
 """
@@ -46,9 +47,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from ipmc import _checks
-from ipmc.geometry import Wing
-from ipmc.material import IPMC, seed_strain_transfer
+from ipmc.physics import checks as _checks
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC, seed_strain_transfer
 
 DEFAULT_N_MODES = 6
 """Number of assumed modes used by default [choice, model.md sec. 1]."""
@@ -199,9 +200,11 @@ def _modal_weights(n_modes: int, static_correction: bool, blocked: bool) -> np.n
 
 def _check_model(wing, material) -> None:
     if not isinstance(wing, Wing):
-        raise TypeError(f"wing must be an ipmc.geometry.Wing, got {type(wing).__name__}")
+        raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
     if not isinstance(material, IPMC):
-        raise TypeError(f"material must be an ipmc.material.IPMC, got {type(material).__name__}")
+        raise TypeError(
+            f"material must be an ipmc.physics.material.IPMC, got {type(material).__name__}"
+        )
 
 
 def _fields(wing: Wing, material: IPMC) -> dict[str, np.ndarray]:

@@ -1,4 +1,4 @@
-"""Wing geometry: a rectangular IPMC cantilever strip, and the seed paper's species table.
+"""Wing geometry: a rectangular IPMC cantilever strip (the seed's species are in :mod:`ipmc.seed`).
 
 The wing is clamped at ``x = 0`` over a clamp length ``L_c`` and free over ``L_f`` (``length``);
 the electrode covers the total length ``L_t = L_f + L_c`` (model.md sec. 1).
@@ -7,11 +7,10 @@ the electrode covers the total length ``L_t = L_f + L_c`` (model.md sec. 1).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from types import MappingProxyType
 
 import numpy as np
 
-from ipmc import _checks
+from ipmc.physics import checks as _checks
 
 
 @dataclass(frozen=True)
@@ -19,7 +18,7 @@ class Wing:
     """Geometry of a rectangular IPMC wing (cantilever strip), SI units.
 
     Every field may be a scalar or a numpy array; the arrays broadcast with each other (and
-    with the material's fields, the frequency and the voltage in :mod:`ipmc.structure`).
+    with the material's fields, the frequency and the voltage in :mod:`ipmc.physics.structure`).
     Scalars are stored as ``float``, arrays as read-only float arrays (copies of the input).
 
     Parameters
@@ -68,28 +67,3 @@ class Wing:
     def planform_area(self):
         """Free planform area ``L_f b`` [m^2] (the aerodynamic area of one wing)."""
         return np.asarray(self.length) * np.asarray(self.width)
-
-
-_THICKNESS = 0.3e-3  # seed sec. 4, after Shahinpoor et al. (1998): 0.3 mm for every wing
-
-SPECIES = MappingProxyType(
-    {
-        "aeshna_multicolor": Wing(length=40e-3, width=10e-3, thickness=_THICKNESS),
-        "anax_parthenope_julius": Wing(length=53e-3, width=12e-3, thickness=_THICKNESS),
-        "sympetrum_frequens": Wing(length=67e-3, width=6.6e-3, thickness=_THICKNESS),
-        "validation_beam": Wing(length=38e-3, width=3e-3, thickness=_THICKNESS),
-    }
-)
-"""The seed paper's wing geometries (read-only mapping name -> :class:`Wing`).
-
-Lengths and widths are the seed's Table 1 (average dragonfly wings), which cites:
-
-- ``aeshna_multicolor``: 40 x 10 mm, Combes and Daniel (2003);
-- ``anax_parthenope_julius``: 53 x 12 mm, Sunada et al. (1998);
-- ``sympetrum_frequens``: 67 x 6.6 mm, Azuma et al. (1985);
-- ``validation_beam``: 38 x 3 mm, the cantilever of Buechler and Leo (2007) that the seed
-  (sec. 4, Fig. 4) uses to validate its model (resonance at 16 Hz).
-
-Thickness is 0.3 mm for all, the seed's choice after Shahinpoor et al. (1998); the seed gives
-no clamp length, so ``clamp_length`` is 0 [choice].
-"""

@@ -7,8 +7,8 @@ max``, a whole number of steps, Sobol sample counts, keys that refer to other ke
 problem is reported at once, one line each, naming the key path, the value and what is allowed.
 
 :func:`study_spec` resolves one study into a self-contained, JSON-able specification (the
-study's section plus the ``model`` section it uses): the input of :mod:`ipmc.design` and
-:mod:`ipmc.cube`, and what ``config_sha256`` hashes.
+study's section plus the ``model`` section it uses): the input of :mod:`ipmc.study.design` and
+:mod:`ipmc.study.cube`, and what ``config_sha256`` hashes.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from collections.abc import Mapping
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
-from ipmc.design import PARAMETERS, n_chunks
+from ipmc.study.design import PARAMETERS, n_chunks
 
 __all__ = [
     "MAX_CHUNKS",
@@ -292,7 +292,7 @@ def _check_study(name: str, study: dict, problems: list[str]) -> None:
             before = len(problems)
             _check_axis(f"{path}.parameters.{pname}.{mode}", axis, problems)
             if mode == "value" and len(problems) == before:
-                from ipmc.design import axis_values
+                from ipmc.study.design import axis_values
 
                 _check_domain(
                     f"{path}.parameters.{pname}.value", pname, axis_values(axis), problems

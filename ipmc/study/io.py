@@ -21,13 +21,12 @@ from pathlib import Path
 import xarray as xr
 
 import ipmc
-from ipmc.config import sha256_of
+from ipmc.study.config import sha256_of
 
 __all__ = [
     "PROVENANCE_PACKAGES",
     "TIMESTAMP_ATTRS",
     "git_commit",
-    "merge_shards",
     "open_cube",
     "open_shards",
     "package_versions",
@@ -172,36 +171,6 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
     return ds, counts
 
 
-def merge_shards(
-    paths: Sequence[str | os.PathLike],
-    spec: Mapping,
-    output: str | os.PathLike,
-    *,
-    command: str | None = None,
-) -> Path:
-    """Merge a study's shards into its cube at ``output`` (lazily, atomically).
-
-    Parameters
-    ----------
-    paths : sequence of path
-        Every shard of the study (any order).
-    spec : mapping
-        The study specification (:func:`ipmc.config.study_spec`).
-    output : path
-        The cube file, ``results/cubes/{study}.nc``.
-    command : str, optional
-        The command that ran the workflow, recorded in ``history``.
-    """
-    from ipmc.cube import assemble_cube
-
-    shards, counts = open_shards(paths, spec)
-    try:
-        cube = assemble_cube(shards, spec, provenance(command), counts)
-        return write_netcdf(cube, output)
-    finally:
-        shards.close()
-
-
 # --------------------------------------------------------------------------------------------
 # Provenance
 # --------------------------------------------------------------------------------------------
@@ -250,7 +219,7 @@ def provenance(command: str | None = None) -> dict[str, str]:
     versions = package_versions()
     return {
         "source": f"ipmc {ipmc.__version__} (git {git_commit()})",
-        "history": f"{now}: {command or 'ipmc.io.merge_shards'}",
+        "history": f"{now}: {command or 'ipmc.study.io.merge_shards'}",
         "date_created": now,
         "package_versions": " ".join(f"{k}={v}" for k, v in versions.items()),
     }

@@ -4,15 +4,16 @@ A *design* is an :class:`xarray.Dataset` whose dimensions are the study's axes (
 ``method``, ``voltage``, ``pitch``, ``speed``, ``frequency``, ``case``, ``sample``, ...), with one
 coordinate per axis and one data variable per non-nominal model input (a Monte-Carlo draw, a
 swept material property), each with ``units`` and ``long_name``. The study's cube
-(:mod:`ipmc.cube`) is the design plus the outputs.
+(:mod:`ipmc.study.cube`) is the design plus the outputs.
 
 The points of a design are its grid points in C order (last dimension fastest); a *chunk* is a
 contiguous range of those flat indices. Everything here is a pure function of the study
-specification (:func:`ipmc.config.study_spec`), so every chunk job rebuilds the same design and
+specification (:func:`ipmc.study.config.study_spec`), so every chunk job rebuilds the same design
+and
 a point's inputs do not depend on how the design is chunked.
 
 Units: the study specification and the design use the units of the config file (SI, except
-angles in degrees); :mod:`ipmc.cube` converts to the physics' radians.
+angles in degrees); :mod:`ipmc.study.cube` converts to the physics' radians.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from decimal import Decimal
 import numpy as np
 import xarray as xr
 
-from ipmc.geometry import SPECIES
+from ipmc.seed import SPECIES
 
 __all__ = [
     "PARAMETERS",
@@ -48,8 +49,9 @@ __all__ = [
 class Parameter:
     """A model input that a study may sweep or sample.
 
-    ``group`` says which object of the physics it belongs to (``ipmc.material.IPMC``,
-    ``ipmc.geometry.Wing`` or ``ipmc.aero.AeroParams``); ``lower``/``upper`` bound its physical
+    ``group`` says which object of the physics it belongs to (``ipmc.physics.material.IPMC``,
+    ``ipmc.physics.geometry.Wing`` or ``ipmc.physics.aero.AeroParams``); ``lower``/``upper`` bound
+    its physical
     domain (a point outside is masked, not evaluated).
     """
 
@@ -83,7 +85,7 @@ PARAMETERS: Mapping[str, Parameter] = {
 """Inputs a sweep or a Monte-Carlo study may vary, name -> :class:`Parameter`."""
 
 CONDITIONS: Mapping[str, tuple[str, str]] = {
-    "species": ("1", "wing species (geometry of ipmc.geometry.SPECIES)"),
+    "species": ("1", "wing species (geometry of ipmc.physics.geometry.SPECIES)"),
     # not `method`: that name is a keyword of xarray's Dataset.sel (the fill method)
     "aero_method": ("1", "aerodynamic span-integration method (section75 or strip)"),
     "voltage": ("V", "amplitude of the harmonic drive voltage"),
@@ -104,7 +106,8 @@ CONDITIONS: Mapping[str, tuple[str, str]] = {
 def axis_values(axis: Mapping) -> np.ndarray:
     """Coordinate values of an axis specification (config units).
 
-    Forms (validated by :mod:`ipmc.config`): ``{values: [...]}``; ``{min, max, step}`` (linear,
+    Forms (validated by :mod:`ipmc.study.config`): ``{values: [...]}``; ``{min, max, step}``
+    (linear,
     both ends included, ``max - min`` a whole number of steps: values are ``min + k step``
     computed in decimal so that ``5.1`` in the grid is the float ``5.1``); ``{min, max, num}``
     with ``scale: linear`` (default) or ``log`` (geometric; computed as powers of two so that

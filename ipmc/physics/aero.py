@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from scipy.special import hankel2
 
-from ipmc import _checks
+from ipmc.physics import checks as _checks
 
 __all__ = ["AeroParams", "SectionLoads", "lift_deficiency", "section_loads"]
 
@@ -32,7 +32,7 @@ class AeroParams:
     """Aerodynamic parameters of the strip theory (model.md section 2, all [choice]).
 
     Every numeric field may be a scalar or a numpy array; the arrays broadcast with each other
-    and with the other inputs of :func:`section_loads` and :func:`ipmc.wing.performance` (a
+    and with the other inputs of :func:`section_loads` and :func:`ipmc.physics.wing.performance` (a
     Monte-Carlo sample of aerodynamic parameters is one call). Scalars are stored as ``float``,
     arrays as read-only float arrays (copies of the input); ``shape`` is their broadcast shape.
     The booleans ``exact_theodorsen`` and ``finite_span`` are scalars.
@@ -172,7 +172,7 @@ def _replace_unchecked(params: AeroParams, values) -> AeroParams:
     """A copy of ``params`` with the numeric fields ``values`` replaced, without validation.
 
     Internal: ``values`` must be slices or reshapes of ``params``' own (validated) arrays, e.g.
-    the per-point columns of one chunk in :mod:`ipmc.wing`.
+    the per-point columns of one chunk in :mod:`ipmc.physics.wing`.
     """
     new = object.__new__(AeroParams)
     for name in (f.name for f in fields(AeroParams)):
@@ -375,7 +375,7 @@ def _strip_kernel(
     Every argument broadcasts. ``pitch_rate``/``pitch_acceleration`` may be ``None`` (zero),
     ``cos_q``/``sin_q`` may be ``None`` (``q = theta - theta_a = 0``) and ``pitch_minus_mean``
     may be ``None`` (``theta = theta_bar``); the terms they multiply are then skipped, which is
-    what makes the no-torsion wing of :mod:`ipmc.wing` cheap without a second copy of the
+    what makes the no-torsion wing of :mod:`ipmc.physics.wing` cheap without a second copy of the
     physics. ``downwash`` is ``w0/U``, ``jones`` the finite-span factor, ``friction`` ``(Cd)_f``.
     ``angle`` (``alpha' + theta_bar``) may be given when the caller has it cheaper (the wing
     forms it from harmonic coefficients with :func:`_angle_factors`, the same formula).
@@ -632,7 +632,7 @@ def section_loads(
     theta_a = _checks.check_finite("axis_pitch", axis_pitch, "rad")
     aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
     if not isinstance(params, AeroParams):
-        raise ValueError(f"params must be an ipmc.aero.AeroParams, got {params!r}")
+        raise ValueError(f"params must be an ipmc.physics.aero.AeroParams, got {params!r}")
 
     k = math.pi * frequency * chord / speed
     f, g_over_k = _deficiency_parts(k, aspect_ratio, params.exact_theodorsen)

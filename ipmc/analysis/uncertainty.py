@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 from scipy import special, stats
 
-from ipmc._checks import check_choice, check_in_range, check_int_at_least
+from ipmc.physics.checks import check_choice, check_in_range, check_int_at_least
 
 __all__ = [
     "analyze_monte_carlo",
@@ -324,7 +324,9 @@ def analyze_monte_carlo(
         out[f"{v}_n_converged"] = cv["n_converged"]
     attrs = dict(cube.attrs)
     history = attrs.get("history", "")
-    attrs["history"] = (history + "\n" if history else "") + "ipmc.uncertainty.analyze_monte_carlo"
+    attrs["history"] = (
+        history + "\n" if history else ""
+    ) + "ipmc.analysis.uncertainty.analyze_monte_carlo"
     attrs.update(
         {
             "sample_dim": sample_dim,

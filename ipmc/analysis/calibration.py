@@ -47,11 +47,11 @@ The seed's numbers
 ------------------
 :func:`seed_calibration` fits :data:`DEFAULT_PARAMETERS` (optionally
 :data:`OPTIONAL_PARAMETERS`) to the targets of :data:`SEED_TARGETS`, whose values are read
-from :data:`ipmc.reproduction.SEED_VALUES` (model.md sec. 5) and converted to SI: (a) per
+from :data:`ipmc.analysis.reproduction.SEED_VALUES` (model.md sec. 5) and converted to SI: (a) per
 species, (b) jointly for the three species with one parameter set. The model evaluation is
 :func:`seed_model`, a vectorized re-implementation of the reproduction's procedure for the
 optimizer (one broadcast ``performance`` call per batch of parameter sets, coarser sweeps
-with parabolic peak refinement; tested against :func:`ipmc.reproduction.reproduce`). Signed
+with parabolic peak refinement; tested against :func:`ipmc.analysis.reproduction.reproduce`). Signed
 targets (thrust, net lift of a pair) use relative residuals, the rest log residuals. The
 verdict (:func:`consistency_verdict`) gives the peak-frequency ratios at the joint optimum,
 the targets that dominate the cost and, per parameter, which targets pull it up or down.
@@ -67,7 +67,7 @@ import numpy as np
 from scipy import optimize
 from scipy.stats import qmc
 
-from ipmc._checks import check_choice, check_in_range, check_int_at_least
+from ipmc.physics.checks import check_choice, check_in_range, check_int_at_least
 
 Model = Callable[[Mapping[str, np.ndarray]], Mapping[str, np.ndarray]]
 
@@ -83,8 +83,6 @@ __all__ = [
     "Target",
     "calibrate",
     "calibrate_joint",
-    "calibrated_reproduction",
-    "calibration_study",
     "consistency_verdict",
     "parameters_from_names",
     "seed_calibration",
@@ -609,16 +607,16 @@ def structure_model(
     outputs: Sequence[str] = STRUCTURE_OUTPUTS,
     **options,
 ) -> Model:
-    """The operating point (:func:`ipmc.structure.operating_point`) as a calibration model.
+    """The operating point (:func:`ipmc.physics.structure.operating_point`) as a calibration model.
 
     ``model(params)`` takes Wing/IPMC field arrays of shape ``(m,)`` (over ``wing`` and
     ``material``) and returns ``frequency`` [Hz], ``tip_deflection`` [m] and
     ``flapping_angle`` [rad] of the first-mode peak at ``voltage``, all m sets in one call.
     """
-    from ipmc.aero import AeroParams
-    from ipmc.material import IPMC
-    from ipmc.sensitivity import build_physics
-    from ipmc.structure import operating_point
+    from ipmc.physics.aero import AeroParams
+    from ipmc.physics.material import IPMC
+    from ipmc.physics.structure import operating_point
+    from ipmc.study.adapters import build_physics
 
     material = IPMC() if material is None else material
     allowed = {"frequency", "tip_deflection", "flapping_angle", "tip_slope_angle"}
@@ -649,12 +647,12 @@ SEED_TARGETS = {
     "frequency": ("frequency of the peak", "log", 1.0),
     "flapping_angle": ("flapping angle at 1 V", "log", math.pi / 180.0),
     "pitch_of_max_lift": ("pitch of max lift at 3 m/s", "log", math.pi / 180.0),
-    "max_lift": ("max lift vs speed at 6.5 deg", "log", None),  # gf -> N via ipmc.units
+    "max_lift": ("max lift vs speed at 6.5 deg", "log", None),  # gf -> N via ipmc.physics.units
     "speed_of_max_lift": ("speed of max lift", "log", 1.0),
     "thrust_at_max_lift": ("thrust at the max-lift speed", "relative", 1.0),
     "net_lift_pair": ("net lift of a pair", "relative", None),
 }
-"""Calibration target name -> (quantity in :data:`ipmc.reproduction.SEED_VALUES`, residual
+"""Calibration target name -> (quantity in :data:`ipmc.analysis.reproduction.SEED_VALUES`, residual
 kind, factor from the seed's unit to SI; None: gram-force). For ``aeshna_multicolor`` the net
 lift is the seed's 5 V value ("net lift of a pair at 5 V")."""
 
@@ -665,7 +663,7 @@ DEFAULT_WEIGHTS = {name: (1.0 if name in STRUCTURE_TARGETS else 0.0) for name in
 targets of the seed's aerodynamic procedure. The fitted parameters act on the aerodynamics
 only through frequency, amplitude and mass, and the aerodynamic targets carry the
 aerodynamic model's own discrepancies (the lift still rises at the end of the speed sweep, the
-thrust at 1 V is negative, ipmc.reproduction's notes): fitting them biases the material to
+thrust at 1 V is negative, ipmc.analysis.reproduction's notes): fitting them biases the material to
 compensate for the strip theory. Pass weights (e.g. all 1) to include them."""
 
 COARSE_STEPS = {"pitch_step_deg": 0.1, "speed_step": 0.1}
@@ -676,14 +674,15 @@ refined by a parabola through the three grid points around the discrete maximum.
 def seed_targets(species: str, weights: Mapping[str, float] | None = None) -> list[Target]:
     """The seed's reported numbers for ``species`` as :class:`Target` objects (SI units).
 
-    Values come from :data:`ipmc.reproduction.SEED_VALUES` (not duplicated here); ``weights``
+    Values come from :data:`ipmc.analysis.reproduction.SEED_VALUES` (not duplicated here);
+    ``weights``
     maps target names of :data:`SEED_TARGETS` to weights, over :data:`DEFAULT_WEIGHTS`
     (weight 0 reports the target without fitting it).
     """
-    from ipmc import units
-    from ipmc.reproduction import SEED_VALUES, SPECIES_NAMES
+    from ipmc.physics import units
+    from ipmc.seed import DRAGONFLIES, SEED_VALUES
 
-    check_choice("species", species, set(SPECIES_NAMES))
+    check_choice("species", species, set(DRAGONFLIES))
     weights = dict(weights or {})
     unknown = [k for k in weights if k not in SEED_TARGETS]
     if unknown:
@@ -746,18 +745,18 @@ def seed_model(
     n_phase: int = 180,
     sweeps=None,
 ) -> Model:
-    """The seed's procedure (:mod:`ipmc.reproduction`) as a vectorized calibration model.
+    """The seed's procedure (:mod:`ipmc.analysis.reproduction`) as a vectorized calibration model.
 
-    Same quantities and sweep ranges as :func:`ipmc.reproduction.reproduce` (pitch sweep at
+    Same quantities and sweep ranges as :func:`ipmc.analysis.reproduction.reproduce` (pitch sweep at
     3 m/s and 1 V for the pitch of maximum lift; speed sweep at 6.5 deg and 1 V for the maximum
     lift, its speed and the thrust there; the net lift of a pair at the maximum-lift speed of
     its voltage, 5 V for Aeshna), but written for an optimizer: all ``m`` parameter sets and
-    every sweep point in ONE broadcast :func:`ipmc.wing.performance` call, on coarser sweeps
+    every sweep point in ONE broadcast :func:`ipmc.physics.wing.performance` call, on coarser sweeps
     (:data:`COARSE_STEPS`) with parabolic peak refinement, which makes the peak quantities
     continuous in the parameters (the reproduction's fine-grid argmax is a staircase that a
     gradient-based fit cannot use). A maximum on the edge of a sweep is returned as that edge.
     Aero parameters (``suction_efficiency``, ``zero_lift_angle``, ...) vary per set like the
-    material (array fields of :class:`ipmc.aero.AeroParams`, one value per set).
+    material (array fields of :class:`ipmc.physics.aero.AeroParams`, one value per set).
 
     Outputs (SI): ``wing_mass`` [kg], ``tip_deflection`` [m], ``frequency`` [Hz],
     ``flapping_angle`` [rad], ``pitch_of_max_lift`` [rad], ``max_lift`` [N],
@@ -766,22 +765,21 @@ def seed_model(
     """
     import dataclasses
 
-    from ipmc import units
-    from ipmc.aero import AeroParams
-    from ipmc.geometry import SPECIES
-    from ipmc.material import IPMC
-    from ipmc.reproduction import SPECIES_NAMES, SweepSettings
-    from ipmc.sensitivity import build_physics
-    from ipmc.structure import wing_mass
-    from ipmc.wing import performance
+    from ipmc.physics import units
+    from ipmc.physics.aero import AeroParams
+    from ipmc.physics.material import IPMC
+    from ipmc.physics.structure import wing_mass
+    from ipmc.physics.wing import performance
+    from ipmc.seed import DRAGONFLIES, SPECIES, SweepSettings
+    from ipmc.study.adapters import build_physics
 
-    check_choice("species", species, set(SPECIES_NAMES))
+    check_choice("species", species, set(DRAGONFLIES))
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
     sweeps = dataclasses.replace(SweepSettings(), **COARSE_STEPS) if sweeps is None else sweeps
     wing = SPECIES[species]
-    pitch_deg = _sweep(0.0, sweeps.pitch_max_deg, sweeps.pitch_step_deg)
-    speed = _sweep(sweeps.speed_min, sweeps.speed_max, sweeps.speed_step)
+    pitch_deg = sweeps.pitch_values()
+    speed = sweeps.speed_values()
     v_net = sweeps.high_voltage if species == "aeshna_multicolor" else 1.0
     n_p, n_s = pitch_deg.size, speed.size
     volts = [1.0] if v_net == 1.0 else [1.0, v_net]
@@ -849,10 +847,6 @@ _W = ("length", "width", "thickness", "clamp_length")
 _M = ("density", "youngs_modulus", "loss_factor", "strain_scale", "permittivity")
 
 
-def _sweep(low, high, step):
-    return np.linspace(low, high, round((high - low) / step) + 1)
-
-
 DEFAULT_PARAMETERS = (
     Parameter("youngs_modulus", 1e8, 5e9, "log", 4.546e8),
     Parameter("loss_factor", 5e-3, 0.5, "log", 0.045),
@@ -893,11 +887,11 @@ def seed_calibration(
     joint result carrying ``verdict`` (:func:`consistency_verdict` on the peak frequency and
     on Young's modulus). JSON-serializable.
     """
-    from ipmc.reproduction import SPECIES_NAMES
+    from ipmc.seed import DRAGONFLIES
 
-    names = list(SPECIES_NAMES if species is None else species)
+    names = list(DRAGONFLIES if species is None else species)
     for s in names:
-        check_choice("species", s, set(SPECIES_NAMES))
+        check_choice("species", s, set(DRAGONFLIES))
     models = {s: seed_model(s, material, aero, method=method, n_phase=n_phase) for s in names}
     targets = {s: seed_targets(s, weights) for s in names}
     opts = {"n_starts": n_starts, "seed": seed, "max_nfev": max_nfev}
@@ -910,8 +904,8 @@ def seed_calibration(
         "method": method,
         "n_phase": n_phase,
         "sweep_steps": dict(COARSE_STEPS),
-        "evaluation": "ipmc.calibration.seed_model (one broadcast performance call per set "
-        "batch; coarse sweeps with parabolic peak refinement)",
+        "evaluation": "ipmc.analysis.calibration.seed_model (one broadcast performance call per "
+        "set batch; coarse sweeps with parabolic peak refinement)",
     }
     for s, res in per_species.items():
         res["setup"] = setup
@@ -960,92 +954,3 @@ def parameters_from_names(names: Sequence[str], bounds: Mapping | None = None) -
             p = Parameter(n, lo, hi, p.scale, initial)
         out.append(p)
     return out
-
-
-def calibrated_reproduction(
-    result: Mapping, model_config: Mapping | None = None, *, method: str = "section75"
-) -> dict:
-    """Rerun the seed comparison (:func:`ipmc.reproduction.reproduce`) with calibrated values.
-
-    ``result`` is :func:`seed_calibration`'s output; ``model_config`` the pipeline's ``model``
-    section (nominal material, aero and ``n_phase``; default: the package defaults). Returns
-    ``{"joint": rows, "per_species": rows, "applied": {...}, "not_applied": {...}}``:
-    ``joint`` with the joint fit's material
-    for every species, ``per_species`` with each species' own fit (its rows only). Material
-    fields (Young's modulus, loss factor, strain scale) and aero fields (suction efficiency,
-    zero-lift angle) are applied; the clamp length is not (the reproduction uses the species'
-    geometry) and is listed under ``not_applied``.
-    """
-    import dataclasses
-
-    from ipmc.aero import AeroParams
-    from ipmc.material import IPMC
-    from ipmc.reproduction import reproduce
-
-    options = {"method": method}
-    if model_config is None:
-        material, aero = IPMC(), AeroParams()
-    else:
-        from ipmc.cube import nominal_model  # the cubes' config mapping (deg -> rad)
-
-        material, aero = nominal_model(model_config)
-        options["n_phase"] = int(model_config["n_phase"])
-    mat_fields = {f.name for f in dataclasses.fields(IPMC)}
-    aero_fields = {f.name for f in dataclasses.fields(AeroParams)}
-
-    def split(params):
-        m = {k: v["value"] for k, v in params.items() if k in mat_fields}
-        a = {k: v["value"] for k, v in params.items() if k in aero_fields}
-        rest = {k: v["value"] for k, v in params.items() if k not in mat_fields | aero_fields}
-        return m, a, rest
-
-    def run(params):
-        m, a, rest = split(params)
-        rows = reproduce(
-            dataclasses.replace(material, **m), aero=dataclasses.replace(aero, **a), **options
-        )
-        return rows, {**m, **a}, rest
-
-    joint_rows, applied, skipped = run(result["joint"]["parameters"])
-    out = {
-        "joint": joint_rows,
-        "per_species": [],
-        "applied": {"joint": applied},
-        "not_applied": {"joint": skipped},
-    }
-    for species, res in result["per_species"].items():
-        rows, applied, skipped = run(res["parameters"])
-        out["per_species"] += [r for r in rows if r["species"] == species]
-        out["applied"][species] = applied
-        out["not_applied"][species] = skipped
-    return out
-
-
-def calibration_study(settings: Mapping, model_config: Mapping) -> dict:
-    """:func:`seed_calibration` from the pipeline's ``calibration`` and ``model`` sections.
-
-    ``settings`` keys: ``species``, ``parameters`` (names), ``bounds`` ({name: [lower,
-    upper]} in SI, degrees for ``zero_lift_angle``), ``weights``, ``per_species_in_joint``,
-    ``n_starts``, ``seed``, ``max_nfev``, ``method``. The nominal material and aero parameters
-    are the ``model`` section's (the cubes' mapping, :mod:`ipmc.cube`).
-    """
-    from ipmc.cube import aero_params  # the cubes' config -> AeroParams mapping (deg -> rad)
-    from ipmc.material import IPMC
-
-    bounds = {k: list(v) for k, v in (settings.get("bounds") or {}).items()}
-    if "zero_lift_angle" in bounds:
-        bounds["zero_lift_angle"] = [math.radians(v) for v in bounds["zero_lift_angle"]]
-    result = seed_calibration(
-        list(settings["species"]),
-        parameters_from_names(list(settings["parameters"]), bounds),
-        weights=settings.get("weights") or None,
-        per_group=list(settings.get("per_species_in_joint") or ()),
-        n_starts=int(settings["n_starts"]),
-        seed=int(settings["seed"]),
-        method=settings["method"],
-        n_phase=int(model_config["n_phase"]),
-        max_nfev=int(settings["max_nfev"]),
-        material=IPMC(**{k: float(v) for k, v in model_config["material"].items()}),
-        aero=aero_params(model_config["aero"]),
-    )
-    return result

@@ -1,8 +1,10 @@
 """Structure-to-aerodynamics coupling: cycle-mean lift, thrust and power of an IPMC wing.
 
 model.md section 3. The wing flaps at its operating point (the first-mode resonance of the
-electromechanical cantilever, :func:`ipmc.structure.operating_point`); the deflection at that
-frequency drives DeLaurier's strip theory (:mod:`ipmc.aero`). No torsion: every strip keeps the
+electromechanical cantilever, :func:`ipmc.physics.structure.operating_point`); the deflection at
+that
+frequency drives DeLaurier's strip theory (:mod:`ipmc.physics.aero`). No torsion: every strip
+keeps the
 pitch ``theta = theta_a`` (the seed's pitch angle) and ``theta_w = 0``. The chord is the wing
 width ``b``; the aspect ratio of a pair is ``AR = (2 L_f)^2 / (2 L_f b) = 2 L_f / b``.
 
@@ -29,8 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ipmc import _checks, structure
-from ipmc.aero import (
+from ipmc.physics import checks as _checks
+from ipmc.physics import structure
+from ipmc.physics.aero import (
     _NUMERIC_FIELDS,
     AeroParams,
     _angle_factors,
@@ -40,9 +43,9 @@ from ipmc.aero import (
     finite_span_terms,
     skin_friction_coefficient,
 )
-from ipmc.geometry import Wing
-from ipmc.material import IPMC
-from ipmc.units import STANDARD_GRAVITY
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.units import STANDARD_GRAVITY
 
 __all__ = ["METHODS", "Performance", "performance"]
 
@@ -117,9 +120,9 @@ def performance(
 
     Parameters
     ----------
-    wing : ipmc.geometry.Wing
+    wing : ipmc.physics.geometry.Wing
         Wing geometry (length ``L_f``, width = chord ``b``, thickness, clamp length) [m].
-    material : ipmc.material.IPMC
+    material : ipmc.physics.material.IPMC
         IPMC material.
     pitch : array_like
         Pitch angle of the flapping axis ``theta_a`` (= chord pitch, no torsion) [rad], finite.
@@ -129,7 +132,7 @@ def performance(
         Amplitude of the harmonic drive voltage [V], finite; the response is linear in it.
     method : {"section75", "strip"}
         Span integration (module docstring).
-    aero : ipmc.aero.AeroParams
+    aero : ipmc.physics.aero.AeroParams
         Aerodynamic parameters; array-valued fields broadcast with the design like ``pitch``
         (e.g. a Monte-Carlo sample of ``suction_efficiency`` together with a material sample).
     n_phase : int
@@ -145,9 +148,11 @@ def performance(
         Cycle means per wing (and the pair's net lift), each of the broadcast shape.
     """
     if not isinstance(wing, Wing):
-        raise TypeError(f"wing must be an ipmc.geometry.Wing, got {type(wing).__name__}")
+        raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
     if not isinstance(material, IPMC):
-        raise TypeError(f"material must be an ipmc.material.IPMC, got {type(material).__name__}")
+        raise TypeError(
+            f"material must be an ipmc.physics.material.IPMC, got {type(material).__name__}"
+        )
     _checks.check_choice("method", method, set(METHODS))
     n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
     n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
@@ -156,7 +161,7 @@ def performance(
     speed = _checks.check_positive("speed", speed, "m/s")
     voltage = _checks.check_finite("voltage", voltage, "V")
     if not isinstance(aero, AeroParams):
-        raise ValueError(f"aero must be an ipmc.aero.AeroParams, got {aero!r}")
+        raise ValueError(f"aero must be an ipmc.physics.aero.AeroParams, got {aero!r}")
     base_shape = _checks.check_broadcastable({"wing": wing.shape, "material": material.shape})
     shape = _checks.check_broadcastable(
         {
@@ -274,7 +279,7 @@ def _shape_and_slope(op, y):
 
 
 # --------------------------------------------------------------------------------------------
-# Chunk kernels: the loads of ipmc.aero on (points, [strips,] phases) arrays
+# Chunk kernels: the loads of ipmc.physics.aero on (points, [strips,] phases) arrays
 # --------------------------------------------------------------------------------------------
 
 
@@ -314,7 +319,8 @@ def _aero_columns(aero, axes):
 
 def _mean_loads(speed, chord, pitch, hd, hdd, angle, coeffs, aero, lift_weight, mean_axis):
     """Means over ``mean_axis`` of lift (weighted by ``cos Gamma``), thrust, power and
-    attachment, from ipmc.aero's kernel for the no-torsion wing (theta = theta_bar = theta_a,
+    attachment, from ipmc.physics.aero's kernel for the no-torsion wing (theta = theta_bar =
+    theta_a,
     no pitch rate)."""
     return _strip_kernel(
         speed=speed,

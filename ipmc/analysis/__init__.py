@@ -1,0 +1,4 @@
+"""Analyses on top of the study layer: uncertainty, sensitivity, surrogates, calibration and the
+reproduction of the seed. Each works on model callables or on cubes; none reads a config section
+(that is :mod:`ipmc.stages`).
+"""

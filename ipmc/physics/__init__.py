@@ -1,0 +1,12 @@
+"""The physics core: pure numpy/scipy, SI units, angles in radians, frequencies in Hz.
+
+- :mod:`ipmc.physics.units`     -- the one place of unit conversions (deg, Hz, gram-force)
+- :mod:`ipmc.physics.checks`    -- input validation shared by the physics
+- :mod:`ipmc.physics.geometry`  -- wing geometry (:class:`~ipmc.physics.geometry.Wing`)
+- :mod:`ipmc.physics.material`  -- IPMC material laws (:class:`~ipmc.physics.material.IPMC`)
+- :mod:`ipmc.physics.structure` -- assumed-modes electromechanical cantilever, frequency domain
+- :mod:`ipmc.physics.aero`      -- DeLaurier (1993) modified strip theory
+- :mod:`ipmc.physics.wing`      -- structure-to-aero coupling: cycle-mean lift, thrust, power
+
+Nothing here imports from the rest of :mod:`ipmc`; the model is documented in ``docs/model.md``.
+"""

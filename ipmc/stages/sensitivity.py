@@ -1,0 +1,275 @@
+"""Stage `sensitivity`: Sobol and Morris indices of the solver (and of the surrogates) at the
+config's operating point, and total-index maps over (voltage, speed) (config `sensitivity`).
+
+:func:`study_problem` turns a ``monte_carlo`` study's uncertain inputs into a Sobol problem and
+the unit-cube transform of its Monte-Carlo design; :func:`sobol_study` and :func:`map_study` run
+:mod:`ipmc.analysis.sensitivity` on the solver model at the operating point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import xarray as xr
+from threadpoolctl import threadpool_limits
+
+from ipmc.analysis.sensitivity import (
+    Transform,
+    compare,
+    make_problem,
+    morris,
+    performance_model,
+    sensitivity_map,
+    sobol_indices,
+    surrogate_model,
+)
+from ipmc.analysis.surrogate import load
+from ipmc.physics.checks import check_choice
+from ipmc.seed import SPECIES
+from ipmc.study import design
+from ipmc.study.adapters import nominal_model
+from ipmc.study.config import sha256_of
+from ipmc.study.design import axis_values
+from ipmc.study.io import provenance, write_netcdf
+
+
+def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
+    """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
+
+    The inputs are the study's ``parameters`` (in their order) with the same marginals as the
+    Monte-Carlo design: ``u`` goes through :func:`ipmc.study.design.marginal`'s inverse CDF, and a
+    ``relative`` draw multiplies the species' nominal value (geometry from
+    :data:`ipmc.physics.geometry.SPECIES`, material and aero from the study's ``model`` section),
+    exactly as :mod:`ipmc.study.design` builds the Monte-Carlo cube. The problem's bounds are the
+    unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
+    """
+    check_choice("species", species, set(SPECIES))
+    params = spec.get("parameters")
+    if spec.get("kind") != "monte_carlo" or not params:
+        raise ValueError(
+            f"spec must be a monte_carlo study with parameters, got kind {spec.get('kind')!r}"
+        )
+    names = list(params)
+    scale = {}
+    for name in names:
+        if not params[name].get("relative", True):
+            scale[name] = 1.0
+        elif design.PARAMETERS[name].group == "geometry":
+            scale[name] = float(getattr(SPECIES[species], name))
+        else:
+            scale[name] = float(spec["model"][design.PARAMETERS[name].group][name])
+    marginals = [design.marginal(params[n]) for n in names]
+    eps = 2.0**-53  # keep inverse CDFs of unbounded marginals finite, as ipmc.study.design does
+
+    def transform(u):
+        u = np.clip(np.asarray(u, dtype=float), eps, 1.0 - eps)
+        return {n: scale[n] * marginals[j].ppf(u[:, j]) for j, n in enumerate(names)}
+
+    problem = make_problem({n: (0.0, 1.0) for n in names})
+    problem["dists"] = [
+        ", ".join(f"{k}={v}" for k, v in params[n].items()) + f"; nominal {scale[n]:g}"
+        for n in names
+    ]
+    return problem, transform
+
+
+# --------------------------------------------------------------------------------------------
+# study-level entry points (one call per pipeline job)
+# --------------------------------------------------------------------------------------------
+
+
+def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
+    """The solver model of a species at the settings' operating point and nominal model."""
+    # the config mapping of the cubes (degrees -> radians, null -> inf)
+    model_cfg = spec["model"]
+    material, aero = nominal_model(model_cfg)
+    op = settings["operating_point"]
+    return performance_model(
+        SPECIES[species],
+        material,
+        aero,
+        pitch=float(np.deg2rad(op["pitch"])),
+        speed=float(op["speed"][species]) if fixed_speed else None,
+        voltage=float(op["voltage"]) if fixed_speed else None,
+        targets=tuple(settings["targets"]),
+        method=settings["method"],
+        n_phase=int(model_cfg["n_phase"]),
+        n_strips=int(model_cfg["n_strips"]),
+        n_modes=int(model_cfg["n_modes"]),
+    )
+
+
+def sobol_study(
+    spec: Mapping,
+    species: str,
+    settings: Mapping,
+    surrogates: Mapping[str, object] | None = None,
+) -> xr.Dataset:
+    """Morris screening, direct Sobol and (optionally) surrogate Sobol with the comparison.
+
+    ``spec`` is the ``monte_carlo`` study specification (its input distributions and nominal
+    model); ``settings`` the ``sensitivity`` config section (keys ``method``, ``targets``,
+    ``operating_point`` {voltage [V], pitch [deg], speed {species: m/s}}, ``sobol``
+    {n_base, n_base_surrogate, n_bootstrap, conf_level, seed, nonfinite}, ``morris``
+    {n_trajectories, num_levels}). ``surrogates`` maps targets to fitted surrogates whose
+    inputs are the study's input names (plus any of voltage, pitch [deg], speed fixed at the
+    operating point). Returns one Dataset with dims (target, input): the solver's
+    :func:`sobol_indices` variables unprefixed (``S1``, ``S1_conf``, ``ST``, ``ST_conf``,
+    ``n_nonfinite``, ``status``...), :func:`morris`'s prefixed ``morris_``, and with surrogates
+    the :func:`compare` table (``direct``, ``direct_conf``, ``surrogate``, ``surrogate_conf``,
+    ``difference``, ``disagree`` over an ``index`` dim S1/ST, ``n_disagree``) and
+    ``surrogate_n_nonfinite``, ``surrogate_status``, ``surrogate_n_clipped`` (Sobol points
+    outside a surrogate's training bounds, predicted at the nearest bound).
+    """
+    problem, transform = study_problem(spec, species)
+    sob = settings["sobol"]
+    common = {
+        "seed": int(sob["seed"]),
+        "transform": transform,
+        "n_bootstrap": int(sob["n_bootstrap"]),
+        "conf_level": float(sob["conf_level"]),
+        "nonfinite": sob["nonfinite"],
+    }
+    model = _operating_model(spec, species, settings, fixed_speed=True)
+    direct = sobol_indices(model, problem, int(sob["n_base"]), **common)
+    mor = settings["morris"]
+    scr = morris(
+        model,
+        problem,
+        int(mor["n_trajectories"]),
+        num_levels=int(mor["num_levels"]),
+        **common,
+    )
+    parts = [_plain(direct), _prefixed(scr, "morris")]
+    if surrogates:
+        op = settings["operating_point"]
+        fixed = {
+            "voltage": float(op["voltage"]),
+            "pitch": float(op["pitch"]),
+            "speed": float(op["speed"][species]),
+        }
+        sm = surrogate_model(
+            {t: s for t, s in surrogates.items() if t in settings["targets"]},
+            fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
+            out_of_bounds="clip",
+        )
+        sur = sobol_indices(sm, problem, int(sob["n_base_surrogate"]), **common)
+        clipped = xr.DataArray(
+            [sm.n_clipped.get(t, 0) for t in sur["target"].values],
+            dims="target",
+            attrs={
+                "units": "1",
+                "long_name": "Sobol points outside the surrogate's bounds"
+                " (predicted at the nearest bound)",
+            },
+        )
+        parts += [
+            _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
+            xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
+            _plain(compare(direct, sur)),
+        ]
+    out = xr.merge(parts, combine_attrs="drop")
+    out.attrs.update(
+        {
+            "species": species,
+            "method": settings["method"],
+            "voltage": float(settings["operating_point"]["voltage"]),
+            "pitch_deg": float(settings["operating_point"]["pitch"]),
+            "speed": float(settings["operating_point"]["speed"][species]),
+            "n_base": int(sob["n_base"]),
+            "n_base_surrogate": int(sob["n_base_surrogate"]) if surrogates else -1,
+            "seed": int(sob["seed"]),
+            "n_bootstrap": int(sob["n_bootstrap"]),
+            "conf_level": float(sob["conf_level"]),
+            "nonfinite_policy": sob["nonfinite"],
+            "input_distributions": "; ".join(
+                f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
+            ),
+            "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
+        }
+    )
+    return out
+
+
+def _plain(ds: xr.Dataset) -> xr.Dataset:
+    out = ds.copy()
+    out.attrs = {}
+    return out
+
+
+def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
+    out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
+    out.attrs = {}
+    return out
+
+
+def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
+    """Total Sobol indices of every target on the settings' (voltage, speed) grid.
+
+    ``settings["maps"]`` gives ``n_base`` and the ``voltage`` [V] and ``speed`` [m/s] axes
+    (config axis forms); the pitch is the operating point's. One Saltelli sample broadcast
+    over the grid (:func:`sensitivity_map`). Dims ``(input, voltage, speed)``.
+    """
+    problem, transform = study_problem(spec, species)
+    sob, maps = settings["sobol"], settings["maps"]
+    model = _operating_model(spec, species, settings, fixed_speed=False)
+    grid = {"voltage": axis_values(maps["voltage"]), "speed": axis_values(maps["speed"])}
+    ds = sensitivity_map(
+        model,
+        problem,
+        grid,
+        int(maps["n_base"]),
+        seed=int(sob["seed"]),
+        transform=transform,
+        n_bootstrap=int(sob["n_bootstrap"]),
+        conf_level=float(sob["conf_level"]),
+        nonfinite=sob["nonfinite"],
+        chunk_size=int(maps.get("chunk_size", 2**14)),
+    )
+    ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
+    ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}
+    ds.attrs.update(
+        {
+            "species": species,
+            "method": settings["method"],
+            "pitch_deg": float(settings["operating_point"]["pitch"]),
+        }
+    )
+    return ds
+
+
+def _stage_attrs(result: xr.Dataset, settings: Mapping, spec: Mapping, command) -> xr.Dataset:
+    result.attrs.update(provenance(command))
+    result.attrs["config_sha256"] = sha256_of({"sensitivity": settings, "study": spec})
+    return result
+
+
+def run_sobol(
+    spec: Mapping,
+    species: str,
+    settings: Mapping,
+    surrogate_paths,
+    output,
+    *,
+    command: str | None = None,
+    threads: int = 1,
+) -> xr.Dataset:
+    """Rule ``sensitivity_sobol``: :func:`sobol_study`, with the stored surrogates if any."""
+    surrogates = None
+    if surrogate_paths:
+        surrogates = {s.name: s for s in (load(p) for p in surrogate_paths)}
+    with threadpool_limits(limits=threads):
+        result = sobol_study(spec, species, settings, surrogates)
+    write_netcdf(_stage_attrs(result, settings, spec, command), output)
+    return result
+
+
+def run_maps(
+    spec: Mapping, species: str, settings: Mapping, output, *, command=None, threads: int = 1
+) -> xr.Dataset:
+    """Rule ``sensitivity_maps``: :func:`map_study` written as netCDF."""
+    with threadpool_limits(limits=threads):
+        result = map_study(spec, species, settings)
+    write_netcdf(_stage_attrs(result, settings, spec, command), output)
+    return result

@@ -1,0 +1,37 @@
+"""Stage `uncertainty`: statistics of a Monte-Carlo cube per species (config `uncertainty`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import xarray as xr
+
+from ipmc.analysis.uncertainty import analyze_monte_carlo
+from ipmc.study.config import sha256_of
+from ipmc.study.io import open_cube, provenance, write_netcdf
+
+__all__ = ["run_uncertainty"]
+
+
+def run_uncertainty(
+    cube_path, species: str, settings: Mapping, output, *, command: str | None = None
+) -> xr.Dataset:
+    """Rule ``uncertainty``: :func:`ipmc.analysis.uncertainty.analyze_monte_carlo` of one
+    species of the cube at ``cube_path``, written as netCDF."""
+    cube = open_cube(cube_path).sel(species=species)
+    result = analyze_monte_carlo(
+        cube,
+        variables=settings["variables"],
+        positive=settings["positive"],
+        quantiles=settings["quantiles"],
+        conf_level=settings["conf_level"],
+        method=settings["interval"],
+        tol=settings["cov_tol"],
+        atol=settings["atol"],
+    )
+    history = result.attrs.get("history", "")
+    result.attrs.update(provenance(command))
+    result.attrs["history"] = f"{history}\n{result.attrs['history']}".strip()
+    result.attrs["uncertainty_config_sha256"] = sha256_of(settings)
+    write_netcdf(result, output)
+    return result

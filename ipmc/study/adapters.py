@@ -1,0 +1,108 @@
+"""Adapters from the study layer's inputs to the physics' objects.
+
+The config's ``model`` section (angles in degrees, ``null`` for an absent stall angle) becomes
+:class:`~ipmc.physics.aero.AeroParams` and :class:`~ipmc.physics.material.IPMC`
+(:func:`aero_params`, :func:`nominal_model`); a dict of named input arrays becomes a
+:class:`~ipmc.physics.geometry.Wing`, an :class:`~ipmc.physics.material.IPMC`, aerodynamic
+overrides and operating conditions (:func:`build_physics`, :func:`wing_material`). Every stage
+and analysis goes through these, so the mapping exists once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from ipmc.physics.aero import AeroParams
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.study.design import PARAMETERS
+
+__all__ = ["CONDITIONS", "aero_params", "build_physics", "nominal_model", "wing_material"]
+
+
+def _angle(value_deg, default: float) -> float:
+    """Config angle [deg] (``None``: +-inf) to the physics' radians."""
+    return default if value_deg is None else math.radians(value_deg)
+
+
+def _aero(model_aero: Mapping, overrides: Mapping[str, np.ndarray]) -> AeroParams:
+    """AeroParams from the model section (degrees -> radians) and per-point overrides (SI)."""
+    a = model_aero
+    kwargs = {
+        "air_density": a["air_density"],
+        "zero_lift_angle": math.radians(a["zero_lift_angle"]),
+        "suction_efficiency": a["suction_efficiency"],
+        "friction": a["friction"],
+        "kinematic_viscosity": a["kinematic_viscosity"],
+        "moment_coefficient": a["moment_coefficient"],
+        "stall_angle_max": _angle(a["stall_angle_max"], math.inf),
+        "stall_angle_min": _angle(a["stall_angle_min"], -math.inf),
+        "crossflow_drag": a["crossflow_drag"],
+        "exact_theodorsen": bool(a["exact_theodorsen"]),
+        "finite_span": bool(a["finite_span"]),
+    }
+    kwargs.update(overrides)
+    return AeroParams(**kwargs)
+
+
+def aero_params(
+    model_aero: Mapping, overrides: Mapping[str, np.ndarray] | None = None
+) -> AeroParams:
+    """:class:`~ipmc.physics.aero.AeroParams` of the config's ``model.aero`` section (angles in
+    degrees
+    there, radians here), with optional per-point overrides in SI units (arrays broadcast)."""
+    return _aero(model_aero, overrides or {})
+
+
+def nominal_model(model_config: Mapping) -> tuple[IPMC, AeroParams]:
+    """The nominal material and aerodynamic parameters of the config's ``model`` section."""
+    material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
+    return material, aero_params(model_config["aero"])
+
+
+def wing_material(values: Mapping[str, np.ndarray], idx: np.ndarray) -> tuple[Wing, IPMC]:
+    """Wing and IPMC of the points ``idx`` (1-D array fields)."""
+    fields = {
+        group: {k: values[k][idx] for k, p in PARAMETERS.items() if p.group == group}
+        for group in ("geometry", "material")
+    }
+    return Wing(**fields["geometry"]), IPMC(**fields["material"])
+
+
+_MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
+_WING_FIELDS = tuple(f.name for f in dataclasses.fields(Wing))
+_AERO_FIELDS = tuple(f.name for f in dataclasses.fields(AeroParams))
+CONDITIONS = ("pitch", "speed", "voltage")
+"""Operating conditions a model input dict may carry: pitch [rad], speed [m/s], voltage [V]."""
+
+
+def build_physics(
+    inputs: Mapping[str, np.ndarray],
+    wing: Wing,
+    material: IPMC,
+    aero: AeroParams,
+) -> tuple[Wing, IPMC, dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Split an input dict into a Wing, an IPMC, aero overrides and operating conditions.
+
+    Names of :class:`~ipmc.physics.geometry.Wing` and :class:`~ipmc.physics.material.IPMC` fields
+    replace the
+    fields of ``wing``/``material`` (arrays broadcast); names of
+    :class:`~ipmc.physics.aero.AeroParams` fields are returned as aero overrides; ``pitch`` [rad],
+    ``speed`` [m/s] and ``voltage`` [V] as conditions. Any other name is a ValueError.
+    """
+    known = set(_MATERIAL_FIELDS) | set(_WING_FIELDS) | set(_AERO_FIELDS) | set(CONDITIONS)
+    unknown = sorted(k for k in inputs if k not in known)
+    if unknown:
+        raise ValueError(
+            f"unknown model inputs {unknown!r}; allowed: fields of IPMC {_MATERIAL_FIELDS}, "
+            f"of Wing {_WING_FIELDS}, of AeroParams {_AERO_FIELDS}, and {CONDITIONS}"
+        )
+    w = dataclasses.replace(wing, **{k: v for k, v in inputs.items() if k in _WING_FIELDS})
+    m = dataclasses.replace(material, **{k: v for k, v in inputs.items() if k in _MATERIAL_FIELDS})
+    aero_over = {k: np.asarray(v, dtype=float) for k, v in inputs.items() if k in _AERO_FIELDS}
+    cond = {k: np.asarray(v, dtype=float) for k, v in inputs.items() if k in CONDITIONS}
+    return w, m, aero_over, cond
