@@ -4,6 +4,7 @@
 - :mod:`ipmc.physics.checks`    -- input validation shared by the physics
 - :mod:`ipmc.physics.geometry`  -- wing geometry (:class:`~ipmc.physics.geometry.Wing`)
 - :mod:`ipmc.physics.material`  -- IPMC material laws (:class:`~ipmc.physics.material.IPMC`)
+- :mod:`ipmc.physics.modes`     -- clamped-free beam modes, stable for every n
 - :mod:`ipmc.physics.structure` -- assumed-modes electromechanical cantilever, frequency domain
 - :mod:`ipmc.physics.aero`      -- DeLaurier (1993) modified strip theory
 - :mod:`ipmc.physics.wing`      -- structure-to-aero coupling: cycle-mean lift, thrust, power

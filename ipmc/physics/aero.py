@@ -345,6 +345,174 @@ def _mean_product(x, y, axis):
     return np.reshape(dot, (*lead, *([1] * len(axes)))) / count
 
 
+@dataclass(frozen=True)
+class _Strips:
+    """The inputs of one kernel call (broadcastable arrays or ``None``) and its full shape."""
+
+    u: object
+    c: object
+    hd: object
+    hdd: object
+    thd: object
+    thdd: object
+    cos_pitch: object
+    sin_pitch: object
+    pitch_minus_mean: object
+    cos_q: object
+    sin_q: object
+    params: AeroParams
+    shape: tuple
+
+    def new(self) -> np.ndarray:
+        # Fresh full-shape buffer. The large temporaries of the kernel are updated in place:
+        # besides saving memory traffic, this avoids the page faults that glibc's heap trimming
+        # causes when numpy allocates and frees large temporaries in every chunk.
+        return np.empty(self.shape)
+
+
+def _normal_velocities(s: _Strips):
+    """``hd cos q``, ``U alpha`` and ``U alpha_dot`` (DeLaurier eqs 1-2)."""
+    u, c, hd, thd, thdd = s.u, s.c, s.hd, s.thd, s.thdd
+    # Plunge velocity normal to the flapping axis (q = theta - theta_a).
+    hd_n = hd if s.cos_q is None else hd * s.cos_q
+    # U alpha, DeLaurier eq. (1): normal velocity at the 3/4-chord point (quasi-steady)
+    u_alpha = hd_n
+    if thd is not None:
+        u_alpha = u_alpha + (0.75 * c) * thd
+    if s.pitch_minus_mean is not None:
+        u_alpha = u_alpha + u * s.pitch_minus_mean
+    # U alpha_dot, its time derivative (theta_a constant, so dq/dt = thd)
+    u_alpha_dot = s.hdd if s.cos_q is None else s.hdd * s.cos_q
+    if thd is not None:
+        if s.sin_q is not None:
+            u_alpha_dot = u_alpha_dot - hd * thd * s.sin_q
+        u_alpha_dot = u_alpha_dot + u * thd
+    if thdd is not None:
+        u_alpha_dot = u_alpha_dot + (0.75 * c) * thdd
+    return hd_n, u_alpha, u_alpha_dot
+
+
+def _flow_speed_factor(s: _Strips, angle, angle2):
+    """``vx`` and ``g = 2 pi (rho U V / 2) c`` (DeLaurier eq. 7: flow speed at the 1/4 chord),
+    the circulatory normal force per unit ``Cn / (2 pi)``."""
+    u, c, rho = s.u, s.c, s.params.air_density
+    vx = u * s.cos_pitch if s.sin_q is None else u * s.cos_pitch - s.hd * s.sin_q
+    if s.thd is None and s.sin_q is None:  # V = U sqrt(cos^2(theta) + angle^2)
+        g = np.add(angle2, s.cos_pitch * s.cos_pitch, out=s.new())
+        np.sqrt(g, out=g)
+        g *= math.pi * rho * c * u * u
+    else:
+        vz = u * angle if s.thd is None else u * angle - (0.5 * c) * s.thd
+        g = np.add(vz * vz, vx * vx, out=s.new())
+        np.sqrt(g, out=g)
+        g *= math.pi * rho * c * u
+    return vx, g
+
+
+def _attached_forces(s: _Strips, angle, angle2, g, vx, u_alpha_dot, friction):
+    """Attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34): ``dNc``, ``dNa``, ``dFx``.
+
+    ``angle2`` (a buffer holding ``angle^2``) becomes ``dFx``."""
+    c, thd, p = s.c, s.thd, s.params
+    rho, alpha0 = p.air_density, p.zero_lift_angle
+    no_camber = np.ndim(alpha0) == 0 and alpha0 == 0.0  # scalar fast path
+    n_circ = np.multiply(g, angle if no_camber else angle + alpha0, out=s.new())
+    v2_dot = u_alpha_dot if s.thdd is None else u_alpha_dot - (0.25 * c) * s.thdd
+    n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=s.new())
+    if thd is None:
+        chord_force = angle2  # buffer reuse: dTs / (g/2 pi) = eta_s 2 pi angle^2
+    else:
+        suction_angle = angle - (0.25 * c) * thd * (1.0 / s.u)
+        np.multiply(suction_angle, suction_angle, out=angle2)
+        chord_force = angle2
+    chord_force *= p.suction_efficiency
+    if not no_camber:
+        chord_force += alpha0 * angle  # - dD_camber
+    chord_force *= g
+    chord_force -= (0.5 * rho * c) * friction * (vx * vx)  # - dD_f
+    return n_circ, n_app, chord_force
+
+
+def _attached_mask(s: _Strips, angle):
+    """Stall test, DeLaurier eq. (16): attached while ``alpha_min <= alpha_LE <= alpha_max``."""
+    p = s.params
+    alpha_le = angle if s.thd is None else angle - (0.75 * s.c) * s.thd * (1.0 / s.u)
+    attached = np.less_equal(alpha_le, p.stall_angle_max, out=np.empty(s.shape, dtype=bool))
+    stall_min = p.stall_angle_min
+    if not (np.ndim(stall_min) == 0 and stall_min == -math.inf):
+        attached &= alpha_le >= stall_min
+    return attached
+
+
+def _attached_power(s: _Strips, n_circ, n_app, chord_force, g, hd_n, vn_mid):
+    """``dN`` and the attached input power, DeLaurier eq. (21); ``None`` for the power when it
+    is ``dN hd`` in both flow states (no pitch rate, ``q = 0``: eq. 22 too), formed later."""
+    c, u, thd, thdd, p = s.c, s.u, s.thd, s.thdd, s.params
+    rho = p.air_density
+    if thd is None:
+        normal = n_circ
+        normal += n_app
+        power = None if s.sin_q is None else np.multiply(normal, hd_n, out=g)
+    else:
+        power = np.multiply(n_app, vn_mid, out=s.new())
+        power += n_circ * (hd_n + (0.25 * c) * thd)
+        m_ac = p.moment_coefficient * (0.5 / math.pi) * g * c
+        m_app = -(rho * math.pi * c**3 / 16.0) * u * thd
+        if thdd is not None:
+            m_app = m_app - (rho * math.pi * c**4 / 128.0) * thdd
+        power -= (m_ac + m_app) * thd
+        normal = n_circ
+        normal += n_app
+    if s.sin_q is not None:
+        power += chord_force * s.hd * s.sin_q
+    return normal, power
+
+
+def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mid) -> None:
+    """Separated flow, DeLaurier eqs (17)-(20), (22), in place where the flow separates."""
+    shape, p = s.shape, s.params
+    flat = np.flatnonzero(~attached)
+    where = np.unravel_index(flat, shape) if shape else ()
+
+    def pick(a):
+        # the entries of a (broadcast to `shape`) where the flow separates; length-1 axes
+        # are indexed with 0 so that per-point arrays gather without broadcasting
+        a = np.asarray(a)
+        if a.shape == shape and a.flags.c_contiguous:
+            return a.reshape(-1)[flat]
+        a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape)
+        return a[tuple(0 if n == 1 else i for i, n in zip(where, a.shape, strict=True))]
+
+    vn_s = pick(vn_mid) + pick(s.u * s.sin_pitch)
+    vx_s = pick(vx)
+    v_hat = np.sqrt(vx_s * vx_s + vn_s * vn_s)
+    n_app_s = 0.5 * n_app.reshape(-1)[flat]
+    n_sep = pick((0.5 * p.air_density * p.crossflow_drag) * s.c) * v_hat * vn_s + n_app_s
+    normal.reshape(-1)[flat] = n_sep
+    chord_force.reshape(-1)[flat] = 0.0
+    if power is not None:
+        power.reshape(-1)[flat] = n_sep * pick(vn_mid)
+    n_app.reshape(-1)[flat] = n_app_s
+
+
+def _cycle_means(s: _Strips, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight):
+    """Seed eqs 35-37 on the means over ``mean_axis`` (the rotation is linear in dN, dFx)."""
+    n_m, c_m, a_m = (
+        np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force, attached)
+    )
+    if power is None:
+        p_m = _mean_product(normal, hd_n, mean_axis)
+    else:
+        p_m = np.mean(power, axis=mean_axis, keepdims=True)
+    if lift_weight is None:
+        n_w, c_w = n_m, c_m
+    else:
+        n_w = _mean_product(normal, lift_weight, mean_axis)
+        c_w = _mean_product(chord_force, lift_weight, mean_axis)
+    cos_p, sin_p = s.cos_pitch, s.sin_pitch
+    return n_w * cos_p + c_w * sin_p, c_m * cos_p - n_m * sin_p, p_m, a_m
+
+
 def _strip_kernel(
     *,
     speed,
@@ -375,170 +543,66 @@ def _strip_kernel(
     Every argument broadcasts. ``pitch_rate``/``pitch_acceleration`` may be ``None`` (zero),
     ``cos_q``/``sin_q`` may be ``None`` (``q = theta - theta_a = 0``) and ``pitch_minus_mean``
     may be ``None`` (``theta = theta_bar``); the terms they multiply are then skipped, which is
-    what makes the no-torsion wing of :mod:`ipmc.physics.wing` cheap without a second copy of the
-    physics. ``downwash`` is ``w0/U``, ``jones`` the finite-span factor, ``friction`` ``(Cd)_f``.
-    ``angle`` (``alpha' + theta_bar``) may be given when the caller has it cheaper (the wing
-    forms it from harmonic coefficients with :func:`_angle_factors`, the same formula).
-    Per-point factors are formed on the small (per-point) arrays first so that each term costs
-    one pass over the large (per-phase) arrays. With ``loads_only`` the result is the tuple
-    ``(lift, thrust, power, attached)``. With ``mean_axis`` (requires a pitch that is constant
-    along those axes, i.e. no torsion) it is the tuple of their means over ``mean_axis``
-    (kept as length-1 axes), the lift weighted by ``lift_weight`` (``cos Gamma``, seed eq. 37):
-    eqs 35-36 are linear in ``dN`` and ``dFx``, so the rotation is applied to the means.
+    what makes the no-torsion wing of :mod:`ipmc.physics.wing` cheap without a second copy of
+    the physics. ``downwash`` is ``w0/U``, ``jones`` the finite-span factor, ``friction``
+    ``(Cd)_f``. ``angle`` (``alpha' + theta_bar``) may be given when the caller has it cheaper
+    (the wing forms it from harmonic coefficients with :func:`_angle_factors`, the same
+    formula). Per-point factors are formed on the small (per-point) arrays first so that each
+    term costs one pass over the large (per-phase) arrays. With ``loads_only`` the result is
+    the tuple ``(lift, thrust, power, attached)``. With ``mean_axis`` (requires a pitch that is
+    constant along those axes, i.e. no torsion) it is the tuple of their means over
+    ``mean_axis`` (kept as length-1 axes), the lift weighted by ``lift_weight`` (``cos Gamma``,
+    seed eq. 37): eqs 35-36 are linear in ``dN`` and ``dFx``, so the rotation is applied to
+    the means.
     """
-    rho = params.air_density
-    u = speed
-    c = chord
-    hd = plunge_velocity
-    thd, thdd = pitch_rate, pitch_acceleration
-    alpha0 = params.zero_lift_angle
-    inv_u = 1.0 / u
+    thd = pitch_rate
     inputs = (
-        u, c, f, g_over_k, hd, plunge_acceleration, cos_pitch, sin_pitch, pitch_minus_mean,
-        cos_q, sin_q, thd, thdd, mean_pitch, jones, downwash, friction, angle, lift_weight,
-        rho, alpha0, params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
+        speed, chord, f, g_over_k, plunge_velocity, plunge_acceleration, cos_pitch, sin_pitch,
+        pitch_minus_mean, cos_q, sin_q, thd, pitch_acceleration, mean_pitch, jones, downwash,
+        friction, angle, lift_weight, params.air_density, params.zero_lift_angle,
+        params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
         params.crossflow_drag, None if thd is None else params.moment_coefficient,
     )  # fmt: skip
-    shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
-    # scalar fast paths (the parameters may be arrays that broadcast with the other inputs)
-    no_camber = np.ndim(alpha0) == 0 and alpha0 == 0.0
-    stall_min = params.stall_angle_min
-    no_stall_min = np.ndim(stall_min) == 0 and stall_min == -math.inf
-
-    def new():
-        # Fresh full-shape buffer. The large temporaries below are updated in place: besides
-        # saving memory traffic, this avoids the page faults that glibc's heap trimming
-        # causes when numpy allocates and frees large temporaries in every chunk.
-        return np.empty(shape)
-
-    # Plunge velocity normal to the flapping axis (q = theta - theta_a).
-    hd_n = hd if cos_q is None else hd * cos_q
-    # U alpha, DeLaurier eq. (1): normal velocity at the 3/4-chord point (quasi-steady)
-    u_alpha = hd_n
-    if thd is not None:
-        u_alpha = u_alpha + (0.75 * c) * thd
-    if pitch_minus_mean is not None:
-        u_alpha = u_alpha + u * pitch_minus_mean
-    # U alpha_dot, its time derivative (theta_a constant, so dq/dt = thd)
-    u_alpha_dot = plunge_acceleration if cos_q is None else plunge_acceleration * cos_q
-    if thd is not None:
-        if sin_q is not None:
-            u_alpha_dot = u_alpha_dot - hd * thd * sin_q
-        u_alpha_dot = u_alpha_dot + u * thd
-    if thdd is not None:
-        u_alpha_dot = u_alpha_dot + (0.75 * c) * thdd
-    if angle is None:
+    s = _Strips(
+        u=speed,
+        c=chord,
+        hd=plunge_velocity,
+        hdd=plunge_acceleration,
+        thd=thd,
+        thdd=pitch_acceleration,
+        cos_pitch=cos_pitch,
+        sin_pitch=sin_pitch,
+        pitch_minus_mean=pitch_minus_mean,
+        cos_q=cos_q,
+        sin_q=sin_q,
+        params=params,
+        shape=np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None)),
+    )
+    hd_n, u_alpha, u_alpha_dot = _normal_velocities(s)
+    if angle is None:  # DeLaurier eq. (3)
         a_v, a_a, a_0 = _angle_factors(
-            speed=u,
-            chord=c,
+            speed=speed,
+            chord=chord,
             f=f,
             g_over_k=g_over_k,
             jones=jones,
             downwash=downwash,
             mean_pitch=mean_pitch,
         )
-        angle = np.multiply(a_v, u_alpha, out=new())
+        angle = np.multiply(a_v, u_alpha, out=s.new())
         angle += a_a * u_alpha_dot
         angle += a_0
-
-    # DeLaurier eq. (7): flow speed at the 1/4 chord; g = 2 pi (rho U V / 2) c is the
-    # circulatory normal force per unit Cn / (2 pi)
-    vx = u * cos_pitch if sin_q is None else u * cos_pitch - hd * sin_q
-    angle2 = np.multiply(angle, angle, out=new())
-    if thd is None and sin_q is None:  # V = U sqrt(cos^2(theta) + angle^2)
-        g = np.add(angle2, cos_pitch * cos_pitch, out=new())
-        np.sqrt(g, out=g)
-        g *= math.pi * rho * c * u * u
-    else:
-        vz = u * angle if thd is None else u * angle - (0.5 * c) * thd
-        g = np.add(vz * vz, vx * vx, out=new())
-        np.sqrt(g, out=g)
-        g *= math.pi * rho * c * u
-
-    # attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34)
-    n_circ = np.multiply(g, angle if no_camber else angle + alpha0, out=new())
-    v2_dot = u_alpha_dot if thdd is None else u_alpha_dot - (0.25 * c) * thdd
-    n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=new())
-    if thd is None:
-        chord_force = angle2  # buffer reuse: dTs / (g/2 pi) = eta_s 2 pi angle^2
-    else:
-        suction_angle = angle - (0.25 * c) * thd * inv_u
-        np.multiply(suction_angle, suction_angle, out=angle2)
-        chord_force = angle2
-    chord_force *= params.suction_efficiency
-    if not no_camber:
-        chord_force += alpha0 * angle  # - dD_camber
-    chord_force *= g
-    chord_force -= (0.5 * rho * c) * friction * (vx * vx)  # - dD_f
-
-    # stall test, DeLaurier eq. (16): attached while alpha_min <= alpha_LE <= alpha_max
-    alpha_le = angle if thd is None else angle - (0.75 * c) * thd * inv_u
-    attached = np.less_equal(alpha_le, params.stall_angle_max, out=np.empty(shape, dtype=bool))
-    if not no_stall_min:
-        attached &= alpha_le >= stall_min
+    angle2 = np.multiply(angle, angle, out=s.new())
+    vx, g = _flow_speed_factor(s, angle, angle2)
+    n_circ, n_app, chord_force = _attached_forces(s, angle, angle2, g, vx, u_alpha_dot, friction)
+    attached = _attached_mask(s, angle)
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
-    vn_mid = hd_n if thd is None else hd_n + (0.5 * c) * thd
-
-    # input power, attached: DeLaurier eq. (21). Without pitch rate and with q = 0 it is
-    # dN hd in both flow states (eq. 22 too), so it is formed once dN is final.
-    power_is_normal_times_hd = thd is None and sin_q is None
-    if thd is None:
-        normal = n_circ
-        normal += n_app
-        power = None if power_is_normal_times_hd else np.multiply(normal, hd_n, out=g)
-    else:
-        power = np.multiply(n_app, vn_mid, out=new())
-        power += n_circ * (hd_n + (0.25 * c) * thd)
-        m_ac = params.moment_coefficient * (0.5 / math.pi) * g * c
-        m_app = -(rho * math.pi * c**3 / 16.0) * u * thd
-        if thdd is not None:
-            m_app = m_app - (rho * math.pi * c**4 / 128.0) * thdd
-        power -= (m_ac + m_app) * thd
-        normal = n_circ
-        normal += n_app
-    if sin_q is not None:
-        power += chord_force * hd * sin_q
-
+    vn_mid = hd_n if thd is None else hd_n + (0.5 * chord) * thd
+    normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
     if not attached.all():
-        # separated flow, DeLaurier eqs (17)-(20), (22), evaluated where it applies only
-        flat = np.flatnonzero(~attached)
-        where = np.unravel_index(flat, shape) if shape else ()
-
-        def pick(a):
-            # the entries of a (broadcast to `shape`) where the flow separates; length-1 axes
-            # are indexed with 0 so that per-point arrays gather without broadcasting
-            a = np.asarray(a)
-            if a.shape == shape and a.flags.c_contiguous:
-                return a.reshape(-1)[flat]
-            a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape)
-            return a[tuple(0 if n == 1 else i for i, n in zip(where, a.shape, strict=True))]
-
-        vn_s = pick(vn_mid) + pick(u * sin_pitch)
-        vx_s = pick(vx)
-        v_hat = np.sqrt(vx_s * vx_s + vn_s * vn_s)
-        n_app_s = 0.5 * n_app.reshape(-1)[flat]
-        n_sep = pick((0.5 * rho * params.crossflow_drag) * c) * v_hat * vn_s + n_app_s
-        normal.reshape(-1)[flat] = n_sep
-        chord_force.reshape(-1)[flat] = 0.0
-        if power is not None:
-            power.reshape(-1)[flat] = n_sep * pick(vn_mid)
-        n_app.reshape(-1)[flat] = n_app_s
-
-    if mean_axis is not None:  # seed eqs 35-37 on the cycle (and span) means
-        n_m, c_m, a_m = (
-            np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force, attached)
-        )
-        if power is None:
-            p_m = _mean_product(normal, hd_n, mean_axis)
-        else:
-            p_m = np.mean(power, axis=mean_axis, keepdims=True)
-        if lift_weight is None:
-            n_w, c_w = n_m, c_m
-        else:
-            n_w = _mean_product(normal, lift_weight, mean_axis)
-            c_w = _mean_product(chord_force, lift_weight, mean_axis)
-        return n_w * cos_pitch + c_w * sin_pitch, c_m * cos_pitch - n_m * sin_pitch, p_m, a_m
-
+        _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
+    if mean_axis is not None:
+        return _cycle_means(s, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight)
     if power is None:
         power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
     # seed eqs 35-36
@@ -632,7 +696,7 @@ def section_loads(
     theta_a = _checks.check_finite("axis_pitch", axis_pitch, "rad")
     aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
     if not isinstance(params, AeroParams):
-        raise ValueError(f"params must be an ipmc.physics.aero.AeroParams, got {params!r}")
+        raise TypeError(f"params must be an ipmc.physics.aero.AeroParams, got {params!r}")
 
     k = math.pi * frequency * chord / speed
     f, g_over_k = _deficiency_parts(k, aspect_ratio, params.exact_theodorsen)

@@ -147,21 +147,48 @@ def performance(
     Performance
         Cycle means per wing (and the pair's net lift), each of the broadcast shape.
     """
+    checked = _check_inputs(wing, material, pitch, speed, voltage, method, aero)
+    pitch, speed, voltage, base_shape, shape = checked
+    n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
+    n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
+    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
+    # structure, once per wing/material (the response is linear in the voltage)
+    response = _unit_voltage_response(wing, material, n_modes, n_strips if method == "strip" else 0)
+    lift, thrust, power, attached = _cycle_means(
+        response, base_shape, shape, pitch, speed, voltage, aero, method, n_phase, n_strips
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        efficiency = np.where((thrust > 0) & (power > 0), thrust * speed / power, np.nan)
+    mass = np.broadcast_to(response["wing_mass"], shape)
+    tip = np.abs(voltage) * np.broadcast_to(response["tip_deflection"], shape)
+    return Performance(
+        frequency=np.broadcast_to(response["frequency"], shape).copy(),
+        flapping_angle=np.arctan(tip / np.broadcast_to(response["length"], shape)),
+        tip_deflection=tip,
+        lift=lift,
+        thrust=thrust,
+        power=power,
+        efficiency=efficiency,
+        wing_mass=mass.copy(),
+        net_lift_pair=2.0 * (lift - mass * STANDARD_GRAVITY),
+        attached_fraction=attached,
+    )
+
+
+def _check_inputs(wing, material, pitch, speed, voltage, method, aero):
+    """Validate :func:`performance`'s inputs; return the checked arrays and the two shapes."""
     if not isinstance(wing, Wing):
         raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
     if not isinstance(material, IPMC):
         raise TypeError(
             f"material must be an ipmc.physics.material.IPMC, got {type(material).__name__}"
         )
+    if not isinstance(aero, AeroParams):
+        raise TypeError(f"aero must be an ipmc.physics.aero.AeroParams, got {aero!r}")
     _checks.check_choice("method", method, set(METHODS))
-    n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
-    n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
-    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
     pitch = _checks.check_finite("pitch", pitch, "rad")
     speed = _checks.check_positive("speed", speed, "m/s")
     voltage = _checks.check_finite("voltage", voltage, "V")
-    if not isinstance(aero, AeroParams):
-        raise ValueError(f"aero must be an ipmc.physics.aero.AeroParams, got {aero!r}")
     base_shape = _checks.check_broadcastable({"wing": wing.shape, "material": material.shape})
     shape = _checks.check_broadcastable(
         {
@@ -172,9 +199,13 @@ def performance(
             "aero": aero.shape,
         }
     )
+    return pitch, speed, voltage, base_shape, shape
 
-    # -- structure, once per wing/material (the response is linear in the voltage) ----------
-    response = _unit_voltage_response(wing, material, n_modes, n_strips if method == "strip" else 0)
+
+def _cycle_means(
+    response, base_shape, shape, pitch, speed, voltage, aero, method, n_phase, n_strips
+):
+    """Lift, thrust, power and attached fraction of every point, in cache-sized chunks."""
     n_base = max(1, math.prod(base_shape))
     index = np.broadcast_to(np.arange(n_base).reshape(base_shape), shape).ravel()
     flat = {
@@ -188,12 +219,8 @@ def performance(
         for name in _NUMERIC_FIELDS
         if np.ndim(getattr(aero, name))
     }
-
     n = index.size
-    lift = np.empty(n)
-    thrust = np.empty(n)
-    power = np.empty(n)
-    attached = np.empty(n)
+    outputs = [np.empty(n) for _ in range(4)]  # lift, thrust, power, attached
     phase = np.arange(n_phase) * (2.0 * math.pi / n_phase)
     basis = _harmonic_basis(np.sin(phase), np.cos(phase))
     per_point = n_phase * (n_strips if method == "strip" else 1)
@@ -213,27 +240,9 @@ def performance(
             basis,
             chunk_aero,
         )
-        lift[sl], thrust[sl], power[sl], attached[sl] = out
-
-    lift = lift.reshape(shape)
-    thrust = thrust.reshape(shape)
-    power = power.reshape(shape)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        efficiency = np.where((thrust > 0) & (power > 0), thrust * speed / power, np.nan)
-    mass = np.broadcast_to(response["wing_mass"], shape)
-    tip = np.abs(voltage) * np.broadcast_to(response["tip_deflection"], shape)
-    return Performance(
-        frequency=np.broadcast_to(response["frequency"], shape).copy(),
-        flapping_angle=np.arctan(tip / np.broadcast_to(response["length"], shape)),
-        tip_deflection=tip,
-        lift=lift,
-        thrust=thrust,
-        power=power,
-        efficiency=efficiency,
-        wing_mass=mass.copy(),
-        net_lift_pair=2.0 * (lift - mass * STANDARD_GRAVITY),
-        attached_fraction=attached.reshape(shape),
-    )
+        for array, value in zip(outputs, out, strict=True):
+            array[sl] = value
+    return tuple(array.reshape(shape) for array in outputs)
 
 
 # --------------------------------------------------------------------------------------------

@@ -213,7 +213,6 @@ def test_efficiency_mass_and_net_lift():
         (dict(n_phase=180.0), r"n_phase must be an integer >= 16, got 180\.0"),
         (dict(n_strips=0), r"n_strips must be an integer >= 1, got 0"),
         (dict(method="rigid"), r"method must be one of \['section75', 'strip'\], got 'rigid'"),
-        (dict(aero="default"), r"aero must be an ipmc.physics.aero.AeroParams"),
         (dict(speed=np.ones(3), pitch=np.ones(4)), r"must broadcast together"),
     ],
 )
@@ -221,6 +220,11 @@ def test_bad_input(kwargs, fragment):
     arguments = dict(pitch=PITCH, speed=3.0) | kwargs
     with pytest.raises(ValueError, match=fragment):
         performance(AESHNA, MATERIAL, **arguments)
+
+
+def test_aero_of_the_wrong_type_is_a_type_error():
+    with pytest.raises(TypeError, match=r"aero must be an ipmc.physics.aero.AeroParams"):
+        performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, aero="default")
 
 
 @pytest.mark.parametrize("method", ["section75", "strip"])
