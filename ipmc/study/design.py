@@ -85,7 +85,7 @@ PARAMETERS: Mapping[str, Parameter] = {
 """Inputs a sweep or a Monte-Carlo study may vary, name -> :class:`Parameter`."""
 
 CONDITIONS: Mapping[str, tuple[str, str]] = {
-    "species": ("1", "wing species (geometry of ipmc.physics.geometry.SPECIES)"),
+    "species": ("1", "wing species (geometry of ipmc.seed.SPECIES)"),
     # not `method`: that name is a keyword of xarray's Dataset.sel (the fill method)
     "aero_method": ("1", "aerodynamic span-integration method (section75 or strip)"),
     "voltage": ("V", "amplitude of the harmonic drive voltage"),
