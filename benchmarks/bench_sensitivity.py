@@ -4,12 +4,12 @@ Issue #7's speed target: each of the two analyses, all three species x all targe
 thrust, net lift of a pair), under 2 minutes on this machine.
 
 - Inputs: the uncertain inputs of the ``monte_carlo`` study of ``config/config.yaml`` (D = 8,
-  their marginals through :func:`ipmc.analysis.sensitivity.study_problem`), operating point 1 V,
-  pitch
-  6.5 deg, each species at the seed's speed of maximum lift (model.md sec. 5).
+  their marginals through :func:`ipmc.stages.sensitivity.study_problem`, i.e.
+  :func:`ipmc.study.design.uncertain_inputs`), operating point 1 V, pitch 6.5 deg, each species
+  at the seed's speed of maximum lift (docs/model.md sec. 5).
 - Direct: ``N (D + 2)`` solver points per species in one batched
-  :func:`ipmc.physics.wing.performance` evaluation (two calls: the suction efficiency is applied by
-  exact superposition, :data:`ipmc.analysis.sensitivity.LINEAR_AERO`).
+  :func:`ipmc.physics.wing.performance` call (:func:`ipmc.analysis.sensitivity.performance_model`,
+  the aero parameters included).
 - Surrogate: one GP per species and target (:func:`ipmc.analysis.surrogate.fit`) on ``--n-train``
   Latin-hypercube solver runs in the unit cube of the inputs' quantiles (so the surrogate's
   bounds contain every Sobol point); ``N (D + 2)`` GP predictions per species and target.
@@ -37,10 +37,10 @@ from ipmc.analysis.sensitivity import (
     make_problem,
     performance_model,
     sobol_indices,
-    study_problem,
     surrogate_model,
 )
 from ipmc.seed import SPECIES
+from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import check_config, study_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,7 +75,7 @@ def _fit(spec, n_train):
     for s in SPEED:
         problem, transform, model = _solver(spec, s)
         names = problem["names"]
-        u = qmc.LatinHypercube(d=len(names), seed=1).random(n_train)
+        u = qmc.LatinHypercube(d=len(names), rng=np.random.default_rng(1)).random(n_train)
         y = model(transform(u))
         x = {n: u[:, j] for j, n in enumerate(names)}
         unit = {n: (0.0, 1.0) for n in names}

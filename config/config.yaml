@@ -208,7 +208,7 @@ surrogates:
 # ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
-# the unit cube and mapped through the same inverse CDFs (ipmc.analysis.sensitivity.study_problem).
+# the unit cube and mapped through the same inverse CDFs (ipmc.study.design.uncertain_inputs).
 #   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver, and
 #                                          surrogates when available) + Morris
 #   results/sensitivity/{species}_maps.nc  ST over the (voltage, speed) grid of `maps`

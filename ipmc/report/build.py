@@ -238,8 +238,8 @@ def run_provenance(
     reproduce = "snakemake -j2" + "".join(f" --configfile {f}" for f in extra)
     prov = {
         "config_path": ", ".join(files) or "config/config.yaml",
-        "config_yaml": yaml.safe_dump(_plain(config), sort_keys=False),
-        "config_sha256": sha256_of(_plain(config)),
+        "config_yaml": yaml.safe_dump(_builtin_containers(config), sort_keys=False),
+        "config_sha256": sha256_of(_builtin_containers(config)),
         "command": reproduce,
     }
     if command:
@@ -247,12 +247,12 @@ def run_provenance(
     return prov
 
 
-def _plain(obj):
+def _builtin_containers(obj):
     """Plain dicts/lists of a Snakemake config (its Namedlist/dict subclasses dump badly)."""
     if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
+        return {str(k): _builtin_containers(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_plain(v) for v in obj]
+        return [_builtin_containers(v) for v in obj]
     return obj
 
 

@@ -2,8 +2,9 @@
 config's operating point, and total-index maps over (voltage, speed) (config `sensitivity`).
 
 :func:`study_problem` turns a ``monte_carlo`` study's uncertain inputs into a Sobol problem and
-the unit-cube transform of its Monte-Carlo design; :func:`sobol_study` and :func:`map_study` run
-:mod:`ipmc.analysis.sensitivity` on the solver model at the operating point.
+the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.design.uncertain_inputs`);
+:func:`sobol_study` and :func:`map_study` run :mod:`ipmc.analysis.sensitivity` on the solver
+model at the operating point.
 """
 
 from __future__ import annotations
@@ -25,52 +26,26 @@ from ipmc.analysis.sensitivity import (
     surrogate_model,
 )
 from ipmc.analysis.surrogate import load
-from ipmc.physics.checks import check_choice
 from ipmc.seed import SPECIES
-from ipmc.study import design
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
-from ipmc.study.design import axis_values
+from ipmc.study.design import axis_values, uncertain_inputs
 from ipmc.study.io import provenance, write_netcdf
+
+__all__ = ["map_study", "run_maps", "run_sobol", "sobol_study", "study_problem"]
 
 
 def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
     """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
 
-    The inputs are the study's ``parameters`` (in their order) with the same marginals as the
-    Monte-Carlo design: ``u`` goes through :func:`ipmc.study.design.marginal`'s inverse CDF, and a
-    ``relative`` draw multiplies the species' nominal value (geometry from
-    :data:`ipmc.physics.geometry.SPECIES`, material and aero from the study's ``model`` section),
-    exactly as :mod:`ipmc.study.design` builds the Monte-Carlo cube. The problem's bounds are the
+    The inputs are the study's ``parameters`` (in their order), mapped exactly as the
+    Monte-Carlo design maps them (:func:`ipmc.study.design.uncertain_inputs`: the marginal's
+    inverse CDF, times the species' nominal for a relative draw). The problem's bounds are the
     unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
     """
-    check_choice("species", species, set(SPECIES))
-    params = spec.get("parameters")
-    if spec.get("kind") != "monte_carlo" or not params:
-        raise ValueError(
-            f"spec must be a monte_carlo study with parameters, got kind {spec.get('kind')!r}"
-        )
-    names = list(params)
-    scale = {}
-    for name in names:
-        if not params[name].get("relative", True):
-            scale[name] = 1.0
-        elif design.PARAMETERS[name].group == "geometry":
-            scale[name] = float(getattr(SPECIES[species], name))
-        else:
-            scale[name] = float(spec["model"][design.PARAMETERS[name].group][name])
-    marginals = [design.marginal(params[n]) for n in names]
-    eps = 2.0**-53  # keep inverse CDFs of unbounded marginals finite, as ipmc.study.design does
-
-    def transform(u):
-        u = np.clip(np.asarray(u, dtype=float), eps, 1.0 - eps)
-        return {n: scale[n] * marginals[j].ppf(u[:, j]) for j, n in enumerate(names)}
-
+    names, transform, descriptions = uncertain_inputs(spec, species)
     problem = make_problem({n: (0.0, 1.0) for n in names})
-    problem["dists"] = [
-        ", ".join(f"{k}={v}" for k, v in params[n].items()) + f"; nominal {scale[n]:g}"
-        for n in names
-    ]
+    problem["dists"] = list(descriptions)
     return problem, transform
 
 
@@ -100,6 +75,18 @@ def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_sp
     )
 
 
+def _sobol_options(settings: Mapping, transform: Transform) -> dict:
+    """Keyword arguments of the analyses from the ``sobol`` settings (seed, bootstrap, policy)."""
+    sob = settings["sobol"]
+    return {
+        "seed": int(sob["seed"]),
+        "transform": transform,
+        "n_bootstrap": int(sob["n_bootstrap"]),
+        "conf_level": float(sob["conf_level"]),
+        "nonfinite": sob["nonfinite"],
+    }
+
+
 def sobol_study(
     spec: Mapping,
     species: str,
@@ -123,82 +110,83 @@ def sobol_study(
     outside a surrogate's training bounds, predicted at the nearest bound).
     """
     problem, transform = study_problem(spec, species)
-    sob = settings["sobol"]
-    common = {
-        "seed": int(sob["seed"]),
-        "transform": transform,
-        "n_bootstrap": int(sob["n_bootstrap"]),
-        "conf_level": float(sob["conf_level"]),
-        "nonfinite": sob["nonfinite"],
-    }
+    common = _sobol_options(settings, transform)
     model = _operating_model(spec, species, settings, fixed_speed=True)
-    direct = sobol_indices(model, problem, int(sob["n_base"]), **common)
+    direct = sobol_indices(model, problem, int(settings["sobol"]["n_base"]), **common)
     mor = settings["morris"]
-    scr = morris(
-        model,
-        problem,
-        int(mor["n_trajectories"]),
-        num_levels=int(mor["num_levels"]),
-        **common,
+    screening = morris(
+        model, problem, int(mor["n_trajectories"]), num_levels=int(mor["num_levels"]), **common
     )
-    parts = [_plain(direct), _prefixed(scr, "morris")]
+    parts = [_without_attrs(direct), _prefixed(screening, "morris")]
     if surrogates:
-        op = settings["operating_point"]
-        fixed = {
-            "voltage": float(op["voltage"]),
-            "pitch": float(op["pitch"]),
-            "speed": float(op["speed"][species]),
-        }
-        sm = surrogate_model(
-            {t: s for t, s in surrogates.items() if t in settings["targets"]},
-            fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
-            out_of_bounds="clip",
-        )
-        sur = sobol_indices(sm, problem, int(sob["n_base_surrogate"]), **common)
-        clipped = xr.DataArray(
-            [sm.n_clipped.get(t, 0) for t in sur["target"].values],
-            dims="target",
-            attrs={
-                "units": "1",
-                "long_name": "Sobol points outside the surrogate's bounds"
-                " (predicted at the nearest bound)",
-            },
-        )
-        parts += [
-            _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
-            xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
-            _plain(compare(direct, sur)),
-        ]
-    out = xr.merge(parts, combine_attrs="drop")
-    out.attrs.update(
-        {
-            "species": species,
-            "method": settings["method"],
-            "voltage": float(settings["operating_point"]["voltage"]),
-            "pitch_deg": float(settings["operating_point"]["pitch"]),
-            "speed": float(settings["operating_point"]["speed"][species]),
-            "n_base": int(sob["n_base"]),
-            "n_base_surrogate": int(sob["n_base_surrogate"]) if surrogates else -1,
-            "seed": int(sob["seed"]),
-            "n_bootstrap": int(sob["n_bootstrap"]),
-            "conf_level": float(sob["conf_level"]),
-            "nonfinite_policy": sob["nonfinite"],
-            "input_distributions": "; ".join(
-                f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
-            ),
-            "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
-        }
-    )
+        parts += _surrogate_parts(direct, problem, species, settings, surrogates, common)
+    # outer join: the surrogate parts may cover fewer targets than the solver's
+    out = xr.merge(parts, join="outer", combine_attrs="drop")
+    out.attrs.update(_sobol_attrs(problem, species, settings, with_surrogates=bool(surrogates)))
     return out
 
 
-def _plain(ds: xr.Dataset) -> xr.Dataset:
+def _surrogate_parts(direct, problem, species, settings, surrogates, common) -> list[xr.Dataset]:
+    """Sobol indices of the surrogates at the operating point and their comparison table."""
+    op = settings["operating_point"]
+    fixed = {
+        "voltage": float(op["voltage"]),
+        "pitch": float(op["pitch"]),
+        "speed": float(op["speed"][species]),
+    }
+    sm = surrogate_model(
+        {t: s for t, s in surrogates.items() if t in settings["targets"]},
+        fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
+        out_of_bounds="clip",
+    )
+    sur = sobol_indices(sm, problem, int(settings["sobol"]["n_base_surrogate"]), **common)
+    clipped = xr.DataArray(
+        [sm.n_clipped.get(t, 0) for t in sur["target"].values],
+        dims="target",
+        attrs={
+            "units": "1",
+            "long_name": "Sobol points outside the surrogate's bounds"
+            " (predicted at the nearest bound)",
+        },
+    )
+    return [
+        _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
+        xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
+        _without_attrs(compare(direct, sur)),
+    ]
+
+
+def _sobol_attrs(problem, species, settings, *, with_surrogates: bool) -> dict:
+    """Global attributes of :func:`sobol_study`'s result: operating point and Sobol settings."""
+    sob, op = settings["sobol"], settings["operating_point"]
+    return {
+        "species": species,
+        "method": settings["method"],
+        "voltage": float(op["voltage"]),
+        "pitch_deg": float(op["pitch"]),
+        "speed": float(op["speed"][species]),
+        "n_base": int(sob["n_base"]),
+        "n_base_surrogate": int(sob["n_base_surrogate"]) if with_surrogates else -1,
+        "seed": int(sob["seed"]),
+        "n_bootstrap": int(sob["n_bootstrap"]),
+        "conf_level": float(sob["conf_level"]),
+        "nonfinite_policy": sob["nonfinite"],
+        "input_distributions": "; ".join(
+            f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
+        ),
+        "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
+    }
+
+
+def _without_attrs(ds: xr.Dataset) -> xr.Dataset:
+    """A copy of ``ds`` without its global attributes (the merged result sets its own)."""
     out = ds.copy()
     out.attrs = {}
     return out
 
 
 def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
+    """``ds`` with every data variable renamed ``{prefix}_{name}``, without global attributes."""
     out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
     out.attrs = {}
     return out
@@ -212,7 +200,7 @@ def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
     over the grid (:func:`sensitivity_map`). Dims ``(input, voltage, speed)``.
     """
     problem, transform = study_problem(spec, species)
-    sob, maps = settings["sobol"], settings["maps"]
+    maps = settings["maps"]
     model = _operating_model(spec, species, settings, fixed_speed=False)
     grid = {"voltage": axis_values(maps["voltage"]), "speed": axis_values(maps["speed"])}
     ds = sensitivity_map(
@@ -220,12 +208,8 @@ def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
         problem,
         grid,
         int(maps["n_base"]),
-        seed=int(sob["seed"]),
-        transform=transform,
-        n_bootstrap=int(sob["n_bootstrap"]),
-        conf_level=float(sob["conf_level"]),
-        nonfinite=sob["nonfinite"],
         chunk_size=int(maps.get("chunk_size", 2**14)),
+        **_sobol_options(settings, transform),
     )
     ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
     ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}

@@ -21,10 +21,9 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis.surrogate import Surrogate, audit, fit, predict, refine, save
 from ipmc.physics.checks import check_choice
-from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
-from ipmc.study.design import PARAMETERS, axis_values, unit_design
+from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
 from ipmc.study.io import provenance, write_netcdf
 
 # ---------------------------------------------------------------------------------------------
@@ -52,13 +51,12 @@ def _study_inputs(spec: Mapping, species: str, settings: Mapping):
 
     The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
     exactly as the Monte-Carlo design and the Sobol analysis map them
-    (:func:`ipmc.analysis.sensitivity.study_problem`: the marginal's inverse CDF, times the species'
+    (:func:`ipmc.study.design.uncertain_inputs`: the marginal's inverse CDF, times the species'
     nominal for relative draws), from ``u`` restricted to ``[q, 1 - q]``: the box of each is its
     ``[q, 1 - q]`` quantiles and the design is space-filling in probability. Voltage [V], speed
     [m/s] and (optionally) pitch [deg] are mapped linearly onto their ranges.
     """
-    _, transform = study_problem(spec, species)
-    uncertain = list(spec["parameters"])
+    uncertain, transform, _ = uncertain_inputs(spec, species)
     inp = settings["inputs"]
     q = float(inp["quantile"])
     ranges = {"voltage": inp["voltage"], "speed": inp["speed"]}

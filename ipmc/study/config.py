@@ -420,7 +420,7 @@ def sha256_of(obj) -> str:
     return hashlib.sha256(canonical_json(obj).encode("ascii")).hexdigest()
 
 
-def _plain(obj):
+def _json_roundtrip(obj):
     """Plain JSON types (Snakemake may hand OrderedDicts)."""
     return json.loads(json.dumps(obj))
 
@@ -432,11 +432,11 @@ def study_spec(config: Mapping, name: str) -> dict:
     ``one_at_a_time`` (material sweeps), and the whole ``model`` section. ``execution`` knobs
     are left out: they change how a job runs, never what it computes.
     """
-    study = _plain(config["studies"][name])
+    study = _json_roundtrip(config["studies"][name])
     if study["kind"] == "material_sweeps":
         study.setdefault("one_at_a_time", list(study["parameters"]))
     study.pop("enabled", None)
-    return {"name": name, **study, "model": _plain(config["model"])}
+    return {"name": name, **study, "model": _json_roundtrip(config["model"])}
 
 
 def enabled_studies(config: Mapping, kind: str | None = None) -> list[str]:

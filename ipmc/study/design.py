@@ -19,18 +19,22 @@ angles in degrees); :mod:`ipmc.study.cube` converts to the physics' radians.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from decimal import Decimal
+from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
 
+from ipmc.physics.checks import check_choice
 from ipmc.seed import SPECIES
 
 __all__ = [
     "PARAMETERS",
     "Parameter",
+    "Transform",
+    "UncertainInputs",
     "axis_values",
     "build_design",
     "chunk_bounds",
@@ -38,9 +42,11 @@ __all__ = [
     "design_dims",
     "design_shape",
     "marginal",
+    "marginal_transform",
     "n_chunks",
     "n_points",
     "sample_inputs",
+    "uncertain_inputs",
     "unit_design",
 ]
 
@@ -199,6 +205,30 @@ def marginal(spec: Mapping):
 # `random`, 2**-53 probability) would map to +-inf for unbounded marginals.
 _U_EPS = 2.0**-53
 
+Transform = Callable[[np.ndarray], dict[str, np.ndarray]]
+"""Unit-cube to input map: ``u`` of shape ``(n, D)`` -> ``{name: (n,) array}``."""
+
+
+def marginal_transform(
+    parameters: Mapping[str, Mapping], scale: Mapping[str, float] | None = None
+) -> Transform:
+    """The unit-cube to input map of independent inputs ``parameters`` (name -> distribution).
+
+    Column ``j`` of ``u`` belongs to the ``j``-th name of ``parameters`` (their order); it is
+    clipped to ``[2^-53, 1 - 2^-53]`` (finite inverse CDFs), goes through the marginal's
+    inverse CDF (:func:`marginal`) and is multiplied by ``scale[name]`` (default 1: the draw
+    itself, a multiplier when the spec is relative).
+    """
+    names = list(parameters)
+    marginals = [marginal(parameters[n]) for n in names]
+    factor = {n: 1.0 for n in names} | dict(scale or {})
+
+    def transform(u: np.ndarray) -> dict[str, np.ndarray]:
+        u = np.clip(np.asarray(u, dtype=float), _U_EPS, 1.0 - _U_EPS)
+        return {n: factor[n] * marginals[j].ppf(u[:, j]) for j, n in enumerate(names)}
+
+    return transform
+
 
 def sample_inputs(
     parameters: Mapping[str, Mapping], n: int, design: str, seed: int
@@ -207,12 +237,55 @@ def sample_inputs(
 
     The unit design has one column per parameter, in sorted name order (so the samples depend
     on the configuration's content, which ``config_sha256`` hashes, not on the order of its
-    keys); each column goes through its marginal's inverse CDF (independent inputs). Returns
-    name -> ``(n,)`` array in the spec's units (multipliers when the spec is relative).
+    keys); each column goes through its marginal's inverse CDF (independent inputs,
+    :func:`marginal_transform`). Returns name -> ``(n,)`` array in the spec's units
+    (multipliers when the spec is relative).
     """
     names = sorted(parameters)
-    u = np.clip(unit_design(design, n, len(names), seed), _U_EPS, 1.0 - _U_EPS)
-    return {name: marginal(parameters[name]).ppf(u[:, j]) for j, name in enumerate(names)}
+    u = unit_design(design, n, len(names), seed)
+    return marginal_transform({name: parameters[name] for name in names})(u)
+
+
+class UncertainInputs(NamedTuple):
+    """A ``monte_carlo`` study's uncertain inputs for one species (:func:`uncertain_inputs`)."""
+
+    names: tuple[str, ...]
+    """Input names, in the order of the study's ``parameters`` (the columns of ``u``)."""
+    transform: Transform
+    """``u`` (n, D) -> input values [config units]: inverse CDF, times the nominal if relative."""
+    descriptions: tuple[str, ...]
+    """Per input: its distribution spec ``key=value, ...`` and ``; nominal <value>``."""
+
+
+def uncertain_inputs(spec: Mapping, species: str) -> UncertainInputs:
+    """The unit-cube to input map of a ``monte_carlo`` study's uncertain inputs for ``species``.
+
+    This is the one definition of the mapping, used by the Monte-Carlo design, the Sobol
+    analysis and the surrogates' designs: column ``j`` of ``u`` is the ``j``-th input of the
+    study's ``parameters`` (in their order); it goes through the marginal's inverse CDF
+    (:func:`marginal_transform`) and, for a ``relative`` draw (the default), is multiplied by
+    the species' nominal value (geometry from :data:`ipmc.seed.SPECIES`, material and aero from
+    the study's ``model`` section; a non-relative draw is the value itself, scale 1).
+    """
+    if not isinstance(spec, Mapping):
+        raise TypeError(f"spec must be a study specification mapping, got {type(spec).__name__}")
+    params = spec.get("parameters")
+    if spec.get("kind") != "monte_carlo" or not params:
+        raise ValueError(
+            f"spec must be a monte_carlo study with parameters, got kind {spec.get('kind')!r}"
+        )
+    check_choice("species", species, set(SPECIES))
+    names = tuple(params)
+    scale = {
+        n: _nominal(species, n, spec) if params[n].get("relative", True) else 1.0 for n in names
+    }
+    descriptions = tuple(f"{_describe(params[n])}; nominal {scale[n]:g}" for n in names)
+    return UncertainInputs(names, marginal_transform(params, scale), descriptions)
+
+
+def _describe(distribution: Mapping) -> str:
+    """``key=value, ...`` of a distribution spec (the cube's and the Sobol output's wording)."""
+    return ", ".join(f"{k}={v}" for k, v in distribution.items())
 
 
 # --------------------------------------------------------------------------------------------
@@ -372,24 +445,23 @@ def _monte_carlo_design(spec: Mapping) -> xr.Dataset:
     dims = _dims(spec)
     species = list(dims["species"])
     coords = {name: _condition_coord(name, v) for name, v in dims.items()}
-    draws = sample_inputs(
-        spec["parameters"], int(spec["n_samples"]), spec["design"], int(spec["seed"])
-    )
+    # the unit design's columns are the inputs in sorted name order (see sample_inputs)
+    order = sorted(spec["parameters"])
+    u = unit_design(spec["design"], int(spec["n_samples"]), len(order), int(spec["seed"]))
+    values = {}
+    for s in species:
+        names, transform, _ = uncertain_inputs(spec, s)
+        values[s] = transform(u[:, [order.index(n) for n in names]])
     data_vars = {}
     for name, dist in spec["parameters"].items():
-        described = ", ".join(f"{k}={v}" for k, v in dist.items())
-        if not dist["relative"]:
-            data_vars[name] = _parameter_var(name, draws[name], ("sample",), described)
-        elif PARAMETERS[name].group == "geometry":
-            values = [_nominal(s, name, spec) * draws[name] for s in species]
-            data_vars[name] = _parameter_var(
-                name, values, ("species", "sample"), f"nominal times a draw of ({described})"
-            )
-        else:
-            values = _nominal(species[0], name, spec) * draws[name]
-            data_vars[name] = _parameter_var(
-                name, values, ("sample",), f"nominal times a draw of ({described})"
-            )
+        described = _describe(dist)
+        if dist["relative"]:
+            described = f"nominal times a draw of ({described})"
+        if dist["relative"] and PARAMETERS[name].group == "geometry":
+            per_species = [values[s][name] for s in species]
+            data_vars[name] = _parameter_var(name, per_species, ("species", "sample"), described)
+        else:  # the same values for every species
+            data_vars[name] = _parameter_var(name, values[species[0]][name], ("sample",), described)
     return xr.Dataset(data_vars, coords=coords)
 
 

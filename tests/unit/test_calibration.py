@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ipmc.analysis.calibration import (
-    Parameter,
+    FitParameter,
     Target,
     calibrate,
     calibrate_joint,
@@ -21,7 +21,11 @@ from ipmc.analysis.calibration import (
 from ipmc.seed import SPECIES
 
 TRUE = {"a": 2.0, "b": 0.7, "c": 1.3}
-PARAMS = [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0), Parameter("c", 0.0, 5.0, "linear")]
+PARAMS = [
+    FitParameter("a", 0.1, 10.0),
+    FitParameter("b", 0.1, 10.0),
+    FitParameter("c", 0.0, 5.0, "linear"),
+]
 
 
 def toy(p):
@@ -61,7 +65,7 @@ def test_inconsistent_targets_leave_a_residual_and_pulls_balance():
 
 
 def test_log_residual_definition():
-    r = calibrate(lambda p: {"y": 2.0 * p["a"]}, [Parameter("a", 1.0, 2.0)], [Target("y", 8.0)])
+    r = calibrate(lambda p: {"y": 2.0 * p["a"]}, [FitParameter("a", 1.0, 2.0)], [Target("y", 8.0)])
     # the best a is the upper bound 2 -> y = 4: residual log(4/8), at_bound flagged
     assert r["parameters"]["a"]["at_bound"] and r["parameters"]["a"]["value"] == pytest.approx(2)
     assert r["targets"]["y"]["residual"] == pytest.approx(math.log(0.5))
@@ -72,7 +76,7 @@ def test_log_residual_definition():
 def test_underdetermined_gives_nan_standard_errors():
     r = calibrate(
         lambda p: {"y": p["a"] * p["b"]},
-        [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0)],
+        [FitParameter("a", 0.1, 10.0), FitParameter("b", 0.1, 10.0)],
         [Target("y", 2.0)],
         n_starts=2,
     )
@@ -86,7 +90,7 @@ def test_underdetermined_gives_nan_standard_errors():
 def test_uninformed_parameter_is_not_identified():
     r = calibrate(
         lambda p: {"y": p["a"], "z": 2 * p["a"] ** 2 + 0 * p["b"], "w": p["a"]},
-        [Parameter("a", 0.1, 10.0), Parameter("b", 0.1, 10.0)],
+        [FitParameter("a", 0.1, 10.0), FitParameter("b", 0.1, 10.0)],
         [Target("y", 2.0), Target("z", 9.0), Target("w", 2.1)],
         n_starts=2,
     )
@@ -100,7 +104,7 @@ def test_failed_model_region_is_penalised_not_fatal():
         y = p["a"] ** 2
         return {"y": np.where(p["a"] > 3.0, np.nan, y)}
 
-    r = calibrate(fragile, [Parameter("a", 0.5, 10.0)], [Target("y", 4.0)], n_starts=4)
+    r = calibrate(fragile, [FitParameter("a", 0.5, 10.0)], [Target("y", 4.0)], n_starts=4)
     assert r["parameters"]["a"]["value"] == pytest.approx(2.0, rel=1e-8)
     assert not r["targets"]["y"]["penalised"]
 
@@ -113,7 +117,7 @@ def test_fixed_inputs_and_initial_start():
         return {"y": p["a"] * p["scale"]}
 
     r = calibrate(
-        model, [Parameter("a", 0.1, 10.0, initial=1.0)], [Target("y", 6.0)], fixed={"scale": 3.0}
+        model, [FitParameter("a", 0.1, 10.0, initial=1.0)], [Target("y", 6.0)], fixed={"scale": 3.0}
     )
     assert r["parameters"]["a"]["value"] == pytest.approx(2.0)
     assert "scale" in seen and r["fixed"] == {"scale": 3.0}
@@ -129,7 +133,7 @@ def test_joint_shared_and_per_group_parameters():
         "one": [Target("f", 2.0), Target("g", 2.0)],
         "two": [Target("f", 4.0), Target("g", 6.0)],
     }
-    params = [Parameter("a", 0.1, 10.0), Parameter("c", 0.1, 10.0)]
+    params = [FitParameter("a", 0.1, 10.0), FitParameter("c", 0.1, 10.0)]
     r = calibrate_joint(models, params, targets, per_group=["c"], n_starts=3)
     assert set(r["parameters"]) == {"a", "c[one]", "c[two]"}
     assert r["parameters"]["a"]["value"] == pytest.approx(2.0)
@@ -146,9 +150,10 @@ def test_verdict_quantifies_joint_misfit():
 
     models = {"x": frequency, "y": frequency}
     targets = {"x": [Target("frequency", 1.0)], "y": [Target("frequency", 4.0)]}
-    joint = calibrate_joint(models, [Parameter("k", 0.1, 10.0)], targets, n_starts=2)
+    joint = calibrate_joint(models, [FitParameter("k", 0.1, 10.0)], targets, n_starts=2)
     per = {
-        g: calibrate(models[g], [Parameter("k", 0.1, 10.0)], targets[g], n_starts=2) for g in models
+        g: calibrate(models[g], [FitParameter("k", 0.1, 10.0)], targets[g], n_starts=2)
+        for g in models
     }
     v = consistency_verdict(joint, per, parameter="k")
     # log-space optimum: k = 2, ratios 2 and 0.5, factor 2 off for both
@@ -165,10 +170,10 @@ def test_verdict_quantifies_joint_misfit():
 @pytest.mark.parametrize(
     ("factory", "match"),
     [
-        (lambda: Parameter("a", 0.0, 1.0), "lower must be > 0 for scale='log'"),
-        (lambda: Parameter("a", 2.0, 1.0), "lower < upper"),
-        (lambda: Parameter("a", 1.0, 2.0, "exp"), "scale"),
-        (lambda: Parameter("a", 1.0, 2.0, initial=3.0), "initial"),
+        (lambda: FitParameter("a", 0.0, 1.0), "lower must be > 0 for scale='log'"),
+        (lambda: FitParameter("a", 2.0, 1.0), "lower < upper"),
+        (lambda: FitParameter("a", 1.0, 2.0, "exp"), "scale"),
+        (lambda: FitParameter("a", 1.0, 2.0, initial=3.0), "initial"),
         (lambda: Target("y", 0.0), "!= 0"),
         (lambda: Target("y", -1.0), "kind='relative'"),
         (lambda: Target("y", 1.0, weight=-1.0), "weight"),
@@ -180,7 +185,7 @@ def test_bad_specs(factory, match):
 
 
 def test_bad_calls():
-    p = [Parameter("a", 0.1, 10.0)]
+    p = [FitParameter("a", 0.1, 10.0)]
     with pytest.raises(ValueError, match="no output 'y'"):
         calibrate(lambda q: {"z": q["a"]}, p, [Target("y", 1.0)])
     with pytest.raises(ValueError, match="both fitted and fixed"):
@@ -189,18 +194,40 @@ def test_bad_calls():
         calibrate(lambda q: {"y": q["a"]}, p, [Target("y", 1.0)], n_starts=0)
 
 
+def test_wrong_types_raise_type_error():
+    from ipmc.study.design import PARAMETERS
+
+    p = [FitParameter("a", 0.1, 10.0)]
+    t = [Target("y", 1.0)]
+    with pytest.raises(TypeError, match="parameters must be FitParameter objects"):
+        calibrate(lambda q: {"y": q["a"]}, [PARAMETERS["density"]], t)
+    with pytest.raises(TypeError, match="targets must be Target objects"):
+        calibrate(lambda q: {"y": q["a"]}, p, [("y", 1.0)])
+    with pytest.raises(TypeError, match="n_starts must be an integer"):
+        calibrate(lambda q: {"y": q["a"]}, p, t, n_starts=2.0)
+    with pytest.raises(TypeError, match="model must be callable"):
+        calibrate("model", p, t)
+
+
+def test_the_fit_parameter_is_not_the_design_parameter():
+    import ipmc.analysis.calibration as calibration
+
+    # one name, one meaning: ipmc.study.design.Parameter is a study input
+    assert not hasattr(calibration, "Parameter")
+
+
 # --------------------------------------------------------------------------------------------
 # physics adapters
 # --------------------------------------------------------------------------------------------
 
 
 def test_refined_peak_is_exact_for_a_parabola():
-    from ipmc.analysis.calibration import _refined_peak
+    from ipmc.analysis.calibration import refined_peak
 
     x = np.linspace(0.0, 1.0, 11)
     y = np.stack([-((x - 0.37) ** 2) + 2.0, x])  # interior peak; increasing (edge)
     other = np.stack([3.0 * x, 3.0 * x])
-    xp, yp, edge, op = _refined_peak(x, y, other)
+    xp, yp, edge, op = refined_peak(x, y, other)
     assert xp[0] == pytest.approx(0.37) and yp[0] == pytest.approx(2.0)
     assert op[0] == pytest.approx(3 * 0.37)  # a linear curve is interpolated exactly
     assert edge.tolist() == [False, True] and xp[1] == 1.0 and yp[1] == 1.0 and op[1] == 3.0

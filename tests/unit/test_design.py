@@ -13,6 +13,7 @@ import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.special import ndtr, ndtri
 
 from ipmc.seed import SPECIES
 from ipmc.study import design
@@ -127,6 +128,65 @@ def test_sample_inputs_maps_columns_in_name_order_whatever_the_key_order():
     np.testing.assert_allclose(draws["b"], 10.0 + 10.0 * u[:, 1])
     again = design.sample_inputs({"a": a, "b": b}, 32, "sobol", 5)
     np.testing.assert_array_equal(again["b"], draws["b"])
+
+
+def test_uncertain_inputs_follow_the_distribution_definitions():
+    spec = _spec("monte_carlo")
+    species = "anax_parthenope_julius"
+    names, transform, descriptions = design.uncertain_inputs(spec, species)
+    assert names == ("youngs_modulus", "thickness", "loss_factor", "suction_efficiency")
+    u = np.array([[0.1, 0.5, 0.9, 0.25], [0.0, 0.3, 1.0, 1.0]])  # columns in `names` order
+    x = transform(u)
+    # references from the definitions, with Phi^-1 = scipy.special.ndtri (not scipy.stats):
+    # lognormal of mean 1 and cov c: exp(-s^2/2 + s Phi^-1(u)), s^2 = ln(1 + c^2)
+    sig = math.sqrt(math.log1p(0.1**2))
+    young = spec["model"]["material"]["youngs_modulus"]
+    np.testing.assert_allclose(
+        x["youngs_modulus"][0], young * math.exp(-0.5 * sig**2 + sig * ndtri(0.1)), rtol=1e-12
+    )  # 1e-12: scipy's lognorm.ppf and exp/ndtri here round differently in the last bits
+    thickness = SPECIES[species].thickness  # geometry nominal: the species' wing
+    np.testing.assert_allclose(x["thickness"], thickness * (1 + 0.05 * ndtri([0.5, 0.3])))
+    # truncated normal on [0.5, 1.5] (a = -2.5, b = 2.5 standard deviations of 0.2)
+    lo, hi = ndtr(-2.5), ndtr(2.5)
+    loss = spec["model"]["material"]["loss_factor"]
+    np.testing.assert_allclose(
+        x["loss_factor"][0], loss * (1 + 0.2 * ndtri(lo + 0.9 * (hi - lo))), rtol=1e-12
+    )  # 1e-12: scipy evaluates the truncated normal's inverse CDF by its own route
+    assert x["loss_factor"][1] == pytest.approx(1.5 * loss, rel=1e-12)  # u = 1 -> upper bound
+    # absolute (relative: false) uniform draw: the value itself, no nominal
+    np.testing.assert_allclose(x["suction_efficiency"], [0.625, 1.0], rtol=1e-15)
+    # u on a face of the cube is clipped to 2^-53: unbounded marginals stay finite
+    assert np.isfinite(x["youngs_modulus"][1]) and x["youngs_modulus"][1] > 0
+    assert (
+        descriptions[0]
+        == f"distribution=lognormal, mean=1.0, cov=0.1, relative=True; nominal {young:g}"
+    )
+    assert descriptions[3].endswith("relative=False; nominal 1")
+
+
+def test_uncertain_inputs_refuse_bad_arguments():
+    spec = _spec("monte_carlo")
+    with pytest.raises(TypeError, match="spec must be"):
+        design.uncertain_inputs([spec], "sympetrum_frequens")
+    with pytest.raises(ValueError, match="monte_carlo study with parameters"):
+        design.uncertain_inputs(_spec("operating_grid"), "sympetrum_frequens")
+    with pytest.raises(ValueError, match="species must be one of"):
+        design.uncertain_inputs(spec, "apis_mellifera")
+
+
+def test_monte_carlo_design_is_the_uncertain_inputs_map_of_its_unit_design():
+    # the design, the Sobol analysis and the surrogates share one unit-cube -> input map; the
+    # design's unit columns are the inputs in sorted name order (see sample_inputs)
+    spec = _spec("monte_carlo", species=["sympetrum_frequens", "aeshna_multicolor"])
+    d = design.build_design(spec)
+    order = sorted(spec["parameters"])
+    u = design.unit_design("sobol", 16, len(order), 12345)
+    for i, species in enumerate(spec["species"]):
+        names, transform, _ = design.uncertain_inputs(spec, species)
+        x = transform(u[:, [order.index(n) for n in names]])
+        np.testing.assert_array_equal(d["thickness"].values[i], x["thickness"])
+        np.testing.assert_array_equal(d["youngs_modulus"].values, x["youngs_modulus"])
+        np.testing.assert_array_equal(d["suction_efficiency"].values, x["suction_efficiency"])
 
 
 # -- study designs ------------------------------------------------------------------------------

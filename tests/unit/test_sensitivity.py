@@ -13,7 +13,9 @@ from ipmc.analysis.sensitivity import (
     make_problem,
     morris,
     sensitivity_map,
+    sobol_analyze,
     sobol_indices,
+    sobol_sample,
 )
 from ipmc.seed import SPECIES
 
@@ -138,6 +140,43 @@ def test_bad_problem():
         make_problem({"a": (1.0, 0.0)})
     with pytest.raises(ValueError, match="names"):
         sobol_indices(linear, {"bounds": [[0, 1]]}, 2**4)
+
+
+def test_sample_then_analyze_is_sobol_indices():
+    # the two halves of sobol_indices, for outputs computed elsewhere on the same sample
+    u, inputs = sobol_sample(PROBLEM, 2**8, seed=4)
+    assert u.shape == (2**8 * 5, 3) and set(inputs) == {"a", "b", "c"}
+    ds = sobol_analyze({"y": linear(inputs)["y"]}, PROBLEM, 2**8, seed=4)
+    xr.testing.assert_identical(ds, sobol_indices(linear, PROBLEM, 2**8, seed=4, targets=["y"]))
+    # y = a + 2 b, uniform inputs: S = (1, 4, 0) / 5; 0.06: ~2x the estimator's Monte-Carlo
+    # error at N = 2^8 (1/sqrt(N) = 0.06 for the total index of the dominant input)
+    np.testing.assert_allclose(ds["ST"].sel(target="y"), [0.2, 0.8, 0.0], atol=0.06)
+
+
+def test_sobol_analyze_refuses_outputs_of_another_sample():
+    with pytest.raises(ValueError, match=r"outputs\['y'\] has 100 values.*80 rows"):
+        sobol_analyze({"y": np.zeros(100)}, PROBLEM, 2**4)
+    with pytest.raises(TypeError, match="outputs must map"):
+        sobol_analyze([np.zeros(80)], PROBLEM, 2**4)
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: sobol_indices("linear", PROBLEM, 2**4), "model must be callable"),
+        (lambda: sobol_indices(linear, [("a", 0.0, 1.0)], 2**4), "problem must be a dict"),
+        (lambda: sobol_indices(linear, PROBLEM, 16.0), "n_base must be an integer"),
+        (lambda: sobol_indices(linear, PROBLEM, 2**4, seed=1.5), "seed must be an integer"),
+        (lambda: sobol_indices(linear, PROBLEM, 2**4, transform=3), "transform must be callable"),
+        (lambda: morris(linear, PROBLEM, 10.0), "n_trajectories must be an integer"),
+        (lambda: sensitivity_map(linear, PROBLEM, [1.0], 2**4), "grid must map"),
+        (lambda: make_problem([("a", 0.0, 1.0)]), "bounds must map"),
+        (lambda: evaluate(linear, np.zeros((4, 3))), "inputs must map"),
+    ],
+)
+def test_arguments_of_the_wrong_type_raise_type_error(call, match):
+    with pytest.raises(TypeError, match=match):
+        call()
 
 
 def test_morris_linear_exact():

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from ipmc.analysis.calibration import (
-    Parameter,
+    FitParameter,
     Target,
     calibrate,
     calibrate_joint,
@@ -35,8 +35,8 @@ from ipmc.seed import SPECIES
 
 TRUE = {"youngs_modulus": 7.3e8, "strain_scale": 1.7e-5}
 PARAMS = [
-    Parameter("youngs_modulus", 1e8, 3e9, initial=4.546e8),
-    Parameter("strain_scale", 1e-6, 1e-4, initial=1e-5),
+    FitParameter("youngs_modulus", 1e8, 3e9, initial=4.546e8),
+    FitParameter("strain_scale", 1e-6, 1e-4, initial=1e-5),
 ]
 PAIR = ("aeshna_multicolor", "sympetrum_frequens")
 
@@ -57,7 +57,11 @@ def test_analytic_toy_recovery():
         Target("y2", 3.2 / 0.45),
         Target("y3", 4.0),
     ]
-    params = [Parameter("a", 0.1, 10), Parameter("b", 0.01, 5), Parameter("c", 0, 2, "linear")]
+    params = [
+        FitParameter("a", 0.1, 10),
+        FitParameter("b", 0.01, 5),
+        FitParameter("c", 0, 2, "linear"),
+    ]
     r = calibrate(toy, params, targets, n_starts=4, seed=1)
     for k, v in truth.items():
         assert r["parameters"][k]["value"] == pytest.approx(v, rel=1e-3)

@@ -2,9 +2,9 @@
 # (model.md sec. 5) per species and jointly, and rerun the seed comparison with the fitted
 # materials. Config section `calibration`.
 #
-#     results/calibration/per_species.json      ipmc.analysis.calibration.calibration_study: per species
+#     results/calibration/per_species.json      ipmc.stages.calibration.calibration_study: per species
 #     results/calibration/joint.json            the joint fit (one material), with the verdict
-#     results/calibration/reproduction.json     ipmc.analysis.calibration.calibrated_reproduction
+#     results/calibration/reproduction.json     ipmc.stages.calibration.calibrated_reproduction
 #     results/logs/{rule}/calibration.log
 
 

@@ -4,9 +4,9 @@
 #
 #     results/uncertainty/{species}.nc          ipmc.analysis.uncertainty.analyze_monte_carlo of the
 #                                               `uncertainty.study` cube, one species
-#     results/sensitivity/{species}.nc          ipmc.analysis.sensitivity.sobol_study: S1/ST with
+#     results/sensitivity/{species}.nc          ipmc.stages.sensitivity.sobol_study: S1/ST with
 #                                               bootstrap intervals, Morris, solver vs surrogate
-#     results/sensitivity/{species}_maps.nc     ipmc.analysis.sensitivity.map_study: ST over (voltage, speed)
+#     results/sensitivity/{species}_maps.nc     ipmc.stages.sensitivity.map_study: ST over (voltage, speed)
 #     results/logs/{rule}/{species}.log
 
 
