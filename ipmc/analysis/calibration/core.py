@@ -255,9 +255,7 @@ def _check_fit(model, parameters, targets, fixed, *, n_starts, seed, penalty, st
 def _multistart(prob: _LeastSquares, parameters, *, n_starts, seed, tol, max_nfev) -> list:
     """``least_squares`` (TRF, bounds [0, 1]) from the ``initial`` point and LHS starts."""
     p = len(parameters)
-    # `seed=` (not `rng=np.random.default_rng(seed)`): scipy spawns a child stream from a
-    # Generator passed as `rng`, which would change every start and the calibration outputs.
-    starts = qmc.LatinHypercube(d=p, seed=seed).random(n_starts)
+    starts = qmc.LatinHypercube(d=p, rng=np.random.default_rng(seed)).random(n_starts)
     if all(q.initial is not None for q in parameters):
         z0 = np.array([float(q.to_unit(q.initial)) for q in parameters])
         starts = np.vstack([z0, starts])
