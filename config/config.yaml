@@ -2,7 +2,7 @@
 #
 # Checked before any job starts against workflow/schemas/config.schema.yaml (strict: unknown
 # keys, wrong types, out-of-range values and inconsistent ranges stop the run) and by
-# ipmc/config.py (min <= max, whole number of steps, Sobol sample counts, cross-references).
+# ipmc/study/config.py (min <= max, whole number of steps, Sobol sample counts, cross-references).
 # Units: SI, except angles in degrees [deg]. YAML reads 1e-5 as a string: write 1.0e-5.
 #
 # Axes take one of three forms:

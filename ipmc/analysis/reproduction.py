@@ -188,9 +188,9 @@ def _note(seed: SeedValue, project, diag, extra, material) -> str:
         d = diag[("speed", name)]
         if project <= 0:
             return (
-                "thrust is negative: at 1 V the flapping-induced suction does not overcome "
-                "induced drag and skin friction (largest thrust over the sweep "
-                f"{d['max_thrust']:.2g} N)"
+                "thrust is negative at the max-lift speed: at 1 V the flapping-induced "
+                "suction does not overcome induced drag and skin friction there (largest "
+                f"thrust over the 6.5 deg speed sweep {d['max_thrust']:.2g} N)"
             )
         return "thrust differs with the flapping amplitude and frequency"
     if q.startswith("net lift of a pair"):

@@ -283,7 +283,7 @@ def evaluate_points(
     ----------
     points : mapping of str to array
         Inputs per point, all broadcasting to one 1-D shape ``(n,)``, in the cube's units:
-        ``species`` (a key of :data:`ipmc.physics.geometry.SPECIES`) and, for the performance kinds,
+        ``species`` (a key of :data:`ipmc.seed.SPECIES`) and, for the performance kinds,
         ``aero_method`` (``section75`` or ``strip``), ``voltage`` [V], ``pitch`` [deg] and
         ``speed`` [m/s]; for ``frequency_response``, ``voltage`` [V] and ``frequency`` [Hz].
         Any input of :data:`ipmc.study.design.PARAMETERS` given here (absolute values, SI) replaces

@@ -1,7 +1,7 @@
 """The seed's three-species comparison (ipmc.analysis.reproduction) and the project's pinned values.
 
 Sources: the seed's reported numbers, model.md section 5 (transcribed again here, by hand,
-independently of ``ipmc.analysis.reproduction.SEED_VALUES``); the project's own values are pinned in
+independently of ``ipmc.seed.SEED_VALUES``); the project's own values are pinned in
 ``data/reproduction_pinned.json``, computed once with the command stored in that file and
 reviewed (the full table is in the file).
 

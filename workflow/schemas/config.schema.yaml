@@ -3,7 +3,7 @@ title: IPMC flapping-wing study pipeline configuration
 description: >
   Strict schema of config/config.yaml. Every object refuses unknown keys. Units: SI, except
   angles in degrees [deg]. Checks that JSON schema cannot express (min <= max, whole number of
-  steps, Sobol sample counts, cross-references between keys) live in ipmc/config.py and run at
+  steps, Sobol sample counts, cross-references between keys) live in ipmc/study/config.py and run at
   parse time with this schema. A pipeline stage adds one top-level property here and its
   definitions under $defs (a section per stage, marked below).
 type: object
@@ -315,8 +315,8 @@ $defs:
     uniqueItems: true
     items:
       enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
-      description: a wing of ipmc.physics.geometry.SPECIES
-    description: wings to study (ipmc.physics.geometry.SPECIES), no repeats
+      description: a wing of ipmc.seed.SPECIES
+    description: wings to study (ipmc.seed.SPECIES), no repeats
 
   method_list:
     type: array
@@ -433,7 +433,7 @@ $defs:
         description: flight speed per species [m/s], each in (0, 100]; every studied species needs one
         propertyNames:
           enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
-          description: a wing of ipmc.physics.geometry.SPECIES
+          description: a wing of ipmc.seed.SPECIES
         additionalProperties:
           type: number
           exclusiveMinimum: 0
@@ -762,7 +762,7 @@ $defs:
           - type: "null"
           - $ref: "#/$defs/species_list"
         default: null
-        description: wings to model (ipmc.physics.geometry.SPECIES); null - the study's species
+        description: wings to model (ipmc.seed.SPECIES); null - the study's species
       method:
         enum: [section75, strip]
         default: section75
