@@ -23,7 +23,8 @@ deflection shape; ``static_correction=False`` gives the seed's plain modal sum.
 Size of the coupling with the defaults: ``kappa G_Theta -> 3 d(0)^2 c11 L_f / (eps33 L_t)``
 = 0.55 % at DC (a softening: the static deflection is 0.56 % above ``3 d V L^2/h^2``). At the
 first resonance ``|d|`` is 57-180 times smaller (docs/model.md sec. 1.4) and ``d(j w)`` nearly
-imaginary, so the term is ~1e-7 and of the opposite sign (it moves ``f`` of the peak by +1e-7 to +5e-7 relative).
+imaginary, so the term is ~1e-7 and of the opposite sign (it moves ``f`` of the peak by +1e-7
+to +5e-7 relative).
 
 In dimensionless form, with ``Omega^2 = w^2 rho b h L_f^4 / EI`` (complex, ``EI = c11 b h^3/12``)
 and ``r_n = 1 / (lambda_n^4 - Omega^2)``:

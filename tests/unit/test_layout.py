@@ -109,7 +109,7 @@ def test_no_import_cycle():
             if nxt == "ipmc" or nxt not in GRAPH:
                 continue
             if state.get(nxt) == 1:
-                cycle = stack[stack.index(nxt) :] + [nxt]
+                cycle = [*stack[stack.index(nxt) :], nxt]
                 raise AssertionError("import cycle: " + " -> ".join(cycle))
             if state.get(nxt) is None:
                 visit(nxt)
