@@ -78,9 +78,9 @@ def check_in_range(name: str, value, low: float, high: float, unit: str = "") ->
 
 
 def check_int_at_least(name: str, value, minimum: int) -> int:
-    """Require an integer >= ``minimum``."""
+    """Require an integer >= ``minimum`` (TypeError for a non-integer, ValueError below it)."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise TypeError(f"{name} must be an integer >= {minimum}, got {value!r}")
     if value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)

@@ -175,7 +175,7 @@ def test_bad_mode_count_is_rejected(bad, no_computation):
 
 @pytest.mark.parametrize("bad", [2.5, "6", True])
 def test_non_integer_mode_count_is_rejected(bad):
-    with pytest.raises(ValueError, match=r"n_modes must be an integer >= 1"):
+    with pytest.raises(TypeError, match=r"n_modes must be an integer >= 1"):
         frequency_response(WING, IPMC(), 1.0, n_modes=bad)
 
 

@@ -210,7 +210,6 @@ def test_efficiency_mass_and_net_lift():
         (dict(pitch=math.inf), r"pitch must be finite, got inf"),
         (dict(voltage=math.nan), r"voltage must be finite"),
         (dict(n_phase=15), r"n_phase must be an integer >= 16, got 15"),
-        (dict(n_phase=180.0), r"n_phase must be an integer >= 16, got 180\.0"),
         (dict(n_strips=0), r"n_strips must be an integer >= 1, got 0"),
         (dict(method="rigid"), r"method must be one of \['section75', 'strip'\], got 'rigid'"),
         (dict(speed=np.ones(3), pitch=np.ones(4)), r"must broadcast together"),
@@ -220,6 +219,11 @@ def test_bad_input(kwargs, fragment):
     arguments = dict(pitch=PITCH, speed=3.0) | kwargs
     with pytest.raises(ValueError, match=fragment):
         performance(AESHNA, MATERIAL, **arguments)
+
+
+def test_non_integer_phase_count_is_a_type_error():
+    with pytest.raises(TypeError, match=r"n_phase must be an integer >= 16, got 180\.0"):
+        performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, n_phase=180.0)
 
 
 def test_aero_of_the_wrong_type_is_a_type_error():
