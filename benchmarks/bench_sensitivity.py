@@ -80,8 +80,7 @@ def _fit(spec, n_train):
         x = {n: u[:, j] for j, n in enumerate(names)}
         unit = {n: (0.0, 1.0) for n in names}
         fitted[s] = {
-            t: surrogate.fit(x, y[t], name=t, bounds=unit, n_restarts=1)
-            for t in PERFORMANCE_TARGETS
+            t: surrogate.fit(x, y[t], name=t, bounds=unit, n_starts=2) for t in PERFORMANCE_TARGETS
         }
     return time.perf_counter() - t0, fitted
 

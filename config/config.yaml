@@ -198,8 +198,9 @@ surrogates:
     batch_size: 32            # [1] points of largest predictive std solved and added per round
   gp:
     nu: 2.5                   # [1] Matern smoothness: 0.5 | 1.5 | 2.5
-    n_restarts: 3             # [1] optimiser restarts besides the initial guess (per refit too)
-    random_state: 0           # [1] seed of the restarts
+    n_starts: 4               # [1] optimiser starts: the initial guess (per refit: the previous
+                              # fit) and 3 random ones
+    seed: 0                   # [1] seed of the random starts (a refit to n points: seed + n)
     length_scale_bounds: [1.0e-2, 1.0e+3]   # [1] fractions of each input's range
     constant_bounds: [1.0e-3, 1.0e+4]       # [1] signal variance of the normalised target
     noise_bounds: [1.0e-8, 1.0e-1]         # [1] white-noise variance of the normalised target

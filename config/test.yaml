@@ -107,7 +107,7 @@ surrogates:
     pitch: null                 # [deg] the study's 6.5
   design: {kind: lhs, n_train: 40, n_test: 20, n_candidates: 64, seed: 20240612}
   refine: {rounds: 1, batch_size: 8}
-  gp: {nu: 2.5, n_restarts: 1, random_state: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+  gp: {nu: 2.5, n_starts: 2, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
 
 sensitivity:
   enabled: true

@@ -103,6 +103,27 @@ def _solver_points(inputs: Mapping, species: str, method: str, fixed: Mapping) -
     return pts
 
 
+def _solved(points: Mapping, spec: Mapping, name: str) -> dict[str, Any]:
+    """Data variables of the solver's outputs at ``points`` on dimension ``name``: every
+    performance output (cube units, NaN where invalid) and ``invalid_reason_{name}``."""
+    out, reason = evaluate_points(points, spec)
+    data_vars: dict[str, Any] = {
+        f"{o}_{name}": ((name,), out[o], {"units": u, "long_name": ln})
+        for o, (u, ln) in PERFORMANCE_OUTPUTS.items()
+    }
+    data_vars[f"invalid_reason_{name}"] = (
+        (name,),
+        reason,
+        {
+            "long_name": "why the point has no valid outputs (0: it has)",
+            "units": "1",
+            "flag_values": np.array(list(REASONS), dtype=np.int8),
+            "flag_meanings": " ".join(REASONS.values()),
+        },
+    )
+    return data_vars
+
+
 def training_data(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
     """Training, test and candidate designs of one species, the first two run through the solver.
 
@@ -142,21 +163,9 @@ def training_data(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
             np.column_stack([x[n] for n in names]),
             {"long_name": f"{name} design inputs", "comment": "units: see input_units"},
         )
-        if name == "candidate":
-            continue
-        out, reason = evaluate_points(_solver_points(x, species, settings["method"], fixed), spec)
-        for o, (u, ln) in PERFORMANCE_OUTPUTS.items():
-            data_vars[f"{o}_{name}"] = ((name,), out[o], {"units": u, "long_name": ln})
-        data_vars[f"invalid_reason_{name}"] = (
-            (name,),
-            reason,
-            {
-                "long_name": "why the point has no valid outputs (0: it has)",
-                "units": "1",
-                "flag_values": np.array(list(REASONS), dtype=np.int8),
-                "flag_meanings": " ".join(REASONS.values()),
-            },
-        )
+        if name != "candidate":
+            points = _solver_points(x, species, settings["method"], fixed)
+            data_vars.update(_solved(points, spec, name))
     lo = np.array([bounds[n][0] for n in names])
     hi = np.array([bounds[n][1] for n in names])
     data_vars["lower"] = (("input",), lo, {"long_name": "lower edge of the design box"})
@@ -196,19 +205,59 @@ def _usable(y: np.ndarray, reason: np.ndarray | None, log_target) -> np.ndarray:
     return ok
 
 
+def _fit_kwargs(data: xr.Dataset, target: str, settings: Mapping) -> dict[str, Any]:
+    """Keyword arguments of :func:`fit` for ``target``: the design box as bounds, the ``gp``
+    settings, ``log_target`` from ``settings["targets"]`` (``"auto"``/``True``/``False`` for
+    None/True/False) and the cube's units."""
+    log_setting = settings["targets"][target]
+    gp = settings["gp"]
+    names = [str(n) for n in data["input"].values]
+    return {
+        "name": target,
+        "input_names": names,
+        "bounds": {
+            n: (float(lo), float(hi))
+            for n, lo, hi in zip(names, data["lower"].values, data["upper"].values, strict=True)
+        },
+        "log_target": None if log_setting == "auto" else bool(log_setting),
+        "nu": float(gp["nu"]),
+        "n_starts": int(gp["n_starts"]),
+        "seed": int(gp["seed"]),
+        "length_scale_bounds": tuple(gp["length_scale_bounds"]),
+        "constant_bounds": tuple(gp["constant_bounds"]),
+        "noise_bounds": tuple(gp["noise_bounds"]),
+        "variance_calibration": gp["variance_calibration"],
+        "target_units": PERFORMANCE_OUTPUTS[target][0],
+    }
+
+
+def _solver_target(data: xr.Dataset, target: str):
+    """``evaluate(points)``: the solver's ``target`` at surrogate inputs (NaN where invalid),
+    with the study spec, species, method and fixed inputs stored in ``data``."""
+    spec = json.loads(data.attrs["spec"])
+    species, method = str(data.attrs["species"]), str(data.attrs["aero_method"])
+    fixed = json.loads(data.attrs["fixed_inputs"])
+
+    def evaluate(points: dict[str, np.ndarray]) -> np.ndarray:
+        out, reason = evaluate_points(_solver_points(points, species, method, fixed), spec)
+        return np.where(reason == 0, out[target], np.nan)
+
+    return evaluate
+
+
 def fit_target(
     data: xr.Dataset, target: str, settings: Mapping
 ) -> tuple[Surrogate, dict[str, Any], list[dict]]:
     """Fit, actively refine and audit the surrogate of one target from :func:`training_data`.
 
     The training points with a valid solver output are fitted (:func:`fit`, the design box as
-    bounds, ``settings["gp"]``; ``settings["targets"][target]`` is ``"auto"``/``True``/``False``
-    for ``log_target`` None/True/False), then refined for ``settings["refine"]["rounds"]``
-    rounds of ``batch_size`` candidates (:func:`refine`; the new points are run through the
-    solver by :func:`ipmc.study.cube.evaluate_points` with the study spec stored in ``data``), then
-    audited on the valid test points. The audit gains ``test``: ``y``, ``mean``, ``std``,
-    ``lower90``, ``upper90`` per test point [target units] (the report's parity plot), and
-    ``n_test_invalid``.
+    bounds, ``settings["gp"]`` with ``n_starts`` and ``seed``; ``settings["targets"][target]``
+    is ``"auto"``/``True``/``False`` for ``log_target`` None/True/False), then refined for
+    ``settings["refine"]["rounds"]`` rounds of ``batch_size`` candidates (:func:`refine`; the
+    new points are run through the solver by :func:`ipmc.study.cube.evaluate_points` with the
+    study spec stored in ``data``), then audited on the valid test points. The audit gains
+    ``test``: ``y``, ``mean``, ``std``, ``lower90``, ``upper90`` per test point [target units]
+    (the report's parity plot), ``n_train_invalid`` and ``n_test_invalid``.
 
     Returns
     -------
@@ -216,51 +265,19 @@ def fit_target(
         The refined surrogate, its audit and the refinement history (one entry per round).
     """
     check_choice("target", target, STUDY_TARGETS)
-    log_setting = settings["targets"][target]
-    log_target = None if log_setting == "auto" else bool(log_setting)
-    gp = settings["gp"]
-    units = PERFORMANCE_OUTPUTS[target][0]
-    spec = json.loads(data.attrs["spec"])
-    species, method = str(data.attrs["species"]), str(data.attrs["aero_method"])
-    fixed = json.loads(data.attrs["fixed_inputs"])
-    names = [str(n) for n in data["input"].values]
-    bounds = {
-        n: (float(lo), float(hi))
-        for n, lo, hi in zip(names, data["lower"].values, data["upper"].values, strict=True)
-    }
+    kwargs = _fit_kwargs(data, target, settings)
     y_tr = np.asarray(data[f"{target}_train"].values, dtype=float)
-    ok_tr = _usable(y_tr, data["invalid_reason_train"].values, log_target)
+    ok_tr = _usable(y_tr, data["invalid_reason_train"].values, kwargs["log_target"])
     y_te = np.asarray(data[f"{target}_test"].values, dtype=float)
-    ok_te = _usable(y_te, data["invalid_reason_test"].values, log_target)
-    s = fit(
-        _set_inputs(data, "train", ok_tr),
-        y_tr[ok_tr],
-        name=target,
-        input_names=names,
-        bounds=bounds,
-        log_target=log_target,
-        nu=float(gp["nu"]),
-        n_restarts=int(gp["n_restarts"]),
-        random_state=int(gp["random_state"]),
-        length_scale_bounds=tuple(gp["length_scale_bounds"]),
-        constant_bounds=tuple(gp["constant_bounds"]),
-        noise_bounds=tuple(gp["noise_bounds"]),
-        variance_calibration=gp["variance_calibration"],
-        target_units=units,
-    )
+    ok_te = _usable(y_te, data["invalid_reason_test"].values, kwargs["log_target"])
+    s = fit(_set_inputs(data, "train", ok_tr), y_tr[ok_tr], **kwargs)
     test_inputs = _set_inputs(data, "test", ok_te)
-
-    def evaluate(points: dict[str, np.ndarray]) -> np.ndarray:
-        out, reason = evaluate_points(_solver_points(points, species, method, fixed), spec)
-        return np.where(reason == 0, out[target], np.nan)
-
-    ref = settings["refine"]
     s, history = refine(
         s,
         _set_inputs(data, "candidate"),
-        evaluate,
-        rounds=int(ref["rounds"]),
-        batch_size=int(ref["batch_size"]),
+        _solver_target(data, target),
+        rounds=int(settings["refine"]["rounds"]),
+        batch_size=int(settings["refine"]["batch_size"]),
         test_inputs=test_inputs,
         test_target=y_te[ok_te],
     )

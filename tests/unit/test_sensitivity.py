@@ -251,7 +251,7 @@ def test_surrogate_model_is_a_model_callable():
     rng = np.random.default_rng(0)
     x = {"a": rng.random(30), "b": rng.random(30)}
     sur = surrogate.fit(
-        x, 1.0 + x["a"] + 2 * x["b"], name="y", n_restarts=0, bounds={"a": (0, 1), "b": (0, 1)}
+        x, 1.0 + x["a"] + 2 * x["b"], name="y", n_starts=1, bounds={"a": (0, 1), "b": (0, 1)}
     )
     model = surrogate_model({"y": sur}, fixed={"b": 0.5})
     out = model({"a": np.array([0.2, 0.4])})
@@ -397,7 +397,7 @@ def test_sobol_study_with_a_surrogate():
         targets=("lift",),
         n_phase=32,
     )
-    sur = surrogate.fit(x, model(x)["lift"], name="lift", n_restarts=0)
+    sur = surrogate.fit(x, model(x)["lift"], name="lift", n_starts=1)
     settings = {**SETTINGS, "targets": ["lift"]}
     ds = sobol_study(SPEC, "sympetrum_frequens", settings, surrogates={"lift": sur})
     assert {"direct", "surrogate", "disagree", "n_disagree", "surrogate_n_clipped"} <= set(ds)

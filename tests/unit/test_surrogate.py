@@ -1,5 +1,6 @@
-"""Unit tests of :mod:`ipmc.analysis.surrogate`: small training sets, few optimiser restarts,
-fixed seeds."""
+"""Unit tests of :mod:`ipmc.analysis.surrogate`: small training sets, few optimiser starts,
+fixed seeds. scikit-learn's GaussianProcessRegressor is the independent reference of the
+likelihood, its gradient and the predictions (tests.fixtures.reference_gp)."""
 
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
+from ipmc.analysis.surrogate import kernel
+from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
 
 NAMES = ("a", "b", "c")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0), "c": (10.0, 20.0)}
@@ -45,7 +48,7 @@ def _smooth(p):
 def fitted():
     with threadpool_limits(1):
         train = _points(60, seed=1)
-        return sur.fit(train, _smooth(train), name="lift", bounds=BOUNDS, n_restarts=1)
+        return sur.fit(train, _smooth(train), name="lift", bounds=BOUNDS, n_starts=2)
 
 
 # ------------------------------------------------------------------------------- numerics
@@ -58,27 +61,43 @@ def test_log_marginal_likelihood_and_gradient_match_sklearn(nu):
     y = np.sin(3 * x[:, 0]) + x[:, 1] ** 2
     y = (y - y.mean()) / y.std()
     theta = np.log([1.3, 0.3, 0.7, 2.0, 1e-4])
-    kernel = sur._kernel(theta, nu, (1e-3, 1e3), (1e-3, 1e3), (1e-10, 1.0))
-    gp = GaussianProcessRegressor(kernel, alpha=sur.JITTER, optimizer=None).fit(x, y)
+    reference = sklearn_kernel(theta, nu, bounds=(1e-10, 1e3))
+    gp = GaussianProcessRegressor(reference, alpha=sur.JITTER, optimizer=None).fit(x, y)
     lml_ref, grad_ref = gp.log_marginal_likelihood(theta, eval_gradient=True)
-    lml, grad = sur._log_marginal_likelihood(theta, x, y, nu)
+    lml, grad = kernel.log_marginal_likelihood(theta, x, y, nu)
     # both are the same closed form evaluated in a different order: rounding only
     assert lml == pytest.approx(lml_ref, rel=1e-12)
     np.testing.assert_allclose(grad, grad_ref, rtol=1e-9, atol=1e-9 * np.abs(grad_ref).max())
 
 
-@pytest.mark.parametrize("nu", [1.5, 2.5])
-def test_fast_prediction_matches_the_pipeline(nu):
+@pytest.mark.parametrize("nu", [0.5, 1.5, 2.5, math.inf])
+def test_prediction_matches_sklearn(nu):
     # a target the 60 points under-resolve: a well-conditioned kernel matrix (cond ~ 1e4), so
     # both algorithms agree to rounding (for smooth targets see test_audit_reports_numerics)
     train = _points(60, seed=1)
     rough = lambda p: np.sin(4 * p["a"]) * np.cos(3 * p["b"]) + 0.1 * p["c"]  # noqa: E731
-    s = sur.fit(train, rough(train), bounds=BOUNDS, n_restarts=0, nu=nu)
+    s = sur.fit(train, rough(train), bounds=BOUNDS, n_starts=1, nu=nu)
     x = _points(300, seed=5)
     pred = sur.predict(s, x)
-    mean, std = s.pipeline.predict(np.column_stack([x[k] for k in NAMES]), return_std=True)
+    mean, std = reference_gp(s).predict(s.scaled(np.column_stack([x[k] for k in NAMES])), True)
     np.testing.assert_allclose(pred.latent_mean, mean, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(pred.latent_std, std, rtol=1e-10)
+
+
+def test_predict_mean_is_the_mean_without_the_variance(fitted):
+    x = _points(300, seed=5)
+    pred = sur.predict(fitted, x)
+    assert fitted.log_target
+    np.testing.assert_array_equal(sur.predict_mean(fitted, x), pred.median)  # exp(latent mean)
+    train = _points(30, seed=2)
+    linear = sur.fit(train, _smooth(train) - 1.5, bounds=BOUNDS, n_starts=1)
+    np.testing.assert_array_equal(sur.predict_mean(linear, x), sur.predict(linear, x).mean)
+    grid = {"a": np.linspace(0, 2, 4)[:, None], "b": np.linspace(-1, 1, 3)[None, :], "c": 15.0}
+    assert sur.predict_mean(fitted, grid).shape == (4, 3)
+    with pytest.raises(ValueError, match=r"input 'a' = 3\.0 .*outside"):
+        sur.predict_mean(fitted, {"a": [3.0], "b": [0.0], "c": [15.0]})
+    with pytest.raises(TypeError, match="surrogate must be an ipmc"):
+        sur.predict_mean(reference_gp(fitted), x)
 
 
 def test_audit_reports_numerics(fitted):
@@ -86,14 +105,14 @@ def test_audit_reports_numerics(fitted):
     # by rounding amplified by the conditioning, which the audit measures and reports
     test = _points(50, seed=5)
     numerics = sur.audit(fitted, test, _smooth(test))["numerics"]
-    gp = fitted.pipeline.named_steps["gp"]
+    gp = reference_gp(fitted)
     cond = np.linalg.cond(gp.kernel_(gp.X_train_) + sur.JITTER * np.eye(fitted.n_train))
     assert 1 <= numerics["condition_number_lower_bound"] <= cond * (1 + 1e-6)
     assert 0 < numerics["max_rel_std_discrepancy"] < sur.STD_DISCREPANCY_MAX
 
 
 def test_prediction_does_not_depend_on_chunking(fitted):
-    n = 2 * sur._PREDICT_CHUNK + 3
+    n = 2 * 2048 + 3  # two full chunks of ipmc.analysis.surrogate.model and a partial one
     x = _points(n, seed=6)
     whole = sur.predict(fitted, x)
     part = sur.predict(fitted, {k: v[-3:] for k, v in x.items()})
@@ -105,7 +124,7 @@ def test_fitted_hyperparameters_are_a_maximum(fitted):
     # the optimiser's result is at least as likely as every start it ran from
     best = max(r["log_marginal_likelihood"] for r in fitted.optimizer_runs)
     assert fitted.log_marginal_likelihood == pytest.approx(best, rel=1e-7)
-    assert fitted.pipeline.named_steps["gp"].optimizer is None
+    assert [r["start"] for r in fitted.optimizer_runs] == ["initial", "random"]  # n_starts=2
 
 
 # ------------------------------------------------------------------ log target, intervals
@@ -114,7 +133,7 @@ def test_fitted_hyperparameters_are_a_maximum(fitted):
 def test_log_target_is_automatic_for_positive_targets(fitted):
     assert fitted.log_target
     train = _points(20, seed=2)
-    linear = sur.fit(train, _smooth(train) - 1.5, bounds=BOUNDS, n_restarts=0)
+    linear = sur.fit(train, _smooth(train) - 1.5, bounds=BOUNDS, n_starts=1)
     assert not linear.log_target
 
 
@@ -172,7 +191,7 @@ def test_audit_flags_a_poor_surrogate():
     names, bounds = ("x",), {"x": (0.0, 1.0)}
     train = {"x": np.linspace(0, 1, 6)}
     wiggly = lambda p: np.sin(25 * p["x"])  # noqa: E731 -- six points cannot resolve it
-    s = sur.fit(train, wiggly(train), input_names=names, bounds=bounds, n_restarts=1)
+    s = sur.fit(train, wiggly(train), input_names=names, bounds=bounds, n_starts=2)
     test = {"x": np.linspace(0.01, 0.99, 200)}
     report = sur.audit(s, test, wiggly(test))
     assert report["flags"]["r2_below_min"]
@@ -182,7 +201,7 @@ def test_audit_flags_a_poor_surrogate():
 def test_irrelevant_input_is_flagged_at_its_upper_length_scale_bound():
     train = _points(40, seed=7)
     y = np.sin(2 * train["a"]) + train["b"]  # ignores c
-    s = sur.fit(train, y, bounds=BOUNDS, n_restarts=1)
+    s = sur.fit(train, y, bounds=BOUNDS, n_starts=2)
     assert s.at_bound()["length_scale_at_upper_bound"] == ["c"]
     assert s.at_bound()["length_scale_at_lower_bound"] == []
 
@@ -226,7 +245,7 @@ def test_dataset_inputs_carry_units_and_broadcast():
         ds,
         xr.DataArray(_smooth(train), name="power", attrs={"units": "W"}),
         bounds=BOUNDS,
-        n_restarts=0,
+        n_starts=1,
     )
     assert (s.name, s.target_units, s.input_units) == ("power", "W", ("V", "K", "m"))
     grid = xr.Dataset(coords={"a": [0.5, 1.0], "b": [0.0, 0.2, 0.4]}).assign(c=15.0)
@@ -237,7 +256,8 @@ def test_dataset_inputs_carry_units_and_broadcast():
     ("kwargs", "message"),
     [
         ({"nu": 2.0}, "nu must be one of"),
-        ({"n_restarts": -1}, "n_restarts must be an integer >= 0"),
+        ({"n_starts": 0}, "n_starts must be an integer >= 1"),
+        ({"seed": -1}, "seed must be an integer >= 0"),
         ({"length_scale_bounds": (1.0, 0.1)}, "length_scale_bounds must satisfy 0 < low < high"),
         ({"bounds": {"a": (0, 2), "b": (-1, 1)}}, r"bounds must name exactly.*missing \['c'\]"),
         ({"bounds": {**BOUNDS, "a": (0.5, 2.0)}}, "input 'a' .* outside the surrogate's bounds"),
@@ -250,7 +270,7 @@ def test_bad_fit_arguments_raise_clear_errors(kwargs, message):
     y = _smooth(train) + kwargs.pop("shift", 0.0)
     kwargs.setdefault("bounds", BOUNDS)
     with pytest.raises(ValueError, match=message):
-        sur.fit(train, y, name="y", n_restarts=kwargs.pop("n_restarts", 0), **kwargs)
+        sur.fit(train, y, name="y", n_starts=kwargs.pop("n_starts", 1), **kwargs)
 
 
 def test_bad_training_data_raise_clear_errors():
@@ -292,8 +312,8 @@ def test_save_load_round_trip_reproduces_predictions(fitted, tmp_path):
 
     meta = json.loads(js.read_text())
     assert meta["audit"]["r2"] == report["r2"] and meta["meta"] == {"species": "aeshna"}
-    assert meta["seed"] == fitted.random_state
-    assert set(meta["versions"]) >= {"numpy", "scipy", "scikit-learn", "xarray"}
+    assert meta["seed"] == fitted.seed
+    assert set(meta["versions"]) >= {"numpy", "scipy", "xarray"}
     assert meta["training_sha256"] == sur.training_sha256(fitted)
     with xr.open_dataset(nc) as ds:  # plain netCDF: data and hyperparameters, no pickle
         assert ds["x_train"].shape == (60, 3) and ds.attrs["format"] == sur.FORMAT
@@ -313,6 +333,19 @@ def test_load_refuses_a_surrogate_that_does_not_reproduce(fitted, tmp_path):
         sur.load(nc)
 
 
+def test_load_reads_the_optimiser_settings_of_earlier_files(fitted, tmp_path):
+    # files written before the rename store n_restarts (random starts besides the initial
+    # guess) and random_state instead of n_starts and seed
+    nc, _ = sur.save(fitted, tmp_path / "lift.nc")
+    with xr.open_dataset(nc) as ds:
+        ds = ds.load()
+    ds.attrs["n_restarts"] = ds.attrs.pop("n_starts") - 1
+    ds.attrs["random_state"] = ds.attrs["seed"]
+    ds.to_netcdf(nc, engine="netcdf4")
+    loaded = sur.load(nc)
+    assert (loaded.n_starts, loaded.seed) == (fitted.n_starts, fitted.seed) == (2, 0)
+
+
 def test_failed_save_leaves_no_file(fitted, tmp_path):
     with pytest.raises(TypeError):
         sur.save(fitted, tmp_path / "lift.nc", extra_meta={"bad": object()})
@@ -323,12 +356,12 @@ def test_failed_save_leaves_no_file(fitted, tmp_path):
 
 def test_training_hash_is_canonical(fitted):
     reordered = {k: fitted.x_train[:, j] for j, k in reversed(list(enumerate(NAMES)))}
-    s2 = sur.fit(reordered, fitted.y_train, bounds=BOUNDS, n_restarts=0)
+    s2 = sur.fit(reordered, fitted.y_train, bounds=BOUNDS, n_starts=1)
     assert s2.input_names == ("c", "b", "a")
     assert sur.training_sha256(s2) == sur.training_sha256(fitted)
     y = np.array(fitted.y_train)
     y[0] = np.nextafter(y[0], 2 * y[0])
-    s3 = sur.fit(dict(zip(NAMES, fitted.x_train.T, strict=True)), y, bounds=BOUNDS, n_restarts=0)
+    s3 = sur.fit(dict(zip(NAMES, fitted.x_train.T, strict=True)), y, bounds=BOUNDS, n_starts=1)
     assert sur.training_sha256(s3) != sur.training_sha256(fitted)
 
 
@@ -342,9 +375,8 @@ def test_select_batch_is_greedy_posterior_variance(fitted):
     assert pick[0] == np.argmax(sur.predict(fitted, cand).latent_std)
     # the 4th pick maximises the variance after conditioning on the first three: check with
     # scikit-learn, same kernel, the three picks appended (the variance ignores the outputs)
-    gp = fitted.pipeline.named_steps["gp"]
-    scale = fitted.pipeline.named_steps["scale"]
-    xc = scale.transform(np.column_stack([cand[k] for k in NAMES]))
+    gp = reference_gp(fitted)
+    xc = fitted.scaled(np.column_stack([cand[k] for k in NAMES]))
     augmented = np.vstack([gp.X_train_, xc[pick[:3]]])
     ref = GaussianProcessRegressor(gp.kernel_, alpha=sur.JITTER, optimizer=None)
     ref.fit(augmented, np.zeros(len(augmented)))
@@ -369,7 +401,7 @@ def test_refine_runs_the_callback_and_records_each_round(fitted):
         batch_size=5,
         test_inputs=test,
         test_target=_smooth(test),
-        n_restarts=0,
+        n_starts=1,
     )
     assert [h["round"] for h in history] == [0, 1, 2]
     assert [h["n_train"] for h in history] == [60, 65, 70]
@@ -395,7 +427,7 @@ def test_refine_leaves_out_points_the_solver_could_not_evaluate(fitted):
         return y
 
     refined, history = sur.refine(
-        fitted, _points(50, seed=17), evaluate, rounds=1, batch_size=4, n_restarts=0
+        fitted, _points(50, seed=17), evaluate, rounds=1, batch_size=4, n_starts=1
     )
     assert refined.n_train == fitted.n_train + 3
     assert history[0]["n_failed_next"] == 1 and "r2" not in history[0]

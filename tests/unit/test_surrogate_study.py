@@ -26,7 +26,7 @@ def _settings(**design_changes):
     s = copy.deepcopy(CONFIG["surrogates"])
     s["design"].update({"n_train": 16, "n_test": 8, "n_candidates": 16, **design_changes})
     s["refine"] = {"rounds": 1, "batch_size": 4}
-    s["gp"]["n_restarts"] = 0
+    s["gp"]["n_starts"] = 1
     return s
 
 

@@ -67,8 +67,8 @@ def _case(f, low, high, n_train, seed, **fit_kwargs):
         dict(zip(NAMES, x.T, strict=True)),
         f(x),
         bounds=bounds,
-        n_restarts=2,
-        random_state=seed,
+        n_starts=3,
+        seed=seed,
         **fit_kwargs,
     )
     x_test = np.random.default_rng(1000 + seed).uniform(low, high, (1000, 3))

@@ -42,10 +42,10 @@ def test_surrogate_is_stored_without_pickle_and_reloads_exactly(tiny_study, spec
     assert s.name == target
     assert meta["training_sha256"] == surrogate.training_sha256(s)
     assert len(meta["training_sha256"]) == 64
-    assert meta["seed"] == SETTINGS["gp"]["random_state"]
+    assert meta["seed"] == SETTINGS["gp"]["seed"]
     assert meta["meta"]["seeds"]["train"] == SETTINGS["design"]["seed"]
     assert meta["meta"]["species"] == species
-    for package in ("ipmc", "numpy", "scikit-learn"):
+    for package in ("ipmc", "numpy", "scipy"):
         assert meta["versions"][package]
     log = tiny_study.workdir / "results" / "logs" / "surrogate_fit" / f"{species}_{target}.log"
     assert "wrote" in log.read_text()

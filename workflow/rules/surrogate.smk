@@ -3,9 +3,9 @@
 # trained and audited on fresh space-filling designs run through the solver. Config section
 # `surrogates`.
 #
-#     results/surrogates/{species}/data.nc        ipmc.analysis.surrogate.training_data: training, test
+#     results/surrogates/{species}/data.nc        ipmc.stages.surrogate.training_data: training, test
 #                                                 and candidate designs, solver outputs
-#     results/surrogates/{species}/{target}.nc    ipmc.analysis.surrogate.fit_target + save: training
+#     results/surrogates/{species}/{target}.nc    ipmc.stages.surrogate.fit_target + save: training
 #                                                 set and hyperparameters (no pickle)
 #     results/surrogates/{species}/{target}.json  audit (per refinement round too), test-set
 #                                                 predictions, training-set sha256, versions, seed

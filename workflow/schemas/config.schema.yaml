@@ -847,8 +847,8 @@ $defs:
         description: the Gaussian process (ipmc.analysis.surrogate.fit)
         properties:
           nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
-          n_restarts: {type: integer, minimum: 0, maximum: 50, default: 3, description: "random restarts of the hyperparameter optimiser [1], besides the initial guess (and per refit)"}
-          random_state: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the restarts [1]"}
+          n_starts: {type: integer, minimum: 1, maximum: 51, default: 4, description: "starts of the hyperparameter optimiser [1], the initial guess (the previous fit in a refit) included, the rest random"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the random optimiser starts [1] (a refit to n training points uses seed + n)"}
           length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
           constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
           noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}

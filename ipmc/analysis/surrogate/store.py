@@ -1,0 +1,264 @@
+"""Storage without pickle: :func:`save` writes a netCDF file (training data, bounds,
+hyperparameters) and a JSON file beside it (audit, training-set sha256, package versions, seed,
+stored predictions); :func:`load` rebuilds the surrogate with one Cholesky factorisation and
+verifies that it reproduces the stored predictions."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from scipy.stats import qmc
+
+from ipmc.analysis.surrogate.inputs import matrix
+from ipmc.analysis.surrogate.kernel import JITTER
+from ipmc.analysis.surrogate.model import Surrogate, build, check_surrogate, predict
+from ipmc.study.io import package_versions, provenance, write_bytes, write_netcdf
+
+__all__ = ["FORMAT", "REPRODUCE_RTOL", "load", "save", "training_sha256"]
+
+FORMAT = "ipmc.analysis.surrogate/1"
+"""Identifier written into every stored surrogate; :func:`load` refuses other formats."""
+
+REPRODUCE_RTOL = 1e-10
+"""Relative tolerance of the reproduction check in :func:`load`."""
+
+_N_CHECK_DEFAULT = 64
+
+
+def training_sha256(surrogate: Surrogate) -> str:
+    """SHA-256 of the training set, independent of input column order.
+
+    Canonical byte stream: for each input name in sorted order, the UTF-8 name, a NUL byte and
+    its training column as little-endian float64; then ``b"target\\0"`` and the target the same
+    way.
+    """
+    s = check_surrogate(surrogate)
+    h = hashlib.sha256()
+    order = sorted(range(len(s.input_names)), key=lambda j: s.input_names[j])
+    for j in order:
+        h.update(s.input_names[j].encode() + b"\0")
+        h.update(np.ascontiguousarray(s.x_train[:, j], dtype="<f8").tobytes())
+    h.update(b"target\0")
+    h.update(np.ascontiguousarray(s.y_train, dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+def _json_path(path: Path) -> Path:
+    return path.with_suffix(".json")
+
+
+def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
+    ds = xr.Dataset(
+        {
+            "x_train": (("point", "input"), s.x_train, {"long_name": "training inputs"}),
+            "y_train": (
+                ("point",),
+                s.y_train,
+                {"long_name": f"training target {s.name}", "units": s.target_units},
+            ),
+            "lower": (("input",), s.lower, {"long_name": "lower bound of the input (scaling)"}),
+            "upper": (("input",), s.upper, {"long_name": "upper bound of the input (scaling)"}),
+            "input_units": (("input",), np.array(s.input_units, dtype=object)),
+            "length_scale": (
+                ("input",),
+                np.exp(s.theta[1:-1]),
+                {"long_name": "Matern length scale", "units": "1", "comment": "fraction of range"},
+            ),
+            "theta": (
+                ("hyperparameter",),
+                s.theta,
+                {"long_name": "maximum-likelihood log hyperparameters (before variance_scale)"},
+            ),
+        },
+        coords={
+            "input": np.array(s.input_names, dtype=object),
+            "hyperparameter": np.array(
+                ["log_constant", *[f"log_length_scale_{n}" for n in s.input_names], "log_noise"],
+                dtype=object,
+            ),
+        },
+        attrs={
+            "title": f"Gaussian-process surrogate of {s.name}",
+            "format": FORMAT,
+            "target": s.name,
+            "target_units": s.target_units,
+            "log_target": int(s.log_target),
+            "bounds_source": s.bounds_source,
+            "kernel": "ConstantKernel * Matern(anisotropic) + WhiteKernel",
+            "nu": s.nu,
+            "normalize_y": 1,
+            "jitter": JITTER,
+            "constant_value": s.constant_value,
+            "noise_level": s.noise_level,
+            "variance_calibration": s.variance_calibration,
+            "variance_scale": s.variance_scale,
+            "length_scale_bounds": np.array(s.length_scale_bounds),
+            "constant_bounds": np.array(s.constant_bounds),
+            "noise_bounds": np.array(s.noise_bounds),
+            "n_starts": s.n_starts,
+            "seed": s.seed,
+            "log_marginal_likelihood": s.log_marginal_likelihood,
+            "training_sha256": sha,
+            **provenance("ipmc.analysis.surrogate.save"),
+        },
+    )
+    if "config_sha256" in extra_meta:
+        ds.attrs["config_sha256"] = str(extra_meta["config_sha256"])
+    return ds
+
+
+def _check_points(s: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndarray]:
+    if check_inputs is not None:
+        X, _ = matrix(check_inputs, s.input_names, "check_inputs")
+    else:
+        u = qmc.Sobol(d=len(s.input_names), scramble=True, rng=np.random.default_rng(s.seed))
+        X = s.lower + u.random(n_check) * (s.upper - s.lower)
+    return {n: X[:, j] for j, n in enumerate(s.input_names)}
+
+
+def save(
+    surrogate: Surrogate,
+    path,
+    *,
+    audit: Mapping | None = None,
+    history: Sequence[Mapping] | None = None,
+    check_inputs=None,
+    extra_meta: Mapping | None = None,
+) -> tuple[Path, Path]:
+    """Write ``path`` (netCDF) and ``path`` with suffix ``.json``, each atomically.
+
+    The JSON holds ``format``, ``target``, ``inputs``, ``training_sha256``, ``seed``,
+    ``versions``, ``hyperparameters``, ``audit`` (with its flags), ``history`` (refinement rounds),
+    ``check`` (inputs and the predicted mean/std that :func:`load` must reproduce; default 64
+    Sobol points in the bounds, or ``check_inputs``, e.g. the test design) and ``meta``
+    (``extra_meta``, e.g. config hash, species).
+
+    Returns
+    -------
+    (Path, Path)
+        The netCDF and JSON paths.
+    """
+    s = check_surrogate(surrogate)
+    path = Path(path)
+    if path.suffix != ".nc":
+        raise ValueError(f"path must end in .nc, got {str(path)!r}")
+    sha = training_sha256(s)
+    pts = _check_points(s, check_inputs, _N_CHECK_DEFAULT)
+    pred = predict(s, pts, out_of_bounds="flag")
+    meta = {
+        "format": FORMAT,
+        "target": s.name,
+        "target_units": s.target_units,
+        "inputs": list(s.input_names),
+        "input_units": list(s.input_units),
+        "bounds": {
+            n: [float(lo), float(hi)]
+            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
+        },
+        "log_target": s.log_target,
+        "n_train": s.n_train,
+        "training_sha256": sha,
+        "seed": s.seed,
+        "versions": package_versions(),
+        "hyperparameters": s.hyperparameters(),
+        "optimizer_runs": list(s.optimizer_runs),
+        "at_bound": s.at_bound(),
+        "audit": dict(audit) if audit is not None else None,
+        "history": [dict(h) for h in history] if history is not None else None,
+        "check": {
+            "inputs": {n: v.tolist() for n, v in pts.items()},
+            "mean": pred.mean.tolist(),
+            "std": pred.std.tolist(),
+        },
+        "meta": dict(extra_meta) if extra_meta is not None else {},
+    }
+    text = json.dumps(meta, indent=1, allow_nan=False, default=_json_default)
+    json_path = _json_path(path)
+    # netCDF first, JSON (the seal load() requires) last; each write is atomic
+    write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
+    write_bytes((text + "\n").encode(), json_path)
+    return path, json_path
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
+
+
+def _pair(value) -> tuple[float, float]:
+    return tuple(float(v) for v in np.atleast_1d(value))
+
+
+def _from_dataset(ds: xr.Dataset) -> Surrogate:
+    a = ds.attrs
+    # files written before the optimiser settings were renamed (same format) store the random
+    # restarts besides the initial guess, n_restarts = n_starts - 1
+    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
+    return build(
+        name=str(a["target"]),
+        input_names=tuple(str(v) for v in ds["input"].values),
+        lower=np.array(ds["lower"].values, dtype=float),
+        upper=np.array(ds["upper"].values, dtype=float),
+        bounds_source=str(a["bounds_source"]),
+        log_target=bool(int(a["log_target"])),
+        nu=float(a["nu"]),
+        x_train=np.array(ds["x_train"].values, dtype=float),
+        y_train=np.array(ds["y_train"].values, dtype=float),
+        theta=np.array(ds["theta"].values, dtype=float),
+        variance_calibration=str(a["variance_calibration"]),
+        variance_scale=float(a["variance_scale"]),
+        length_scale_bounds=_pair(a["length_scale_bounds"]),
+        constant_bounds=_pair(a["constant_bounds"]),
+        noise_bounds=_pair(a["noise_bounds"]),
+        n_starts=n_starts,
+        seed=int(a["seed"]),
+        optimizer_runs=(),
+        target_units=str(a.get("target_units", "")),
+        input_units=tuple(str(v) for v in ds["input_units"].values),
+    )
+
+
+def load(path, *, verify: bool = True) -> Surrogate:
+    """Rebuild a surrogate written by :func:`save` (no optimiser run: one Cholesky).
+
+    With ``verify`` (default), checks the training-set sha256 and that the rebuilt model
+    reproduces the stored check predictions to a relative 1e-10 (``REPRODUCE_RTOL``, relative to
+    each value's magnitude, with the training target's spread as the floor); raises ValueError
+    otherwise.
+    """
+    path = Path(path)
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        ds = ds.load()
+    if ds.attrs.get("format") != FORMAT:
+        raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
+    s = _from_dataset(ds)
+    if not verify:
+        return s
+    meta = json.loads(_json_path(path).read_text())
+    sha = training_sha256(s)
+    if sha != meta["training_sha256"] or sha != ds.attrs["training_sha256"]:
+        raise ValueError(f"{path}: training-set sha256 {sha} does not match the stored one")
+    s = dataclasses.replace(s, optimizer_runs=tuple(meta.get("optimizer_runs", ())))
+    pred = predict(s, meta["check"]["inputs"], out_of_bounds="flag")
+    floor = float(np.std(s.y_train))
+    for key in ("mean", "std"):
+        got, ref = getattr(pred, key), np.asarray(meta["check"][key], dtype=float)
+        tol = REPRODUCE_RTOL * np.maximum(np.abs(ref), floor)
+        bad = np.abs(got - ref) > tol
+        if bad.any():
+            worst = float(np.max(np.abs(got - ref)))
+            raise ValueError(
+                f"{path}: the rebuilt surrogate does not reproduce the stored predictive {key} "
+                f"(max abs difference {worst:.3g} at {int(bad.sum())} point(s), tolerance "
+                f"{REPRODUCE_RTOL:g} relative)"
+            )
+    return s
