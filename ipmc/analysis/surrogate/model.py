@@ -350,6 +350,7 @@ def build(
 
 
 def check_surrogate(surrogate) -> Surrogate:
+    """``surrogate`` itself, or a TypeError if it is not a :class:`Surrogate`."""
     if not isinstance(surrogate, Surrogate):
         raise TypeError(
             f"surrogate must be an ipmc.analysis.surrogate.Surrogate (from fit, update or load), "
