@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ipmc.analysis.sensitivity.problem import Model
-from ipmc.analysis.surrogate import predict
+from ipmc.analysis.surrogate import predict, predict_mean
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.checks import check_choice
 from ipmc.physics.geometry import Wing
@@ -86,9 +86,9 @@ def surrogate_model(
     the training range, are then evaluated at its edge) and counts them in the callable's
     ``n_clipped`` dict (points with at least one clipped input, per target).
 
-    Cost: ``predict`` also forms the predictive variance (``n_train^2`` per point), which
-    dominates a large Sobol sample; a mean-only prediction in :mod:`ipmc.analysis.surrogate`
-    would cut it several-fold.
+    Cost: the mean-only :func:`ipmc.analysis.surrogate.predict_mean` serves a linear target
+    and the median; only the log-normal mean of a log target needs the predictive variance
+    (``n_train^2`` per point), which then dominates a large Sobol sample.
     """
     check_choice("statistic", statistic, ("mean", "median"))
     check_choice("out_of_bounds", out_of_bounds, ("raise", "clip"))
@@ -115,7 +115,10 @@ def surrogate_model(
                     outside |= (full[name] < lo) | (full[name] > hi)
                     x[name] = np.clip(full[name], lo, hi)
                 model.n_clipped[t] = model.n_clipped.get(t, 0) + int(outside.sum())
-            out[t] = getattr(predict(s, x), statistic)
+            if statistic == "median" or not s.log_target:  # the latent mean is enough
+                out[t] = predict_mean(s, x)
+            else:
+                out[t] = predict(s, x).mean
         return out
 
     model.n_clipped = {}
