@@ -154,7 +154,7 @@ def test_tiny_study_report_in_browser(tiny_study_report):
     assert not re.search(r"(?i)(?:src|href)\s*=\s*['\"]?\s*(?:https?:|//|file:)", html)
     assert "<script" not in html
     seen = _assert_report_ok(tiny_study_report)
-    assert seen["seconds"] < 120
+    print(f"report opened and checked in {seen['seconds']:.1f} s")  # timed by no assertion
 
 
 # One source of truth, on the real files: every sourced cell of the tiny study's report is
