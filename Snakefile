@@ -24,7 +24,8 @@ from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from ipmc.study.config import check_config
+from ipmc.study.config import check_config, check_sources
+from ipmc.study.cost import check_cost
 
 min_version("9.0")
 
@@ -32,9 +33,15 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-# ipmc.study.config first: it names the key path, the value and what is allowed, and also checks
-# what JSON schema cannot (min <= max, whole steps, Sobol sample counts, cross-references).
+# Snakemake's YAML reader keeps the last copy of a key given twice: read every config file and
+# --config entry again with one that refuses it (file, line, key path).
+check_sources(workflow.configfiles, workflow.config_settings.config_args)
+# ipmc.study.config: names the key path, the value and what is allowed, refuses .nan/.inf, and
+# checks what JSON schema cannot (min <= max, whole steps, Sobol counts, cross-references).
 check_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
+# points, jobs, CPU time and disk of every study, refused above execution.max_points and
+# execution.max_core_hours before the DAG is built
+check_cost(config)
 
 
 validate(config, "workflow/schemas/config.schema.yaml")

@@ -45,6 +45,11 @@ model:
 # ------------------------------------------------------------------------------------------
 execution:
   debug_delay_s: 0.0  # [s] TEST AID ONLY: each chunk job sleeps this long (resume test). Keep 0.
+  # Caps per study, checked before any job starts (ipmc.study.cost): a study estimated above
+  # either is refused with its estimate of points, jobs, CPU time and disk. Raise them here
+  # for a bigger study on a bigger machine.
+  max_points: 10000000  # [1] design points (~170 bytes each of shards and cube, uncompressed)
+  max_core_hours: 24.0  # [h] CPU time of one core (measured cost per point and method)
 
 # ------------------------------------------------------------------------------------------
 # Studies: name -> study. `chunk_size` [points per job] is chosen so a job takes seconds.
@@ -141,9 +146,10 @@ studies:
 
 # ------------------------------------------------------------------------------------------
 # Stage `uncertainty` (issue 7): statistics of the Monte-Carlo cube, per species and operating
-# point -> results/uncertainty/{species}.nc. Runs when its study is enabled.
+# point -> results/uncertainty/{species}.nc. Runs when enabled and its study is enabled.
 # ------------------------------------------------------------------------------------------
 uncertainty:
+  enabled: true               # false: no uncertainty stage (needed when no monte_carlo study)
   study: monte_carlo          # the monte_carlo study summarised (results/cubes/{study}.nc)
   variables: [frequency, tip_deflection, flapping_angle, lift, thrust, power, efficiency, net_lift_pair]
   positive: [net_lift_pair, thrust]   # P(x > 0) with a binomial interval

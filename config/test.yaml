@@ -28,6 +28,8 @@ model:
 
 execution:
   debug_delay_s: 0.0  # [s] TEST AID ONLY (the resume test raises it in its own copy)
+  max_points: 10000000  # [1] per study
+  max_core_hours: 24.0  # [h] per study
 
 studies:
   frequency_response:
@@ -85,6 +87,7 @@ studies:
     chunk_size: 32                  # [points/job] 16 x 4 = 64 points: 2 jobs
 
 uncertainty:
+  enabled: true
   study: monte_carlo
   variables: [lift, thrust, net_lift_pair]
   positive: [net_lift_pair, thrust]

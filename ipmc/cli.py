@@ -6,6 +6,15 @@ from that registry in one place. Text goes through :func:`emit`, which prints ei
 human-readable lines or the JSON document (snake_case keys, the unit as suffix:
 ``operating_frequency_hz``, ``tip_deflection_m``) of a subcommand.
 
+Inputs and results are checked, never passed on silently: every numeric option is parsed by
+its :class:`~ipmc.study.domains.Domain` of :data:`ipmc.study.domains.DOMAINS` (the ranges and
+caps the config schema and the pipeline use; a value outside is a usage error, exit status 2);
+a non-finite number in a result is an error (:class:`NonFiniteResult`, exit status 1, nothing
+printed), so ``--json`` is always valid JSON (RFC 8259 has no NaN; a quantity that is
+undefined by definition, e.g. the efficiency without thrust, is ``null``). A closed pipe
+(``ipmc reproduce --json | head -3``) ends the command quietly with status 1, the way the
+Python documentation's "Note on SIGPIPE" does it.
+
 To add a subcommand: write ``_add_<name>_arguments(parser)`` and ``cmd_<name>(args)``, and add
 one :class:`Subcommand` entry to :data:`SUBCOMMANDS`.
 """
@@ -14,6 +23,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,6 +36,11 @@ from ipmc.physics import units
 from ipmc.physics.material import IPMC
 from ipmc.physics.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
 from ipmc.seed import SPECIES
+from ipmc.study.domains import DOMAINS
+
+
+class NonFiniteResult(ArithmeticError):
+    """A result of a subcommand is NaN or infinite: the model has no answer at these inputs."""
 
 
 def _jsonable(value):
@@ -40,14 +56,54 @@ def _jsonable(value):
     return value
 
 
+def _non_finite(value, path: str = "") -> list[str]:
+    """``key = value`` of every NaN or infinite number in a JSON-able ``value``."""
+    if isinstance(value, dict):
+        return [bad for k, v in value.items() for bad in _non_finite(v, f"{path}.{k}")]
+    if isinstance(value, list):
+        return [bad for i, v in enumerate(value) for bad in _non_finite(v, f"{path}[{i}]")]
+    if isinstance(value, float) and not math.isfinite(value):
+        return [f"{path.lstrip('.')} = {value}"]
+    return []
+
+
 def emit(payload: dict, lines: list[str], as_json: bool, stream=None) -> None:
-    """Print a subcommand's result: ``payload`` as JSON, or the text ``lines``."""
+    """Print a subcommand's result: ``payload`` as JSON, or the text ``lines``.
+
+    Raises :class:`NonFiniteResult` (before anything is printed) when ``payload`` holds a NaN
+    or an infinity: the JSON is then always valid (``allow_nan=False``) and the text never
+    shows ``nan`` as if it were a result.
+    """
     stream = sys.stdout if stream is None else stream
+    data = _jsonable(payload)
+    bad = _non_finite(data)
+    if bad:
+        raise NonFiniteResult(
+            f"non-finite result {', '.join(bad[:4])}{' ...' if len(bad) > 4 else ''}: the model "
+            "has no finite answer at these inputs; nothing printed"
+        )
     if as_json:
-        json.dump(_jsonable(payload), stream, indent=2, sort_keys=False, allow_nan=True)
-        stream.write("\n")
+        stream.write(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
     else:
         stream.write("\n".join(lines) + "\n")
+
+
+def _ranged(name: str):
+    """The argparse ``type`` of an option whose values are those of ``DOMAINS[name]``."""
+    domain = DOMAINS[name]
+
+    def parse(text: str):
+        try:
+            return domain.parse(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = name  # argparse names the type in some messages
+    return parse
+
+
+def _option_help(name: str, text: str) -> str:
+    return f"{text}, {DOMAINS[name].allowed} (default: %(default)s)"
 
 
 def _add_json_flag(parser: argparse.ArgumentParser) -> None:
@@ -85,12 +141,24 @@ def cmd_species(args: argparse.Namespace) -> int:
 # peak
 
 
+def _add_voltage_and_modes(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--voltage",
+        type=_ranged("voltage"),
+        default=1.0,
+        help=_option_help("voltage", "voltage amplitude"),
+    )
+    parser.add_argument(
+        "--n-modes",
+        type=_ranged("n_modes"),
+        default=DEFAULT_N_MODES,
+        help=_option_help("n_modes", "number of assumed modes"),
+    )
+
+
 def _add_peak_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
-    parser.add_argument("--voltage", type=float, default=1.0, help="voltage amplitude [V]")
-    parser.add_argument(
-        "--n-modes", type=int, default=DEFAULT_N_MODES, help="number of assumed modes"
-    )
+    _add_voltage_and_modes(parser)
     _add_json_flag(parser)
 
 
@@ -144,21 +212,36 @@ def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
     from ipmc.physics.wing import METHODS
 
     parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
-    parser.add_argument("--voltage", type=float, default=1.0, help="voltage amplitude [V]")
+    _add_voltage_and_modes(parser)
     parser.add_argument(
-        "--pitch", type=float, required=True, help="pitch angle of the flapping axis [deg]"
+        "--pitch",
+        type=_ranged("pitch"),
+        required=True,
+        help=f"pitch angle of the flapping axis, {DOMAINS['pitch'].allowed}",
     )
-    parser.add_argument("--speed", type=float, required=True, help="flight speed [m/s]")
+    parser.add_argument(
+        "--speed",
+        type=_ranged("speed"),
+        required=True,
+        help=f"flight speed, {DOMAINS['speed'].allowed}",
+    )
     parser.add_argument(
         "--method",
         choices=METHODS,
         default="section75",
         help="span integration (default: %(default)s)",
     )
-    parser.add_argument("--n-phase", type=int, default=180, help="phases per flapping cycle")
-    parser.add_argument("--n-strips", type=int, default=20, help="strips for --method strip")
     parser.add_argument(
-        "--n-modes", type=int, default=DEFAULT_N_MODES, help="number of assumed modes"
+        "--n-phase",
+        type=_ranged("n_phase"),
+        default=180,
+        help=_option_help("n_phase", "phases per flapping cycle"),
+    )
+    parser.add_argument(
+        "--n-strips",
+        type=_ranged("n_strips"),
+        default=20,
+        help=_option_help("n_strips", "strips for --method strip"),
     )
     _add_json_flag(parser)
 
@@ -308,13 +391,36 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``ipmc`` command; return the exit status (2 for invalid input)."""
+    """Run the ``ipmc`` command; return the exit status.
+
+    0 on success, 2 for invalid input (argparse's usage errors and a ValueError of the model),
+    1 for a non-finite result (:class:`NonFiniteResult`) or a closed output pipe.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.handler(args)
+        status = args.handler(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+    except BrokenPipeError:
+        _discard_stdout()
+        return 1
+    except NonFiniteResult as exc:
+        parser.exit(1, f"ipmc {args.command}: error: {exc}\n")
     except ValueError as exc:
         parser.exit(2, f"ipmc {args.command}: error: {exc}\n")
+    return status
+
+
+def _discard_stdout() -> None:
+    """Point stdout at devnull after a BrokenPipeError, so that the interpreter's own flush at
+    exit does not raise again (docs.python.org, library/signal, "Note on SIGPIPE")."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # not a real file (e.g. captured in tests)
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

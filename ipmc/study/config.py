@@ -3,8 +3,15 @@
 :func:`check_config` runs before Snakemake builds any job (``Snakefile``): it validates the
 config against ``workflow/schemas/config.schema.yaml`` (JSON schema, draft 2020-12), fills the
 schema's defaults in place, then applies the checks a JSON schema cannot express (``min <=
-max``, a whole number of steps, Sobol sample counts, keys that refer to other keys). Every
-problem is reported at once, one line each, naming the key path, the value and what is allowed.
+max``, a whole number of steps, Sobol sample counts, keys that refer to other keys, values
+inside the domains of :data:`ipmc.study.domains.DOMAINS`). Every problem is reported at once,
+one line each, naming the key path, the value and what is allowed. A ``number`` of the schema
+is a *finite* number here (JSON schema lets YAML's ``.nan`` and ``.inf`` through): nowhere in
+the config is infinity meaningful (stall switched off is ``null``).
+
+:func:`check_sources` reads the config files and the ``--config`` entries again, with a YAML
+reader that refuses a key given twice (Snakemake's, like every YAML loader, silently keeps the
+last copy); :func:`load_config` reads one file that way.
 
 :func:`study_spec` resolves one study into a self-contained, JSON-able specification (the
 study's section plus the ``model`` section it uses): the input of :mod:`ipmc.study.design` and
@@ -24,14 +31,18 @@ from collections.abc import Mapping
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
-from ipmc.study.design import PARAMETERS, n_chunks
+from ipmc.study.design import axis_values, n_chunks
+from ipmc.study.domains import DOMAINS
 
 __all__ = [
     "MAX_CHUNKS",
     "ConfigError",
     "canonical_json",
     "check_config",
+    "check_sources",
+    "duplicate_keys",
     "enabled_studies",
+    "load_config",
     "load_schema",
     "sha256_of",
     "study_names",
@@ -66,6 +77,114 @@ def load_schema(path: str | Path) -> dict:
 
     with open(path, encoding="utf-8") as f:
         return yaml.safe_load(f)
+
+
+# --------------------------------------------------------------------------------------------
+# Config sources read strictly: a key given twice is an error, not "the last copy wins"
+# --------------------------------------------------------------------------------------------
+
+
+def duplicate_keys(text: str, source: str, *, loader=None, prefix=()) -> list[str]:
+    """Problems of the keys given twice in one mapping of the YAML (or JSON) ``text``.
+
+    One line each: ``<source>, line L, column C: duplicate key <key path> (first given at
+    line M, column N)``; the key path starts with ``prefix``.
+    ``loader`` resolves the keys' types (default ``yaml.SafeLoader``: ``1`` and ``"1"`` are
+    different keys); aliases are followed once. Text that is not YAML gives no problem
+    here (the loader that reads it reports the syntax error).
+    """
+    import yaml
+
+    try:
+        root = yaml.compose(text, Loader=loader or yaml.SafeLoader)
+    except yaml.YAMLError:
+        return []
+    problems: list[str] = []
+    visited: set[int] = set()
+
+    def walk(node, path):
+        if node is None or id(node) in visited:
+            return
+        visited.add(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            for i, item in enumerate(node.value):
+                walk(item, [*path, i])
+        if not isinstance(node, yaml.MappingNode):
+            return
+        first: dict = {}
+        for key_node, value_node in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *anchor` is not a key
+                walk(value_node, path)
+                continue
+            key = (key_node.tag, key_node.value) if isinstance(key_node, yaml.ScalarNode) else None
+            mark = key_node.start_mark
+            if key is not None and key in first:
+                problems.append(
+                    f"{source}, {_where(mark)}: duplicate key {_key_path([*path, key[1]])} "
+                    f"(first given at {first[key]}); YAML would silently keep only the last "
+                    "copy - merge the two or rename one"
+                )
+            elif key is not None:
+                first[key] = _where(mark)
+            walk(value_node, [*path, key_node.value])
+
+    walk(root, list(prefix))
+    return problems
+
+
+def _where(mark) -> str:
+    return f"line {mark.line + 1}, column {mark.column + 1}"
+
+
+def _override_problems(entries) -> list[str]:
+    """Duplicate keys of Snakemake's ``--config key=value`` entries (within and across)."""
+    import yaml
+
+    problems, seen = [], {}
+    for i, entry in enumerate(entries or (), 1):
+        key, sep, value = str(entry).partition("=")
+        if not sep:
+            continue  # Snakemake refuses it itself
+        if key in seen:
+            problems.append(
+                f"--config entry {i} ({key}=...): key {key!r} was already given by entry "
+                f"{seen[key]}; Snakemake merges the two, the later values silently replacing "
+                "the earlier ones - give each key once"
+            )
+        seen.setdefault(key, i)
+        # Snakemake strips quotes and reads the value with yaml's BaseLoader (all strings)
+        value = value.strip("'\"")
+        source = f"--config {key}=..."
+        problems += duplicate_keys(value, source, loader=yaml.BaseLoader, prefix=[key])
+    return problems
+
+
+def check_sources(configfiles, overrides=()) -> None:
+    """Refuse a key given twice in any config file or ``--config`` entry (ConfigError).
+
+    ``configfiles`` are the files Snakemake read (``workflow.configfiles``: the ``--configfile``
+    files and the Snakefile's ``configfile:``), ``overrides`` the raw ``--config`` entries
+    (``workflow.config_settings.config_args``); each problem names the file (or entry), the
+    line and the key path.
+    """
+    problems = []
+    for path in dict.fromkeys(Path(p).resolve() for p in configfiles):
+        if path.is_file():
+            problems += duplicate_keys(path.read_text(encoding="utf-8"), str(path))
+    problems += _override_problems(overrides)
+    if problems:
+        raise ConfigError(problems)
+
+
+def load_config(path: str | Path) -> dict:
+    """Read a config file (YAML or JSON), refusing duplicate keys (ConfigError)."""
+    import yaml
+
+    text = Path(path).read_text(encoding="utf-8")
+    problems = duplicate_keys(text, str(path))
+    if problems:
+        raise ConfigError(problems)
+    return yaml.safe_load(text)
 
 
 def _key_path(path) -> str:
@@ -112,7 +231,15 @@ def _format_schema_error(error) -> str:
     if v == "type" and _looks_numeric(error.instance):
         return (
             f"{where}: {error.instance!r} is a string, not a number - YAML reads exponents "
-            f"only with a dot and a sign (write e.g. 1.0e-5, 4.5e+8); allowed: {allowed}"
+            f"only with a dot and a sign (write e.g. 1.0e-5, 4.5e+8), and Snakemake reads "
+            f"every value inside a --config mapping as a string (use a --configfile); "
+            f"allowed: {allowed}"
+        )
+    if v == "type" and isinstance(error.instance, float) and not math.isfinite(error.instance):
+        hint = " (write null to switch stall off)" if "stall_angle" in where else ""
+        return (
+            f"{where}: {error.instance} (YAML .nan/.inf) is not a finite number{hint}; "
+            f"every number of the config must be finite; allowed: {allowed}"
         )
     if v == "required":
         return f"{where}: missing key ({error.message})"
@@ -129,12 +256,22 @@ def _format_schema_error(error) -> str:
     return f"{text}; allowed: {allowed}" if allowed else text
 
 
+def _finite_number(checker, instance) -> bool:
+    """JSON schema's ``number``, without NaN and +-inf (YAML's ``.nan``, ``.inf``, ``1e999``)."""
+    from jsonschema import Draft202012Validator
+
+    number = Draft202012Validator.TYPE_CHECKER.is_type(instance, "number")
+    return number and (not isinstance(instance, float) or math.isfinite(instance))
+
+
 def _validator(schema: Mapping, fill_defaults: bool):
     from jsonschema import Draft202012Validator, validators
 
+    checker = Draft202012Validator.TYPE_CHECKER.redefine("number", _finite_number)
+    finite = validators.extend(Draft202012Validator, type_checker=checker)
     if not fill_defaults:
-        return Draft202012Validator(schema)
-    validate_properties = Draft202012Validator.VALIDATORS["properties"]
+        return finite(schema)
+    validate_properties = finite.VALIDATORS["properties"]
 
     def set_defaults(validator, properties, instance, subschema):
         # Same rule as snakemake.utils.validate: a property absent from the config takes the
@@ -145,7 +282,7 @@ def _validator(schema: Mapping, fill_defaults: bool):
                     instance.setdefault(name, copy.deepcopy(prop["default"]))
         yield from validate_properties(validator, properties, instance, subschema)
 
-    cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    cls = validators.extend(finite, {"properties": set_defaults})
     return cls(schema)
 
 
@@ -172,7 +309,11 @@ def _check_axis(path: str, axis: Mapping, problems: list[str]) -> None:
         if other:
             problems.append(
                 f"{path}: give either `values` or `min`/`max` with `step` or `num`, not both "
-                f"(found values and {', '.join(other)})"
+                f"(found values and {', '.join(other)}). When one config file has the one "
+                "form and the other the other: Snakemake merges --configfile over "
+                "config/config.yaml key by key, so the axis gets both - write the same form "
+                "in both files, or run with --replace-workflow-config (the --configfile "
+                "alone is the config)"
             )
             return
         values = list(axis["values"])
@@ -225,15 +366,12 @@ def _check_axis(path: str, axis: Mapping, problems: list[str]) -> None:
 
 
 def _check_domain(path: str, name: str, values, problems: list[str]) -> None:
-    p = PARAMETERS[name]
+    """One problem for the first of ``values`` outside ``DOMAINS[name]`` (config units)."""
+    domain = DOMAINS[name]
     for v in values:
-        below = v < p.lower or (v == p.lower and not p.lower_inclusive)
-        if below or v > p.upper:
-            low = "[" if p.lower_inclusive else "("
-            high = ")" if math.isinf(p.upper) else "]"
+        if not domain.contains(v):
             problems.append(
-                f"{path}: {v} is outside the domain of {name}; "
-                f"allowed: {low}{p.lower:g}, {p.upper:g}{high} (units {p.units})"
+                f"{path}: {v} is outside the domain of {name}; allowed: {domain.allowed}"
             )
             return
 
@@ -292,8 +430,6 @@ def _check_study(name: str, study: dict, problems: list[str]) -> None:
             before = len(problems)
             _check_axis(f"{path}.parameters.{pname}.{mode}", axis, problems)
             if mode == "value" and len(problems) == before:
-                from ipmc.study.design import axis_values
-
                 _check_domain(
                     f"{path}.parameters.{pname}.value", pname, axis_values(axis), problems
                 )
@@ -347,13 +483,12 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
         if not isinstance(block, Mapping) or not block.get("enabled", True):
             continue
         name = block.get("study")
-        if section == "uncertainty" and name not in studies:
-            continue  # no `enabled` key: the stage runs only when its study exists
         if name not in mc:
-            hint = "" if section == "uncertainty" else f", or set {section}.enabled: false"
+            close = difflib.get_close_matches(str(name), mc, n=1)
             problems.append(
                 f"{section}.study: {_short(name)} - must name a monte_carlo study of "
-                f"`studies`; allowed: {', '.join(mc) or '(none defined)'}{hint}"
+                f"`studies`{f' (did you mean {close[0]!r}?)' if close else ''}; allowed: "
+                f"{', '.join(mc) or '(none defined)'}, or set {section}.enabled: false"
             )
     sens = config.get("sensitivity")
     if isinstance(sens, Mapping) and sens.get("enabled", True):
@@ -364,6 +499,7 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                 f"sensitivity.operating_point.speed: no speed for {', '.join(missing)}; "
                 "allowed: a speed [m/s] for every species in sensitivity.species"
             )
+    _check_calibration_bounds(config.get("calibration"), problems)
     sur = config.get("surrogates")
     if isinstance(sur, Mapping) and sur.get("enabled", True):
         for name, rng in (sur.get("inputs") or {}).items():
@@ -373,6 +509,18 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                         f"surrogates.inputs.{name}: min = {rng['min']} >= max = {rng['max']}; "
                         "allowed: min < max"
                     )
+
+
+def _check_calibration_bounds(block, problems: list[str]) -> None:
+    """Bound overrides of the calibration: lower < upper, both inside the parameter's domain."""
+    if not isinstance(block, Mapping) or not block.get("enabled", True):
+        return
+    for name, pair in (block.get("bounds") or {}).items():
+        path = f"calibration.bounds.{name}"
+        if not pair[0] < pair[1]:
+            problems.append(f"{path}: {_short(pair)} - allowed: [lower, upper] with lower < upper")
+        else:
+            _check_domain(path, name, pair, problems)
 
 
 def check_config(config: dict, schema_path: str | Path) -> dict:

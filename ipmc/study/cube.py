@@ -40,6 +40,7 @@ from ipmc.study.design import (
     n_chunks,
     n_points,
 )
+from ipmc.study.domains import DOMAINS
 
 __all__ = [
     "FREQUENCY_OUTPUTS",
@@ -149,9 +150,7 @@ def _inputs(points: Mapping[str, np.ndarray], model: Mapping) -> dict[str, np.nd
 def _in_domain(values: Mapping[str, np.ndarray]) -> np.ndarray:
     ok = np.ones(len(next(iter(values.values()))), dtype=bool)
     for name, v in values.items():
-        p = PARAMETERS[name]
-        above = v >= p.lower if p.lower_inclusive else v > p.lower
-        ok &= np.isfinite(v) & above & (v <= p.upper)
+        ok &= PARAMETERS[name].contains(v)
     return ok
 
 
@@ -161,7 +160,11 @@ def _evaluate_performance(points, spec, reason, failures):
     voltage = np.asarray(points["voltage"], dtype=float)
     pitch = deg_to_rad(np.asarray(points["pitch"], dtype=float))
     speed = np.asarray(points["speed"], dtype=float)
-    ok = _in_domain(values) & np.isfinite(voltage) & np.isfinite(pitch) & (speed > 0)
+    # operating conditions in the table's (config) units: the pitch in degrees
+    ok = (
+        _in_domain(values) & DOMAINS["voltage"].contains(voltage) & DOMAINS["speed"].contains(speed)
+    )
+    ok &= DOMAINS["pitch"].contains(points["pitch"])
     reason[~ok] = 1
     n = len(voltage)
     out = {name: np.full(n, np.nan) for name in PERFORMANCE_OUTPUTS}
@@ -204,7 +207,8 @@ def _evaluate_frequency_response(points, spec, reason, failures):
     values = _inputs(points, model)
     frequency = np.asarray(points["frequency"], dtype=float)
     voltage = np.asarray(points["voltage"], dtype=float)
-    ok = _in_domain(values) & np.isfinite(voltage) & (frequency > 0) & np.isfinite(frequency)
+    ok = _in_domain(values) & DOMAINS["voltage"].contains(voltage)
+    ok &= DOMAINS["frequency"].contains(frequency)
     reason[~ok] = 1
     n = len(frequency)
     out = {name: np.full(n, np.nan) for name in FREQUENCY_OUTPUTS}

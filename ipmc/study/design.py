@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from decimal import Decimal
 from typing import NamedTuple
 
@@ -29,10 +28,10 @@ import xarray as xr
 
 from ipmc.physics.checks import check_choice
 from ipmc.seed import SPECIES
+from ipmc.study.domains import DOMAINS, Domain
 
 __all__ = [
     "PARAMETERS",
-    "Parameter",
     "Transform",
     "UncertainInputs",
     "axis_values",
@@ -51,53 +50,36 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Parameter:
-    """A model input that a study may sweep or sample.
-
-    ``group`` says which object of the physics it belongs to (``ipmc.physics.material.IPMC``,
-    ``ipmc.physics.geometry.Wing`` or ``ipmc.physics.aero.AeroParams``); ``lower``/``upper`` bound
-    its physical
-    domain (a point outside is masked, not evaluated).
-    """
-
-    group: str
-    units: str
-    long_name: str
-    lower: float = 0.0
-    lower_inclusive: bool = False
-    upper: float = math.inf
-
-
-PARAMETERS: Mapping[str, Parameter] = {
-    "density": Parameter("material", "kg m-3", "IPMC mass density"),
-    "youngs_modulus": Parameter("material", "Pa", "IPMC storage (Young's) modulus"),
-    "loss_factor": Parameter("material", "1", "IPMC hysteretic loss factor", 0.0, True),
-    "strain_scale": Parameter("material", "1", "scale k_d of the seed's strain coefficient"),
-    "permittivity": Parameter("material", "F m-1", "IPMC dielectric permittivity"),
-    "length": Parameter("geometry", "m", "free wing length L_f"),
-    "width": Parameter("geometry", "m", "wing width (chord) b"),
-    "thickness": Parameter("geometry", "m", "IPMC thickness h"),
-    "clamp_length": Parameter("geometry", "m", "clamped electroded length L_c", 0.0, True),
-    "suction_efficiency": Parameter(
-        "aero", "1", "leading-edge suction efficiency eta_s", 0.0, True, 1.0
-    ),
-    "crossflow_drag": Parameter(
-        "aero", "1", "cross-flow drag coefficient of the separated plate", 0.0, True
-    ),
-    "air_density": Parameter("aero", "kg m-3", "air density"),
-    "kinematic_viscosity": Parameter("aero", "m2 s-1", "kinematic viscosity of air"),
+PARAMETERS: Mapping[str, Domain] = {
+    name: DOMAINS[name]
+    for name in (
+        "density",
+        "youngs_modulus",
+        "loss_factor",
+        "strain_scale",
+        "permittivity",
+        "length",
+        "width",
+        "thickness",
+        "clamp_length",
+        "suction_efficiency",
+        "crossflow_drag",
+        "air_density",
+        "kinematic_viscosity",
+    )
 }
-"""Inputs a sweep or a Monte-Carlo study may vary, name -> :class:`Parameter`."""
+"""Inputs a sweep or a Monte-Carlo study may vary, name -> its
+:class:`~ipmc.study.domains.Domain` (``group`` says which object of the physics it belongs to;
+a point outside the domain is masked, not evaluated)."""
 
 CONDITIONS: Mapping[str, tuple[str, str]] = {
     "species": ("1", "wing species (geometry of ipmc.seed.SPECIES)"),
     # not `method`: that name is a keyword of xarray's Dataset.sel (the fill method)
     "aero_method": ("1", "aerodynamic span-integration method (section75 or strip)"),
-    "voltage": ("V", "amplitude of the harmonic drive voltage"),
-    "pitch": ("degree", "pitch angle of the flapping axis theta_a"),
-    "speed": ("m s-1", "flight speed U"),
-    "frequency": ("Hz", "drive frequency"),
+    **{
+        n: (DOMAINS[n].units, DOMAINS[n].long_name)
+        for n in ("voltage", "pitch", "speed", "frequency")
+    },
     "sample": ("1", "Monte-Carlo sample index"),
     "case": ("1", "sweep case index"),
 }

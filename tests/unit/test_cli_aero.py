@@ -95,10 +95,10 @@ def test_performance_text(capsys):
 @pytest.mark.parametrize(
     ("argv", "fragment"),
     [
-        (("--speed", "0", "--pitch", "5"), "speed must be finite and > 0"),
-        (("--speed", "3", "--pitch", "nan"), "pitch must be finite"),
-        (("--speed", "3", "--pitch", "5", "--n-phase", "8"), "n_phase must be an integer >= 16"),
-        (("--speed", "3", "--pitch", "5", "--n-strips", "0"), "n_strips must be an integer >= 1"),
+        (("--speed", "0", "--pitch", "5"), "argument --speed: 0 is out of range; allowed: (0,"),
+        (("--speed", "3", "--pitch", "nan"), "argument --pitch: nan is not a finite number"),
+        (("--speed", "3", "--pitch", "5", "--n-phase", "8"), "allowed: an integer in [16, 3600]"),
+        (("--speed", "3", "--pitch", "5", "--n-strips", "0"), "allowed: an integer in [1, 500]"),
     ],
 )
 def test_performance_bad_input_exits_2(capsys, argv, fragment):

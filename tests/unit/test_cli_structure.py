@@ -69,7 +69,9 @@ def test_invalid_voltage_reports_the_parameter(capsys):
     with pytest.raises(SystemExit) as info:
         cli.main(["peak", "--species", "validation_beam", "--voltage", "nan"])
     assert info.value.code == 2
-    assert "voltage must be finite, got nan" in capsys.readouterr().err
+    assert "argument --voltage: nan is not a finite number; allowed: (0, 7] V" in (
+        capsys.readouterr().err
+    )
 
 
 def test_every_subcommand_is_registered_once():

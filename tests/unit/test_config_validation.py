@@ -153,7 +153,7 @@ BAD = [
     (
         "sweep value outside the domain",
         lambda c: ms(c)["parameters"].update(clamp_length={"value": {"values": [-0.001, 0.0]}}),
-        ["parameters.clamp_length.value: -0.001 is outside the domain", "[0, inf) (units m)"],
+        ["parameters.clamp_length.value: -0.001 is outside the domain", "allowed: [0, inf) m"],
     ),
     (
         "stall angles inconsistent",
@@ -192,6 +192,72 @@ BAD = [
         "sensitivity species without an operating speed",
         lambda c: c["sensitivity"].update(species=["aeshna_multicolor", "sympetrum_frequens"]),
         ["sensitivity.operating_point.speed: no speed for aeshna_multicolor"],
+    ),
+    # -- non-finite numbers (YAML .nan, .inf, 1e999): JSON schema alone lets them through
+    (
+        "NaN density",
+        lambda c: c["model"]["material"].update(density=math.nan),
+        ["model.material.density: nan (YAML .nan/.inf) is not a finite number", "(0, 20000]"],
+    ),
+    (
+        "NaN coefficient of variation",
+        lambda c: mc(c)["parameters"]["thickness"].update(cov=math.nan),
+        ["studies.monte_carlo.parameters.thickness.cov: nan (YAML .nan/.inf) is not a finite"],
+    ),
+    (
+        "NaN voltage",
+        lambda c: c["sensitivity"]["operating_point"].update(voltage=math.nan),
+        ["sensitivity.operating_point.voltage: nan (YAML .nan/.inf) is not a finite number"],
+    ),
+    (
+        "NaN axis value",
+        lambda c: og(c).update(voltage={"values": [1.0, math.nan]}),
+        ["studies.operating_grid.voltage.values[1]: nan (YAML .nan/.inf) is not a finite"],
+    ),
+    (
+        "infinite axis bound",
+        lambda c: og(c).update(speed={"min": 2.0, "max": math.inf, "num": 3}),
+        ["studies.operating_grid.speed.max: inf (YAML .nan/.inf) is not a finite number"],
+    ),
+    (
+        "infinite stall angle (null switches stall off)",
+        lambda c: c["model"]["aero"].update(stall_angle_min=-math.inf),
+        ["model.aero.stall_angle_min: -inf", "(write null to switch stall off)"],
+    ),
+    (
+        "NaN uncertainty tolerance",
+        lambda c: c["uncertainty"]["atol"].update(thrust=math.nan),
+        ["uncertainty.atol.thrust: nan (YAML .nan/.inf) is not a finite number"],
+    ),
+    # -- ranges of the one table (ipmc.study.domains) and cross-references
+    (
+        "fewer phases than the physics needs",
+        lambda c: c["model"].update(n_phase=8),
+        ["model.n_phase: 8 is less than the minimum of 16", "in [16, 3600]"],
+    ),
+    (
+        "uncertainty stage names no study",
+        lambda c: c["uncertainty"].update(study="monte_carl"),
+        [
+            "uncertainty.study: 'monte_carl' - must name a monte_carlo study",
+            "(did you mean 'monte_carlo'?)",
+            "or set uncertainty.enabled: false",
+        ],
+    ),
+    (
+        "calibration bound outside the domain",
+        lambda c: c["calibration"]["bounds"].update(strain_scale=[0.0, 1.0e-3]),
+        ["calibration.bounds.strain_scale: 0.0 is outside the domain", "allowed: (0, 1]"],
+    ),
+    (
+        "calibration bounds reversed",
+        lambda c: c["calibration"]["bounds"].update(youngs_modulus=[5.0e9, 1.0e8]),
+        ["calibration.bounds.youngs_modulus: [5000000000.0, 100000000.0] - allowed: [lower"],
+    ),
+    (
+        "axis in both forms (a --configfile merged over config/config.yaml)",
+        lambda c: og(c).update(speed={"values": [2.0], "min": 2.0, "max": 6.0, "step": 2.0}),
+        ["studies.operating_grid.speed: give either `values`", "--replace-workflow-config"],
     ),
     (
         "surrogate input range with min >= max",
@@ -238,6 +304,7 @@ def test_defaults_are_filled_in():
     config = {
         "studies": {"grid": {"kind": "operating_grid"}},
         # the stages built on a Monte-Carlo study must be switched off without one
+        "uncertainty": {"enabled": False},
         "sensitivity": {"enabled": False},
         "surrogates": {"enabled": False},
     }

@@ -17,7 +17,8 @@ SENSITIVITY_MAPS = "results/sensitivity/{species}_maps.nc"
 # Target functions of the stage (lambdas, not defs: `snakemake --lint` wants defs in common.smk).
 uncertainty_species = lambda: (
     config["studies"][config["uncertainty"]["study"]]["species"]
-    if config["uncertainty"]["study"] in enabled_studies(config, "monte_carlo")
+    if config["uncertainty"]["enabled"]
+    and config["uncertainty"]["study"] in enabled_studies(config, "monte_carlo")
     else []
 )
 uncertainty_targets = lambda: expand(UNCERTAINTY, species=uncertainty_species())

@@ -5,7 +5,11 @@ description: >
   angles in degrees [deg]. Checks that JSON schema cannot express (min <= max, whole number of
   steps, Sobol sample counts, cross-references between keys) live in ipmc/study/config.py and run at
   parse time with this schema. A pipeline stage adds one top-level property here and its
-  definitions under $defs (a section per stage, marked below).
+  definitions under $defs (a section per stage, marked below). `x-domain: <name>` marks a
+  number whose bounds are those of ipmc.study.domains.DOMAINS[<name>] (the one table of input
+  ranges, shared with the `ipmc` command and the cubes' domain masks):
+  tests/unit/test_domains.py fails with a diff when a bound here or its description disagrees.
+  ipmc/study/config.py reads every `number` as a finite number (.nan and .inf are refused).
 type: object
 additionalProperties: false
 required: [studies]
@@ -42,22 +46,25 @@ $defs:
     properties:
       n_modes:
         type: integer
+        x-domain: n_modes
         minimum: 4
         maximum: 50
         default: 6
-        description: number of assumed clamped-free modes [1], 4 to 50 (model.md sec. 1 asks for >= 4)
+        description: number of assumed clamped-free modes [1], in [4, 50] (model.md sec. 1 asks for >= 4)
       n_phase:
         type: integer
-        minimum: 8
+        x-domain: n_phase
+        minimum: 16
         maximum: 3600
         default: 180
-        description: phases per flapping cycle for the cycle means [1], 8 to 3600
+        description: phases per flapping cycle for the cycle means [1], in [16, 3600] (ipmc.physics.wing.performance needs >= 16)
       n_strips:
         type: integer
+        x-domain: n_strips
         minimum: 1
         maximum: 500
         default: 20
-        description: span strips of the `strip` method [1], 1 to 500
+        description: span strips of the `strip` method [1], in [1, 500]
       material:
         $ref: "#/$defs/material"
         default: {}
@@ -72,30 +79,35 @@ $defs:
     properties:
       density:
         type: number
+        x-domain: density
         exclusiveMinimum: 0
         maximum: 20000
         default: 2000.0
         description: IPMC mass density [kg/m^3], in (0, 20000]
       youngs_modulus:
         type: number
+        x-domain: youngs_modulus
         exclusiveMinimum: 0
         maximum: 1.0e+12
         default: 4.546e+8
         description: storage (Young's) modulus [Pa], in (0, 1e12]
       loss_factor:
         type: number
+        x-domain: loss_factor
         minimum: 0
         maximum: 10
         default: 0.045
         description: hysteretic loss factor [1], in [0, 10]
       strain_scale:
         type: number
+        x-domain: strain_scale
         exclusiveMinimum: 0
         maximum: 1
         default: 1.0e-5
         description: scale k_d of the seed's strain coefficient [1], in (0, 1]
       permittivity:
         type: number
+        x-domain: permittivity
         exclusiveMinimum: 0
         maximum: 1000
         default: 3.0e-2
@@ -108,18 +120,21 @@ $defs:
     properties:
       air_density:
         type: number
+        x-domain: air_density
         exclusiveMinimum: 0
         maximum: 100
         default: 1.225
         description: air density [kg/m^3], in (0, 100]
       zero_lift_angle:
         type: number
+        x-domain: zero_lift_angle
         minimum: -30
         maximum: 30
         default: 0.0
         description: zero-lift angle alpha0 [deg], in [-30, 30]
       suction_efficiency:
         type: number
+        x-domain: suction_efficiency
         minimum: 0
         maximum: 1
         default: 0.98
@@ -128,36 +143,43 @@ $defs:
         anyOf:
           - const: laminar
           - type: number
+            x-domain: friction
             minimum: 0
             maximum: 1
+            description: constant skin-friction drag coefficient [1], in [0, 1]
         default: laminar
         description: skin-friction drag coefficient [1] - the string 'laminar' (Blasius flat plate) or a constant in [0, 1]
       kinematic_viscosity:
         type: number
+        x-domain: kinematic_viscosity
         exclusiveMinimum: 0
         maximum: 1.0e-2
         default: 1.5e-5
         description: kinematic viscosity of air [m^2/s], in (0, 1e-2]
       moment_coefficient:
         type: number
+        x-domain: moment_coefficient
         minimum: -1
         maximum: 1
         default: 0.0
         description: section moment coefficient about the aerodynamic centre Cmac [1], in [-1, 1]
       stall_angle_max:
         type: [number, "null"]
+        x-domain: stall_angle_max
         minimum: -90
         maximum: 90
         default: 13.0
         description: upper stall angle of alpha_LE [deg], in [-90, 90]; null switches upper stall off
       stall_angle_min:
         type: [number, "null"]
+        x-domain: stall_angle_min
         minimum: -90
         maximum: 90
         default: null
         description: lower stall angle of alpha_LE [deg], in [-90, 90]; null (default) switches lower stall off
       crossflow_drag:
         type: number
+        x-domain: crossflow_drag
         minimum: 0
         maximum: 10
         default: 1.98
@@ -184,6 +206,24 @@ $defs:
         description: >
           TEST AID ONLY [s], in [0, 60] - every chunk job sleeps this long before solving so
           that tests/workflow/test_resume.py can kill a run in the middle of the fan-out. Keep 0.
+      max_points:
+        type: integer
+        minimum: 1
+        maximum: 1000000000000
+        default: 10000000
+        description: >
+          most design points one study may have [1] (disk ~170 bytes per point for shards and
+          cube, uncompressed); a study above it is refused before any job starts, with its
+          estimate of points, jobs, run time and disk (ipmc.study.cost)
+      max_core_hours:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000
+        default: 24.0
+        description: >
+          most CPU time one study may take [h of one core], estimated from the measured cost
+          per point of its kind and method (ipmc.study.cost.POINT_COST_S); a study above it is
+          refused before any job starts, with the estimate
 
   # ------------------------------------------------------------------------------------------
   # axes: {values: [...]}, {min, max, step} or {min, max, num[, scale]}
@@ -203,6 +243,7 @@ $defs:
         uniqueItems: true
         items:
           type: number
+          description: a coordinate value [unit of the axis], finite
         description: explicit, strictly increasing coordinate values [unit of the axis]
       min:
         type: number
@@ -228,40 +269,40 @@ $defs:
     allOf:
       - $ref: "#/$defs/axis"
       - properties:
-          min: {exclusiveMinimum: 0, maximum: 7, description: "first voltage [V], in (0, 7]"}
-          max: {exclusiveMinimum: 0, maximum: 7, description: "last voltage [V], in (0, 7]"}
+          min: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "first voltage [V], in (0, 7]"}
+          max: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "last voltage [V], in (0, 7]"}
           values:
-            items: {exclusiveMinimum: 0, maximum: 7, description: "voltage [V], in (0, 7]"}
+            items: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "voltage [V], in (0, 7]"}
 
   pitch_axis:
     description: pitch angle of the flapping axis [deg], values in [-45, 45]
     allOf:
       - $ref: "#/$defs/axis"
       - properties:
-          min: {minimum: -45, maximum: 45, description: "first pitch angle [deg], in [-45, 45]"}
-          max: {minimum: -45, maximum: 45, description: "last pitch angle [deg], in [-45, 45]"}
+          min: {x-domain: pitch, minimum: -45, maximum: 45, description: "first pitch angle [deg], in [-45, 45]"}
+          max: {x-domain: pitch, minimum: -45, maximum: 45, description: "last pitch angle [deg], in [-45, 45]"}
           values:
-            items: {minimum: -45, maximum: 45, description: "pitch angle [deg], in [-45, 45]"}
+            items: {x-domain: pitch, minimum: -45, maximum: 45, description: "pitch angle [deg], in [-45, 45]"}
 
   speed_axis:
     description: flight-speed axis [m/s], values in (0, 100]
     allOf:
       - $ref: "#/$defs/axis"
       - properties:
-          min: {exclusiveMinimum: 0, maximum: 100, description: "first speed [m/s], in (0, 100]"}
-          max: {exclusiveMinimum: 0, maximum: 100, description: "last speed [m/s], in (0, 100]"}
+          min: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "first speed [m/s], in (0, 100]"}
+          max: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "last speed [m/s], in (0, 100]"}
           values:
-            items: {exclusiveMinimum: 0, maximum: 100, description: "speed [m/s], in (0, 100]"}
+            items: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "speed [m/s], in (0, 100]"}
 
   frequency_axis:
     description: drive-frequency axis [Hz], values in (0, 1000]
     allOf:
       - $ref: "#/$defs/axis"
       - properties:
-          min: {exclusiveMinimum: 0, maximum: 1000, description: "first frequency [Hz], in (0, 1000]"}
-          max: {exclusiveMinimum: 0, maximum: 1000, description: "last frequency [Hz], in (0, 1000]"}
+          min: {x-domain: frequency, exclusiveMinimum: 0, maximum: 1000, description: "first frequency [Hz], in (0, 1000]"}
+          max: {x-domain: frequency, exclusiveMinimum: 0, maximum: 1000, description: "last frequency [Hz], in (0, 1000]"}
           values:
-            items: {exclusiveMinimum: 0, maximum: 1000, description: "frequency [Hz], in (0, 1000]"}
+            items: {x-domain: frequency, exclusiveMinimum: 0, maximum: 1000, description: "frequency [Hz], in (0, 1000]"}
 
   factor_axis:
     description: multiplier on a nominal value [1], values in (0, 100]
@@ -335,12 +376,14 @@ $defs:
 
   voltage:
     type: number
+    x-domain: voltage
     exclusiveMinimum: 0
     maximum: 7
     description: drive-voltage amplitude [V], in (0, 7] (EMI-Tf IPMC limit, seed sec. 1)
 
   pitch:
     type: number
+    x-domain: pitch
     minimum: -45
     maximum: 45
     description: pitch angle of the flapping axis [deg], in [-45, 45]
@@ -436,6 +479,7 @@ $defs:
           description: a wing of ipmc.seed.SPECIES
         additionalProperties:
           type: number
+          x-domain: speed
           exclusiveMinimum: 0
           maximum: 100
           description: flight speed [m/s], in (0, 100]
@@ -595,14 +639,14 @@ $defs:
         additionalProperties: false
         description: where the Sobol and Morris indices are computed
         properties:
-          voltage: {type: number, exclusiveMinimum: 0, maximum: 7, default: 1.0, description: "drive amplitude [V], in (0, 7]"}
-          pitch: {type: number, minimum: -45, maximum: 45, default: 6.5, description: "pitch of the flapping axis [deg], in [-45, 45]"}
+          voltage: {type: number, x-domain: voltage, exclusiveMinimum: 0, maximum: 7, default: 1.0, description: "drive amplitude [V], in (0, 7]"}
+          pitch: {type: number, x-domain: pitch, minimum: -45, maximum: 45, default: 6.5, description: "pitch of the flapping axis [deg], in [-45, 45]"}
           speed:
             type: object
             minProperties: 1
             description: flight speed per species [m/s], in (0, 100]; every analysed species needs one
             propertyNames: {enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]}
-            additionalProperties: {type: number, exclusiveMinimum: 0, maximum: 100}
+            additionalProperties: {type: number, x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "flight speed [m/s], in (0, 100]"}
             default: {aeshna_multicolor: 7.1, anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}
         default: {}
       sobol:
@@ -648,10 +692,11 @@ $defs:
     additionalProperties: false
     description: statistics of a monte_carlo cube per species and operating point
     properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
       study:
         type: string
         default: monte_carlo
-        description: the monte_carlo study whose cube is summarised (runs when that study is enabled)
+        description: the monte_carlo study whose cube is summarised (runs when that study is enabled); must name a monte_carlo study unless enabled is false
       variables:
         type: array
         minItems: 1
@@ -796,16 +841,16 @@ $defs:
             allOf:
               - $ref: "#/$defs/surrogate_range"
               - properties:
-                  min: {exclusiveMinimum: 0, maximum: 7}
-                  max: {exclusiveMinimum: 0, maximum: 7}
+                  min: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "lowest voltage [V], in (0, 7]"}
+                  max: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "highest voltage [V], in (0, 7]"}
             default: {min: 1.0, max: 7.0}
             description: drive-voltage range [V], in (0, 7]
           speed:
             allOf:
               - $ref: "#/$defs/surrogate_range"
               - properties:
-                  min: {exclusiveMinimum: 0, maximum: 100}
-                  max: {exclusiveMinimum: 0, maximum: 100}
+                  min: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "lowest speed [m/s], in (0, 100]"}
+                  max: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "highest speed [m/s], in (0, 100]"}
             default: {min: 2.0, max: 8.0}
             description: flight-speed range [m/s], in (0, 100]
           pitch:
@@ -814,8 +859,8 @@ $defs:
               - allOf:
                   - $ref: "#/$defs/surrogate_range"
                   - properties:
-                      min: {minimum: -45, maximum: 45}
-                      max: {minimum: -45, maximum: 45}
+                      min: {x-domain: pitch, minimum: -45, maximum: 45, description: "lowest pitch [deg], in [-45, 45]"}
+                      max: {x-domain: pitch, minimum: -45, maximum: 45, description: "highest pitch [deg], in [-45, 45]"}
             default: null
             description: pitch range [deg], in [-45, 45], to make pitch an input; null - the study's pitch (fixed if it has one value, else an input over its range)
         default: {}

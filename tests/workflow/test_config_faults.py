@@ -1,0 +1,140 @@
+"""Config faults are refused by the real ``snakemake`` entry point before any job starts (and
+before the DAG is built: ``snakemake -n`` refuses them too), each with a message that names
+where the fault is and what is allowed. Each test writes its config into a temporary
+directory and runs the repository's Snakefile there (``--directory``, as conftest.py does)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import yaml
+
+
+def _base(wf) -> dict:
+    return yaml.safe_load(wf.TEST_CONFIG.read_text())
+
+
+def _refused(wf, tmp_path, text: str, *extra: str, dry_run: bool = True) -> str:
+    """Run Snakemake on config ``text``; assert it stops at parse time; return its output."""
+    tmp_path.mkdir(exist_ok=True)
+    config = tmp_path / "config.yaml"
+    config.write_text(text)
+    workdir = tmp_path / "work"
+    workdir.mkdir()
+    args = ["-n", *extra] if dry_run else list(extra)
+    proc = wf.run(workdir, *args, check=False, configfile=config, timeout=300)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode != 0, output
+    assert "ConfigError" in output and "invalid configuration" in output, output
+    assert "Job stats" not in output and "localrule" not in output  # no DAG, no job
+    assert not (workdir / "results").exists()
+    return output
+
+
+NAN_FAULTS = [
+    # (where, mutation putting a NaN there): the issue's four, each once wrote a cube of
+    # invalid_fraction 1.0
+    ("model.material.density", lambda c: c["model"]["material"].update(density=math.nan)),
+    (
+        "studies.monte_carlo.parameters.thickness.cov",
+        lambda c: c["studies"]["monte_carlo"]["parameters"]["thickness"].update(cov=math.nan),
+    ),
+    (
+        "studies.frequency_response.voltage",
+        lambda c: c["studies"]["frequency_response"].update(voltage=math.nan),
+    ),
+    (
+        "studies.operating_grid.speed.values[1]",
+        lambda c: c["studies"]["operating_grid"].update(speed={"values": [2.0, math.nan]}),
+    ),
+]
+
+
+@pytest.mark.parametrize(("where", "mutate"), NAN_FAULTS, ids=[f[0] for f in NAN_FAULTS])
+def test_nan_is_refused(wf, tmp_path, where, mutate):
+    config = _base(wf)
+    mutate(config)
+    text = yaml.safe_dump(config, sort_keys=False)
+    assert ".nan" in text  # the YAML the user wrote
+    output = _refused(wf, tmp_path, text)
+    assert f"{where}: nan (YAML .nan/.inf) is not a finite number" in output
+
+
+def test_nan_is_refused_by_a_real_run_too(wf, tmp_path):
+    config = _base(wf)
+    config["model"]["material"]["density"] = math.nan
+    output = _refused(wf, tmp_path, yaml.safe_dump(config), dry_run=False)
+    assert "model.material.density: nan" in output
+
+
+def test_a_second_study_of_the_same_name_is_refused(wf, tmp_path):
+    # the fault: a second `operating_grid:` quietly replaced the first study
+    text = wf.TEST_CONFIG.read_text()
+    extra = "  operating_grid:\n    kind: operating_grid\n    species: [sympetrum_frequens]\n"
+    text = text.replace("\nstudies:\n", "\nstudies:\n" + extra, 1)
+    lines = text.splitlines()
+    first = lines.index("  operating_grid:") + 1
+    second = lines.index("  operating_grid:", first) + 1
+    output = _refused(wf, tmp_path, text)
+    assert (
+        f"config.yaml, line {second}, column 3: duplicate key studies.operating_grid "
+        f"(first given at line {first}, column 3)"
+    ) in output
+
+
+def test_a_key_given_twice_on_the_command_line_is_refused(wf, tmp_path):
+    text = wf.TEST_CONFIG.read_text()
+    output = _refused(
+        wf, tmp_path, text, "--config", "execution={debug_delay_s: 0, debug_delay_s: 1}"
+    )
+    assert "--config execution=..., line 1, column 20: duplicate key execution.debug_delay_s" in (
+        output
+    )
+    output = _refused(
+        wf,
+        tmp_path / "again",
+        text,
+        "--config",
+        "execution={debug_delay_s: 0}",
+        "execution={max_points: 5}",
+    )
+    assert "--config entry 2 (execution=...): key 'execution' was already given by entry 1" in (
+        output
+    )
+
+
+def test_an_unknown_uncertainty_study_is_refused(wf, tmp_path):
+    # the fault: it silently dropped the uncertainty stage (the same typo in `surrogates` or
+    # `sensitivity` was already refused)
+    config = _base(wf)
+    config["uncertainty"]["study"] = "no_such_study"
+    output = _refused(wf, tmp_path, yaml.safe_dump(config))
+    assert "uncertainty.study: 'no_such_study' - must name a monte_carlo study" in output
+    assert "or set uncertainty.enabled: false" in output
+
+
+def test_a_runaway_grid_is_refused_with_its_estimate(wf, tmp_path):
+    # the fault: a 1000 x 1000 x 1000 grid was accepted as hundreds of jobs
+    config = _base(wf)
+    config["studies"]["operating_grid"].update(
+        voltage={"min": 0.007, "max": 7.0, "num": 1000},
+        pitch={"min": 0.0, "max": 15.0, "num": 1000},
+        speed={"min": 1.0, "max": 10.0, "num": 1000},
+        chunk_size=10_000_000,
+    )
+    output = _refused(wf, tmp_path, yaml.safe_dump(config))
+    assert (
+        "studies.operating_grid: 4e+09 design points (species 2 x aero_method 2 x voltage 1000 "
+        "x pitch 1000 x speed 1000) in 400 chunk jobs: about "
+    ) in output
+    for text in ("core-hours", "684 GB of shards and cube", "execution.max_points = 10000000"):
+        assert text in output
+    assert "`execution: {max_points: 4000000000" in output
+
+
+def test_the_tiny_config_still_passes_a_dry_run(wf, tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(_base(wf)))
+    proc = wf.run(tmp_path, "-n", check=False, configfile=path, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
