@@ -109,7 +109,7 @@ def test_no_import_cycle():
             if nxt == "ipmc" or nxt not in GRAPH:
                 continue
             if state.get(nxt) == 1:
-                cycle = stack[stack.index(nxt) :] + [nxt]
+                cycle = [*stack[stack.index(nxt) :], nxt]
                 raise AssertionError("import cycle: " + " -> ".join(cycle))
             if state.get(nxt) is None:
                 visit(nxt)
@@ -195,7 +195,8 @@ def test_seed_numbers_are_written_once():
     distinctive = {
         v.value
         for v in SEED_VALUES
-        if v.value != round(v.value) and re.search(r"\.\d", repr(v.value))
+        if v.value != round(v.value)
+        and re.search(r"\.\d", repr(v.value))
         and v.quantity not in ("wing width",)
     }
     assert len(distinctive) >= 10  # 1.12, 5.98, 12.54, 10.8, 8.4, 0.06, 0.99, 1.16, 7.5, ...
