@@ -13,9 +13,18 @@
 #     results/surrogates/{species}/data.nc         surrogate designs of a species, solver outputs
 #     results/surrogates/{species}/{target}.nc     GP surrogate of one target (+ .json: audit)
 #     results/logs/{rule}/{species}[_{target}].log log of one surrogate job
+#     results/design/shards/{chunk}.nc             chunk {chunk} of the design search's sample:
+#                                                  front candidates, counts, evaluated points
+#     results/design/candidates.nc                 every chunk's front candidates, merged
+#     results/design/sample.nc                     the evaluated sample, geometry x condition
+#     results/design/fronts/{front}.nc             one front ({front}: self_propelled | towed)
+#     results/design/lowest_voltage.nc             lowest self-propelled lifting voltage per geometry
+#     results/design/front.nc                      both fronts, robustness, picks, the species
+#     results/logs/{rule}/design[_{chunk}|_{front}].log  log of one design job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
-# chunks of a study is ceil(design points / chunk_size), known when the DAG is built.
+# chunks of a study is ceil(design points / chunk_size), known when the DAG is built; the design
+# search has ceil(n_geometries / (chunk_size / n_conditions)) chunks.
 #
 # Adding a stage: one workflow/rules/<stage>.smk, one config section, one schema section under
 # $defs, and its target function in `rule all`.
@@ -55,6 +64,7 @@ include: "workflow/rules/reproduction.smk"
 include: "workflow/rules/surrogate.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/calibration.smk"
+include: "workflow/rules/design.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -68,4 +78,5 @@ rule all:
         sensitivity_maps_targets(),
         calibration_targets(),
         calibration_reproduction_targets(),
+        design_targets(),
         REPORT,

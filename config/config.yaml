@@ -272,3 +272,72 @@ calibration:
   seed: 0                     # [1] seed of the starts
   max_nfev: 200               # [1] evaluation budget per start
   method: section75           # aerodynamic integration of the seed's procedure
+
+# ------------------------------------------------------------------------------------------
+# Stage `design`: beyond the three species - which IPMC wing lifts the most for the least
+# power while it propels itself, over a box of geometries and operating points (the nominal
+# material and aerodynamics of `model`), and how far the species are from it:
+#   results/design/front.nc           both fronts (self-propelled main, towed), every design's
+#                                     operating point, outputs, flags, robustness; the picks;
+#                                     the species at their operating points against the fronts
+#   results/design/sample.nc          the evaluated sample (float32), geometry x condition
+#   results/design/lowest_voltage.nc  lowest self-propelled lifting voltage per geometry
+# Cost on 2 cores: see benchmarks/bench_design.py (the issue's budget: 3 minutes).
+# ------------------------------------------------------------------------------------------
+design:
+  enabled: true
+  method: section75           # aerodynamic span integration of every solver run
+  bounds:                     # the design box [min, max]; min == max fixes a variable
+    length: {min: 0.020, max: 0.080}        # [m] free wing length
+    width: {min: 0.003, max: 0.015}         # [m] wing width (chord)
+    thickness: {min: 1.0e-4, max: 5.0e-4}   # [m] IPMC thickness
+    clamp_length: {min: 0.0, max: 0.010}    # [m] the clamp adds mass only: its optimum is 0
+    voltage: {min: 0.5, max: 7.0}           # [V] EMI-Tf IPMCs work up to 7 V
+    pitch: {min: 0.0, max: 15.0}            # [deg] the seed's pitch sweeps
+    speed: {min: 1.0, max: 10.0}            # [m/s] the seed's speed sweeps
+  objectives:                 # the fronts' two objectives (the report's axes are net lift, power)
+    - {output: net_lift_pair, sense: max}   # [N] net lift of a pair 2 (lift - m g)
+    - {output: power_pair, sense: min}      # [W] aerodynamic input power of a pair
+  constraints:                # always: net lift of the pair > 0; thrust >= 0 on the main front
+    max_flapping_angle: 20.0  # [deg] model-validity limit (linear Euler-Bernoulli beam,
+                              # small slopes): beyond it a design is never on a front
+  seed: 20240613              # [1] sample: seed, seed + 1, seed + 2; polishing seed + 3;
+                              # robustness draws seed + 4
+  sample:                     # nested: space-filling geometries x operating points
+    design: sobol             # sobol (powers of two) | lhs | random
+    n_geometries: 16384       # [1] 2^14 geometries
+    n_conditions: 128         # [1] 2^7 operating points each: 2^21 points (two seeds of this
+                              # size agreed to 1 % in hypervolume)
+    chunk_size: 262144        # [points/job] 2048 geometries: 8 chunk jobs
+  polish:                     # per front (one job each): ipmc.analysis.design_search.polish
+    rounds: 2                 # [1] the second round added 4.5 % to the main front's hypervolume
+    max_centers: 64           # [1] designs refined and converged per round
+    max_starts: 4             # [1] SLSQP starts per round
+    refine_rounds: 24         # [1] local-sampling rounds (box shrinking 0.75 per round)
+    refine_n_local: 256       # [1] samples per centre and round
+    converge_rounds: 40       # [1] rounds converging single designs
+    converge_n_local: 64      # [1] samples per design and round
+    slsqp_max_iter: 20        # [1] SLSQP iterations per start and objective
+  robustness:                 # the main front under the Monte-Carlo study's uncertainty
+    study: monte_carlo        # whose `parameters` are drawn (relative: times the design's value)
+    n_samples: 1024           # [1] draws per design (common to every design)
+    design: sobol
+    conf_level: 0.95          # [1] level of the P(net lift > 0 and thrust >= 0) interval
+    interval: wilson          # wilson | clopper_pearson
+  lowest_voltage:             # per geometry of a grid over the box (clamp length at its minimum)
+    n_length: 5               # [1] 5 x 4 x 4 = 80 geometries (plus the species' own)
+    n_width: 4                # [1]
+    n_thickness: 4            # [1]
+    n_voltage: 66             # [1] 0.1 V steps over 0.5-7 V (a 0.5 V grid misses windows of
+                              # feasibility narrower than a step), then bisection
+    n_pitch: 16               # [1] 1 deg steps: an 8 x 10 pitch x speed grid moved
+    n_speed: 19               # [1] 0.5 m/s   the lowest voltage by up to 1 V
+    n_bisect: 12              # [1] bracket / 2^12: ~2.4e-5 V
+  species: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+  operating_point:            # the species' own (the seed's): 1 V, cruise pitch, speed of max lift
+    voltage: 1.0              # [V]
+    pitch: 6.5                # [deg]
+    speed:                    # [m/s]
+      aeshna_multicolor: 7.1
+      anax_parthenope_julius: 5.1
+      sympetrum_frequens: 4.0

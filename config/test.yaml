@@ -142,3 +142,39 @@ calibration:
   seed: 0
   max_nfev: 20
   method: section75
+
+design:
+  enabled: true
+  method: section75
+  bounds:                     # a part of the default box about its self-propelled front, where
+                              # ~0.1 % of the box is feasible (the default box: ~3e-5)
+    length: {min: 0.025, max: 0.060}        # [m]
+    width: {min: 0.005, max: 0.012}         # [m]
+    thickness: {min: 1.5e-4, max: 4.5e-4}   # [m]
+    clamp_length: {min: 0.0, max: 0.002}    # [m]
+    voltage: {min: 3.0, max: 7.0}           # [V]
+    pitch: {min: 3.0, max: 8.0}             # [deg]
+    speed: {min: 3.5, max: 7.0}             # [m/s]
+  objectives:
+    - {output: net_lift_pair, sense: max}
+    - {output: power_pair, sense: min}
+  constraints: {max_flapping_angle: 20.0}   # [deg]
+  seed: 11
+  sample: {design: sobol, n_geometries: 256, n_conditions: 32, chunk_size: 4096}  # 2 jobs
+  polish:                     # small, but enough that no random feasible design of the box
+                              # dominates the main front by > 1 % (tests/workflow/test_design_stage.py)
+    rounds: 2
+    max_centers: 16
+    max_starts: 1
+    refine_rounds: 12
+    refine_n_local: 32
+    converge_rounds: 20
+    converge_n_local: 16
+    slsqp_max_iter: 10
+  robustness: {study: monte_carlo, n_samples: 32, design: sobol, conf_level: 0.95, interval: wilson}
+  lowest_voltage: {n_length: 2, n_width: 2, n_thickness: 2, n_voltage: 9, n_pitch: 3, n_speed: 3, n_bisect: 4}
+  species: [anax_parthenope_julius, sympetrum_frequens]
+  operating_point:
+    voltage: 1.0              # [V]
+    pitch: 6.5                # [deg]
+    speed: {anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}   # [m/s]

@@ -4,7 +4,8 @@
 config against ``workflow/schemas/config.schema.yaml`` (JSON schema, draft 2020-12), fills the
 schema's defaults in place, then applies the checks a JSON schema cannot express (``min <=
 max``, a whole number of steps, Sobol sample counts, keys that refer to other keys, values
-inside the domains of :data:`ipmc.study.domains.DOMAINS`). Every problem is reported at once,
+inside the domains of :data:`ipmc.study.domains.DOMAINS`; those of the ``design`` section in
+:func:`ipmc.study.design_config.check_design`). Every problem is reported at once,
 one line each, naming the key path, the value and what is allowed. A ``number`` of the schema
 is a *finite* number here (JSON schema lets YAML's ``.nan`` and ``.inf`` through): nowhere in
 the config is infinity meaningful (stall switched off is ``null``).
@@ -32,6 +33,7 @@ from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 from ipmc.study.design import axis_values, n_chunks
+from ipmc.study.design_config import check_design
 from ipmc.study.domains import DOMAINS
 
 __all__ = [
@@ -538,6 +540,7 @@ def check_config(config: dict, schema_path: str | Path) -> dict:
     for name, study in config["studies"].items():
         _check_study(name, study, problems)
     _check_stages(config, problems)
+    check_design(config, problems, max_chunks=MAX_CHUNKS)
     if not problems:
         for name in config["studies"]:
             spec = study_spec(config, name)

@@ -6,6 +6,7 @@ import sys
 
 from ipmc.study.config import enabled_studies, name_regex, study_names, study_spec
 from ipmc.study.design import n_chunks
+from ipmc.study.design_config import design_chunks, design_part, design_spec
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
 # the environment (not `params:`, which would make -j1 and -j2 runs rerun each other's jobs).

@@ -34,6 +34,9 @@ properties:
   surrogates:
     $ref: "#/$defs/surrogates"
     default: {}
+  design:
+    $ref: "#/$defs/design"
+    default: {}
 
 $defs:
   # ------------------------------------------------------------------------------------------
@@ -898,4 +901,212 @@ $defs:
           constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
           noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
           variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+        default: {}
+
+  # ------------------------------------------------------------------------------------------
+  # stage `design` (beyond the three species): workflow/rules/design.smk
+  # ------------------------------------------------------------------------------------------
+  design_range:
+    type: object
+    additionalProperties: false
+    required: [min, max]
+    description: bounds {min, max} of a design variable [unit of the variable], min <= max (min == max fixes it)
+    properties:
+      min: {type: number, description: "lower bound [unit of the variable]"}
+      max: {type: number, description: "upper bound [unit of the variable], >= min"}
+
+  design_objective:
+    type: object
+    additionalProperties: false
+    required: [output, sense]
+    description: an objective {output, sense} of the design search
+    properties:
+      output:
+        enum: [net_lift_pair, power_pair, lift, thrust, power, frequency, tip_deflection, attached_fraction, wing_mass, aspect_ratio]
+        description: an output of ipmc.analysis.design_search.space.evaluate (not an angle)
+      sense:
+        enum: [max, min]
+        description: maximise (max) or minimise (min) it
+
+  design:
+    type: object
+    additionalProperties: false
+    description: >
+      design search beyond the three species - over a box of wing geometries and operating
+      points (nominal material of `model`), the most net lift for the least power, fronts,
+      polishing, robustness, lowest voltages and picked designs (ipmc.stages.design)
+    properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      method:
+        enum: [section75, strip]
+        default: section75
+        description: aerodynamic span integration of every solver run (section75 is the seed's)
+      bounds:
+        type: object
+        additionalProperties: false
+        description: the design box, variable -> {min, max} [m, V, deg, m/s]; min == max fixes a variable
+        properties:
+          length:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: length, exclusiveMinimum: 0, description: "shortest free wing length [m], in (0, inf)"}
+                  max: {x-domain: length, exclusiveMinimum: 0, description: "longest free wing length [m], in (0, inf)"}
+            default: {min: 0.02, max: 0.08}
+            description: free wing length L_f [m]
+          width:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: width, exclusiveMinimum: 0, description: "narrowest wing width [m], in (0, inf)"}
+                  max: {x-domain: width, exclusiveMinimum: 0, description: "widest wing width [m], in (0, inf)"}
+            default: {min: 0.003, max: 0.015}
+            description: wing width (chord) b [m]
+          thickness:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: thickness, exclusiveMinimum: 0, description: "thinnest IPMC [m], in (0, inf)"}
+                  max: {x-domain: thickness, exclusiveMinimum: 0, description: "thickest IPMC [m], in (0, inf)"}
+            default: {min: 1.0e-4, max: 5.0e-4}
+            description: IPMC thickness h [m]
+          clamp_length:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: clamp_length, minimum: 0, description: "shortest clamped length [m], in [0, inf)"}
+                  max: {x-domain: clamp_length, minimum: 0, description: "longest clamped length [m], in [0, inf)"}
+            default: {min: 0.0, max: 0.01}
+            description: clamped electroded length L_c [m]
+          voltage:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "lowest drive voltage [V], in (0, 7]"}
+                  max: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "highest drive voltage [V], in (0, 7]"}
+            default: {min: 0.5, max: 7.0}
+            description: amplitude of the harmonic drive voltage [V]
+          pitch:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: pitch, minimum: -45, maximum: 45, description: "lowest pitch [deg], in [-45, 45]"}
+                  max: {x-domain: pitch, minimum: -45, maximum: 45, description: "highest pitch [deg], in [-45, 45]"}
+            default: {min: 0.0, max: 15.0}
+            description: pitch angle of the flapping axis [deg]
+          speed:
+            allOf:
+              - $ref: "#/$defs/design_range"
+              - properties:
+                  min: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "lowest flight speed [m/s], in (0, 100]"}
+                  max: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "highest flight speed [m/s], in (0, 100]"}
+            default: {min: 1.0, max: 10.0}
+            description: flight speed [m/s]
+        default: {}
+      objectives:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {$ref: "#/$defs/design_objective"}
+        default: [{output: net_lift_pair, sense: max}, {output: power_pair, sense: min}]
+        description: the two objectives of the fronts, in order (distinct outputs)
+      constraints:
+        type: object
+        additionalProperties: false
+        description: >
+          model-validity limit; thrust >= 0 (the self-propelled main front; the towed front
+          drops it) and net lift of the pair > 0 (both fronts) always apply
+        properties:
+          max_flapping_angle:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 90
+            default: 20.0
+            description: model-validity limit on the flapping angle [deg], in (0, 90) - beyond it a design is outside the linear beam's validity and never on a front
+        default: {}
+      seed:
+        type: integer
+        minimum: 0
+        maximum: 4294967291
+        default: 20240613
+        description: "seed [1]: the sample uses seed, seed + 1, seed + 2; the polishing seed + 3; the robustness draws seed + 4"
+      sample:
+        type: object
+        additionalProperties: false
+        description: the nested space-filling sample (geometries x operating points) through the solver, fanned out in chunk jobs
+        properties:
+          design: {enum: [sobol, lhs, random], default: sobol, description: "sampling design (ipmc.study.design.unit_design); sobol needs powers of two"}
+          n_geometries: {type: integer, minimum: 1, maximum: 1048576, default: 16384, description: "space-filling geometries [1], 1 to 2^20"}
+          n_conditions: {type: integer, minimum: 1, maximum: 65536, default: 128, description: "operating points per geometry [1], 1 to 2^16"}
+          chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 262144, description: "design points per chunk job [1], a multiple of n_conditions (whole geometries)"}
+        default: {}
+      polish:
+        type: object
+        additionalProperties: false
+        description: local polishing of each front (ipmc.analysis.design_search.polish.polish_front), one job per front
+        properties:
+          rounds: {type: integer, minimum: 0, maximum: 10, default: 2, description: "polishing rounds [1] (0 - the sample's exact fronts)"}
+          max_centers: {type: integer, minimum: 1, maximum: 1024, default: 64, description: "front designs refined and converged per round [1]"}
+          max_starts: {type: integer, minimum: 0, maximum: 64, default: 4, description: "SLSQP starts per round [1] (0 - no SLSQP)"}
+          refine_rounds: {type: integer, minimum: 0, maximum: 200, default: 24, description: "local-sampling rounds of the refinement [1]"}
+          refine_n_local: {type: integer, minimum: 1, maximum: 4096, default: 256, description: "samples per centre and refinement round [1]"}
+          converge_rounds: {type: integer, minimum: 0, maximum: 400, default: 40, description: "rounds of the convergence of single designs [1]"}
+          converge_n_local: {type: integer, minimum: 1, maximum: 4096, default: 64, description: "samples per design and convergence round [1]"}
+          slsqp_max_iter: {type: integer, minimum: 1, maximum: 1000, default: 20, description: "SLSQP iterations per start and objective [1]"}
+        default: {}
+      robustness:
+        type: object
+        additionalProperties: false
+        description: the self-propelled front's designs under the uncertain inputs of a monte_carlo study (material and geometry draws)
+        properties:
+          study:
+            type: string
+            default: monte_carlo
+            description: the monte_carlo study whose `parameters` (distributions) are drawn; must name a monte_carlo study unless enabled is false
+          n_samples: {type: integer, minimum: 2, maximum: 65536, default: 1024, description: "draws per design [1], 2 to 2^16 (a power of two for design sobol)"}
+          design: {enum: [sobol, lhs, random], default: sobol, description: "design of the draws (ipmc.study.design.sample_inputs)"}
+          conf_level: {type: number, minimum: 0.5, maximum: 0.9999, default: 0.95, description: "level of the P(success) interval [1]"}
+          interval: {enum: [wilson, clopper_pearson], default: wilson, description: "binomial interval of P(success)"}
+        default: {}
+      lowest_voltage:
+        type: object
+        additionalProperties: false
+        description: >
+          per geometry of a grid over the box (clamp length at its lower bound: the clamp adds
+          mass only) and per species, the lowest voltage at which the pair lifts its own
+          weight while self-propelled (ipmc.analysis.design_search.voltage)
+        properties:
+          n_length: {type: integer, minimum: 1, maximum: 200, default: 5, description: "grid lengths over the box [1]"}
+          n_width: {type: integer, minimum: 1, maximum: 200, default: 4, description: "grid widths over the box [1]"}
+          n_thickness: {type: integer, minimum: 1, maximum: 200, default: 4, description: "grid thicknesses over the box [1]"}
+          n_voltage: {type: integer, minimum: 2, maximum: 1000, default: 66, description: "voltage grid over the box [1] before the bisection"}
+          n_pitch: {type: integer, minimum: 1, maximum: 200, default: 16, description: "pitch grid over the box [1]"}
+          n_speed: {type: integer, minimum: 1, maximum: 200, default: 19, description: "speed grid over the box [1]"}
+          n_bisect: {type: integer, minimum: 0, maximum: 40, default: 12, description: "bisection steps of the voltage bracket [1]"}
+        default: {}
+      species:
+        $ref: "#/$defs/species_list"
+        default: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens]
+        description: wings placed against the fronts at their own operating points (ipmc.seed.SPECIES)
+      operating_point:
+        type: object
+        additionalProperties: false
+        description: the species' own operating points
+        properties:
+          voltage: {type: number, x-domain: voltage, exclusiveMinimum: 0, maximum: 7, default: 1.0, description: "drive amplitude [V], in (0, 7]"}
+          pitch: {type: number, x-domain: pitch, minimum: -45, maximum: 45, default: 6.5, description: "pitch of the flapping axis [deg], in [-45, 45]"}
+          speed:
+            type: object
+            minProperties: 1
+            description: flight speed per species [m/s], each in (0, 100]; every species of design.species needs one
+            propertyNames:
+              enum: [aeshna_multicolor, anax_parthenope_julius, sympetrum_frequens, validation_beam]
+              description: a wing of ipmc.seed.SPECIES
+            additionalProperties:
+              type: number
+              x-domain: speed
+              exclusiveMinimum: 0
+              maximum: 100
+              description: flight speed [m/s], in (0, 100]
+            default: {aeshna_multicolor: 7.1, anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}
         default: {}

@@ -45,6 +45,7 @@ __all__ = [
     "front_dataset",
     "merge_candidates",
     "run_search",
+    "search_front",
     "search_fronts",
 ]
 
@@ -170,6 +171,65 @@ def _front_of(space, u, constraints, objectives):
     return rows, outputs
 
 
+def search_front(
+    space: DesignSpace,
+    candidates: xr.Dataset,
+    name: str,
+    *,
+    constraints: Constraints,
+    objectives: Sequence[Objective] = DEFAULT_OBJECTIVES,
+    polish: bool = True,
+    rounds: int = 2,
+    seed: int = 0,
+    keep_refined: bool = False,
+    **polish_options,
+) -> Fronts:
+    """One front of :data:`FRONTS` (``name``) of merged candidates, polished ``rounds`` times.
+
+    The front ``"self_propelled"`` takes ``constraints``, ``"towed"`` their
+    :meth:`~ipmc.analysis.design_search.front.Constraints.towed` form; the returned
+    :class:`Fronts` holds that front only. The two fronts of :func:`search_fronts` are two
+    calls of this function with the same arguments, independent of each other (the pipeline
+    runs them as two jobs); see :func:`search_fronts` for the rounds.
+    """
+    _checks.check_choice("name", name, set(FRONTS))
+    rounds = _checks.check_int_at_least("rounds", rounds, 0)
+    if list(candidates["variable"].values) != list(space.names):
+        raise ValueError(
+            f"candidates' variables {list(candidates['variable'].values)} are not "
+            f"the space's {list(space.names)}"
+        )
+    cons = constraints if name == FRONTS[0] else constraints.towed()
+    u = np.asarray(candidates["u"].values, dtype=float)
+    origin = np.zeros(len(u), dtype=np.int8)
+    result = Fronts({}, {}, {}, {}, {k: int(candidates.attrs.get(k, 0)) for k in COUNTS})
+    rows, outputs = _front_of(space, u, cons, objectives)
+    u, origin = u[rows], origin[rows]
+    for k in range(rounds if polish else 0):
+        res = polish_front(
+            space,
+            u,
+            constraints=cons,
+            objectives=objectives,
+            seed=seed + 1000 * k,
+            **polish_options,
+        )
+        result.polish[name] = res
+        new = {1: res.refined if keep_refined else res.refined[:0], 2: res.epsilon}
+        if res.slsqp is not None:
+            new[3] = res.slsqp.u
+        u = np.concatenate([u, *new.values()])
+        codes = [np.full(len(a), c, dtype=np.int8) for c, a in new.items()]
+        origin = np.concatenate([origin, *codes])
+        rows, outputs = _front_of(space, u, cons, objectives)
+        u, origin = u[rows], origin[rows]
+    outputs = {k: v[rows] for k, v in outputs.items()}
+    order = np.argsort(outputs["power_pair"], kind="stable")
+    result.u[name], result.origin[name] = u[order], origin[order]
+    result.outputs[name] = {k: v[order] for k, v in outputs.items()}
+    return result
+
+
 def search_fronts(
     space: DesignSpace,
     candidates: xr.Dataset,
@@ -193,42 +253,23 @@ def search_fronts(
     re-extracts the exact front of the union of the current front and the polished points
     (the converged epsilon-constraint and SLSQP designs; also the whole refined front with
     ``keep_refined``, whose points between the converged ones are less converged), so a polished
-    point stays only if it is feasible (checked strictly) and not dominated.
+    point stays only if it is feasible (checked strictly) and not dominated. Each front is one
+    :func:`search_front`.
     """
-    rounds = _checks.check_int_at_least("rounds", rounds, 0)
-    if list(candidates["variable"].values) != list(space.names):
-        raise ValueError(
-            f"candidates' variables {list(candidates['variable'].values)} are not "
-            f"the space's {list(space.names)}"
-        )
-    u_all = np.asarray(candidates["u"].values, dtype=float)
-    result = Fronts({}, {}, {}, {}, {k: int(candidates.attrs.get(k, 0)) for k in COUNTS})
-    for name, cons in zip(FRONTS, (constraints, constraints.towed()), strict=True):
-        u, origin = u_all, np.zeros(len(u_all), dtype=np.int8)
-        rows, outputs = _front_of(space, u, cons, objectives)
-        u, origin = u[rows], origin[rows]
-        for k in range(rounds if polish else 0):
-            res = polish_front(
-                space,
-                u,
-                constraints=cons,
-                objectives=objectives,
-                seed=seed + 1000 * k,
-                **polish_options,
-            )
-            result.polish[name] = res
-            new = {1: res.refined if keep_refined else res.refined[:0], 2: res.epsilon}
-            if res.slsqp is not None:
-                new[3] = res.slsqp.u
-            u = np.concatenate([u, *new.values()])
-            codes = [np.full(len(a), c, dtype=np.int8) for c, a in new.items()]
-            origin = np.concatenate([origin, *codes])
-            rows, outputs = _front_of(space, u, cons, objectives)
-            u, origin = u[rows], origin[rows]
-        outputs = {k: v[rows] for k, v in outputs.items()}
-        order = np.argsort(outputs["power_pair"], kind="stable")
-        result.u[name], result.origin[name] = u[order], origin[order]
-        result.outputs[name] = {k: v[order] for k, v in outputs.items()}
+    options = dict(
+        constraints=constraints,
+        objectives=objectives,
+        polish=polish,
+        rounds=rounds,
+        seed=seed,
+        keep_refined=keep_refined,
+        **polish_options,
+    )
+    parts = [search_front(space, candidates, name, **options) for name in FRONTS]
+    result = Fronts({}, {}, {}, {}, parts[0].counts)
+    for part in parts:
+        for field_name in ("u", "outputs", "origin", "polish"):
+            getattr(result, field_name).update(getattr(part, field_name))
     return result
 
 

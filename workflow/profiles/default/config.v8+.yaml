@@ -19,3 +19,9 @@ set-threads:
   merge_frequency_response: 1
   merge_sweep: 1
   merge_monte_carlo: 1
+  design_chunk: 1
+  design_merge: 1
+  design_sample: 1
+  design_polish: 1
+  design_lowest_voltage: 1
+  design_front: 1

@@ -1,0 +1,166 @@
+"""The config section ``design`` (the design search beyond the three species): checks beyond
+the JSON schema, the stage's self-contained specification and its chunks.
+
+:func:`check_design` is called by :func:`ipmc.study.config.check_config` after the schema has
+filled the defaults; it adds one line per problem (key path, value, what is allowed).
+:func:`design_spec` resolves the section into a JSON-able specification (the section, the
+``model`` it uses and the uncertain inputs of its robustness study), the input of
+:mod:`ipmc.stages.design`; :func:`design_part` is the part one job depends on, so that a job
+reruns only when what it computes from changes (Snakemake's ``params`` trigger) and a file's
+``config_sha256`` says which inputs made it. Light on imports: the Snakefile calls these at
+every parse.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+
+__all__ = ["PARTS", "check_design", "design_chunks", "design_part", "design_spec"]
+
+GEOMETRY = ("length", "width", "thickness", "clamp_length")
+CONDITIONS = ("voltage", "pitch", "speed")
+
+_SAMPLE = ("method", "bounds", "objectives", "constraints", "seed", "sample", "model")
+PARTS: Mapping[str, tuple[str, ...]] = {
+    "sample": _SAMPLE,
+    "polish": (*_SAMPLE, "polish"),
+    "lowest_voltage": (
+        "method",
+        "bounds",
+        "constraints",
+        "lowest_voltage",
+        "species",
+        "operating_point",
+        "model",
+    ),
+    "front": (
+        *_SAMPLE,
+        "polish",
+        "robustness",
+        "uncertain_inputs",
+        "species",
+        "operating_point",
+    ),
+}
+"""Job kind -> the keys of :func:`design_spec` it computes from: ``sample`` (chunk jobs, the
+merges), ``polish`` (one front), ``lowest_voltage``, ``front`` (robustness, picks, species)."""
+
+
+def _json(obj):
+    return json.loads(json.dumps(obj))
+
+
+def design_spec(config: Mapping) -> dict:
+    """The ``design`` section of a checked config, with ``model`` and ``uncertain_inputs`` (the
+    ``parameters`` of the robustness study; ``{}`` when that study does not exist)."""
+    spec = _json(config["design"])
+    spec.pop("enabled", None)
+    study = config["studies"].get(spec["robustness"]["study"]) or {}
+    spec["uncertain_inputs"] = _json(study.get("parameters", {}))
+    spec["model"] = _json(config["model"])
+    return spec
+
+
+def design_part(spec: Mapping, part: str) -> dict:
+    """The keys of ``spec`` that the jobs of kind ``part`` (:data:`PARTS`) compute from."""
+    if part not in PARTS:
+        raise ValueError(f"part must be one of {sorted(PARTS)}, got {part!r}")
+    return {k: spec[k] for k in PARTS[part]}
+
+
+def geometries_per_chunk(spec: Mapping) -> int:
+    """Geometries of one chunk job: ``chunk_size // n_conditions`` (at least 1)."""
+    sample = spec["sample"]
+    return max(1, sample["chunk_size"] // sample["n_conditions"])
+
+
+def design_chunks(spec: Mapping) -> int:
+    """Number of chunk jobs of the sample (the last one may hold fewer geometries)."""
+    return math.ceil(spec["sample"]["n_geometries"] / geometries_per_chunk(spec))
+
+
+def _is_power_of_two(n: int) -> bool:
+    return n >= 1 and n & (n - 1) == 0
+
+
+def _check_counts(design: Mapping, free: set[str], problems: list[str]) -> None:
+    sample = design["sample"]
+    for key, names in (("n_geometries", GEOMETRY), ("n_conditions", CONDITIONS)):
+        n = sample[key]
+        if not free & set(names) and n != 1:
+            problems.append(
+                f"design.sample.{key}: {n} - every variable of {', '.join(names)} is fixed "
+                "(min == max); allowed: 1"
+            )
+        elif sample["design"] == "sobol" and not _is_power_of_two(n):
+            m = n.bit_length() - 1
+            problems.append(
+                f"design.sample.{key}: {n} - design 'sobol' needs a power of two (e.g. "
+                f"{2**m} or {2 ** (m + 1)}); use design 'lhs' or 'random' otherwise"
+            )
+    n_c = sample["n_conditions"]
+    if sample["chunk_size"] % n_c:
+        k = max(1, round(sample["chunk_size"] / n_c))
+        problems.append(
+            f"design.sample.chunk_size: {sample['chunk_size']} is not a multiple of "
+            f"n_conditions = {n_c} (a chunk holds whole geometries); allowed: e.g. {k * n_c}"
+        )
+    robust = design["robustness"]
+    if robust["design"] == "sobol" and not _is_power_of_two(robust["n_samples"]):
+        problems.append(
+            f"design.robustness.n_samples: {robust['n_samples']} - design 'sobol' needs a "
+            "power of two; use design 'lhs' or 'random' otherwise"
+        )
+
+
+def check_design(config: Mapping, problems: list[str], *, max_chunks: int) -> None:
+    """Append the problems of the ``design`` section that JSON schema cannot express."""
+    design = config.get("design")
+    if not isinstance(design, Mapping) or not design.get("enabled", True):
+        return
+    mc = sorted(k for k, v in config["studies"].items() if v.get("kind") == "monte_carlo")
+    study = design["robustness"]["study"]
+    if study not in mc:
+        problems.append(
+            f"design.robustness.study: {study!r} - must name a monte_carlo study of `studies` "
+            f"(its uncertain inputs are drawn); allowed: {', '.join(mc) or '(none defined)'}, "
+            "or set design.enabled: false"
+        )
+    free = set()
+    for name, pair in design["bounds"].items():
+        if pair["min"] > pair["max"]:
+            problems.append(
+                f"design.bounds.{name}: min = {pair['min']} > max = {pair['max']}; allowed: "
+                "min < max (or min == max to fix the variable)"
+            )
+        elif pair["min"] < pair["max"]:
+            free.add(name)
+    if not free:
+        problems.append("design.bounds: every variable is fixed; allowed: at least one min < max")
+    outputs = [o["output"] for o in design["objectives"]]
+    if len(set(outputs)) != len(outputs):
+        problems.append(f"design.objectives: {outputs} - allowed: two distinct outputs")
+    _check_counts(design, free, problems)
+    sample = design["sample"]
+    points = sample["n_geometries"] * sample["n_conditions"]
+    if points > config["execution"]["max_points"]:
+        problems.append(
+            f"design.sample: {points} design points (n_geometries x n_conditions); allowed: "
+            f"at most execution.max_points = {config['execution']['max_points']}"
+        )
+    if not sample["chunk_size"] % sample["n_conditions"]:
+        chunks = design_chunks({"sample": sample})
+        if chunks > max_chunks:
+            problems.append(
+                f"design.sample.chunk_size: {sample['chunk_size']} makes {chunks} chunk jobs; "
+                f"allowed: at most {max_chunks}"
+            )
+    speeds = design["operating_point"]["speed"]
+    missing = [s for s in design["species"] if s not in speeds]
+    if missing:
+        problems.append(
+            f"design.operating_point.speed: no speed for {', '.join(missing)}; allowed: a "
+            "speed [m/s] for every species in design.species"
+        )
