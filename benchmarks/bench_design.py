@@ -16,6 +16,14 @@ and times, on the default box with the nominal model of ``config/config.yaml``:
 and prints the front (a few numbers) and the machine's load average before and after, since
 the timings are only comparable on an idle machine. The stage estimate assumes the sample's
 chunks fan out over 2 cores and the rest runs on one core.
+
+``--stage`` measures the pipeline stage itself instead (the issue: "the stage runs in the
+default study in under 3 minutes on 2 cores"): ``snakemake -j2`` (``--jobs``) of the design
+stage's targets of ``config/config.yaml`` in a fresh temporary directory (never results/),
+with the workflow profile, from the first chunk job to ``front.nc``; it prints the wall time,
+the CPU time of every job together (user + system of the finished child processes), each job's
+wall time (Snakemake's ``benchmark:`` files), the load average before and after, and the
+front sizes, picks and robustness read from ``front.nc``.
 """
 
 from __future__ import annotations
@@ -27,10 +35,16 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import resource  # noqa: E402
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
 import yaml  # noqa: E402
 
 from ipmc.analysis.design_search.front import Constraints, nondominated  # noqa: E402
@@ -47,13 +61,75 @@ from ipmc.analysis.design_search.voltage import lowest_voltage  # noqa: E402
 from ipmc.seed import DRAGONFLIES, SPECIES  # noqa: E402
 from ipmc.study.adapters import nominal_model  # noqa: E402
 
-CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "config.yaml"
+STAGE_TARGETS = ("front.nc", "sample.nc", "lowest_voltage.nc")
 
 
 def timed(fn, *args, **kwargs):
     start = time.perf_counter()
     out = fn(*args, **kwargs)
     return out, time.perf_counter() - start
+
+
+def _front_summary(path: Path) -> dict:
+    """Front sizes, picks (operating point, flags) and robustness of a front.nc."""
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    names = ds["pick_name"].values.astype(str)
+    summary = {k: int(ds.attrs[k]) for k in ds.attrs if k.startswith("n_")}
+    summary["picks"] = {}
+    for f, front in enumerate(ds["front_name"].values.astype(str)):
+        for p, pick in enumerate(names):
+            d = int(ds["pick_design"].values[f, p])
+            if d < 0:
+                continue
+            x = ds.isel(design=d)
+            keys = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
+            keys += ("net_lift_pair", "power_pair", "thrust", "flapping_angle", "p_success")
+            summary["picks"][f"{front}/{pick}"] = {
+                **{k: float(x[k]) for k in keys},
+                "bounds": ds["pick_bounds"].values[f, p].decode(),
+            }
+    main = ds["design_front"].values == 0
+    summary["p_success_max"] = float(np.nanmax(ds["p_success"].values[main]))
+    return summary
+
+
+def stage(jobs: int) -> dict:
+    """Wall and CPU time of the design stage of the default config through Snakemake."""
+    workdir = Path(tempfile.mkdtemp(prefix="bench_design_stage."))
+    snakemake = str(Path(sys.executable).with_name("snakemake"))
+    command = [
+        *(snakemake, "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir)),
+        *("--configfile", str(CONFIG), f"-j{jobs}", "--quiet"),
+        *("--workflow-profile", str(REPO / "workflow" / "profiles" / "default")),
+        *(f"results/design/{name}" for name in STAGE_TARGETS),
+    ]
+    env = {k: v for k, v in os.environ.items() if k != "IPMC_WORKFLOW_COMMAND"}
+    load_before = os.getloadavg()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    try:
+        subprocess.run(command, check=True, env=env, capture_output=True, text=True)
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        jobs_s = {}
+        for tsv in sorted((workdir / "results" / "benchmarks").glob("design_*/*.tsv")):
+            seconds = float(tsv.read_text().splitlines()[1].split("\t")[0])
+            jobs_s[f"{tsv.parent.name}/{tsv.stem}"] = seconds
+        front = _front_summary(workdir / "results" / "design" / "front.nc")
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {
+        "stage_wall_s": wall,
+        "stage_cpu_s": cpu,
+        "jobs": jobs,
+        "job_wall_s": jobs_s,
+        "front": front,
+        "load_average": {"before": load_before, "after": os.getloadavg()},
+    }
 
 
 def main():
@@ -63,7 +139,15 @@ def main():
     parser.add_argument("--chunks", type=int, default=8)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--stage", action="store_true", help="time the pipeline stage")
+    parser.add_argument("--jobs", type=int, default=2, help="snakemake -j of --stage")
     args = parser.parse_args()
+    if args.stage:
+        text = json.dumps(stage(args.jobs), indent=2, default=float)
+        print(text)
+        if args.json:
+            args.json.write_text(text)
+        return
     load_before = os.getloadavg()
     config = yaml.safe_load(CONFIG.read_text())
     material, aero = nominal_model(config["model"])

@@ -307,6 +307,7 @@ def test_defaults_are_filled_in():
         "uncertainty": {"enabled": False},
         "sensitivity": {"enabled": False},
         "surrogates": {"enabled": False},
+        "design": {"enabled": False},
     }
     check_config(config, SCHEMA)
     grid = config["studies"]["grid"]

@@ -79,8 +79,8 @@ ANNOTATED = [(path, node) for path, node in _walk(SCHEMA) if "x-domain" in node]
 def test_the_schema_marks_the_domains_it_uses():
     named = {node["x-domain"] for _, node in ANNOTATED}
     assert set(named) <= set(DOMAINS), set(named) - set(DOMAINS)
-    # every input the config can set is marked (the geometry comes from ipmc.seed.SPECIES)
-    expected = {n for n, d in DOMAINS.items() if d.group != "geometry"}
+    # every input the config can set is marked (the geometry by the design search's bounds)
+    expected = set(DOMAINS)
     assert named == expected, expected - named
     assert len(ANNOTATED) >= 40  # model, axes, per-species speeds, stages: many copies
 
@@ -279,7 +279,10 @@ def test_a_point_outside_the_table_is_masked_not_evaluated():
     config = {
         "studies": {"probe": {"kind": "operating_grid"}},
         "model": {"n_phase": 16},
-        **{stage: {"enabled": False} for stage in ("uncertainty", "sensitivity", "surrogates")},
+        **{
+            stage: {"enabled": False}
+            for stage in ("uncertainty", "sensitivity", "surrogates", "design")
+        },
     }
     check_config(config, REPO / "workflow/schemas/config.schema.yaml")
     # voltage 8 V, pitch 50 deg and speed 0 are outside the table's (0, 7], [-45, 45], (0, 100]

@@ -12,6 +12,7 @@ import yaml
 
 from ipmc.study.config import check_config, study_spec
 from ipmc.study.design import n_chunks
+from ipmc.study.design_config import design_chunks, design_spec
 
 pytestmark = pytest.mark.slow
 
@@ -50,7 +51,10 @@ def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
         chunks = n_chunks(study_spec(checked, name))
         assert int(counts[f"solve_{study['kind']}"]) == chunks
         assert 1 <= chunks <= 40  # seconds-long jobs, never one job per point
-    assert int(counts["total"]) < 80
+    design = design_chunks(design_spec(checked))
+    assert int(counts["design_chunk"]) == design and 1 <= design <= 40
+    assert int(counts["design_polish"]) == 2  # one job per front
+    assert int(counts["total"]) < 100
     assert not (tmp_path / "results").exists()
 
 

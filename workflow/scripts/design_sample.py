@@ -7,4 +7,6 @@ command = log_to(snakemake.log[0])
 
 from ipmc.stages.design import run_design_sample  # noqa: E402
 
-run_design_sample(list(snakemake.input), snakemake.params.spec, snakemake.output[0], command=command)
+run_design_sample(
+    list(snakemake.input), snakemake.params.spec, snakemake.output[0], command=command
+)

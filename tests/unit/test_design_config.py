@@ -1,0 +1,205 @@
+"""The config section `design` (ipmc.study.design_config, workflow/schemas/config.schema.yaml):
+every bad section refused before any job with a message naming the key, the value and what is
+allowed; the defaults are the issue's; the spec and its parts."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ipmc.analysis.design_search.front import DEFAULT_OBJECTIVES, Constraints
+from ipmc.analysis.design_search.space import DEFAULT_BOUNDS
+from ipmc.study.config import ConfigError, check_config, sha256_of
+from ipmc.study.design_config import PARTS, design_chunks, design_part, design_spec
+
+REPO = Path(__file__).resolve().parents[2]
+SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
+BASE = yaml.safe_load((REPO / "config/test.yaml").read_text())
+DEFAULT = yaml.safe_load((REPO / "config/config.yaml").read_text())
+
+
+def d(c):
+    return c["design"]
+
+
+BAD = [
+    (
+        "robustness study that does not exist",
+        lambda c: d(c)["robustness"].update(study="monte_carl"),
+        ["design.robustness.study: 'monte_carl' - must name a monte_carlo study", "monte_carlo"],
+    ),
+    (
+        "robustness study of another kind",
+        lambda c: d(c)["robustness"].update(study="operating_grid"),
+        ["design.robustness.study: 'operating_grid'", "or set design.enabled: false"],
+    ),
+    (
+        "bounds min > max",
+        lambda c: d(c)["bounds"].update(speed={"min": 7.0, "max": 3.5}),
+        ["design.bounds.speed: min = 7.0 > max = 3.5", "min == max to fix the variable"],
+    ),
+    (
+        "every variable fixed",
+        lambda c: d(c).update(
+            bounds={n: {"min": b["min"], "max": b["min"]} for n, b in d(c)["bounds"].items()}
+        ),
+        ["design.bounds: every variable is fixed"],
+    ),
+    (
+        "geometry fixed but several geometries",
+        lambda c: d(c)["bounds"].update(
+            length={"min": 0.04, "max": 0.04},
+            width={"min": 0.01, "max": 0.01},
+            thickness={"min": 3e-4, "max": 3e-4},
+            clamp_length={"min": 0.0, "max": 0.0},
+        ),
+        ["design.sample.n_geometries: 256 - every variable of length", "allowed: 1"],
+    ),
+    (
+        "voltage above the IPMC limit",
+        lambda c: d(c)["bounds"].update(voltage={"min": 3.0, "max": 9.0}),
+        ["design.bounds.voltage.max: 9.0 is greater than the maximum of 7", "(0, 7]"],
+    ),
+    (
+        "negative length",
+        lambda c: d(c)["bounds"].update(length={"min": -0.01, "max": 0.06}),
+        ["design.bounds.length.min: -0.01 is less than or equal to the minimum of 0"],
+    ),
+    (
+        "unknown variable",
+        lambda c: d(c)["bounds"].update(span={"min": 0.0, "max": 1.0}),
+        ["design.bounds: unknown key 'span'", "allowed keys: clamp_length, length"],
+    ),
+    (
+        "the same objective twice",
+        lambda c: d(c).update(
+            objectives=[
+                {"output": "power_pair", "sense": "min"},
+                {"output": "power_pair", "sense": "max"},
+            ]
+        ),
+        ["design.objectives: ['power_pair', 'power_pair'] - allowed: two distinct outputs"],
+    ),
+    (
+        "an angle as objective",
+        lambda c: d(c)["objectives"][0].update(output="flapping_angle"),
+        ["design.objectives[0].output: 'flapping_angle' is not allowed"],
+    ),
+    (
+        "sobol sample not a power of two",
+        lambda c: d(c)["sample"].update(n_geometries=300),
+        ["design.sample.n_geometries: 300 - design 'sobol' needs a power of two", "256 or 512"],
+    ),
+    (
+        "chunk of partial geometries",
+        lambda c: d(c)["sample"].update(chunk_size=4100),
+        ["design.sample.chunk_size: 4100 is not a multiple of n_conditions = 32", "e.g. 4096"],
+    ),
+    (
+        "too many chunk jobs",
+        lambda c: d(c)["sample"].update(n_geometries=65536, n_conditions=1, chunk_size=32),
+        ["design.sample.chunk_size: 32 makes 2048 chunk jobs; allowed: at most 1000"],
+    ),
+    (
+        "sample above the point cap",
+        lambda c: c["execution"].update(max_points=4000),
+        ["design.sample: 8192 design points", "at most execution.max_points = 4000"],
+    ),
+    (
+        "robustness draws not a power of two",
+        lambda c: d(c)["robustness"].update(n_samples=100),
+        ["design.robustness.n_samples: 100 - design 'sobol' needs a power of two"],
+    ),
+    (
+        "validity limit of 90 deg",
+        lambda c: d(c)["constraints"].update(max_flapping_angle=90.0),
+        ["design.constraints.max_flapping_angle: 90.0 is greater than or equal to the maximum"],
+    ),
+    (
+        "species without a speed",
+        lambda c: d(c).update(species=["aeshna_multicolor", "sympetrum_frequens"]),
+        ["design.operating_point.speed: no speed for aeshna_multicolor"],
+    ),
+    (
+        "unknown polishing key",
+        lambda c: d(c)["polish"].update(round=3),
+        ["design.polish: unknown key 'round' (did you mean 'rounds'?)"],
+    ),
+]
+
+
+@pytest.mark.parametrize(("mutate", "expected"), [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_design_section_is_refused_with_a_precise_message(mutate, expected):
+    config = copy.deepcopy(BASE)
+    mutate(config)
+    with pytest.raises(ConfigError) as info:
+        check_config(config, SCHEMA)
+    message = str(info.value)
+    for text in expected:
+        assert text in message
+
+
+def test_a_disabled_design_section_is_not_cross_checked():
+    config = copy.deepcopy(BASE)
+    d(config)["robustness"]["study"] = "none_such"
+    d(config)["enabled"] = False
+    check_config(config, SCHEMA)
+
+
+def test_a_fixed_variable_is_allowed():
+    config = copy.deepcopy(BASE)
+    d(config)["bounds"]["clamp_length"] = {"min": 0.0, "max": 0.0}
+    check_config(config, SCHEMA)
+
+
+def test_the_defaults_are_the_issues():
+    """Schema defaults = config/config.yaml = the library's defaults = the issue's numbers
+    (length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V, pitch 0-15 deg, 1-10 m/s;
+    most net lift of a pair for the least power; flapping angle <= 20 deg)."""
+    filled = check_config({"studies": copy.deepcopy(DEFAULT["studies"])}, SCHEMA)["design"]
+    shipped = check_config(copy.deepcopy(DEFAULT), SCHEMA)["design"]
+    for section in (filled, shipped):
+        bounds = {n: (b["min"], b["max"]) for n, b in section["bounds"].items()}
+        assert bounds.keys() == DEFAULT_BOUNDS.keys()
+        for name, pair in DEFAULT_BOUNDS.items():  # 20e-3 (library) vs 0.020 (YAML): one rounding
+            assert bounds[name] == pytest.approx(pair, rel=1e-15), name
+        assert bounds["length"] == (0.02, 0.08) and bounds["voltage"] == (0.5, 7.0)
+        objectives = [(o["output"], o["sense"]) for o in section["objectives"]]
+        assert objectives == [(o.name, o.sense) for o in DEFAULT_OBJECTIVES]
+        assert objectives == [("net_lift_pair", "max"), ("power_pair", "min")]
+        limit = section["constraints"]["max_flapping_angle"]
+        assert math.radians(limit) == pytest.approx(Constraints().max_flapping_angle)
+        assert limit == 20.0
+        sample = section["sample"]
+        assert sample["n_geometries"] * sample["n_conditions"] == 2**21  # the author's size
+        assert section["polish"]["rounds"] == 2
+    assert filled == shipped  # the config file spells out the schema's defaults
+
+
+def test_spec_parts_hash_only_what_a_job_computes_from():
+    checked = check_config(copy.deepcopy(BASE), SCHEMA)
+    a = design_spec(checked)
+    config = copy.deepcopy(BASE)
+    d(config)["robustness"]["n_samples"] = 64
+    d(config)["enabled"] = True
+    b = design_spec(check_config(config, SCHEMA))
+    for part in ("sample", "polish", "lowest_voltage"):
+        assert sha256_of(design_part(a, part)) == sha256_of(design_part(b, part)), part
+    assert sha256_of(design_part(a, "front")) != sha256_of(design_part(b, "front"))
+    assert set(PARTS["sample"]) < set(PARTS["polish"]) < set(PARTS["front"])
+    # the robustness draws are the Monte-Carlo study's inputs, carried in the spec
+    assert a["uncertain_inputs"] == checked["studies"]["monte_carlo"]["parameters"]
+    assert set(a["uncertain_inputs"]) == set(BASE["studies"]["monte_carlo"]["parameters"])
+    with pytest.raises(ValueError, match="part must be one of"):
+        design_part(a, "chunk")
+
+
+def test_chunks_hold_whole_geometries():
+    spec = {"sample": {"n_geometries": 100, "n_conditions": 8, "chunk_size": 24}}
+    assert design_chunks(spec) == math.ceil(100 / 3)
+    spec["sample"]["chunk_size"] = 800
+    assert design_chunks(spec) == 1

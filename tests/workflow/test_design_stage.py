@@ -1,0 +1,220 @@
+"""Stage `design` of config/test.yaml end to end through Snakemake (the session's tiny study):
+its files, the front's content checked with direct solver calls, the issue's random-dominance
+check on the stage's own file, the CF-1.8 checker, and reruns limited to what changed."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from ipmc.physics.geometry import Wing
+from ipmc.physics.wing import performance
+from ipmc.study.adapters import nominal_model
+from ipmc.study.config import check_config, sha256_of
+from ipmc.study.design_config import design_chunks, design_part, design_spec
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+CONFIG = check_config(
+    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    REPO / "workflow/schemas/config.schema.yaml",
+)
+SPEC = design_spec(CONFIG)
+FILES = ("front.nc", "sample.nc", "lowest_voltage.nc", "candidates.nc")
+TABLES = Path(__file__).with_name("cf_tables")
+VARIABLES = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
+
+
+def _load(path: Path) -> xr.Dataset:
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _solver(values: dict) -> dict:
+    """ipmc.physics.wing.performance called directly (values SI, pitch in degrees)."""
+    material, aero = nominal_model(SPEC["model"])
+    geometry = {k: values[k] for k in VARIABLES[:4]}
+    perf = performance(
+        Wing(**geometry),
+        material,
+        pitch=np.radians(values["pitch"]),
+        speed=values["speed"],
+        voltage=values["voltage"],
+        method=SPEC["method"],
+        aero=aero,
+        n_phase=SPEC["model"]["n_phase"],
+        n_strips=SPEC["model"]["n_strips"],
+        n_modes=SPEC["model"]["n_modes"],
+    )
+    return {
+        "net_lift_pair": perf.net_lift_pair,
+        "power_pair": 2.0 * perf.power,
+        "thrust": perf.thrust,
+        "flapping_angle": np.degrees(perf.flapping_angle),
+    }
+
+
+@pytest.fixture(scope="module")
+def design(tiny_study) -> Path:
+    return tiny_study.workdir / "results" / "design"
+
+
+@pytest.fixture(scope="module")
+def front(design) -> xr.Dataset:
+    return _load(design / "front.nc")
+
+
+def test_every_file_and_log_of_the_stage_exists(tiny_study, design):
+    for name in FILES:
+        assert (design / name).is_file(), name
+    assert len(list((design / "shards").glob("*.nc"))) == design_chunks(SPEC) == 2
+    assert sorted(p.name for p in (design / "fronts").glob("*.nc")) == [
+        "self_propelled.nc",
+        "towed.nc",
+    ]
+    logs = tiny_study.workdir / "results" / "logs"
+    for chunk in range(design_chunks(SPEC)):
+        assert "points solved in" in (logs / f"design_chunk/design_{chunk}.log").read_text()
+    for front in ("self_propelled", "towed"):
+        assert "designs from" in (logs / f"design_polish/design_{front}.log").read_text()
+    assert not list(design.rglob(".*.tmp"))  # atomic writes left no temporary behind
+
+
+def _objectives(ds: xr.Dataset, rows) -> np.ndarray:
+    """Minimisation form (-net lift, power) of the designs ``rows``."""
+    return np.stack([-ds["net_lift_pair"].values[rows], ds["power_pair"].values[rows]], axis=1)
+
+
+def test_no_front_design_is_dominated_by_another(front):
+    for i in range(2):
+        F = _objectives(front, front["design_front"].values == i)
+        assert len(F) >= 5
+        for k in range(len(F)):  # brute force: weak dominance by any other front design
+            others = np.delete(F, k, axis=0)
+            assert not np.any(np.all(others <= F[k], axis=1)), (i, k)
+
+
+def test_every_constraint_holds_at_every_front_design(front):
+    direct = _solver({k: front[k].values for k in VARIABLES})  # re-evaluated, not read back
+    limit = SPEC["constraints"]["max_flapping_angle"]
+    main = front["design_front"].values == 0
+    assert np.all(direct["thrust"][main] >= 0.0)
+    assert np.all(direct["net_lift_pair"] > 0.0)
+    assert np.all(direct["flapping_angle"] <= limit)
+    for name in ("net_lift_pair", "power_pair", "thrust"):
+        # the file holds the solver's float64 outputs of its float64 operating points
+        np.testing.assert_allclose(front[name].values, direct[name], rtol=1e-12, err_msg=name)
+    assert np.all(front["valid"].values == 1) and np.all(front["lifts"].values == 1)
+    assert np.all(front["self_propelled"].values[main] == 1)
+    box = {k: (SPEC["bounds"][k]["min"], SPEC["bounds"][k]["max"]) for k in VARIABLES}
+    for k, (lo, hi) in box.items():
+        assert np.all((front[k].values >= lo) & (front[k].values <= hi)), k
+
+
+def test_flags_of_the_front_and_its_picks(front):
+    names = front["variable_name"].values.astype(str).tolist()
+    u = front["u"].values
+    for j, name in enumerate(names):
+        lo, hi = SPEC["bounds"][name]["min"], SPEC["bounds"][name]["max"]
+        np.testing.assert_allclose(lo + u[:, j] * (hi - lo), front[name].values, rtol=1e-12)
+    at = front["at_bound"].values
+    tol = front.attrs["bound_tol"]
+    np.testing.assert_array_equal(at == -1, u <= tol)
+    np.testing.assert_array_equal(at == 1, u >= 1 - tol)
+    np.testing.assert_array_equal(front["negative_power"].values, front["power_pair"].values < 0)
+    picks = front["pick_design"].values
+    bounds = front["pick_bounds"].values.astype(str)
+    for f in range(2):
+        for p in range(picks.shape[1]):
+            d = picks[f, p]
+            if d < 0:
+                assert bounds[f, p].startswith("none"), bounds[f, p]
+                continue
+            assert front["design_front"].values[d] == f
+            flagged = [n for j, n in enumerate(names) if at[d, j]]
+            assert all(n in bounds[f, p] for n in flagged) and (flagged or bounds[f, p] == "none")
+
+
+def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(front):
+    """The issue's check on the stage's file: designs drawn uniformly in the config's box with
+    numpy (not the search's sample, seed or design kind), evaluated with the solver directly."""
+    rng = np.random.default_rng(2024)
+    n = 1 << 16
+    values = {
+        k: rng.uniform(SPEC["bounds"][k]["min"], SPEC["bounds"][k]["max"], n) for k in VARIABLES
+    }
+    out = _solver(values)
+    limit = SPEC["constraints"]["max_flapping_angle"]
+    feasible = (out["thrust"] >= 0) & (out["net_lift_pair"] > 0) & (out["flapping_angle"] <= limit)
+    assert feasible.sum() >= 30  # not vacuous (~0.1 % of this box is feasible)
+    P = np.stack([-out["net_lift_pair"], out["power_pair"]], axis=1)[feasible]
+    F = _objectives(front, front["design_front"].values == 0)
+    limit_F = F - 0.01 * np.abs(F)  # beaten by more than 1 % in both objectives
+    beaten = np.all(P[:, None, :] < limit_F[None, :, :], axis=-1)
+    assert not beaten.any(), f"{beaten.any(axis=1).sum()} random designs dominate by > 1 %"
+
+
+@pytest.fixture(scope="module")
+def cf_check():
+    try:
+        from cfchecker.cfchecks import CFChecker  # loads libudunits2 through cfunits
+    except (ImportError, OSError) as exc:
+        pytest.skip(f"the CF checker (cfchecker, libudunits2) is not installed: {exc}")
+
+    def run(path: Path) -> tuple[list[str], list[str]]:
+        checker = CFChecker(
+            cfStandardNamesXML=str(TABLES / "cf-standard-name-table.xml"),
+            cfAreaTypesXML=str(TABLES / "area-type-table.xml"),
+            cfRegionNamesXML=str(TABLES / "standardized-region-list.xml"),
+            version="1.8",
+            silent=True,
+        )
+        results = checker.checker(str(path))
+        errors, warnings = [], []
+        for scope, messages in [("global", results["global"]), *results["variables"].items()]:
+            errors += [f"{scope}: {m}" for c in ("FATAL", "ERROR") for m in messages[c]]
+            warnings += [f"{scope}: {m}" for m in messages["WARN"]]
+        return errors, warnings
+
+    return run
+
+
+def test_every_netcdf_file_of_the_stage_passes_cf_1_8(cf_check, design):
+    files = sorted(design.rglob("*.nc"))
+    assert len(files) == len(FILES) + 2 + 2  # shards and the two fronts
+    report = {str(p.relative_to(design)): cf_check(p) for p in files}
+    assert {k: v for k, v in report.items() if v[0] or v[1]} == {}
+
+
+def test_files_record_the_spec_they_were_computed_from(design):
+    for name, part in (
+        ("front.nc", "front"),
+        ("sample.nc", "sample"),
+        ("candidates.nc", "sample"),
+        ("lowest_voltage.nc", "lowest_voltage"),
+    ):
+        with xr.open_dataset(design / name) as ds:
+            assert ds.attrs["config_sha256"] == sha256_of(design_part(SPEC, part)), name
+            assert "snakemake" in ds.attrs["history"] and ds.attrs["Conventions"] == "CF-1.8"
+
+
+def _planned(wf, workdir: Path, configfile: Path) -> dict[str, int]:
+    proc = wf.run(workdir, "-n", *(f"results/design/{n}" for n in FILES[:3]), configfile=configfile)
+    return {k: int(v) for k, v in re.findall(r"^(design_\w+)\s+(\d+)$", proc.stdout, re.M)}
+
+
+def test_a_rerun_does_only_what_a_change_needs(wf, tiny_study, tmp_path):
+    assert _planned(wf, tiny_study.workdir, wf.TEST_CONFIG) == {}  # nothing to do
+    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config["design"]["robustness"]["n_samples"] = 64
+    changed = tmp_path / "robust.yaml"
+    changed.write_text(yaml.safe_dump(config, sort_keys=False))
+    assert _planned(wf, tiny_study.workdir, changed) == {"design_front": 1}
+    config["design"]["polish"]["rounds"] = 1
+    changed.write_text(yaml.safe_dump(config, sort_keys=False))
+    assert _planned(wf, tiny_study.workdir, changed) == {"design_polish": 2, "design_front": 1}
