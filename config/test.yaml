@@ -162,7 +162,7 @@ design:
   seed: 11
   sample: {design: sobol, n_geometries: 256, n_conditions: 32, chunk_size: 4096}  # 2 jobs
   polish:                     # small, but enough that no random feasible design of the box
-                              # dominates the main front by > 1 % (tests/workflow/test_design_stage.py)
+                              # dominates the main front by > 1 % (tests/workflow/test_design_rules.py)
     rounds: 2
     max_centers: 16
     max_starts: 1

@@ -340,14 +340,15 @@ def run_design_polish(
     return write_netcdf(ds, output)
 
 
-def _robustness(space, front: xr.Dataset, spec: Mapping, constraints) -> xr.Dataset | None:
-    if front.sizes["design"] == 0:
-        return None
+def _robustness(space, front: xr.Dataset, spec: Mapping, constraints) -> xr.Dataset:
+    """The main front's robustness; for an empty front, an empty Dataset of the same layout
+    (the statistics of the box's centre, none of its rows), so front.nc keeps its variables."""
     rob = spec["robustness"]
-    return robustness(
+    u = front["u"].values
+    result = robustness(
         space,
-        space.from_unit(front["u"].values),  # the front Dataset is in degrees, u is not
-        spec["uncertain_inputs"],
+        space.from_unit(u if len(u) else np.full((1, len(space.names)), 0.5)),
+        spec["uncertain_inputs"],  # the front Dataset is in degrees, its u is not
         n_samples=rob["n_samples"],
         kind=rob["design"],
         seed=spec["seed"] + 4,
@@ -355,6 +356,7 @@ def _robustness(space, front: xr.Dataset, spec: Mapping, constraints) -> xr.Data
         conf_level=rob["conf_level"],
         interval=rob["interval"],
     )
+    return result if len(u) else result.isel(design=slice(0, 0))
 
 
 def run_design_front(
@@ -396,7 +398,7 @@ def run_design_front(
     return ds
 
 
-def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset | None) -> dict:
+def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:
     limit = float(spec["constraints"]["max_flapping_angle"])
     objectives = "; ".join(f"{o['sense']} {o['output']}" for o in spec["objectives"])
     towed = f"net_lift_pair > 0, flapping_angle <= {limit:g} deg"
@@ -415,16 +417,17 @@ def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset | None) -> d
             + ", ".join(f"{s} {op['speed'][s]:g} m/s" for s in spec["species"])
         ),
     }
-    if robust is not None:
-        attrs.update(
-            {
-                "robustness_n_samples": int(robust.attrs["n_samples"]),
-                "robustness_design": robust.attrs["sample_design"],
-                "robustness_seed": int(robust.attrs["seed"]),
-                "robustness_uncertain_inputs": robust.attrs["uncertain_inputs"],
-                "robustness_study": spec["robustness"]["study"],
-            }
-        )
+    attrs.update(
+        {
+            "robustness_n_samples": int(robust.attrs["n_samples"]),
+            "robustness_design": robust.attrs["sample_design"],
+            "robustness_seed": int(robust.attrs["seed"]),
+            "robustness_uncertain_inputs": robust.attrs["uncertain_inputs"],
+            "robustness_study": spec["robustness"]["study"],
+            "robustness_conf_level": float(spec["robustness"]["conf_level"]),
+            "robustness_interval": spec["robustness"]["interval"],
+        }
+    )
     return attrs
 
 

@@ -205,12 +205,10 @@ _ROBUST_FIELDS = ("p_success", "p_success_lower", "p_success_upper", "p_valid")
 _STATS = ("net_lift_pair_stats", "power_pair_stats")
 
 
-def _robust_vars(robust: xr.Dataset | None, n_main: int, n_towed: int) -> dict:
+def _robust_vars(robust: xr.Dataset, n_main: int, n_towed: int) -> dict:
     """Robustness along ``design``: the main front's statistics, NaN on the towed front."""
     n = n_main + n_towed
     data = {}
-    if robust is None:
-        return data
     for name in _ROBUST_FIELDS:
         v = np.full(n, np.nan)
         v[:n_main] = robust[name].values
@@ -328,7 +326,7 @@ def _species_vars(species: Mapping[str, xr.Dataset]) -> dict:
 def front_cube(
     space: DesignSpace,
     fronts: Mapping[str, xr.Dataset],
-    robust: xr.Dataset | None,
+    robust: xr.Dataset,
     picks: Mapping[str, xr.Dataset],
     species: Mapping[str, xr.Dataset],
 ) -> xr.Dataset:
@@ -338,7 +336,7 @@ def front_cube(
     :data:`~ipmc.analysis.design_search.search.FRONTS` to its library Dataset (front,
     :func:`~ipmc.analysis.design_search.picks.pick_designs`,
     :func:`~ipmc.analysis.design_search.picks.compare_points`); ``robust`` holds the main
-    front's :func:`~ipmc.analysis.design_search.robust.robustness` (None when it is empty).
+    front's :func:`~ipmc.analysis.design_search.robust.robustness`.
     """
     sizes = {name: fronts[name].sizes["design"] for name in FRONTS}
     offsets = {FRONTS[0]: 0, FRONTS[1]: sizes[FRONTS[0]]}
@@ -354,10 +352,9 @@ def front_cube(
         "pick_name": _label("pick", PICKS, "picked design"),
         "species_name": _label("species", labels, "wing of ipmc.seed.SPECIES"),
     }
-    if robust is not None:
-        coords["statistic_name"] = _label(
-            "statistic", robust["statistic"].values, "statistic under uncertainty"
-        )
+    coords["statistic_name"] = _label(
+        "statistic", robust["statistic"].values, "statistic under uncertainty"
+    )
     return xr.Dataset(data, coords=coords)
 
 

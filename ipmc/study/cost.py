@@ -165,6 +165,30 @@ def check_cost(config: Mapping) -> dict[str, CostEstimate]:
                 f"per study - shrink its axes (or n_samples), or raise the cap if the machine "
                 f"can take it: `execution: {{{raise_to.rstrip(', ')}}}` in the config file"
             )
+    problems += _design_problems(config, max_points, max_hours)
     if problems:
         raise ConfigError(problems)
     return estimates
+
+
+def _design_problems(config: Mapping, max_points: int, max_hours: float) -> list[str]:
+    """The design search's sample against the same caps (its points cost at most a Monte-Carlo
+    point each: a nested sample solves each geometry's structure once, 1.4-3.2x cheaper)."""
+    design = config.get("design")
+    if not isinstance(design, Mapping) or not design.get("enabled", True):
+        return []
+    sample = design["sample"]
+    points = sample["n_geometries"] * sample["n_conditions"]
+    a, b = POINT_COST_S["monte_carlo", design["method"]]
+    model = config["model"]
+    work = model["n_phase"] * (model["n_strips"] if design["method"] == "strip" else 1)
+    hours = points * (a + b * work) / 3600.0
+    over = [f"execution.max_points = {max_points} points"] * (points > max_points)
+    over += [f"execution.max_core_hours = {max_hours:g}"] * (hours > max_hours)
+    if not over:
+        return []
+    return [
+        f"design.sample: {points} design points (n_geometries x n_conditions), about "
+        f"{hours:.3g} core-hours; allowed: at most {' and '.join(over)} - shrink the sample, "
+        "or raise the cap in `execution`"
+    ]

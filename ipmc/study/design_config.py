@@ -144,12 +144,6 @@ def check_design(config: Mapping, problems: list[str], *, max_chunks: int) -> No
         problems.append(f"design.objectives: {outputs} - allowed: two distinct outputs")
     _check_counts(design, free, problems)
     sample = design["sample"]
-    points = sample["n_geometries"] * sample["n_conditions"]
-    if points > config["execution"]["max_points"]:
-        problems.append(
-            f"design.sample: {points} design points (n_geometries x n_conditions); allowed: "
-            f"at most execution.max_points = {config['execution']['max_points']}"
-        )
     if not sample["chunk_size"] % sample["n_conditions"]:
         chunks = design_chunks({"sample": sample})
         if chunks > max_chunks:

@@ -113,8 +113,9 @@ def test_the_caps_are_the_config_keys():
     assert [p.split(":")[0] for p in info.value.problems] == [
         "studies.operating_grid",
         "studies.monte_carlo",
+        "design.sample",  # 8192 points
     ]
-    check_cost(_checked(lambda c: c["execution"].update(max_points=72)))
+    check_cost(_checked(lambda c: c["execution"].update(max_points=8192)))
     hours = _checked(lambda c: c["execution"].update(max_core_hours=1e-4))
     with pytest.raises(ConfigError, match=r"execution.max_core_hours = 0.0001 per study"):
         check_cost(hours)

@@ -14,6 +14,7 @@ import yaml
 from ipmc.analysis.design_search.front import DEFAULT_OBJECTIVES, Constraints
 from ipmc.analysis.design_search.space import DEFAULT_BOUNDS
 from ipmc.study.config import ConfigError, check_config, sha256_of
+from ipmc.study.cost import check_cost
 from ipmc.study.design_config import PARTS, design_chunks, design_part, design_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -105,11 +106,6 @@ BAD = [
         ["design.sample.chunk_size: 32 makes 2048 chunk jobs; allowed: at most 1000"],
     ),
     (
-        "sample above the point cap",
-        lambda c: c["execution"].update(max_points=4000),
-        ["design.sample: 8192 design points", "at most execution.max_points = 4000"],
-    ),
-    (
         "robustness draws not a power of two",
         lambda c: d(c)["robustness"].update(n_samples=100),
         ["design.robustness.n_samples: 100 - design 'sobol' needs a power of two"],
@@ -141,6 +137,18 @@ def test_bad_design_section_is_refused_with_a_precise_message(mutate, expected):
     message = str(info.value)
     for text in expected:
         assert text in message
+
+
+def test_the_sample_is_held_to_the_cost_caps():
+    config = copy.deepcopy(BASE)
+    config["execution"]["max_points"] = 4000
+    with pytest.raises(ConfigError) as info:
+        check_cost(check_config(config, SCHEMA))
+    (problem,) = info.value.problems
+    assert problem.startswith("design.sample: 8192 design points (n_geometries x n_conditions)")
+    assert "allowed: at most execution.max_points = 4000 points" in problem
+    config["execution"]["max_points"] = 8192
+    check_cost(check_config(config, SCHEMA))
 
 
 def test_a_disabled_design_section_is_not_cross_checked():

@@ -279,3 +279,26 @@ def test_files_carry_their_spec_and_provenance(run):
             out / "never.nc",
         )
     assert not (out / "never.nc").exists()
+
+
+def test_a_box_without_a_self_propelled_design_gives_an_empty_main_front(tmp_path):
+    """At 0.5-0.6 V no design of this sample both lifts and propels itself (n_feasible == 0,
+    asserted): the main front is empty, its picks are -1, and front.nc keeps every variable
+    (the robustness all NaN, not missing)."""
+    config = copy.deepcopy(CONFIG)
+    config["design"]["bounds"]["voltage"] = {"min": 0.5, "max": 0.6}
+    config["design"]["sample"].update(n_geometries=16, n_conditions=8, chunk_size=64)
+    spec = design_spec(check_config(config, REPO / "workflow/schemas/config.schema.yaml"))
+    shards = [tmp_path / f"{k}.nc" for k in range(design_chunks(spec))]
+    for k, path in enumerate(shards):
+        stage.run_design_chunk(design_part(spec, "sample"), k, path)
+    stage.run_design_merge(shards, design_part(spec, "sample"), tmp_path / "c.nc")
+    for name in FRONTS:
+        part = design_part(spec, "polish")
+        stage.run_design_polish(tmp_path / "c.nc", part, name, tmp_path / f"{name}.nc")
+    paths = {name: tmp_path / f"{name}.nc" for name in FRONTS}
+    ds = stage.run_design_front(paths, design_part(spec, "front"), tmp_path / "front.nc")
+    assert ds.attrs["n_feasible"] == 0 and ds.attrs["n_designs_self_propelled"] == 0
+    assert ds.attrs["n_designs_towed"] > 0
+    assert (ds["pick_design"].values[0] == -1).all()
+    assert np.isnan(ds["p_success"].values).all() and ds.sizes["statistic"] == 6
