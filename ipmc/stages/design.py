@@ -392,7 +392,8 @@ def run_design_front(
             name: compare_points(space, designs, fronts[name], constraints=constraints)
             for name in FRONTS
         }
-    ds = cubes.front_cube(space, fronts, robust, picks, species)
+    limit = float(spec["constraints"]["max_flapping_angle"])
+    ds = cubes.front_cube(space, fronts, robust, picks, species, limit_deg=limit)
     ds.attrs = _attrs(spec, command, **_front_attrs(spec, fronts, robust))
     write_netcdf(ds, output)
     return ds

@@ -229,7 +229,12 @@ def _robust_vars(robust: xr.Dataset, n_main: int, n_towed: int) -> dict:
     return data
 
 
-def _design_vars(space: DesignSpace, fronts: Mapping[str, xr.Dataset]) -> dict:
+VALIDITY_TOL = 1e-3
+"""Relative distance below the flapping-angle limit within which a design is flagged
+``at_validity_limit`` [choice: 0.02 deg of 20 deg, above the polishing's resolution]."""
+
+
+def _design_vars(space: DesignSpace, fronts: Mapping[str, xr.Dataset], limit_deg: float) -> dict:
     parts = [fronts[name] for name in FRONTS]
     data = {}
     for name in _DESIGN_FIELDS:
@@ -268,6 +273,15 @@ def _design_vars(space: DesignSpace, fronts: Mapping[str, xr.Dataset]) -> dict:
         "design",
         (data["power_pair"][1] < 0).astype(np.int8),
         {"units": "1", "long_name": "power_pair < 0 (see the attr negative_power_note)"},
+    )
+    data["at_validity_limit"] = (
+        "design",
+        (data["flapping_angle"][1] >= (1.0 - VALIDITY_TOL) * limit_deg).astype(np.int8),
+        {
+            "units": "1",
+            "long_name": "flapping angle at the validity limit (the optimum may lie beyond it)",
+            "comment": f"within {VALIDITY_TOL:g} of the limit, relative",
+        },
     )
     data["outside_validity"] = (
         "design",
@@ -329,6 +343,8 @@ def front_cube(
     robust: xr.Dataset,
     picks: Mapping[str, xr.Dataset],
     species: Mapping[str, xr.Dataset],
+    *,
+    limit_deg: float,
 ) -> xr.Dataset:
     """``results/design/front.nc`` without its global attrs (module docstring).
 
@@ -336,11 +352,12 @@ def front_cube(
     :data:`~ipmc.analysis.design_search.search.FRONTS` to its library Dataset (front,
     :func:`~ipmc.analysis.design_search.picks.pick_designs`,
     :func:`~ipmc.analysis.design_search.picks.compare_points`); ``robust`` holds the main
-    front's :func:`~ipmc.analysis.design_search.robust.robustness`.
+    front's :func:`~ipmc.analysis.design_search.robust.robustness`; ``limit_deg`` is the
+    validity limit on the flapping angle [degree].
     """
     sizes = {name: fronts[name].sizes["design"] for name in FRONTS}
     offsets = {FRONTS[0]: 0, FRONTS[1]: sizes[FRONTS[0]]}
-    data = _design_vars(space, fronts)
+    data = _design_vars(space, fronts, limit_deg)
     data.update(_robust_vars(robust, *sizes.values()))
     data.update(_pick_vars(picks, offsets))
     data.update(_species_vars(species))

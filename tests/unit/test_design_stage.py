@@ -184,6 +184,9 @@ def test_flags_and_robustness_on_the_front(run):
     np.testing.assert_array_equal(front["at_bound"].values, expected)
     np.testing.assert_array_equal(front["negative_power"], front["power_pair"].values < 0)
     assert not front["outside_validity"].values.any()
+    limit = SPEC["constraints"]["max_flapping_angle"]
+    near = front["flapping_angle"].values >= limit * (1 - 1e-3)
+    np.testing.assert_array_equal(front["at_validity_limit"].values, near)
     main = front["design_front"].values == 0
     p, lo, hi = (front[k].values for k in ("p_success", "p_success_lower", "p_success_upper"))
     assert np.all((lo[main] <= p[main]) & (p[main] <= hi[main]) & (0 <= lo[main]) & (hi[main] <= 1))
