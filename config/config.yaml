@@ -291,7 +291,11 @@ design:
     length: {min: 0.020, max: 0.080}        # [m] free wing length
     width: {min: 0.003, max: 0.015}         # [m] wing width (chord)
     thickness: {min: 1.0e-4, max: 5.0e-4}   # [m] IPMC thickness
-    clamp_length: {min: 0.0, max: 0.010}    # [m] the clamp adds mass only: its optimum is 0
+    clamp_length: {min: 0.0, max: 0.0}      # [m] fixed at 0: in this model the clamp adds mass
+                                            # only (docs/model.md sec. 1), so every optimum has
+                                            # L_c = 0; left free (0-10 mm) the polishing did not
+                                            # converge it: front designs kept L_c ~ 1.8 mm and
+                                            # 4-10 % less net lift at the same power
     voltage: {min: 0.5, max: 7.0}           # [V] EMI-Tf IPMCs work up to 7 V
     pitch: {min: 0.0, max: 15.0}            # [deg] the seed's pitch sweeps
     speed: {min: 1.0, max: 10.0}            # [m/s] the seed's speed sweeps

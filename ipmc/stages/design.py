@@ -224,22 +224,29 @@ def run_design_chunk(
 
 def _open_shards(paths: Sequence, spec: Mapping) -> list[xr.Dataset]:
     """Every shard (lazily), checked against ``spec``, in geometry order, covering the sample."""
-    shards = sorted((open_cube(p) for p in paths), key=lambda ds: ds.attrs["geometry_start"])
-    position = 0
-    for path, ds in zip(paths, shards, strict=True):
-        _check_sha(path, ds.attrs, spec)
-        if ds.attrs["geometry_start"] != position:
+    opened = sorted(
+        ((p, open_cube(p)) for p in paths), key=lambda pair: pair[1].attrs["geometry_start"]
+    )
+    try:
+        position = 0
+        for path, ds in opened:
+            _check_sha(path, ds.attrs, spec)
+            if ds.attrs["geometry_start"] != position:
+                raise ValueError(
+                    f"shard {path} starts at geometry {ds.attrs['geometry_start']}, expected "
+                    f"{position}: shards are missing or overlap"
+                )
+            position = int(ds.attrs["geometry_stop"])
+        if position != spec["sample"]["n_geometries"]:
             raise ValueError(
-                f"the shards of the design sample start at geometry {ds.attrs['geometry_start']}"
-                f", expected {position}: shards are missing or overlap"
+                f"the shards cover {position} geometries, the sample has "
+                f"{spec['sample']['n_geometries']}: shards are missing"
             )
-        position = int(ds.attrs["geometry_stop"])
-    if position != spec["sample"]["n_geometries"]:
-        raise ValueError(
-            f"the shards cover {position} geometries, the sample has "
-            f"{spec['sample']['n_geometries']}: shards are missing"
-        )
-    return shards
+    except ValueError:
+        for _, ds in opened:
+            ds.close()
+        raise
+    return [ds for _, ds in opened]
 
 
 def _counts(shards: Sequence[xr.Dataset]) -> dict[str, int]:

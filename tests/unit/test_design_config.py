@@ -167,14 +167,18 @@ def test_a_fixed_variable_is_allowed():
 def test_the_defaults_are_the_issues():
     """Schema defaults = config/config.yaml = the library's defaults = the issue's numbers
     (length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V, pitch 0-15 deg, 1-10 m/s;
-    most net lift of a pair for the least power; flapping angle <= 20 deg)."""
+    most net lift of a pair for the least power; flapping angle <= 20 deg), except the clamp
+    length, which the issue does not bound: fixed at 0 here."""
     filled = check_config({"studies": copy.deepcopy(DEFAULT["studies"])}, SCHEMA)["design"]
     shipped = check_config(copy.deepcopy(DEFAULT), SCHEMA)["design"]
     for section in (filled, shipped):
         bounds = {n: (b["min"], b["max"]) for n, b in section["bounds"].items()}
         assert bounds.keys() == DEFAULT_BOUNDS.keys()
         for name, pair in DEFAULT_BOUNDS.items():  # 20e-3 (library) vs 0.020 (YAML): one rounding
-            assert bounds[name] == pytest.approx(pair, rel=1e-15), name
+            if name != "clamp_length":
+                assert bounds[name] == pytest.approx(pair, rel=1e-15), name
+        # the issue gives no clamp range; the clamp adds mass only, so it is fixed at 0
+        assert bounds["clamp_length"] == (0.0, 0.0)
         assert bounds["length"] == (0.02, 0.08) and bounds["voltage"] == (0.5, 7.0)
         objectives = [(o["output"], o["sense"]) for o in section["objectives"]]
         assert objectives == [(o.name, o.sense) for o in DEFAULT_OBJECTIVES]

@@ -30,6 +30,7 @@ CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
 CONFIG["design"]["sample"].update(n_geometries=128, n_conditions=16, chunk_size=512)  # 4 jobs
 CONFIG["design"]["polish"].update(rounds=1, refine_rounds=4, converge_rounds=6, max_centers=8)
 CONFIG["design"]["robustness"]["n_samples"] = 16
+CONFIG["design"]["bounds"]["clamp_length"] = {"min": 0.0, "max": 0.0}  # fixed, as by default
 SPEC = design_spec(check_config(CONFIG, REPO / "workflow/schemas/config.schema.yaml"))
 
 

@@ -976,8 +976,8 @@ $defs:
               - properties:
                   min: {x-domain: clamp_length, minimum: 0, description: "shortest clamped length [m], in [0, inf)"}
                   max: {x-domain: clamp_length, minimum: 0, description: "longest clamped length [m], in [0, inf)"}
-            default: {min: 0.0, max: 0.01}
-            description: clamped electroded length L_c [m]
+            default: {min: 0.0, max: 0.0}
+            description: clamped electroded length L_c [m]; default fixed at 0 (it adds mass only, so every optimum has L_c = 0)
           voltage:
             allOf:
               - $ref: "#/$defs/design_range"
