@@ -43,7 +43,7 @@ lock:
 	.lock-tools/bin/python -m pip install --quiet uv
 	.lock-tools/bin/uv pip compile pyproject.toml --extra test --extra build \
 	    --generate-hashes --python-version 3.11 --python-platform x86_64-manylinux_2_28 \
-	    --index-url https://pypi.org/simple --no-header --output-file environment.lock
+	    --no-header --output-file environment.lock
 	rm -rf .lock-tools
 
 clean-results:
