@@ -135,13 +135,21 @@ def part_timing(threads):
             f"PteraSoftware {t['import']:.2f}, build {t['build']:.2f}, solve {t['solve']:.2f}, "
             f"loads {t['loads']:.2f})"
         )
-    here = [run("anax_parthenope_julius", 3.0, 1.0, settings_of(), threads=threads)]
-    _CACHE.clear()
-    here.append(run("anax_parthenope_julius", 3.0, 1.0, settings_of(), threads=threads))
-    print(f"  warm, in-process (2nd call)        {here[1]['time']:6.2f} s")
-    ref = run("anax_parthenope_julius", 3.0, 1.0, settings_of(**REFERENCE_CASE), threads=threads)
-    print(f"  issue's reference 12x6, 40 steps, 3 cycles: {ref['time']:6.2f} s")
-    return {"cold": cold, "warm": warm, "in_process": here[1]["time"], "reference": ref["time"]}
+    timed = {}
+    for label, settings in (
+        ("defaults", settings_of()),
+        ("cheapest", settings_of(**CHEAP_CANDIDATES[0])),
+        ("reference", settings_of(**REFERENCE_CASE)),
+    ):
+        best = math.inf
+        for _ in range(2):  # best of two warm runs in this process
+            _CACHE.clear()
+            best = min(
+                best, run("anax_parthenope_julius", 3.0, 1.0, settings, threads=threads)["time"]
+            )
+        timed[label] = best
+        print(f"  warm, in-process, best of 2: {label:9s} {best:6.2f} s  {settings}")
+    return {"cold": cold, "warm": warm, **timed}
 
 
 # --------------------------------------------------------------------------------------------

@@ -7,6 +7,10 @@
 - :mod:`ipmc.physics.structure` -- assumed-modes electromechanical cantilever, frequency domain
 - :mod:`ipmc.physics.aero`      -- DeLaurier (1993) modified strip theory
 - :mod:`ipmc.physics.wing`      -- structure-to-aero coupling: cycle-mean lift, thrust, power
+- :mod:`ipmc.physics.uvlm`      -- the UVLM tier: one design point through PteraSoftware's
+  unsteady vortex-lattice solver, like for like with ``wing.performance``
+- :mod:`ipmc.physics.uvlm_lattice` -- its PteraSoftware side (lattice, kinematics, runs),
+  imported lazily (the package itself is only loaded on the first run)
 
 Nothing here imports from the rest of :mod:`ipmc`; the model is documented in ``docs/model.md``.
 """

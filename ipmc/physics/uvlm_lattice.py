@@ -29,6 +29,7 @@ takes about 2 s and ``import ipmc`` must stay fast. Its numba JIT cache goes to
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import time
@@ -212,9 +213,8 @@ def _pterasoftware():
     is held at WARNING unless its level was set by the caller.
     """
     global _LOGGER_LEVEL_SET
-    import logging
-
     _set_numba_cache_dir()
+    # lazy imports of the heavy optional stack, for the start-up time of ipmc and its CLI
     import numba
     import pterasoftware
     import pterasoftware.unsteady_ring_vortex_lattice_method  # a lazy submodule of the package
