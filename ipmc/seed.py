@@ -18,12 +18,14 @@ from ipmc.physics.geometry import Wing
 
 __all__ = [
     "DRAGONFLIES",
+    "NET_LIFT_HIGH_VOLTAGE",
     "SEED_VALUES",
     "SPECIES",
     "SPECIES_LABELS",
     "VALIDATION_BEAM",
     "SeedValue",
     "SweepSettings",
+    "net_lift_at_high_voltage",
     "seed_value",
 ]
 
@@ -97,7 +99,7 @@ def _seed_values():
     add("net lift of a pair", "gf", (None, 1.2, 1.8), "seed sec. 4, Fig. 15 text (1 V)")
     rows.append(
         SeedValue(
-            "net lift of a pair at 5 V",
+            NET_LIFT_HIGH_VOLTAGE,
             DRAGONFLIES[0],
             "gf",
             0.80,
@@ -112,6 +114,16 @@ def _seed_values():
 
 SEED_VALUES = _seed_values()
 """Every number of docs/model.md section 5, as :class:`SeedValue` records."""
+
+
+NET_LIFT_HIGH_VOLTAGE = "net lift of a pair at 5 V"
+"""The quantity of the seed's net lift for the wing it quotes at :attr:`SweepSettings.high_voltage`
+(Aeshna multicolor, Fig. 15(a)) instead of 1 V."""
+
+
+def net_lift_at_high_voltage(species: str) -> bool:
+    """Whether the seed quotes ``species``' net lift at its high voltage (5 V), not at 1 V."""
+    return seed_value(NET_LIFT_HIGH_VOLTAGE, species) is not None
 
 
 def seed_value(quantity: str, species: str) -> float | None:

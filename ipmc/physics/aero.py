@@ -18,9 +18,9 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.special import hankel2
 
 from ipmc.physics import checks as _checks
+from ipmc.physics.deficiency import _deficiency_parts, lift_deficiency
 
 __all__ = ["AeroParams", "SectionLoads", "lift_deficiency", "section_loads"]
 
@@ -180,19 +180,6 @@ def _replace_unchecked(params: AeroParams, values) -> AeroParams:
     return new
 
 
-def _check_lower(name, value, *, strict, unit=""):
-    """Require ``value > 0`` (``strict``) or ``>= 0``; ``+inf`` is allowed, NaN is not."""
-    arr = _checks.as_float_array(name, value)
-    bad = ~(arr > 0) if strict else ~(arr >= 0)
-    if bad.any():
-        interval = "(0, inf]" if strict else "[0, inf]"
-        raise ValueError(
-            f"{name} must be {'>' if strict else '>='} 0, got {_checks._describe(arr, bad)}"
-            f"{' ' + unit if unit else ''}; allowed range: {interval}"
-        )
-    return arr
-
-
 @dataclass(frozen=True)
 class SectionLoads:
     """Instantaneous section loads per unit span (arrays of the broadcast input shape).
@@ -225,85 +212,6 @@ class SectionLoads:
     attached: np.ndarray
     normal_apparent: np.ndarray
     relative_angle: np.ndarray
-
-
-# --------------------------------------------------------------------------------------------
-# Lift deficiency
-# --------------------------------------------------------------------------------------------
-
-
-def _scherer_coefficients(aspect_ratio):
-    """``C1, C2`` of Scherer's form with Jones' aspect-ratio modification (DeLaurier eq. 4)."""
-    ar = np.asarray(aspect_ratio, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c1 = np.where(np.isinf(ar), 0.5, 0.5 * ar / (2.32 + ar))
-        c2 = 0.181 + np.where(np.isinf(ar), 0.0, 0.772 / ar)
-    return c1, c2
-
-
-def _theodorsen(k):
-    """Exact Theodorsen ``C(k) = H1(k) / (H1(k) + i H0(k))`` with Hankel functions of the 2nd
-    kind; the limits ``C(0) = 1`` and ``C(inf) = 1/2`` are set explicitly (the Hankel functions
-    over- or underflow there)."""
-    k = np.asarray(k, dtype=float)
-    out = np.empty(k.shape, dtype=complex)
-    zero = k == 0.0
-    big = k > 1e12
-    mid = ~(zero | big)
-    km = k[mid]
-    h1 = hankel2(1, km)
-    h0 = hankel2(0, km)
-    out[mid] = h1 / (h1 + 1j * h0)
-    out[zero] = 1.0
-    out[big] = 0.5
-    return out
-
-
-def _deficiency_parts(k, aspect_ratio, exact):
-    """``F`` and ``G/k`` without cancellation at small ``k`` (model.md section 2)."""
-    if exact:
-        c = _theodorsen(k)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            g_over_k = np.where(k > 0, c.imag / np.where(k > 0, k, 1.0), -np.inf)
-        return c.real, g_over_k
-    c1, c2 = _scherer_coefficients(aspect_ratio)
-    den = k * k + c2 * c2
-    f = 1.0 - c1 * k * k / den  # DeLaurier eq. (5)
-    g_over_k = -c1 * c2 / den  # DeLaurier eq. (6), divided by k in closed form
-    return f, g_over_k
-
-
-def lift_deficiency(k, aspect_ratio=math.inf, exact=False):
-    """Lift-deficiency function ``C(k) = F(k) + i G(k)`` (no Jones factor).
-
-    Parameters
-    ----------
-    k : array_like
-        Reduced frequency ``c omega / (2 U)`` [-], >= 0 (``inf`` allowed).
-    aspect_ratio : array_like
-        Aspect ratio ``AR`` [-], > 0 (``inf`` for the 2-D section); used by Scherer's form only:
-        ``C1 = 0.5 AR/(2.32 + AR)``, ``C2 = 0.181 + 0.772/AR`` (DeLaurier 1993, eqs 4-6).
-    exact : bool
-        ``True``: the exact Theodorsen function (Hankel functions of the second kind);
-        ``False``: Scherer's rational form ``1 - C1 k^2/(k^2+C2^2) - i C1 C2 k/(k^2+C2^2)``.
-
-    Returns
-    -------
-    complex ndarray
-        ``F + i G`` of the broadcast shape of ``k`` and ``aspect_ratio`` (a numpy complex scalar
-        for scalar inputs).
-    """
-    k = _check_lower("k", k, strict=False)
-    aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
-    k, aspect_ratio = np.broadcast_arrays(k, aspect_ratio)
-    if exact:
-        return _theodorsen(k)[()]
-    c1, c2 = _scherer_coefficients(aspect_ratio)
-    with np.errstate(invalid="ignore"):
-        den = k * k + c2 * c2
-        f = np.where(np.isinf(k), 1.0 - c1, 1.0 - c1 * k * k / den)
-        g = np.where(np.isinf(k), 0.0, -c1 * c2 * k / den)
-    return (f + 1j * g)[()]
 
 
 # --------------------------------------------------------------------------------------------
@@ -563,32 +471,17 @@ def _strip_kernel(
         params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
         params.crossflow_drag, None if thd is None else params.moment_coefficient,
     )  # fmt: skip
+    shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
     s = _Strips(
-        u=speed,
-        c=chord,
-        hd=plunge_velocity,
-        hdd=plunge_acceleration,
-        thd=thd,
-        thdd=pitch_acceleration,
-        cos_pitch=cos_pitch,
-        sin_pitch=sin_pitch,
-        pitch_minus_mean=pitch_minus_mean,
-        cos_q=cos_q,
-        sin_q=sin_q,
-        params=params,
-        shape=np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None)),
-    )
+        speed, chord, plunge_velocity, plunge_acceleration, thd, pitch_acceleration, cos_pitch,
+        sin_pitch, pitch_minus_mean, cos_q, sin_q, params, shape,
+    )  # fmt: skip
     hd_n, u_alpha, u_alpha_dot = _normal_velocities(s)
     if angle is None:  # DeLaurier eq. (3)
         a_v, a_a, a_0 = _angle_factors(
-            speed=speed,
-            chord=chord,
-            f=f,
-            g_over_k=g_over_k,
-            jones=jones,
-            downwash=downwash,
+            speed=speed, chord=chord, f=f, g_over_k=g_over_k, jones=jones, downwash=downwash,
             mean_pitch=mean_pitch,
-        )
+        )  # fmt: skip
         angle = np.multiply(a_v, u_alpha, out=s.new())
         angle += a_a * u_alpha_dot
         angle += a_0
@@ -694,7 +587,7 @@ def section_loads(
     thdd = _checks.check_finite("pitch_acceleration", pitch_acceleration, "rad/s^2")
     theta_bar = _checks.check_finite("mean_pitch", mean_pitch, "rad")
     theta_a = _checks.check_finite("axis_pitch", axis_pitch, "rad")
-    aspect_ratio = _check_lower("aspect_ratio", aspect_ratio, strict=True)
+    aspect_ratio = _checks.check_lower_bound("aspect_ratio", aspect_ratio, strict=True)
     if not isinstance(params, AeroParams):
         raise TypeError(f"params must be an ipmc.physics.aero.AeroParams, got {params!r}")
 

@@ -118,3 +118,16 @@ def check_broadcastable(shapes: dict) -> tuple:
         raise ValueError(
             f"array inputs must broadcast together (numpy rules), got shapes {listed}"
         ) from exc
+
+
+def check_lower_bound(name, value, *, strict, unit=""):
+    """Require ``value > 0`` (``strict``) or ``>= 0``; ``+inf`` is allowed, NaN is not."""
+    arr = as_float_array(name, value)
+    bad = ~(arr > 0) if strict else ~(arr >= 0)
+    if bad.any():
+        interval = "(0, inf]" if strict else "[0, inf]"
+        raise ValueError(
+            f"{name} must be {'>' if strict else '>='} 0, got {_describe(arr, bad)}"
+            f"{' ' + unit if unit else ''}; allowed range: {interval}"
+        )
+    return arr

@@ -37,12 +37,12 @@ from ipmc.physics.aero import (
     _NUMERIC_FIELDS,
     AeroParams,
     _angle_factors,
-    _deficiency_parts,
     _replace_unchecked,
     _strip_kernel,
     finite_span_terms,
     skin_friction_coefficient,
 )
+from ipmc.physics.deficiency import _deficiency_parts
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import STANDARD_GRAVITY

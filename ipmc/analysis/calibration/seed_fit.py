@@ -30,7 +30,14 @@ from ipmc.physics.checks import check_choice
 from ipmc.physics.material import IPMC
 from ipmc.physics.structure import wing_mass
 from ipmc.physics.wing import performance
-from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, SweepSettings
+from ipmc.seed import (
+    DRAGONFLIES,
+    NET_LIFT_HIGH_VOLTAGE,
+    SEED_VALUES,
+    SPECIES,
+    SweepSettings,
+    net_lift_at_high_voltage,
+)
 from ipmc.study.adapters import build_physics
 
 __all__ = [
@@ -60,7 +67,7 @@ SEED_TARGETS = {
     "net_lift_pair": ("net lift of a pair", "relative", None),
 }
 """Calibration target name -> (quantity in :data:`ipmc.seed.SEED_VALUES`, residual kind,
-factor from the seed's unit to SI; None: gram-force). For ``aeshna_multicolor`` the net
+factor from the seed's unit to SI; None: gram-force). For the wing the seed quotes at 5 V (Aeshna) the net
 lift is the seed's 5 V value ("net lift of a pair at 5 V")."""
 
 STRUCTURE_TARGETS = ("wing_mass", "tip_deflection", "frequency", "flapping_angle")
@@ -93,8 +100,8 @@ def seed_targets(species: str, weights: Mapping[str, float] | None = None) -> li
     out = []
     for name, (quantity, kind, factor) in SEED_TARGETS.items():
         q = quantity
-        if name == "net_lift_pair" and species == "aeshna_multicolor":
-            q = "net lift of a pair at 5 V"
+        if name == "net_lift_pair" and net_lift_at_high_voltage(species):
+            q = NET_LIFT_HIGH_VOLTAGE
         rows = [v for v in SEED_VALUES if v.quantity == q and v.species == species]
         if not rows:
             continue
@@ -226,7 +233,7 @@ class _SeedCases:
 def _seed_cases(species: str, sweeps) -> _SeedCases:
     pitch_deg = sweeps.pitch_values()
     speed = sweeps.speed_values()
-    v_net = sweeps.high_voltage if species == "aeshna_multicolor" else 1.0
+    v_net = sweeps.high_voltage if net_lift_at_high_voltage(species) else 1.0
     n_p, n_s = pitch_deg.size, speed.size
     volts = [1.0] if v_net == 1.0 else [1.0, v_net]
     case_pitch = np.r_[units.deg_to_rad(pitch_deg), np.full(n_s * len(volts), 0.0)]
