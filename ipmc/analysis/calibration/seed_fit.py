@@ -67,8 +67,8 @@ SEED_TARGETS = {
     "net_lift_pair": ("net lift of a pair", "relative", None),
 }
 """Calibration target name -> (quantity in :data:`ipmc.seed.SEED_VALUES`, residual kind,
-factor from the seed's unit to SI; None: gram-force). For the wing the seed quotes at 5 V (Aeshna) the net
-lift is the seed's 5 V value ("net lift of a pair at 5 V")."""
+factor from the seed's unit to SI; None: gram-force). For the wing the seed quotes at 5 V
+(Aeshna) the net lift is the seed's 5 V value (:data:`ipmc.seed.NET_LIFT_HIGH_VOLTAGE`)."""
 
 STRUCTURE_TARGETS = ("wing_mass", "tip_deflection", "frequency", "flapping_angle")
 
