@@ -34,6 +34,11 @@ _THICKNESS = 0.3e-3  # seed sec. 4, after Shahinpoor et al. (1998): 0.3 mm for e
 VALIDATION_BEAM = "validation_beam"
 """Name of the seed's validation cantilever (Buechler and Leo 2007; seed sec. 4, Fig. 4)."""
 
+NET_LIFT_HIGH_VOLTAGE = "net lift of a pair at 5 V"
+"""The quantity of the seed's net lift for the wing it quotes at :attr:`SweepSettings.high_voltage`
+(Aeshna multicolor, Fig. 15(a)) instead of 1 V."""
+
+
 SPECIES = MappingProxyType(
     {
         "aeshna_multicolor": Wing(length=40e-3, width=10e-3, thickness=_THICKNESS),
@@ -114,11 +119,6 @@ def _seed_values():
 
 SEED_VALUES = _seed_values()
 """Every number of docs/model.md section 5, as :class:`SeedValue` records."""
-
-
-NET_LIFT_HIGH_VOLTAGE = "net lift of a pair at 5 V"
-"""The quantity of the seed's net lift for the wing it quotes at :attr:`SweepSettings.high_voltage`
-(Aeshna multicolor, Fig. 15(a)) instead of 1 V."""
 
 
 def net_lift_at_high_voltage(species: str) -> bool:
