@@ -26,7 +26,10 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, VALIDATION_BEAM, SeedValue, SweepSettings
 
-__all__ = ["NOTE_THRESHOLD", "format_table", "reproduce"]
+__all__ = ["NOTE_THRESHOLD", "ROW_KEYS", "format_table", "reproduce"]
+
+ROW_KEYS = ("quantity", "species", "unit", "seed", "project", "ratio", "note", "source")
+"""Keys of every row of :func:`reproduce`, in order."""
 
 NOTE_THRESHOLD = 0.10
 """Relative difference above which a row gets a note (the issue's 10 %)."""
@@ -235,18 +238,17 @@ def reproduce(
     rows = []
     for seed in SEED_VALUES:
         value = float(project[(seed.quantity, seed.species)])
-        rows.append(
-            {
-                "quantity": seed.quantity,
-                "species": seed.species,
-                "unit": seed.unit,
-                "seed": seed.value,
-                "project": value,
-                "ratio": value / seed.value if seed.value else math.nan,
-                "note": _note(seed, value, diag, extra, material),
-                "source": seed.source,
-            }
+        values = (
+            seed.quantity,
+            seed.species,
+            seed.unit,
+            seed.value,
+            value,
+            value / seed.value if seed.value else math.nan,
+            _note(seed, value, diag, extra, material),
+            seed.source,
         )
+        rows.append(dict(zip(ROW_KEYS, values, strict=True)))
     return rows
 
 

@@ -38,14 +38,40 @@ from scipy import special, stats
 from ipmc.physics.checks import check_choice, check_in_range, check_int_at_least
 
 __all__ = [
+    "CONF_LEVEL_ATTR",
+    "INTERVAL_METHOD_ATTR",
+    "STATISTIC",
     "analyze_monte_carlo",
     "convergence",
     "default_checkpoints",
+    "p_positive_names",
     "probability_positive",
+    "quantile_label",
     "summarize",
 ]
 
 QUANTILES = (0.05, 0.5, 0.95)
+
+STATISTIC = "statistic"
+"""Dimension of :func:`summarize`'s statistics (``mean``, ``std``, ``sem``, quantile labels)."""
+
+CONF_LEVEL_ATTR = "conf_level"
+"""Global attribute of :func:`analyze_monte_carlo`'s result: level of the P(> 0) intervals."""
+
+INTERVAL_METHOD_ATTR = "interval_method"
+"""Global attribute of :func:`analyze_monte_carlo`'s result: ``wilson`` or ``clopper_pearson``."""
+
+
+def quantile_label(q: float) -> str:
+    """Label of quantile ``q`` on the :data:`STATISTIC` dimension: 0.05 -> ``"q05"``."""
+    return f"q{round(100 * q):02d}"
+
+
+def p_positive_names(variable: str) -> tuple[str, str, str]:
+    """Names of ``P(variable > 0)`` and of its interval's lower and upper bounds in the result
+    of :func:`analyze_monte_carlo`."""
+    base = f"{variable}_p_positive"
+    return base, f"{base}_lower", f"{base}_upper"
 
 
 def _sample_vars(ds: xr.Dataset, sample_dim: str, variables: Sequence[str] | None) -> list[str]:
@@ -110,7 +136,7 @@ def summarize(
     qs = [float(q) for q in quantiles]
     for q in qs:
         check_in_range("quantiles", q, 0.0, 1.0)
-    labels = ["mean", "std", "sem"] + [f"q{round(100 * q):02d}" for q in qs]
+    labels = ["mean", "std", "sem"] + [quantile_label(q) for q in qs]
     if len(set(labels)) != len(labels):
         raise ValueError(f"quantiles must be distinct at percent resolution, got {qs!r}")
     out = xr.Dataset()
@@ -124,14 +150,14 @@ def summarize(
         parts = [mean, std, sem] + [qda.sel(quantile=q, drop=True) for q in qs]
         stacked = xr.concat(
             [p.drop_vars("quantile", errors="ignore") for p in parts],
-            dim=xr.DataArray(labels, dims="statistic", name="statistic"),
+            dim=xr.DataArray(labels, dims=STATISTIC, name=STATISTIC),
             coords="minimal",
         )
-        out[v] = stacked.transpose("statistic", ...)
+        out[v] = stacked.transpose(STATISTIC, ...)
         out[v].attrs = dict(ds[v].attrs)
         out[f"{v}_n_valid"] = n.astype(np.int64)
         out[f"{v}_n_valid"].attrs = {"units": "1", "long_name": f"finite samples of {v}"}
-    out["statistic"].attrs = {"long_name": "sample statistic (std with ddof=1; sem = std/sqrt(n))"}
+    out[STATISTIC].attrs = {"long_name": "sample statistic (std with ddof=1; sem = std/sqrt(n))"}
     out.attrs.update({"sample_dim": sample_dim, "quantiles": qs})
     return out
 
@@ -173,6 +199,9 @@ def probability_positive(
         centre = (p + z**2 / (2.0 * nn)) / denom
         half = z / denom * np.sqrt(p * (1.0 - p) / nn + z**2 / (4.0 * nn**2))
         lower, upper = (centre - half).clip(0.0, 1.0), (centre + half).clip(0.0, 1.0)
+        # exactly 0 at k = 0 and 1 at k = n (centre -/+ half cancels there only to rounding,
+        # which would leave the estimate outside its own interval)
+        lower, upper = lower.where(k > 0, 0.0).where(n > 0), upper.where(k < n, 1.0).where(n > 0)
     else:
         # Clopper & Pearson (1934): beta quantiles, lower = 0 at k = 0, upper = 1 at k = n
         def _cp(kk, nv):
@@ -310,9 +339,8 @@ def analyze_monte_carlo(
         if v not in names:
             continue
         pp = probability_positive(cube[v], sample_dim, conf_level=conf_level, method=method)
-        out[f"{v}_p_positive"] = pp["p"]
-        out[f"{v}_p_positive_lower"] = pp["lower"]
-        out[f"{v}_p_positive_upper"] = pp["upper"]
+        for name, part in zip(p_positive_names(v), ("p", "lower", "upper"), strict=True):
+            out[name] = pp[part]
     for v in names:
         a = atol.get(v, 0.0) if isinstance(atol, Mapping) else float(atol)
         cv = convergence(cube[v], sample_dim, checkpoints=checkpoints, tol=tol, atol=a)
@@ -332,8 +360,8 @@ def analyze_monte_carlo(
             "sample_dim": sample_dim,
             "n_samples": int(cube.sizes[sample_dim]),
             "quantiles": [float(q) for q in quantiles],
-            "conf_level": conf_level,
-            "interval_method": method,
+            CONF_LEVEL_ATTR: conf_level,
+            INTERVAL_METHOD_ATTR: method,
             "cov_tol": tol,
             "convergence_rule": "se <= max(cov_tol*|mean|, atol)",
         }

@@ -1,5 +1,8 @@
-"""The study report: figures (:mod:`~ipmc.report.figures`, matplotlib), one function per
-section (:mod:`~ipmc.report.sections`) and the self-contained HTML file
+"""The study report: the study files read through their producers' names
+(:mod:`~ipmc.report.reader`), the checked facts behind every conclusion
+(:mod:`~ipmc.report.facts`), the blocks and cells of a section (:mod:`~ipmc.report.blocks`),
+figures (:mod:`~ipmc.report.figures`, matplotlib), one module per section with their registry
+(:mod:`ipmc.report.sections`) and the self-contained HTML file
 (:func:`ipmc.report.build.build_report`, Jinja2 templates in ``templates/``).
 """
 

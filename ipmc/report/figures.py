@@ -1,16 +1,16 @@
 """Figures of the study report (matplotlib, Agg backend), returned as inline PNG data URIs.
 
-House rules: one colour per species, defined once (:data:`SPECIES_COLOURS`); every axis carries
-its unit; figures are drawn at :data:`DPI` so that they are legible at 100 % zoom without being
-large files. Every figure function takes plain arrays (already in display units) and returns a
-:class:`matplotlib.figure.Figure`; :func:`encode` turns it into a :class:`FigureImage`.
+House rules: one colour per species, by its place in :data:`ipmc.seed.SPECIES`
+(:data:`SPECIES_COLOURS`); every axis carries its unit; figures are drawn at :data:`DPI` so
+that they are legible at 100 % zoom without being large files. Every figure function takes
+plain arrays (already in display units) and returns a :class:`matplotlib.figure.Figure`;
+:func:`encode` turns it into a :class:`FigureImage`.
 """
 
 from __future__ import annotations
 
 import base64
 import io
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -22,98 +22,32 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from ipmc.physics.units import GRAM_FORCE
+from ipmc.report.units import canonical_unit
+from ipmc.seed import SPECIES, SPECIES_LABELS
 
 DPI = 110
 """Resolution of the inline PNGs [dots per inch]: 6.4 in wide -> 704 px, sharp at 100 %."""
 
-SPECIES_COLOURS: dict[str, str] = {
-    "aeshna_multicolor": "#1b9e77",
-    "anax_parthenope_julius": "#d95f02",
-    "sympetrum_frequens": "#7570b3",
-    "validation_beam": "#444444",
-}
-"""The one colour of each species (Okabe-Ito/ColorBrewer Dark2, colour-blind safe)."""
+PALETTE = ("#1b9e77", "#d95f02", "#7570b3", "#444444")
+"""Colours of the species of :data:`ipmc.seed.SPECIES`, in its order (ColorBrewer Dark2,
+colour-blind safe; the validation beam last, in grey)."""
 
-SPECIES_LABELS: dict[str, str] = {
-    "aeshna_multicolor": "Aeshna multicolor",
-    "anax_parthenope_julius": "Anax parthenope julius",
-    "sympetrum_frequens": "Sympetrum frequens",
-    "validation_beam": "validation beam 38 x 3 x 0.3 mm",
-}
+SPECIES_COLOURS: Mapping[str, str] = dict(zip(SPECIES, PALETTE, strict=False))
+"""The one colour of each species, by the order of :data:`ipmc.seed.SPECIES`."""
+
 _FALLBACK = ("#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#1f78b4")
-
-# Conversion factors from the cubes' SI units (UDUNITS spelling) to the report's display units.
-_SCALE: dict[tuple[str, str], float] = {
-    ("m", "mm"): 1e3,
-    ("N", "gf"): 1.0 / GRAM_FORCE,
-    ("N", "mN"): 1e3,
-    ("kg", "mg"): 1e6,
-    ("kg", "g"): 1e3,
-    ("Pa", "GPa"): 1e-9,
-    ("W", "mW"): 1e3,
-    ("1", "%"): 1e2,
-}
-_ALIASES = {
-    "m s-1": "m/s",
-    "m/s": "m/s",
-    "meter": "m",
-    "metre": "m",
-    "degrees": "deg",
-    "degree": "deg",
-    "radian": "rad",
-    "radians": "rad",
-    "newton": "N",
-    "hertz": "Hz",
-    "": "1",
-    "dimensionless": "1",
-}
-
-
-def canonical_unit(unit: str | None) -> str:
-    """The report's spelling of a UDUNITS string (``'m s-1'`` -> ``'m/s'``)."""
-    unit = "" if unit is None else str(unit).strip()
-    return _ALIASES.get(unit, unit)
-
-
-def convert(values, from_unit: str | None, to_unit: str | None):
-    """Convert ``values`` between units (the report's only unit conversion).
-
-    Angles convert between ``rad`` and ``deg``; the other pairs are in ``_SCALE``. Equal units
-    (or ``to_unit=None``) return the values unchanged; an unknown pair raises ``ValueError``.
-    """
-    src, dst = canonical_unit(from_unit), canonical_unit(to_unit) if to_unit else None
-    arr = np.asarray(values, dtype=float)
-    if dst is None or src == dst:
-        return arr
-    if (src, dst) == ("rad", "deg"):
-        return np.rad2deg(arr)
-    if (src, dst) == ("deg", "rad"):
-        return np.deg2rad(arr)
-    if (src, dst) in _SCALE:
-        return arr * _SCALE[(src, dst)]
-    if (dst, src) in _SCALE:
-        return arr / _SCALE[(dst, src)]
-    raise ValueError(f"no conversion from {from_unit!r} to {to_unit!r}")
-
-
-def species_key(name: str) -> str:
-    """Canonical species key: lower case, non-alphanumerics as ``_`` ('Anax parthenope')."""
-    return re.sub(r"[^0-9a-z]+", "_", str(name).lower()).strip("_")
 
 
 def species_colour(name: str) -> str:
-    """The colour of a species; unknown names get a stable colour from a fallback list."""
-    key = species_key(name)
-    if key in SPECIES_COLOURS:
-        return SPECIES_COLOURS[key]
-    return _FALLBACK[sum(map(ord, key)) % len(_FALLBACK)]
+    """The colour of a species; other names get a stable colour from a fallback list."""
+    if name in SPECIES_COLOURS:
+        return SPECIES_COLOURS[name]
+    return _FALLBACK[sum(map(ord, str(name))) % len(_FALLBACK)]
 
 
 def species_label(name: str) -> str:
-    """Display name of a species (binomial, capitalised genus)."""
-    key = species_key(name)
-    return SPECIES_LABELS.get(key, str(name).replace("_", " ").capitalize())
+    """Display name of a species (:data:`ipmc.seed.SPECIES_LABELS`), else the name itself."""
+    return SPECIES_LABELS.get(name, str(name).replace("_", " "))
 
 
 @dataclass(frozen=True)
@@ -486,4 +420,12 @@ def residual_bars(residuals: Mapping[str, Mapping[str, float]], *, xlabel: str) 
     ax.invert_yaxis()
     ax.set_xlabel(xlabel, fontsize=10)
     ax.legend(fontsize=8, frameon=False)
+    return fig
+
+
+def placeholder(message: str) -> Figure:
+    """A small figure that only says ``message`` (keeps a declared figure file)."""
+    fig, axes = _new(width=4.0, height=1.2)
+    axes[0, 0].axis("off")
+    axes[0, 0].text(0.5, 0.5, message, ha="center", va="center")
     return fig

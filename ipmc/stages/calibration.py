@@ -21,6 +21,21 @@ from ipmc.study.adapters import aero_params, nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.io import provenance, write_json
 
+__all__ = [
+    "JOINT_KEY",
+    "PER_SPECIES_KEY",
+    "calibrated_reproduction",
+    "calibration_study",
+    "run_calibrated_reproduction",
+    "run_calibration",
+]
+
+PER_SPECIES_KEY = "per_species"
+"""Key of the per-species fits (``{species: result}``) in ``per_species.json``."""
+
+JOINT_KEY = "joint"
+"""Key of the joint fit (with ``by_group`` and ``verdict``) in ``joint.json``."""
+
 
 def calibrated_reproduction(
     result: Mapping, model_config: Mapping | None = None, *, method: str = "section75"
@@ -118,8 +133,8 @@ def run_calibration(
         **provenance(command),
         "config_sha256": sha256_of({"calibration": settings, "model": model_config}),
     }
-    write_json({"provenance": meta, "per_species": result["per_species"]}, per_species_path)
-    write_json({"provenance": meta, "joint": result["joint"]}, joint_path)
+    write_json({"provenance": meta, PER_SPECIES_KEY: result["per_species"]}, per_species_path)
+    write_json({"provenance": meta, JOINT_KEY: result["joint"]}, joint_path)
     return result
 
 
@@ -128,8 +143,8 @@ def run_calibrated_reproduction(
 ) -> dict:
     """Rule ``calibration_reproduction``: :func:`calibrated_reproduction` of the two fit files."""
     fits = {
-        "per_species": json.loads(Path(per_species_path).read_text())["per_species"],
-        "joint": json.loads(Path(joint_path).read_text())["joint"],
+        "per_species": json.loads(Path(per_species_path).read_text())[PER_SPECIES_KEY],
+        "joint": json.loads(Path(joint_path).read_text())[JOINT_KEY],
     }
     rows = calibrated_reproduction(fits, model_config, method=method)
     rows["provenance"] = provenance(command)

@@ -32,7 +32,46 @@ from ipmc.study.config import sha256_of
 from ipmc.study.design import axis_values, uncertain_inputs
 from ipmc.study.io import provenance, write_netcdf
 
-__all__ = ["map_study", "run_maps", "run_sobol", "sobol_study", "study_problem"]
+__all__ = [
+    "MORRIS_PREFIX",
+    "POINT_ATTRS",
+    "SURROGATE_PREFIX",
+    "map_study",
+    "operating_point",
+    "prefixed_name",
+    "run_maps",
+    "run_sobol",
+    "sobol_study",
+    "study_problem",
+]
+
+MORRIS_PREFIX = "morris"
+"""Prefix of the Morris variables in :func:`sobol_study`'s result (``morris_mu_star``, ...)."""
+
+SURROGATE_PREFIX = "surrogate"
+"""Prefix of the surrogate Sobol run's bookkeeping variables (``surrogate_status``, ...)."""
+
+
+POINT_ATTRS = {
+    "species": "species",
+    "aero_method": "method",
+    "voltage": "voltage",
+    "pitch": "pitch_deg",
+    "speed": "speed",
+}
+"""Global attributes of the Sobol result naming its species and operating point, by the cubes'
+dimension names (:data:`ipmc.study.design.CONDITIONS`); the maps carry species, method, pitch."""
+
+
+def operating_point(attrs: Mapping) -> dict[str, object]:
+    """The species and operating point a sensitivity file was computed at (``{dim: value}``,
+    pitch [deg], speed [m/s], voltage [V]), from its global attributes."""
+    return {dim: attrs[name] for dim, name in POINT_ATTRS.items() if name in attrs}
+
+
+def prefixed_name(prefix: str, name: str) -> str:
+    """The name of variable ``name`` of a part stored under ``prefix`` (``morris_mu_star``)."""
+    return f"{prefix}_{name}"
 
 
 def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
@@ -117,7 +156,7 @@ def sobol_study(
     screening = morris(
         model, problem, int(mor["n_trajectories"]), num_levels=int(mor["num_levels"]), **common
     )
-    parts = [_without_attrs(direct), _prefixed(screening, "morris")]
+    parts = [_without_attrs(direct), _prefixed(screening, MORRIS_PREFIX)]
     if surrogates:
         parts += _surrogate_parts(direct, problem, species, settings, surrogates, common)
     # outer join: the surrogate parts may cover fewer targets than the solver's
@@ -150,8 +189,11 @@ def _surrogate_parts(direct, problem, species, settings, surrogates, common) -> 
         },
     )
     return [
-        _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
-        xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
+        _prefixed(sur[["n_nonfinite", "status"]], SURROGATE_PREFIX),
+        xr.Dataset(
+            {prefixed_name(SURROGATE_PREFIX, "n_clipped"): clipped},
+            coords={"target": sur["target"]},
+        ),
         _without_attrs(compare(direct, sur)),
     ]
 
@@ -159,12 +201,15 @@ def _surrogate_parts(direct, problem, species, settings, surrogates, common) -> 
 def _sobol_attrs(problem, species, settings, *, with_surrogates: bool) -> dict:
     """Global attributes of :func:`sobol_study`'s result: operating point and Sobol settings."""
     sob, op = settings["sobol"], settings["operating_point"]
-    return {
+    point = {
         "species": species,
-        "method": settings["method"],
+        "aero_method": settings["method"],
         "voltage": float(op["voltage"]),
-        "pitch_deg": float(op["pitch"]),
+        "pitch": float(op["pitch"]),
         "speed": float(op["speed"][species]),
+    }
+    return {
+        **{POINT_ATTRS[k]: v for k, v in point.items()},
         "n_base": int(sob["n_base"]),
         "n_base_surrogate": int(sob["n_base_surrogate"]) if with_surrogates else -1,
         "seed": int(sob["seed"]),
@@ -187,7 +232,7 @@ def _without_attrs(ds: xr.Dataset) -> xr.Dataset:
 
 def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
     """``ds`` with every data variable renamed ``{prefix}_{name}``, without global attributes."""
-    out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
+    out = ds.rename({v: prefixed_name(prefix, v) for v in ds.data_vars})
     out.attrs = {}
     return out
 
@@ -213,13 +258,12 @@ def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
     )
     ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
     ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}
-    ds.attrs.update(
-        {
-            "species": species,
-            "method": settings["method"],
-            "pitch_deg": float(settings["operating_point"]["pitch"]),
-        }
-    )
+    point = {
+        "species": species,
+        "aero_method": settings["method"],
+        "pitch": float(settings["operating_point"]["pitch"]),
+    }
+    ds.attrs.update({POINT_ATTRS[k]: v for k, v in point.items()})
     return ds
 
 

@@ -40,6 +40,10 @@ STUDY_TARGETS = (
 """Solver outputs a study surrogate may model (issue #6), of
 ``ipmc.study.cube.PERFORMANCE_OUTPUTS``."""
 
+TEST_PREDICTIONS_KEY = "test"
+"""Key of the held-out predictions (``y``, ``mean``, ``std``, ``lower90``, ``upper90``) that
+:func:`fit_target` adds to the audit."""
+
 _CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")
 
@@ -284,7 +288,7 @@ def fit_target(
     lo90, hi90 = pred.interval(0.9)
     report["n_train_invalid"] = int(np.sum(~ok_tr))
     report["n_test_invalid"] = int(np.sum(~ok_te))
-    report["test"] = {
+    report[TEST_PREDICTIONS_KEY] = {
         "y": y_te[ok_te].tolist(),
         "mean": pred.mean.tolist(),
         "std": pred.std.tolist(),

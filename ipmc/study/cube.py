@@ -43,8 +43,10 @@ from ipmc.study.design import (
 
 __all__ = [
     "FREQUENCY_OUTPUTS",
+    "INVALID_REASON",
     "PERFORMANCE_OUTPUTS",
     "REASONS",
+    "VALID",
     "assemble_cube",
     "evaluate_chunk",
     "evaluate_points",
@@ -60,6 +62,12 @@ REASONS = {
     3: "solver_error",
 }
 """``invalid_reason`` codes (CF ``flag_values`` / ``flag_meanings``)."""
+
+INVALID_REASON = "invalid_reason"
+"""Name of the variable holding each point's :data:`REASONS` code (shards and cubes)."""
+
+VALID = "valid"
+"""Name of the cube's boolean mask: the point's outputs are finite (``invalid_reason == 0``)."""
 
 _POINT_ERRORS = (ValueError, ArithmeticError)  # np.linalg.LinAlgError is a ValueError
 
@@ -374,7 +382,7 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
         name: xr.Variable(("point",), out[name], {"units": u, "long_name": ln})
         for name, (u, ln) in registry.items()
     }
-    data_vars["invalid_reason"] = xr.Variable(("point",), reason, _reason_attrs())
+    data_vars[INVALID_REASON] = xr.Variable(("point",), reason, _reason_attrs())
     attrs = {
         "study": spec["name"],
         "config_sha256": sha256_of(spec),
@@ -423,9 +431,9 @@ def assemble_cube(
     # dimension coordinates first, so the file declares its dimensions in point order
     cube = xr.Dataset(coords={d: design[d] for d in dims}).merge(design).assign(outputs)
     cube = cube.transpose(*dims)
-    cube["valid"] = xr.Variable(
+    cube[VALID] = xr.Variable(
         dims,
-        cube["invalid_reason"].data == 0,
+        cube[INVALID_REASON].data == 0,
         {"long_name": "the point's outputs are finite (invalid_reason == 0)", "units": "1"},
     )
     n_invalid = int(sum(counts.values()))

@@ -34,8 +34,21 @@ __all__ = [
     "write_netcdf",
 ]
 
-PROVENANCE_PACKAGES = ("numpy", "scipy", "xarray", "netCDF4", "dask", "snakemake")
-"""Packages whose versions every cube records (with Python and ipmc)."""
+PROVENANCE_PACKAGES = (
+    "numpy",
+    "scipy",
+    "xarray",
+    "netCDF4",
+    "dask",
+    "snakemake",
+    "scikit-learn",
+    "SALib",
+    "matplotlib",
+    "jinja2",
+    "pyyaml",
+)
+"""Packages whose versions every output records (with Python and ipmc): cubes, analysis files,
+stored surrogates and the report's provenance section. The one list of the package."""
 
 TIMESTAMP_ATTRS = ("history", "date_created")
 """Global attrs that carry the time of the run (the only ones that differ between reruns)."""

@@ -18,12 +18,17 @@ import pytest
 import xarray as xr
 
 from ipmc.report import figures as F
+from ipmc.report import reader as R
 from ipmc.report import sections as S
-from ipmc.report.build import build_report, load_study
+from ipmc.report.blocks import Paragraph, Section, Table, fmt
+from ipmc.report.build import build_report
+from ipmc.report.reader import load_study
+from ipmc.report.units import convert
+from ipmc.seed import SPECIES
 from tests.fixtures import synthetic_study as synthetic
 
 # Independent conversion table (file units -> display units), written out here on purpose
-# rather than imported from ipmc.report.figures: 1 gf = 9.80665e-3 N (CGPM 1901).
+# rather than imported from ipmc.report: 1 gf = 9.80665e-3 N (CGPM 1901).
 TO_DISPLAY = {
     ("N", "gf"): 1 / 9.80665e-3,
     ("N", "mN"): 1e3,
@@ -70,6 +75,12 @@ def report(study_files):
 def study(study_files):
     root, inputs = study_files
     return load_study(inputs, synthetic.SYNTHETIC_CONFIG, root / "report", {"command": "x"})
+
+
+def _build(module, study) -> Section:
+    sec = Section(module.__name__.rsplit(".", 1)[-1], "title")
+    module.build(study, sec)
+    return sec
 
 
 class _Cells(HTMLParser):
@@ -124,9 +135,7 @@ def _truth(report_dir: Path, source: dict) -> float:
     if red is None:
         return float(vals)
     vals = vals[np.isfinite(vals)]
-    if "quantile" in red:
-        return float(np.quantile(vals, red["quantile"]))
-    return float(np.mean(vals > 0))
+    return float(np.quantile(vals, red["quantile"]))
 
 
 def _half_last_digit(shown: str) -> float:
@@ -138,9 +147,20 @@ def _half_last_digit(shown: str) -> float:
 
 def _displayed(source: dict, value: float) -> float:
     src, dst = source["units"], source["to"]
-    if src == dst or (source.get("reduce") or {}).get("p_positive"):
-        return value
-    return value * TO_DISPLAY[(src, dst)]
+    return value if src == dst else value * TO_DISPLAY[(src, dst)]
+
+
+def _check_cells(report_dir: Path, sample) -> None:
+    for source_json, value, shown in sample:
+        source = json.loads(source_json)
+        truth = _truth(report_dir, source)
+        assert float(value) == pytest.approx(truth, rel=1e-12, abs=1e-300), source
+        if shown.strip() in ("n/a", "–"):
+            assert not math.isfinite(truth)
+            continue
+        # the text is the value rounded to its last shown digit
+        expected = _displayed(source, truth)
+        assert abs(float(shown) - expected) <= _half_last_digit(shown) * (1 + 1e-9), source
 
 
 def test_report_has_every_section_heading(report):
@@ -157,7 +177,7 @@ def test_table_values_come_from_the_files(report):
     out, html = report
     cells = _parse(html).cells
     assert len(cells) > 100
-    sample = random.Random(0).sample(cells, 60) + cells[:10]  # fixed sample + the summary table
+    sample = random.Random(0).sample(cells, 60) + cells[:30]  # fixed sample + the summary table
     _check_cells(out.parent, sample)
 
 
@@ -167,81 +187,99 @@ def test_summary_without_uncertainty_files_reads_the_monte_carlo_cube(
     _, inputs = study_files
     kept = {k: v for k, v in inputs.items() if k != "uncertainty"}
     out = build_report(kept, synthetic.SYNTHETIC_CONFIG, tmp_path / "index.html", strict=True)
-    cells = _parse(out.read_text()).cells
-    reduced = [c for c in cells if "reduce" in json.loads(c[0])]
-    assert len(reduced) == 4 * len(synthetic.SPECIES)  # median, 5 %, 95 %, P(> 0)
+    html = out.read_text()
+    reduced = [c for c in _parse(html).cells if "reduce" in json.loads(c[0])]
+    assert len(reduced) == 3 * len(synthetic.SPECIES_NAMES)  # median, 5 %, 95 %
     _check_cells(out.parent, reduced)
-
-
-def _check_cells(report_dir: Path, sample) -> None:
-    for source_json, value, shown in sample:
-        source = json.loads(source_json)
-        truth = _truth(report_dir, source)
-        assert float(value) == pytest.approx(truth, rel=1e-12, abs=1e-300), source
-        if shown.strip() in ("n/a", "–"):
-            assert not math.isfinite(truth)
-            continue
-        # the text is the value rounded to its last shown digit
-        expected = _displayed(source, truth)
-        assert abs(float(shown) - expected) <= _half_last_digit(shown) * (1 + 1e-9), source
+    # a probability is never shown without its interval: the cube alone gives none
+    assert "P(net lift &gt; 0) needs the uncertainty stage" in html
 
 
 def test_summary_table_rows_per_species(study):
-    sec = S.section_summary(study)
-    table = next(b for b in sec.blocks if isinstance(b, S.Table))
-    assert [r[0].text for r in table.rows] == [F.species_label(s) for s in synthetic.SPECIES]
-    # the synthetic lift peaks at the seed's speed; the grid point nearest 5.1 m/s is 5.0
-    anax = table.rows[1]
-    assert anax[4].value == pytest.approx(5.0)
-    # P(net lift > 0) lies in [0, 1] and comes from the uncertainty file
+    sec = _build(S.summary, study)
+    table = next(b for b in sec.blocks if isinstance(b, Table))
+    assert [r[0].text for r in table.rows] == [F.species_label(s) for s in synthetic.SPECIES_NAMES]
+    header = table.header
+    anax = dict(zip(header, table.rows[1], strict=True))
+    # the synthetic lift peaks at the seed's 5.1 m/s; the grid point nearest it is 5.0
+    assert anax["at speed [m/s]"].value == pytest.approx(5.0)
+    assert anax["where"].text == "inside"
+    # the Monte-Carlo study is sampled at 2, 4, 6, 8 m/s: the row says at which speed it is
+    assert anax["Monte-Carlo at [m/s]"].text == "4.00 (nearest 5.00)"
     for row in table.rows:
-        assert 0.0 <= row[-1].value <= 1.0
-        assert "uncertainty/" in json.loads(row[-1].source)["file"]
-    assert "carries the largest payload" in sec.blocks[0].text
+        cells = dict(zip(header, row, strict=True))
+        p, lo, hi = (cells[k] for k in ("P(net lift > 0)", "lower", "upper"))
+        assert 0.0 <= lo.value <= p.value <= hi.value <= 1.0
+        assert "uncertainty/" in json.loads(p.source)["file"]
+        assert json.loads(hi.source)["var"] == "net_lift_pair_p_positive_upper"
 
 
 def test_reproduction_section_has_table_and_seed_figures(study, cheap_png):
-    sec = S.section_reproduction(study)
+    sec = _build(S.reproduction, study)
     ids = [f.id for f in sec.figures]
-    for fig in (
-        "fig-04",
-        "fig-07",
-        "fig-08",
-        "fig-10",
-        "fig-11",
-        "fig-12",
-        "fig-13",
-        "fig-14",
-        "fig-15",
-    ):
+    for fig in ("fig-04", "fig-07", "fig-08", "fig-10", "fig-11", "fig-12", "fig-13", "fig-14"):
         assert fig in ids
-    table = next(b for b in sec.blocks if isinstance(b, S.Table))
+    assert "fig-15" in ids
+    table = next(b for b in sec.blocks if isinstance(b, Table))
     assert table.header == ["quantity", "species", "unit", "seed", "project", "ratio", "note"]
     assert len(table.rows) == len(synthetic.reproduction_rows())
 
 
+def test_mode_shapes_come_from_the_stage_file_not_the_solver(study, cheap_png, monkeypatch):
+    # the report may not compute mode shapes: break the physics and draw Fig. 7 anyway
+    import ipmc.physics.modes
+    import ipmc.physics.structure
+
+    def boom(*args, **kwargs):
+        raise AssertionError("the report called the physics")
+
+    monkeypatch.setattr(ipmc.physics.structure, "natural_frequencies", boom)
+    monkeypatch.setattr(ipmc.physics.modes, "cantilever_modes", boom)
+    sec = _build(S.reproduction, study)
+    fig = next(f for f in sec.figures if f.id == "fig-07")
+    assert "mode_shapes.nc" in fig.caption
+
+
 def test_other_sections_build(study, cheap_png):
     built = {}
-    for func in (
-        S.section_comparison,
-        S.section_sensitivity,
-        S.section_surrogate,
-        S.section_calibration,
-        S.section_provenance,
-    ):
-        sec = built[sec_id] = func(study) if (sec_id := func.__name__) else None
-        assert sec.note is None, func.__name__
-        assert sec.blocks, func.__name__
-    assert any(f.id == "fig-methods" for f in built["section_comparison"].figures)
-    assert any(f.id.startswith("fig-map-") for f in built["section_sensitivity"].figures)
-    assert built["section_calibration"].blocks[0].text.startswith("Not consistent")
+    for module in (S.comparison, S.sensitivity, S.surrogate, S.calibration, S.provenance):
+        sec = built[module.__name__] = _build(module, study)
+        assert sec.note is None, module.__name__
+        assert sec.blocks, module.__name__
+    assert any(f.id == "fig-methods" for f in built[S.comparison.__name__].figures)
+    assert any(f.id.startswith("fig-map-") for f in built[S.sensitivity.__name__].figures)
+    assert built[S.calibration.__name__].blocks[0].text.startswith("Not consistent")
+
+
+def test_sensitivity_table_columns_are_the_registry(study, cheap_png):
+    sec = _build(S.sensitivity, study)
+    table = next(b for b in sec.blocks if isinstance(b, Table))
+    assert table.header == [
+        "species",
+        "output",
+        "input",
+        *(c.header for c in S.sensitivity.COLUMNS),
+    ]
+    assert "S1 (surrogate)" in table.header and "ST (surrogate)" in table.header
+
+
+def test_registry_numbers_titles_and_takes_a_new_section(study):
+    def build(study, sec):
+        sec.blocks.append(Paragraph("new"))
+
+    specs = (*S.SECTIONS[:1], S.SectionSpec("fidelity", "Fidelity", build), *S.SECTIONS[1:])
+    titles = S.numbered_titles(specs)
+    assert titles["summary"] == "1. Summary" and titles["fidelity"] == "2. Fidelity"
+    assert titles["provenance"] == f"{len(specs)}. Provenance"
+    built = S.build_sections(study, specs=(specs[1],), strict=True)
+    assert built[0].title == "1. Fidelity" and built[0].paragraphs == ["new"]
 
 
 def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png):
     _, inputs = study_files
     config = {
         **synthetic.SYNTHETIC_CONFIG,
-        "monte_carlo": {"enabled": False},
+        "studies": {**synthetic.SYNTHETIC_CONFIG["studies"], "monte_carlo": {"enabled": False}},
         "sensitivity": {"enabled": False},
     }
     kept = {
@@ -252,7 +290,7 @@ def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png
     html = build_report(kept, config, tmp_path / "index.html", strict=True).read_text()
     assert "left out: study monte_carlo is disabled in the config" in html
     assert "left out: study sensitivity is disabled in the config" in html
-    assert "no Monte-Carlo study" in html  # the summary falls back to the deterministic value
+    assert "no Monte-Carlo study" in html  # the summary keeps the deterministic values
     assert _parse(html).h2 == list(S.SECTION_TITLES.values())
 
 
@@ -277,6 +315,20 @@ def test_missing_file_is_a_note_not_a_crash(study_files, tmp_path, cheap_png):
     assert "left out: input calibration was not produced by this run" in html
 
 
+def test_unknown_input_key_is_refused(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown report inputs.*'reproduction_csv'"):
+        load_study({"reproduction_csv": tmp_path / "x.csv"}, {}, tmp_path, {})
+
+
+def test_per_species_files_are_keyed_by_the_species_they_hold(study):
+    # the species comes from the file (uncertainty: its species coordinate; sensitivity and
+    # maps: the stage's attribute; surrogates: the JSON's meta), not from the file name
+    for prefix in ("uncertainty", "sensitivity", "sensitivity_maps"):
+        assert list(study.keyed(prefix)) == sorted(synthetic.SPECIES_NAMES), prefix
+    names = {k.split("/")[0] for k in study.keyed("surrogates")}
+    assert names == set(synthetic.SPECIES_NAMES)
+
+
 def test_main_figures_saved_for_snakemake_report(report):
     out, _ = report
     for name in ("fig-08", "fig-13", "fig-15", "fig-mc-net_lift-speed", "fig-pit"):
@@ -294,20 +346,25 @@ def test_images_are_modest_and_inline(report):
     assert out.stat().st_size < 8e6
 
 
-def test_species_colours_are_defined_once_and_stable():
-    assert F.species_colour("Anax parthenope julius") == F.SPECIES_COLOURS["anax_parthenope_julius"]
-    assert F.species_colour("SYMPETRUM_FREQUENS") == F.SPECIES_COLOURS["sympetrum_frequens"]
-    assert F.species_colour("unknown bug") == F.species_colour("unknown_bug")
+def test_species_colours_follow_the_seed_order_and_are_distinct():
+    assert list(F.SPECIES_COLOURS) == list(SPECIES)
+    assert (
+        F.species_colour("anax_parthenope_julius")
+        == F.PALETTE[list(SPECIES).index("anax_parthenope_julius")]
+    )
+    assert F.species_colour("unknown bug") == F.species_colour("unknown bug")
     assert len(set(F.SPECIES_COLOURS.values())) == len(F.SPECIES_COLOURS)
+    assert F.species_label("sympetrum_frequens") == "Sympetrum frequens"
 
 
 def test_unit_conversion():
-    assert F.convert(9.80665e-3, "N", "gf") == pytest.approx(1.0, rel=1e-15)
-    assert F.convert(np.pi, "rad", "deg") == pytest.approx(180.0)
-    assert F.convert(1.0, "m s-1", "m/s") == 1.0
-    assert F.convert(2.0, "mm", "m") == pytest.approx(2e-3)
+    assert convert(9.80665e-3, "N", "gf") == pytest.approx(1.0, rel=1e-15)
+    assert convert(np.pi, "rad", "deg") == pytest.approx(180.0)
+    assert convert(1.0, "m s-1", "m/s") == 1.0
+    assert convert(2.0, "mm", "m") == pytest.approx(2e-3)
+    assert convert(6.5, "degree", "deg") == 6.5
     with pytest.raises(ValueError, match="no conversion"):
-        F.convert(1.0, "N", "Hz")
+        convert(1.0, "N", "Hz")
 
 
 @pytest.mark.parametrize(
@@ -321,21 +378,24 @@ def test_unit_conversion():
         (float("nan"), "n/a"),
         (None, "–"),
         (-0.364, "-0.364"),
+        (0.99999999, "1.00"),  # the rounding carries into the next decade: three digits
+        (9.9996, "10.0"),
     ],
 )
 def test_fmt(value, expected):
-    assert S.fmt(value) == expected
+    assert fmt(value) == expected
 
 
-def test_name_mapping_picks_the_first_present_name():
-    ds = xr.Dataset({"net_lift": ("x", [1.0]), "mean_lift": ("x", [2.0])})
-    assert S.pick(ds, "net_lift") == "net_lift"
-    assert S.pick(ds, "lift") == "mean_lift"
-    assert S.pick(ds, "thrust") is None
-    assert S.pick(None, "lift") is None
-
-
-def test_pitch_selection_honours_coordinate_units(study):
+def test_pitch_selection_in_degrees_as_the_cubes_store_it(study):
     og = study.ds("operating_grid")
-    i = S._index(og, "pitch", 6.5, "deg")
-    assert np.rad2deg(float(og["pitch"][i])) == pytest.approx(6.5)
+    assert og[R.PITCH].attrs["units"] == "degree"
+    i = R.index_of(og, R.PITCH, 6.5)
+    assert float(og[R.PITCH][i]) == 6.5
+    assert R.seed_selection(og, R.LIFT)[R.PITCH] == i
+
+
+def test_a_name_the_producer_no_longer_writes_fails_loudly():
+    with pytest.raises(
+        ImportError, match=r"'mean_lift' from ipmc\.study\.cube\.PERFORMANCE_OUTPUTS"
+    ):
+        R._produced("mean_lift", {"lift": 1}, "ipmc.study.cube.PERFORMANCE_OUTPUTS")

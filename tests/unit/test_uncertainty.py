@@ -10,10 +10,13 @@ import pytest
 import xarray as xr
 
 from ipmc.analysis.uncertainty import (
+    QUANTILES,
     analyze_monte_carlo,
     convergence,
     default_checkpoints,
+    p_positive_names,
     probability_positive,
+    quantile_label,
     summarize,
 )
 
@@ -88,6 +91,16 @@ def test_probability_positive_extremes():
     assert np.isnan(float(allnan["p"])) and int(allnan["n_valid"]) == 0
 
 
+@pytest.mark.parametrize("n", [7, 10, 48, 100, 4096])
+def test_wilson_interval_contains_its_estimate_at_zero_and_one(n):
+    # at k = 0 the Wilson bound centre - half is 0 only to rounding (6.9e-18 at n = 48 before the
+    # fix): the estimate p = 0 must not lie outside its own interval, nor p = 1 at k = n
+    none = probability_positive(xr.DataArray(-np.ones(n), dims="sample"))
+    assert float(none["p"]) == 0.0 == float(none["lower"])
+    every = probability_positive(xr.DataArray(np.ones(n), dims="sample"))
+    assert float(every["p"]) == 1.0 == float(every["upper"])
+
+
 def test_convergence_running_stats_and_rule():
     y = np.r_[np.full(32, 10.0), np.linspace(9.0, 11.0, 96)]
     x = xr.DataArray(y, dims="sample")
@@ -142,6 +155,13 @@ def test_analyze_monte_carlo_contents():
             assert f"{v}{suffix}" in out
     assert out["lift_running_mean"].dims == ("n", "voltage", "speed")
     assert out.attrs["title"] == "mc" and "analyze_monte_carlo" in out.attrs["history"]
+    assert [str(v) for v in out["statistic"].values[3:]] == ["q05", "q50", "q95"]
+    assert [quantile_label(q) for q in QUANTILES] == ["q05", "q50", "q95"]
+    assert p_positive_names("net_lift_pair") == (
+        "net_lift_pair_p_positive",
+        "net_lift_pair_p_positive_lower",
+        "net_lift_pair_p_positive_upper",
+    )
     res = out.compute()
     assert (res["lift_converged"] == 1).all()  # cov ~ 0.1/1/sqrt(128) < 0.05
     p = res["net_lift_pair_p_positive"]

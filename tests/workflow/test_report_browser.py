@@ -28,6 +28,7 @@ import xarray as xr
 
 from ipmc.report import sections as S
 from ipmc.report.build import build_report
+from tests.fixtures import report_checks
 from tests.fixtures import synthetic_study as synthetic
 
 CHROMIUM = Path(os.environ.get("IPMC_CHROMIUM", "/usr/bin/chromium"))
@@ -209,3 +210,14 @@ def test_tiny_study_report_numbers_come_from_the_files(tiny_study_report):
         decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
         half = 0.5 * 10.0 ** (-decimals + (int(exponent) if exponent else 0))
         assert abs(float(shown) - truth * scale) <= half * (1 + 1e-9), source
+
+
+@pytest.mark.slow
+def test_tiny_study_summary_states_no_edge_optimum_no_contradiction_and_the_thrust_sign(
+    tiny_study_report,
+):
+    # the rules of tests/fixtures/report_checks.py, checked against the tiny study's own cube
+    html = tiny_study_report.read_text(encoding="utf-8")
+    cube = tiny_study_report.parents[1] / "cubes" / "operating_grid.nc"
+    said = report_checks.check_summary(html, cube)
+    print("\n".join(said))

@@ -1,4 +1,4 @@
-"""The seed comparison with the config's nominal model:
+"""The seed comparison and the mode shapes with the config's nominal model:
 ipmc.stages.reproduction.run_reproduction."""
 
 # ruff: noqa: F821 -- `snakemake` is injected by Snakemake's script directive
@@ -8,4 +8,9 @@ command = log_to(snakemake.log[0])
 
 from ipmc.stages.reproduction import run_reproduction  # noqa: E402
 
-run_reproduction(snakemake.params.model, snakemake.output[0], command=command)
+run_reproduction(
+    snakemake.params.model,
+    snakemake.output.comparison,
+    mode_shapes_output=snakemake.output.mode_shapes,
+    command=command,
+)

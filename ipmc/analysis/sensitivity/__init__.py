@@ -54,17 +54,19 @@ included; :func:`surrogate_model` wraps fitted :mod:`ipmc.analysis.surrogate` GP
 pipeline's entry points are in :mod:`ipmc.stages.sensitivity`.
 """
 
-from ipmc.analysis.sensitivity.compare import compare
+from ipmc.analysis.sensitivity.compare import COMPARE_VARIABLES, INDEX_DIM, compare
 from ipmc.analysis.sensitivity.evaluate import evaluate
-from ipmc.analysis.sensitivity.maps import sensitivity_map
+from ipmc.analysis.sensitivity.maps import MAP_TARGET_ATTR, sensitivity_map
 from ipmc.analysis.sensitivity.models import (
     PERFORMANCE_TARGETS,
     performance_model,
     surrogate_model,
 )
-from ipmc.analysis.sensitivity.morris import morris
+from ipmc.analysis.sensitivity.morris import MORRIS_INDICES, morris
 from ipmc.analysis.sensitivity.problem import (
+    INPUT_DIM,
     NONFINITE_POLICIES,
+    TARGET_DIM,
     Model,
     Transform,
     check_problem,
@@ -73,6 +75,7 @@ from ipmc.analysis.sensitivity.problem import (
     unit_problem,
 )
 from ipmc.analysis.sensitivity.sobol import (
+    INDEX_LONG_NAMES,
     analyze_vector,
     sobol_analyze,
     sobol_indices,
@@ -80,8 +83,15 @@ from ipmc.analysis.sensitivity.sobol import (
 )
 
 __all__ = [
+    "COMPARE_VARIABLES",
+    "INDEX_DIM",
+    "INDEX_LONG_NAMES",
+    "INPUT_DIM",
+    "MAP_TARGET_ATTR",
+    "MORRIS_INDICES",
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
+    "TARGET_DIM",
     "Model",
     "Transform",
     "analyze_vector",

@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-__all__ = ["compare"]
+from ipmc.analysis.sensitivity.problem import INPUT_DIM, TARGET_DIM
+
+__all__ = ["COMPARE_VARIABLES", "INDEX_DIM", "compare"]
+
+INDEX_DIM = "index"
+"""Dimension of :func:`compare`'s result over the index kinds ``S1`` and ``ST``."""
+
+COMPARE_VARIABLES = ("direct", "direct_conf", "surrogate", "surrogate_conf", "difference")
+"""Variables of :func:`compare`'s result on ``(target, input, index)`` (plus ``disagree``)."""
 
 
 def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
@@ -26,17 +34,17 @@ def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
         missing = [v for v in ("S1", "S1_conf", "ST", "ST_conf") if v not in ds]
         if missing:
             raise ValueError(f"{name} is not a sobol_indices result: missing {missing!r}")
-    targets = [t for t in direct["target"].values if t in set(surrogate["target"].values)]
-    inputs = list(direct["input"].values)
-    if sorted(inputs) != sorted(surrogate["input"].values):
+    targets = [t for t in direct[TARGET_DIM].values if t in set(surrogate[TARGET_DIM].values)]
+    inputs = list(direct[INPUT_DIM].values)
+    if sorted(inputs) != sorted(surrogate[INPUT_DIM].values):
         raise ValueError(
             f"direct and surrogate have different inputs: {inputs!r} vs "
-            f"{list(surrogate['input'].values)!r}"
+            f"{list(surrogate[INPUT_DIM].values)!r}"
         )
     if not targets:
         raise ValueError("direct and surrogate have no target in common")
-    sel = {"target": targets, "input": inputs}
-    index = xr.DataArray(["S1", "ST"], dims="index", name="index")
+    sel = {TARGET_DIM: targets, INPUT_DIM: inputs}
+    index = xr.DataArray(["S1", "ST"], dims=INDEX_DIM, name=INDEX_DIM)
 
     def pick(ds, suffix):
         return xr.concat([ds[f"S1{suffix}"].sel(sel), ds[f"ST{suffix}"].sel(sel)], dim=index)
@@ -45,18 +53,11 @@ def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
     s, sc = pick(surrogate, ""), pick(surrogate, "_conf")
     diff = d - s
     disagree = (np.abs(diff) > dc + sc).fillna(False)
-    out = xr.Dataset(
-        {
-            "direct": d.transpose("target", "input", "index"),
-            "direct_conf": dc.transpose("target", "input", "index"),
-            "surrogate": s.transpose("target", "input", "index"),
-            "surrogate_conf": sc.transpose("target", "input", "index"),
-            "difference": diff.transpose("target", "input", "index"),
-            "disagree": disagree.transpose("target", "input", "index"),
-        }
-    )
-    out["n_disagree"] = out["disagree"].sum(("input", "index"))
-    for v in ("direct", "direct_conf", "surrogate", "surrogate_conf", "difference"):
+    dims = (TARGET_DIM, INPUT_DIM, INDEX_DIM)
+    parts = dict(zip(COMPARE_VARIABLES, (d, dc, s, sc, diff), strict=True))
+    out = xr.Dataset({k: v.transpose(*dims) for k, v in {**parts, "disagree": disagree}.items()})
+    out["n_disagree"] = out["disagree"].sum((INPUT_DIM, INDEX_DIM))
+    for v in COMPARE_VARIABLES:
         out[v].attrs = {"units": "1"}
     out["disagree"].attrs = {
         "long_name": "|direct - surrogate| > direct_conf + surrogate_conf (intervals disjoint)"

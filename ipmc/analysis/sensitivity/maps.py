@@ -9,6 +9,8 @@ import xarray as xr
 
 from ipmc.analysis.sensitivity.evaluate import evaluate
 from ipmc.analysis.sensitivity.problem import (
+    INPUT_DIM,
+    TARGET_DIM,
     Model,
     Transform,
     check_analysis,
@@ -24,9 +26,12 @@ from ipmc.analysis.sensitivity.sobol import (
     sobol_sample,
 )
 
-__all__ = ["sensitivity_map"]
+__all__ = ["MAP_TARGET_ATTR", "sensitivity_map"]
 
 _KEYS = ("ST", "ST_conf", "S1", "S1_conf")
+
+MAP_TARGET_ATTR = "target"
+"""Global attribute of :func:`sensitivity_map`'s result naming its first target."""
 
 
 def sensitivity_map(
@@ -87,7 +92,7 @@ def sensitivity_map(
     ds = _map_dataset(per_target, list(outputs), problem["names"], axes)
     ds.attrs.update(
         {
-            "target": next(iter(outputs)),
+            MAP_TARGET_ATTR: next(iter(outputs)),
             "n_base": n_base,
             "n_evaluations": int(n * np.prod(gshape)),
             "seed": seed,
@@ -138,21 +143,21 @@ def _analyze_grid(y: np.ndarray, unit: dict, n_base: int, **options) -> dict:
 
 def _map_dataset(per_target, names, inputs, axes) -> xr.Dataset:
     gnames = list(axes)
-    dims = ("target", "input", *gnames)
+    dims = (TARGET_DIM, INPUT_DIM, *gnames)
     ds = xr.Dataset(
         {
             k: (dims, np.stack([r[k] for r in per_target]), index_attrs(INDEX_LONG_NAMES[k]))
             for k in _KEYS
         },
-        coords={"target": names, "input": list(inputs), **axes},
+        coords={TARGET_DIM: names, INPUT_DIM: list(inputs), **axes},
     )
     ds["n_nonfinite"] = (
-        ("target", *gnames),
+        (TARGET_DIM, *gnames),
         np.stack([r["n_nonfinite"] for r in per_target]),
         {"units": "1", "long_name": "samples with a non-finite output"},
     )
     ds["status"] = (
-        ("target", *gnames),
+        (TARGET_DIM, *gnames),
         np.stack([r["status"] for r in per_target]),
         {"long_name": "ok | nonfinite | dropped_blocks | constant"},
     )

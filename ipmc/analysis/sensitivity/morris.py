@@ -11,6 +11,8 @@ from SALib.sample import morris as _morris_sample
 
 from ipmc.analysis.sensitivity.evaluate import evaluate
 from ipmc.analysis.sensitivity.problem import (
+    INPUT_DIM,
+    TARGET_DIM,
     Model,
     Transform,
     check_analysis,
@@ -21,9 +23,11 @@ from ipmc.analysis.sensitivity.problem import (
     unit_problem,
 )
 
-__all__ = ["morris"]
+__all__ = ["MORRIS_INDICES", "morris"]
 
-_KEYS = ("mu", "mu_star", "mu_star_conf", "sigma")
+MORRIS_INDICES = ("mu", "mu_star", "mu_star_conf", "sigma")
+"""Per (target, input) results of :func:`morris` besides ``mu_star_normalized``."""
+_KEYS = MORRIS_INDICES
 
 
 def morris(
@@ -126,7 +130,7 @@ def _morris_dataset(per_target, names, inputs) -> xr.Dataset:
     )
     with np.errstate(invalid="ignore", divide="ignore"):
         normalized = res["mu_star"] / peak
-    dims = ("target", "input")
+    dims = (TARGET_DIM, INPUT_DIM)
     return xr.Dataset(
         {
             "mu": (dims, res["mu"], {"long_name": "mean elementary effect"}),
@@ -143,15 +147,15 @@ def _morris_dataset(per_target, names, inputs) -> xr.Dataset:
                 {"units": "1", "long_name": "mu_star / max over inputs of mu_star"},
             ),
             "n_nonfinite": (
-                "target",
+                TARGET_DIM,
                 np.array([r["n_nonfinite"] for r in per_target], dtype=np.int64),
                 {"units": "1"},
             ),
             "n_dropped_trajectories": (
-                "target",
+                TARGET_DIM,
                 np.array([r["n_dropped"] for r in per_target], dtype=np.int64),
                 {"units": "1"},
             ),
         },
-        coords={"target": names, "input": list(inputs)},
+        coords={TARGET_DIM: names, INPUT_DIM: list(inputs)},
     )

@@ -25,8 +25,16 @@ Transform = Callable[[np.ndarray], Mapping[str, np.ndarray]]
 NONFINITE_POLICIES = ("nan", "drop_blocks")
 """Policies for non-finite model outputs (see :mod:`ipmc.analysis.sensitivity`)."""
 
+TARGET_DIM = "target"
+"""Dimension of the model outputs in every result Dataset (Sobol, Morris, maps, comparison)."""
+
+INPUT_DIM = "input"
+"""Dimension of the uncertain inputs in every result Dataset."""
+
 __all__ = [
+    "INPUT_DIM",
     "NONFINITE_POLICIES",
+    "TARGET_DIM",
     "Model",
     "Transform",
     "check_problem",

@@ -18,6 +18,8 @@ from SALib.sample import sobol as _sobol_sample
 
 from ipmc.analysis.sensitivity.evaluate import evaluate
 from ipmc.analysis.sensitivity.problem import (
+    INPUT_DIM,
+    TARGET_DIM,
     Model,
     Transform,
     check_analysis,
@@ -265,7 +267,7 @@ def sobol_indices(
 
 
 def _sobol_dataset(per_target, names, inputs, *, calc_second_order) -> xr.Dataset:
-    dims = ("target", "input")
+    dims = (TARGET_DIM, INPUT_DIM)
     data = {
         k: (dims, np.stack([r[k] for r in per_target]), index_attrs(INDEX_LONG_NAMES[k]))
         for k in ("S1", "S1_conf", "ST", "ST_conf")
@@ -274,25 +276,25 @@ def _sobol_dataset(per_target, names, inputs, *, calc_second_order) -> xr.Datase
         {
             **data,
             "n_nonfinite": (
-                "target",
+                TARGET_DIM,
                 np.array([r["n_nonfinite"] for r in per_target], dtype=np.int64),
                 {"units": "1", "long_name": "model evaluations with a non-finite output"},
             ),
             "n_dropped_blocks": (
-                "target",
+                TARGET_DIM,
                 np.array([r["n_dropped_blocks"] for r in per_target], dtype=np.int64),
                 {"units": "1", "long_name": "Saltelli blocks dropped (policy drop_blocks)"},
             ),
             "status": (
-                "target",
+                TARGET_DIM,
                 np.array([r["status"] for r in per_target], dtype=str),
                 {"long_name": "ok | nonfinite | dropped_blocks | constant"},
             ),
         },
-        coords={"target": list(names), "input": list(inputs)},
+        coords={TARGET_DIM: list(names), INPUT_DIM: list(inputs)},
     )
     if calc_second_order:
-        d3 = ("target", "input", "input_2")
+        d3 = (TARGET_DIM, INPUT_DIM, "input_2")
         ds["S2"] = (
             d3,
             np.stack([r["S2"] for r in per_target]),

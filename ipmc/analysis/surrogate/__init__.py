@@ -84,17 +84,29 @@ from ipmc.analysis.surrogate.sampling import (
     SAMPLE_JITTER,
     sample_posterior,
 )
-from ipmc.analysis.surrogate.store import FORMAT, REPRODUCE_RTOL, load, save, training_sha256
+from ipmc.analysis.surrogate.store import (
+    AUDIT_KEY,
+    FORMAT,
+    HISTORY_KEY,
+    META_KEY,
+    REPRODUCE_RTOL,
+    load,
+    save,
+    training_sha256,
+)
 
 __all__ = [
     "AT_BOUND_MARGIN",
+    "AUDIT_KEY",
     "BOUNDS_RTOL",
     "COVERAGE_90_RANGE",
     "COVERAGE_LEVELS",
     "EXACT_AUTO_MAX_POINTS",
     "EXACT_MAX_POINTS",
     "FORMAT",
+    "HISTORY_KEY",
     "JITTER",
+    "META_KEY",
     "NU_CHOICES",
     "N_FEATURES",
     "R2_MIN",

@@ -20,13 +20,31 @@ from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import Surrogate, build, check_surrogate, predict
 from ipmc.study.io import package_versions, provenance, write_bytes, write_netcdf
 
-__all__ = ["FORMAT", "REPRODUCE_RTOL", "load", "save", "training_sha256"]
+__all__ = [
+    "AUDIT_KEY",
+    "FORMAT",
+    "HISTORY_KEY",
+    "META_KEY",
+    "REPRODUCE_RTOL",
+    "load",
+    "save",
+    "training_sha256",
+]
 
 FORMAT = "ipmc.analysis.surrogate/1"
 """Identifier written into every stored surrogate; :func:`load` refuses other formats."""
 
 REPRODUCE_RTOL = 1e-10
 """Relative tolerance of the reproduction check in :func:`load`."""
+
+AUDIT_KEY = "audit"
+"""Key of the audit (:func:`~ipmc.analysis.surrogate.audit`) in the stored JSON."""
+
+HISTORY_KEY = "history"
+"""Key of the refinement history (one summary per round) in the stored JSON."""
+
+META_KEY = "meta"
+"""Key of the caller's metadata (``extra_meta``: species, config hash, ...) in the stored JSON."""
 
 _N_CHECK_DEFAULT = 64
 
@@ -169,19 +187,19 @@ def save(
         "hyperparameters": s.hyperparameters(),
         "optimizer_runs": list(s.optimizer_runs),
         "at_bound": s.at_bound(),
-        "audit": dict(audit) if audit is not None else None,
-        "history": [dict(h) for h in history] if history is not None else None,
+        AUDIT_KEY: dict(audit) if audit is not None else None,
+        HISTORY_KEY: [dict(h) for h in history] if history is not None else None,
         "check": {
             "inputs": {n: v.tolist() for n, v in pts.items()},
             "mean": pred.mean.tolist(),
             "std": pred.std.tolist(),
         },
-        "meta": dict(extra_meta) if extra_meta is not None else {},
+        META_KEY: dict(extra_meta) if extra_meta is not None else {},
     }
     text = json.dumps(meta, indent=1, allow_nan=False, default=_json_default)
     json_path = _json_path(path)
     # netCDF first, JSON (the seal load() requires) last; each write is atomic
-    write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
+    write_netcdf(_to_dataset(s, sha, meta[META_KEY]), path)
     write_bytes((text + "\n").encode(), json_path)
     return path, json_path
 

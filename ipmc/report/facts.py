@@ -1,0 +1,286 @@
+"""Checked facts: the words of the report's conclusions, decided by rules from the numbers.
+
+Every sentence of the report that states an optimum, a ranking, a sign or a probability is
+built from one of these small pure functions, so that the rules hold everywhere:
+
+- an extremum of a 1-D sweep (:func:`extremum`) at the edge of the swept range is "still
+  rising (falling) at the upper (lower) end of the sweep", never an optimum;
+- values within :data:`TIE_RTOL` of each other tie (:func:`rank`), and ties are said;
+- where a quantity is positive or negative along a sweep (:func:`sign_runs`), so that thrust
+  < 0 is called drag wherever a sentence could imply flight;
+- a probability carries its interval (:func:`probability_phrase`);
+- every number names its operating point (:func:`point_label`, :func:`taken_at`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ipmc.report.blocks import fmt
+
+__all__ = [
+    "TIE_PERCENT",
+    "TIE_RTOL",
+    "Extremum",
+    "Ranking",
+    "SignRuns",
+    "extremum",
+    "extremum_phrase",
+    "join",
+    "point_label",
+    "probability_phrase",
+    "rank",
+    "sign_phrase",
+    "sign_runs",
+    "taken_at",
+    "ties",
+]
+
+TIE_PERCENT = 1
+"""Relative tolerance of a tie [%]: two numbers tie when they differ by at most 1 % of the
+larger magnitude. The report prints three significant digits, so numbers closer than that
+read as equal; a ranking between them would be noise."""
+
+TIE_RTOL = TIE_PERCENT / 100
+""":data:`TIE_PERCENT` as a fraction [1]."""
+
+POSITIONS = ("interior", "lower end", "upper end", "flat", "only point")
+"""Where an :class:`Extremum` lies in its sweep."""
+
+
+@dataclass(frozen=True)
+class Extremum:
+    """The largest (``kind="maximum"``) or smallest value of a 1-D sweep.
+
+    ``index`` is the position in the input arrays, ``x`` and ``value`` the abscissa and the
+    value there, ``position`` one of :data:`POSITIONS` (``flat``: every value ties with the
+    extremum within :data:`TIE_RTOL`), ``x_range`` the swept range (finite points).
+    """
+
+    kind: str
+    index: int
+    x: float
+    value: float
+    position: str
+    x_range: tuple[float, float]
+
+    @property
+    def is_optimum(self) -> bool:
+        """True only for an extremum inside the swept range."""
+        return self.position == "interior"
+
+    @property
+    def at_edge(self) -> bool:
+        return self.position in ("lower end", "upper end")
+
+
+def ties(a: float, b: float, rtol: float = TIE_RTOL) -> bool:
+    """Whether ``a`` and ``b`` differ by at most ``rtol`` of the larger magnitude."""
+    return abs(a - b) <= rtol * max(abs(a), abs(b))
+
+
+def extremum(x, y, kind: str = "maximum", *, rtol: float = TIE_RTOL) -> Extremum | None:
+    """The extremum of ``y(x)`` over the finite points, with its place in the sweep.
+
+    Parameters
+    ----------
+    x, y : array_like
+        1-D, same length; ``x`` need not be sorted. Non-finite points are not part of the sweep.
+    kind : {"maximum", "minimum"}
+    rtol : float
+        Relative tolerance of :func:`ties`: a sweep whose every value ties with the extremum is
+        ``flat``.
+
+    Returns
+    -------
+    Extremum or None
+        None when no point is finite.
+    """
+    if kind not in ("maximum", "minimum"):
+        raise ValueError(f"kind must be 'maximum' or 'minimum', got {kind!r}")
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"x and y must be 1-D of one length, got shapes {x.shape}, {y.shape}")
+    finite = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
+    if finite.size == 0:
+        return None
+    order = finite[np.argsort(x[finite], kind="stable")]
+    values = y[order]
+    j = int(np.argmax(values) if kind == "maximum" else np.argmin(values))
+    best = float(values[j])
+    if order.size == 1:
+        position = "only point"
+    elif all(ties(float(v), best, rtol) for v in values):
+        position = "flat"
+    elif j == 0:
+        position = "lower end"
+    elif j == order.size - 1:
+        position = "upper end"
+    else:
+        position = "interior"
+    i = int(order[j])
+    return Extremum(kind, i, float(x[i]), best, position, (float(x[order[0]]), float(x[order[-1]])))
+
+
+def extremum_phrase(e: Extremum, *, value: str, at: str) -> str:
+    """The predicate of a sentence about ``e``: ``"is still rising at the upper end of the
+    sweep, 2.29 gf at 10.0 m/s"``; ``value`` and ``at`` are the formatted value and abscissa."""
+    largest = e.kind == "maximum"
+    if e.position == "interior":
+        return f"is {'largest' if largest else 'smallest'} at {at}, {value}"
+    if e.at_edge:
+        upper = e.position == "upper end"
+        trend = "rising" if largest == upper else "falling"
+        return f"is still {trend} at the {e.position} of the sweep, {value} at {at}"
+    if e.position == "flat":
+        return f"does not change over the sweep (within {TIE_PERCENT} %), {value}"
+    return f"is {value} at {at}, the only point of the sweep"
+
+
+@dataclass(frozen=True)
+class Ranking:
+    """Labels ordered by value (best first) with the tie groups at both ends."""
+
+    order: tuple[str, ...]
+    values: Mapping[str, float]
+    leaders: tuple[str, ...]
+    trailers: tuple[str, ...]
+    largest: bool
+
+    @property
+    def all_tie(self) -> bool:
+        return len(self.leaders) == len(self.order)
+
+
+def rank(
+    values: Mapping[str, float], *, largest: bool = True, rtol: float = TIE_RTOL
+) -> Ranking | None:
+    """Rank ``values`` (labels -> numbers; non-finite ones are left out), ties kept together.
+
+    ``leaders`` are the labels that tie with the best value, ``trailers`` those that tie with
+    the worst; None when no value is finite.
+    """
+    good = {k: float(v) for k, v in values.items() if v is not None and math.isfinite(v)}
+    if not good:
+        return None
+    order = tuple(sorted(good, key=lambda k: -good[k] if largest else good[k]))
+    best, worst = good[order[0]], good[order[-1]]
+    leaders = tuple(k for k in order if ties(good[k], best, rtol))
+    trailers = tuple(k for k in order if ties(good[k], worst, rtol))
+    return Ranking(order, good, leaders, trailers, largest)
+
+
+def join(items: Sequence[str]) -> str:
+    """``"a"``, ``"a and b"``, ``"a, b and c"``."""
+    items = list(items)
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + " and " + items[-1]
+
+
+@dataclass(frozen=True)
+class SignRuns:
+    """Where a quantity is positive along a sweep: ``positive`` lists the ``(first, last)``
+    abscissae of each run of positive values; counts of positive, negative and zero points."""
+
+    positive: tuple[tuple[float, float], ...]
+    n_positive: int
+    n_negative: int
+    n_zero: int
+
+    @property
+    def all_negative(self) -> bool:
+        return self.n_negative > 0 and self.n_positive == 0 and self.n_zero == 0
+
+    @property
+    def all_positive(self) -> bool:
+        return self.n_positive > 0 and self.n_negative == 0 and self.n_zero == 0
+
+
+def sign_runs(x, y) -> SignRuns:
+    """:class:`SignRuns` of ``y(x)`` over the finite points, in increasing ``x``."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"x and y must be 1-D of one length, got shapes {x.shape}, {y.shape}")
+    finite = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
+    order = finite[np.argsort(x[finite], kind="stable")]
+    xs, ys = x[order], y[order]
+    runs, start = [], None
+    for k, positive in enumerate(ys > 0):
+        if positive and start is None:
+            start = k
+        if start is not None and (not positive or k == ys.size - 1):
+            stop = k if positive else k - 1
+            runs.append((float(xs[start]), float(xs[stop])))
+            start = None
+    return SignRuns(tuple(runs), int(np.sum(ys > 0)), int(np.sum(ys < 0)), int(np.sum(ys == 0)))
+
+
+def _span(run: tuple[float, float], unit: str) -> str:
+    a, b = run
+    return f"{fmt(a)} {unit}" if a == b else f"{fmt(a)}–{fmt(b)} {unit}"
+
+
+def sign_phrase(
+    runs: SignRuns,
+    *,
+    quantity: str = "thrust",
+    negative: str = "drag",
+    x: str = "speed",
+    unit: str = "m/s",
+) -> str:
+    """``"thrust is negative (drag) at every swept speed"``, ``"... positive only at 1.00-1.10
+    m/s and negative (drag) at the other swept speeds"``, ``"... positive at every ..."``."""
+    if runs.all_negative:
+        return f"{quantity} is negative ({negative}) at every swept {x}"
+    if runs.all_positive:
+        return f"{quantity} is positive at every swept {x}"
+    if not runs.positive:
+        return f"{quantity} is nowhere positive in the {x} sweep"
+    where = join([_span(r, unit) for r in runs.positive])
+    return (
+        f"{quantity} is positive only at {where} and negative ({negative}) at the other swept {x}s"
+    )
+
+
+_INTERVALS = {"wilson": "Wilson", "clopper_pearson": "Clopper-Pearson"}
+
+
+def probability_phrase(
+    event: str, p, lower, upper, *, conf_level: float, method: str | None = None
+) -> str:
+    """``"P(net lift > 0) = 1.00 (95 % Wilson interval 0.999-1.00)"``; a probability is never
+    stated without its interval (``"not available"`` when it has none)."""
+    values = (p, lower, upper)
+    if any(v is None or not math.isfinite(float(v)) for v in values):
+        return f"P({event}) is not available (no interval)"
+    name = _INTERVALS.get(method or "", method or "")
+    level = fmt(100 * conf_level, 2)
+    return (
+        f"P({event}) = {fmt(p)} ({level} % {name + ' ' if name else ''}interval "
+        f"{fmt(lower)}–{fmt(upper)})"
+    )
+
+
+def point_label(*, method: str | None = None, voltage=None, pitch=None, speed=None) -> str:
+    """``"section75, 1.00 V, pitch 6.50 deg, 10.0 m/s"`` (parts given as None are left out)."""
+    parts = [] if method is None else [str(method)]
+    if voltage is not None:
+        parts.append(f"{fmt(voltage)} V")
+    if pitch is not None:
+        parts.append(f"pitch {fmt(pitch)} deg")
+    if speed is not None:
+        parts.append(f"{fmt(speed)} m/s")
+    return ", ".join(parts)
+
+
+def taken_at(name: str, wanted: float, got: float, unit: str, *, sampled: str = "sampled") -> str:
+    """``""`` when ``got`` is ``wanted`` (to 1e-9 relative), else ``", the sampled speed nearest
+    10.0 m/s"``: the clause that says a statistic was taken elsewhere than its row."""
+    if ties(float(wanted), float(got), 1e-9):
+        return ""
+    return f", the {sampled} {name} nearest {fmt(wanted)} {unit}"
