@@ -1,16 +1,20 @@
 # IPMC flapping-wing parametric studies: table of contents.
 #
-# Run everything: ``snakemake -j2``; one study: ``snakemake -j2 results/cubes/operating_grid.nc``;
-# the tiny CI study: ``snakemake -j2 --configfile config/test.yaml``.
+# Run everything: ``snakemake --profile workflow/profiles/default``; one study: add the target
+# ``results/cubes/operating_grid.nc``; the tiny CI study: add ``--configfile config/test.yaml``
+# (a --configfile replaces config/config.yaml; it is not merged over it). A killed run resumes
+# with ``snakemake --unlock`` and the same command (the profile sets rerun-incomplete).
 #
 # Path grammar of results/ (every path a rule writes; see results/README.md):
 #
 #     results/shards/{study}/{chunk}.nc            chunk {chunk} (0, 1, ...) of study {study}:
 #                                                  outputs of a contiguous range of design points
+#                                                  (targets of `all`: a deleted shard is rebuilt)
 #     results/cubes/{study}.nc                     the study's cube: design x outputs, provenance
 #     results/logs/{rule}/{study}_{chunk}.log      log of one chunk job
 #     results/logs/{rule}/{study}.log              log of one merge job
 #     results/surrogates/{species}/data.nc         surrogate designs of a species, solver outputs
+#                                                  (a target of `all`, like the shards)
 #     results/surrogates/{species}/{target}.nc     GP surrogate of one target (+ .json: audit)
 #     results/logs/{rule}/{species}[_{target}].log log of one surrogate job
 #
@@ -25,11 +29,17 @@ from pathlib import Path
 from snakemake.utils import min_version, validate
 
 from ipmc.study.config import check_config
+from ipmc.study.io import remove_stale_temporaries
 
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+# The default study, unless the command line names the config (`--configfile config/test.yaml`
+# is the whole tiny study, not a change merged key by key over config/config.yaml, which mixes
+# the two studies' axes). Several --configfile options still merge, in their order.
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
 
 
 # ipmc.study.config first: it names the key path, the value and what is allowed, and also checks
@@ -51,9 +61,17 @@ include: "workflow/rules/calibration.smk"
 include: "workflow/rules/report.smk"
 
 
+# Temporaries of writers killed in an earlier run (ipmc.study.io writes `.{name}.*.tmp` and
+# renames; a writer deletes its own target's leftovers, this the rest).
+onstart:
+    remove_stale_temporaries("results")
+
+
 rule all:
     input:
         study_cubes(),
+        study_shard_targets(),
+        surrogate_data_targets(),
         reproduction_targets(),
         surrogate_targets(),
         uncertainty_targets(),

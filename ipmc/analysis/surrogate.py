@@ -59,7 +59,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -80,7 +79,14 @@ from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 from sklearn.pipeline import Pipeline
 
 from ipmc.physics.checks import check_choice, check_int_at_least
-from ipmc.study.io import package_versions, provenance, write_bytes, write_netcdf
+from ipmc.study.io import (
+    load_netcdf,
+    package_versions,
+    provenance,
+    read_json,
+    write_json,
+    write_netcdf,
+)
 
 __all__ = [
     "COVERAGE_90_RANGE",
@@ -1460,20 +1466,11 @@ def save(
         },
         "meta": dict(extra_meta) if extra_meta is not None else {},
     }
-    text = json.dumps(meta, indent=1, allow_nan=False, default=_json_default)
     json_path = _json_path(path)
-    # netCDF first, JSON (the seal load() requires) last; each write is atomic
+    # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
     write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
-    write_bytes((text + "\n").encode(), json_path)
+    write_json(meta, json_path)
     return path, json_path
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
 
 
 def load(path, *, verify: bool = True) -> Surrogate:
@@ -1485,8 +1482,7 @@ def load(path, *, verify: bool = True) -> Surrogate:
     otherwise.
     """
     path = Path(path)
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        ds = ds.load()
+    ds = load_netcdf(path)  # verified (checksums, content hash)
     a = ds.attrs
     if a.get("format") != FORMAT:
         raise ValueError(f"{path}: not an {FORMAT} file (format={a.get('format')!r})")
@@ -1514,7 +1510,7 @@ def load(path, *, verify: bool = True) -> Surrogate:
     )
     if not verify:
         return s
-    meta = json.loads(_json_path(path).read_text())
+    meta = read_json(_json_path(path))
     sha = training_sha256(s)
     if sha != meta["training_sha256"] or sha != a["training_sha256"]:
         raise ValueError(f"{path}: training-set sha256 {sha} does not match the stored one")

@@ -12,7 +12,6 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import hashlib
-import json
 import os
 import time
 from collections.abc import Iterable, Mapping
@@ -23,7 +22,14 @@ import xarray as xr
 import yaml
 
 from ipmc.report import sections as S
-from ipmc.study.io import git_commit, package_versions, write_bytes
+from ipmc.study.io import (
+    git_commit,
+    load_netcdf,
+    open_netcdf,
+    package_versions,
+    read_json,
+    write_bytes,
+)
 
 CUBE_KINDS = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
 
@@ -82,8 +88,7 @@ def _as_list(value) -> list[Path]:
 
 
 def _open_nc(path: Path) -> xr.Dataset:
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_netcdf(path)  # verified: a damaged input fails the report in one line
 
 
 def _read_json_or_csv(path: Path):
@@ -97,7 +102,7 @@ def _read_json_or_csv(path: Path):
                 except (KeyError, TypeError, ValueError):
                     pass
         return rows
-    return json.loads(path.read_text())
+    return read_json(path)
 
 
 def _read_benchmark(path: Path) -> dict:
@@ -171,7 +176,7 @@ def _cubes_by_kind(paths: list[Path]) -> dict[str, Path]:
     for p in paths:
         if not p.exists():
             continue
-        with xr.open_dataset(p) as ds:
+        with open_netcdf(p) as ds:  # verified, attrs only
             kind = str(ds.attrs.get("study_kind", p.stem))
         found.setdefault(kind, []).append(p)
     return {k: next((p for p in v if p.stem == k), v[0]) for k, v in found.items()}
@@ -235,7 +240,7 @@ def run_provenance(
 
     files = [Path(f).as_posix() for f in configfiles]
     extra = [f for f in files if Path(f).as_posix() != "config/config.yaml"]
-    reproduce = "snakemake -j2" + "".join(f" --configfile {f}" for f in extra)
+    reproduce = DEFAULT_COMMAND + "".join(f" --configfile {f}" for f in extra)
     prov = {
         "config_path": ", ".join(files) or "config/config.yaml",
         "config_yaml": yaml.safe_dump(_builtin_containers(config), sort_keys=False),

@@ -6,10 +6,8 @@ rerun the seed comparison with the fitted values (config `calibration`,
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from collections.abc import Mapping
-from pathlib import Path
 
 from threadpoolctl import threadpool_limits
 
@@ -19,7 +17,7 @@ from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
 from ipmc.study.adapters import aero_params, nominal_model
 from ipmc.study.config import sha256_of
-from ipmc.study.io import provenance, write_json
+from ipmc.study.io import provenance, read_json, write_json
 
 
 def calibrated_reproduction(
@@ -128,8 +126,8 @@ def run_calibrated_reproduction(
 ) -> dict:
     """Rule ``calibration_reproduction``: :func:`calibrated_reproduction` of the two fit files."""
     fits = {
-        "per_species": json.loads(Path(per_species_path).read_text())["per_species"],
-        "joint": json.loads(Path(joint_path).read_text())["joint"],
+        "per_species": read_json(per_species_path)["per_species"],
+        "joint": read_json(joint_path)["joint"],
     }
     rows = calibrated_reproduction(fits, model_config, method=method)
     rows["provenance"] = provenance(command)

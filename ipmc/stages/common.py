@@ -1,10 +1,25 @@
-"""What every stage script does first: send the job's stderr and logging to its log file."""
+"""What every stage script does first: send the job's stderr and logging to its log file, and
+report a damaged input file in one line."""
 
 from __future__ import annotations
 
 import logging
 import os
 import sys
+
+from ipmc.study.io import CorruptFileError
+
+
+def _excepthook(exc_type, exc, tb) -> None:
+    """A :class:`~ipmc.study.io.CorruptFileError` ends the job with its one-line message (the
+    file and the fix) in the log and on the terminal; anything else with its traceback."""
+    if isinstance(exc, CorruptFileError):
+        line = f"ERROR: {exc}"
+        print(line, file=sys.stderr, flush=True)
+        if sys.__stderr__ is not None and sys.stderr is not sys.__stderr__:
+            print(line, file=sys.__stderr__, flush=True)
+        return
+    sys.__excepthook__(exc_type, exc, tb)
 
 
 def log_to(path: str | os.PathLike) -> str | None:
@@ -14,6 +29,7 @@ def log_to(path: str | os.PathLike) -> str | None:
     ``workflow/rules/common.smk``), for the outputs' ``history``.
     """
     sys.stderr = open(path, "w", buffering=1)
+    sys.excepthook = _excepthook
     logging.basicConfig(
         stream=sys.stderr,
         level=logging.INFO,

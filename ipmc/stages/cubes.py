@@ -1,7 +1,8 @@
 """Stages `structure`, `sweep` and `montecarlo`: solve a chunk of a study, merge its shards.
 
 One chunk job evaluates a contiguous range of design points (:func:`ipmc.study.cube.evaluate_chunk`)
-and writes its shard atomically; one merge job streams every shard of the study into its cube
+and writes its shard atomically; one merge job verifies every shard of the study (checksums and
+content hash, :func:`ipmc.study.io.open_shards`) and streams them into its cube
 (:func:`ipmc.study.cube.assemble_cube`), lazily and atomically.
 """
 
@@ -20,11 +21,18 @@ __all__ = ["merge_shards", "solve_chunk"]
 
 
 def solve_chunk(
-    spec: Mapping, chunk: int, output: str | os.PathLike, *, delay: float = 0.0, threads: int = 1
+    spec: Mapping,
+    chunk: int,
+    output: str | os.PathLike,
+    *,
+    bounds: tuple[int, int] | None = None,
+    delay: float = 0.0,
+    threads: int = 1,
 ) -> Path:
-    """Evaluate chunk ``chunk`` of study ``spec`` and write its shard to ``output``."""
+    """Evaluate chunk ``chunk`` (points ``bounds``, see :func:`ipmc.study.cube.evaluate_chunk`)
+    of study ``spec`` and write its shard to ``output`` (atomically, checksummed, sealed)."""
     with threadpool_limits(limits=threads):
-        shard = evaluate_chunk(spec, int(chunk), delay=delay)
+        shard = evaluate_chunk(spec, int(chunk), bounds=bounds, delay=delay)
     return write_netcdf(shard, output)
 
 
@@ -42,7 +50,8 @@ def merge_shards(
     paths : sequence of path
         Every shard of the study (any order).
     spec : mapping
-        The study specification (:func:`ipmc.study.config.study_spec`).
+        The study specification (:func:`ipmc.study.config.study_spec`; its
+        :func:`ipmc.study.config.result_spec` is enough).
     output : path
         The cube file, ``results/cubes/{study}.nc``.
     command : str, optional

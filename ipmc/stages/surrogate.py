@@ -24,7 +24,7 @@ from ipmc.physics.checks import check_choice
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
 from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
-from ipmc.study.io import provenance, write_netcdf
+from ipmc.study.io import load_netcdf, provenance, write_netcdf
 
 # ---------------------------------------------------------------------------------------------
 
@@ -332,8 +332,7 @@ def run_surrogate_fit(data_path, target: str, settings: Mapping, output, *, thre
 
     Returns ``(surrogate, audit, history)``.
     """
-    with xr.open_dataset(data_path, engine="netcdf4") as ds:
-        data = ds.load()
+    data = load_netcdf(data_path)  # verified: a damaged data.nc fails in one line
     with threadpool_limits(limits=threads):
         surrogate, report, history = fit_target(data, target, settings)
     save_study_surrogate(surrogate, report, history, data, settings, output)

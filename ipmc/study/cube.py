@@ -1,10 +1,15 @@
 """Study cubes: evaluate a chunk of a design, and assemble the shards into a labelled cube.
 
 A *shard* (:func:`evaluate_chunk`) holds the outputs of a contiguous range of design points
-along a ``point`` dimension, plus ``invalid_reason`` (0 where the point produced finite
-outputs). A *cube* (:func:`assemble_cube`) is the study's design (:mod:`ipmc.study.design`) with
-every
-output reshaped onto the design's dimensions, a boolean ``valid`` mask, and provenance attrs.
+along a ``point`` dimension, plus ``invalid_reason`` (0 where the point was solved) and, for the
+performance kinds, ``efficiency_status`` (0 where the efficiency is defined). A *cube*
+(:func:`assemble_cube`) is the study's design (:mod:`ipmc.study.design`) with every output
+reshaped onto the design's dimensions, a boolean ``valid`` mask, and provenance attrs.
+
+What ``valid`` promises: every output of the point is finite, except ``efficiency``, which is
+undefined (NaN) exactly where ``efficiency_status`` is not 0 (thrust <= 0 or power <= 0).
+An invalid point has every output NaN and ``invalid_reason`` says why; the cube's ``n_invalid``
+attrs are counted from its ``invalid_reason`` data.
 Every numeric variable and coordinate carries ``units`` (UDUNITS) and ``long_name``; complex
 responses are stored as real/imaginary pairs (plus amplitude and phase of the tip deflection).
 Angles are stored in degrees, everything else in SI.
@@ -30,18 +35,18 @@ from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study.adapters import aero_params, wing_material
-from ipmc.study.config import canonical_json, sha256_of
+from ipmc.study.config import canonical_json, result_spec, sha256_of
 from ipmc.study.design import (
     PARAMETERS,
     build_design,
     chunk_bounds,
     chunk_points,
     design_dims,
-    n_chunks,
     n_points,
 )
 
 __all__ = [
+    "EFFICIENCY_STATUS",
     "FREQUENCY_OUTPUTS",
     "PERFORMANCE_OUTPUTS",
     "REASONS",
@@ -70,14 +75,25 @@ PERFORMANCE_OUTPUTS: Mapping[str, tuple[str, str]] = {
     "lift": ("N", "cycle-mean lift of one wing"),
     "thrust": ("N", "cycle-mean thrust of one wing"),
     "power": ("W", "cycle-mean aerodynamic input power of one wing"),
-    "efficiency": ("1", "propulsive efficiency thrust speed / power (NaN where either <= 0)"),
+    "efficiency": (
+        "1",
+        "propulsive efficiency thrust speed / power (NaN where undefined: see efficiency_status)",
+    ),
     "wing_mass": ("kg", "mass of one wing rho b h L_t"),
     "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
     "attached_fraction": ("1", "fraction of the cycle (and strips) with attached flow"),
 }
 """Outputs of the performance studies (operating_grid, material_sweeps, monte_carlo)."""
 
-_MAY_BE_NAN = {"efficiency"}  # NaN by definition where thrust or power <= 0
+EFFICIENCY_STATUS = {
+    0: "defined",
+    1: "thrust_not_positive",
+    2: "power_not_positive",
+    3: "point_invalid",
+}
+"""``efficiency_status`` codes: why ``efficiency`` is undefined (NaN) at a point. 1: thrust <= 0
+(the wing is towed, no propulsion); 2: thrust > 0 but input power <= 0 (the flow does work on
+the wing); 3: the point is invalid (``invalid_reason`` > 0)."""
 
 FREQUENCY_OUTPUTS: Mapping[str, tuple[str, str]] = {
     "tip_deflection_amplitude": ("m", "tip deflection amplitude |W(L_f)|"),
@@ -141,7 +157,7 @@ def _inputs(points: Mapping[str, np.ndarray], model: Mapping) -> dict[str, np.nd
             values[name] = np.asarray(points[name], dtype=float)
         elif p.group == "geometry":
             values[name] = _species_values(points["species"], name)
-        else:
+        elif p.group in model:  # a frequency_response spec has no `aero` section
             values[name] = np.full(n, float(model[p.group][name]))
     return values
 
@@ -195,7 +211,10 @@ def _evaluate_performance(points, spec, reason, failures):
             for name in PERFORMANCE_OUTPUTS:
                 out[name][solved["idx"]] = solved[name]
     out["flapping_angle"] = rad_to_deg(out["flapping_angle"])
-    required = [k for k in PERFORMANCE_OUTPUTS if k not in _MAY_BE_NAN]
+    # every output must be finite at a solved point, efficiency only where it is defined
+    required = {k: None for k in PERFORMANCE_OUTPUTS}
+    with np.errstate(invalid="ignore"):
+        required["efficiency"] = (out["thrust"] > 0) & (out["power"] > 0)
     return out, required
 
 
@@ -235,7 +254,7 @@ def _evaluate_frequency_response(points, spec, reason, failures):
         if solved:
             for name in FREQUENCY_OUTPUTS:
                 out[name][solved["idx"]] = solved[name]
-    return out, list(FREQUENCY_OUTPUTS)
+    return out, dict.fromkeys(FREQUENCY_OUTPUTS)
 
 
 _EVALUATORS = {
@@ -246,18 +265,34 @@ _EVALUATORS = {
 }
 
 
-def _reason_attrs() -> dict:
+def _flag_attrs(flags: Mapping[int, str], long_name: str) -> dict:
     return {
-        "long_name": "why the point has no valid outputs (0: it has)",
+        "long_name": long_name,
         "units": "1",
-        "flag_values": np.array(list(REASONS), dtype=np.int8),
-        "flag_meanings": " ".join(REASONS.values()),
+        "flag_values": np.array(list(flags), dtype=np.int8),
+        "flag_meanings": " ".join(flags.values()),
     }
+
+
+def _reason_attrs() -> dict:
+    return _flag_attrs(REASONS, "why the point has no valid outputs (0: it has)")
+
+
+def _efficiency_status(out: Mapping[str, np.ndarray], reason: np.ndarray) -> np.ndarray:
+    """:data:`EFFICIENCY_STATUS` code per point, from the masked outputs."""
+    status = np.zeros(len(reason), dtype=np.int8)
+    with np.errstate(invalid="ignore"):
+        thrust, power = out["thrust"] > 0, out["power"] > 0
+    status[~thrust] = 1
+    status[thrust & ~power] = 2
+    status[reason != 0] = 3
+    return status
 
 
 def _mask_invalid(out, required, reason, failures: _Failures, what: str) -> None:
     """Set the reason codes of failed (3) and non-finite (2) points and NaN their outputs, in
-    place; raise when every evaluated point failed (a systematic error, not a bad point)."""
+    place; raise when every evaluated point failed (a systematic error, not a bad point).
+    ``required`` maps each output to the points where it must be finite (None: every point)."""
     evaluated = reason == 0
     if failures.index:
         reason[np.concatenate(failures.index)] = 3
@@ -265,7 +300,10 @@ def _mask_invalid(out, required, reason, failures: _Failures, what: str) -> None
             raise RuntimeError(
                 f"every evaluated point of {what} failed: {next(iter(failures.messages))}"
             )
-    finite = np.all([np.isfinite(out[k]) for k in required], axis=0)
+    finite = np.ones(len(reason), dtype=bool)
+    for name, where in required.items():
+        ok = np.isfinite(out[name])
+        finite &= ok if where is None else ok | ~where
     reason[(reason == 0) & ~finite] = 2
     for name in out:
         out[name][reason != 0] = np.nan
@@ -321,15 +359,25 @@ def evaluate_points(
     return out, reason
 
 
-def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Dataset:
+def evaluate_chunk(
+    spec: Mapping,
+    chunk: int,
+    *,
+    bounds: tuple[int, int] | None = None,
+    delay: float = 0.0,
+) -> xr.Dataset:
     """Solve the points of chunk ``chunk`` of study ``spec``: the shard Dataset.
 
     Parameters
     ----------
     spec : mapping
-        A study specification (:func:`ipmc.study.config.study_spec`).
+        A study specification (:func:`ipmc.study.config.study_spec`, or its
+        :func:`ipmc.study.config.result_spec` when ``bounds`` is given).
     chunk : int
         Chunk number, ``0 <= chunk < ipmc.study.design.n_chunks(spec)``.
+    bounds : (int, int), optional
+        The chunk's flat point range ``[start, stop)``; default
+        ``ipmc.study.design.chunk_bounds(spec, chunk)`` (which needs ``chunk_size``).
     delay : float
         TEST AID [s]: sleep before solving (``execution.debug_delay_s``), 0 otherwise.
 
@@ -337,13 +385,16 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
     -------
     xarray.Dataset
         Dims ``(point,)``; every output variable (units, long_name), ``invalid_reason``
-        (int8 flags); attrs ``config_sha256``, ``chunk``, ``point_start``, ``point_stop`` and
+        (int8 flags), for the performance kinds ``efficiency_status`` (int8 flags); attrs
+        ``config_sha256`` (of the result spec), ``chunk``, ``point_start``, ``point_stop`` and
         ``n_invalid_<reason>`` counts. Values do not depend on the chunking (up to the last
         bits: numpy's SIMD kernels treat the tail of an array differently).
     """
     if delay > 0:
         time.sleep(delay)
-    start, stop = chunk_bounds(spec, chunk)
+    start, stop = chunk_bounds(spec, chunk) if bounds is None else (int(bounds[0]), int(bounds[1]))
+    if not 0 <= start < stop <= n_points(spec):
+        raise ValueError(f"bounds must satisfy 0 <= start < stop <= {n_points(spec)}, got {bounds}")
     points = chunk_points(build_design(spec), start, stop)
     evaluator, registry = _EVALUATORS[spec["kind"]]
     reason = np.zeros(stop - start, dtype=np.int8)
@@ -355,16 +406,14 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
     _mask_invalid(out, required, reason, failures, f"chunk {chunk} of study {spec['name']!r}")
 
     counts = {f"n_invalid_{REASONS[k]}": int(np.count_nonzero(reason == k)) for k in REASONS if k}
-    n_bad = sum(counts.values())
     log.info(
-        "study %s chunk %d/%d: points [%d, %d) solved in %.2f s; %d invalid (%s)",
+        "study %s chunk %d: points [%d, %d) solved in %.2f s; %d invalid (%s)",
         spec["name"],
         chunk,
-        n_chunks(spec),
         start,
         stop,
         elapsed,
-        n_bad,
+        sum(counts.values()),
         ", ".join(f"{k[10:]}={v}" for k, v in counts.items()),
     )
     for message, count in failures.messages.items():
@@ -375,20 +424,70 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
         for name, (u, ln) in registry.items()
     }
     data_vars["invalid_reason"] = xr.Variable(("point",), reason, _reason_attrs())
+    if "efficiency" in out:
+        data_vars["efficiency_status"] = xr.Variable(
+            ("point",),
+            _efficiency_status(out, reason),
+            _flag_attrs(EFFICIENCY_STATUS, "why efficiency is undefined (0: it is defined)"),
+        )
     attrs = {
+        "title": f"IPMC flapping wing: chunk {chunk} of {spec['kind']} study '{spec['name']}'",
+        "Conventions": "CF-1.8",
         "study": spec["name"],
-        "config_sha256": sha256_of(spec),
+        "config_sha256": sha256_of(result_spec(spec)),
         "chunk": int(chunk),
         "point_start": int(start),
         "point_stop": int(stop),
         **counts,
     }
-    return xr.Dataset(data_vars, coords={"point": np.arange(start, stop)}, attrs=attrs)
+    point = xr.Variable(
+        ("point",),
+        np.arange(start, stop),
+        {
+            "long_name": "flat index of the design point (C order of the design's dims)",
+            "units": "1",
+        },
+    )
+    return xr.Dataset(data_vars, coords={"point": point}, attrs=attrs)
 
 
 # --------------------------------------------------------------------------------------------
 # Assembly of a cube
 # --------------------------------------------------------------------------------------------
+
+
+def _counts_from_data(reason, spec: Mapping, recorded: Mapping[str, int]) -> dict[str, int]:
+    """``n_invalid_<reason>`` counted in the ``invalid_reason`` data, checked against the
+    counts the shards recorded (the data and the attrs of a verified shard always agree; a
+    disagreement is a bug of its writer)."""
+    values = np.asarray(reason.compute() if hasattr(reason, "compute") else reason)
+    found = np.unique(values)
+    unknown = sorted(set(found.tolist()) - set(REASONS))
+    if unknown:
+        raise ValueError(
+            f"study {spec['name']!r}: invalid_reason holds {unknown}, not a flag of {REASONS}"
+        )
+    counts = {f"n_invalid_{REASONS[k]}": int(np.count_nonzero(values == k)) for k in REASONS if k}
+    if recorded and dict(recorded) != counts:
+        raise ValueError(
+            f"study {spec['name']!r}: the shards' attrs count {dict(recorded)} invalid points, "
+            f"their invalid_reason data {counts}"
+        )
+    return counts
+
+
+def _valid_attrs(kind: str) -> dict:
+    promise = "every output of the point is finite"
+    if kind != "frequency_response":
+        promise += (
+            ", except efficiency, which is NaN exactly where efficiency_status is not 0 "
+            "(thrust <= 0 or power <= 0: efficiency undefined)"
+        )
+    return {
+        "long_name": "the point was solved (invalid_reason == 0)",
+        "units": "1",
+        "comment": f"true: {promise}; false: every output is NaN, invalid_reason says why",
+    }
 
 
 def assemble_cube(
@@ -402,11 +501,12 @@ def assemble_cube(
         All shards of the study concatenated along ``point`` in point order
         (:func:`ipmc.study.io.open_shards`).
     spec : mapping
-        The study specification.
+        The study specification (``chunk_size`` is not needed).
     provenance : mapping
         Global attrs from :func:`ipmc.study.io.provenance` (source, history, versions, ...).
     counts : mapping
-        ``n_invalid_<reason>`` summed over the shards.
+        ``n_invalid_<reason>`` summed over the shards' attrs; the cube's counts come from the
+        ``invalid_reason`` data (computed here: one byte per point) and must agree with them.
     """
     design = build_design(spec)
     dims = design_dims(design)
@@ -416,6 +516,7 @@ def assemble_cube(
             f"study {spec['name']!r}: the shards hold {shards.sizes.get('point')} points, "
             f"the design has {n_points(spec)}"
         )
+    counts = _counts_from_data(shards["invalid_reason"].data, spec, counts)
     outputs = {}
     for name in shards.data_vars:
         var = shards[name]
@@ -423,13 +524,10 @@ def assemble_cube(
     # dimension coordinates first, so the file declares its dimensions in point order
     cube = xr.Dataset(coords={d: design[d] for d in dims}).merge(design).assign(outputs)
     cube = cube.transpose(*dims)
-    cube["valid"] = xr.Variable(
-        dims,
-        cube["invalid_reason"].data == 0,
-        {"long_name": "the point's outputs are finite (invalid_reason == 0)", "units": "1"},
-    )
-    n_invalid = int(sum(counts.values()))
     kind = spec["kind"]
+    cube["valid"] = xr.Variable(dims, cube["invalid_reason"].data == 0, _valid_attrs(kind))
+    n_invalid = int(sum(counts.values()))
+    identity = result_spec(spec)
     cube.attrs = {
         "title": f"IPMC flapping wing: {kind} study '{spec['name']}'",
         "Conventions": "CF-1.8",
@@ -437,12 +535,12 @@ def assemble_cube(
         "study": spec["name"],
         "study_kind": kind,
         "design_dims": " ".join(dims),
-        "config": canonical_json(spec),
-        "config_sha256": sha256_of(spec),
+        "config": canonical_json(identity),
+        "config_sha256": sha256_of(identity),
         "seed": int(spec["seed"]) if "seed" in spec else "none (deterministic grid)",
         "n_points": int(n_points(spec)),
         "n_invalid": n_invalid,
-        **{k: int(v) for k, v in counts.items()},
+        **counts,
         "invalid_fraction": n_invalid / max(1, n_points(spec)),
     }
     return cube

@@ -1,36 +1,72 @@
-"""Disk access of the study layer: netCDF shards and cubes, and provenance.
+"""Disk access of the study layer: netCDF and JSON files with checksums, and provenance.
 
-The only :mod:`ipmc` module that touches disk. Writes are atomic (a temporary name in the target
-directory, renamed when complete), so an interrupted job never leaves a truncated file under the
-final name. Cubes are opened and merged lazily with dask: the merge of a study's shards streams
-them into the cube chunk by chunk, without loading it whole.
+The only :mod:`ipmc` module that touches disk. Every file it writes is
+
+- **atomic**: written under a temporary name in the target directory
+  (``.{name}.{host}.{pid}.{hex}.tmp``) and renamed when complete, so a file under its final name
+  is always whole; a writer first deletes the stale temporaries of its target (left by a
+  killed writer: one job writes a given path at a time), and
+  :func:`remove_stale_temporaries` deletes those of dead writers under a folder (the
+  workflow's ``onstart``);
+- **checksummed**: netCDF variables with HDF5 Fletcher32 checksums on every chunk, so a flipped
+  byte in the data fails the read of that chunk;
+- **sealed**: a SHA-256 *content hash* (:func:`content_sha256`: every dimension, attribute and
+  value, as stored) in the global attribute ``ipmc_sha256`` of a netCDF file, or in the key
+  ``content_sha256`` of a JSON object, written last. It covers what Fletcher32 cannot (the
+  chunk index, strings, scalars, attributes) and a file edited or swapped as a whole. A file
+  without it is unfinished (its write was interrupted) or was not written here.
+
+The readers (:func:`open_netcdf`, :func:`load_netcdf`, :func:`open_cube`, :func:`open_shards`,
+:func:`read_json`) verify the seal before returning anything and raise :class:`CorruptFileError`,
+one line naming the file and the fix, for a truncated, corrupt, unfinished or altered file.
+Verification streams the data in blocks of :data:`HASH_BLOCK_BYTES`, so it needs no more memory
+than a block; cubes are then opened and merged lazily with dask.
+
+Every file also follows the CF-1.8 conventions (checked with the CF checker in the tests):
+integer variables are stored as int32 (CF lists no 64-bit integers) when their values fit,
+strings as character arrays, and coordinate variables carry no ``_FillValue``.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import importlib.metadata
 import json
 import os
 import platform
+import socket
 import subprocess
 import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 
 import ipmc
-from ipmc.study.config import sha256_of
+from ipmc.study.config import result_spec, sha256_of
 
 __all__ = [
+    "HASH_ATTR",
+    "JSON_HASH_KEY",
     "PROVENANCE_PACKAGES",
     "TIMESTAMP_ATTRS",
+    "CorruptFileError",
+    "content_sha256",
     "git_commit",
+    "load_netcdf",
     "open_cube",
+    "open_netcdf",
     "open_shards",
     "package_versions",
     "provenance",
+    "read_json",
+    "remove_stale_temporaries",
+    "seal_netcdf",
+    "verify_netcdf",
+    "write_bytes",
+    "write_json",
     "write_netcdf",
 ]
 
@@ -38,14 +74,47 @@ PROVENANCE_PACKAGES = ("numpy", "scipy", "xarray", "netCDF4", "dask", "snakemake
 """Packages whose versions every cube records (with Python and ipmc)."""
 
 TIMESTAMP_ATTRS = ("history", "date_created")
-"""Global attrs that carry the time of the run (the only ones that differ between reruns)."""
+"""Global attrs that carry the time of the run (with the seal, the only ones that differ
+between reruns)."""
 
-_COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True}
+HASH_ATTR = "ipmc_sha256"
+"""Global attribute of a finished netCDF file: its :func:`content_sha256`."""
+
+JSON_HASH_KEY = "content_sha256"
+"""Key of a finished JSON object: the SHA-256 of the canonical JSON of the other keys."""
+
+_STATUS_ATTR = "ipmc_write_status"
+_INCOMPLETE = "INCOMPLETE: interrupted or still being written by ipmc.study.io; not a result"
+
+_COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True, "fletcher32": True}
 
 CHUNK_CACHE_BYTES = 4 * 2**20
 """HDF5 chunk cache per open variable [bytes]. netCDF4's default, 64 MiB per variable and per
 file, would keep a decompressed chunk of every variable of every open shard (a merge holds them
 all open): the whole cube. Dask reads and writes whole chunks once, so no cache is needed."""
+
+HASH_BLOCK_BYTES = 16 * 2**20
+"""Most bytes of one variable read at once by :func:`content_sha256` [bytes]."""
+
+_INT32 = np.iinfo(np.int32)
+
+# What reading a damaged file raises: netCDF4/HDF5 errors (OSError, RuntimeError), and the
+# exceptions of garbage sizes, types and bytes. MemoryError is left out: it is not evidence.
+_READ_ERRORS = (OSError, RuntimeError, ValueError, IndexError, KeyError, TypeError, UnicodeError)
+
+
+class CorruptFileError(OSError):
+    """A file that this module wrote is truncated, corrupt, unfinished or was changed.
+
+    The message is one line: the path, what is wrong and the fix (delete the file and rerun:
+    the workflow rebuilds a missing file). ``path`` holds the file's path.
+    """
+
+    def __init__(self, path: str | os.PathLike, problem: str):
+        self.path = Path(path)
+        super().__init__(
+            f"{self.path}: {problem}; delete this file and rerun snakemake, which rebuilds it"
+        )
 
 
 def _small_chunk_cache() -> None:
@@ -55,85 +124,314 @@ def _small_chunk_cache() -> None:
     netCDF4.set_chunk_cache(size=CHUNK_CACHE_BYTES)
 
 
+# --------------------------------------------------------------------------------------------
+# Temporary files
+# --------------------------------------------------------------------------------------------
+
+
+def _temporary(path: Path) -> Path:
+    """``.{name}.{host}.{pid}.{hex}.tmp`` beside ``path`` (same filesystem: atomic rename)."""
+    host = socket.gethostname().replace(".", "_") or "host"
+    return path.with_name(f".{path.name}.{host}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp")
+
+
+def _writer_alive(tmp: Path) -> bool:
+    """Whether the writer named in a temporary's name may still run (unknown host: yes)."""
+    parts = tmp.name.rsplit(".", 4)  # [.name, host, pid, hex, tmp]
+    if len(parts) != 5 or not parts[2].isdigit():
+        return False  # an older naming (.name.hex.tmp): no writer to wait for
+    if parts[1] != (socket.gethostname().replace(".", "_") or "host"):
+        return True
+    try:
+        os.kill(int(parts[2]), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_temporaries_of(path: Path) -> None:
+    """Delete the temporaries of ``path`` left by killed writers (the caller is its writer)."""
+    if path.parent.is_dir():
+        for tmp in path.parent.glob(f".{path.name}.*.tmp"):
+            tmp.unlink(missing_ok=True)
+
+
+def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
+    """Delete every temporary under ``folder`` whose writer has died; returns them.
+
+    A temporary of a writer on another host (a cluster node) is left to the next writer of its
+    target, which deletes it before writing.
+    """
+    removed = []
+    root = Path(folder)
+    if not root.is_dir():
+        return removed
+    for tmp in root.rglob(".*.tmp"):
+        if tmp.is_file() and not _writer_alive(tmp):
+            tmp.unlink(missing_ok=True)
+            removed.append(tmp)
+    return removed
+
+
+def _atomic(path: str | os.PathLike, write) -> Path:
+    """Run ``write(tmp)`` on a temporary beside ``path``, then rename it to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _remove_temporaries_of(path)
+    tmp = _temporary(path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# netCDF: encoding, content hash, writing
+# --------------------------------------------------------------------------------------------
+
+
+def _int32_fits(var: xr.Variable) -> bool:
+    if var.size == 0:
+        return True
+    lo, hi = np.min(var.data), np.max(var.data)
+    if not isinstance(lo, np.generic):  # dask: two small reductions
+        import dask
+
+        lo, hi = dask.compute(lo, hi)
+    return _INT32.min <= int(lo) and int(hi) <= _INT32.max
+
+
 def _encoding(ds: xr.Dataset) -> dict:
-    """Light lossless compression of numeric variables (deterministic); dask-backed variables
-    are stored in netCDF chunks equal to their dask chunks, so each chunk is written once."""
+    """Per variable: light lossless compression with Fletcher32 checksums (numeric and string
+    arrays), netCDF chunks equal to the dask chunks (each written once), int64 as int32 when it
+    fits, strings as character arrays, and no ``_FillValue`` on coordinates (CF-1.8)."""
     encoding = {}
     for name, var in ds.variables.items():
-        if var.dtype.kind in "fiub" and var.ndim > 0:
-            encoding[name] = dict(_COMPRESSION)
+        enc: dict = {}
+        kind = var.dtype.kind
+        if kind in "OUS":
+            enc["dtype"] = "S1"
+        elif kind in "iu" and var.dtype.itemsize > 4 and _int32_fits(var):
+            enc["dtype"] = "int32"
+        if var.ndim > 0 and kind in "fiubOUS":
+            enc.update(_COMPRESSION)
             if var.chunks is not None:
-                encoding[name]["chunksizes"] = tuple(max(1, int(c[0])) for c in var.chunks)
+                enc["chunksizes"] = tuple(max(1, int(c[0])) for c in var.chunks)
+        if name in ds.coords:
+            enc["_FillValue"] = None
+        encoding[name] = enc
     return encoding
 
 
+def _attr_text(value) -> str:
+    arr = np.asarray(value)
+    kind = "str" if arr.dtype.kind in "OUS" else arr.dtype.str
+    return json.dumps([kind, arr.tolist()], default=str)
+
+
+def _block_rows(var) -> int:
+    """Rows of the first dimension read at once: whole chunks, about HASH_BLOCK_BYTES."""
+    shape = var.shape
+    row_bytes = max(1, int(np.prod(shape[1:], dtype=np.int64)) * max(1, var.dtype.itemsize))
+    chunking = var.chunking()
+    step = 1 if chunking == "contiguous" or not chunking else int(chunking[0])
+    return step * max(1, HASH_BLOCK_BYTES // (row_bytes * step))
+
+
+def _hash_values(h, values) -> None:
+    arr = np.asarray(values)
+    if arr.dtype.kind == "O":  # variable-length strings
+        for item in arr.ravel():
+            b = str(item).encode("utf-8")
+            h.update(len(b).to_bytes(8, "little") + b)
+    else:
+        h.update(np.ascontiguousarray(arr).tobytes())
+
+
+def _content_sha256(nc) -> str:
+    """SHA-256 of an open ``netCDF4.Dataset``: global attrs (but the seal), dimensions, and
+    per variable its name, type, dimensions, attrs and stored values (no masking, no scaling)."""
+    h = hashlib.sha256()
+    for key in sorted(nc.ncattrs()):
+        if key != HASH_ATTR:
+            h.update(f"global {key}={_attr_text(nc.getncattr(key))}\n".encode())
+    for name, dim in sorted(nc.dimensions.items()):
+        h.update(f"dimension {name}={len(dim)}\n".encode())
+    for name in sorted(nc.variables):
+        var = nc.variables[name]
+        var.set_auto_maskandscale(False)
+        var.set_auto_chartostring(False)
+        attrs = {k: _attr_text(var.getncattr(k)) for k in sorted(var.ncattrs())}
+        h.update(f"variable {name} {var.dtype} {var.dimensions} {attrs}\n".encode())
+        if var.ndim == 0:
+            _hash_values(h, var[...])
+            continue
+        rows = _block_rows(var)
+        for start in range(0, var.shape[0], rows):
+            _hash_values(h, var[start : start + rows])
+    return h.hexdigest()
+
+
+def _open_nc(path: Path, mode: str = "r"):
+    import netCDF4
+
+    try:
+        return netCDF4.Dataset(path, mode)
+    except FileNotFoundError:
+        raise
+    except _READ_ERRORS as exc:
+        raise CorruptFileError(
+            path, f"cannot be opened as netCDF-4 (truncated or corrupt: {exc})"
+        ) from exc
+
+
+def content_sha256(path: str | os.PathLike) -> str:
+    """The content hash of a netCDF file (see the module docstring); CorruptFileError when its
+    data cannot be read (a Fletcher32 checksum or decompression error)."""
+    path = Path(path)
+    _small_chunk_cache()
+    with _open_nc(path) as nc:
+        try:
+            return _content_sha256(nc)
+        except _READ_ERRORS as exc:
+            raise CorruptFileError(
+                path, f"data cannot be read (HDF5 checksum or decompression error: {exc})"
+            ) from exc
+
+
+def seal_netcdf(path: str | os.PathLike) -> str:
+    """Store the content hash of the netCDF file ``path`` in it (global ``ipmc_sha256``);
+    returns it. :func:`write_netcdf` does this last; a producer that edits a file in place
+    (e.g. a test) seals it again."""
+    path = Path(path)
+    _small_chunk_cache()
+    with _open_nc(path, "a") as nc:
+        if _STATUS_ATTR in nc.ncattrs():
+            nc.delncattr(_STATUS_ATTR)
+        digest = _content_sha256(nc)
+        nc.setncattr(HASH_ATTR, digest)
+    return digest
+
+
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` atomically (temporary name in the same directory + rename).
+    """Write ``ds`` to ``path`` atomically, checksummed and sealed (see the module docstring).
 
     Dask-backed variables are computed and written chunk by chunk (synchronous scheduler: one
-    core, deterministic).
+    core, deterministic). While the temporary is written it carries the global attribute
+    ``ipmc_write_status = "INCOMPLETE..."``; sealing replaces it by ``ipmc_sha256``.
     """
     import dask
 
     _small_chunk_cache()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
+    marked = ds.copy(deep=False)
+    # a seal copied from the file ds was read from is not this file's: sealing writes a new one
+    attrs = {k: v for k, v in ds.attrs.items() if k not in (HASH_ATTR, _STATUS_ATTR)}
+    marked.attrs = {**attrs, _STATUS_ATTR: _INCOMPLETE}
+
+    def write(tmp: Path) -> None:
         with dask.config.set(scheduler="synchronous"):
-            ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+            marked.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+        seal_netcdf(tmp)
+
+    return _atomic(path, write)
 
 
-def write_bytes(data: bytes, path: str | os.PathLike) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary name in the same directory + rename)."""
+# --------------------------------------------------------------------------------------------
+# netCDF: verified readers
+# --------------------------------------------------------------------------------------------
+
+
+def verify_netcdf(path: str | os.PathLike) -> Path:
+    """Check that ``path`` is a whole, sealed netCDF file whose content matches its seal.
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no file.
+    CorruptFileError
+        When it is truncated or corrupt (cannot be opened, a chunk fails its Fletcher32
+        checksum), unfinished (no seal: the write was interrupted, or another program wrote it)
+        or changed since it was written (content hash mismatch).
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    _small_chunk_cache()
+    with _open_nc(path) as nc:
+        attrs = nc.ncattrs()
+        if HASH_ATTR not in attrs:
+            why = (
+                "its write was interrupted"
+                if _STATUS_ATTR in attrs
+                else "it was not written by ipmc.study.io, or by an older version"
+            )
+            raise CorruptFileError(path, f"unfinished file: no content hash ({why})")
+        stored = str(nc.getncattr(HASH_ATTR))
+        try:
+            actual = _content_sha256(nc)
+        except _READ_ERRORS as exc:
+            raise CorruptFileError(
+                path, f"data cannot be read (HDF5 checksum or decompression error: {exc})"
+            ) from exc
+    if actual != stored:
+        raise CorruptFileError(
+            path,
+            f"content does not match its hash (changed after it was written: {actual[:12]} "
+            f"!= {stored[:12]})",
+        )
     return path
 
 
-def write_json(obj, path: str | os.PathLike) -> Path:
-    """Write ``obj`` as strict JSON (no NaN/inf: use ``None``) to ``path`` atomically."""
-    return write_bytes((json.dumps(obj, indent=1, allow_nan=False) + "\n").encode(), path)
+def open_netcdf(path: str | os.PathLike, chunks: Mapping | str | None = None) -> xr.Dataset:
+    """Verify (:func:`verify_netcdf`) and open a netCDF file written by :func:`write_netcdf`;
+    lazily with dask when ``chunks`` is given (``{}``: the file's own chunks). The seal is
+    dropped from the returned attrs."""
+    path = verify_netcdf(path)
+    try:
+        ds = xr.open_dataset(path, engine="netcdf4", chunks=chunks)
+    except _READ_ERRORS as exc:
+        raise CorruptFileError(path, f"cannot be read by xarray ({exc})") from exc
+    ds.attrs.pop(HASH_ATTR, None)  # verified; it would not be the seal of a derived dataset
+    return ds
+
+
+def load_netcdf(path: str | os.PathLike) -> xr.Dataset:
+    """Verify, read whole into memory and close a netCDF file (small files)."""
+    with open_netcdf(path) as ds:
+        return ds.load()
 
 
 def open_cube(path: str | os.PathLike, chunks: Mapping | str | None = None) -> xr.Dataset:
-    """Open a cube lazily (dask chunks; ``chunks={}`` keeps the file's own chunking)."""
-    _small_chunk_cache()
-    return xr.open_dataset(path, engine="netcdf4", chunks={} if chunks is None else chunks)
+    """Verify and open a cube lazily (dask chunks; ``chunks={}`` keeps the file's own)."""
+    return open_netcdf(path, chunks={} if chunks is None else chunks)
 
 
 def _shard_attrs(path: Path) -> dict:
-    with xr.open_dataset(path, engine="netcdf4", create_default_indexes=False) as ds:
-        return dict(ds.attrs)
+    verify_netcdf(path)
+    with _open_nc(path) as nc:
+        return {k: nc.getncattr(k) for k in nc.ncattrs()}
 
 
 def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.Dataset, dict]:
     """Open a study's shards lazily as one Dataset along ``point``, in point order.
 
-    Checks, from the shards' attrs only (no data is read), that they were computed from this
-    specification (``config_sha256``) and that together they cover every point exactly once.
+    Verifies every shard (:func:`verify_netcdf`), then checks from their attrs that they were
+    computed from this specification (``config_sha256`` of
+    :func:`ipmc.study.config.result_spec`) and that together they cover every point exactly
+    once.
 
     Returns
     -------
     (xarray.Dataset, dict)
-        The concatenated shards (dask arrays) and the summed ``n_invalid_<reason>`` counts.
+        The concatenated shards (dask arrays) and the ``n_invalid_<reason>`` counts summed over
+        the shards' attrs (:func:`ipmc.study.cube.assemble_cube` checks them against the data).
     """
     _small_chunk_cache()
-    expected = sha256_of(spec)
+    expected = sha256_of(result_spec(spec))
     shards = sorted(
-        ((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: s[1]["point_start"]
+        ((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: int(s[1]["point_start"])
     )
     position = 0
     counts: dict[str, int] = {}
@@ -144,7 +442,7 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
                 f"(config_sha256 {attrs.get('config_sha256')}, expected {expected}); "
                 "delete it and rerun"
             )
-        if attrs["point_start"] != position:
+        if int(attrs["point_start"]) != position:
             raise ValueError(
                 f"shard {path} starts at point {attrs['point_start']}, expected {position}: "
                 "shards are missing or overlap"
@@ -168,7 +466,79 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
         # no pandas index of `point` (8 bytes per point, loaded eagerly per shard)
         create_default_indexes=False,
     )
+    ds.attrs.pop(HASH_ATTR, None)
     return ds, counts
+
+
+# --------------------------------------------------------------------------------------------
+# JSON and bytes
+# --------------------------------------------------------------------------------------------
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"cannot store {type(obj).__name__} in JSON")
+
+
+def _json_sha256(obj: Mapping) -> str:
+    return sha256_of({k: v for k, v in obj.items() if k != JSON_HASH_KEY})
+
+
+def write_json(obj: Mapping, path: str | os.PathLike) -> Path:
+    """Write the mapping ``obj`` as strict JSON (no NaN/inf: use ``None``; numpy scalars and
+    arrays become numbers and lists) to ``path`` atomically, sealed with ``content_sha256``."""
+    if not isinstance(obj, Mapping):
+        raise TypeError(f"obj must be a mapping (a JSON object), got {type(obj).__name__}")
+    if JSON_HASH_KEY in obj:
+        raise ValueError(f"key {JSON_HASH_KEY!r} is reserved for ipmc.study.io; remove it")
+    text = json.dumps(obj, indent=1, allow_nan=False, default=_json_default)
+    plain = json.loads(text)  # the hash is of what a reader parses
+    sealed = {**plain, JSON_HASH_KEY: _json_sha256(plain)}
+    return write_bytes((json.dumps(sealed, indent=1, allow_nan=False) + "\n").encode(), path)
+
+
+def read_json(path: str | os.PathLike) -> dict:
+    """Read a JSON object written by :func:`write_json`, verified; without its seal key.
+
+    Raises CorruptFileError when the file is truncated or corrupt (not valid JSON), unsealed or
+    changed since it was written.
+    """
+    path = Path(path)
+    raw = path.read_bytes()
+    try:
+        obj = json.loads(raw.decode("utf-8"))
+    except (UnicodeError, ValueError) as exc:
+        raise CorruptFileError(path, f"not valid JSON (truncated or corrupt: {exc})") from exc
+    if not isinstance(obj, dict) or JSON_HASH_KEY not in obj:
+        raise CorruptFileError(
+            path,
+            "unfinished file: no content hash (not written by ipmc.study.io, or by an older "
+            "version)",
+        )
+    if obj[JSON_HASH_KEY] != _json_sha256(obj):
+        raise CorruptFileError(
+            path, "content does not match its hash (changed after it was written)"
+        )
+    return {k: v for k, v in obj.items() if k != JSON_HASH_KEY}
+
+
+def write_bytes(data: bytes, path: str | os.PathLike) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary name in the same directory + rename).
+
+    For files no stage reads back (the HTML report, figures); data files go through
+    :func:`write_netcdf` or :func:`write_json`, which seal them.
+    """
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    return _atomic(path, write)
 
 
 # --------------------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study import cube, design
-from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
@@ -70,7 +70,7 @@ def test_shard_variables_carry_units_and_long_names(name):
     assert shard.sizes["point"] == design.chunk_bounds(spec, 0)[1]
     for var in shard.data_vars.values():
         assert var.attrs["units"] and var.attrs["long_name"], var.name
-    assert shard.attrs["config_sha256"] == sha256_of(spec)
+    assert shard.attrs["config_sha256"] == sha256_of(result_spec(spec))
     assert shard["invalid_reason"].dtype == np.int8
     assert shard["invalid_reason"].attrs["flag_meanings"].split()[1] == "input_out_of_domain"
     assert np.all(shard["invalid_reason"].values == 0)  # the tiny study is well posed
@@ -206,7 +206,7 @@ def test_cube_puts_each_point_at_its_coordinates():
         n_strips=4,
     )
     assert float(c["lift"].sel(point)) == pytest.approx(float(direct.lift), rel=1e-12)
-    assert c.attrs["config_sha256"] == sha256_of(spec)
+    assert c.attrs["config_sha256"] == sha256_of(result_spec(spec))
     assert c.attrs["n_points"] == 72 and c.attrs["n_invalid"] == 0
     assert c.attrs["design_dims"] == "species aero_method voltage pitch speed"
 
@@ -263,3 +263,89 @@ def test_evaluate_points_matches_the_chunk_evaluation_and_masks_bad_points():
     for name in ("lift", "flapping_angle", "frequency"):  # flapping_angle in degrees, as the cube
         assert np.isnan(out[name][2])
         np.testing.assert_allclose(out[name][ok], shard[name].values[ok], rtol=1e-12)
+
+
+# -- what `valid` promises; why an output is undefined --------------------------------------------
+
+
+def test_efficiency_status_says_why_efficiency_is_undefined():
+    spec = _spec("operating_grid", chunk_size=1000)
+    shard = cube.evaluate_chunk(spec, 0)
+    pts = design.chunk_points(design.build_design(spec), 0, 72)
+    # reference: the physics called directly, one batched call per species and method
+    status = np.full(72, -1)
+    for species in spec["species"]:
+        for method in spec["method"]:
+            at = (pts["species"] == species) & (pts["aero_method"] == method)
+            r = performance(
+                SPECIES[species],
+                IPMC(),
+                pitch=np.radians(pts["pitch"][at]),
+                speed=pts["speed"][at],
+                voltage=pts["voltage"][at],
+                method=method,
+                n_phase=32,
+                n_strips=4,
+            )
+            thrust, power = np.asarray(r.thrust), np.asarray(r.power)
+            status[at] = np.where(thrust <= 0, 1, np.where(power <= 0, 2, 0))
+    assert set(np.unique(status)) >= {0, 1}  # the tiny grid has both
+    np.testing.assert_array_equal(shard["efficiency_status"].values, status)
+    assert shard["efficiency_status"].attrs["flag_meanings"].split() == list(
+        cube.EFFICIENCY_STATUS.values()
+    )
+    np.testing.assert_array_equal(np.isfinite(shard["efficiency"].values), status == 0)
+
+
+def test_valid_points_have_finite_outputs_except_flagged_efficiency(monkeypatch):
+    def leaky(wing, material, *, voltage, **kwargs):  # NaN lift at 5 V: invalid points
+        result = performance(wing, material, voltage=voltage, **kwargs)
+        return type(result)(
+            **{**result.__dict__, "lift": np.where(voltage > 3, np.nan, result.lift)}
+        )
+
+    monkeypatch.setattr(cube, "performance", leaky)
+    c = _assemble(_spec("operating_grid"))
+    valid, status = c["valid"].values, c["efficiency_status"].values
+    assert valid.any() and not valid.all()
+    for name in cube.PERFORMANCE_OUTPUTS:
+        x = c[name].values
+        assert np.all(np.isnan(x[~valid])), name
+        must = valid & (status == 0) if name == "efficiency" else valid
+        assert np.all(np.isfinite(x[must])), name
+    assert np.all(np.isnan(c["efficiency"].values[status != 0]))
+    np.testing.assert_array_equal(status == 3, ~valid)
+    assert (
+        c.attrs["n_invalid"]
+        == int(np.count_nonzero(~valid))
+        == c.attrs["n_invalid_non_finite_output"]
+    )
+    assert "except efficiency" in c["valid"].attrs["comment"]
+
+
+def test_an_undefined_efficiency_where_thrust_and_power_are_positive_is_a_failure(monkeypatch):
+    spec = _spec("operating_grid", chunk_size=1000)
+    clean = cube.evaluate_chunk(spec, 0)
+    defined = (clean["thrust"].values > 0) & (clean["power"].values > 0)
+    assert defined.any() and not defined.all()
+
+    def bad_efficiency(wing, material, **kwargs):
+        result = performance(wing, material, **kwargs)
+        return type(result)(**{**result.__dict__, "efficiency": np.full_like(result.lift, np.nan)})
+
+    monkeypatch.setattr(cube, "performance", bad_efficiency)
+    shard = cube.evaluate_chunk(spec, 0)
+    np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(defined, 2, 0))
+
+
+def test_cube_counts_come_from_the_data_and_must_agree_with_the_shards():
+    spec = _spec("operating_grid")
+    shards = _all_shards(spec)
+    wrong = {**_counts(shards), "n_invalid_solver_error": 3}
+    with pytest.raises(ValueError, match="attrs count"):
+        cube.assemble_cube(shards, spec, {}, wrong)
+    reason = shards["invalid_reason"].values.copy()
+    reason[:30] = -127  # what a missing chunk reads as (netCDF's default int8 fill)
+    broken = shards.assign(invalid_reason=("point", reason))
+    with pytest.raises(ValueError, match=r"invalid_reason holds \[-127\]"):
+        cube.assemble_cube(broken, spec, {}, {})

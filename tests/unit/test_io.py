@@ -14,7 +14,7 @@ import yaml
 
 from ipmc.stages.cubes import merge_shards
 from ipmc.study import cube, design, io
-from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
@@ -41,7 +41,7 @@ def test_write_is_atomic_and_leaves_no_temporary(tmp_path):
     ds = xr.Dataset({"x": ("point", np.arange(5.0))})
     target = io.write_netcdf(ds, tmp_path / "sub" / "a.nc")
     assert [p.name for p in target.parent.iterdir()] == ["a.nc"]
-    xr.testing.assert_identical(xr.load_dataset(target), ds)
+    xr.testing.assert_identical(io.load_netcdf(target), ds)
 
 
 def test_failed_write_keeps_the_old_file_and_cleans_up(tmp_path, monkeypatch):
@@ -100,7 +100,7 @@ def test_cube_round_trips_flags_strings_and_attrs(tmp_path):
         assert ds["valid"].dtype == bool
         assert ds["sweep"].values[0] == "youngs_modulus"
         assert list(ds["invalid_reason"].attrs["flag_values"]) == [0, 1, 2, 3]
-        assert ds.attrs["config_sha256"] == sha256_of(spec)
+        assert ds.attrs["config_sha256"] == sha256_of(result_spec(spec))
         assert yaml.safe_load(ds.attrs["config"])["name"] == "material_sweeps"
 
 

@@ -4,8 +4,14 @@ import os
 import shlex
 import sys
 
-from ipmc.study.config import enabled_studies, name_regex, study_names, study_spec
-from ipmc.study.design import n_chunks
+from ipmc.study.config import (
+    enabled_studies,
+    name_regex,
+    result_spec,
+    study_names,
+    study_spec,
+)
+from ipmc.study.design import chunk_bounds, n_chunks
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
 # the environment (not `params:`, which would make -j1 and -j2 runs rerun each other's jobs).
@@ -16,8 +22,16 @@ CUBE = "results/cubes/{study}.nc"
 
 
 def spec(study):
-    """The study's specification (ipmc.study.config.study_spec): the jobs' one parameter."""
-    return study_spec(config, study)
+    """What determines the results of a study (ipmc.study.config.result_spec of its study_spec:
+    canonical, without the chunking): the jobs' `params`, so that exactly a change of a result
+    reruns them (an axis rewritten in another form or a new chunk_size that keeps the chunks
+    does not)."""
+    return result_spec(study_spec(config, study))
+
+
+def chunk_range(wildcards):
+    """The flat point range [start, stop) of a chunk job: its second `params` entry."""
+    return list(chunk_bounds(study_spec(config, wildcards.study), int(wildcards.chunk)))
 
 
 def studies_of(*kinds):
@@ -26,11 +40,14 @@ def studies_of(*kinds):
     return name_regex([s for k in kinds for s in study_names(config, k)])
 
 
-def study_shards(wildcards):
+def shards_of(study):
     """Every shard of a study (the number of chunks follows from the config)."""
-    return expand(
-        SHARD, study=wildcards.study, chunk=range(n_chunks(spec(wildcards.study)))
-    )
+    return expand(SHARD, study=study, chunk=range(n_chunks(study_spec(config, study))))
+
+
+def study_shards(wildcards):
+    """Input function of a merge: every shard of the study."""
+    return shards_of(wildcards.study)
 
 
 def study_cubes():
@@ -38,4 +55,7 @@ def study_cubes():
     return expand(CUBE, study=enabled_studies(config))
 
 
-DEBUG_DELAY_S = config["execution"]["debug_delay_s"]
+def study_shard_targets():
+    """The shards of every enabled study, targets of `all` so that a deleted shard is rebuilt
+    (results/README.md: deleting any part of results/ rebuilds it)."""
+    return [shard for study in enabled_studies(config) for shard in shards_of(study)]

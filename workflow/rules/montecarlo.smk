@@ -15,7 +15,7 @@ rule solve_monte_carlo:
         "solve"
     params:
         spec=lambda wildcards: spec(wildcards.study),
-        delay=DEBUG_DELAY_S,
+        bounds=chunk_range,
     script:
         "../scripts/solve_chunk.py"
 

@@ -5,6 +5,14 @@
 REPORT = "results/report/index.html"
 
 
+# The config files of the run for the report's provenance, relative to the working directory
+# when inside it (a moved or cloned checkout keeps them, so it does not rerun the report).
+report_configfiles = lambda: [
+    os.path.relpath(p) if not os.path.relpath(p).startswith("..") else str(p)
+    for p in workflow.configfiles
+]
+
+
 # Files of the optional stage `name`: its target function `{name}_targets()`, or [] while the
 # stage is absent (a lambda, not a def: `snakemake --lint` wants functions in common.smk).
 stage_targets = lambda name: list(globals().get(f"{name}_targets", list)())
@@ -51,7 +59,9 @@ rule report:
     benchmark:
         "results/benchmarks/report/report.tsv"
     params:
-        configfiles=[str(p) for p in workflow.configfiles],
+        configfiles=report_configfiles(),
+        # the effective config, which the report shows: any change of it reruns the report
+        config=config,
         benchmarks="results/benchmarks",
     script:
         "../scripts/report.py"

@@ -26,6 +26,8 @@ surrogate_species = lambda: (
     else []
 )
 surrogate_target_names = lambda: list(config["surrogates"]["targets"])
+# the designs and solver outputs, targets of `all` so that a deleted data.nc is rebuilt
+surrogate_data_targets = lambda: expand(SURROGATE_DATA, species=surrogate_species())
 surrogate_targets = lambda: expand(
     [SURROGATE, SURROGATE_AUDIT],
     species=surrogate_species(),

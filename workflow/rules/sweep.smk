@@ -15,7 +15,7 @@ rule solve_operating_grid:
         "solve"
     params:
         spec=lambda wildcards: spec(wildcards.study),
-        delay=DEBUG_DELAY_S,
+        bounds=chunk_range,
     script:
         "../scripts/solve_chunk.py"
 
@@ -34,7 +34,7 @@ rule solve_material_sweeps:
         "solve"
     params:
         spec=lambda wildcards: spec(wildcards.study),
-        delay=DEBUG_DELAY_S,
+        bounds=chunk_range,
     script:
         "../scripts/solve_chunk.py"
 

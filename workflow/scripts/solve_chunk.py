@@ -11,6 +11,8 @@ solve_chunk(
     snakemake.params.spec,
     int(snakemake.wildcards.chunk),
     snakemake.output[0],
-    delay=snakemake.params.delay,
+    bounds=tuple(snakemake.params.bounds),
+    # a test aid read from the config, not a param: it changes how the job runs, not its result
+    delay=float(snakemake.config["execution"]["debug_delay_s"]),
     threads=snakemake.threads,
 )
