@@ -1,4 +1,5 @@
-# Default parametric study of the IPMC flapping wing (`snakemake -j2`).
+# Default parametric study of the IPMC flapping wing
+# (`snakemake --profile workflow/profiles/default`, or `make study`).
 #
 # Checked before any job starts against workflow/schemas/config.schema.yaml (strict: unknown
 # keys, wrong types, out-of-range values and inconsistent ranges stop the run) and by

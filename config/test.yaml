@@ -1,8 +1,9 @@
 # Tiny version of every study, for the workflow tests (tests/workflow/) and a quick check:
-#   snakemake -j2 --configfile config/test.yaml
-# Same keys and forms as config/config.yaml (so it also works merged over it); see that file
-# for the meaning and unit of every key. Each study has 1-3 chunks so the fan-out, the merge
-# and the resume are all exercised; the whole study runs in seconds.
+#   snakemake --profile workflow/profiles/default --configfile config/test.yaml
+# A --configfile replaces config/config.yaml (it is not merged over it): this file is the whole
+# tiny study, with the same keys as config/config.yaml; see that file for the meaning and unit
+# of every key. Each study has 1-3 chunks so the fan-out, the merge and the resume are all
+# exercised; the whole study runs in a minute or two.
 model:
   n_modes: 6          # [1]
   n_phase: 32         # [1] coarse cycle means: enough for a smoke test

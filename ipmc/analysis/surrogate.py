@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -1466,11 +1467,20 @@ def save(
         },
         "meta": dict(extra_meta) if extra_meta is not None else {},
     }
+    json.dumps(meta, allow_nan=False, default=_json_default)  # fail before writing anything
     json_path = _json_path(path)
     # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
     write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
     write_json(meta, json_path)
     return path, json_path
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
 
 
 def load(path, *, verify: bool = True) -> Surrogate:

@@ -456,21 +456,21 @@ def evaluate_chunk(
 # --------------------------------------------------------------------------------------------
 
 
-def _counts_from_data(reason, spec: Mapping, recorded: Mapping[str, int]) -> dict[str, int]:
-    """``n_invalid_<reason>`` counted in the ``invalid_reason`` data, checked against the
-    counts the shards recorded (the data and the attrs of a verified shard always agree; a
-    disagreement is a bug of its writer)."""
-    values = np.asarray(reason.compute() if hasattr(reason, "compute") else reason)
-    found = np.unique(values)
-    unknown = sorted(set(found.tolist()) - set(REASONS))
+def _counts_from_data(reason, spec: Mapping, given: Mapping[str, int]) -> dict[str, int]:
+    """``n_invalid_<reason>`` of the cube. Lazy shards (dask, from :func:`ipmc.study.io.
+    open_shards`) come with counts taken from each verified shard's data; shards in memory are
+    counted here, and the given counts must agree."""
+    if not isinstance(reason, np.ndarray):
+        return {k: int(v) for k, v in given.items()}
+    unknown = sorted(set(np.unique(reason).tolist()) - set(REASONS))
     if unknown:
         raise ValueError(
             f"study {spec['name']!r}: invalid_reason holds {unknown}, not a flag of {REASONS}"
         )
-    counts = {f"n_invalid_{REASONS[k]}": int(np.count_nonzero(values == k)) for k in REASONS if k}
-    if recorded and dict(recorded) != counts:
+    counts = {f"n_invalid_{REASONS[k]}": int(np.count_nonzero(reason == k)) for k in REASONS if k}
+    if given and {k: int(v) for k, v in given.items()} != counts:
         raise ValueError(
-            f"study {spec['name']!r}: the shards' attrs count {dict(recorded)} invalid points, "
+            f"study {spec['name']!r}: the shards' attrs count {dict(given)} invalid points, "
             f"their invalid_reason data {counts}"
         )
     return counts
@@ -505,8 +505,9 @@ def assemble_cube(
     provenance : mapping
         Global attrs from :func:`ipmc.study.io.provenance` (source, history, versions, ...).
     counts : mapping
-        ``n_invalid_<reason>`` summed over the shards' attrs; the cube's counts come from the
-        ``invalid_reason`` data (computed here: one byte per point) and must agree with them.
+        ``n_invalid_<reason>`` of the shards, counted in their ``invalid_reason`` data
+        (:func:`ipmc.study.io.open_shards` does); shards in memory are recounted here and must
+        agree.
     """
     design = build_design(spec)
     dims = design_dims(design)

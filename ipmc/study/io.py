@@ -233,13 +233,25 @@ def _attr_text(value) -> str:
     return json.dumps([kind, arr.tolist()], default=str)
 
 
-def _block_rows(var) -> int:
-    """Rows of the first dimension read at once: whole chunks, about HASH_BLOCK_BYTES."""
+def _blocks(var):
+    """Index tuples that read ``var`` in C order, each at most about HASH_BLOCK_BYTES: whole
+    trailing dimensions, a run of whole chunks along the first dimension that fits, one index
+    along the dimensions before it."""
     shape = var.shape
-    row_bytes = max(1, int(np.prod(shape[1:], dtype=np.int64)) * max(1, var.dtype.itemsize))
+    item = max(1, var.dtype.itemsize)
     chunking = var.chunking()
-    step = 1 if chunking == "contiguous" or not chunking else int(chunking[0])
-    return step * max(1, HASH_BLOCK_BYTES // (row_bytes * step))
+    chunks = shape if chunking == "contiguous" or not chunking else chunking
+    axis = 0
+    while axis < len(shape) - 1 and int(np.prod(shape[axis + 1 :], dtype=np.int64)) * item > (
+        HASH_BLOCK_BYTES
+    ):
+        axis += 1
+    row = int(np.prod(shape[axis + 1 :], dtype=np.int64)) * item
+    step = max(1, int(chunks[axis]))
+    rows = step * max(1, HASH_BLOCK_BYTES // max(1, row * step))
+    for outer in np.ndindex(*shape[:axis]):
+        for start in range(0, shape[axis], rows):
+            yield (*outer, slice(start, start + rows))
 
 
 def _hash_values(h, values) -> None:
@@ -270,9 +282,8 @@ def _content_sha256(nc) -> str:
         if var.ndim == 0:
             _hash_values(h, var[...])
             continue
-        rows = _block_rows(var)
-        for start in range(0, var.shape[0], rows):
-            _hash_values(h, var[start : start + rows])
+        for index in _blocks(var):
+            _hash_values(h, var[index])
     return h.hexdigest()
 
 
@@ -408,17 +419,49 @@ def open_cube(path: str | os.PathLike, chunks: Mapping | str | None = None) -> x
     return open_netcdf(path, chunks={} if chunks is None else chunks)
 
 
-def _shard_attrs(path: Path) -> dict:
+def _flag_counts(nc, path: Path, name: str) -> dict[str, int]:
+    """Points per flag meaning of the CF flag variable ``name`` (``flag_values`` and
+    ``flag_meanings``), counted in its data block by block; a value that is no flag is refused."""
+    var = nc.variables[name]
+    var.set_auto_maskandscale(False)
+    codes = np.atleast_1d(var.getncattr("flag_values")).tolist()
+    meanings = str(var.getncattr("flag_meanings")).split()
+    found: dict[int, int] = {}
+    for index in _blocks(var):
+        values, counts = np.unique(np.asarray(var[index]), return_counts=True)
+        for value, count in zip(values.tolist(), counts.tolist(), strict=True):
+            found[value] = found.get(value, 0) + count
+    unknown = sorted(set(found) - set(codes))
+    if unknown:
+        raise ValueError(f"{path}: {name} holds {unknown}, which are not its flag_values {codes}")
+    return {m: found.get(c, 0) for c, m in zip(codes, meanings, strict=True)}
+
+
+def _verified_shard(path: Path) -> tuple[dict, dict[str, int]]:
+    """A verified shard's attrs and its ``n_invalid_<reason>`` counted in its data (checked
+    against the counts its writer recorded in the attrs)."""
     verify_netcdf(path)
     with _open_nc(path) as nc:
-        return {k: nc.getncattr(k) for k in nc.ncattrs()}
+        attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        counts = {
+            f"n_invalid_{meaning}": n
+            for meaning, n in _flag_counts(nc, path, "invalid_reason").items()
+            if meaning != "ok"
+        }
+    recorded = {k: int(attrs[k]) for k in counts if k in attrs}
+    if recorded != counts:
+        raise ValueError(
+            f"{path}: its attrs count {recorded} invalid points, its invalid_reason data {counts}"
+        )
+    return attrs, counts
 
 
 def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.Dataset, dict]:
     """Open a study's shards lazily as one Dataset along ``point``, in point order.
 
-    Verifies every shard (:func:`verify_netcdf`), then checks from their attrs that they were
-    computed from this specification (``config_sha256`` of
+    Verifies every shard (:func:`verify_netcdf`) and counts its invalid points in its
+    ``invalid_reason`` data (CF flags; they must agree with the counts in its attrs), then checks
+    from the attrs that the shards were computed from this specification (``config_sha256`` of
     :func:`ipmc.study.config.result_spec`) and that together they cover every point exactly
     once.
 
@@ -426,16 +469,17 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
     -------
     (xarray.Dataset, dict)
         The concatenated shards (dask arrays) and the ``n_invalid_<reason>`` counts summed over
-        the shards' attrs (:func:`ipmc.study.cube.assemble_cube` checks them against the data).
+        the shards' data.
     """
     _small_chunk_cache()
     expected = sha256_of(result_spec(spec))
     shards = sorted(
-        ((Path(p), _shard_attrs(Path(p))) for p in paths), key=lambda s: int(s[1]["point_start"])
+        ((Path(p), *_verified_shard(Path(p))) for p in paths),
+        key=lambda s: int(s[1]["point_start"]),
     )
     position = 0
     counts: dict[str, int] = {}
-    for path, attrs in shards:
+    for path, attrs, found in shards:
         if attrs.get("config_sha256") != expected:
             raise ValueError(
                 f"shard {path} was computed from another configuration "
@@ -448,11 +492,10 @@ def open_shards(paths: Sequence[str | os.PathLike], spec: Mapping) -> tuple[xr.D
                 "shards are missing or overlap"
             )
         position = int(attrs["point_stop"])
-        for key, value in attrs.items():
-            if key.startswith("n_invalid_"):
-                counts[key] = counts.get(key, 0) + int(value)
+        for key, value in found.items():
+            counts[key] = counts.get(key, 0) + value
     ds = xr.open_mfdataset(
-        [str(p) for p, _ in shards],
+        [str(p) for p, _, _ in shards],
         engine="netcdf4",
         combine="nested",
         concat_dim="point",

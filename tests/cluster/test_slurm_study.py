@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from ipmc.study.io import TIMESTAMP_ATTRS
+from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf
 
 pytestmark = pytest.mark.cluster
 
@@ -119,8 +119,7 @@ def _group_mem_mb() -> int:
 def _load(path: Path) -> xr.Dataset:
     """A cube in memory, without the attrs that record when it was made: the time stamps and
     ``source``, whose git commit moves if the lead commits between the two runs."""
-    with xr.open_dataset(path) as ds:
-        ds = ds.load()
+    ds = load_netcdf(path)  # verified; without its seal (it hashes the time stamps too)
     for key in (*TIMESTAMP_ATTRS, "source"):
         ds.attrs.pop(key, None)
     return ds

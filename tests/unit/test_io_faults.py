@@ -227,3 +227,21 @@ def test_json_is_sealed_and_checked(tmp_path):
         _refused(broken, info.value)
     with pytest.raises(TypeError, match="mapping"):
         io.write_json([1, 2], tmp_path / "list.json")
+
+
+def test_a_sealed_shard_must_agree_with_its_own_counts_and_flags(shard, tmp_path):
+    """A shard whose writer went wrong (sealed, but its data disagree with its attrs, or hold a
+    value that is no flag) is refused by name too: the cube's counts come from the data."""
+    _, data, _ = shard
+    for edit, message in (("count", "its attrs count"), ("flag", "not its flag_values")):
+        path = tmp_path / f"{edit}.nc"
+        path.write_bytes(data)
+        with netCDF4.Dataset(path, "a") as nc:
+            if edit == "count":
+                nc.setncattr("n_invalid_solver_error", 7)
+            else:
+                nc["invalid_reason"][3] = -127
+        io.seal_netcdf(path)
+        with pytest.raises(ValueError, match=message) as info:
+            io.open_shards([path], _spec())
+        assert str(info.value).startswith(f"{path}: ")

@@ -17,6 +17,7 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
+from ipmc.study.io import read_json, write_json
 
 NAMES = ("a", "b", "c")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0), "c": (10.0, 20.0)}
@@ -302,13 +303,13 @@ def test_save_load_round_trip_reproduces_predictions(fitted, tmp_path):
 
 def test_load_refuses_a_surrogate_that_does_not_reproduce(fitted, tmp_path):
     nc, js = sur.save(fitted, tmp_path / "lift.nc")
-    meta = json.loads(js.read_text())
+    meta = read_json(js)
     meta["check"]["mean"][0] *= 1 + 1e-8
-    js.write_text(json.dumps(meta))
+    write_json(meta, js)  # sealed again: an edit that keeps the file whole
     with pytest.raises(ValueError, match="does not reproduce the stored predictive mean"):
         sur.load(nc)
     meta["training_sha256"] = "0" * 64
-    js.write_text(json.dumps(meta))
+    write_json(meta, js)
     with pytest.raises(ValueError, match="sha256"):
         sur.load(nc)
 

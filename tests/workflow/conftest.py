@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import pytest
 import xarray as xr
 
-from ipmc.study.io import TIMESTAMP_ATTRS
+from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -65,9 +65,8 @@ def run_snakemake(workdir: Path, *extra: str, check: bool = True, timeout: float
 
 
 def load_cube(path: Path) -> xr.Dataset:
-    """A cube in memory (the file is closed)."""
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    """A cube in memory, verified (checksums and content hash; the seal attr dropped)."""
+    return load_netcdf(path)
 
 
 def assert_same_cube(a: xr.Dataset, b: xr.Dataset) -> None:
@@ -98,6 +97,7 @@ def wf() -> SimpleNamespace:
     """The helpers of this file, for the workflow tests (tests/ is not a package)."""
     return SimpleNamespace(
         REPO=REPO,
+        SNAKEMAKE=SNAKEMAKE,
         STUDIES=STUDIES,
         TEST_CONFIG=TEST_CONFIG,
         command=snakemake_command,

@@ -35,10 +35,10 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, _reason_attrs
 from ipmc.study.design import chunk_bounds, n_chunks, n_points
-from ipmc.study.io import write_netcdf
+from ipmc.study.io import seal_netcdf, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -136,7 +136,7 @@ def _write_shards(spec: dict, folder: Path) -> None:
 
     CHUNK_SIZE is a multiple of LEVELS * N_OPS, so every shard holds the same values: shard 0 is
     written with ipmc.study.io.write_netcdf, the others are copies of it with their own ``point``
-    coordinate and attrs (a few seconds instead of a minute of compression).
+    coordinate and attrs, sealed again (a few seconds instead of a minute of compression).
     """
     assert CHUNK_SIZE % (LEVELS * N_OPS) == 0
     folder.mkdir()
@@ -147,7 +147,7 @@ def _write_shards(spec: dict, folder: Path) -> None:
         points = np.arange(start, stop)
         attrs = {
             "study": spec["name"],
-            "config_sha256": sha256_of(spec),
+            "config_sha256": sha256_of(result_spec(spec)),
             "chunk": chunk,
             "point_start": start,
             "point_stop": stop,
@@ -171,6 +171,7 @@ def _write_shards(spec: dict, folder: Path) -> None:
         with netCDF4.Dataset(path, "r+") as nc:
             nc["point"][:] = points
             nc.setncatts(attrs)
+        seal_netcdf(path)  # edited in place: its content hash anew
 
 
 def _run_capped(mode: str, work: Path) -> subprocess.CompletedProcess:
