@@ -90,7 +90,7 @@ def snakemake(checkout: Path, *args: str, timeout: float = 900) -> subprocess.Co
 
 
 def results(checkout: Path) -> dict[str, object]:
-    """Every data file under results/, verified and loaded, without time stamps."""
+    """Every data file under results/, verified and loaded, without time stamps and commit."""
     out: dict[str, object] = {}
     for path in sorted((checkout / "results").rglob("*")):
         rel = str(path.relative_to(checkout))
@@ -98,7 +98,8 @@ def results(checkout: Path) -> dict[str, object]:
             continue
         if path.suffix == ".nc":
             ds = io.load_netcdf(path)
-            for key in io.TIMESTAMP_ATTRS:
+            # the time stamps, and `source`, whose git commit moves if one commits meanwhile
+            for key in (*io.TIMESTAMP_ATTRS, "source"):
                 ds.attrs.pop(key, None)
             out[rel] = ds
         elif path.suffix == ".json":

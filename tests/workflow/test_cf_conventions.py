@@ -1,6 +1,8 @@
 """Every netCDF file of the tiny study passes the CF-1.8 conventions: zero errors of the CF
 checker (cfchecker on PyPI, the NCAS CF checker: the independent reference).
 
+Two rules the checker does not test (64-bit integers, a _FillValue on a coordinate: what the
+cubes had) are checked beside it with netCDF4.
 The checker reads the CF standard-name, area-type and region tables, normally downloaded; here
 it gets empty offline tables (tests/workflow/cf_tables/): ipmc's files use no standard_name,
 area_type or region, and any they did use would be reported as unknown (an error), so the
@@ -22,9 +24,30 @@ TABLES = Path(__file__).with_name("cf_tables")
 STUDIES = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
 
 
+def _cf_rules(path: Path) -> list[str]:
+    """Two CF-1.8 rules the checker (4.1.0) does not test, read with netCDF4: the data types of
+    CF-1.8 sec. 2.2 (no 64-bit integers) and no ``_FillValue`` on a coordinate variable (sec.
+    2.5.1: no missing data in coordinates; dimension and auxiliary coordinates)."""
+    import netCDF4
+
+    problems = []
+    with netCDF4.Dataset(path) as nc:
+        coords = {n for n in nc.variables if n in nc.dimensions}
+        for var in nc.variables.values():
+            if "coordinates" in var.ncattrs():
+                coords |= set(str(var.getncattr("coordinates")).split())
+        for name, var in nc.variables.items():
+            if var.dtype in (np.int64, np.uint64):
+                problems.append(f"{name}: (2.2) type {var.dtype} is not a CF-1.8 data type")
+            if name in coords and "_FillValue" in var.ncattrs():
+                problems.append(f"{name}: (2.5.1) a coordinate variable with a _FillValue")
+    return problems
+
+
 @pytest.fixture(scope="module")
 def check():
-    """``check(path) -> (errors, warnings)``, each a list of ``"variable: message"``."""
+    """``check(path) -> (errors, warnings)``, each a list of ``"variable: message"``: the CF
+    checker's errors, plus :func:`_cf_rules`."""
     try:
         from cfchecker.cfchecks import CFChecker  # loads libudunits2 through cfunits
     except (ImportError, OSError) as exc:
@@ -47,7 +70,7 @@ def check():
             for category in ("FATAL", "ERROR"):
                 found["ERROR"] += [f"{scope}: {m}" for m in messages[category]]
             found["WARN"] += [f"{scope}: {m}" for m in messages["WARN"]]
-        return found["ERROR"], found["WARN"]
+        return found["ERROR"] + _cf_rules(path), found["WARN"]
 
     return run
 
@@ -66,8 +89,9 @@ def test_the_checker_finds_what_cubes_used_to_have(check, tmp_path):
         attrs={"Conventions": "CF-1.8"},
     ).to_netcdf(path)
     errors, _ = check(path)
-    assert any(e.startswith("sample:") for e in errors), errors  # int64
-    assert any(e.startswith("speed:") for e in errors), errors  # _FillValue on a coordinate
+    assert any(e.startswith("species: (2.2): Invalid variable type") for e in errors), errors
+    assert "sample: (2.2) type int64 is not a CF-1.8 data type" in errors
+    assert "speed: (2.5.1) a coordinate variable with a _FillValue" in errors
 
 
 @pytest.mark.parametrize("name", STUDIES)

@@ -13,7 +13,7 @@ import yaml
 from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
-from ipmc.study.config import check_config, sha256_of, study_spec
+from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 from ipmc.study.design import n_chunks
 
 pytestmark = pytest.mark.slow
@@ -70,7 +70,7 @@ def test_cube_is_labelled_masked_and_traceable(tiny_study, name):
         assert attrs["Conventions"] == "CF-1.8"
         assert attrs["title"].startswith("IPMC flapping wing")
         assert attrs["source"].startswith("ipmc 0.1.0 (git ")
-        assert attrs["config_sha256"] == sha256_of(study_spec(CONFIG, name))
+        assert attrs["config_sha256"] == sha256_of(result_spec(study_spec(CONFIG, name)))
         assert yaml.safe_load(attrs["config"])["kind"] == CONFIG["studies"][name]["kind"]
         assert "snakemake" in attrs["history"] and "test.yaml" in attrs["history"]
         for package in ("numpy", "scipy", "xarray", "netCDF4", "snakemake"):

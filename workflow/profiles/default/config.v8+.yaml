@@ -1,11 +1,14 @@
-# Local runs on a 2-core workstation:
-#   snakemake --workflow-profile workflow/profiles/default
-# (Snakemake finds `profiles/default` next to the Snakefile by itself; this one lives under
-# workflow/, so name it.) Threads and resources live here, not in config/config.yaml.
+# Local runs on a 2-core workstation; every command of the README runs behind it:
+#   snakemake --profile workflow/profiles/default [targets] [--configfile config/test.yaml]
+# (or --workflow-profile; Snakemake looks for `profiles/default` beside the Snakefile by
+# itself, and this one lives under workflow/, so name it). Threads and resources live here,
+# not in config/config.yaml.
 cores: 2
 printshellcmds: true
 show-failed-logs: true
-# A run killed mid-way leaves its running jobs marked incomplete: recompute those, keep the rest.
+# A run killed mid-way leaves its running jobs marked incomplete: recompute those, keep the rest
+# (`snakemake --unlock`, then the same command). Safe: ipmc.study.io renames a file into place
+# only when it is whole and sealed, so an "incomplete" output is at worst recomputed.
 rerun-incomplete: true
 latency-wait: 5
 default-resources:
