@@ -83,7 +83,7 @@ def run_provenance(
     command that reproduces the study (``snakemake -j2`` plus the run's ``--configfile``s)."""
     files = [Path(f).as_posix() for f in configfiles]
     extra = [f for f in files if Path(f).as_posix() != "config/config.yaml"]
-    reproduce = "snakemake -j2" + "".join(f" --configfile {f}" for f in extra)
+    reproduce = DEFAULT_COMMAND + "".join(f" --configfile {f}" for f in extra)
     prov = {
         "config_path": ", ".join(files) or "config/config.yaml",
         "config_yaml": yaml.safe_dump(_builtin_containers(config), sort_keys=False),

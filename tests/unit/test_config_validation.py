@@ -257,7 +257,7 @@ BAD = [
     (
         "axis in both forms (a --configfile merged over config/config.yaml)",
         lambda c: og(c).update(speed={"values": [2.0], "min": 2.0, "max": 6.0, "step": 2.0}),
-        ["studies.operating_grid.speed: give either `values`", "--replace-workflow-config"],
+        ["studies.operating_grid.speed: give either `values`", "give one --configfile"],
     ),
     (
         "surrogate input range with min >= max",
