@@ -9,7 +9,7 @@ part of the cubes' ``config_sha256``).
 
 The CPU time is ``points x seconds per point + jobs x JOB_OVERHEAD_S``, with the seconds per
 point of :data:`POINT_COST_S` (measured by ``benchmarks/bench_point_cost.py``). The disk is
-what the shards and the cube hold uncompressed (float64 outputs, int8 reason, bool mask);
+what the shards and the cube hold uncompressed (float64 outputs, int8 reason and efficiency status, bool mask);
 zlib level 1 writes about a third of it for the default studies.
 """
 
@@ -118,6 +118,8 @@ def _bytes_per_point(kind: str) -> int:
 
     outputs = FREQUENCY_OUTPUTS if kind == "frequency_response" else PERFORMANCE_OUTPUTS
     data = len(outputs) * _BYTES["float64"] + _BYTES["int8"]  # outputs and invalid_reason
+    if "efficiency" in outputs:
+        data += _BYTES["int8"]  # efficiency_status: why the efficiency is undefined
     # a shard also stores its `point` index (int64); the cube adds the `valid` mask
     return (data + _BYTES["float64"]) + (data + _BYTES["bool"])
 
