@@ -20,6 +20,7 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate import kernel
 from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
+from ipmc.study import io
 from ipmc.study.io import read_json, write_json
 
 NAMES = ("a", "b", "c")
@@ -342,7 +343,8 @@ def test_load_reads_the_optimiser_settings_of_earlier_files(fitted, tmp_path):
         ds = ds.load()
     ds.attrs["n_restarts"] = ds.attrs.pop("n_starts") - 1
     ds.attrs["random_state"] = ds.attrs["seed"]
-    ds.to_netcdf(nc, engine="netcdf4")
+    del ds.attrs[io.HASH_ATTR]
+    io.write_netcdf(ds, nc)  # re-sealed: the test is about the renamed keys, not the hash
     loaded = sur.load(nc)
     assert (loaded.n_starts, loaded.seed) == (fitted.n_starts, fitted.seed) == (2, 0)
 
