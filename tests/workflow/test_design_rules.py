@@ -1,6 +1,7 @@
-"""Stage `design` of config/test.yaml end to end through Snakemake (the session's tiny study):
-its files, the front's content checked with direct solver calls, the issue's random-dominance
-check on the stage's own file, the CF-1.8 checker, and reruns limited to what changed."""
+"""Stage `design` of config/test.yaml end to end through Snakemake (the session's tiny study;
+its CF-1.8 check is in test_cf_conventions.py): its files, the front's content checked with
+direct solver calls, the issue's random-dominance check on the stage's own file and reruns
+limited to what changed."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.design_config import design_chunks, design_part, design_spec
+from ipmc.study.io import load_netcdf, open_netcdf
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
@@ -26,13 +28,11 @@ CONFIG = check_config(
 )
 SPEC = design_spec(CONFIG)
 FILES = ("front.nc", "sample.nc", "lowest_voltage.nc", "candidates.nc")
-TABLES = Path(__file__).with_name("cf_tables")
 VARIABLES = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
 
 
 def _load(path: Path) -> xr.Dataset:
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_netcdf(path)  # verified: checksums and the content hash
 
 
 def _solver(values: dict) -> dict:
@@ -159,38 +159,6 @@ def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(
     assert not beaten.any(), f"{beaten.any(axis=1).sum()} random designs dominate by > 1 %"
 
 
-@pytest.fixture(scope="module")
-def cf_check():
-    try:
-        from cfchecker.cfchecks import CFChecker  # loads libudunits2 through cfunits
-    except (ImportError, OSError) as exc:
-        pytest.skip(f"the CF checker (cfchecker, libudunits2) is not installed: {exc}")
-
-    def run(path: Path) -> tuple[list[str], list[str]]:
-        checker = CFChecker(
-            cfStandardNamesXML=str(TABLES / "cf-standard-name-table.xml"),
-            cfAreaTypesXML=str(TABLES / "area-type-table.xml"),
-            cfRegionNamesXML=str(TABLES / "standardized-region-list.xml"),
-            version="1.8",
-            silent=True,
-        )
-        results = checker.checker(str(path))
-        errors, warnings = [], []
-        for scope, messages in [("global", results["global"]), *results["variables"].items()]:
-            errors += [f"{scope}: {m}" for c in ("FATAL", "ERROR") for m in messages[c]]
-            warnings += [f"{scope}: {m}" for m in messages["WARN"]]
-        return errors, warnings
-
-    return run
-
-
-def test_every_netcdf_file_of_the_stage_passes_cf_1_8(cf_check, design):
-    files = sorted(design.rglob("*.nc"))
-    assert len(files) == len(FILES) + 2 + 2  # shards and the two fronts
-    report = {str(p.relative_to(design)): cf_check(p) for p in files}
-    assert {k: v for k, v in report.items() if v[0] or v[1]} == {}
-
-
 def test_files_record_the_spec_they_were_computed_from(design):
     for name, part in (
         ("front.nc", "front"),
@@ -198,7 +166,7 @@ def test_files_record_the_spec_they_were_computed_from(design):
         ("candidates.nc", "sample"),
         ("lowest_voltage.nc", "lowest_voltage"),
     ):
-        with xr.open_dataset(design / name) as ds:
+        with open_netcdf(design / name) as ds:
             assert ds.attrs["config_sha256"] == sha256_of(design_part(SPEC, part)), name
             assert "snakemake" in ds.attrs["history"] and ds.attrs["Conventions"] == "CF-1.8"
 

@@ -30,8 +30,10 @@ design_shards = lambda: expand(
     DESIGN_SHARD, chunk=range(design_chunks(design_spec(config)))
 )
 design_targets = lambda: (
-    [DESIGN_FRONT, DESIGN_SAMPLE, DESIGN_LOWEST_VOLTAGE] if design_enabled() else []
-)
+    [DESIGN_FRONT, DESIGN_SAMPLE, DESIGN_LOWEST_VOLTAGE, *design_shards()]
+    if design_enabled()
+    else []
+)  # the shards too, as the studies' (a deleted shard is rebuilt)
 
 
 rule design_chunk:
