@@ -96,9 +96,10 @@ def _front_summary(path: Path) -> dict:
     return summary
 
 
-def stage(jobs: int) -> dict:
-    """Wall and CPU time of the design stage of the default config through Snakemake."""
-    workdir = Path(tempfile.mkdtemp(prefix="bench_design_stage."))
+def stage(jobs: int, keep: Path | None = None) -> dict:
+    """Wall and CPU time of the design stage of the default config through Snakemake (in a
+    fresh temporary folder, removed after; in ``keep`` when given, kept, e.g. for a report)."""
+    workdir = Path(tempfile.mkdtemp(prefix="bench_design_stage.")) if keep is None else keep
     snakemake = str(Path(sys.executable).with_name("snakemake"))
     command = [
         *(snakemake, "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir)),
@@ -120,7 +121,8 @@ def stage(jobs: int) -> dict:
             jobs_s[f"{tsv.parent.name}/{tsv.stem}"] = seconds
         front = _front_summary(workdir / "results" / "design" / "front.nc")
     finally:
-        shutil.rmtree(workdir, ignore_errors=True)
+        if keep is None:
+            shutil.rmtree(workdir, ignore_errors=True)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return {
         "stage_wall_s": wall,
@@ -141,9 +143,12 @@ def main():
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--stage", action="store_true", help="time the pipeline stage")
     parser.add_argument("--jobs", type=int, default=2, help="snakemake -j of --stage")
+    parser.add_argument(
+        "--keep", type=Path, default=None, help="run --stage in this folder and keep its files"
+    )
     args = parser.parse_args()
     if args.stage:
-        text = json.dumps(stage(args.jobs), indent=2, default=float)
+        text = json.dumps(stage(args.jobs, args.keep), indent=2, default=float)
         print(text)
         if args.json:
             args.json.write_text(text)

@@ -9,7 +9,13 @@ built from one of these small pure functions, so that the rules hold everywhere:
 - where a quantity is positive or negative along a sweep (:func:`sign_runs`), so that thrust
   < 0 is called drag wherever a sentence could imply flight;
 - a probability carries its interval (:func:`probability_phrase`);
-- every number names its operating point (:func:`point_label`, :func:`taken_at`).
+- every number names its operating point (:func:`point_label`, :func:`taken_at`);
+- a best design at a bound of its search box or at the model's validity limit is "at the
+  bound: the optimum lies beyond the box", never an optimum (:func:`bound_phrase`,
+  :func:`validity_phrase`); a design is called robust only when the lower end of its interval
+  of P(success) reaches :data:`ROBUST_P` (:func:`robustness_phrase`); a value within
+  :data:`TIE_RTOL` of a scale is "about zero" (:func:`about_zero`); a thrust < 0 is drag, the
+  wing towed (:func:`thrust_phrase`).
 """
 
 from __future__ import annotations
@@ -23,21 +29,27 @@ import numpy as np
 from ipmc.report.blocks import fmt
 
 __all__ = [
+    "ROBUST_P",
     "TIE_PERCENT",
     "TIE_RTOL",
     "Extremum",
     "Ranking",
     "SignRuns",
+    "about_zero",
+    "bound_phrase",
     "extremum",
     "extremum_phrase",
     "join",
     "point_label",
     "probability_phrase",
     "rank",
+    "robustness_phrase",
     "sign_phrase",
     "sign_runs",
     "taken_at",
+    "thrust_phrase",
     "ties",
+    "validity_phrase",
 ]
 
 TIE_PERCENT = 1
@@ -284,3 +296,69 @@ def taken_at(name: str, wanted: float, got: float, unit: str, *, sampled: str = 
     if ties(float(wanted), float(got), 1e-9):
         return ""
     return f", the {sampled} {name} nearest {fmt(wanted)} {unit}"
+
+
+ROBUST_P = 0.9
+"""Least lower end of the interval of P(success) of a design called robust [1] (choice: nine
+in ten draws of the uncertain inputs succeed, with the stated confidence)."""
+
+
+def bound_phrase(at_bound: Mapping[str, int]) -> str:
+    """``"at the bound (the upper bound of voltage and the lower bound of length): the optimum
+    lies beyond the box"``; ``at_bound`` maps a variable to -1 (lower bound), 0 (inside) or 1
+    (upper); ``""`` when no variable is at a bound."""
+    parts = [
+        f"the {'upper' if int(v) > 0 else 'lower'} bound of {name.replace('_', ' ')}"
+        for name, v in at_bound.items()
+        if int(v) != 0
+    ]
+    if not parts:
+        return ""
+    return f"at the bound ({join(parts)}): the optimum lies beyond the box"
+
+
+def validity_phrase(at_limit: bool, limit_deg: float) -> str:
+    """``"at the 20.0 deg validity limit of the flapping angle: the optimum lies beyond the
+    model's validity"`` or ``""``."""
+    if not at_limit:
+        return ""
+    return (
+        f"at the {fmt(limit_deg)} deg validity limit of the flapping angle: the optimum lies "
+        "beyond the model's validity"
+    )
+
+
+def robustness_phrase(
+    event: str, p, lower, upper, *, conf_level: float, method: str | None = None
+) -> str:
+    """:func:`probability_phrase` with its verdict: ``"robust"`` when ``lower`` >=
+    :data:`ROBUST_P`, ``"not robust"`` when ``upper`` < 0.5 (it fails in most draws, with the
+    stated confidence), else ``"not shown to be robust"``."""
+    phrase = probability_phrase(event, p, lower, upper, conf_level=conf_level, method=method)
+    if "not available" in phrase:
+        return phrase
+    if float(lower) >= ROBUST_P:
+        verdict = "robust"
+    elif float(upper) < 0.5:
+        verdict = "not robust"
+    else:
+        verdict = "not shown to be robust"
+    return f"{verdict}: {phrase}"
+
+
+def about_zero(value: float, scale: float, rtol: float = TIE_RTOL) -> bool:
+    """Whether ``|value|`` is at most ``rtol`` of ``|scale|`` (zero at the report's precision,
+    relative to the quantity's range)."""
+    return abs(float(value)) <= rtol * abs(float(scale))
+
+
+def thrust_phrase(thrust: float, *, shown: str) -> str:
+    """``"thrust is negative (drag, -0.631 mN): towed, not self-propelled"`` or ``"thrust is
+    positive (0.1 mN): self-propelled"``; ``shown`` is the formatted thrust."""
+    if not math.isfinite(float(thrust)):
+        return "thrust is not available"
+    if thrust < 0:
+        return f"thrust is negative (drag, {shown}): towed, not self-propelled"
+    if thrust == 0:
+        return f"thrust is zero ({shown}): at the edge of self-propulsion"
+    return f"thrust is positive ({shown}): self-propelled"

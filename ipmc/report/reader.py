@@ -24,6 +24,8 @@ import numpy as np
 import xarray as xr
 
 from ipmc.analysis import uncertainty as unc
+from ipmc.analysis.design_search.picks import PICKS
+from ipmc.analysis.design_search.search import FRONTS
 from ipmc.analysis.sensitivity import (
     COMPARE_VARIABLES,
     INDEX_DIM,
@@ -37,6 +39,8 @@ from ipmc.analysis.surrogate import META_KEY
 from ipmc.physics.wing import METHODS
 from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
+from ipmc.stages.design import FRONT_ATTRS
+from ipmc.stages.design_cubes import FRONT_NAMES, SPECIES_PREFIX
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
@@ -44,6 +48,12 @@ from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
     # the sections read the producers' names from here (dims and attrs re-exported)
+    "DESIGN",
+    "DESIGN_ATTR",
+    "DESIGN_FRONTS",
+    "DESIGN_PICKS",
+    "DESIGN_SPECIES_PREFIX",
+    "DESIGN_VAR",
     "DIRECT",
     "DIRECT_CONF",
     "FLAPPING_ANGLE",
@@ -144,6 +154,24 @@ MORRIS_MU_STAR = prefixed_name(MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICE
 MORRIS_SIGMA = prefixed_name(MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS))
 STATISTIC = unc.STATISTIC
 
+DESIGN = "design"
+"""Input key of the design stage's ``front.nc`` (:func:`ipmc.stages.design.run_design_front`)."""
+_FRONT = "ipmc.stages.design_cubes.FRONT_NAMES"
+DESIGN_VAR: Mapping[str, str] = {n: _produced(n, FRONT_NAMES, _FRONT) for n in FRONT_NAMES}
+"""front.nc's variables by name (each checked against the producer's registry)."""
+DESIGN_ATTR: Mapping[str, str] = {
+    n: _produced(n, FRONT_ATTRS, "ipmc.stages.design.FRONT_ATTRS") for n in FRONT_ATTRS
+}
+"""front.nc's global attrs by name."""
+DESIGN_FRONTS = tuple(
+    _produced(n, FRONTS, "ipmc.analysis.design_search.search.FRONTS")
+    for n in ("self_propelled", "towed")
+)
+"""The fronts along front.nc's ``front`` dim: the main (thrust >= 0) one first, then towed."""
+DESIGN_PICKS = tuple(PICKS)
+"""The picks along front.nc's ``pick`` dim (:data:`ipmc.analysis.design_search.picks.PICKS`)."""
+DESIGN_SPECIES_PREFIX = SPECIES_PREFIX
+
 SWEEPS = SweepSettings()
 REFERENCE_VOLTAGE = 1.0
 """The seed's drive amplitude for its comparison [V] (seed sec. 4: "at 1 V")."""
@@ -176,6 +204,7 @@ INPUT_KEYS = (
     "calibration_joint",
     "reproduction",
     "mode_shapes",
+    DESIGN,
     "benchmarks",
 )
 """Recognised keys of ``inputs``; per-species keys take a list of files (or a folder).
@@ -194,6 +223,7 @@ STUDY_KEYS: Mapping[str, str] = {
     "surrogates": "surrogates",
     "calibration": "calibration",
     "reproduction": "reproduction",
+    DESIGN: "design",
 }
 """Which config key switches each input (``config[key]["enabled"]`` or
 ``config["studies"][key]["enabled"]``)."""

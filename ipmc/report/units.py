@@ -16,6 +16,7 @@ __all__ = ["canonical_unit", "convert"]
 # Conversion factors from the files' SI units to the report's display units.
 _SCALE: dict[tuple[str, str], float] = {
     ("m", "mm"): 1e3,
+    ("m", "µm"): 1e6,
     ("N", "gf"): 1.0 / GRAM_FORCE,
     ("N", "mN"): 1e3,
     ("kg", "mg"): 1e6,

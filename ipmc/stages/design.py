@@ -63,6 +63,7 @@ from ipmc.study.design_config import PARTS, design_chunks, geometries_per_chunk
 from ipmc.study.io import open_cube, provenance, write_netcdf
 
 __all__ = [
+    "FRONT_ATTRS",
     "constraints_of",
     "objectives_of",
     "polish_options",
@@ -404,6 +405,28 @@ def run_design_front(
     ds.attrs = _attrs(spec, command, **_front_attrs(spec, fronts, robust))
     write_netcdf(ds, output)
     return ds
+
+
+FRONT_ATTRS = (
+    *COUNTS,
+    *(f"n_designs_{name}" for name in FRONTS),
+    "objectives",
+    "constraints_self_propelled",
+    "constraints_towed",
+    "max_flapping_angle_deg",
+    "bound_tol",
+    "negative_power_note",
+    "species_operating_point",
+    "robustness_n_samples",
+    "robustness_design",
+    "robustness_seed",
+    "robustness_uncertain_inputs",
+    "robustness_study",
+    "robustness_conf_level",
+    "robustness_interval",
+)
+"""The global attrs of front.nc besides the provenance (:func:`_front_attrs`; the report reads
+them by these names)."""
 
 
 def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:

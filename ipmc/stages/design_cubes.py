@@ -32,7 +32,9 @@ from ipmc.physics.units import rad_to_deg
 
 __all__ = [
     "FEASIBILITY_MASKS",
+    "FRONT_NAMES",
     "SAMPLE_OUTPUTS",
+    "SPECIES_PREFIX",
     "candidates_part",
     "front_cube",
     "front_part",
@@ -329,12 +331,41 @@ def _species_vars(species: Mapping[str, xr.Dataset]) -> dict:
     for name in (*VARIABLES, *OUTPUTS, *_FLAG_NAMES, "in_box"):
         var = first[name]
         attrs = {"long_name": _FLAG_NAMES.get(name, ""), **var.attrs}
-        data[f"species_{name}"] = ("species", var.values, attrs)
+        data[f"{SPECIES_PREFIX}{name}"] = ("species", var.values, attrs)
     for name in ("front_net_lift_at_power", "front_power_at_net_lift"):
         values = np.stack([species[f][name].values for f in FRONTS], axis=-1)
         attrs = dict(first[name].attrs)
-        data[f"species_{name}"] = (("species", "front"), values, attrs)
+        data[f"{SPECIES_PREFIX}{name}"] = (("species", "front"), values, attrs)
     return data
+
+
+SPECIES_PREFIX = "species_"
+"""Prefix of front.nc's variables along ``species`` (``species_thrust``, ...)."""
+
+FRONT_NAMES = (
+    *_DESIGN_FIELDS,
+    "u",
+    "design_front",
+    "at_bound",
+    "physical_limit",
+    "negative_power",
+    "at_validity_limit",
+    "outside_validity",
+    *_ROBUST_FIELDS,
+    "n_draws_valid",
+    *_STATS,
+    "pick_design",
+    "pick_bounds",
+    *(f"{SPECIES_PREFIX}{n}" for n in (*VARIABLES, *OUTPUTS, *_FLAG_NAMES, "in_box")),
+    *(f"{SPECIES_PREFIX}{n}" for n in ("front_net_lift_at_power", "front_power_at_net_lift")),
+    "variable_name",
+    "front_name",
+    "pick_name",
+    "species_name",
+    "statistic_name",
+)
+"""Every variable and coordinate :func:`front_cube` writes (the report reads them by these
+names)."""
 
 
 def front_cube(

@@ -21,9 +21,11 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import design as stage
+from ipmc.stages import design_cubes as cubes
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.design_config import design_chunks, design_part, design_spec
+from ipmc.study.io import load_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
@@ -35,8 +37,7 @@ SPEC = design_spec(check_config(CONFIG, REPO / "workflow/schemas/config.schema.y
 
 
 def _load(path) -> xr.Dataset:
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_netcdf(path)  # verified: checksums and the content hash
 
 
 @pytest.fixture(scope="module")
@@ -274,6 +275,9 @@ def test_files_carry_their_spec_and_provenance(run):
     assert math.isclose(front.attrs["max_flapping_angle_deg"], limit)
     assert "thrust >= 0" in front.attrs["constraints_self_propelled"]
     assert "thrust" not in front.attrs["constraints_towed"]
+    # the names the report reads (ipmc.report.reader.DESIGN_VAR / DESIGN_ATTR) are all written
+    assert {*cubes.FRONT_NAMES, "design"} == set(front.variables)
+    assert set(stage.FRONT_ATTRS) <= set(front.attrs)
     with pytest.raises(ValueError, match="another configuration"):
         other = copy.deepcopy(design_part(SPEC, "polish"))
         other["polish"]["rounds"] = 2

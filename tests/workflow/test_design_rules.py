@@ -186,3 +186,13 @@ def test_a_rerun_does_only_what_a_change_needs(wf, tiny_study, tmp_path):
     config["design"]["polish"]["rounds"] = 1
     changed.write_text(yaml.safe_dump(config, sort_keys=False))
     assert _planned(wf, tiny_study.workdir, changed) == {"design_polish": 2, "design_front": 1}
+
+
+def test_the_tiny_studys_report_shows_the_section(tiny_study):
+    html = (tiny_study.workdir / "results" / "report" / "index.html").read_text()
+    start = html.index('id="design"')
+    body = html[start : html.index("<section", start + 1)]
+    assert "Beyond the three species" in body and "left out" not in body
+    assert "Most net lift on the self-propelled front" in body
+    assert "No UVLM recheck was run" in body
+    assert 'id="design-picks"' in body and 'id="fig-design-front"' in body

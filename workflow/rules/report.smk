@@ -27,6 +27,7 @@ rule report:
         surrogates=stage_targets("surrogate"),
         calibration=stage_targets("calibration"),
         reproduction=stage_targets("reproduction"),
+        design=[DESIGN_FRONT] if design_enabled() else [],
     output:
         html=report(REPORT, caption="../report/index.rst", category="Study report"),
         fig_08=report(

@@ -20,6 +20,7 @@ from ipmc.report.reader import Study
 from ipmc.report.sections import (
     calibration,
     comparison,
+    design,
     provenance,
     reproduction,
     sensitivity,
@@ -43,6 +44,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec("summary", "Summary", summary.build),
     SectionSpec("reproduction", "Reproduction of the seed", reproduction.build),
     SectionSpec("comparison", "The three-species comparison extended", comparison.build),
+    SectionSpec("design", "Beyond the three species", design.build),
     SectionSpec("sensitivity", "Sensitivity", sensitivity.build),
     SectionSpec("surrogate", "Surrogate audit", surrogate.build),
     SectionSpec("calibration", "Calibration", calibration.build),
