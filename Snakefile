@@ -24,7 +24,9 @@
 #     results/design/fronts/{front}.nc             one front ({front}: self_propelled | towed)
 #     results/design/lowest_voltage.nc             lowest self-propelled lifting voltage per geometry
 #     results/design/front.nc                      both fronts, robustness, picks, the species
-#     results/logs/{rule}/design[_{chunk}|_{front}].log  log of one design job
+#     results/design/uvlm/{pick}.nc                the UVLM recheck of one pick of the main front
+#     results/design/uvlm.nc                       the UVLM recheck of every pick
+#     results/logs/{rule}/design[_{chunk}|_{front}|_{pick}].log  log of one design job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
 # chunks of a study is ceil(design points / chunk_size), known when the DAG is built; the design

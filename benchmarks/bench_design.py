@@ -20,7 +20,9 @@ chunks fan out over 2 cores and the rest runs on one core.
 ``--stage`` measures the pipeline stage itself instead (the issue: "the stage runs in the
 default study in under 3 minutes on 2 cores"): ``snakemake -j2`` (``--jobs``) of the design
 stage's targets of ``config/config.yaml`` in a fresh temporary directory (never results/),
-with the workflow profile, from the first chunk job to ``front.nc``; it prints the wall time,
+with the workflow profile, from the first chunk job to ``front.nc`` and the UVLM recheck of the
+picks (``uvlm.nc``; its first job pays numba's compilation, 20-60 s, when the user's numba
+cache is empty); ``--keep DIR`` runs it in DIR and keeps the files; it prints the wall time,
 the CPU time of every job together (user + system of the finished child processes), each job's
 wall time (Snakemake's ``benchmark:`` files), the load average before and after, and the
 front sizes, picks and robustness read from ``front.nc``.
@@ -63,7 +65,7 @@ from ipmc.study.adapters import nominal_model  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "config.yaml"
-STAGE_TARGETS = ("front.nc", "sample.nc", "lowest_voltage.nc")
+STAGE_TARGETS = ("front.nc", "sample.nc", "lowest_voltage.nc", "uvlm.nc")
 
 
 def timed(fn, *args, **kwargs):

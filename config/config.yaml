@@ -346,3 +346,10 @@ design:
       aeshna_multicolor: 7.1
       anax_parthenope_julius: 5.1
       sympetrum_frequens: 4.0
+  uvlm:                       # the self-propelled front's picks rechecked by the UVLM, one job
+    enabled: true             # per pick (ipmc.physics.uvlm; ~5 s each with a warm numba cache,
+                              # 20-60 s for the first with an empty one)
+    n_chordwise: 3            # [1] panels: ipmc.physics.uvlm's converged defaults (README)
+    n_spanwise: 8             # [1]
+    steps_per_cycle: 32       # [1]
+    n_cycles: 2               # [1]

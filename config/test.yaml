@@ -179,3 +179,4 @@ design:
     voltage: 1.0              # [V]
     pitch: 6.5                # [deg]
     speed: {anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}   # [m/s]
+  uvlm: {enabled: true, n_chordwise: 2, n_spanwise: 4, steps_per_cycle: 16, n_cycles: 1}  # coarse

@@ -41,6 +41,7 @@ from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
 from ipmc.stages.design import FRONT_ATTRS
 from ipmc.stages.design_cubes import FRONT_NAMES, SPECIES_PREFIX
+from ipmc.stages.design_uvlm import UVLM_NAMES
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
@@ -53,6 +54,8 @@ __all__ = [
     "DESIGN_FRONTS",
     "DESIGN_PICKS",
     "DESIGN_SPECIES_PREFIX",
+    "DESIGN_UVLM",
+    "DESIGN_UVLM_VAR",
     "DESIGN_VAR",
     "DIRECT",
     "DIRECT_CONF",
@@ -171,6 +174,11 @@ DESIGN_FRONTS = tuple(
 DESIGN_PICKS = tuple(PICKS)
 """The picks along front.nc's ``pick`` dim (:data:`ipmc.analysis.design_search.picks.PICKS`)."""
 DESIGN_SPECIES_PREFIX = SPECIES_PREFIX
+DESIGN_UVLM = "design_uvlm"
+"""Input key of the UVLM recheck of the picks, ``uvlm.nc`` (:mod:`ipmc.stages.design_uvlm`)."""
+_UVLM = "ipmc.stages.design_uvlm.UVLM_NAMES"
+DESIGN_UVLM_VAR: Mapping[str, str] = {n: _produced(n, UVLM_NAMES, _UVLM) for n in UVLM_NAMES}
+"""uvlm.nc's variables by name."""
 
 SWEEPS = SweepSettings()
 REFERENCE_VOLTAGE = 1.0
@@ -205,6 +213,7 @@ INPUT_KEYS = (
     "reproduction",
     "mode_shapes",
     DESIGN,
+    DESIGN_UVLM,
     "benchmarks",
 )
 """Recognised keys of ``inputs``; per-species keys take a list of files (or a folder).
@@ -224,6 +233,7 @@ STUDY_KEYS: Mapping[str, str] = {
     "calibration": "calibration",
     "reproduction": "reproduction",
     DESIGN: "design",
+    DESIGN_UVLM: "design",
 }
 """Which config key switches each input (``config[key]["enabled"]`` or
 ``config["studies"][key]["enabled"]``)."""

@@ -44,8 +44,10 @@ PARTS: Mapping[str, tuple[str, ...]] = {
         "operating_point",
     ),
 }
+PARTS = {**PARTS, "uvlm": (*PARTS["front"], "uvlm")}
 """Job kind -> the keys of :func:`design_spec` it computes from: ``sample`` (chunk jobs, the
-merges), ``polish`` (one front), ``lowest_voltage``, ``front`` (robustness, picks, species)."""
+merges), ``polish`` (one front), ``lowest_voltage``, ``front`` (robustness, picks, species),
+``uvlm`` (the UVLM recheck of the picks: front.nc's part and the UVLM settings)."""
 
 
 def _json(obj):

@@ -310,3 +310,57 @@ def test_a_box_without_a_self_propelled_design_gives_an_empty_main_front(tmp_pat
     assert ds.attrs["n_designs_towed"] > 0
     assert (ds["pick_design"].values[0] == -1).all()
     assert np.isnan(ds["p_success"].values).all() and ds.sizes["statistic"] == 6
+
+
+COARSE_UVLM = {"enabled": True, "n_chordwise": 1, "n_spanwise": 2, "steps_per_cycle": 16}
+
+
+def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp_path):
+    """The stored UVLM values are those of ipmc.physics.uvlm called directly at the pick's
+    operating point read from front.nc (netCDF4, not the stage's reader); the strip values are
+    front.nc's own; the merge keeps the order of PICKS and refuses another config's file."""
+    import netCDF4
+
+    from ipmc.physics.uvlm import uvlm_performance
+    from ipmc.stages import design_uvlm
+
+    out, _ = run
+    spec = {**design_part(SPEC, "uvlm"), "uvlm": {**COARSE_UVLM, "n_cycles": 1}}
+    paths = []
+    for pick in ("least_power", "most_net_lift"):
+        paths.append(tmp_path / f"{pick}.nc")
+        design_uvlm.run_design_uvlm(out / "front.nc", pick, spec, paths[-1])
+    merged = design_uvlm.run_design_uvlm_merge(paths, spec, tmp_path / "uvlm.nc")
+    ds = _load(merged)
+    assert ds["pick_name"].values.astype(str).tolist() == ["most_net_lift", "least_power"]
+    material, aero = nominal_model(SPEC["model"])
+    with netCDF4.Dataset(out / "front.nc") as nc:
+        picks = [str(p) for p in netCDF4.chartostring(nc["pick_name"][:])]
+        row = int(nc["pick_design"][0, picks.index("most_net_lift")])
+        names = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
+        v = {k: float(nc[k][row]) for k in (*names, "lift", "power_pair", "attached_fraction")}
+    assert int(ds["design_index"].values[0]) == row
+    direct = uvlm_performance(
+        Wing(**{k: v[k] for k in ("length", "width", "thickness", "clamp_length")}),
+        material,
+        pitch=np.radians(v["pitch"]),
+        speed=v["speed"],
+        voltage=v["voltage"],
+        kinematics="rigid",  # the section75 method of the default config
+        aero=aero,
+        n_chordwise=1,
+        n_spanwise=2,
+        steps_per_cycle=16,
+        n_cycles=1,
+        n_modes=SPEC["model"]["n_modes"],
+    )
+    # same inputs, same single-threaded solver: equal to round-off
+    np.testing.assert_allclose(ds["uvlm_lift"].values[0], direct.lift, rtol=1e-10)
+    np.testing.assert_allclose(ds["uvlm_power_pair"].values[0], 2 * direct.power, rtol=1e-10)
+    np.testing.assert_allclose(ds["uvlm_thrust"].values[0], direct.thrust, rtol=1e-10)
+    assert ds["strip_lift"].values[0] == v["lift"]
+    assert ds["ratio_power_pair"].values[0] == ds["uvlm_power_pair"].values[0] / v["power_pair"]
+    assert ds["strip_separated"].values[0] == int(v["attached_fraction"] < 1)
+    other = {**spec, "uvlm": {**spec["uvlm"], "n_cycles": 2}}
+    with pytest.raises(ValueError, match="another configuration"):
+        design_uvlm.run_design_uvlm_merge(paths, other, tmp_path / "never.nc")

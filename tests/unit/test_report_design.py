@@ -21,7 +21,11 @@ from ipmc.report.blocks import Section, Table
 from ipmc.report.reader import load_study
 from ipmc.report.sections import SECTION_TITLES
 from ipmc.report.sections import design as D
-from tests.fixtures.synthetic_design import DesignScenario, write_design_front
+from tests.fixtures.synthetic_design import (
+    DesignScenario,
+    write_design_front,
+    write_design_uvlm,
+)
 
 GRAM_FORCE = 9.80665e-3  # [N] CGPM 1901, written out: the independent reference
 
@@ -34,10 +38,14 @@ def cheap_png(monkeypatch):
     monkeypatch.setattr(F, "encode", lambda fig: (plt.close(fig), png)[1])
 
 
-def _section(tmp_path, scenario=DesignScenario(), config=None):  # noqa: B008
+def _section(tmp_path, scenario=DesignScenario(), config=None, uvlm=None):  # noqa: B008
+    """The section of a synthetic front.nc (and uvlm.nc when ``uvlm`` gives its keywords)."""
     path = write_design_front(tmp_path, scenario)
     config = {"design": {"enabled": True}} if config is None else config
-    study = load_study({"design": path}, config, tmp_path, {})
+    inputs = {"design": path}
+    if uvlm is not None:
+        inputs["design_uvlm"] = write_design_uvlm(tmp_path, **uvlm)
+    study = load_study(inputs, config, tmp_path, {})
     sec = Section("design", SECTION_TITLES["design"])
     D.build(study, sec)
     return sec, path
@@ -101,6 +109,29 @@ def test_the_species_are_towed_at_their_operating_points(tmp_path, cheap_png):
 def test_no_uvlm_recheck_is_said(tmp_path, cheap_png):
     sec, _ = _section(tmp_path)
     assert sec.paragraphs[5].startswith("No UVLM recheck was run")
+
+
+def test_the_uvlm_recheck_is_reported_with_its_ratios_and_thrust_sign(tmp_path, cheap_png):
+    sec, _ = _section(tmp_path, uvlm={})
+    text = sec.paragraphs[5]
+    assert "rechecked the 5 picks of the self-propelled front" in text
+    assert "the lift per wing is 0.900 of the strip model's and the input power 0.450" in text
+    assert "Its thrust is negative (drag, -0.440 to -0.0400 mN) at every pick" in text
+    assert "none of them is self-propelled" in text
+    assert "the least power pick does not lift the wings' own weight" in text
+    assert "attached-flow bound" not in text
+    table = [b for b in sec.blocks if isinstance(b, Table)][-1]
+    assert table.id == "design-uvlm" and len(table.rows) == 5
+
+
+def test_a_separated_pick_is_marked_as_an_attached_flow_bound(tmp_path, cheap_png):
+    sec, _ = _section(tmp_path, uvlm={"separated_pick": 1})
+    assert (
+        "least power: separated in the strip model: the UVLM value is an attached-flow bound, "
+        "not a correction" in sec.paragraphs[5]
+    )
+    table = [b for b in sec.blocks if isinstance(b, Table)][-1]
+    assert table.rows[1][-1].text.startswith("separated in the strip model")
 
 
 def test_table_cells_are_the_files_values(tmp_path, cheap_png):

@@ -73,6 +73,7 @@ def test_every_file_and_log_of_the_stage_exists(tiny_study, design):
     for name in FILES:
         assert (design / name).is_file(), name
     assert len(list((design / "shards").glob("*.nc"))) == design_chunks(SPEC) == 2
+    assert (design / "uvlm.nc").is_file() and len(list((design / "uvlm").glob("*.nc"))) == 5
     assert sorted(p.name for p in (design / "fronts").glob("*.nc")) == [
         "self_propelled.nc",
         "towed.nc",
@@ -194,5 +195,5 @@ def test_the_tiny_studys_report_shows_the_section(tiny_study):
     body = html[start : html.index("<section", start + 1)]
     assert "Beyond the three species" in body and "left out" not in body
     assert "Most net lift on the self-propelled front" in body
-    assert "No UVLM recheck was run" in body
+    assert "rechecked the" in body and 'id="design-uvlm"' in body  # the UVLM recheck
     assert 'id="design-picks"' in body and 'id="fig-design-front"' in body

@@ -10,6 +10,8 @@
 #     results/design/fronts/{front}.nc     one front (self_propelled | towed), exact and polished
 #     results/design/lowest_voltage.nc     lowest self-propelled lifting voltage per geometry
 #     results/design/front.nc              both fronts, robustness, picks, the species
+#     results/design/uvlm/{pick}.nc        the UVLM recheck of one pick of the main front
+#     results/design/uvlm.nc               the UVLM recheck of every pick, beside the strip values
 #     results/logs/{rule}/design[_{chunk}|_{front}].log, results/benchmarks/{rule}/... (.tsv)
 
 
@@ -19,7 +21,16 @@ DESIGN_SAMPLE = "results/design/sample.nc"
 DESIGN_FRONT_PART = "results/design/fronts/{front}.nc"
 DESIGN_LOWEST_VOLTAGE = "results/design/lowest_voltage.nc"
 DESIGN_FRONT = "results/design/front.nc"
+DESIGN_UVLM_PICK = "results/design/uvlm/{pick}.nc"
+DESIGN_UVLM = "results/design/uvlm.nc"
 DESIGN_FRONTS = ("self_propelled", "towed")  # ipmc.analysis.design_search.search.FRONTS
+DESIGN_PICKS = (  # ipmc.analysis.design_search.picks.PICKS
+    "most_net_lift",
+    "least_power",
+    "best_lift_per_power",
+    "lowest_voltage",
+    "most_robust",
+)
 
 # Target functions and spec parts of the stage (lambdas, not defs: `snakemake --lint` wants
 # defs in common.smk). Each job gets only the part of the spec it computes from, so a change
@@ -29,8 +40,18 @@ design_spec_part = lambda part: design_part(design_spec(config), part)
 design_shards = lambda: expand(
     DESIGN_SHARD, chunk=range(design_chunks(design_spec(config)))
 )
+design_uvlm_enabled = lambda: design_enabled() and bool(
+    config["design"]["uvlm"]["enabled"]
+)
+design_uvlm_targets = lambda: [DESIGN_UVLM] if design_uvlm_enabled() else []
 design_targets = lambda: (
-    [DESIGN_FRONT, DESIGN_SAMPLE, DESIGN_LOWEST_VOLTAGE, *design_shards()]
+    [
+        DESIGN_FRONT,
+        DESIGN_SAMPLE,
+        DESIGN_LOWEST_VOLTAGE,
+        *design_shards(),
+        *design_uvlm_targets(),
+    ]
     if design_enabled()
     else []
 )  # the shards too, as the studies' (a deleted shard is rebuilt)
@@ -131,3 +152,37 @@ rule design_front:
         spec=lambda wildcards: design_spec_part("front"),
     script:
         "../scripts/design_front.py"
+
+
+rule design_uvlm:
+    input:
+        DESIGN_FRONT,
+    output:
+        DESIGN_UVLM_PICK,
+    log:
+        "results/logs/design_uvlm/design_{pick}.log",
+    benchmark:
+        "results/benchmarks/design_uvlm/design_{pick}.tsv"
+    wildcard_constraints:
+        pick="|".join(DESIGN_PICKS),
+    threads: 1
+    params:
+        spec=lambda wildcards: design_spec_part("uvlm"),
+    script:
+        "../scripts/design_uvlm.py"
+
+
+rule design_uvlm_merge:
+    input:
+        expand(DESIGN_UVLM_PICK, pick=DESIGN_PICKS),
+    output:
+        DESIGN_UVLM,
+    log:
+        "results/logs/design_uvlm_merge/design.log",
+    benchmark:
+        "results/benchmarks/design_uvlm_merge/design.tsv"
+    threads: 1
+    params:
+        spec=lambda wildcards: design_spec_part("uvlm"),
+    script:
+        "../scripts/design_uvlm_merge.py"

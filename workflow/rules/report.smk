@@ -28,6 +28,7 @@ rule report:
         calibration=stage_targets("calibration"),
         reproduction=stage_targets("reproduction"),
         design=[DESIGN_FRONT] if design_enabled() else [],
+        design_uvlm=design_uvlm_targets(),
     output:
         html=report(REPORT, caption="../report/index.rst", category="Study report"),
         fig_08=report(

@@ -1110,3 +1110,16 @@ $defs:
               description: flight speed [m/s], in (0, 100]
             default: {aeshna_multicolor: 7.1, anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}
         default: {}
+      uvlm:
+        type: object
+        additionalProperties: false
+        description: >
+          recheck of the self-propelled front's picks by direct UVLM runs (ipmc.physics.uvlm,
+          one job per pick; rigid kinematics for method section75, elastic for strip)
+        properties:
+          enabled: {type: boolean, default: true, description: "run the UVLM recheck"}
+          n_chordwise: {type: integer, minimum: 1, maximum: 64, default: 3, description: "chordwise panels [1], in [1, 64] (ipmc.physics.uvlm_lattice)"}
+          n_spanwise: {type: integer, minimum: 1, maximum: 64, default: 8, description: "spanwise panels per wing [1], in [1, 64]"}
+          steps_per_cycle: {type: integer, minimum: 16, maximum: 512, multipleOf: 2, default: 32, description: "time steps per flapping cycle [1], even, in [16, 512] (the time extrapolation's second run takes half)"}
+          n_cycles: {type: integer, minimum: 1, maximum: 20, default: 2, description: "flapping cycles simulated [1], in [1, 20] (the last is averaged)"}
+        default: {}

@@ -7,8 +7,10 @@ the two fronts along ``design`` (``design_front``: 0 self-propelled, 1 towed), t
 (``at_bound``, ``at_validity_limit``, ``negative_power``), the main front's robustness
 (``p_success`` with its interval) and the species at their own operating points
 (``species_*``). Every sentence that states an optimum, a sign or a probability goes through
-:mod:`ipmc.report.facts`. A UVLM recheck (variables ``uvlm_*``) is shown when the file has one;
-otherwise the section says that none was run.
+:mod:`ipmc.report.facts`. The UVLM recheck of the main front's picks, ``uvlm.nc`` of
+:mod:`ipmc.stages.design_uvlm` (input :data:`~ipmc.report.reader.DESIGN_UVLM`, names
+:data:`~ipmc.report.reader.DESIGN_UVLM_VAR`), is a second table when present; otherwise the
+section says that none was run.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Figure, Paragraph, Section, Table, fmt, text, value_cell
 from ipmc.report.units import convert
 
-V, A = R.DESIGN_VAR, R.DESIGN_ATTR
+V, A, U = R.DESIGN_VAR, R.DESIGN_ATTR, R.DESIGN_UVLM_VAR
 MAIN, TOWED = R.DESIGN_FRONTS
 
 POINT = (
@@ -48,8 +50,18 @@ PERFORMANCE = (
 
 FRONT_TITLES = {MAIN: "self-propelled front (thrust ≥ 0)", TOWED: "towed front (thrust < 0)"}
 
-UVLM_PREFIX = "uvlm_"
-"""Prefix of a UVLM recheck's variables in front.nc (none are written yet)."""
+UVLM_COLUMNS = (
+    ("strip_lift", "mN", "lift per wing, strip"),
+    ("uvlm_lift", "mN", "lift per wing, UVLM"),
+    ("ratio_lift", None, "UVLM / strip lift"),
+    ("strip_power_pair", "mW", "power of the pair, strip"),
+    ("uvlm_power_pair", "mW", "power of the pair, UVLM"),
+    ("ratio_power_pair", None, "UVLM / strip power"),
+    ("strip_thrust", "mN", "thrust, strip"),
+    ("uvlm_thrust", "mN", "thrust, UVLM"),
+    ("uvlm_net_lift_pair", "gf", "net lift of the pair, UVLM"),
+)
+"""Columns of the UVLM recheck's table: (variable of uvlm.nc, display unit, header)."""
 
 
 def build(study: R.Study, sec: Section) -> None:
@@ -64,9 +76,12 @@ def build(study: R.Study, sec: Section) -> None:
     sec.blocks.append(Paragraph(robustness_text(ds, fronts[MAIN])))
     sec.blocks.append(Paragraph(towed_text(ds, fronts[TOWED])))
     sec.blocks.append(Paragraph(species_text(ds)))
-    sec.blocks.append(Paragraph(uvlm_text(ds)))
+    recheck = study.ds(R.DESIGN_UVLM)
+    sec.blocks.append(Paragraph(uvlm_text(recheck)))
     sec.blocks.append(_figure(ds, fronts))
     sec.blocks.append(_table(study, ds))
+    if recheck is not None and recheck.sizes.get("pick", 0):
+        sec.blocks.append(_uvlm_table(study, recheck))
 
 
 # --------------------------------------------------------------------------------------------
@@ -278,14 +293,83 @@ def species_text(ds: xr.Dataset) -> str:
     return " ".join(out)
 
 
-def uvlm_text(ds: xr.Dataset) -> str:
-    """Whether the picks were rechecked with the UVLM."""
-    if any(str(v).startswith(UVLM_PREFIX) for v in ds.data_vars):
-        return "The picked designs were rechecked with the UVLM (table)."
-    return (
-        "No UVLM recheck was run: every number of this section is the strip model's "
-        "(DeLaurier strip theory, attached flow); the UVLM tier (ipmc.physics.uvlm) has not been "
-        "applied to these designs."
+def _uvlm_picks(recheck: xr.Dataset) -> list[tuple[int, str]]:
+    """``(index along pick, pick name)`` of the rechecked picks that have a design."""
+    names = [
+        v.decode() if isinstance(v, bytes) else str(v)
+        for v in recheck[U["pick_name"]].values.tolist()
+    ]
+    index = recheck[U["design_index"]].values
+    return [(i, n) for i, n in enumerate(names) if index[i] >= 0]
+
+
+def uvlm_text(recheck: xr.Dataset | None) -> str:
+    """What the UVLM recheck of the main front's picks says (or that none was run)."""
+    if recheck is None or not _uvlm_picks(recheck):
+        return (
+            "No UVLM recheck was run: every number of this section is the strip model's "
+            "(DeLaurier strip theory, attached flow); the UVLM tier (ipmc.physics.uvlm) has not "
+            "been applied to these designs."
+        )
+    picks = _uvlm_picks(recheck)
+    rows = [i for i, _ in picks]
+
+    def span(name, to=None):
+        da = recheck[U[name]]
+        v = convert(da.values[rows], da.attrs.get("units", ""), to)
+        lo, hi = float(np.nanmin(v)), float(np.nanmax(v))
+        return fmt(lo) if lo == hi else f"{fmt(lo)} to {fmt(hi)}"
+
+    a = recheck.attrs
+    out = (
+        f"The UVLM (ipmc.physics.uvlm, {a.get('uvlm_kinematics')} kinematics, "
+        f"{a.get('uvlm_n_chordwise')} x {a.get('uvlm_n_spanwise')} panels per wing, "
+        f"{a.get('uvlm_steps_per_cycle')} steps per cycle, {a.get('uvlm_n_cycles')} cycles) "
+        f"rechecked the {len(picks)} picks of the self-propelled front: the lift per wing is "
+        f"{span('ratio_lift')} of the strip model's and the input power {span('ratio_power_pair')}"
+        " of it."
+    )
+    thrust = recheck[U["uvlm_thrust"]].values[rows]
+    names = [n.replace("_", " ") for _, n in picks]
+    if np.all(thrust < 0):
+        out += (
+            f" Its thrust is negative (drag, {span('uvlm_thrust', 'mN')} mN) at every pick: by the "
+            "UVLM none of them is self-propelled; the front lies on the strip model's thrust = 0 "
+            "edge, and the UVLM's thrust there is lower."
+        )
+    else:
+        towed = [n for n, t in zip(names, thrust, strict=True) if t < 0]
+        out += f" Its thrust is negative (drag) at {facts.join(towed) or 'no pick'}."
+    lift = recheck[U["uvlm_net_lift_pair"]].values[rows]
+    sinking = [n for n, v in zip(names, lift, strict=True) if v <= 0]
+    if sinking:
+        what = "pick does" if len(sinking) == 1 else "picks do"
+        out += f" By the UVLM the {facts.join(sinking)} {what} not lift the wings' own weight."
+    separated = recheck[U["strip_separated"]].values[rows]
+    if np.any(separated == 1):
+        which = facts.join([n for n, f in zip(names, separated, strict=True) if f])
+        out += f" {which}: {a.get('separated_note')}."
+    return out
+
+
+def _uvlm_table(study: R.Study, recheck: xr.Dataset) -> Table:
+    rows = []
+    separated = recheck[U["strip_separated"]].values
+    for i, name in _uvlm_picks(recheck):
+        cells = [text(name.replace("_", " "))]
+        cells += [
+            value_cell(study, R.DESIGN_UVLM, U[v], {"pick": i}, to=u) for v, u, _ in UVLM_COLUMNS
+        ]
+        note = recheck.attrs.get("separated_note") if separated[i] else "attached (strip model)"
+        rows.append([*cells, text(note)])
+    return Table(
+        "design-uvlm",
+        "The self-propelled front's picks rechecked by direct UVLM runs (inviscid UVLM plus the "
+        "strip model's skin friction) beside the strip model's values. Ratios are of the lift "
+        "per wing and of the power: net lift and thrust sit near zero on the front, where a ratio "
+        "means nothing.",
+        ["pick", *(f"{h} [{u}]" if u else h for _, u, h in UVLM_COLUMNS), "strip flow"],
+        rows,
     )
 
 
