@@ -52,8 +52,12 @@ REFUSAL = re.compile(r"^ERROR: (\S+): .*delete this file and rerun snakemake", r
 
 
 def small_config() -> dict:
-    """config/test.yaml without the material sweeps and the slow analysis stages."""
+    """config/test.yaml without the material sweeps and the slow analysis stages (the design
+    search too: its polishing and UVLM jobs are the slowest of the tiny study, and its final
+    files sample.nc and lowest_voltage.nc are read by no job, so bit rot there could not be
+    found by a rerun; its own reruns are tested in tests/workflow/test_design_rules.py)."""
     config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    config["design"]["enabled"] = False
     config["studies"]["material_sweeps"]["enabled"] = False
     config["studies"]["monte_carlo"]["chunk_size"] = 32  # 64 points: 2 shards
     for stage in ("surrogates", "sensitivity", "calibration"):

@@ -398,6 +398,12 @@ def _figure(ds: xr.Dataset, fronts: Mapping[str, np.ndarray]) -> Figure:
         )
         for i, name in enumerate(_labels(ds, "species_name"))
     }
+    thrust = ds[V[f"{pre}thrust"]].values
+    towed = (
+        "; towed there, thrust < 0, so on the left panel they are no self-propelled alternative"
+        if np.all(thrust < 0)
+        else ""
+    )
     image = F.design_fronts(
         panels,
         species,
@@ -408,7 +414,7 @@ def _figure(ds: xr.Dataset, fronts: Mapping[str, np.ndarray]) -> Figure:
     return Figure(
         "fig-design-front",
         "Net lift against input power of the pair on the two fronts (points coloured by "
-        "voltage), with the three species at their own operating points (stars). Left: the "
+        f"voltage), with the species at their own operating points (stars{towed}). Left: the "
         "self-propelled front (thrust ≥ 0); right: the towed front (thrust < 0), whose negative "
         "powers are windmilling.",
         F.encode(image),
