@@ -167,6 +167,8 @@ _TO_DISPLAY = {
     ("m", "mm"): 1e3,
     ("rad", "deg"): 180 / math.pi,
     ("kg", "mg"): 1e6,
+    ("m", "µm"): 1e6,
+    ("W", "mW"): 1e3,
 }
 
 
