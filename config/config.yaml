@@ -210,9 +210,15 @@ surrogates:
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
 # the unit cube and mapped through the same inverse CDFs (ipmc.study.design.uncertain_inputs).
-#   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver, and
-#                                          surrogates when available) + Morris
+#   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver) + Morris;
+#                                          with `surrogate`: a surrogate's Q^2 at the operating
+#                                          point, its posterior Sobol indices (GP + Monte-Carlo
+#                                          error) and their agreement with the solver's
 #   results/sensitivity/{species}_maps.nc  ST over the (voltage, speed) grid of `maps`
+# A surrogate fitted over a wide box (the surrogate stage's: 1-7 V, 2-8 m/s) can have a global
+# R^2 of 0.997 and still miss most of the small variance at one operating point, so its indices
+# are used only when its Q^2 on fresh solver points of the analysis's own distribution passes
+# `surrogate_gate`; a local GP on the analysis's own inputs is fitted too and the better one used.
 # ------------------------------------------------------------------------------------------
 sensitivity:
   enabled: true
@@ -229,7 +235,9 @@ sensitivity:
       sympetrum_frequens: 4.0
   sobol:
     n_base: 4096              # [1] N on the solver (power of 2): N (D + 2) runs per species
-    n_base_surrogate: 32768   # [1] N on the surrogates (power of 2)
+    n_base_surrogate: 4096    # [1] N of the surrogate's posterior analysis (power of 2): N (D + 2)
+                              # points per realization; equal to n_base, the surrogate is analysed
+                              # on the solver's own Saltelli sample (same seed)
     n_bootstrap: 100          # [1] bootstrap resamples of the intervals (SALib's default)
     conf_level: 0.95          # [1] confidence level; *_conf are half-widths
     seed: 7                   # [1] scrambled Sobol sequence seed (bootstrap uses seed + 1)
@@ -242,7 +250,22 @@ sensitivity:
     voltage: {values: [1.0, 3.0, 5.0, 7.0]}          # [V]
     speed: {values: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]}   # [m/s]
     chunk_size: 16384         # [rows/call] memory bound (rows x 40 grid points per call)
-  surrogate: true             # also on the surrogates when the surrogate stage provides them
+  surrogate: true             # also a surrogate's posterior indices, gated and compared with the solver's
+  surrogate_source: auto      # global (the surrogate stage's) | local (fitted here) | auto (larger Q^2)
+  surrogate_gate:             # accuracy on the analysis's own distribution (operating point fixed)
+    q2_min: 0.9               # [1] below this Q^2 the surrogate's indices are shown as not usable
+    n_check: 256              # [1] fresh solver points, uncertain inputs i.i.d. from their marginals
+    seed: 3                   # [1] seed of the check points
+  posterior:                  # ipmc.analysis.sensitivity.posterior_sobol (bootstrap: sobol.n_bootstrap)
+    n_realizations: 100       # [1] joint GP realizations on the Saltelli sample
+    seed: 11                  # [1] seed of the realizations
+  local_surrogate:            # GP over the uncertain inputs only, at the operating point
+    n_train: 256              # [1] solver points (~1-2 s of one core per target fit)
+    design: lhs               # lhs | sobol | random, space-filling in probability
+    quantile: 1.0e-6          # [1] design and box: [q, 1 - q] quantiles of each marginal (wide, so
+                              # that almost no Sobol point is clipped onto the box)
+    seed: 5                   # [1] seed of the training design
+    gp: {nu: 2.5, n_starts: 4, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
 
 # ------------------------------------------------------------------------------------------
 # Stage `calibration` (issue 7): fit to the seed's numbers (docs/model.md sec. 5), per species

@@ -127,6 +127,15 @@ sensitivity:
     speed: {values: [3.0, 5.0]}         # [m/s]
     chunk_size: 16384
   surrogate: true
+  surrogate_source: auto
+  surrogate_gate: {q2_min: 0.9, n_check: 32, seed: 3}
+  posterior: {n_realizations: 8, seed: 11}
+  local_surrogate:
+    n_train: 32
+    design: lhs
+    quantile: 1.0e-6
+    seed: 5
+    gp: {nu: 2.5, n_starts: 1, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
 
 calibration:
   enabled: true

@@ -1,14 +1,18 @@
-"""Stage `sensitivity`: Sobol and Morris indices of the solver (and of the surrogates) at the
-config's operating point, and total-index maps over (voltage, speed) (config `sensitivity`).
+"""Stage `sensitivity`: Sobol and Morris indices of the solver (and of a surrogate, with its
+own uncertainty) at the config's operating point, and total-index maps over (voltage, speed)
+(config `sensitivity`).
 
 :func:`study_problem` turns a ``monte_carlo`` study's uncertain inputs into a Sobol problem and
 the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.design.uncertain_inputs`);
 :func:`sobol_study` and :func:`map_study` run :mod:`ipmc.analysis.sensitivity` on the solver
-model at the operating point.
+model at the operating point; the surrogate half of :func:`sobol_study` (Q^2 gate, global or
+local surrogate, posterior indices, agreement with the solver) is
+:mod:`ipmc.stages.sensitivity_surrogate`.
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 
 import numpy as np
@@ -17,22 +21,24 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis.sensitivity import (
     Transform,
-    compare,
     make_problem,
     morris,
     performance_model,
     sensitivity_map,
     sobol_indices,
-    surrogate_model,
 )
 from ipmc.analysis.surrogate import load
 from ipmc.seed import SPECIES
+from ipmc.stages.sensitivity_facts import has_surrogate, target_summary
+from ipmc.stages.sensitivity_surrogate import surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.design import axis_values, uncertain_inputs
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = ["map_study", "run_maps", "run_sobol", "sobol_study", "study_problem"]
+
+log = logging.getLogger(__name__)
 
 
 def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
@@ -93,21 +99,26 @@ def sobol_study(
     settings: Mapping,
     surrogates: Mapping[str, object] | None = None,
 ) -> xr.Dataset:
-    """Morris screening, direct Sobol and (optionally) surrogate Sobol with the comparison.
+    """Morris screening, direct Sobol and (optionally) the surrogate's posterior Sobol indices.
 
     ``spec`` is the ``monte_carlo`` study specification (its input distributions and nominal
     model); ``settings`` the ``sensitivity`` config section (keys ``method``, ``targets``,
     ``operating_point`` {voltage [V], pitch [deg], speed {species: m/s}}, ``sobol``
     {n_base, n_base_surrogate, n_bootstrap, conf_level, seed, nonfinite}, ``morris``
-    {n_trajectories, num_levels}). ``surrogates`` maps targets to fitted surrogates whose
-    inputs are the study's input names (plus any of voltage, pitch [deg], speed fixed at the
-    operating point). Returns one Dataset with dims (target, input): the solver's
-    :func:`sobol_indices` variables unprefixed (``S1``, ``S1_conf``, ``ST``, ``ST_conf``,
-    ``n_nonfinite``, ``status``...), :func:`morris`'s prefixed ``morris_``, and with surrogates
-    the :func:`compare` table (``direct``, ``direct_conf``, ``surrogate``, ``surrogate_conf``,
-    ``difference``, ``disagree`` over an ``index`` dim S1/ST, ``n_disagree``) and
-    ``surrogate_n_nonfinite``, ``surrogate_status``, ``surrogate_n_clipped`` (Sobol points
-    outside a surrogate's training bounds, predicted at the nearest bound).
+    {n_trajectories, num_levels}, and for the surrogate part ``surrogate`` (bool),
+    ``surrogate_source``, ``surrogate_gate``, ``posterior``, ``local_surrogate``).
+    ``surrogates`` maps targets to the surrogate stage's (global) surrogates, whose inputs are
+    the study's input names plus any of voltage, pitch [deg], speed (fixed at the operating
+    point).
+
+    Returns one Dataset with dims (target, input): the solver's :func:`sobol_indices` variables
+    unprefixed (``S1``, ``S1_conf``, ``ST``, ``ST_conf``, ``n_nonfinite``, ``status``...) and
+    :func:`morris`'s prefixed ``morris_``. With ``settings["surrogate"]`` (and a global
+    surrogate or ``surrogate_source`` other than ``global``), the variables of
+    :func:`ipmc.stages.sensitivity_surrogate.surrogate_parts` (names: the constants of that
+    module): the posterior indices (dims target, input, index), Q^2 of the global and local
+    surrogates, the source used and why, the gate's verdict and reason, and per index the
+    agreement with the solver.
     """
     problem, transform = study_problem(spec, species)
     common = _sobol_options(settings, transform)
@@ -118,45 +129,38 @@ def sobol_study(
         model, problem, int(mor["n_trajectories"]), num_levels=int(mor["num_levels"]), **common
     )
     parts = [_without_attrs(direct), _prefixed(screening, "morris")]
-    if surrogates:
-        parts += _surrogate_parts(direct, problem, species, settings, surrogates, common)
-    # outer join: the surrogate parts may cover fewer targets than the solver's
+    extra = {}
+    if _with_surrogates(settings, surrogates):
+        op = settings["operating_point"]
+        fixed = {
+            "voltage": float(op["voltage"]),
+            "pitch": float(op["pitch"]),
+            "speed": float(op["speed"][species]),
+        }
+        part, extra = surrogate_parts(
+            direct, problem, transform, model, fixed, settings, surrogates
+        )
+        parts.append(part)
     out = xr.merge(parts, join="outer", combine_attrs="drop")
-    out.attrs.update(_sobol_attrs(problem, species, settings, with_surrogates=bool(surrogates)))
+    out.attrs.update(_sobol_attrs(problem, species, settings))
+    out.attrs.update(extra)
     return out
 
 
-def _surrogate_parts(direct, problem, species, settings, surrogates, common) -> list[xr.Dataset]:
-    """Sobol indices of the surrogates at the operating point and their comparison table."""
-    op = settings["operating_point"]
-    fixed = {
-        "voltage": float(op["voltage"]),
-        "pitch": float(op["pitch"]),
-        "speed": float(op["speed"][species]),
-    }
-    sm = surrogate_model(
-        {t: s for t, s in surrogates.items() if t in settings["targets"]},
-        fixed={k: v for k, v in fixed.items() if k not in problem["names"]},
-        out_of_bounds="clip",
+def _with_surrogates(settings: Mapping, surrogates) -> bool:
+    """Whether :func:`sobol_study` runs the surrogate part."""
+    if not settings.get("surrogate", False):
+        return False
+    if surrogates or settings["surrogate_source"] != "global":
+        return True
+    log.warning(
+        "sensitivity.surrogate_source is global but the surrogate stage provides no "
+        "surrogates: no surrogate indices"
     )
-    sur = sobol_indices(sm, problem, int(settings["sobol"]["n_base_surrogate"]), **common)
-    clipped = xr.DataArray(
-        [sm.n_clipped.get(t, 0) for t in sur["target"].values],
-        dims="target",
-        attrs={
-            "units": "1",
-            "long_name": "Sobol points outside the surrogate's bounds"
-            " (predicted at the nearest bound)",
-        },
-    )
-    return [
-        _prefixed(sur[["n_nonfinite", "status"]], "surrogate"),
-        xr.Dataset({"surrogate_n_clipped": clipped}, coords={"target": sur["target"]}),
-        _without_attrs(compare(direct, sur)),
-    ]
+    return False
 
 
-def _sobol_attrs(problem, species, settings, *, with_surrogates: bool) -> dict:
+def _sobol_attrs(problem, species, settings) -> dict:
     """Global attributes of :func:`sobol_study`'s result: operating point and Sobol settings."""
     sob, op = settings["sobol"], settings["operating_point"]
     return {
@@ -166,7 +170,6 @@ def _sobol_attrs(problem, species, settings, *, with_surrogates: bool) -> dict:
         "pitch_deg": float(op["pitch"]),
         "speed": float(op["speed"][species]),
         "n_base": int(sob["n_base"]),
-        "n_base_surrogate": int(sob["n_base_surrogate"]) if with_surrogates else -1,
         "seed": int(sob["seed"]),
         "n_bootstrap": int(sob["n_bootstrap"]),
         "conf_level": float(sob["conf_level"]),
@@ -174,7 +177,6 @@ def _sobol_attrs(problem, species, settings, *, with_surrogates: bool) -> dict:
         "input_distributions": "; ".join(
             f"{n}: {d}" for n, d in zip(problem["names"], problem["dists"], strict=True)
         ),
-        "disagree_rule": "|S_direct - S_surrogate| > conf_direct + conf_surrogate",
     }
 
 
@@ -246,6 +248,9 @@ def run_sobol(
     with threadpool_limits(limits=threads):
         result = sobol_study(spec, species, settings, surrogates)
     write_netcdf(_stage_attrs(result, settings, spec, command), output)
+    if has_surrogate(result):
+        for target in result["target"].values:
+            log.info("%s", target_summary(result, str(target))["sentence"])
     return result
 
 

@@ -364,6 +364,13 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                 f"sensitivity.operating_point.speed: no speed for {', '.join(missing)}; "
                 "allowed: a speed [m/s] for every species in sensitivity.species"
             )
+        local = sens.get("local_surrogate") or {}
+        n_train = local.get("n_train", 0)
+        if local.get("design") == "sobol" and n_train & (n_train - 1):
+            problems.append(
+                f"sensitivity.local_surrogate.n_train: {n_train} - a sobol design needs a power "
+                "of two; allowed: 8, 16, ..., 256, ... or design lhs | random"
+            )
     sur = config.get("surrogates")
     if isinstance(sur, Mapping) and sur.get("enabled", True):
         for name, rng in (sur.get("inputs") or {}).items():

@@ -194,6 +194,21 @@ BAD = [
         ["sensitivity.operating_point.speed: no speed for aeshna_multicolor"],
     ),
     (
+        "local surrogate on a sobol design of a size that is not a power of two",
+        lambda c: c["sensitivity"]["local_surrogate"].update(design="sobol", n_train=200),
+        ["sensitivity.local_surrogate.n_train: 200 - a sobol design needs a power of two"],
+    ),
+    (
+        "unknown surrogate source",
+        lambda c: c["sensitivity"].update(surrogate_source="best"),
+        ["sensitivity.surrogate_source: 'best' is not allowed; allowed: auto, global, local"],
+    ),
+    (
+        "gate above 1",
+        lambda c: c["sensitivity"]["surrogate_gate"].update(q2_min=1.5),
+        ["sensitivity.surrogate_gate.q2_min: 1.5 is greater than the maximum of 1"],
+    ),
+    (
         "surrogate input range with min >= max",
         lambda c: c["surrogates"]["inputs"].update(voltage={"min": 5.0, "max": 2.0}),
         ["surrogates.inputs.voltage: min = 5.0 >= max = 2.0", "allowed: min < max"],

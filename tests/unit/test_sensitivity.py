@@ -419,28 +419,3 @@ def test_sobol_and_map_studies_layout():
     assert maps["ST"].dims == ("target", "input", "voltage", "speed")
     assert maps["ST"].shape == (2, 3, 2, 3) and maps["speed"].attrs["units"] == "m s-1"
     assert maps.attrs["target"] == "lift"
-
-
-def test_sobol_study_with_a_surrogate():
-    from ipmc.analysis import surrogate
-    from ipmc.analysis.sensitivity import performance_model
-    from ipmc.stages.sensitivity import sobol_study, study_problem
-
-    _, transform = study_problem(SPEC, "sympetrum_frequens")
-    u = np.random.default_rng(3).random((24, 3)) * 0.8 + 0.1  # inner quantiles only
-    x = transform(u)
-    model = performance_model(
-        SPECIES["sympetrum_frequens"],
-        pitch=np.radians(6.5),
-        speed=4.0,
-        targets=("lift",),
-        n_phase=32,
-    )
-    sur = surrogate.fit(x, model(x)["lift"], name="lift", n_starts=1)
-    settings = {**SETTINGS, "targets": ["lift"]}
-    ds = sobol_study(SPEC, "sympetrum_frequens", settings, surrogates={"lift": sur})
-    assert {"direct", "surrogate", "disagree", "n_disagree", "surrogate_n_clipped"} <= set(ds)
-    assert ds["disagree"].dims == ("target", "input", "index")
-    # the tails beyond the 10-90 % training range are clipped, not extrapolated
-    assert 0 < int(ds["surrogate_n_clipped"].sel(target="lift")) < 64 * 5
-    np.testing.assert_allclose(ds["direct"].sel(index="ST"), ds["ST"])

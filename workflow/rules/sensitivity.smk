@@ -1,11 +1,14 @@
 # Stage `sensitivity` (issue 7): uncertainty statistics of the Monte-Carlo cube, Sobol indices
-# (solver; surrogates too when the surrogate stage provides them), Morris screening and
-# total-index maps over a voltage x speed grid. Config sections `sensitivity`, `uncertainty`.
+# (solver; with `sensitivity.surrogate` also a surrogate's posterior indices: the surrogate
+# stage's global one when it provides them, or a local one fitted in the job, whichever has the
+# larger Q^2 at the operating point), Morris screening and total-index maps over a voltage x
+# speed grid. Config sections `sensitivity`, `uncertainty`.
 #
 #     results/uncertainty/{species}.nc          ipmc.analysis.uncertainty.analyze_monte_carlo of the
 #                                               `uncertainty.study` cube, one species
 #     results/sensitivity/{species}.nc          ipmc.stages.sensitivity.sobol_study: S1/ST with
-#                                               bootstrap intervals, Morris, solver vs surrogate
+#                                               bootstrap intervals, Morris, the surrogate's Q^2,
+#                                               posterior indices and agreement with the solver
 #     results/sensitivity/{species}_maps.nc     ipmc.stages.sensitivity.map_study: ST over (voltage, speed)
 #     results/logs/{rule}/{species}.log
 
@@ -28,11 +31,14 @@ sensitivity_targets = lambda: expand(SENSITIVITY, species=sensitivity_species())
 sensitivity_maps_targets = lambda: expand(
     SENSITIVITY_MAPS, species=sensitivity_species()
 )
-# Surrogates of a species, when the surrogate stage defines `surrogate_files(species)`
-# (netCDF files of ipmc.analysis.surrogate.save, one per target) and `sensitivity.surrogate` is true.
+# Global surrogates of a species, when the surrogate stage defines `surrogate_files(species)`
+# (netCDF files of ipmc.analysis.surrogate.save, one per target), `sensitivity.surrogate` is true
+# and `sensitivity.surrogate_source` is not `local` (which fits its own in the job).
 sensitivity_surrogates = lambda wildcards: (
     globals()["surrogate_files"](wildcards.species)
-    if config["sensitivity"]["surrogate"] and "surrogate_files" in globals()
+    if config["sensitivity"]["surrogate"]
+    and config["sensitivity"]["surrogate_source"] != "local"
+    and "surrogate_files" in globals()
     else []
 )
 

@@ -566,6 +566,20 @@ $defs:
     enum: [frequency, flapping_angle, tip_deflection, lift, thrust, power, efficiency, wing_mass, net_lift_pair, attached_fraction]
     description: an output of ipmc.physics.wing.performance (a cube variable of the performance studies)
 
+  # the Gaussian process of a surrogate (ipmc.analysis.surrogate.fit): stages surrogate and sensitivity
+  gp:
+    type: object
+    additionalProperties: false
+    description: the Gaussian process (ipmc.analysis.surrogate.fit)
+    properties:
+      nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
+      n_starts: {type: integer, minimum: 1, maximum: 51, default: 4, description: "starts of the hyperparameter optimiser [1], the initial guess (the previous fit in a refit) included, the rest random"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the random optimiser starts [1] (a refit to n training points uses seed + n)"}
+      length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
+      constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
+      noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
+      variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+
   sensitivity:
     type: object
     additionalProperties: false
@@ -611,7 +625,7 @@ $defs:
         description: Saltelli/Sobol sampling and analysis (SALib)
         properties:
           n_base: {$ref: "#/$defs/power_of_two", default: 4096, description: "base samples N on the solver [1], power of two: N (D + 2) solver runs per species"}
-          n_base_surrogate: {$ref: "#/$defs/power_of_two", default: 32768, description: "base samples N on the surrogates [1], power of two"}
+          n_base_surrogate: {$ref: "#/$defs/power_of_two", default: 4096, description: "base samples N of the surrogate's posterior analysis [1], power of two: N (D + 2) points per realization"}
           n_bootstrap: {type: integer, minimum: 10, maximum: 10000, default: 100, description: "bootstrap resamples of the confidence intervals [1], 10 to 10000"}
           conf_level: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95, description: "confidence level of the intervals [1], in [0.5, 0.999]"}
           seed: {type: integer, minimum: 0, maximum: 4294967295, default: 7, description: "seed of the scrambled Sobol sequence [1] (bootstrap: seed + 1)"}
@@ -641,7 +655,49 @@ $defs:
       surrogate:
         type: boolean
         default: true
-        description: also analyse the surrogates (when the surrogate stage provides surrogate_files) and compare
+        description: also analyse a surrogate (global from the surrogate stage and/or local, per surrogate_source), gate it by Q^2 and compare it with the solver
+      surrogate_source:
+        enum: [auto, global, local]
+        default: auto
+        description: which surrogate's indices are computed - global (the surrogate stage's, over voltage and speed too), local (fitted here on the analysis's own input space at the operating point) or auto (the one of larger Q^2 on the check points)
+      surrogate_gate:
+        type: object
+        additionalProperties: false
+        description: accuracy of the surrogate on the analysis's own distribution (fresh solver points at the operating point, uncertain inputs i.i.d. from their marginals)
+        properties:
+          q2_min: {type: number, minimum: 0, maximum: 1, default: 0.9, description: "smallest Q^2 [1], in [0, 1], at which the surrogate's indices are used; below it they are shown as not usable"}
+          n_check: {type: integer, minimum: 8, maximum: 100000, default: 256, description: "check points run through the solver [1], 8 to 100000"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 3, description: "seed of the check points [1]"}
+        default: {}
+      posterior:
+        type: object
+        additionalProperties: false
+        description: posterior realizations of the surrogate on the Saltelli sample (ipmc.analysis.sensitivity.posterior_sobol); the bootstrap is sobol.n_bootstrap, the level sobol.conf_level
+        properties:
+          n_realizations: {type: integer, minimum: 2, maximum: 100000, default: 100, description: "joint realizations K of the GP posterior [1]"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 11, description: "seed of the realizations [1]"}
+        default: {}
+      local_surrogate:
+        type: object
+        additionalProperties: false
+        description: the local GP over the uncertain inputs only, at the operating point (not used with surrogate_source global)
+        properties:
+          n_train: {type: integer, minimum: 8, maximum: 20000, default: 256, description: "training points run through the solver [1], 8 to 20000 (GP cost ~ n^3)"}
+          design:
+            enum: [lhs, sobol, random]
+            default: lhs
+            description: space-filling design in probability (ipmc.study.design.unit_design) - lhs, sobol (n_train a power of two) or random
+          quantile:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.25
+            default: 1.0e-6
+            description: q [1], in (0, 0.25] - the design spans the [q, 1 - q] quantiles of each marginal, which are also the GP's box (Sobol points beyond it are clipped onto it)
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 5, description: "seed of the training design [1]"}
+          gp:
+            $ref: "#/$defs/gp"
+            default: {}
+        default: {}
 
   uncertainty:
     type: object
@@ -842,15 +898,5 @@ $defs:
           batch_size: {type: integer, minimum: 1, maximum: 10000, default: 32, description: "points added per round [1]"}
         default: {}
       gp:
-        type: object
-        additionalProperties: false
-        description: the Gaussian process (ipmc.analysis.surrogate.fit)
-        properties:
-          nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
-          n_starts: {type: integer, minimum: 1, maximum: 51, default: 4, description: "starts of the hyperparameter optimiser [1], the initial guess (the previous fit in a refit) included, the rest random"}
-          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the random optimiser starts [1] (a refit to n training points uses seed + n)"}
-          length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
-          constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
-          noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
-          variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+        $ref: "#/$defs/gp"
         default: {}

@@ -44,25 +44,62 @@ shifts every later block and corrupts all indices, so it is never done. Two expl
 An output that is constant over the whole sample has no variance to decompose: its indices
 are NaN with ``status = "constant"``.
 
+Surrogate indices with the surrogate's own uncertainty
+------------------------------------------------------
+A surrogate's indices are only as good as the surrogate *on the distribution the analysis
+samples*. :func:`predictivity` measures ``Q^2`` and the posterior-variance ratio on fresh solver
+points of that distribution and :func:`gate` turns ``Q^2`` into a verdict; :func:`choose_source`
+picks the better of a global and a local surrogate. :func:`posterior_sobol` computes the indices
+under ``K`` posterior realizations and ``B`` bootstrap resamples (Le Gratiet et al. 2014), with
+an interval that covers both the surrogate's and the Monte-Carlo error and the split of the
+variance between them; anything with ``mean`` and ``sample`` methods is a posterior
+(:class:`Posterior`; :class:`SurrogatePosterior` adapts a fitted GP). :func:`agreement` states,
+per index, whether the solver's index agrees with the posterior interval.
+
 Modules
 -------
 ``problem`` (problems, unit-cube mapping, argument checks), ``evaluate`` (batched model
-calls), ``sobol``, ``morris``, ``maps`` (:func:`sensitivity_map`), ``compare`` (solver vs
-surrogate indices), ``models`` (:func:`performance_model` wraps the solver
-:func:`ipmc.physics.wing.performance`, all samples in one batched call, aero parameters
-included; :func:`surrogate_model` wraps fitted :mod:`ipmc.analysis.surrogate` GPs). The
-pipeline's entry points are in :mod:`ipmc.stages.sensitivity`.
+calls), ``sobol``, ``estimators`` (SALib's S1/ST estimators vectorised over output vectors and
+bootstrap resamples), ``posterior`` (:func:`posterior_sobol`), ``predictivity``, ``morris``,
+``maps`` (:func:`sensitivity_map`), ``compare`` (solver vs surrogate indices), ``models``
+(:func:`performance_model` wraps the solver :func:`ipmc.physics.wing.performance`, all samples in
+one batched call, aero parameters included; :func:`surrogate_model` and
+:class:`SurrogatePosterior` wrap fitted :mod:`ipmc.analysis.surrogate` GPs). The pipeline's
+entry points are in :mod:`ipmc.stages.sensitivity`.
 """
 
-from ipmc.analysis.sensitivity.compare import compare
+from ipmc.analysis.sensitivity.compare import (
+    AGREE_CODES,
+    AGREEMENT_CODES,
+    AGREEMENT_RULE,
+    agreement,
+    compare,
+    resolution_bounds,
+)
+from ipmc.analysis.sensitivity.estimators import bootstrap_counts, saltelli_indices
 from ipmc.analysis.sensitivity.evaluate import evaluate
 from ipmc.analysis.sensitivity.maps import sensitivity_map
 from ipmc.analysis.sensitivity.models import (
     PERFORMANCE_TARGETS,
+    SurrogatePosterior,
     performance_model,
     surrogate_model,
 )
 from ipmc.analysis.sensitivity.morris import morris
+from ipmc.analysis.sensitivity.posterior import (
+    GROUP_BUDGET,
+    INDICES,
+    Posterior,
+    posterior_sobol,
+)
+from ipmc.analysis.sensitivity.predictivity import (
+    SOURCES,
+    choose_source,
+    format_q2,
+    gate,
+    predictivity,
+    q2,
+)
 from ipmc.analysis.sensitivity.problem import (
     NONFINITE_POLICIES,
     Model,
@@ -80,17 +117,35 @@ from ipmc.analysis.sensitivity.sobol import (
 )
 
 __all__ = [
+    "AGREEMENT_CODES",
+    "AGREEMENT_RULE",
+    "AGREE_CODES",
+    "GROUP_BUDGET",
+    "INDICES",
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
+    "SOURCES",
     "Model",
+    "Posterior",
+    "SurrogatePosterior",
     "Transform",
+    "agreement",
     "analyze_vector",
+    "bootstrap_counts",
     "check_problem",
+    "choose_source",
     "compare",
     "evaluate",
+    "format_q2",
+    "gate",
     "make_problem",
     "morris",
     "performance_model",
+    "posterior_sobol",
+    "predictivity",
+    "q2",
+    "resolution_bounds",
+    "saltelli_indices",
     "sensitivity_map",
     "sobol_analyze",
     "sobol_indices",

@@ -8,7 +8,13 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ipmc.analysis.sensitivity.problem import Model
-from ipmc.analysis.surrogate import predict, predict_mean
+from ipmc.analysis.surrogate import (
+    N_FEATURES,
+    Surrogate,
+    predict,
+    predict_mean,
+    sample_posterior,
+)
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.checks import check_choice
 from ipmc.physics.geometry import Wing
@@ -16,7 +22,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import Performance, performance
 from ipmc.study.adapters import CONDITIONS, build_physics
 
-__all__ = ["PERFORMANCE_TARGETS", "performance_model", "surrogate_model"]
+__all__ = ["PERFORMANCE_TARGETS", "SurrogatePosterior", "performance_model", "surrogate_model"]
 
 PERFORMANCE_TARGETS = ("lift", "thrust", "net_lift_pair")
 """Default Sobol targets of the solver: mean lift and thrust of one wing, net lift of a pair."""
@@ -101,19 +107,12 @@ def surrogate_model(
     fixed = dict(fixed or {})
 
     def model(inputs):
-        shape = np.broadcast_shapes(*(np.shape(v) for v in inputs.values()))
-        full = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in inputs.items()}
-        full.update({k: np.full(shape, float(v)) for k, v in fixed.items() if k not in full})
+        full = _with_fixed(inputs, fixed)
         out = {}
         for t, s in surrogates.items():
             x = full
             if out_of_bounds == "clip":
-                x = dict(full)
-                outside = np.zeros(shape, dtype=bool)
-                for j, name in enumerate(s.input_names):
-                    lo, hi = float(s.lower[j]), float(s.upper[j])
-                    outside |= (full[name] < lo) | (full[name] > hi)
-                    x[name] = np.clip(full[name], lo, hi)
+                x, outside = _clipped(s, full)
                 model.n_clipped[t] = model.n_clipped.get(t, 0) + int(outside.sum())
             if statistic == "median" or not s.log_target:  # the latent mean is enough
                 out[t] = predict_mean(s, x)
@@ -123,3 +122,95 @@ def surrogate_model(
 
     model.n_clipped = {}
     return model
+
+
+def _with_fixed(inputs: Mapping, fixed: Mapping[str, float]) -> dict[str, np.ndarray]:
+    """``inputs`` broadcast together, plus the ``fixed`` inputs they do not hold, as arrays."""
+    shape = np.broadcast_shapes(*(np.shape(v) for v in inputs.values()))
+    full = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in inputs.items()}
+    full.update({k: np.full(shape, float(v)) for k, v in fixed.items() if k not in full})
+    return full
+
+
+def _clipped(s: Surrogate, full: Mapping[str, np.ndarray]) -> tuple[dict, np.ndarray]:
+    """``full`` with the surrogate's inputs clipped onto its bounds, and which points were."""
+    x = dict(full)
+    outside = np.zeros(np.shape(next(iter(full.values()))), dtype=bool)
+    for j, name in enumerate(s.input_names):
+        lo, hi = float(s.lower[j]), float(s.upper[j])
+        outside |= (full[name] < lo) | (full[name] > hi)
+        x[name] = np.clip(full[name], lo, hi)
+    return x, outside
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SurrogatePosterior:
+    """A fitted GP surrogate as a :class:`ipmc.analysis.sensitivity.Posterior` (the protocol of
+    :func:`ipmc.analysis.sensitivity.posterior_sobol` and
+    :func:`ipmc.analysis.sensitivity.predictivity`).
+
+    ``mean`` is :func:`ipmc.analysis.surrogate.predict_mean` (for a log target the median
+    ``exp(mu)``, the centre of the log-normal realizations) and ``sample`` is
+    :func:`ipmc.analysis.surrogate.sample_posterior` (latent function, noise excluded, LOO
+    variance scale included, natural units; ``method`` and ``n_features`` are passed on).
+
+    Attributes
+    ----------
+    surrogate : Surrogate
+    fixed : mapping of str to float
+        Surrogate inputs that are not inputs of the analysis (e.g. voltage [V] and speed [m/s]
+        at the operating point); must lie inside the surrogate's bounds.
+    out_of_bounds : {"clip", "raise"}
+        Analysis points outside the surrogate's bounds are moved onto them (``"clip"``, as
+        :func:`surrogate_model` does: the tails of unbounded marginals are evaluated at the
+        box's edge) or refused.
+    method : {"auto", "exact", "pathwise"}
+    n_features : int
+    """
+
+    surrogate: Surrogate
+    fixed: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    out_of_bounds: str = "clip"
+    method: str = "auto"
+    n_features: int = N_FEATURES
+
+    def __post_init__(self):
+        if not isinstance(self.surrogate, Surrogate):
+            raise TypeError(
+                f"surrogate must be an ipmc.analysis.surrogate.Surrogate, got "
+                f"{type(self.surrogate).__name__}"
+            )
+        check_choice("out_of_bounds", self.out_of_bounds, ("clip", "raise"))
+        check_choice("method", self.method, ("auto", "exact", "pathwise"))
+        s = self.surrogate
+        for name, value in self.fixed.items():
+            if name in s.input_names:
+                j = s.input_names.index(name)
+                if not s.lower[j] <= float(value) <= s.upper[j]:
+                    raise ValueError(
+                        f"fixed input {name} = {float(value):g} lies outside the bounds "
+                        f"[{s.lower[j]:g}, {s.upper[j]:g}] of surrogate {s.name!r}"
+                    )
+
+    def _points(self, inputs: Mapping) -> dict[str, np.ndarray]:
+        full = _with_fixed(inputs, self.fixed)
+        return _clipped(self.surrogate, full)[0] if self.out_of_bounds == "clip" else full
+
+    def n_outside(self, inputs: Mapping) -> int:
+        """Points of ``inputs`` with at least one input outside the surrogate's bounds."""
+        return int(_clipped(self.surrogate, _with_fixed(inputs, self.fixed))[1].sum())
+
+    def mean(self, inputs: Mapping) -> np.ndarray:
+        """Posterior mean (median for a log target) at ``inputs`` [target units]."""
+        return predict_mean(self.surrogate, self._points(inputs))
+
+    def sample(self, inputs: Mapping, n_samples: int, seed: int) -> np.ndarray:
+        """``n_samples`` joint realizations at ``inputs`` [target units]."""
+        return sample_posterior(
+            self.surrogate,
+            self._points(inputs),
+            n_samples,
+            seed=seed,
+            method=self.method,
+            n_features=self.n_features,
+        )
