@@ -36,7 +36,43 @@ from ipmc.study.config import sha256_of
 from ipmc.study.design import axis_values, uncertain_inputs
 from ipmc.study.io import provenance, write_netcdf
 
-__all__ = ["map_study", "run_maps", "run_sobol", "sobol_study", "study_problem"]
+__all__ = [
+    "MORRIS_PREFIX",
+    "POINT_ATTRS",
+    "map_study",
+    "operating_point",
+    "prefixed_name",
+    "run_maps",
+    "run_sobol",
+    "sobol_study",
+    "study_problem",
+]
+
+MORRIS_PREFIX = "morris"
+"""Prefix of the Morris variables in :func:`sobol_study`'s result (``morris_mu_star``, ...)."""
+
+
+POINT_ATTRS = {
+    "species": "species",
+    "aero_method": "method",
+    "voltage": "voltage",
+    "pitch": "pitch_deg",
+    "speed": "speed",
+}
+"""Global attributes of the Sobol result naming its species and operating point, by the cubes'
+dimension names (:data:`ipmc.study.design.CONDITIONS`); the maps carry species, method, pitch."""
+
+
+def operating_point(attrs: Mapping) -> dict[str, object]:
+    """The species and operating point a sensitivity file was computed at (``{dim: value}``,
+    pitch [deg], speed [m/s], voltage [V]), from its global attributes."""
+    return {dim: attrs[name] for dim, name in POINT_ATTRS.items() if name in attrs}
+
+
+def prefixed_name(prefix: str, name: str) -> str:
+    """The name of variable ``name`` of a part stored under ``prefix`` (``morris_mu_star``)."""
+    return f"{prefix}_{name}"
+
 
 log = logging.getLogger(__name__)
 
@@ -128,7 +164,7 @@ def sobol_study(
     screening = morris(
         model, problem, int(mor["n_trajectories"]), num_levels=int(mor["num_levels"]), **common
     )
-    parts = [_without_attrs(direct), _prefixed(screening, "morris")]
+    parts = [_without_attrs(direct), _prefixed(screening, MORRIS_PREFIX)]
     extra = {}
     if _with_surrogates(settings, surrogates):
         op = settings["operating_point"]
@@ -163,12 +199,15 @@ def _with_surrogates(settings: Mapping, surrogates) -> bool:
 def _sobol_attrs(problem, species, settings) -> dict:
     """Global attributes of :func:`sobol_study`'s result: operating point and Sobol settings."""
     sob, op = settings["sobol"], settings["operating_point"]
-    return {
+    point = {
         "species": species,
-        "method": settings["method"],
+        "aero_method": settings["method"],
         "voltage": float(op["voltage"]),
-        "pitch_deg": float(op["pitch"]),
+        "pitch": float(op["pitch"]),
         "speed": float(op["speed"][species]),
+    }
+    return {
+        **{POINT_ATTRS[k]: v for k, v in point.items()},
         "n_base": int(sob["n_base"]),
         "seed": int(sob["seed"]),
         "n_bootstrap": int(sob["n_bootstrap"]),
@@ -189,7 +228,7 @@ def _without_attrs(ds: xr.Dataset) -> xr.Dataset:
 
 def _prefixed(ds: xr.Dataset, prefix: str) -> xr.Dataset:
     """``ds`` with every data variable renamed ``{prefix}_{name}``, without global attributes."""
-    out = ds.rename({v: f"{prefix}_{v}" for v in ds.data_vars})
+    out = ds.rename({v: prefixed_name(prefix, v) for v in ds.data_vars})
     out.attrs = {}
     return out
 
@@ -215,13 +254,12 @@ def map_study(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
     )
     ds["voltage"].attrs = {"units": "V", "long_name": "amplitude of the harmonic drive voltage"}
     ds["speed"].attrs = {"units": "m s-1", "long_name": "flight speed U"}
-    ds.attrs.update(
-        {
-            "species": species,
-            "method": settings["method"],
-            "pitch_deg": float(settings["operating_point"]["pitch"]),
-        }
-    )
+    point = {
+        "species": species,
+        "aero_method": settings["method"],
+        "pitch": float(settings["operating_point"]["pitch"]),
+    }
+    ds.attrs.update({POINT_ATTRS[k]: v for k, v in point.items()})
     return ds
 
 

@@ -40,11 +40,14 @@ from ipmc.study.design import (
     n_chunks,
     n_points,
 )
+from ipmc.study.domains import DOMAINS
 
 __all__ = [
     "FREQUENCY_OUTPUTS",
+    "INVALID_REASON",
     "PERFORMANCE_OUTPUTS",
     "REASONS",
+    "VALID",
     "assemble_cube",
     "evaluate_chunk",
     "evaluate_points",
@@ -60,6 +63,12 @@ REASONS = {
     3: "solver_error",
 }
 """``invalid_reason`` codes (CF ``flag_values`` / ``flag_meanings``)."""
+
+INVALID_REASON = "invalid_reason"
+"""Name of the variable holding each point's :data:`REASONS` code (shards and cubes)."""
+
+VALID = "valid"
+"""Name of the cube's boolean mask: the point's outputs are finite (``invalid_reason == 0``)."""
 
 _POINT_ERRORS = (ValueError, ArithmeticError)  # np.linalg.LinAlgError is a ValueError
 
@@ -149,9 +158,7 @@ def _inputs(points: Mapping[str, np.ndarray], model: Mapping) -> dict[str, np.nd
 def _in_domain(values: Mapping[str, np.ndarray]) -> np.ndarray:
     ok = np.ones(len(next(iter(values.values()))), dtype=bool)
     for name, v in values.items():
-        p = PARAMETERS[name]
-        above = v >= p.lower if p.lower_inclusive else v > p.lower
-        ok &= np.isfinite(v) & above & (v <= p.upper)
+        ok &= PARAMETERS[name].contains(v)
     return ok
 
 
@@ -161,7 +168,11 @@ def _evaluate_performance(points, spec, reason, failures):
     voltage = np.asarray(points["voltage"], dtype=float)
     pitch = deg_to_rad(np.asarray(points["pitch"], dtype=float))
     speed = np.asarray(points["speed"], dtype=float)
-    ok = _in_domain(values) & np.isfinite(voltage) & np.isfinite(pitch) & (speed > 0)
+    # operating conditions in the table's (config) units: the pitch in degrees
+    ok = (
+        _in_domain(values) & DOMAINS["voltage"].contains(voltage) & DOMAINS["speed"].contains(speed)
+    )
+    ok &= DOMAINS["pitch"].contains(points["pitch"])
     reason[~ok] = 1
     n = len(voltage)
     out = {name: np.full(n, np.nan) for name in PERFORMANCE_OUTPUTS}
@@ -204,7 +215,8 @@ def _evaluate_frequency_response(points, spec, reason, failures):
     values = _inputs(points, model)
     frequency = np.asarray(points["frequency"], dtype=float)
     voltage = np.asarray(points["voltage"], dtype=float)
-    ok = _in_domain(values) & np.isfinite(voltage) & (frequency > 0) & np.isfinite(frequency)
+    ok = _in_domain(values) & DOMAINS["voltage"].contains(voltage)
+    ok &= DOMAINS["frequency"].contains(frequency)
     reason[~ok] = 1
     n = len(frequency)
     out = {name: np.full(n, np.nan) for name in FREQUENCY_OUTPUTS}
@@ -374,7 +386,7 @@ def evaluate_chunk(spec: Mapping, chunk: int, *, delay: float = 0.0) -> xr.Datas
         name: xr.Variable(("point",), out[name], {"units": u, "long_name": ln})
         for name, (u, ln) in registry.items()
     }
-    data_vars["invalid_reason"] = xr.Variable(("point",), reason, _reason_attrs())
+    data_vars[INVALID_REASON] = xr.Variable(("point",), reason, _reason_attrs())
     attrs = {
         "study": spec["name"],
         "config_sha256": sha256_of(spec),
@@ -423,9 +435,9 @@ def assemble_cube(
     # dimension coordinates first, so the file declares its dimensions in point order
     cube = xr.Dataset(coords={d: design[d] for d in dims}).merge(design).assign(outputs)
     cube = cube.transpose(*dims)
-    cube["valid"] = xr.Variable(
+    cube[VALID] = xr.Variable(
         dims,
-        cube["invalid_reason"].data == 0,
+        cube[INVALID_REASON].data == 0,
         {"long_name": "the point's outputs are finite (invalid_reason == 0)", "units": "1"},
     )
     n_invalid = int(sum(counts.values()))

@@ -72,20 +72,22 @@ from ipmc.analysis.sensitivity.compare import (
     AGREE_CODES,
     AGREEMENT_CODES,
     AGREEMENT_RULE,
+    COMPARE_VARIABLES,
+    INDEX_DIM,
     agreement,
     compare,
     resolution_bounds,
 )
 from ipmc.analysis.sensitivity.estimators import bootstrap_counts, saltelli_indices
 from ipmc.analysis.sensitivity.evaluate import evaluate
-from ipmc.analysis.sensitivity.maps import sensitivity_map
+from ipmc.analysis.sensitivity.maps import MAP_TARGET_ATTR, sensitivity_map
 from ipmc.analysis.sensitivity.models import (
     PERFORMANCE_TARGETS,
     SurrogatePosterior,
     performance_model,
     surrogate_model,
 )
-from ipmc.analysis.sensitivity.morris import morris
+from ipmc.analysis.sensitivity.morris import MORRIS_INDICES, morris
 from ipmc.analysis.sensitivity.posterior import (
     GROUP_BUDGET,
     INDICES,
@@ -101,7 +103,9 @@ from ipmc.analysis.sensitivity.predictivity import (
     q2,
 )
 from ipmc.analysis.sensitivity.problem import (
+    INPUT_DIM,
     NONFINITE_POLICIES,
+    TARGET_DIM,
     Model,
     Transform,
     check_problem,
@@ -110,6 +114,7 @@ from ipmc.analysis.sensitivity.problem import (
     unit_problem,
 )
 from ipmc.analysis.sensitivity.sobol import (
+    INDEX_LONG_NAMES,
     analyze_vector,
     sobol_analyze,
     sobol_indices,
@@ -120,11 +125,18 @@ __all__ = [
     "AGREEMENT_CODES",
     "AGREEMENT_RULE",
     "AGREE_CODES",
+    "COMPARE_VARIABLES",
     "GROUP_BUDGET",
+    "INDEX_DIM",
+    "INDEX_LONG_NAMES",
     "INDICES",
+    "INPUT_DIM",
+    "MAP_TARGET_ATTR",
+    "MORRIS_INDICES",
     "NONFINITE_POLICIES",
     "PERFORMANCE_TARGETS",
     "SOURCES",
+    "TARGET_DIM",
     "Model",
     "Posterior",
     "SurrogatePosterior",

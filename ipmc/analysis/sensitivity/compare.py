@@ -6,14 +6,24 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ipmc.analysis.sensitivity.problem import INPUT_DIM, TARGET_DIM
+
 __all__ = [
     "AGREEMENT_CODES",
     "AGREEMENT_RULE",
     "AGREE_CODES",
+    "COMPARE_VARIABLES",
+    "INDEX_DIM",
     "agreement",
     "compare",
     "resolution_bounds",
 ]
+
+INDEX_DIM = "index"
+"""Dimension of :func:`compare`'s result over the index kinds ``S1`` and ``ST``."""
+
+COMPARE_VARIABLES = ("direct", "direct_conf", "surrogate", "surrogate_conf", "difference")
+"""Variables of :func:`compare`'s result on ``(target, input, index)`` (plus ``disagree``)."""
 
 
 def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
@@ -34,17 +44,17 @@ def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
         missing = [v for v in ("S1", "S1_conf", "ST", "ST_conf") if v not in ds]
         if missing:
             raise ValueError(f"{name} is not a sobol_indices result: missing {missing!r}")
-    targets = [t for t in direct["target"].values if t in set(surrogate["target"].values)]
-    inputs = list(direct["input"].values)
-    if sorted(inputs) != sorted(surrogate["input"].values):
+    targets = [t for t in direct[TARGET_DIM].values if t in set(surrogate[TARGET_DIM].values)]
+    inputs = list(direct[INPUT_DIM].values)
+    if sorted(inputs) != sorted(surrogate[INPUT_DIM].values):
         raise ValueError(
             f"direct and surrogate have different inputs: {inputs!r} vs "
-            f"{list(surrogate['input'].values)!r}"
+            f"{list(surrogate[INPUT_DIM].values)!r}"
         )
     if not targets:
         raise ValueError("direct and surrogate have no target in common")
-    sel = {"target": targets, "input": inputs}
-    index = xr.DataArray(["S1", "ST"], dims="index", name="index")
+    sel = {TARGET_DIM: targets, INPUT_DIM: inputs}
+    index = xr.DataArray(["S1", "ST"], dims=INDEX_DIM, name=INDEX_DIM)
 
     def pick(ds, suffix):
         return xr.concat([ds[f"S1{suffix}"].sel(sel), ds[f"ST{suffix}"].sel(sel)], dim=index)
@@ -53,18 +63,11 @@ def compare(direct: xr.Dataset, surrogate: xr.Dataset) -> xr.Dataset:
     s, sc = pick(surrogate, ""), pick(surrogate, "_conf")
     diff = d - s
     disagree = (np.abs(diff) > dc + sc).fillna(False)
-    out = xr.Dataset(
-        {
-            "direct": d.transpose("target", "input", "index"),
-            "direct_conf": dc.transpose("target", "input", "index"),
-            "surrogate": s.transpose("target", "input", "index"),
-            "surrogate_conf": sc.transpose("target", "input", "index"),
-            "difference": diff.transpose("target", "input", "index"),
-            "disagree": disagree.transpose("target", "input", "index"),
-        }
-    )
-    out["n_disagree"] = out["disagree"].sum(("input", "index"))
-    for v in ("direct", "direct_conf", "surrogate", "surrogate_conf", "difference"):
+    dims = (TARGET_DIM, INPUT_DIM, INDEX_DIM)
+    parts = dict(zip(COMPARE_VARIABLES, (d, dc, s, sc, diff), strict=True))
+    out = xr.Dataset({k: v.transpose(*dims) for k, v in {**parts, "disagree": disagree}.items()})
+    out["n_disagree"] = out["disagree"].sum((INPUT_DIM, INDEX_DIM))
+    for v in COMPARE_VARIABLES:
         out[v].attrs = {"units": "1"}
     out["disagree"].attrs = {
         "long_name": "|direct - surrogate| > direct_conf + surrogate_conf (intervals disjoint)"
@@ -155,18 +158,18 @@ def agreement(
         missing = [v for v in need if v not in ds]
         if missing:
             raise ValueError(f"{name} lacks the variables {missing!r}")
-    targets = [t for t in posterior["target"].values if t in set(direct["target"].values)]
+    targets = [t for t in posterior[TARGET_DIM].values if t in set(direct[TARGET_DIM].values)]
     if not targets:
         raise ValueError("direct and posterior have no target in common")
-    sel = {"target": targets, "input": list(direct["input"].values)}
-    dims = ("target", "input", "index")
-    index = xr.DataArray(["S1", "ST"], dims="index", name="index")
+    sel = {TARGET_DIM: targets, INPUT_DIM: list(direct[INPUT_DIM].values)}
+    dims = (TARGET_DIM, INPUT_DIM, INDEX_DIM)
+    index = xr.DataArray(["S1", "ST"], dims=INDEX_DIM, name=INDEX_DIM)
     s = xr.concat([direct["S1"].sel(sel), direct["ST"].sel(sel)], dim=index).transpose(*dims)
     c = xr.concat([direct["S1_conf"].sel(sel), direct["ST_conf"].sel(sel)], dim=index)
     c = c.transpose(*dims)
-    post = posterior.sel(sel).sel(index=["S1", "ST"]).transpose(*dims, ...)
+    post = posterior.sel(sel).sel({INDEX_DIM: ["S1", "ST"]}).transpose(*dims, ...)
     lo, hi, point = post["lower"], post["upper"], post["point"]
-    r = 0.0 if resolution is None else resolution.sel(target=targets)
+    r = 0.0 if resolution is None else resolution.sel({TARGET_DIM: targets})
     env_lo, env_hi = resolution_bounds(np.minimum(lo, point), np.maximum(hi, point), r)
     finite = np.isfinite(s) & np.isfinite(c) & np.isfinite(lo) & np.isfinite(hi)
     finite &= np.isfinite(point) & np.isfinite(r)
@@ -186,7 +189,7 @@ def agreement(
             "agree": agree.assign_attrs(long_name=AGREEMENT_RULE),
         }
     )
-    out["n_agree"] = agree.sum(("input", "index")).assign_attrs(units="1")
-    out["n_inside"] = (code == "inside").sum(("input", "index")).assign_attrs(units="1")
+    out["n_agree"] = agree.sum((INPUT_DIM, INDEX_DIM)).assign_attrs(units="1")
+    out["n_inside"] = (code == "inside").sum((INPUT_DIM, INDEX_DIM)).assign_attrs(units="1")
     out.attrs["agreement_rule"] = AGREEMENT_RULE
     return out
