@@ -45,12 +45,17 @@ __all__ = [
 
 @dataclass
 class Cell:
-    """One table cell: display text, optional provenance (JSON) and full-precision value."""
+    """One table cell: display text, optional provenance (JSON) and full-precision value.
+
+    ``muted``: the number is shown greyed (class ``muted``) because it is not a result (e.g. a
+    surrogate's index that failed its checks); the row says why.
+    """
 
     text: str
     source: str | None = None
     value: float | None = None
     numeric: bool = False
+    muted: bool = False
 
 
 @dataclass

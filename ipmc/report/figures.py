@@ -227,11 +227,14 @@ def sobol_bars(
     indices: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray]]],
     *,
     title: str,
+    greyed: Mapping[str, Mapping[str, np.ndarray]] | None = None,
 ) -> Figure:
-    """First-order and total Sobol indices with confidence intervals, per source side by side.
+    """First-order and total Sobol indices with their intervals, per source side by side.
 
-    ``indices[source][kind] = (value, half_width)``, ``kind`` in ``{"S1", "ST"}``, ``source``
-    e.g. ``"solver"``/``"surrogate"``.
+    ``indices[source][kind] = (value, error)``, ``kind`` in ``{"S1", "ST"}``, ``source``
+    e.g. ``"solver"``/``"surrogate"``; ``error`` is a half-width per input or, for an
+    asymmetric interval, ``(below, above)`` of shape ``(2, n_inputs)``. ``greyed[source][kind]``
+    (bool per input) marks the bars that are not results: drawn grey and hatched.
     """
     sources = list(indices)
     kinds = ("S1", "ST")
@@ -241,19 +244,29 @@ def sobol_bars(
     n = len(sources) * len(kinds)
     h = 0.8 / n
     colours = {"S1": ("#4c72b0", "#9ab3d9"), "ST": ("#c44e52", "#e4a3a5")}
-    k = 0
+    k, grey_label = 0, "not a result (greyed)"
     for kind in kinds:
         for s, source in enumerate(sources):
             val, err = indices[source][kind]
-            ax.barh(
-                y - 0.4 + h * (k + 0.5),
-                val,
-                h,
-                xerr=err,
-                color=colours[kind][s % 2],
-                error_kw={"lw": 0.8, "capsize": 2},
-                label=f"{kind} ({source})",
-            )
+            val = np.broadcast_to(np.asarray(val, dtype=float), y.shape)
+            err = np.asarray(err, dtype=float)
+            err = np.broadcast_to(err, (2, y.size) if err.ndim == 2 else y.shape)
+            off = np.asarray((greyed or {}).get(source, {}).get(kind, np.zeros(y.size, bool)))
+            for mask, grey in ((~off, False), (off, True)):
+                if not mask.any():
+                    continue
+                style = {"color": colours[kind][s % 2], "label": f"{kind} ({source})"}
+                if grey:
+                    style = {"color": "#d9d9d9", "edgecolor": "#8a8f96", "hatch": "///"}
+                    style["label"], grey_label = grey_label, "_nolegend_"
+                ax.barh(
+                    y[mask] - 0.4 + h * (k + 0.5),
+                    val[mask],
+                    h,
+                    xerr=err[..., mask],
+                    error_kw={"lw": 0.8, "capsize": 2},
+                    **style,
+                )
             k += 1
     ax.set_yticks(y, [i.replace("_", " ") for i in inputs], fontsize=9)
     ax.invert_yaxis()

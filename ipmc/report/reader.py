@@ -26,7 +26,6 @@ import xarray as xr
 
 from ipmc.analysis import uncertainty as unc
 from ipmc.analysis.sensitivity import (
-    COMPARE_VARIABLES,
     INDEX_DIM,
     INDEX_LONG_NAMES,
     INPUT_DIM,
@@ -38,6 +37,7 @@ from ipmc.analysis.surrogate import META_KEY
 from ipmc.physics.wing import METHODS
 from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
+from ipmc.stages import sensitivity_surrogate as _surrogate_part
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
@@ -69,8 +69,15 @@ __all__ = [
     "ST",
     "STATISTIC",
     "ST_CONF",
-    "SURROGATE",
-    "SURROGATE_CONF",
+    "SURROGATE_LOWER",
+    "SURROGATE_MEAN",
+    "SURROGATE_Q2",
+    "SURROGATE_Q2_GLOBAL",
+    "SURROGATE_Q2_LOCAL",
+    "SURROGATE_UPPER",
+    "SURROGATE_VARIANCE_RATIO",
+    "SURROGATE_VAR_GP",
+    "SURROGATE_VAR_MC",
     "TARGET_DIM",
     "THRUST",
     "TIP_AMPLITUDE",
@@ -134,11 +141,20 @@ ST, ST_CONF = (
     _produced("ST", INDEX_LONG_NAMES, _SOBOL),
     _produced("ST_conf", INDEX_LONG_NAMES, _SOBOL),
 )
-_CMP = "ipmc.analysis.sensitivity.COMPARE_VARIABLES"
-DIRECT, DIRECT_CONF = (_produced(v, COMPARE_VARIABLES, _CMP) for v in ("direct", "direct_conf"))
-SURROGATE, SURROGATE_CONF = (
-    _produced(v, COMPARE_VARIABLES, _CMP) for v in ("surrogate", "surrogate_conf")
+# the surrogate part of the sensitivity file: its producer's constants
+# (ipmc.stages.sensitivity_surrogate; the facts of ipmc.stages.sensitivity_facts read the same)
+DIRECT, DIRECT_CONF = _surrogate_part.DIRECT, _surrogate_part.DIRECT_CONF
+"""The solver's S1/ST on the ``index`` dim and their bootstrap half-widths."""
+_POSTERIOR = _surrogate_part.POSTERIOR_VARIABLES
+SURROGATE_MEAN, SURROGATE_LOWER, SURROGATE_UPPER = (
+    _POSTERIOR[k] for k in ("mean", "lower", "upper")
 )
+"""The surrogate's posterior mean index and its interval (GP and Monte-Carlo error)."""
+SURROGATE_VAR_GP, SURROGATE_VAR_MC = _POSTERIOR["var_gp"], _POSTERIOR["var_mc"]
+"""The GP and the Monte-Carlo parts of the variance of the surrogate's index."""
+SURROGATE_Q2, SURROGATE_VARIANCE_RATIO = _surrogate_part.Q2, _surrogate_part.VARIANCE_RATIO
+SURROGATE_Q2_GLOBAL = _surrogate_part.Q2_BY_SOURCE["global"]
+SURROGATE_Q2_LOCAL = _surrogate_part.Q2_BY_SOURCE["local"]
 _MORRIS = "ipmc.analysis.sensitivity.MORRIS_INDICES"
 MORRIS_MU_STAR = prefixed_name(MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICES, _MORRIS))
 MORRIS_SIGMA = prefixed_name(MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS))

@@ -30,7 +30,7 @@ from ipmc.analysis.sensitivity import (
 from ipmc.analysis.surrogate import load
 from ipmc.seed import SPECIES
 from ipmc.stages.sensitivity_facts import has_surrogate, target_summary
-from ipmc.stages.sensitivity_surrogate import surrogate_parts
+from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.design import axis_values, uncertain_inputs
@@ -96,8 +96,11 @@ def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
 # --------------------------------------------------------------------------------------------
 
 
-def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool):
-    """The solver model of a species at the settings' operating point and nominal model."""
+def _operating_model(
+    spec: Mapping, species: str, settings: Mapping, *, fixed_speed: bool, extra=()
+):
+    """The solver model of a species at the settings' operating point and nominal model
+    (outputs: the settings' targets, then the Performance fields ``extra``)."""
     # the config mapping of the cubes (degrees -> radians, null -> inf)
     model_cfg = spec["model"]
     material, aero = nominal_model(model_cfg)
@@ -109,7 +112,7 @@ def _operating_model(spec: Mapping, species: str, settings: Mapping, *, fixed_sp
         pitch=float(np.deg2rad(op["pitch"])),
         speed=float(op["speed"][species]) if fixed_speed else None,
         voltage=float(op["voltage"]) if fixed_speed else None,
-        targets=tuple(settings["targets"]),
+        targets=tuple(dict.fromkeys([*settings["targets"], *extra])),
         method=settings["method"],
         n_phase=int(model_cfg["n_phase"]),
         n_strips=int(model_cfg["n_strips"]),
@@ -173,11 +176,13 @@ def sobol_study(
             "pitch": float(op["pitch"]),
             "speed": float(op["speed"][species]),
         }
+        # the check points also tell where the flow stalls (a kink a smooth GP cannot follow)
+        solver = _operating_model(spec, species, settings, fixed_speed=True, extra=(STALL_OUTPUT,))
         part, extra = surrogate_parts(
-            direct, problem, transform, model, fixed, settings, surrogates
+            direct, problem, transform, solver, fixed, settings, surrogates
         )
         parts.append(part)
-    out = xr.merge(parts, join="outer", combine_attrs="drop")
+    out = xr.merge(parts, join="outer", combine_attrs="drop_conflicts")
     out.attrs.update(_sobol_attrs(problem, species, settings))
     out.attrs.update(extra)
     return out

@@ -7,7 +7,10 @@ Per species and target (:func:`surrogate_parts`, called by
 1. **Check points.** ``surrogate_gate.n_check`` fresh solver points drawn from exactly the
    distribution the Sobol analysis samples: the operating point fixed, the uncertain inputs
    i.i.d. from their marginals (:func:`ipmc.study.design.uncertain_inputs`, uniform ``u`` with
-   ``surrogate_gate.seed``).
+   ``surrogate_gate.seed``). Where the solver model also returns :data:`STALL_OUTPUT`, the
+   fraction of them whose flow separates in part of the cycle is recorded
+   (:data:`CHECK_STALLED_FRACTION`): the stall switch puts a kink into the outputs, which a
+   smooth GP resolves worse than the rest.
 2. **Candidates.** The *global* surrogate of the surrogate stage (over the uncertain inputs plus
    voltage and speed), its operating conditions fixed; and, unless ``surrogate_source`` is
    ``global``, a *local* one fitted here on the analysis's own input space: the uncertain inputs
@@ -38,6 +41,7 @@ import numpy as np
 import xarray as xr
 
 from ipmc.analysis.sensitivity import (
+    AGREEMENT_RULE,
     INDICES,
     Model,
     SurrogatePosterior,
@@ -55,6 +59,8 @@ from ipmc.study.design import unit_design
 __all__ = [
     "AGREE",
     "AGREEMENT",
+    "ATTRS",
+    "CHECK_STALLED_FRACTION",
     "DIRECT",
     "DIRECT_CONF",
     "GATE_PASSED",
@@ -68,6 +74,7 @@ __all__ = [
     "RESOLUTION",
     "SOURCE",
     "SOURCE_REASON",
+    "STALL_OUTPUT",
     "STATUS",
     "VARIANCE_RATIO",
     "VARIANCE_RATIO_BY_SOURCE",
@@ -110,6 +117,26 @@ SOURCE = "surrogate_source"
 SOURCE_REASON = "surrogate_source_reason"
 STATUS = "surrogate_status"
 N_CLIPPED = "surrogate_n_clipped"
+ATTRS = {
+    "source_setting": "surrogate_source_setting",
+    "q2_min": "q2_min",
+    "n_check": "n_check",
+    "check_seed": "check_seed",
+    "n_realizations": "n_realizations",
+    "posterior_seed": "posterior_seed",
+    "n_base_surrogate": "n_base_surrogate",
+    "agreement_rule": "agreement_rule",
+    "local_surrogates": "local_surrogates",
+}
+"""The global attributes this part adds (``{key: attribute name}``): the settings of the gate,
+the posterior and the local GPs (JSON, by target), and the agreement rule's text."""
+# -- per species (no dimension) -----------------------------------------------------------------
+CHECK_STALLED_FRACTION = "surrogate_check_stalled_fraction"
+"""Fraction of the check points with separated flow in part of the cycle (NaN: not known)."""
+
+STALL_OUTPUT = "attached_fraction"
+"""The :class:`ipmc.physics.wing.Performance` field whose value below 1 means separated flow
+(dynamic stall) in part of the cycle."""
 
 
 def _unit_rows(kind: str, n: int, d: int, seed: int, quantile: float = 0.0) -> np.ndarray:
@@ -263,6 +290,7 @@ def surrogate_parts(
     targets = [str(t) for t in direct["target"].values]
     fixed = {k: float(v) for k, v in operating_point.items() if k not in names}
     check = _check_points(problem, transform, model, settings)
+    stalled = _stalled_fraction(check[1])
     local, described = {}, {}
     if settings["surrogate_source"] != "global":
         local, described = _local_surrogates(problem, transform, model, settings)
@@ -282,20 +310,35 @@ def surrogate_parts(
     post = xr.concat(parts, dim="target")
     table = _target_table(targets, facts)
     agree = agreement(direct, post, table[RESOLUTION])
-    out = xr.merge(
-        [
-            post[list(POSTERIOR_VARIABLES)].rename(POSTERIOR_VARIABLES),
-            post["status"].rename(STATUS).to_dataset(),
-            table,
-            agree,
-        ],
-        combine_attrs="drop",
-    )
+    parts = [
+        post[list(POSTERIOR_VARIABLES)].rename(POSTERIOR_VARIABLES),
+        post["status"].rename(STATUS).to_dataset(),
+        table,
+        agree,
+        xr.Dataset({CHECK_STALLED_FRACTION: stalled}),
+    ]
+    for ds in parts:  # the variables keep their attributes; the file's own are set by the stage
+        ds.attrs = {}
+    out = xr.merge(parts, combine_attrs="drop_conflicts")
     for key, name in POSTERIOR_VARIABLES.items():
         out[name].attrs = {**post[key].attrs, "units": "1"}
     out[STATUS].attrs = {"long_name": "ok | nonfinite | constant | no_surrogate"}
-    attrs = _surrogate_attrs(settings, described, agree.attrs["agreement_rule"])
+    attrs = _surrogate_attrs(settings, described, AGREEMENT_RULE)
     return out, attrs
+
+
+def _stalled_fraction(outputs: Mapping[str, np.ndarray]) -> xr.DataArray:
+    """:data:`CHECK_STALLED_FRACTION` of the check points' solver outputs."""
+    attached = np.asarray(outputs.get(STALL_OUTPUT, []), dtype=float)
+    attached = attached[np.isfinite(attached)]
+    value = float(np.mean(attached < 1.0)) if attached.size else math.nan
+    return xr.DataArray(
+        value,
+        attrs={
+            "units": "1",
+            "long_name": "fraction of the check points with separated flow in part of the cycle",
+        },
+    )
 
 
 def _target_table(targets, facts) -> xr.Dataset:
@@ -342,8 +385,8 @@ def _target_table(targets, facts) -> xr.Dataset:
 
 def _surrogate_attrs(settings, described, rule) -> dict:
     gate_cfg, post, sob = settings["surrogate_gate"], settings["posterior"], settings["sobol"]
-    return {
-        "surrogate_source_setting": settings["surrogate_source"],
+    values = {
+        "source_setting": settings["surrogate_source"],
         "q2_min": float(gate_cfg["q2_min"]),
         "n_check": int(gate_cfg["n_check"]),
         "check_seed": int(gate_cfg["seed"]),
@@ -353,3 +396,4 @@ def _surrogate_attrs(settings, described, rule) -> dict:
         "agreement_rule": rule,
         "local_surrogates": json.dumps(described, sort_keys=True),
     }
+    return {ATTRS[k]: v for k, v in values.items()}

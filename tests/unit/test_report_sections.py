@@ -27,6 +27,8 @@ from ipmc.report.units import convert
 from ipmc.seed import SPECIES
 from tests.fixtures import synthetic_study as synthetic
 
+SPECIES_WITH_FILES = synthetic.SPECIES_NAMES
+
 # Independent conversion table (file units -> display units), written out here on purpose
 # rather than imported from ipmc.report: 1 gf = 9.80665e-3 N (CGPM 1901).
 TO_DISPLAY = {
@@ -251,16 +253,37 @@ def test_other_sections_build(study, cheap_png):
     assert built[S.calibration.__name__].blocks[0].text.startswith("Not consistent")
 
 
-def test_sensitivity_table_columns_are_the_registry(study, cheap_png):
+def test_sensitivity_tables_columns_are_the_registry(study, cheap_png):
     sec = _build(S.sensitivity, study)
-    table = next(b for b in sec.blocks if isinstance(b, Table))
-    assert table.header == [
-        "species",
-        "output",
-        "input",
-        *(c.header for c in S.sensitivity.COLUMNS),
-    ]
-    assert "S1 (surrogate)" in table.header and "ST (surrogate)" in table.header
+    tables = {b.id: b for b in sec.blocks if isinstance(b, Table)}
+    assert set(tables) == {"surrogate-verdict", *(f"sobol-table-{s}" for s in SPECIES_WITH_FILES)}
+    for name in SPECIES_WITH_FILES:
+        table = tables[f"sobol-table-{name}"]
+        assert table.header == [
+            *S.sensitivity.LEAD_HEADER,
+            *(c.header for c in S.sensitivity.COLUMNS),
+        ]
+        assert "surrogate mean" in table.header and "interval low" in table.header
+        assert F.species_label(name) in table.caption and "4.00 m/s" in table.caption
+    assert tables["surrogate-verdict"].header == S.sensitivity.VERDICT_HEADER
+    assert sec.paragraphs[0].startswith("A surrogate's Sobol index is shown as a result only")
+
+
+def test_sensitivity_without_the_surrogate_part_shows_the_solver_only(study, cheap_png):
+    from ipmc.stages.sensitivity_facts import has_surrogate
+
+    plain = dict(study.datasets)
+    for key in study.keyed("sensitivity").values():
+        ds = study.datasets[key]
+        plain[key] = ds[["S1", "S1_conf", "ST", "ST_conf"]].assign_attrs(ds.attrs)
+        assert not has_surrogate(plain[key])
+    bare = R.Study(study.config, study.report_dir, plain, study.documents, study.paths)
+    sec = _build(S.sensitivity, bare)
+    tables = [b for b in sec.blocks if isinstance(b, Table)]
+    assert [t.id for t in tables] == [f"sobol-table-{s}" for s in SPECIES_WITH_FILES]
+    assert not sec.paragraphs  # no rule to state without a surrogate
+    row = tables[0].rows[0]
+    assert row[3].source is not None and all(c.text == "–" for c in row[5:])
 
 
 def test_registry_numbers_titles_and_takes_a_new_section(study):

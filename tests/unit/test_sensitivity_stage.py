@@ -19,11 +19,16 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate
-from ipmc.analysis.sensitivity import AGREEMENT_CODES, performance_model
+from ipmc.analysis.sensitivity import AGREEMENT_CODES, INDICES, performance_model
 from ipmc.seed import SPECIES
 from ipmc.stages import sensitivity_surrogate as names
 from ipmc.stages.sensitivity import sobol_study, study_problem
-from ipmc.stages.sensitivity_facts import has_surrogate, index_rows, target_summary
+from ipmc.stages.sensitivity_facts import (
+    AGREEMENT_WORDS,
+    has_surrogate,
+    index_rows,
+    target_summary,
+)
 from ipmc.study.io import write_netcdf
 from tests.unit.test_sensitivity import SETTINGS, SPEC
 
@@ -173,11 +178,84 @@ def test_facts_follow_the_display_rule(study):
         assert row["result"] == (summary["usable"] and row["agree"])
         assert (row["note"] == "") == row["result"]
         if not summary["usable"]:
-            assert row["note"].startswith("not usable: Q²")
+            assert row["note"].startswith(f"not usable: the {summary['source']} surrogate fails")
         elif not row["agree"]:
-            assert row["note"].startswith("disagrees: the solver's")
+            assert row["note"].startswith("disagrees: ")
+        assert row["words"] == AGREEMENT_WORDS[row["agreement"]]
     failed = study.copy()
     failed[names.GATE_PASSED] = xr.zeros_like(study[names.GATE_PASSED])
     failed[names.GATE_REASON] = xr.full_like(study[names.GATE_REASON], "Q² = 0.5 < 0.9 on ...")
-    assert all(r["note"] == "not usable: Q² = 0.5 < 0.9 on ..." for r in index_rows(failed))
-    assert "not usable" in target_summary(failed, "lift")["sentence"]
+    for r in index_rows(failed):
+        assert r["note"].endswith("surrogate fails the Q² gate (Q² " + _q2(study, r) + " < 0.9)"
+                                  "; not a result")  # fmt: skip
+        assert not r["result"]
+    summary = target_summary(failed, "lift")
+    assert summary["verdict"] == "not_usable" and summary["n_results"] == 0
+    assert "fails the Q² gate: Q² = 0.5 < 0.9 on ..." in summary["sentence"]
+
+
+def _q2(ds, row) -> str:
+    from ipmc.analysis.sensitivity import format_q2
+
+    return format_q2(float(ds[names.Q2].sel(target=row["target"])))
+
+
+def _with_codes(ds, codes: dict, stalled: float) -> xr.Dataset:
+    """``ds`` with the agreement codes ``{(target, input, index): code}`` planted."""
+    out = ds.copy(deep=True)
+    for (t, j, k), code in codes.items():
+        out[names.AGREEMENT].loc[{"target": t, "input": j, "index": k}] = code
+    out[names.AGREE] = out[names.AGREEMENT].isin(["inside", "overlap"])
+    out[names.N_AGREE] = out[names.AGREE].sum(("input", "index"))
+    out[names.GATE_PASSED] = xr.ones_like(out[names.GATE_PASSED])
+    out[names.CHECK_STALLED_FRACTION] = xr.DataArray(stalled)
+    return out
+
+
+def test_the_verdict_names_the_disagreeing_indices_and_their_cause(study):
+    j = str(study["input"].values[0])
+    every = [(t, i, k) for t in ("lift", "thrust") for i in study["input"].values for k in INDICES]
+    allgood = _with_codes(study, dict.fromkeys(every, "inside"), 0.0)
+    s = target_summary(allgood, "lift")
+    assert s["verdict"] == "results" and s["n_results"] == 12 // 2
+    assert s["reason"].startswith("results: the ") and "all 6 of its indices agree" in s["reason"]
+    planted = {("lift", j, "ST"): "within_resolution", ("lift", j, "S1"): "solver_above"}
+    s = target_summary(_with_codes(allgood, planted, 0.25), "lift")
+    assert s["verdict"] == "partial" and s["n_results"] == 4
+    assert s["disagreeing"] == {f"S1 of {j}": "solver_above", f"ST of {j}": "within_resolution"}
+    assert f"for ST of {j} the solver's interval lies outside the posterior interval" in s["reason"]
+    assert "the GP interval is too narrow there near the stall kink (25 % of the" in s["reason"]
+    assert f"for S1 of {j} the solver's index lies beyond even what" in s["reason"]
+    assert "those 2 are greyed" in s["reason"]
+    # no stall clause when no check point (or every one) stalls
+    for none_or_all in (0.0, 1.0, math.nan):
+        s = target_summary(_with_codes(allgood, planted, none_or_all), "lift")
+        assert "stall" not in s["reason"]
+
+
+def test_the_check_points_record_where_the_flow_stalls(global_surrogates):
+    """Limits: stall switched off, no check point stalls; a stall angle of -90 deg, every one."""
+    settings = SURROGATE_SETTINGS | {"surrogate_source": "global"}
+    found = {}
+    for angle in (None, -90.0, 13.0):
+        aero = {**SPEC["model"]["aero"], "stall_angle_max": angle}
+        spec = {**SPEC, "model": {**SPEC["model"], "aero": aero}}
+        ds = sobol_study(spec, SPECIES_NAME, settings, global_surrogates)
+        found[angle] = float(ds[names.CHECK_STALLED_FRACTION])
+    n = settings["surrogate_gate"]["n_check"]
+    assert found[None] == 0.0 and found[-90.0] == 1.0
+    assert 0.0 <= found[13.0] <= 1.0 and (found[13.0] * n) == pytest.approx(round(found[13.0] * n))
+
+
+def test_the_synthetic_study_writes_every_surrogate_variable_of_the_stage(study):
+    """The report's fixture (tests.fixtures.synthetic_sensitivity) has the stage's layout."""
+    from tests.fixtures import synthetic_study as synthetic
+
+    fake, _ = synthetic.sensitivity(SPECIES_NAME)
+    solver_only = sobol_study(SPEC, SPECIES_NAME, SURROGATE_SETTINGS | {"surrogate": False})
+    part = set(study.data_vars) - set(solver_only.data_vars)
+    assert part <= set(fake.data_vars), sorted(part - set(fake.data_vars))
+    for name in part:
+        assert fake[name].dims == study[name].dims, name
+    added = set(study.attrs) - set(solver_only.attrs)
+    assert added == set(names.ATTRS.values()) and added <= set(fake.attrs)

@@ -172,7 +172,7 @@ _TO_DISPLAY = {
 
 def _sourced_cells(html: str) -> list[tuple[dict, float, str]]:
     cells = re.findall(
-        r'<td class="num" data-source="([^"]*)" data-value="([^"]*)"[^>]*>([^<]*)<', html
+        r'<td class="num(?: muted)?" data-source="([^"]*)" data-value="([^"]*)"[^>]*>([^<]*)<', html
     )
     return [(json.loads(unescape(s)), float(v), unescape(t)) for s, v, t in cells]
 
