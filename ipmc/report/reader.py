@@ -15,7 +15,6 @@ point is the seed's (:data:`SEED_POINT`).
 from __future__ import annotations
 
 import csv
-import json
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -41,6 +40,7 @@ from ipmc.stages import sensitivity_surrogate as _surrogate_part
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
+from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
     # the sections read the producers' names from here (dims and attrs re-exported)
@@ -305,8 +305,7 @@ def _as_list(value) -> list[Path]:
 
 
 def _open_nc(path: Path) -> xr.Dataset:
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_netcdf(path)  # verified: a damaged input fails the report in one line
 
 
 def _read_benchmark(path: Path) -> dict:
@@ -348,7 +347,7 @@ def _cubes_by_kind(paths: list[Path]) -> dict[str, Path]:
     for p in paths:
         if not p.exists():
             continue
-        with xr.open_dataset(p) as ds:
+        with open_netcdf(p) as ds:  # verified, attrs only
             kind = str(ds.attrs.get("study_kind", p.stem))
         found.setdefault(kind, []).append(p)
     return {k: next((p for p in v if p.stem == k), v[0]) for k, v in found.items()}
@@ -404,7 +403,7 @@ def load_study(
                 fkey = _file_key(key, p, ds)
                 study.datasets[fkey], study.paths[fkey] = ds, p
             else:
-                doc = json.loads(p.read_text())
+                doc = read_json(p)
                 fkey = _file_key(key, p, doc)
                 study.documents[fkey], study.paths[fkey] = doc, p
     return study
