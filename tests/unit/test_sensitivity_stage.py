@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -22,14 +23,14 @@ from ipmc.analysis import surrogate
 from ipmc.analysis.sensitivity import AGREEMENT_CODES, INDICES, performance_model
 from ipmc.seed import SPECIES
 from ipmc.stages import sensitivity_surrogate as names
-from ipmc.stages.sensitivity import sobol_study, study_problem
+from ipmc.stages.sensitivity import run_sobol, sobol_study, study_problem
 from ipmc.stages.sensitivity_facts import (
     AGREEMENT_WORDS,
     has_surrogate,
     index_rows,
     target_summary,
 )
-from ipmc.study.io import write_netcdf
+from ipmc.study.io import JSON_HASH_KEY, CorruptFileError, load_netcdf, verify_netcdf, write_netcdf
 from tests.unit.test_sensitivity import SETTINGS, SPEC
 
 SPECIES_NAME = "sympetrum_frequens"
@@ -140,6 +141,32 @@ def test_reproducible_bit_for_bit_and_the_file_round_trip(study, global_surrogat
         back[names.POSTERIOR_VARIABLES["upper"]], study["surrogate_upper"]
     )
     assert index_rows(back) == index_rows(study)
+
+
+def test_the_stage_reads_verified_surrogates_and_writes_a_sealed_file(
+    study, global_surrogates, tmp_path
+):
+    """run_sobol reads the surrogate stage's files through the verifying reader (a file changed
+    after it was written is refused, naming it, before any work) and writes its result sealed
+    (content hash and checksums, read back by the verifying reader)."""
+    paths = [surrogate.save(s, tmp_path / f"{t}.nc")[0] for t, s in global_surrogates.items()]
+    out = tmp_path / "sensitivity.nc"
+    result = run_sobol(SPEC, SPECIES_NAME, SURROGATE_SETTINGS, paths, out, command="test")
+    verify_netcdf(out)
+    back = load_netcdf(out)
+    xr.testing.assert_identical(back.drop_attrs(), result.drop_attrs())
+    # the solver's part does not depend on the surrogates; the rest comes from the reloaded ones
+    for name in ("S1", "ST", names.DIRECT, names.SOURCE, names.GATE_PASSED):
+        xr.testing.assert_identical(back[name].drop_attrs(), study[name].drop_attrs())
+
+    meta = paths[0].with_suffix(".json")
+    doc = json.loads(meta.read_text())
+    assert JSON_HASH_KEY in doc
+    doc["target"] = "changed"
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(CorruptFileError, match=re.escape(str(meta))):
+        run_sobol(SPEC, SPECIES_NAME, SURROGATE_SETTINGS, paths, tmp_path / "no.nc")
+    assert not (tmp_path / "no.nc").exists()
 
 
 def test_source_global_fits_no_local_surrogate(global_surrogates):
