@@ -13,6 +13,11 @@
 #     results/surrogates/{species}/data.nc         surrogate designs of a species, solver outputs
 #     results/surrogates/{species}/{target}.nc     GP surrogate of one target (+ .json: audit)
 #     results/logs/{rule}/{species}[_{target}].log log of one surrogate job
+#     results/fidelity/{species}/design.nc         UVLM design points of a species, strip values
+#     results/fidelity/{species}/uvlm/{point}.json one UVLM run (one job per design point)
+#     results/fidelity/{species}.nc                both fidelities side by side (CF cube)
+#     results/fidelity/{species}/{target}.nc       multi-fidelity surrogate (+ .json: audit)
+#     results/logs/{rule}/{species}[_{point}].log  log of one fidelity job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
 # chunks of a study is ceil(design points / chunk_size), known when the DAG is built.
@@ -53,6 +58,7 @@ include: "workflow/rules/sweep.smk"
 include: "workflow/rules/montecarlo.smk"
 include: "workflow/rules/reproduction.smk"
 include: "workflow/rules/surrogate.smk"
+include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/report.smk"
@@ -63,6 +69,7 @@ rule all:
         study_cubes(),
         reproduction_targets(),
         surrogate_targets(),
+        fidelity_targets(),
         uncertainty_targets(),
         sensitivity_targets(),
         sensitivity_maps_targets(),

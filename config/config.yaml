@@ -213,6 +213,53 @@ surrogates:
     variance_calibration: loo # loo: variances rescaled by leave-one-out residuals | ml
 
 # ------------------------------------------------------------------------------------------
+# Stage `fidelity`: the UVLM (PteraSoftware, ipmc.physics.uvlm) beside the strip theory, per
+# species at a space-filling design over the uncertain inputs of `study` plus voltage and
+# speed, one Snakemake job per UVLM point, and a multi-fidelity surrogate per target,
+# UVLM = rho strip + beta + delta(x) (rho, beta: the strip theory's measured bias):
+#   results/fidelity/{species}/design.nc        the points, the strip theory's values at each
+#   results/fidelity/{species}/uvlm/{point}.json  one UVLM run
+#   results/fidelity/{species}.nc               both fidelities side by side (CF cube)
+#   results/fidelity/{species}/{target}.nc      multi-fidelity surrogate (+ .json: its audit)
+# The UVLM is attached potential flow (no stall): the voltage range keeps most points attached
+# in the strip model too (at 7 V Sympetrum flaps by up to 80 deg and separates); separated
+# points are left out of the fits and scored apart. Cost: see README (UVLM tier, fidelity).
+# ------------------------------------------------------------------------------------------
+fidelity:
+  enabled: true
+  study: monte_carlo          # monte_carlo study supplying the uncertain inputs (distributions),
+                              # the species and the nominal model
+  species: null               # wings run through the UVLM; null: the study's species
+  kinematics: rigid           # rigid (root-hinge rotation) beside section75 | elastic beside strip
+  uvlm:                       # discretisation (converged defaults: README, UVLM tier)
+    n_chordwise: 3            # [1] chordwise panels per wing
+    n_spanwise: 8             # [1] spanwise panels per wing
+    steps_per_cycle: 32       # [1] time steps per flapping cycle (even, >= 16 with extrapolation)
+    n_cycles: 2               # [1] cycles per run; the means are over the last
+    time_extrapolation: true  # Richardson extrapolation from a second run at half the steps
+  inputs:
+    quantile: 1.0e-3          # [1] box of each uncertain input: [q, 1 - q] quantiles of its marginal
+    voltage: {min: 0.5, max: 2.0}   # [V] drive amplitude range (attached flow for most points)
+    speed: {min: 2.0, max: 8.0}     # [m/s] flight-speed range
+    pitch: null               # [deg] {min, max} makes pitch an input; null: the study's pitch
+  design:
+    kind: lhs                 # lhs | sobol (both sizes powers of two) | random
+    n_train: 48               # [1] training points per species (one UVLM job each)
+    n_test: 16                # [1] held-out test points per species (the audit)
+    seed: 20240613            # [1] training design; test: seed + 1
+  targets: [lift, thrust, net_lift_pair, power]   # outputs given a multi-fidelity surrogate
+  attached_min: 1.0           # [1] strip attached fraction >= this (to 1e-9): an attached-flow point
+  max_iterations: 20          # [1] alternations of GLS (rho, beta) and the GP fit of delta
+  gp:                         # the GP of delta (as surrogates.gp)
+    nu: 2.5
+    n_starts: 4
+    seed: 0
+    length_scale_bounds: [1.0e-2, 1.0e+3]
+    constant_bounds: [1.0e-3, 1.0e+4]
+    noise_bounds: [1.0e-8, 1.0e-1]
+    variance_calibration: loo
+
+# ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
 # the unit cube and mapped through the same inverse CDFs (ipmc.study.design.uncertain_inputs).

@@ -112,6 +112,23 @@ surrogates:
   refine: {rounds: 1, batch_size: 8}
   gp: {nu: 2.5, n_starts: 2, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
 
+fidelity:
+  enabled: true
+  study: monte_carlo
+  species: null                 # the study's: sympetrum_frequens
+  kinematics: rigid
+  uvlm: {n_chordwise: 2, n_spanwise: 2, steps_per_cycle: 8, n_cycles: 1, time_extrapolation: false}
+  inputs:
+    quantile: 1.0e-3            # [1]
+    voltage: {min: 0.3, max: 0.8}   # [V] attached flow at these speeds
+    speed: {min: 4.0, max: 6.0}     # [m/s]
+    pitch: null                 # [deg] the study's 6.5
+  design: {kind: lhs, n_train: 8, n_test: 4, seed: 20240613}
+  targets: [lift, thrust]
+  attached_min: 1.0
+  max_iterations: 5
+  gp: {nu: 2.5, n_starts: 2, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+
 sensitivity:
   enabled: true
   study: monte_carlo

@@ -208,6 +208,35 @@ def _finite_or_none(value):
     return None if np.isnan(value) else value
 
 
+UVLM_OPTIONS = ("n_chordwise", "n_spanwise", "steps_per_cycle", "n_cycles")
+"""Discretisation options of ``--method uvlm`` (``ipmc.physics.uvlm.DEFAULTS``)."""
+
+
+def _add_uvlm_arguments(parser: argparse.ArgumentParser) -> None:
+    from ipmc.physics.uvlm import DEFAULTS, KINEMATICS
+
+    group = parser.add_argument_group("--method uvlm (PteraSoftware's unsteady vortex lattice)")
+    group.add_argument(
+        "--kinematics",
+        choices=KINEMATICS,
+        default=None,
+        help="rigid: rotation about the root hinge, beside section75; elastic: the beam's "
+        "deflection shape, beside strip (default: rigid)",
+    )
+    for name in UVLM_OPTIONS:
+        group.add_argument(
+            "--" + name.replace("_", "-"),
+            type=_ranged(name),
+            default=None,
+            help=f"{DOMAINS[name].long_name}, {DOMAINS[name].allowed} (default: {DEFAULTS[name]})",
+        )
+    group.add_argument(
+        "--no-time-extrapolation",
+        action="store_true",
+        help="one run, without the Richardson extrapolation from a second run at half the steps",
+    )
+
+
 def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
     from ipmc.physics.wing import METHODS
 
@@ -227,9 +256,10 @@ def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--method",
-        choices=METHODS,
+        choices=(*METHODS, "uvlm"),
         default="section75",
-        help="span integration (default: %(default)s)",
+        help="span integration of the strip theory, or uvlm: one run of the unsteady vortex "
+        "lattice (seconds), printed beside its strip counterpart (default: %(default)s)",
     )
     parser.add_argument(
         "--n-phase",
@@ -243,12 +273,24 @@ def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
         default=20,
         help=_option_help("n_strips", "strips for --method strip"),
     )
+    _add_uvlm_arguments(parser)
     _add_json_flag(parser)
 
 
 def cmd_performance(args: argparse.Namespace) -> int:
     """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
     from ipmc.physics.wing import performance
+
+    if args.method == "uvlm":
+        return _uvlm_performance(args)
+    given = [n for n in UVLM_OPTIONS if getattr(args, n) is not None]
+    given += ["kinematics"] * (args.kinematics is not None)
+    given += ["no_time_extrapolation"] * args.no_time_extrapolation
+    if given:
+        raise ValueError(
+            f"--{given[0].replace('_', '-')} applies to --method uvlm only, got --method "
+            f"{args.method}"
+        )
 
     result = performance(
         SPECIES[args.species],
@@ -295,6 +337,93 @@ def cmd_performance(args: argparse.Namespace) -> int:
         f"net lift of a pair      {payload['net_lift_pair_gf']:.4g} gf",
         f"attached flow           {100 * payload['attached_fraction']:.3g} % of the cycle",
     ]
+    emit(payload, lines, args.json)
+    return 0
+
+
+def _loads(result, lift_key="lift") -> dict:
+    """The JSON keys of one fidelity's cycle means (per wing, SI)."""
+    lift = float(getattr(result, lift_key))
+    return {
+        "lift_n": lift,
+        "lift_gf": float(units.newton_to_gram_force(lift)),
+        "thrust_n": float(result.thrust),
+        "power_w": float(result.power),
+        "efficiency": _finite_or_none(result.efficiency),
+        "net_lift_pair_gf": float(units.newton_to_gram_force(result.net_lift_pair)),
+    }
+
+
+def _uvlm_performance(args: argparse.Namespace) -> int:
+    """``ipmc performance --method uvlm``: one UVLM run beside its strip counterpart."""
+    import time
+
+    from ipmc.physics import uvlm
+    from ipmc.physics.wing import performance
+
+    kinematics = args.kinematics or "rigid"
+    settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
+    settings["time_extrapolation"] = not args.no_time_extrapolation
+    wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
+    start = time.perf_counter()
+    r = uvlm.uvlm_performance(
+        wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage,
+        kinematics=kinematics, n_modes=args.n_modes, **settings,
+    )  # fmt: skip
+    run_time = time.perf_counter() - start
+    method = "section75" if kinematics == "rigid" else "strip"
+    strip = performance(
+        wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage, method=method,
+        n_phase=args.n_phase, n_strips=args.n_strips, n_modes=args.n_modes,
+    )  # fmt: skip
+    payload = {
+        "species": args.species,
+        "voltage_v": args.voltage,
+        "pitch_deg": args.pitch,
+        "speed_m_s": args.speed,
+        "method": "uvlm",
+        "kinematics": kinematics,
+        "uvlm_settings": settings,
+        "operating_frequency_hz": float(r.frequency),
+        "flapping_angle_deg": float(units.rad_to_deg(r.flapping_angle)),
+        **_loads(r),
+        "lift_inviscid_n": r.lift_inviscid,
+        "thrust_inviscid_n": r.thrust_inviscid,
+        "wing_mass_kg": r.wing_mass,
+        "run_time_s": run_time,
+        "import_time_s": float(r.timings.get("import", 0.0)),
+        "strip": {
+            "method": method,
+            **_loads(strip),
+            "attached_fraction": float(strip.attached_fraction),
+        },
+    }
+    rows = [("mean lift (one wing)", "lift_n", "N"), ("mean thrust (one wing)", "thrust_n", "N"),
+            ("mean power (one wing)", "power_w", "W")]  # fmt: skip
+    lines = [
+        f"species                 {args.species}",
+        f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
+        f"method                  uvlm, {kinematics} kinematics; beside strip theory ({method})",
+        "discretisation          "
+        f"{settings['n_chordwise']} x {settings['n_spanwise']} panels per wing, "
+        f"{settings['steps_per_cycle']} steps per cycle, {settings['n_cycles']} cycles"
+        + (", time-step extrapolation" if settings["time_extrapolation"] else ""),
+        f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
+        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg",
+        f"{'':24s}{'UVLM':>13s} {'strip':>13s} {'UVLM/strip':>11s}",
+        *(
+            f"{label:24s}{payload[key]:13.5g} {payload['strip'][key]:13.5g} "
+            f"{payload[key] / payload['strip'][key]:11.4g}  {unit}"
+            for label, key, unit in rows
+        ),
+        f"{'net lift of a pair':24s}{payload['net_lift_pair_gf']:13.5g} "
+        f"{payload['strip']['net_lift_pair_gf']:13.5g} {'':11s}  gf",
+        f"strip flow attached     {100 * payload['strip']['attached_fraction']:.3g} % of the cycle"
+        + ("" if payload["strip"]["attached_fraction"] >= 1 - 1e-9 else
+           " (separated: the UVLM, attached flow, is a bound there)"),
+        f"UVLM run time           {run_time:.2f} s (PteraSoftware's import: "
+        f"{payload['import_time_s']:.2f} s of it)",
+    ]  # fmt: skip
     emit(payload, lines, args.json)
     return 0
 

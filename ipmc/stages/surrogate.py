@@ -46,7 +46,7 @@ _SETS = ("train", "test", "candidate")
 log = logging.getLogger(__name__)
 
 
-def _study_inputs(spec: Mapping, species: str, settings: Mapping):
+def study_inputs(spec: Mapping, species: str, settings: Mapping):
     """Names, units, bounds, fixed conditions and the unit-cube map of a study surrogate.
 
     The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
@@ -149,7 +149,7 @@ def training_data(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
         [deg]), the seeds of the three designs (``seed``, ``seed + 1``, ``seed + 2``), ``spec``
         (canonical JSON, for the refinement's solver runs) and ``config_sha256``.
     """
-    names, units, bounds, fixed, to_inputs = _study_inputs(spec, species, settings)
+    names, units, bounds, fixed, to_inputs = study_inputs(spec, species, settings)
     des = settings["design"]
     kind, seed = des["kind"], int(des["seed"])
     sizes = {"train": des["n_train"], "test": des["n_test"], "candidate": des["n_candidates"]}

@@ -19,9 +19,17 @@ import numpy as np
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
+from ipmc.seed import SPECIES
 from ipmc.study.design import PARAMETERS
 
-__all__ = ["CONDITIONS", "aero_params", "build_physics", "nominal_model", "wing_material"]
+__all__ = [
+    "CONDITIONS",
+    "aero_params",
+    "build_physics",
+    "nominal_model",
+    "point_model",
+    "wing_material",
+]
 
 
 def _angle(value_deg, default: float) -> float:
@@ -71,6 +79,32 @@ def wing_material(values: Mapping[str, np.ndarray], idx: np.ndarray) -> tuple[Wi
         for group in ("geometry", "material")
     }
     return Wing(**fields["geometry"]), IPMC(**fields["material"])
+
+
+def point_model(
+    point: Mapping[str, float], species: str, model: Mapping
+) -> tuple[Wing, IPMC, AeroParams]:
+    """Wing, IPMC and AeroParams (scalar fields) of one design point.
+
+    The point's inputs of :data:`ipmc.study.design.PARAMETERS` (absolute, SI) replace the
+    species' geometry (:data:`ipmc.seed.SPECIES`) and the ``model`` section's material and
+    aerodynamics, as :func:`ipmc.study.cube.evaluate_points` maps them; other keys of ``point``
+    (operating conditions) are ignored.
+    """
+    values = {}
+    for name, p in PARAMETERS.items():
+        if name in point:
+            values[name] = float(point[name])
+        elif p.group == "geometry":
+            values[name] = float(getattr(SPECIES[species], name))
+        else:
+            values[name] = float(model[p.group][name])
+    fields = {
+        group: {k: values[k] for k, p in PARAMETERS.items() if p.group == group}
+        for group in ("geometry", "material", "aero")
+    }
+    aero = aero_params(model["aero"], {k: v for k, v in fields["aero"].items() if k in point})
+    return Wing(**fields["geometry"]), IPMC(**fields["material"]), aero
 
 
 _MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))

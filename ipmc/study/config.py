@@ -478,7 +478,7 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
     """Cross-references of the analysis stages that JSON schema cannot express."""
     studies = config["studies"]
     mc = sorted(k for k, v in studies.items() if v.get("kind") == "monte_carlo")
-    for section in ("uncertainty", "sensitivity", "surrogates"):
+    for section in ("uncertainty", "sensitivity", "surrogates", "fidelity"):
         block = config.get(section)
         if not isinstance(block, Mapping) or not block.get("enabled", True):
             continue
@@ -500,15 +500,46 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                 "allowed: a speed [m/s] for every species in sensitivity.species"
             )
     _check_calibration_bounds(config.get("calibration"), problems)
-    sur = config.get("surrogates")
-    if isinstance(sur, Mapping) and sur.get("enabled", True):
-        for name, rng in (sur.get("inputs") or {}).items():
-            if isinstance(rng, Mapping) and {"min", "max"} <= set(rng):
-                if not rng["min"] < rng["max"]:
-                    problems.append(
-                        f"surrogates.inputs.{name}: min = {rng['min']} >= max = {rng['max']}; "
-                        "allowed: min < max"
-                    )
+    for section in ("surrogates", "fidelity"):
+        block = config.get(section)
+        if isinstance(block, Mapping) and block.get("enabled", True):
+            for name, rng in (block.get("inputs") or {}).items():
+                if isinstance(rng, Mapping) and {"min", "max"} <= set(rng):
+                    if not rng["min"] < rng["max"]:
+                        problems.append(
+                            f"{section}.inputs.{name}: min = {rng['min']} >= max = "
+                            f"{rng['max']}; allowed: min < max"
+                        )
+    _check_fidelity(config, problems)
+
+
+def _check_fidelity(config: Mapping, problems: list[str]) -> None:
+    """The fidelity stage: UVLM time steps, Sobol sizes, and a flat plate (zero-lift angle 0)."""
+    block = config.get("fidelity")
+    if not isinstance(block, Mapping) or not block.get("enabled", True):
+        return
+    uvlm = block["uvlm"]
+    steps = uvlm["steps_per_cycle"]
+    if uvlm["time_extrapolation"] and (steps % 2 or steps < 16):
+        problems.append(
+            f"fidelity.uvlm.steps_per_cycle: {steps} - time_extrapolation runs a second time "
+            "at half the steps; allowed: an even number >= 16, or time_extrapolation: false"
+        )
+    design = block["design"]
+    if design["kind"] == "sobol":
+        for key in ("n_train", "n_test"):
+            n = design[key]
+            if n & (n - 1):
+                problems.append(
+                    f"fidelity.design.{key}: {n} - design 'sobol' needs a power of two; "
+                    "use kind 'lhs' or 'random' otherwise"
+                )
+    zero_lift = config["model"]["aero"]["zero_lift_angle"]
+    if zero_lift != 0:
+        problems.append(
+            f"model.aero.zero_lift_angle: {zero_lift} - the fidelity stage's UVLM wing is a flat "
+            "plate; allowed: 0 while fidelity.enabled is true"
+        )
 
 
 def _check_calibration_bounds(block, problems: list[str]) -> None:

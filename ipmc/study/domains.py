@@ -146,6 +146,13 @@ DOMAINS: Mapping[str, Domain] = {
     "n_modes": _count("number of assumed clamped-free modes", 4, 50),
     "n_phase": _count("phases per flapping cycle", 16, 3600),
     "n_strips": _count("span strips of the strip method", 1, 500),
+    # the UVLM lattice and time stepping (ipmc.physics.uvlm_lattice, its own limits): a run of
+    # 64 x 64 panels or 512 steps per cycle costs minutes to hours; the converged defaults are
+    # 3 x 8 panels, 32 steps, 2 cycles (README, UVLM tier)
+    "n_chordwise": _count("chordwise panels per wing of the UVLM lattice", 1, 64),
+    "n_spanwise": _count("spanwise panels per wing of the UVLM lattice", 1, 64),
+    "steps_per_cycle": _count("UVLM time steps per flapping cycle", 8, 512),
+    "n_cycles": _count("flapping cycles of a UVLM run", 1, 20),
     # material (> 0 or >= 0 is the physics'; the upper bounds are far outside any IPMC and
     # stop a typo of exponent, e.g. 4.5e+18 Pa)
     "density": Domain(_MATERIAL, "kg m-3", "IPMC mass density", 0.0, 20000.0),

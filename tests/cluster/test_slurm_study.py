@@ -41,10 +41,12 @@ SLURM_OVERRIDES = (
     # first status query 2 s after submission instead of 40 s
     "--slurm-init-seconds-before-status-checks",
     "2",
-    # every chunk job of the tiny study (9) in one Slurm job, the 4 merges in another
+    # every chunk job of the tiny study (9) in one Slurm job, the 4 merges in another, the
+    # fidelity stage's 12 UVLM runs in one more (the command line replaces the profile's map)
     "--group-components",
     "solve=16",
     "merge=4",
+    "uvlm=16",
 )
 
 
@@ -170,7 +172,7 @@ def test_tiny_study_through_slurm(slurm, tmp_path):
         slurm_logs = list((cluster / ".snakemake" / "slurm_logs").rglob(f"{job_id}.log"))
         assert slurm_logs, f"no Slurm log of job {job_id}"
     ran = "".join(p.read_text() for p in (cluster / ".snakemake" / "slurm_logs").rglob("*.log"))
-    for study_rule in ("solve_monte_carlo", "merge_monte_carlo", "merge_sweep"):
+    for study_rule in ("solve_monte_carlo", "merge_monte_carlo", "merge_sweep", "fidelity_uvlm"):
         assert f"rule {study_rule}:" in ran
 
     # the same cubes as the local run (all but the time stamps of the run)
@@ -178,4 +180,13 @@ def test_tiny_study_through_slurm(slurm, tmp_path):
         xr.testing.assert_identical(
             _load(cluster / "results" / "cubes" / f"{study}.nc"),
             _load(local / "results" / "cubes" / f"{study}.nc"),
+        )
+    # and the same UVLM results (all but their wall times)
+    for path in (local / "results" / "fidelity").glob("*.nc"):
+        cluster_cube = _load(cluster / "results" / "fidelity" / path.name)
+        local_cube = _load(path)
+        for cube in (cluster_cube, local_cube):
+            cube.attrs.pop("uvlm_run_time_total")
+        xr.testing.assert_identical(
+            cluster_cube.drop_vars("uvlm_run_time"), local_cube.drop_vars("uvlm_run_time")
         )

@@ -41,7 +41,7 @@ BAD = [
         [
             "<top level>: unknown key 'studys' (did you mean 'studies'?)",
             "allowed keys: ",
-            "execution, model",
+            "execution, fidelity, model",
         ],
     ),
     (
@@ -264,6 +264,45 @@ BAD = [
         lambda c: c["surrogates"]["inputs"].update(voltage={"min": 5.0, "max": 2.0}),
         ["surrogates.inputs.voltage: min = 5.0 >= max = 2.0", "allowed: min < max"],
     ),
+    # -- the fidelity stage
+    (
+        "fidelity stage names a study that is not a Monte Carlo",
+        lambda c: c["fidelity"].update(study="material_sweeps"),
+        [
+            "fidelity.study: 'material_sweeps' - must name a monte_carlo study",
+            "or set fidelity.enabled: false",
+        ],
+    ),
+    (
+        "fidelity input range with min >= max",
+        lambda c: c["fidelity"]["inputs"].update(speed={"min": 6.0, "max": 6.0}),
+        ["fidelity.inputs.speed: min = 6.0 >= max = 6.0", "allowed: min < max"],
+    ),
+    (
+        "odd UVLM time steps with the time-step extrapolation",
+        lambda c: c["fidelity"]["uvlm"].update(steps_per_cycle=25, time_extrapolation=True),
+        ["fidelity.uvlm.steps_per_cycle: 25 - time_extrapolation", "an even number >= 16"],
+    ),
+    (
+        "UVLM panels beyond the table",
+        lambda c: c["fidelity"]["uvlm"].update(n_spanwise=65),
+        ["fidelity.uvlm.n_spanwise: 65 is greater than the maximum of 64", "in [1, 64]"],
+    ),
+    (
+        "a Sobol fidelity design of a size that is not a power of two",
+        lambda c: c["fidelity"]["design"].update(kind="sobol", n_train=48),
+        ["fidelity.design.n_train: 48 - design 'sobol' needs a power of two"],
+    ),
+    (
+        "a cambered section for the flat-plate UVLM",
+        lambda c: c["model"]["aero"].update(zero_lift_angle=2.0),
+        ["model.aero.zero_lift_angle: 2.0 - the fidelity stage's UVLM wing is a flat plate"],
+    ),
+    (
+        "a fidelity target the UVLM does not compute",
+        lambda c: c["fidelity"].update(targets=["lift", "frequency"]),
+        ["fidelity.targets[1]: 'frequency' is not allowed"],
+    ),
 ]
 
 
@@ -307,6 +346,7 @@ def test_defaults_are_filled_in():
         "uncertainty": {"enabled": False},
         "sensitivity": {"enabled": False},
         "surrogates": {"enabled": False},
+        "fidelity": {"enabled": False},
     }
     check_config(config, SCHEMA)
     grid = config["studies"]["grid"]

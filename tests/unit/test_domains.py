@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ipmc.physics import uvlm, uvlm_lattice
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
@@ -27,6 +28,7 @@ REPO = Path(__file__).resolve().parents[2]
 SCHEMA = load_schema(REPO / "workflow/schemas/config.schema.yaml")
 BEAM = SPECIES["validation_beam"]
 DEGREES = {"zero_lift_angle", "stall_angle_max", "stall_angle_min", "pitch"}
+UVLM_COUNTS = ("n_chordwise", "n_spanwise", "steps_per_cycle", "n_cycles")
 
 # -- the table against the schema ------------------------------------------------------------
 
@@ -173,6 +175,9 @@ def _physics(name: str, value) -> None:
         frequency_response(BEAM, IPMC(), frequency=value, voltage=1.0)
     elif name == "n_modes":
         natural_frequencies(BEAM, IPMC(), n_modes=value)
+    elif name in UVLM_COUNTS:  # the UVLM's own check of its discretisation (runs nothing)
+        settings = {**uvlm.DEFAULTS, "time_extrapolation": False, name: value}
+        uvlm_lattice._check_discretisation(**settings)
     else:  # voltage, pitch, speed, n_phase, n_strips
         kwargs = {"pitch": 0.1, "speed": 3.0, "voltage": 1.0, "n_phase": 16, "n_strips": 2}
         kwargs[name] = si
@@ -279,7 +284,7 @@ def test_a_point_outside_the_table_is_masked_not_evaluated():
     config = {
         "studies": {"probe": {"kind": "operating_grid"}},
         "model": {"n_phase": 16},
-        **{stage: {"enabled": False} for stage in ("uncertainty", "sensitivity", "surrogates")},
+        **{s: {"enabled": False} for s in ("uncertainty", "sensitivity", "surrogates", "fidelity")},
     }
     check_config(config, REPO / "workflow/schemas/config.schema.yaml")
     # voltage 8 V, pitch 50 deg and speed 0 are outside the table's (0, 7], [-45, 45], (0, 100]

@@ -34,6 +34,9 @@ properties:
   surrogates:
     $ref: "#/$defs/surrogates"
     default: {}
+  fidelity:
+    $ref: "#/$defs/fidelity"
+    default: {}
 
 $defs:
   # ------------------------------------------------------------------------------------------
@@ -887,15 +890,125 @@ $defs:
           batch_size: {type: integer, minimum: 1, maximum: 10000, default: 32, description: "points added per round [1]"}
         default: {}
       gp:
+        $ref: "#/$defs/gp"
+        default: {}
+
+  gp:
+    type: object
+    additionalProperties: false
+    description: the Gaussian process (ipmc.analysis.surrogate.fit)
+    properties:
+      nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
+      n_starts: {type: integer, minimum: 1, maximum: 51, default: 4, description: "starts of the hyperparameter optimiser [1], the initial guess (the previous fit in a refit) included, the rest random"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the random optimiser starts [1] (a refit to n training points uses seed + n)"}
+      length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
+      constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
+      noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
+      variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+
+  # ------------------------------------------------------------------------------------------
+  # stage `fidelity`: workflow/rules/fidelity.smk
+  # ------------------------------------------------------------------------------------------
+  fidelity_target:
+    enum: [lift, thrust, net_lift_pair, power]
+    description: an output modelled at both fidelities - lift, thrust, power of one wing [N, N, W], net lift of a pair [N]
+
+  fidelity:
+    type: object
+    additionalProperties: false
+    description: UVLM runs (PteraSoftware) at space-filling designs per species beside the strip theory, and a multi-fidelity surrogate rho f_strip + beta + delta per target
+    properties:
+      enabled: {$ref: "#/$defs/enabled", default: true}
+      study:
+        type: string
+        default: monte_carlo
+        description: the monte_carlo study supplying the uncertain inputs (their distributions), the species and the nominal model
+      species:
+        oneOf:
+          - type: "null"
+          - $ref: "#/$defs/species_list"
+        default: null
+        description: wings run through the UVLM (ipmc.seed.SPECIES); null - the study's species
+      kinematics:
+        enum: [rigid, elastic]
+        default: rigid
+        description: UVLM wing motion and the strip integration it stands beside - rigid (rotation about the root hinge) with section75, elastic (the beam's deflection shape) with strip
+      uvlm:
         type: object
         additionalProperties: false
-        description: the Gaussian process (ipmc.analysis.surrogate.fit)
+        description: the UVLM discretisation (ipmc.physics.uvlm.uvlm_performance; converged defaults, README UVLM tier)
         properties:
-          nu: {enum: [0.5, 1.5, 2.5], default: 2.5, description: "Matern smoothness [1] (2.5: twice differentiable)"}
-          n_starts: {type: integer, minimum: 1, maximum: 51, default: 4, description: "starts of the hyperparameter optimiser [1], the initial guess (the previous fit in a refit) included, the rest random"}
-          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 0, description: "seed of the random optimiser starts [1] (a refit to n training points uses seed + n)"}
-          length_scale_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-2, 1.0e+3], description: "bounds of the length scales [1], fractions of each input's range"}
-          constant_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-3, 1.0e+4], description: "bounds of the signal variance [1], normalised target squared"}
-          noise_bounds: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}, default: [1.0e-8, 1.0e-1], description: "bounds of the white-noise variance [1], normalised target squared"}
-          variance_calibration: {enum: [loo, ml], default: loo, description: "loo - rescale the variances by leave-one-out residuals (calibrated intervals); ml - plain maximum likelihood"}
+          n_chordwise: {type: integer, x-domain: n_chordwise, minimum: 1, maximum: 64, default: 3, description: "chordwise panels per wing [1], in [1, 64]"}
+          n_spanwise: {type: integer, x-domain: n_spanwise, minimum: 1, maximum: 64, default: 8, description: "spanwise panels per wing [1], in [1, 64]"}
+          steps_per_cycle: {type: integer, x-domain: steps_per_cycle, minimum: 8, maximum: 512, default: 32, description: "time steps per flapping cycle [1], in [8, 512]; even and >= 16 with time_extrapolation"}
+          n_cycles: {type: integer, x-domain: n_cycles, minimum: 1, maximum: 20, default: 2, description: "flapping cycles of a run [1], in [1, 20]; the means are over the last one"}
+          time_extrapolation: {type: boolean, default: true, description: "Richardson extrapolation in the time step from a second run at half the steps (removes the first-order time-step error)"}
+        default: {}
+      inputs:
+        type: object
+        additionalProperties: false
+        description: the design box of the UVLM points (as the surrogate stage's)
+        properties:
+          quantile:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.25
+            default: 1.0e-3
+            description: q [1], in (0, 0.25] - the box of each uncertain input is its marginal's [q, 1 - q] quantiles
+          voltage:
+            allOf:
+              - $ref: "#/$defs/surrogate_range"
+              - properties:
+                  min: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "lowest voltage [V], in (0, 7]"}
+                  max: {x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "highest voltage [V], in (0, 7]"}
+            default: {min: 0.5, max: 2.0}
+            description: drive-voltage range [V], in (0, 7]
+          speed:
+            allOf:
+              - $ref: "#/$defs/surrogate_range"
+              - properties:
+                  min: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "lowest speed [m/s], in (0, 100]"}
+                  max: {x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "highest speed [m/s], in (0, 100]"}
+            default: {min: 2.0, max: 8.0}
+            description: flight-speed range [m/s], in (0, 100]
+          pitch:
+            oneOf:
+              - type: "null"
+              - allOf:
+                  - $ref: "#/$defs/surrogate_range"
+                  - properties:
+                      min: {x-domain: pitch, minimum: -45, maximum: 45, description: "lowest pitch [deg], in [-45, 45]"}
+                      max: {x-domain: pitch, minimum: -45, maximum: 45, description: "highest pitch [deg], in [-45, 45]"}
+            default: null
+            description: pitch range [deg], in [-45, 45], to make pitch an input; null - the study's pitch (fixed if it has one value, else an input over its range)
+        default: {}
+      design:
+        type: object
+        additionalProperties: false
+        description: the space-filling designs (ipmc.study.design.unit_design); training seed, test seed + 1; one UVLM job per point
+        properties:
+          kind:
+            enum: [lhs, sobol, random]
+            default: lhs
+            description: lhs (Latin hypercube), sobol (scrambled; both sizes powers of two) or random
+          n_train: {type: integer, minimum: 8, maximum: 1000, default: 48, description: "training points run through the UVLM [1], 8 to 1000"}
+          n_test: {type: integer, minimum: 4, maximum: 1000, default: 16, description: "held-out test points run through the UVLM [1] (the audit), 4 to 1000"}
+          seed: {type: integer, minimum: 0, maximum: 4294967294, default: 20240613, description: "seed of the training design [1] (test: seed + 1)"}
+        default: {}
+      targets:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/fidelity_target"}
+        default: [lift, thrust, net_lift_pair, power]
+        description: outputs given a multi-fidelity surrogate
+      attached_min:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0
+        description: a point is attached flow when the strip model's attached fraction is at least this [1], in (0, 1] (1 - fully attached, to 1e-9); the surrogates are fitted and audited on attached points only
+      max_iterations: {type: integer, minimum: 1, maximum: 100, default: 20, description: "most alternations of the GLS (rho, beta) and the GP fit of delta [1]; they stop earlier when the likelihood stops improving"}
+      gp:
+        $ref: "#/$defs/gp"
         default: {}

@@ -19,3 +19,6 @@ set-threads:
   merge_frequency_response: 1
   merge_sweep: 1
   merge_monte_carlo: 1
+  # one UVLM run per job, numba pinned to one thread: two single-thread jobs use the 2 cores
+  # better than one two-thread job (README, UVLM tier)
+  fidelity_uvlm: 1

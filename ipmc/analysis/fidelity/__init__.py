@@ -1,0 +1,62 @@
+"""Multi-fidelity surrogates: a high-fidelity model (the UVLM) as the strip theory's
+``rho f_strip(x) + beta + delta(x)``, with the strip theory evaluated exactly at every input.
+
+The strip solver is as fast as a GP prediction, so it is never modelled: it is the regressor
+of a linear model whose residual ``delta`` is a Gaussian process (the project's GP,
+:mod:`ipmc.analysis.surrogate`). ``rho`` and ``beta`` are the strip theory's measured bias
+(with standard errors); the intervals come from ``delta`` and the coefficients' uncertainty.
+
+Workflow (the library is pure: the high fidelity is run by the caller)::
+
+    regressor = StripRegressor(spec, "anax_parthenope_julius", "section75", "lift",
+                               fixed={"pitch": 6.5})
+    mf = fit(train_inputs, uvlm_lift, regressor(train_inputs), regressor=regressor,
+             name="lift", bounds=design_box, target_units="N")
+    mf.rho, mf.rho_se, mf.beta, mf.beta_se         # the strip theory's bias
+    pred = predict(mf, inputs)                     # calls the strip solver at the inputs
+    report = audit(mf, test_inputs, uvlm_test)     # vs strip alone and a UVLM-only GP
+    save(mf, "lift.nc", audit=report, check_inputs=test_inputs)
+    mf = load("lift.nc")                           # no optimiser run; verified
+    mf.mean(inputs), mf.sample(inputs, 100, seed=1)  # the posterior protocol
+
+Modules: :mod:`~ipmc.analysis.fidelity.model` (fit: GLS alternating with the GP fit;
+prediction), :mod:`~ipmc.analysis.fidelity.sampling` (posterior realizations, exact and
+pathwise), :mod:`~ipmc.analysis.fidelity.regressor` (the strip theory at design inputs),
+:mod:`~ipmc.analysis.fidelity.auditing`, :mod:`~ipmc.analysis.fidelity.store` (netCDF + JSON,
+no pickle). The pipeline's stage is :mod:`ipmc.stages.fidelity`.
+"""
+
+from ipmc.analysis.fidelity.auditing import audit, scores
+from ipmc.analysis.fidelity.model import (
+    MIN_TRAIN,
+    FidelityPrediction,
+    MultiFidelitySurrogate,
+    fit,
+    gls,
+    log_likelihood,
+    predict,
+    sample_posterior,
+)
+from ipmc.analysis.fidelity.regressor import INVISCID_AERO, StripRegressor, strip_values
+from ipmc.analysis.fidelity.store import FORMAT, REPRODUCE_RTOL, load, save, training_sha256
+
+__all__ = [
+    "FORMAT",
+    "INVISCID_AERO",
+    "MIN_TRAIN",
+    "REPRODUCE_RTOL",
+    "FidelityPrediction",
+    "MultiFidelitySurrogate",
+    "StripRegressor",
+    "audit",
+    "fit",
+    "gls",
+    "load",
+    "log_likelihood",
+    "predict",
+    "sample_posterior",
+    "save",
+    "scores",
+    "strip_values",
+    "training_sha256",
+]

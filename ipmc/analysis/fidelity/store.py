@@ -1,0 +1,297 @@
+"""Storage of a multi-fidelity surrogate without pickle, as :mod:`ipmc.analysis.surrogate.store`:
+:func:`save` writes a netCDF file (training inputs, both fidelities, the discrepancy GP's
+training target and hyperparameters, the coefficients) and a JSON file beside it (the
+regressor's description, audit, training-set sha256, versions, stored predictions);
+:func:`load` rebuilds it with one Cholesky factorisation and the GLS step, and verifies the
+stored coefficients and predictions (and that the regressor still gives the stored low
+fidelity)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from scipy.stats import qmc
+
+from ipmc.analysis.fidelity.model import MultiFidelitySurrogate, predict, rebuild
+from ipmc.analysis.fidelity.regressor import StripRegressor
+from ipmc.analysis.surrogate.inputs import matrix
+from ipmc.analysis.surrogate.kernel import JITTER
+from ipmc.analysis.surrogate.model import build
+from ipmc.study.io import package_versions, provenance, write_bytes, write_netcdf
+
+__all__ = ["FORMAT", "REPRODUCE_RTOL", "load", "save", "training_sha256"]
+
+FORMAT = "ipmc.analysis.fidelity/1"
+"""Identifier written into every stored multi-fidelity surrogate; :func:`load` refuses others."""
+
+REPRODUCE_RTOL = 1e-10
+"""Relative tolerance of the reproduction checks in :func:`load` (rounding only)."""
+
+_N_CHECK_DEFAULT = 32
+
+
+def training_sha256(s: MultiFidelitySurrogate) -> str:
+    """SHA-256 of the training set: per input in sorted name order the UTF-8 name, a NUL byte
+    and its column as little-endian float64, then ``y_high`` and ``f_low`` the same way."""
+    h = hashlib.sha256()
+    for j in sorted(range(len(s.input_names)), key=lambda j: s.input_names[j]):
+        h.update(s.input_names[j].encode() + b"\0")
+        h.update(np.ascontiguousarray(s.x_train[:, j], dtype="<f8").tobytes())
+    for label, values in (("y_high", s.y_high), ("f_low", s.f_low)):
+        h.update(label.encode() + b"\0")
+        h.update(np.ascontiguousarray(values, dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+def _to_dataset(s: MultiFidelitySurrogate, sha: str, meta: Mapping) -> xr.Dataset:
+    d = s.delta
+    units = s.target_units
+    ds = xr.Dataset(
+        {
+            "x_train": (("point", "input"), d.x_train, {"long_name": "training inputs"}),
+            "y_high": (
+                ("point",),
+                s.y_high,
+                {"long_name": "high-fidelity training values", "units": units},
+            ),
+            "f_low": (
+                ("point",),
+                s.f_low,
+                {"long_name": "low-fidelity values at the training inputs", "units": units},
+            ),
+            "delta_target": (
+                ("point",),
+                d.y_train,
+                {
+                    "long_name": "training target of the discrepancy GP (residual of the last GP "
+                    "step of the alternation)",
+                    "units": units,
+                },
+            ),
+            "lower": (("input",), d.lower, {"long_name": "lower bound of the input (scaling)"}),
+            "upper": (("input",), d.upper, {"long_name": "upper bound of the input (scaling)"}),
+            "input_units": (("input",), np.array(d.input_units, dtype=object)),
+            "theta": (
+                ("hyperparameter",),
+                d.theta,
+                {"long_name": "maximum-likelihood log hyperparameters of delta"},
+            ),
+            "coefficients": (
+                ("coefficient",),
+                s.coefficients,
+                {"long_name": "GLS coefficients (rho [1], beta [target units])"},
+            ),
+            "coefficient_covariance": (
+                ("coefficient", "coefficient_"),
+                s.coefficient_covariance,
+                {"long_name": "covariance of the GLS coefficients"},
+            ),
+        },
+        coords={
+            "input": np.array(d.input_names, dtype=object),
+            "coefficient": np.array(["rho", "beta"], dtype=object),
+            "coefficient_": np.array(["rho", "beta"], dtype=object),
+            "hyperparameter": np.array(
+                ["log_constant", *[f"log_length_scale_{n}" for n in d.input_names], "log_noise"],
+                dtype=object,
+            ),
+        },
+        attrs={
+            "title": f"multi-fidelity surrogate of {s.name}: rho f_low + beta + delta",
+            "format": FORMAT,
+            "target": s.name,
+            "target_units": units,
+            "nu": d.nu,
+            "jitter": JITTER,
+            "bounds_source": d.bounds_source,
+            "variance_calibration": d.variance_calibration,
+            "variance_scale": d.variance_scale,
+            "length_scale_bounds": np.array(d.length_scale_bounds),
+            "constant_bounds": np.array(d.constant_bounds),
+            "noise_bounds": np.array(d.noise_bounds),
+            "n_starts": d.n_starts,
+            "seed": d.seed,
+            "log_likelihood": s.log_likelihood,
+            "rho": s.rho,
+            "beta": s.beta,
+            "training_sha256": sha,
+            **provenance("ipmc.analysis.fidelity.save"),
+        },
+    )
+    if "config_sha256" in meta:
+        ds.attrs["config_sha256"] = str(meta["config_sha256"])
+    return ds
+
+
+def _check_points(s: MultiFidelitySurrogate, check_inputs) -> dict[str, np.ndarray]:
+    if check_inputs is not None:
+        X, _ = matrix(check_inputs, s.input_names, "check_inputs")
+    else:
+        u = qmc.Sobol(len(s.input_names), scramble=True, rng=np.random.default_rng(s.delta.seed))
+        X = s.lower + u.random(_N_CHECK_DEFAULT) * (s.upper - s.lower)
+    return {n: X[:, j] for j, n in enumerate(s.input_names)}
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
+
+
+def save(
+    surrogate: MultiFidelitySurrogate,
+    path,
+    *,
+    audit: Mapping | None = None,
+    check_inputs=None,
+    extra_meta: Mapping | None = None,
+) -> tuple[Path, Path]:
+    """Write ``path`` (netCDF) and ``path`` with suffix ``.json``, each atomically.
+
+    The check points (default 32 Sobol points in the bounds, or ``check_inputs``, e.g. the
+    test design) must have a finite low fidelity; the JSON stores it with the predicted mean
+    and std there. A regressor that is a :class:`StripRegressor` is stored as its
+    :meth:`~StripRegressor.to_dict` (``regressor``; null otherwise).
+    """
+    s = surrogate
+    if not isinstance(s, MultiFidelitySurrogate):
+        raise TypeError(f"surrogate must be a MultiFidelitySurrogate, got {type(s).__name__}")
+    path = Path(path)
+    if path.suffix != ".nc":
+        raise ValueError(f"path must end in .nc, got {str(path)!r}")
+    sha = training_sha256(s)
+    pts = _check_points(s, check_inputs)
+    pred = predict(s, pts, out_of_bounds="flag")
+    if not np.all(np.isfinite(pred.low_fidelity)):
+        raise ValueError("the check points must have a finite low fidelity (valid solver points)")
+    regressor = s.regressor.to_dict() if isinstance(s.regressor, StripRegressor) else None
+    meta = {
+        "format": FORMAT,
+        "target": s.name,
+        "target_units": s.target_units,
+        "inputs": list(s.input_names),
+        "input_units": list(s.delta.input_units),
+        "bounds": {
+            n: [float(lo), float(hi)]
+            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
+        },
+        "n_train": s.n_train,
+        "training_sha256": sha,
+        "seed": s.delta.seed,
+        "versions": package_versions(),
+        "bias": s.bias(),
+        "log_likelihood": s.log_likelihood,
+        "iterations": list(s.iterations),
+        "delta_hyperparameters": s.delta.hyperparameters(),
+        "regressor": regressor,
+        "audit": dict(audit) if audit is not None else None,
+        "check": {
+            "inputs": {n: v.tolist() for n, v in pts.items()},
+            "low_fidelity": pred.low_fidelity.tolist(),
+            "mean": pred.mean.tolist(),
+            "std": pred.std.tolist(),
+        },
+        "meta": dict(extra_meta) if extra_meta is not None else {},
+    }
+    text = json.dumps(meta, indent=1, allow_nan=False, default=_json_default)
+    write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
+    write_bytes((text + "\n").encode(), path.with_suffix(".json"))  # the seal, last
+    return path, path.with_suffix(".json")
+
+
+def _pair(value) -> tuple[float, float]:
+    return tuple(float(v) for v in np.atleast_1d(value))
+
+
+def _from_dataset(ds: xr.Dataset, iterations, regressor) -> MultiFidelitySurrogate:
+    a = ds.attrs
+    delta = build(
+        name=f"delta_{a['target']}",
+        input_names=tuple(str(v) for v in ds["input"].values),
+        lower=np.array(ds["lower"].values, dtype=float),
+        upper=np.array(ds["upper"].values, dtype=float),
+        bounds_source=str(a["bounds_source"]),
+        log_target=False,
+        nu=float(a["nu"]),
+        x_train=np.array(ds["x_train"].values, dtype=float),
+        y_train=np.array(ds["delta_target"].values, dtype=float),
+        theta=np.array(ds["theta"].values, dtype=float),
+        variance_calibration=str(a["variance_calibration"]),
+        variance_scale=float(a["variance_scale"]),
+        length_scale_bounds=_pair(a["length_scale_bounds"]),
+        constant_bounds=_pair(a["constant_bounds"]),
+        noise_bounds=_pair(a["noise_bounds"]),
+        n_starts=int(a["n_starts"]),
+        seed=int(a["seed"]),
+        optimizer_runs=(),
+        target_units=str(a.get("target_units", "")),
+        input_units=tuple(str(v) for v in ds["input_units"].values),
+    )
+    return rebuild(
+        str(a["target"]),
+        delta,
+        np.array(ds["y_high"].values, dtype=float),
+        np.array(ds["f_low"].values, dtype=float),
+        iterations=iterations,
+        regressor=regressor,
+    )
+
+
+def _verify(path, label: str, got, ref, floor: float) -> None:
+    got, ref = np.asarray(got, dtype=float), np.asarray(ref, dtype=float)
+    bad = np.abs(got - ref) > REPRODUCE_RTOL * np.maximum(np.abs(ref), floor)
+    if bad.any():
+        raise ValueError(
+            f"{path}: the rebuilt surrogate does not reproduce the stored {label} (max abs "
+            f"difference {float(np.max(np.abs(got - ref))):.3g} at {int(bad.sum())} point(s), "
+            f"tolerance {REPRODUCE_RTOL:g} relative)"
+        )
+
+
+def load(path, *, regressor: Callable | None = None, verify: bool = True) -> MultiFidelitySurrogate:
+    """Rebuild a surrogate written by :func:`save` (no optimiser run).
+
+    ``regressor`` default: the stored :class:`StripRegressor` (None if none was stored). With
+    ``verify`` (default), checks the training-set sha256, the coefficients, the predictions at
+    the stored check points (with the stored low fidelity) and that the regressor reproduces
+    the stored low fidelity, each to ``REPRODUCE_RTOL``; ValueError otherwise (a changed strip
+    model makes a stored surrogate stale).
+    """
+    path = Path(path)
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        ds = ds.load()
+    if ds.attrs.get("format") != FORMAT:
+        raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
+    meta = json.loads(path.with_suffix(".json").read_text())
+    if regressor is None and meta.get("regressor") is not None:
+        regressor = StripRegressor.from_dict(meta["regressor"])
+    s = _from_dataset(ds, tuple(meta.get("iterations", ())), regressor)
+    if not verify:
+        return s
+    sha = training_sha256(s)
+    if sha != meta["training_sha256"] or sha != ds.attrs["training_sha256"]:
+        raise ValueError(f"{path}: training-set sha256 {sha} does not match the stored one")
+    floor = float(np.std(s.y_high))
+    stored = ds["coefficients"].values
+    _verify(path, "rho", s.rho, stored[0], 1.0)  # rho is O(1) [1]
+    _verify(path, "beta", s.beta, stored[1], floor)  # beta in target units
+    check = meta["check"]
+    pred = predict(s, check["inputs"], low_fidelity=check["low_fidelity"], out_of_bounds="flag")
+    _verify(path, "predictive mean", pred.mean, check["mean"], floor)
+    _verify(path, "predictive std", pred.std, check["std"], floor)
+    if s.regressor is not None:
+        _verify(
+            path,
+            "low fidelity (the regressor changed?)",
+            s.regressor(check["inputs"]),
+            check["low_fidelity"],
+            floor,
+        )
+    return s

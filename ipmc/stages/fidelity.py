@@ -1,0 +1,636 @@
+"""Stage `fidelity`: UVLM runs beside the strip theory, and multi-fidelity surrogates (config
+`fidelity`).
+
+Per species: :func:`fidelity_design` draws a space-filling training and test design over the
+``monte_carlo`` study's uncertain inputs plus voltage and speed (and pitch), exactly as the
+surrogate stage does (:func:`ipmc.stages.surrogate.study_inputs`), and runs the strip theory at
+every point, total and inviscid (:func:`ipmc.analysis.fidelity.strip_values`);
+:func:`uvlm_point` runs one point through the UVLM (:func:`ipmc.physics.uvlm.uvlm_performance`,
+one Snakemake job each); :func:`fidelity_cube` merges the design and the points into the CF
+cube with both fidelities side by side; :func:`fit_target` fits and audits the multi-fidelity
+surrogate of one target (:mod:`ipmc.analysis.fidelity`) on the attached-flow points.
+
+Kinematics and the strip integration they stand beside (:data:`STRIP_METHOD`): ``rigid``
+(rotation about the root hinge at the flapping angle) with ``section75`` (the seed's 3/4-span
+section, which moves the span as that rotation does), ``elastic`` (the beam's deflection shape)
+with ``strip`` (elastic strips).
+
+Attached flow. The UVLM is attached potential flow without stall: the higher fidelity where
+the flow stays attached, an attached-flow bound where it separates. A point is attached when
+the strip model's attached fraction (its share of phases, and strips, below the stall switch)
+is at least ``attached_min`` (default 1: fully attached, to the 1e-9 of
+:data:`ATTACHED_ROUNDING` that the strip method's Gauss-weighted mean leaves below 1); the
+surrogates are fitted and audited on attached points only and the separated points are scored
+apart.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from threadpoolctl import threadpool_limits
+
+from ipmc.analysis.fidelity import (
+    MIN_TRAIN,
+    MultiFidelitySurrogate,
+    StripRegressor,
+    audit,
+    fit,
+    predict,
+    save,
+    scores,
+    strip_values,
+)
+from ipmc.physics import uvlm
+from ipmc.physics.units import deg_to_rad
+from ipmc.stages.surrogate import study_inputs
+from ipmc.study.adapters import point_model
+from ipmc.study.config import canonical_json, sha256_of
+from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
+from ipmc.study.design import unit_design
+from ipmc.study.domains import DOMAINS
+from ipmc.study.io import package_versions, provenance, write_json, write_netcdf
+
+__all__ = [
+    "ATTACHED_ROUNDING",
+    "POINT_FORMAT",
+    "STRIP_METHOD",
+    "TARGETS",
+    "UVLM_OUTPUTS",
+    "fidelity_cube",
+    "fidelity_design",
+    "fit_target",
+    "run_fidelity_design",
+    "run_fidelity_fit",
+    "run_fidelity_merge",
+    "run_uvlm_point",
+    "uvlm_point",
+]
+
+log = logging.getLogger(__name__)
+
+TARGETS = ("lift", "thrust", "net_lift_pair", "power")
+"""Outputs with a multi-fidelity surrogate (both fidelities compute them)."""
+
+STRIP_METHOD = {"rigid": "section75", "elastic": "strip"}
+"""UVLM kinematics -> the strip integration it stands beside."""
+
+ATTACHED_ROUNDING = 1e-9
+"""An attached fraction within this of ``attached_min`` counts as reaching it (the strip
+method's Gauss-weighted mean of a fully attached wing is 1 - 1e-16)."""
+
+POINT_FORMAT = "ipmc.stages.fidelity/point-1"
+"""Identifier of a UVLM point file (:func:`run_uvlm_point`)."""
+
+UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
+    "lift": ("N", "cycle-mean lift of one wing (inviscid plus the strip model's friction)"),
+    "thrust": ("N", "cycle-mean thrust of one wing (inviscid plus the strip model's friction)"),
+    "power": ("W", "cycle-mean aerodynamic input power of one wing (the friction does no work)"),
+    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
+    "lift_inviscid": ("N", "cycle-mean inviscid lift of one wing"),
+    "thrust_inviscid": ("N", "cycle-mean inviscid thrust of one wing"),
+    "power_inviscid": ("W", "cycle-mean inviscid aerodynamic input power of one wing"),
+    "lift_friction": ("N", "the strip model's friction drag resolved into lift"),
+    "thrust_friction": ("N", "the strip model's friction drag resolved into thrust"),
+    "lift_amplitude": ("N", "amplitude of the first lift harmonic"),
+    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
+    "flapping_angle": ("degree", "flapping angle atan(|W(L_f)| / L_f)"),
+    "tip_deflection": ("m", "tip deflection amplitude |W(L_f)| at the operating point"),
+    "wing_mass": ("kg", "mass of one wing rho b h L_t"),
+    "run_time": ("s", "wall time of the UVLM run"),
+}
+"""Outputs of a UVLM point (cube variables ``uvlm_<name>``)."""
+
+_STRIP_INVISCID = ("lift", "thrust", "power", "net_lift_pair", "attached_fraction")
+_SPLITS = ("train", "test")
+
+
+# ---------------------------------------------------------------------------------------------
+# The design job
+
+
+def _reason_attrs(what: str) -> dict:
+    return {
+        "long_name": f"why the point has no valid {what} outputs (0: it has)",
+        "units": "1",
+        "flag_values": np.array(list(REASONS), dtype=np.int8),
+        "flag_meanings": " ".join(REASONS.values()),
+    }
+
+
+def _input_attrs(name: str, units: str) -> dict:
+    domain = DOMAINS[name]
+    return {"units": units, "long_name": domain.long_name}
+
+
+def _strip_vars(inputs, spec, species, method, fixed) -> dict[str, Any]:
+    """Strip-model variables of the design: every output (total) and the inviscid parts."""
+    data: dict[str, Any] = {}
+    out, reason = strip_values(inputs, spec, species, method, fixed=fixed)
+    for name, (units, long_name) in PERFORMANCE_OUTPUTS.items():
+        data[f"strip_{name}"] = (
+            ("point",),
+            out[name],
+            {"units": units, "long_name": f"{long_name}, strip theory ({method})"},
+        )
+    data["strip_invalid_reason"] = (("point",), reason, _reason_attrs("strip-theory"))
+    out, reason = strip_values(inputs, spec, species, method, fixed=fixed, inviscid=True)
+    for name in _STRIP_INVISCID:
+        units, long_name = PERFORMANCE_OUTPUTS[name]
+        data[f"strip_inviscid_{name}"] = (
+            ("point",),
+            out[name],
+            {
+                "units": units,
+                "long_name": f"{long_name}, strip theory ({method}) without "
+                "friction, full leading-edge suction",
+            },
+        )
+    data["strip_inviscid_invalid_reason"] = (
+        ("point",),
+        reason,
+        _reason_attrs("inviscid strip-theory"),
+    )
+    return data
+
+
+def fidelity_design(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
+    """The UVLM points of one species with the strip theory's values at each.
+
+    Parameters
+    ----------
+    spec : mapping
+        The ``monte_carlo`` study specification (its ``parameters``, ``pitch`` and ``model``).
+    species : str
+        A wing of :data:`ipmc.seed.SPECIES`.
+    settings : mapping
+        Of the ``fidelity`` config section: ``kinematics``, ``inputs`` {``quantile``,
+        ``voltage``, ``speed``, ``pitch``} and ``design`` {``kind``, ``n_train``, ``n_test``,
+        ``seed``}.
+
+    Returns
+    -------
+    xarray.Dataset
+        On ``point`` (the training points, then the test points): ``split`` (0 train, 1 test),
+        every input (units, long_name), ``strip_<output>`` (every performance output, cube
+        units), ``strip_inviscid_<output>`` (lift, thrust, power, net lift, attached
+        fraction) and their invalid reasons; ``lower``/``upper`` on ``input`` (the design
+        box). Attrs: species, kinematics, strip method, fixed inputs, seeds, the spec, and
+        ``design_sha256`` (of the inputs: every point file records it).
+    """
+    names, units, bounds, fixed, to_inputs = study_inputs(spec, species, settings)
+    des = settings["design"]
+    sizes = (int(des["n_train"]), int(des["n_test"]))
+    parts = [
+        to_inputs(unit_design(des["kind"], n, len(names), int(des["seed"]) + k))
+        for k, n in enumerate(sizes)
+    ]
+    inputs = {n: np.concatenate([p[n] for p in parts]) for n in names}
+    method = STRIP_METHOD[settings["kinematics"]]
+    data: dict[str, Any] = {
+        "split": (
+            ("point",),
+            np.repeat(np.arange(2, dtype=np.int8), sizes),
+            {
+                "long_name": "design the point belongs to",
+                "units": "1",
+                "flag_values": np.array([0, 1], dtype=np.int8),
+                "flag_meanings": "train test",
+            },
+        ),
+    }
+    for n, u in zip(names, units, strict=True):
+        data[n] = (("point",), inputs[n], _input_attrs(n, u))
+    data.update(_strip_vars(inputs, spec, species, method, fixed))
+    data["lower"] = (
+        ("input",),
+        np.array([bounds[n][0] for n in names]),
+        {"long_name": "lower edge of the design box", "comment": "input units"},
+    )
+    data["upper"] = (
+        ("input",),
+        np.array([bounds[n][1] for n in names]),
+        {"long_name": "upper edge of the design box", "comment": "input units"},
+    )
+    ds = xr.Dataset(
+        data,
+        coords={
+            "point": (
+                "point",
+                np.arange(sum(sizes), dtype=np.int32),
+                {"long_name": "design point index", "units": "1"},
+            ),
+            "input": (
+                "input",
+                np.array(names, dtype=object),
+                {"long_name": "name of the design input"},
+            ),
+        },
+    )
+    ds.attrs = {
+        "title": f"UVLM design points of {species} with the strip theory's values",
+        "species": species,
+        "kinematics": settings["kinematics"],
+        "strip_method": method,
+        "fixed_inputs": json.dumps(fixed, sort_keys=True),
+        "design": des["kind"],
+        "seed_train": int(des["seed"]),
+        "seed_test": int(des["seed"]) + 1,
+        "quantile": float(settings["inputs"]["quantile"]),
+        "spec": canonical_json(spec),
+        "design_sha256": sha256_of({n: inputs[n].tolist() for n in sorted(names)}),
+        "config_sha256": sha256_of({"fidelity": dict(settings), "study": spec}),
+    }
+    return ds
+
+
+# ---------------------------------------------------------------------------------------------
+# One UVLM point
+
+
+def _point_inputs(design: xr.Dataset, point: int) -> dict[str, float]:
+    names = [str(n) for n in design["input"].values]
+    row = {n: float(design[n].values[point]) for n in names}
+    row.update({k: float(v) for k, v in json.loads(design.attrs["fixed_inputs"]).items()})
+    return row
+
+
+def _out_of_domain(row: Mapping[str, float]) -> list[str]:
+    bad = []
+    for name, value in row.items():
+        if not bool(DOMAINS[name].contains(value)):
+            bad.append(f"{name} = {value!r} outside {DOMAINS[name].allowed}")
+    return bad
+
+
+def uvlm_point(
+    row: Mapping[str, float], species: str, model: Mapping, settings: Mapping, *, threads: int = 1
+) -> dict[str, Any]:
+    """One UVLM run at a design point: outputs, or the reason it has none.
+
+    Parameters
+    ----------
+    row : mapping
+        The point's inputs (cube units: PARAMETERS absolute SI, voltage [V], speed [m/s],
+        pitch [deg]).
+    species : str
+        A wing of :data:`ipmc.seed.SPECIES`.
+    model : mapping
+        The ``model`` config section (nominal material and aero, ``n_modes``).
+    settings : mapping
+        ``kinematics`` and ``uvlm`` (the discretisation) of the ``fidelity`` section.
+    threads : int
+        numba threads of the run.
+
+    Returns
+    -------
+    dict
+        ``reason`` (:data:`ipmc.study.cube.REASONS`: 0 valid, 1 an input outside
+        :data:`ipmc.study.domains.DOMAINS`, 2 a non-finite output, 3 the solver raised a
+        ValueError or ArithmeticError), ``message`` (why, or ""), ``outputs`` (the
+        :data:`UVLM_OUTPUTS` in cube units, None where invalid) and ``timings``. Other
+        exceptions propagate: a bug is not a bad point.
+    """
+    bad = _out_of_domain(row)
+    if bad:
+        return {"reason": 1, "message": "; ".join(bad), "outputs": None, "timings": {}}
+    wing, material, aero = point_model(row, species, model)
+    start = time.perf_counter()
+    try:
+        r = uvlm.uvlm_performance(
+            wing,
+            material,
+            pitch=float(deg_to_rad(row["pitch"])),
+            speed=row["speed"],
+            voltage=row["voltage"],
+            kinematics=settings["kinematics"],
+            aero=aero,
+            n_modes=int(model["n_modes"]),
+            threads=threads,
+            **settings["uvlm"],
+        )
+    except (ValueError, ArithmeticError) as exc:
+        return {
+            "reason": 3,
+            "message": f"{type(exc).__name__}: {exc}",
+            "outputs": None,
+            "timings": {"run": time.perf_counter() - start},
+        }
+    outputs = {name: float(getattr(r, name)) for name in UVLM_OUTPUTS if hasattr(r, name)}
+    outputs["flapping_angle"] = math.degrees(r.flapping_angle)
+    outputs["run_time"] = float(r.run_time)
+    if not all(math.isfinite(v) for v in outputs.values()):
+        bad = sorted(k for k, v in outputs.items() if not math.isfinite(v))
+        return {
+            "reason": 2,
+            "message": f"non-finite {', '.join(bad)}",
+            "outputs": None,
+            "timings": dict(r.timings),
+        }
+    return {"reason": 0, "message": "", "outputs": outputs, "timings": dict(r.timings)}
+
+
+def run_uvlm_point(
+    design_path, point: int, model: Mapping, settings: Mapping, output, *, threads: int = 1
+) -> dict[str, Any]:
+    """Rule ``fidelity_uvlm``: :func:`uvlm_point` of one design point, written atomically as a
+    small JSON file (``format``, ``species``, ``point``, ``split``, ``inputs``, the result,
+    ``design_sha256``, ``settings``, ``versions``)."""
+    with xr.open_dataset(design_path, engine="netcdf4") as ds:
+        design = ds.load()
+    point = int(point)
+    if not 0 <= point < design.sizes["point"]:
+        raise ValueError(f"point {point} is not in the design (0 to {design.sizes['point'] - 1})")
+    species = str(design.attrs["species"])
+    row = _point_inputs(design, point)
+    with threadpool_limits(limits=threads):
+        result = uvlm_point(row, species, model, settings, threads=threads)
+    record = {
+        "format": POINT_FORMAT,
+        "species": species,
+        "point": point,
+        "split": _SPLITS[int(design["split"].values[point])],
+        "inputs": row,
+        **result,
+        "reason_name": REASONS[result["reason"]],
+        "design_sha256": str(design.attrs["design_sha256"]),
+        "settings": {"kinematics": settings["kinematics"], **dict(settings["uvlm"])},
+        "versions": package_versions(("numpy", "scipy", "pterasoftware", "numba")),
+    }
+    write_json(record, output)
+    log.info(
+        "%s point %d (%s): %s%s in %.2f s",
+        species,
+        point,
+        record["split"],
+        REASONS[result["reason"]],
+        f" ({result['message']})" if result["message"] else "",
+        (result["outputs"] or {}).get("run_time", math.nan),
+    )
+    return record
+
+
+# ---------------------------------------------------------------------------------------------
+# The cube
+
+
+def _read_points(paths: Sequence, design: xr.Dataset) -> list[dict]:
+    """The point files, in point order, checked against the design (every point once, same
+    design)."""
+    records = [json.loads(Path(p).read_text()) for p in paths]
+    records.sort(key=lambda r: r["point"])
+    n = design.sizes["point"]
+    found = [r["point"] for r in records]
+    if found != list(range(n)):
+        missing = sorted(set(range(n)) - set(found))
+        raise ValueError(
+            f"the UVLM point files hold points {found[:5]}...; expected 0 to "
+            f"{n - 1} once each (missing {missing[:10]})"
+        )
+    for r in records:
+        if r.get("format") != POINT_FORMAT or r["design_sha256"] != design.attrs["design_sha256"]:
+            raise ValueError(
+                f"UVLM point {r['point']} was computed for another design (design_sha256 "
+                f"{r.get('design_sha256')}, expected {design.attrs['design_sha256']}); delete "
+                "it and rerun"
+            )
+    return records
+
+
+def fidelity_cube(design: xr.Dataset, records: Sequence[Mapping], settings: Mapping) -> xr.Dataset:
+    """The design with the UVLM's outputs beside the strip theory's (CF conventions).
+
+    Adds ``uvlm_<output>`` for every :data:`UVLM_OUTPUTS` (NaN where invalid),
+    ``uvlm_invalid_reason`` and ``uvlm_message`` to the design of :func:`fidelity_design`;
+    attrs: ``Conventions``, the UVLM settings, invalid counts and the total UVLM run time.
+    """
+    cube = design.copy()
+    n = cube.sizes["point"]
+    reason = np.array([r["reason"] for r in records], dtype=np.int8)
+    for name, (units, long_name) in UVLM_OUTPUTS.items():
+        values = np.array([(r["outputs"] or {}).get(name, math.nan) for r in records], float)
+        cube[f"uvlm_{name}"] = (
+            ("point",),
+            np.where(reason == 0, values, np.nan),
+            {"units": units, "long_name": f"{long_name}, UVLM"},
+        )
+    cube["uvlm_invalid_reason"] = (("point",), reason, _reason_attrs("UVLM"))
+    cube["uvlm_message"] = (
+        ("point",),
+        np.array([r["message"] for r in records], dtype=object),
+        {"long_name": "why the UVLM point is invalid (empty: it is valid)"},
+    )
+    counts = {f"n_uvlm_invalid_{REASONS[k]}": int(np.sum(reason == k)) for k in REASONS if k}
+    times = np.array([(r["outputs"] or {}).get("run_time", 0.0) for r in records])
+    cube.attrs.update(
+        title=f"IPMC flapping wing: UVLM and strip theory at the fidelity points of "
+        f"{design.attrs['species']}",
+        Conventions="CF-1.8",
+        uvlm_settings=canonical_json({"kinematics": settings["kinematics"], **settings["uvlm"]}),
+        uvlm_run_time_total=float(times.sum()),
+        n_points=int(n),
+        **counts,
+    )
+    return cube
+
+
+# ---------------------------------------------------------------------------------------------
+# The multi-fidelity surrogate of one target
+
+
+def _columns(cube: xr.Dataset, keep: np.ndarray) -> dict[str, np.ndarray]:
+    return {
+        str(n): np.asarray(cube[str(n)].values, dtype=float)[keep] for n in cube["input"].values
+    }
+
+
+def _masks(cube: xr.Dataset, target: str, attached_min: float) -> dict[str, np.ndarray]:
+    valid = (cube["uvlm_invalid_reason"].values == 0) & (cube["strip_invalid_reason"].values == 0)
+    valid &= np.isfinite(cube[f"uvlm_{target}"].values) & np.isfinite(
+        cube[f"strip_{target}"].values
+    )
+    attached = cube["strip_attached_fraction"].values >= attached_min - ATTACHED_ROUNDING
+    split = cube["split"].values
+    return {
+        "train": valid & attached & (split == 0),
+        "test": valid & attached & (split == 1),
+        "train_separated": valid & ~attached & (split == 0),
+        "test_separated": valid & ~attached & (split == 1),
+        "invalid": ~valid,
+    }
+
+
+def _regressor(cube: xr.Dataset, target: str) -> StripRegressor:
+    return StripRegressor(
+        spec=json.loads(cube.attrs["spec"]),
+        species=str(cube.attrs["species"]),
+        method=str(cube.attrs["strip_method"]),
+        output=target,
+        fixed=json.loads(cube.attrs["fixed_inputs"]),
+    )
+
+
+def _separated(s: MultiFidelitySurrogate, cube, target, keep) -> dict[str, Any]:
+    """Scores at the separated points: the UVLM there is an attached-flow bound, not a
+    correction (the strip model's stall and the UVLM's attached flow differ in kind)."""
+    y = cube[f"uvlm_{target}"].values[keep]
+    f = cube[f"strip_{target}"].values[keep]
+    if not keep.any():
+        return {
+            "n": 0,
+            "multi_fidelity": scores([], []),
+            "low_fidelity": scores([], []),
+            "uvlm_over_strip": [],
+            "attached_fraction": [],
+            "point": [],
+        }
+    pred = predict(s, _columns(cube, keep), low_fidelity=f, out_of_bounds="flag")
+    return {
+        "n": int(keep.sum()),
+        "multi_fidelity": scores(y, pred.mean, pred),
+        "low_fidelity": scores(y, f),
+        "uvlm_over_strip": (y / f).tolist(),
+        "attached_fraction": cube["strip_attached_fraction"].values[keep].tolist(),
+        "point": cube["point"].values[keep].tolist(),
+    }
+
+
+def fit_target(
+    cube: xr.Dataset, target: str, settings: Mapping
+) -> tuple[MultiFidelitySurrogate, dict[str, Any]]:
+    """Fit the multi-fidelity surrogate of ``target`` on the attached training points and audit
+    it on the attached test points (:func:`ipmc.analysis.fidelity.audit`: beside the strip
+    theory alone and a UVLM-only GP), with the separated points scored apart.
+
+    ``settings``: ``attached_min``, ``max_iterations`` and ``gp`` of the ``fidelity`` section.
+    ValueError when fewer than :data:`ipmc.analysis.fidelity.MIN_TRAIN` attached training
+    points are valid.
+    """
+    if target not in TARGETS:
+        raise ValueError(f"target must be one of {list(TARGETS)}, got {target!r}")
+    masks = _masks(cube, target, float(settings["attached_min"]))
+    n_train = int(masks["train"].sum())
+    if n_train < MIN_TRAIN:
+        raise ValueError(
+            f"{cube.attrs['species']}, {target}: {n_train} valid attached-flow training points "
+            f"(of {int((cube['split'].values == 0).sum())}; {int(masks['train_separated'].sum())}"
+            f" separated, {int((masks['invalid'] & (cube['split'].values == 0)).sum())} invalid)"
+            f"; a fit needs at least {MIN_TRAIN} - narrow fidelity.inputs (voltage) to attached "
+            "flow, add training points or lower fidelity.attached_min"
+        )
+    gp = settings["gp"]
+    names = [str(n) for n in cube["input"].values]
+    bounds = {
+        n: (float(lo), float(hi))
+        for n, lo, hi in zip(names, cube["lower"].values, cube["upper"].values, strict=True)
+    }
+    s = fit(
+        _columns(cube, masks["train"]),
+        cube[f"uvlm_{target}"].values[masks["train"]],
+        cube[f"strip_{target}"].values[masks["train"]],
+        regressor=_regressor(cube, target),
+        name=target,
+        bounds=bounds,
+        target_units=UVLM_OUTPUTS[target][0],
+        max_iterations=int(settings["max_iterations"]),
+        nu=float(gp["nu"]),
+        n_starts=int(gp["n_starts"]),
+        seed=int(gp["seed"]),
+        length_scale_bounds=tuple(gp["length_scale_bounds"]),
+        constant_bounds=tuple(gp["constant_bounds"]),
+        noise_bounds=tuple(gp["noise_bounds"]),
+        variance_calibration=gp["variance_calibration"],
+    )
+    test = masks["test"]
+    report = audit(
+        s,
+        _columns(cube, test),
+        cube[f"uvlm_{target}"].values[test],
+        low_fidelity=cube[f"strip_{target}"].values[test],
+    )
+    report["test"]["point"] = cube["point"].values[test].tolist()
+    report["separated"] = {
+        "train": _separated(s, cube, target, masks["train_separated"]),
+        "test": _separated(s, cube, target, masks["test_separated"]),
+    }
+    report["counts"] = {k: int(v.sum()) for k, v in masks.items()}
+    report["attached_min"] = float(settings["attached_min"])
+    return s, report
+
+
+# ---------------------------------------------------------------------------------------------
+# Rule entry points
+
+
+def run_fidelity_design(spec, species, settings, output, *, command=None, threads: int = 1):
+    """Rule ``fidelity_design``: :func:`fidelity_design` written as netCDF with provenance."""
+    with threadpool_limits(limits=threads):
+        design = fidelity_design(spec, species, settings)
+    design.attrs.update(provenance(command))
+    write_netcdf(design, output)
+    log.info("wrote %s: %d points", output, design.sizes["point"])
+    return design
+
+
+def run_fidelity_merge(design_path, point_paths, settings, output, *, command=None):
+    """Rule ``fidelity_merge``: :func:`fidelity_cube` of the design and its point files."""
+    with xr.open_dataset(design_path, engine="netcdf4") as ds:
+        design = ds.load()
+    records = _read_points(point_paths, design)
+    cube = fidelity_cube(design, records, settings)
+    cube.attrs.update(provenance(command))
+    write_netcdf(cube, output)
+    log.info(
+        "wrote %s: %d points, UVLM run time %.1f s in all",
+        output,
+        cube.sizes["point"],
+        cube.attrs["uvlm_run_time_total"],
+    )
+    return cube
+
+
+def run_fidelity_fit(cube_path, target, settings, output, *, threads: int = 1):
+    """Rule ``fidelity_fit``: :func:`fit_target`, then :func:`ipmc.analysis.fidelity.save`
+    with the attached test points as the check points. Returns ``(surrogate, audit)``."""
+    with xr.open_dataset(cube_path, engine="netcdf4") as ds:
+        cube = ds.load()
+    with threadpool_limits(limits=threads):
+        s, report = fit_target(cube, target, settings)
+    masks = _masks(cube, target, float(settings["attached_min"]))
+    check = masks["test"] if masks["test"].any() else masks["train"]
+    meta = {
+        "species": str(cube.attrs["species"]),
+        "kinematics": str(cube.attrs["kinematics"]),
+        "strip_method": str(cube.attrs["strip_method"]),
+        "fixed_inputs": json.loads(cube.attrs["fixed_inputs"]),
+        "uvlm_settings": json.loads(cube.attrs["uvlm_settings"]),
+        "attached_min": float(settings["attached_min"]),
+        "gp": dict(settings["gp"]),
+        "config_sha256": str(cube.attrs["config_sha256"]),
+    }
+    save(s, output, audit=report, check_inputs=_columns(cube, check), extra_meta=meta)
+    mf, low, gp = (
+        report[k]["rmse"] for k in ("multi_fidelity", "low_fidelity", "high_fidelity_gp")
+    )
+    log.info(
+        "wrote %s: rho %.4g +- %.2g, beta %.4g +- %.2g; test RMSE multi-fidelity %s, strip %s, "
+        "UVLM-only GP %s; coverage 90 %% %s",
+        output,
+        s.rho,
+        s.rho_se,
+        s.beta,
+        s.beta_se,
+        mf,
+        low,
+        gp,
+        (report["multi_fidelity"]["coverage"] or {}).get("0.9"),
+    )
+    return s, report

@@ -1,0 +1,144 @@
+"""The fidelity stage of config/test.yaml: one job (and log) per UVLM point, the CF cube with both
+fidelities, the stored multi-fidelity surrogates, resumption after a kill, and which jobs a
+changed setting reruns."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from ipmc.analysis import fidelity
+from ipmc.study.config import check_config
+from ipmc.study.io import TIMESTAMP_ATTRS
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+CONFIG = check_config(
+    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    REPO / "workflow/schemas/config.schema.yaml",
+)
+SETTINGS = CONFIG["fidelity"]
+SPECIES = SETTINGS["species"] or CONFIG["studies"][SETTINGS["study"]]["species"]
+N_POINTS = SETTINGS["design"]["n_train"] + SETTINGS["design"]["n_test"]
+WALL_TIME_VARIABLES = ("uvlm_run_time",)  # wall times differ between two runs
+WALL_TIME_ATTRS = (*TIMESTAMP_ATTRS, "uvlm_run_time_total")
+
+
+def _dir(workdir: Path) -> Path:
+    return workdir / "results" / "fidelity"
+
+
+def _cube(path: Path) -> xr.Dataset:
+    """The cube in memory without what records when and how fast it was made."""
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    for key in WALL_TIME_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds.drop_vars(list(WALL_TIME_VARIABLES))
+
+
+@pytest.mark.parametrize("species", SPECIES)
+def test_every_uvlm_point_is_its_own_job_with_its_log(tiny_study, species):
+    points = sorted((_dir(tiny_study.workdir) / species / "uvlm").glob("*.json"))
+    assert len(points) == N_POINTS
+    logs = tiny_study.workdir / "results" / "logs" / "fidelity_uvlm"
+    for p in points:
+        record = json.loads(p.read_text())
+        assert record["reason"] == 0, record["message"]
+        assert "pterasoftware" in record["versions"]
+        assert f"point {record['point']} ({record['split']}): ok" in (
+            (logs / f"{species}_{record['point']}.log").read_text()
+        )
+    bench = tiny_study.workdir / "results" / "benchmarks" / "fidelity_uvlm"
+    assert len(list(bench.glob(f"{species}_*.tsv"))) == N_POINTS
+
+
+@pytest.mark.parametrize("species", SPECIES)
+def test_the_cube_has_both_fidelities_and_cf_metadata(tiny_study, species):
+    with xr.open_dataset(_dir(tiny_study.workdir) / f"{species}.nc") as cube:
+        assert cube.attrs["Conventions"] == "CF-1.8"
+        assert cube.sizes["point"] == N_POINTS
+        for var in cube.variables.values():
+            assert var.attrs.get("long_name"), var.name
+            if var.dtype.kind in "fiu" and var.name not in ("lower", "upper"):
+                assert var.attrs.get("units"), var.name
+            assert var.dtype != np.int64, var.name
+        for name in ("lift", "thrust", "power", "net_lift_pair"):
+            assert np.isfinite(cube[f"uvlm_{name}"]).all() and np.isfinite(cube[f"strip_{name}"])
+        assert (
+            json.loads(cube.attrs["uvlm_settings"])["n_spanwise"] == SETTINGS["uvlm"]["n_spanwise"]
+        )
+        assert "snakemake" in cube.attrs["history"]
+
+
+@pytest.mark.parametrize("species", SPECIES)
+@pytest.mark.parametrize("target", SETTINGS["targets"])
+def test_the_surrogates_are_stored_audited_and_reload(tiny_study, species, target):
+    nc = _dir(tiny_study.workdir) / species / f"{target}.nc"
+    s = fidelity.load(nc)  # verifies: sha256, coefficients, predictions, the strip solver
+    meta = json.loads(nc.with_suffix(".json").read_text())
+    audit = meta["audit"]
+    for key in ("multi_fidelity", "low_fidelity", "high_fidelity_gp"):
+        assert audit[key]["rmse"] is not None, key
+    assert audit["bias"]["rho"] == s.rho and audit["bias"]["rho_se"] > 0
+    assert audit["counts"]["train"] == s.n_train >= fidelity.MIN_TRAIN
+    assert meta["meta"]["kinematics"] == SETTINGS["kinematics"]
+    assert not list(nc.parent.glob("*.pkl"))
+
+
+def test_a_killed_run_reruns_only_the_missing_points(wf, tiny_study, tmp_path):
+    species = SPECIES[0]
+    target = f"results/fidelity/{species}.nc"
+    workdir = tmp_path / "run"
+    workdir.mkdir()
+    points = workdir / "results" / "fidelity" / species / "uvlm"
+    proc = subprocess.Popen(
+        wf.command(workdir, target, jobs=1),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=wf.clean_env(),
+        start_new_session=True,  # its own process group: the kill takes the jobs with it
+    )
+    try:
+        deadline = time.monotonic() + 300
+        while len(list(points.glob("*.json"))) < 2:
+            assert proc.poll() is None, "the run ended before two points were done"
+            assert time.monotonic() < deadline, "fewer than two UVLM points after 300 s"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    done = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
+    assert 2 <= len(done) < N_POINTS
+    wf.run(workdir, "--unlock", target)
+    dry = wf.run(workdir, "-n", target, jobs=1)
+    planned = int(re.search(r"^fidelity_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
+    assert planned == N_POINTS - len(done)
+    wf.run(workdir, target, jobs=2)
+    assert {p.name: p.stat().st_mtime_ns for p in points.glob("*.json") if p.name in done} == done
+    # the resumed cube is the uninterrupted one (but for wall times and time stamps)
+    xr.testing.assert_identical(
+        _cube(workdir / target), _cube(_dir(tiny_study.workdir) / f"{species}.nc")
+    )
+
+
+def test_a_changed_gp_setting_refits_without_rerunning_the_uvlm(wf, tiny_study, tmp_path):
+    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config["fidelity"]["gp"]["n_starts"] += 1
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(yaml.safe_dump(config, sort_keys=False))
+    dry = wf.run(tiny_study.workdir, "-n", configfile=changed)
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout, re.MULTILINE))
+    assert int(jobs["fidelity_fit"]) == len(SPECIES) * len(SETTINGS["targets"])
+    assert "fidelity_uvlm" not in jobs and "fidelity_design" not in jobs
+    assert "fidelity_merge" not in jobs

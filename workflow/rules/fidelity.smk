@@ -1,0 +1,133 @@
+# Stage `fidelity`: UVLM runs (PteraSoftware) at space-filling designs per species beside the
+# strip theory, and a multi-fidelity surrogate rho f_strip + beta + delta per target. Config
+# section `fidelity`.
+#
+#     results/fidelity/{species}/design.nc        ipmc.stages.fidelity.fidelity_design: the
+#                                                 training and test points, the strip theory's
+#                                                 values at each (total, inviscid, attached
+#                                                 fraction)
+#     results/fidelity/{species}/uvlm/{point}.json  one UVLM run (ipmc.stages.fidelity.uvlm_point),
+#                                                 one job per point: outputs or the reason why not
+#     results/fidelity/{species}.nc               the CF cube: both fidelities side by side
+#     results/fidelity/{species}/{target}.nc      the multi-fidelity surrogate (no pickle) and
+#     results/fidelity/{species}/{target}.json    its audit: vs strip alone and a UVLM-only GP
+#     results/logs/{rule}/{species}[_{point}|_{target}].log, results/benchmarks/{rule}/... (.tsv)
+
+
+FIDELITY_DESIGN = "results/fidelity/{species}/design.nc"
+FIDELITY_POINT = "results/fidelity/{species}/uvlm/{point}.json"
+FIDELITY_CUBE = "results/fidelity/{species}.nc"
+FIDELITY_SURROGATE = "results/fidelity/{species}/{target}.nc"
+FIDELITY_AUDIT = "results/fidelity/{species}/{target}.json"
+
+# Target functions of the stage (lambdas, not defs: `snakemake --lint` wants defs in common.smk).
+fidelity_species = lambda: (
+    list(
+        config["fidelity"]["species"]
+        or config["studies"][config["fidelity"]["study"]]["species"]
+    )
+    if config["fidelity"]["enabled"]
+    else []
+)
+fidelity_n_points = lambda: (
+    config["fidelity"]["design"]["n_train"] + config["fidelity"]["design"]["n_test"]
+)
+fidelity_targets = lambda: expand(
+    [FIDELITY_CUBE, FIDELITY_SURROGATE, FIDELITY_AUDIT],
+    species=fidelity_species(),
+    target=config["fidelity"]["targets"],
+)
+fidelity_points = lambda wildcards: expand(
+    FIDELITY_POINT, species=wildcards.species, point=range(fidelity_n_points())
+)
+# What each job depends on, and nothing else (a changed GP setting must not rerun the UVLM):
+# the study's input distributions, pitch and model; the design settings; the UVLM settings.
+fidelity_spec = lambda: {
+    k: v
+    for k, v in spec(config["fidelity"]["study"]).items()
+    if k in ("name", "kind", "parameters", "pitch", "model")
+}
+fidelity_design_settings = lambda: {
+    k: config["fidelity"][k] for k in ("kinematics", "inputs", "design")
+}
+fidelity_uvlm_settings = lambda: {
+    k: config["fidelity"][k] for k in ("kinematics", "uvlm")
+}
+fidelity_fit_settings = lambda: {
+    k: config["fidelity"][k] for k in ("attached_min", "max_iterations", "gp")
+}
+
+
+rule fidelity_design:
+    output:
+        FIDELITY_DESIGN,
+    log:
+        "results/logs/fidelity_design/{species}.log",
+    benchmark:
+        "results/benchmarks/fidelity_design/{species}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+    params:
+        spec=lambda wildcards: fidelity_spec(),
+        settings=fidelity_design_settings(),
+    script:
+        "../scripts/fidelity_design.py"
+
+
+rule fidelity_uvlm:
+    input:
+        FIDELITY_DESIGN,
+    output:
+        FIDELITY_POINT,
+    log:
+        "results/logs/fidelity_uvlm/{species}_{point}.log",
+    benchmark:
+        "results/benchmarks/fidelity_uvlm/{species}_{point}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+        point=r"\d+",
+    group:
+        "uvlm"
+    threads: 1
+    params:
+        model=lambda wildcards: fidelity_spec()["model"],
+        settings=fidelity_uvlm_settings(),
+    script:
+        "../scripts/fidelity_uvlm.py"
+
+
+rule fidelity_merge:
+    input:
+        design=FIDELITY_DESIGN,
+        points=fidelity_points,
+    output:
+        FIDELITY_CUBE,
+    log:
+        "results/logs/fidelity_merge/{species}.log",
+    benchmark:
+        "results/benchmarks/fidelity_merge/{species}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+    params:
+        settings=fidelity_uvlm_settings(),
+    script:
+        "../scripts/fidelity_merge.py"
+
+
+rule fidelity_fit:
+    input:
+        FIDELITY_CUBE,
+    output:
+        surrogate=FIDELITY_SURROGATE,
+        audit=FIDELITY_AUDIT,
+    log:
+        "results/logs/fidelity_fit/{species}_{target}.log",
+    benchmark:
+        "results/benchmarks/fidelity_fit/{species}_{target}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+        target=name_regex(config["fidelity"]["targets"]),
+    params:
+        settings=fidelity_fit_settings(),
+    script:
+        "../scripts/fidelity_fit.py"
