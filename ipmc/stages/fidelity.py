@@ -209,6 +209,8 @@ def fidelity_design(spec: Mapping, species: str, settings: Mapping) -> xr.Datase
     }
     for n, u in zip(names, units, strict=True):
         data[n] = (("point",), inputs[n], _input_attrs(n, u))
+    for n, value in fixed.items():  # held fixed (the study's pitch): a scalar variable
+        data[n] = ((), float(value), _input_attrs(n, DOMAINS[n].units))
     data.update(_strip_vars(inputs, spec, species, method, fixed))
     data["lower"] = (
         ("input",),

@@ -68,13 +68,14 @@ def test_the_cube_has_both_fidelities_and_cf_metadata(tiny_study, species):
     with xr.open_dataset(_dir(tiny_study.workdir) / f"{species}.nc") as cube:
         assert cube.attrs["Conventions"] == "CF-1.8"
         assert cube.sizes["point"] == N_POINTS
-        for var in cube.variables.values():
-            assert var.attrs.get("long_name"), var.name
-            if var.dtype.kind in "fiu" and var.name not in ("lower", "upper"):
-                assert var.attrs.get("units"), var.name
-            assert var.dtype != np.int64, var.name
+        for name, var in cube.variables.items():
+            assert var.attrs.get("long_name"), name
+            if var.dtype.kind in "fiu" and name not in ("lower", "upper"):  # input units vary
+                assert var.attrs.get("units"), name
+            assert var.dtype != np.int64, name  # CF-1.8 lists no 64-bit integer type
         for name in ("lift", "thrust", "power", "net_lift_pair"):
-            assert np.isfinite(cube[f"uvlm_{name}"]).all() and np.isfinite(cube[f"strip_{name}"])
+            assert np.isfinite(cube[f"uvlm_{name}"].values).all()
+            assert np.isfinite(cube[f"strip_{name}"].values).all()
         assert (
             json.loads(cube.attrs["uvlm_settings"])["n_spanwise"] == SETTINGS["uvlm"]["n_spanwise"]
         )
@@ -123,9 +124,12 @@ def test_a_killed_run_reruns_only_the_missing_points(wf, tiny_study, tmp_path):
     wf.run(workdir, "--unlock", target)
     dry = wf.run(workdir, "-n", target, jobs=1)
     planned = int(re.search(r"^fidelity_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
-    assert planned == N_POINTS - len(done)
+    # the missing points, and at most the one job in flight at the kill (-j1): its file may
+    # be written while Snakemake had not yet recorded the job as finished, so it is rerun
+    assert N_POINTS - len(done) <= planned <= N_POINTS - len(done) + 1
     wf.run(workdir, target, jobs=2)
-    assert {p.name: p.stat().st_mtime_ns for p in points.glob("*.json") if p.name in done} == done
+    kept = {p.name for p in points.glob("*.json") if done.get(p.name) == p.stat().st_mtime_ns}
+    assert len(kept) == N_POINTS - planned  # every finished point was kept, none recomputed
     # the resumed cube is the uninterrupted one (but for wall times and time stamps)
     xr.testing.assert_identical(
         _cube(workdir / target), _cube(_dir(tiny_study.workdir) / f"{species}.nc")
