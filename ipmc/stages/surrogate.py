@@ -24,7 +24,7 @@ from ipmc.physics.checks import check_choice
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
 from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
-from ipmc.study.io import provenance, write_netcdf
+from ipmc.study.io import load_netcdf, provenance, write_netcdf
 
 # ---------------------------------------------------------------------------------------------
 
@@ -39,6 +39,10 @@ STUDY_TARGETS = (
 )
 """Solver outputs a study surrogate may model (issue #6), of
 ``ipmc.study.cube.PERFORMANCE_OUTPUTS``."""
+
+TEST_PREDICTIONS_KEY = "test"
+"""Key of the held-out predictions (``y``, ``mean``, ``std``, ``lower90``, ``upper90``) that
+:func:`fit_target` adds to the audit."""
 
 _CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")
@@ -284,7 +288,7 @@ def fit_target(
     lo90, hi90 = pred.interval(0.9)
     report["n_train_invalid"] = int(np.sum(~ok_tr))
     report["n_test_invalid"] = int(np.sum(~ok_te))
-    report["test"] = {
+    report[TEST_PREDICTIONS_KEY] = {
         "y": y_te[ok_te].tolist(),
         "mean": pred.mean.tolist(),
         "std": pred.std.tolist(),
@@ -349,8 +353,7 @@ def run_surrogate_fit(data_path, target: str, settings: Mapping, output, *, thre
 
     Returns ``(surrogate, audit, history)``.
     """
-    with xr.open_dataset(data_path, engine="netcdf4") as ds:
-        data = ds.load()
+    data = load_netcdf(data_path)  # verified: a damaged data.nc fails in one line
     with threadpool_limits(limits=threads):
         surrogate, report, history = fit_target(data, target, settings)
     save_study_surrogate(surrogate, report, history, data, settings, output)
