@@ -18,10 +18,11 @@
 #     results/surrogates/{species}/{target}.nc     GP surrogate of one target (+ .json: audit)
 #     results/logs/{rule}/{species}[_{target}].log log of one surrogate job
 #     results/fidelity/{species}/design.nc         UVLM design points of a species, strip values
-#     results/fidelity/{species}/uvlm/{point}.json one UVLM run (one job per design point)
+#     results/fidelity/{species}/uvlm/{block}.json the UVLM runs of one job (points_per_job
+#                                                  consecutive design points; targets of `all`)
 #     results/fidelity/{species}.nc                both fidelities side by side (CF cube)
 #     results/fidelity/{species}/{target}.nc       multi-fidelity surrogate (+ .json: audit)
-#     results/logs/{rule}/{species}[_{point}].log  log of one fidelity job
+#     results/logs/{rule}/{species}[_{block}].log  log of one fidelity job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
 # chunks of a study is ceil(design points / chunk_size), known when the DAG is built.

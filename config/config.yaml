@@ -248,6 +248,8 @@ fidelity:
     n_train: 48               # [1] training points per species (one UVLM job each)
     n_test: 16                # [1] held-out test points per species (the audit)
     seed: 20240613            # [1] training design; test: seed + 1
+  points_per_job: 8           # [1] UVLM points per Snakemake job (a job's start and PteraSoftware's
+                              # import cost about 3 CPU s, a point 1.5-3.4 s)
   targets: [lift, thrust, net_lift_pair, power]   # outputs given a multi-fidelity surrogate
   attached_min: 1.0           # [1] strip attached fraction >= this (to 1e-9): an attached-flow point
   max_iterations: 20          # [1] alternations of GLS (rho, beta) and the GP fit of delta

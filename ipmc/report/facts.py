@@ -9,7 +9,9 @@ built from one of these small pure functions, so that the rules hold everywhere:
 - where a quantity is positive or negative along a sweep (:func:`sign_runs`), so that thrust
   < 0 is called drag wherever a sentence could imply flight;
 - a probability carries its interval (:func:`probability_phrase`);
-- every number names its operating point (:func:`point_label`, :func:`taken_at`).
+- every number names its operating point (:func:`point_label`, :func:`taken_at`);
+- a fitted scale factor is a bias only when it differs from 1 by more than
+  :data:`BIAS_STANDARD_ERRORS` standard errors (:func:`scale_bias_phrase`).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ __all__ = [
     "point_label",
     "probability_phrase",
     "rank",
+    "scale_bias_phrase",
     "sign_phrase",
     "sign_runs",
     "taken_at",
@@ -47,6 +50,10 @@ read as equal; a ranking between them would be noise."""
 
 TIE_RTOL = TIE_PERCENT / 100
 """:data:`TIE_PERCENT` as a fraction [1]."""
+
+BIAS_STANDARD_ERRORS = 2.0
+"""How many standard errors a fitted scale factor must lie from 1 to be called a bias (about
+95 % two-sided for a normal estimate)."""
 
 POSITIONS = ("interior", "lower end", "upper end", "flat", "only point")
 """Where an :class:`Extremum` lies in its sweep."""
@@ -284,3 +291,20 @@ def taken_at(name: str, wanted: float, got: float, unit: str, *, sampled: str = 
     if ties(float(wanted), float(got), 1e-9):
         return ""
     return f", the {sampled} {name} nearest {fmt(wanted)} {unit}"
+
+
+def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
+    """What the fitted scale ``reference ≈ rho model + ...`` says of ``model``: ``"strip theory
+    high by 8.7 % (rho = 0.920 ± 0.004)"``, ``"... low by ..."``, or ``"no scale bias
+    measurable (rho = 0.998 ± 0.004, within 2 standard errors of 1)"``; rho < 1 means the
+    model's output overstates the reference's (before the offset and the discrepancy)."""
+    if rho is None or rho_se is None or not (math.isfinite(rho) and math.isfinite(rho_se)):
+        return f"no scale of the {model} against the {reference} available"
+    shown = f"rho = {fmt(rho)} ± {fmt(rho_se, 2)}"
+    if abs(rho - 1.0) <= BIAS_STANDARD_ERRORS * rho_se or rho <= 0:
+        if rho <= 0:
+            return f"the {model} does not scale to the {reference} ({shown})"
+        n = fmt(BIAS_STANDARD_ERRORS, 2)
+        return f"no scale bias of the {model} measurable ({shown}, within {n} standard errors of 1)"
+    side = "high" if rho < 1 else "low"
+    return f"{model} {side} by {fmt(100 * abs(1 / rho - 1))} % ({shown})"

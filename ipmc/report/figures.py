@@ -357,6 +357,46 @@ def parity_grid(
     return fig
 
 
+def fidelity_parity(
+    entries: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray, np.ndarray, str]],
+) -> Figure:
+    """Strip theory against the UVLM, one row per species and one column per target;
+    ``entries[(species, target)] = (uvlm, strip, attached, unit)``: filled markers where the
+    strip model is attached, open ones where it separates (the UVLM there is an attached-flow
+    bound)."""
+    species = list(dict.fromkeys(k[0] for k in entries))
+    targets = list(dict.fromkeys(k[1] for k in entries))
+    fig, axes = _new(
+        ncols=len(targets),
+        nrows=len(species),
+        width=2.9 * len(targets) + 0.4,
+        height=2.6 * len(species) + 0.3,
+    )
+    for (name, target), (high, low, attached, unit) in entries.items():
+        ax = axes[species.index(name), targets.index(target)]
+        c = species_colour(name)
+        att = np.asarray(attached, dtype=bool)
+        high, low = np.asarray(high, dtype=float), np.asarray(low, dtype=float)
+        ax.plot(high[att], low[att], "o", ms=3, color=c, label="attached")
+        ax.plot(high[~att], low[~att], "o", ms=3.5, mfc="none", color=c, label="separated")
+        both = np.concatenate([high, low])
+        both = both[np.isfinite(both)]
+        if both.size:
+            ax.plot([both.min(), both.max()], [both.min(), both.max()], color="0.3", lw=0.8)
+        ax.set_title(
+            f"{species_label(name)}: {target.replace('_', ' ')}", fontsize=8.5, style="italic"
+        )
+        ax.set_xlabel(_label("UVLM", unit), fontsize=8.5)
+        ax.set_ylabel(_label("strip theory", unit), fontsize=8.5)
+        ax.tick_params(labelsize=7.5)
+        if (~att).any():
+            ax.legend(fontsize=7, frameon=False)
+    for ax in axes.flat:
+        if not ax.has_data():
+            ax.set_visible(False)
+    return fig
+
+
 def pit_histograms(pit: Mapping[str, np.ndarray], *, bins: int = 10) -> Figure:
     """Probability-integral-transform histograms: flat at 1 means calibrated intervals."""
     fig, axes = _new(height=3.2)

@@ -37,6 +37,7 @@ from ipmc.analysis.surrogate import META_KEY
 from ipmc.physics.wing import METHODS
 from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
+from ipmc.stages.fidelity import CUBE_ATTRS
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
@@ -143,6 +144,7 @@ _MORRIS = "ipmc.analysis.sensitivity.MORRIS_INDICES"
 MORRIS_MU_STAR = prefixed_name(MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICES, _MORRIS))
 MORRIS_SIGMA = prefixed_name(MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS))
 STATISTIC = unc.STATISTIC
+FIDELITY_SPECIES_ATTR = _produced("species", CUBE_ATTRS, "ipmc.stages.fidelity.CUBE_ATTRS")
 
 SWEEPS = SweepSettings()
 REFERENCE_VOLTAGE = 1.0
@@ -171,6 +173,7 @@ INPUT_KEYS = (
     "sensitivity",
     "sensitivity_maps",
     "surrogates",
+    "fidelity",
     "calibration",
     "calibration_per_species",
     "calibration_joint",
@@ -183,7 +186,7 @@ INPUT_KEYS = (
 named after its kind wins); ``reproduction`` takes the comparison (.json) and the mode shapes
 (.nc); ``calibration`` takes ``per_species.json`` and ``joint.json``."""
 
-PER_FILE_KEYS = ("uncertainty", "sensitivity", "sensitivity_maps", "surrogates")
+PER_FILE_KEYS = ("uncertainty", "sensitivity", "sensitivity_maps", "surrogates", "fidelity")
 
 STUDY_KEYS: Mapping[str, str] = {
     "frequency_response": "frequency_response",
@@ -192,6 +195,7 @@ STUDY_KEYS: Mapping[str, str] = {
     "uncertainty": "monte_carlo",
     "sensitivity": "sensitivity",
     "surrogates": "surrogates",
+    "fidelity": "fidelity",
     "calibration": "calibration",
     "reproduction": "reproduction",
 }
@@ -349,6 +353,13 @@ def _file_key(key: str, path: Path, content) -> str:
         return (
             f"surrogates/{meta.get('species', path.parent.name)}/{content.get('target', path.stem)}"
         )
+    if key == "fidelity":  # the cube (fidelity/{species}) or an audit (fidelity/{species}/{target})
+        if isinstance(content, xr.Dataset):
+            return f"fidelity/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.stem)}"
+        meta = content.get(META_KEY) or {}
+        return (
+            f"fidelity/{meta.get('species', path.parent.name)}/{content.get('target', path.stem)}"
+        )
     if key == "uncertainty" and SPECIES in content.coords and content[SPECIES].ndim == 0:
         return f"uncertainty/{content[SPECIES].item()}"
     species_attr = POINT_ATTRS[SPECIES]
@@ -382,6 +393,8 @@ def load_study(
                 _add_benchmark(study, p)
             elif key == "surrogates" and p.suffix != ".json":
                 continue  # the GP itself (.nc) and its designs are not shown; the audit is
+            elif key == "fidelity" and p.suffix == ".nc" and p.parent.name != "fidelity":
+                continue  # a species folder's design and surrogates (.nc); its audits are read
             elif p.suffix == ".nc":
                 ds = _open_nc(p)
                 fkey = _file_key(key, p, ds)

@@ -5,10 +5,11 @@ Per species: :func:`fidelity_design` draws a space-filling training and test des
 ``monte_carlo`` study's uncertain inputs plus voltage and speed (and pitch), exactly as the
 surrogate stage does (:func:`ipmc.stages.surrogate.study_inputs`), and runs the strip theory at
 every point, total and inviscid (:func:`ipmc.analysis.fidelity.strip_values`);
-:func:`uvlm_point` runs one point through the UVLM (:func:`ipmc.physics.uvlm.uvlm_performance`,
-one Snakemake job each); :func:`fidelity_cube` merges the design and the points into the CF
-cube with both fidelities side by side; :func:`fit_target` fits and audits the multi-fidelity
-surrogate of one target (:mod:`ipmc.analysis.fidelity`) on the attached-flow points.
+:func:`uvlm_point` runs one point through the UVLM (:func:`ipmc.physics.uvlm.uvlm_performance`;
+:func:`run_uvlm_block`: ``points_per_job`` consecutive points per Snakemake job);
+:func:`fidelity_cube` merges the design and the points into the CF cube with both fidelities
+side by side; :func:`fit_target` fits and audits the multi-fidelity surrogate of one target
+(:mod:`ipmc.analysis.fidelity`) on the attached-flow points.
 
 Kinematics and the strip integration they stand beside (:data:`STRIP_METHOD`): ``rigid``
 (rotation about the root hinge at the flapping angle) with ``section75`` (the seed's 3/4-span
@@ -31,7 +32,6 @@ import logging
 import math
 import time
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -57,20 +57,31 @@ from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
 from ipmc.study.design import unit_design
 from ipmc.study.domains import DOMAINS
-from ipmc.study.io import package_versions, provenance, write_json, write_netcdf
+from ipmc.study.io import (
+    load_netcdf,
+    package_versions,
+    provenance,
+    read_json,
+    write_json,
+    write_netcdf,
+)
 
 __all__ = [
     "ATTACHED_ROUNDING",
+    "BLOCK_FORMAT",
+    "CUBE_ATTRS",
     "POINT_FORMAT",
     "STRIP_METHOD",
     "TARGETS",
     "UVLM_OUTPUTS",
+    "block_points",
     "fidelity_cube",
     "fidelity_design",
     "fit_target",
     "run_fidelity_design",
     "run_fidelity_fit",
     "run_fidelity_merge",
+    "run_uvlm_block",
     "run_uvlm_point",
     "uvlm_point",
 ]
@@ -88,7 +99,14 @@ ATTACHED_ROUNDING = 1e-9
 method's Gauss-weighted mean of a fully attached wing is 1 - 1e-16)."""
 
 POINT_FORMAT = "ipmc.stages.fidelity/point-1"
-"""Identifier of a UVLM point file (:func:`run_uvlm_point`)."""
+"""Identifier of a UVLM point record (:func:`run_uvlm_point`)."""
+
+BLOCK_FORMAT = "ipmc.stages.fidelity/block-1"
+"""Identifier of a file of one UVLM job's point records (:func:`run_uvlm_block`)."""
+
+CUBE_ATTRS = ("species", "kinematics", "strip_method", "fixed_inputs", "uvlm_settings",
+              "uvlm_run_time_total", "n_points")  # fmt: skip
+"""Global attributes of the cube (:func:`fidelity_cube`) that its readers use (the report)."""
 
 UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
     "lift": ("N", "cycle-mean lift of one wing (inviscid plus the strip model's friction)"),
@@ -341,13 +359,20 @@ def uvlm_point(
 
 
 def run_uvlm_point(
-    design_path, point: int, model: Mapping, settings: Mapping, output, *, threads: int = 1
+    design_path,
+    point: int,
+    model: Mapping,
+    settings: Mapping,
+    output,
+    *,
+    threads: int = 1,
+    design: xr.Dataset | None = None,
 ) -> dict[str, Any]:
-    """Rule ``fidelity_uvlm``: :func:`uvlm_point` of one design point, written atomically as a
-    small JSON file (``format``, ``species``, ``point``, ``split``, ``inputs``, the result,
-    ``design_sha256``, ``settings``, ``versions``)."""
-    with xr.open_dataset(design_path, engine="netcdf4") as ds:
-        design = ds.load()
+    """:func:`uvlm_point` of one design point as a record (``format``, ``species``, ``point``,
+    ``split``, ``inputs``, the result, ``design_sha256``, ``settings``, ``versions``), written
+    atomically as a small JSON file when ``output`` is given (``design``: the design already
+    read from ``design_path``)."""
+    design = load_netcdf(design_path) if design is None else design
     point = int(point)
     if not 0 <= point < design.sizes["point"]:
         raise ValueError(f"point {point} is not in the design (0 to {design.sizes['point'] - 1})")
@@ -367,7 +392,8 @@ def run_uvlm_point(
         "settings": {"kinematics": settings["kinematics"], **dict(settings["uvlm"])},
         "versions": package_versions(("numpy", "scipy", "pterasoftware", "numba")),
     }
-    write_json(record, output)
+    if output is not None:
+        write_json(record, output)
     log.info(
         "%s point %d (%s): %s%s in %.2f s",
         species,
@@ -380,14 +406,46 @@ def run_uvlm_point(
     return record
 
 
+def block_points(block: int, n_points: int, points_per_job: int) -> range:
+    """The design points of UVLM job ``block``: ``points_per_job`` consecutive points (the last
+    block may hold fewer). ValueError for a block outside the design."""
+    block, n, size = int(block), int(n_points), int(points_per_job)
+    if size < 1:
+        raise ValueError(f"points_per_job must be >= 1, got {size}")
+    n_blocks = math.ceil(n / size)
+    if not 0 <= block < n_blocks:
+        raise ValueError(f"block {block} is not in the design (0 to {n_blocks - 1})")
+    return range(block * size, min(n, (block + 1) * size))
+
+
+def run_uvlm_block(design_path, block, points_per_job, model, settings, output, *, threads=1):
+    """Rule ``fidelity_uvlm``: :func:`run_uvlm_point` of the points of one block
+    (:func:`block_points`) in one process (one start and one PteraSoftware import for all),
+    written atomically as one JSON file: ``format`` (:data:`BLOCK_FORMAT`), ``block``,
+    ``points`` (the point records, in point order)."""
+    design = load_netcdf(design_path)
+    points = block_points(block, design.sizes["point"], points_per_job)
+    records = [
+        run_uvlm_point(design_path, p, model, settings, None, threads=threads, design=design)
+        for p in points
+    ]
+    out = {"format": BLOCK_FORMAT, "block": int(block), "points": records}
+    write_json(out, output)
+    return out
+
+
 # ---------------------------------------------------------------------------------------------
 # The cube
 
 
 def _read_points(paths: Sequence, design: xr.Dataset) -> list[dict]:
-    """The point files, in point order, checked against the design (every point once, same
+    """The point records of the block files (:func:`run_uvlm_block`; or single point files of
+    :func:`run_uvlm_point`), in point order, checked against the design (every point once, same
     design)."""
-    records = [json.loads(Path(p).read_text()) for p in paths]
+    records = []
+    for p in paths:
+        obj = read_json(p)
+        records += obj["points"] if obj.get("format") == BLOCK_FORMAT else [obj]
     records.sort(key=lambda r: r["point"])
     n = design.sizes["point"]
     found = [r["point"] for r in records]
@@ -584,8 +642,7 @@ def run_fidelity_design(spec, species, settings, output, *, command=None, thread
 
 def run_fidelity_merge(design_path, point_paths, settings, output, *, command=None):
     """Rule ``fidelity_merge``: :func:`fidelity_cube` of the design and its point files."""
-    with xr.open_dataset(design_path, engine="netcdf4") as ds:
-        design = ds.load()
+    design = load_netcdf(design_path)
     records = _read_points(point_paths, design)
     cube = fidelity_cube(design, records, settings)
     cube.attrs.update(provenance(command))
@@ -602,8 +659,7 @@ def run_fidelity_merge(design_path, point_paths, settings, output, *, command=No
 def run_fidelity_fit(cube_path, target, settings, output, *, threads: int = 1):
     """Rule ``fidelity_fit``: :func:`fit_target`, then :func:`ipmc.analysis.fidelity.save`
     with the attached test points as the check points. Returns ``(surrogate, audit)``."""
-    with xr.open_dataset(cube_path, engine="netcdf4") as ds:
-        cube = ds.load()
+    cube = load_netcdf(cube_path)
     with threadpool_limits(limits=threads):
         s, report = fit_target(cube, target, settings)
     masks = _masks(cube, target, float(settings["attached_min"]))

@@ -9,8 +9,8 @@ part of the cubes' ``config_sha256``).
 
 The CPU time is ``points x seconds per point + jobs x JOB_OVERHEAD_S``, with the seconds per
 point of :data:`POINT_COST_S` (measured by ``benchmarks/bench_point_cost.py``). The disk is
-what the shards and the cube hold uncompressed (float64 outputs, int8 reason and efficiency status, bool mask);
-zlib level 1 writes about a third of it for the default studies.
+what the shards and the cube hold uncompressed (float64 outputs, int8 reason and efficiency
+status, bool mask); zlib level 1 writes about a third of it for the default studies.
 """
 
 from __future__ import annotations

@@ -18,6 +18,7 @@ from ipmc.physics import uvlm
 from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
+from ipmc.study.io import CorruptFileError, read_json, write_json, write_netcdf
 
 BOUNDS = {"a": (0.0, 1.0), "b": (0.0, 1.0)}
 
@@ -177,7 +178,7 @@ def test_save_and_load_reproduce_the_surrogate_without_pickle(mf, tmp_path):
     X = _design(10, 12)
     np.testing.assert_allclose(loaded.predict(_cols(X)).mean, mf.predict(_cols(X)).mean, rtol=1e-12)
     assert loaded.rho == mf.rho and loaded.beta == mf.beta
-    meta = json.loads(meta_path.read_text())
+    meta = read_json(meta_path)
     assert meta["bias"]["rho"] == mf.rho and meta["regressor"] is None
     assert meta["training_sha256"] == fidelity.training_sha256(mf)
 
@@ -187,12 +188,21 @@ def test_load_detects_tampering_and_a_changed_regressor(mf, tmp_path):
     with xr.open_dataset(path) as ds:
         ds = ds.load()
     ds["y_high"].values[0] *= 1.001
-    ds.to_netcdf(tmp_path / "bad.nc")
-    (tmp_path / "bad.json").write_text((tmp_path / "lift.json").read_text())
+    write_netcdf(ds, tmp_path / "bad.nc")  # sealed again: an edit that keeps the file whole
+    write_json(read_json(tmp_path / "lift.json"), tmp_path / "bad.json")
     with pytest.raises(ValueError, match="sha256"):
         fidelity.load(tmp_path / "bad.nc", regressor=regressor)
+    ds.to_netcdf(tmp_path / "raw.nc")  # not written through ipmc.study.io: no seal
+    write_json(read_json(tmp_path / "lift.json"), tmp_path / "raw.json")
+    with pytest.raises(CorruptFileError, match=r"raw\.nc"):
+        fidelity.load(tmp_path / "raw.nc", regressor=regressor)
     with pytest.raises(ValueError, match="low fidelity"):
         fidelity.load(path, regressor=lambda inputs: 1.01 * regressor(inputs))
+    meta = read_json(tmp_path / "lift.json")
+    meta["check"]["mean"][0] *= 1 + 1e-8
+    (tmp_path / "lift.json").write_text(json.dumps(meta))  # edited without a seal
+    with pytest.raises(CorruptFileError, match=r"lift\.json"):
+        fidelity.load(path, regressor=regressor)
 
 
 # --------------------------------------------------------------------------------------------

@@ -25,6 +25,7 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import fidelity as stage
 from ipmc.study.config import check_config, study_spec
+from ipmc.study.io import CorruptFileError, load_netcdf, read_json, write_json, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 SPECIES_NAME = "anax_parthenope_julius"
@@ -61,12 +62,40 @@ def design():
 def cube(design, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fidelity")
     design_path = tmp / "design.nc"
-    design.to_netcdf(design_path)
-    paths = []
-    for point in range(design.sizes["point"]):
-        paths.append(tmp / f"{point}.json")
-        stage.run_uvlm_point(design_path, point, CONFIG["model"], SETTINGS, paths[-1])
+    write_netcdf(design, design_path)
+    paths = []  # blocks of 5, 5 and 2 points
+    for block in range(3):
+        paths.append(tmp / f"{block}.json")
+        stage.run_uvlm_block(design_path, block, 5, CONFIG["model"], SETTINGS, paths[-1])
     return stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp / "cube.nc")
+
+
+def test_the_blocks_partition_the_design_in_point_order():
+    assert [list(stage.block_points(b, 12, 5)) for b in range(3)] == [
+        [0, 1, 2, 3, 4],
+        [5, 6, 7, 8, 9],
+        [10, 11],
+    ]
+    assert list(stage.block_points(0, 3, 8)) == [0, 1, 2]
+    with pytest.raises(ValueError, match="block 3 is not in the design"):
+        stage.block_points(3, 12, 5)
+    with pytest.raises(ValueError, match="points_per_job must be >= 1"):
+        stage.block_points(0, 12, 0)
+
+
+def test_a_block_holds_the_records_of_its_points_run_alone(design, cube, tmp_path):
+    design_path = tmp_path / "design.nc"
+    write_netcdf(design, design_path)
+    block = stage.run_uvlm_block(design_path, 2, 5, CONFIG["model"], SETTINGS, tmp_path / "b.json")
+    assert read_json(tmp_path / "b.json") == block and block["format"] == stage.BLOCK_FORMAT
+    alone = stage.run_uvlm_point(design_path, 11, CONFIG["model"], SETTINGS, tmp_path / "11.json")
+    got = block["points"][1]
+    assert [r["point"] for r in block["points"]] == [10, 11]
+    # the UVLM is deterministic: the same outputs in a block as alone (but for the run time)
+    for name, value in alone["outputs"].items():
+        if name != "run_time":
+            assert got["outputs"][name] == value, name
+    assert cube["uvlm_lift"].values[11] == alone["outputs"]["lift"]
 
 
 def _row(design, point):
@@ -229,10 +258,10 @@ def test_the_cube_holds_both_fidelities_side_by_side_with_cf_metadata(cube, tmp_
         assert f"strip_inviscid_{name}" in cube
     assert np.all(cube["uvlm_invalid_reason"].values == 0)
     assert cube.attrs["n_points"] == 12 and cube.attrs["uvlm_run_time_total"] > 0
+    assert set(stage.CUBE_ATTRS) <= set(cube.attrs)  # what the report reads
     assert json.loads(cube.attrs["uvlm_settings"]) == {"kinematics": "rigid", **COARSE}
-    cube.to_netcdf(tmp_path / "c.nc")
-    with xr.open_dataset(tmp_path / "c.nc") as ds:
-        assert _cf_problems(ds) == []
+    write_netcdf(cube, tmp_path / "c.nc")
+    assert _cf_problems(load_netcdf(tmp_path / "c.nc")) == []
     # the like-for-like check: the UVLM and the strip model share the structure exactly
     np.testing.assert_allclose(cube["uvlm_frequency"], cube["strip_frequency"], rtol=1e-12)
     np.testing.assert_allclose(cube["uvlm_wing_mass"], cube["strip_wing_mass"], rtol=1e-12)
@@ -240,15 +269,18 @@ def test_the_cube_holds_both_fidelities_side_by_side_with_cf_metadata(cube, tmp_
 
 def test_the_merge_refuses_missing_points_and_points_of_another_design(design, tmp_path):
     design_path = tmp_path / "design.nc"
-    design.to_netcdf(design_path)
+    write_netcdf(design, design_path)
     paths = [tmp_path / f"{p}.json" for p in range(12)]
     for p, path in enumerate(paths):
         stage.run_uvlm_point(design_path, p, CONFIG["model"], SETTINGS, path)
     with pytest.raises(ValueError, match=r"missing \[11\]"):
         stage.run_fidelity_merge(design_path, paths[:-1], SETTINGS, tmp_path / "cube.nc")
-    record = json.loads(paths[3].read_text())
+    record = read_json(paths[3])
+    paths[3].write_text(json.dumps(record))  # whole, but not sealed: refused, naming the file
+    with pytest.raises(CorruptFileError, match=r"3\.json"):
+        stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp_path / "cube.nc")
     record["design_sha256"] = "0" * 64
-    paths[3].write_text(json.dumps(record))
+    write_json(record, paths[3])
     with pytest.raises(ValueError, match="UVLM point 3 was computed for another design"):
         stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp_path / "cube.nc")
     assert not (tmp_path / "cube.nc").exists()
@@ -280,10 +312,10 @@ def test_too_few_attached_points_stop_the_fit_with_a_clear_message(cube):
 def test_the_stored_surrogate_reloads_with_its_strip_regressor(cube, tmp_path):
     from ipmc.analysis import fidelity
 
-    cube.to_netcdf(tmp_path / "cube.nc")
+    write_netcdf(cube, tmp_path / "cube.nc")
     stage.run_fidelity_fit(tmp_path / "cube.nc", "power", SETTINGS, tmp_path / "power.nc")
     loaded = fidelity.load(tmp_path / "power.nc")  # verifies, calling the strip solver
     assert isinstance(loaded.regressor, fidelity.StripRegressor)
-    meta = json.loads((tmp_path / "power.json").read_text())
+    meta = read_json(tmp_path / "power.json")
     assert meta["meta"]["species"] == SPECIES_NAME and meta["audit"]["target"] == "power"
     assert meta["regressor"]["method"] == "section75"

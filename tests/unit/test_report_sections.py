@@ -267,12 +267,12 @@ def test_registry_numbers_titles_and_takes_a_new_section(study):
     def build(study, sec):
         sec.blocks.append(Paragraph("new"))
 
-    specs = (*S.SECTIONS[:1], S.SectionSpec("fidelity", "Fidelity", build), *S.SECTIONS[1:])
+    specs = (*S.SECTIONS[:1], S.SectionSpec("example", "Example", build), *S.SECTIONS[1:])
     titles = S.numbered_titles(specs)
-    assert titles["summary"] == "1. Summary" and titles["fidelity"] == "2. Fidelity"
+    assert titles["summary"] == "1. Summary" and titles["example"] == "2. Example"
     assert titles["provenance"] == f"{len(specs)}. Provenance"
     built = S.build_sections(study, specs=(specs[1],), strict=True)
-    assert built[0].title == "1. Fidelity" and built[0].paragraphs == ["new"]
+    assert built[0].title == "1. Example" and built[0].paragraphs == ["new"]
 
 
 def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png):
@@ -297,7 +297,7 @@ def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png
 def test_report_builds_with_no_inputs_at_all(tmp_path, cheap_png):
     html = build_report({}, {}, tmp_path / "index.html", strict=True).read_text()
     assert _parse(html).h2 == list(S.SECTION_TITLES.values())
-    assert html.count('class="note"') == 6  # every section but provenance
+    assert html.count('class="note"') == len(S.SECTIONS) - 1  # every section but provenance
 
 
 def test_missing_file_is_a_note_not_a_crash(study_files, tmp_path, cheap_png):

@@ -19,9 +19,9 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate import kernel
-from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
 from ipmc.study import io
 from ipmc.study.io import read_json, write_json
+from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
 
 NAMES = ("a", "b", "c")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0), "c": (10.0, 20.0)}

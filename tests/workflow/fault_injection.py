@@ -56,7 +56,7 @@ def small_config() -> dict:
     config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
     config["studies"]["material_sweeps"]["enabled"] = False
     config["studies"]["monte_carlo"]["chunk_size"] = 32  # 64 points: 2 shards
-    for stage in ("surrogates", "sensitivity", "calibration"):
+    for stage in ("surrogates", "sensitivity", "calibration", "fidelity"):
         config[stage]["enabled"] = False
     return config
 

@@ -108,7 +108,14 @@ def test_every_other_netcdf_file_of_the_pipeline_passes_cf_1_8(check, tiny_study
         p for p in (tiny_study.workdir / "results").rglob("*.nc") if "cubes" not in p.parts
     )
     kinds = {p.relative_to(tiny_study.workdir / "results").parts[0] for p in files}
-    assert kinds == {"shards", "reproduction", "uncertainty", "sensitivity", "surrogates"}
+    assert kinds == {
+        "shards",
+        "reproduction",
+        "uncertainty",
+        "sensitivity",
+        "surrogates",
+        "fidelity",
+    }
     report = {}
     for path in files:
         errors, warnings = check(path)

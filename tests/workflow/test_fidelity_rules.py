@@ -19,7 +19,7 @@ import yaml
 
 from ipmc.analysis import fidelity
 from ipmc.study.config import check_config
-from ipmc.study.io import TIMESTAMP_ATTRS
+from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf, open_netcdf, read_json
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
@@ -30,6 +30,7 @@ CONFIG = check_config(
 SETTINGS = CONFIG["fidelity"]
 SPECIES = SETTINGS["species"] or CONFIG["studies"][SETTINGS["study"]]["species"]
 N_POINTS = SETTINGS["design"]["n_train"] + SETTINGS["design"]["n_test"]
+N_BLOCKS = -(-N_POINTS // SETTINGS["points_per_job"])
 WALL_TIME_VARIABLES = ("uvlm_run_time",)  # wall times differ between two runs
 WALL_TIME_ATTRS = (*TIMESTAMP_ATTRS, "uvlm_run_time_total")
 
@@ -40,32 +41,35 @@ def _dir(workdir: Path) -> Path:
 
 def _cube(path: Path) -> xr.Dataset:
     """The cube in memory without what records when and how fast it was made."""
-    with xr.open_dataset(path) as ds:
-        ds = ds.load()
+    ds = load_netcdf(path)  # verified: sealed and checksummed
     for key in WALL_TIME_ATTRS:
         ds.attrs.pop(key, None)
     return ds.drop_vars(list(WALL_TIME_VARIABLES))
 
 
 @pytest.mark.parametrize("species", SPECIES)
-def test_every_uvlm_point_is_its_own_job_with_its_log(tiny_study, species):
-    points = sorted((_dir(tiny_study.workdir) / species / "uvlm").glob("*.json"))
-    assert len(points) == N_POINTS
+def test_every_block_of_uvlm_points_is_a_job_with_its_log(tiny_study, species):
+    blocks = sorted((_dir(tiny_study.workdir) / species / "uvlm").glob("*.json"))
+    assert len(blocks) == N_BLOCKS > 1
     logs = tiny_study.workdir / "results" / "logs" / "fidelity_uvlm"
-    for p in points:
-        record = json.loads(p.read_text())
-        assert record["reason"] == 0, record["message"]
-        assert "pterasoftware" in record["versions"]
-        assert f"point {record['point']} ({record['split']}): ok" in (
-            (logs / f"{species}_{record['point']}.log").read_text()
-        )
+    seen = []
+    for path in blocks:
+        block = read_json(path)
+        assert block["block"] == int(path.stem)
+        log = (logs / f"{species}_{block['block']}.log").read_text()
+        for record in block["points"]:
+            assert record["reason"] == 0, record["message"]
+            assert "pterasoftware" in record["versions"]
+            assert f"point {record['point']} ({record['split']}): ok" in log
+            seen.append(record["point"])
+    assert sorted(seen) == list(range(N_POINTS))
     bench = tiny_study.workdir / "results" / "benchmarks" / "fidelity_uvlm"
-    assert len(list(bench.glob(f"{species}_*.tsv"))) == N_POINTS
+    assert len(list(bench.glob(f"{species}_*.tsv"))) == N_BLOCKS
 
 
 @pytest.mark.parametrize("species", SPECIES)
 def test_the_cube_has_both_fidelities_and_cf_metadata(tiny_study, species):
-    with xr.open_dataset(_dir(tiny_study.workdir) / f"{species}.nc") as cube:
+    with open_netcdf(_dir(tiny_study.workdir) / f"{species}.nc") as cube:
         assert cube.attrs["Conventions"] == "CF-1.8"
         assert cube.sizes["point"] == N_POINTS
         for name, var in cube.variables.items():
@@ -87,7 +91,7 @@ def test_the_cube_has_both_fidelities_and_cf_metadata(tiny_study, species):
 def test_the_surrogates_are_stored_audited_and_reload(tiny_study, species, target):
     nc = _dir(tiny_study.workdir) / species / f"{target}.nc"
     s = fidelity.load(nc)  # verifies: sha256, coefficients, predictions, the strip solver
-    meta = json.loads(nc.with_suffix(".json").read_text())
+    meta = read_json(nc.with_suffix(".json"))
     audit = meta["audit"]
     for key in ("multi_fidelity", "low_fidelity", "high_fidelity_gp"):
         assert audit[key]["rmse"] is not None, key
@@ -97,7 +101,7 @@ def test_the_surrogates_are_stored_audited_and_reload(tiny_study, species, targe
     assert not list(nc.parent.glob("*.pkl"))
 
 
-def test_a_killed_run_reruns_only_the_missing_points(wf, tiny_study, tmp_path):
+def test_a_killed_run_reruns_only_the_missing_blocks(wf, tiny_study, tmp_path):
     species = SPECIES[0]
     target = f"results/fidelity/{species}.nc"
     workdir = tmp_path / "run"
@@ -113,23 +117,23 @@ def test_a_killed_run_reruns_only_the_missing_points(wf, tiny_study, tmp_path):
     try:
         deadline = time.monotonic() + 300
         while len(list(points.glob("*.json"))) < 2:
-            assert proc.poll() is None, "the run ended before two points were done"
-            assert time.monotonic() < deadline, "fewer than two UVLM points after 300 s"
+            assert proc.poll() is None, "the run ended before two blocks were done"
+            assert time.monotonic() < deadline, "fewer than two UVLM blocks after 300 s"
             time.sleep(0.05)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     done = {p.name: p.stat().st_mtime_ns for p in points.glob("*.json")}
-    assert 2 <= len(done) < N_POINTS
+    assert 2 <= len(done) < N_BLOCKS
     wf.run(workdir, "--unlock", target)
     dry = wf.run(workdir, "-n", target, jobs=1)
     planned = int(re.search(r"^fidelity_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
-    # the missing points, and at most the one job in flight at the kill (-j1): its file may
+    # the missing blocks, and at most the one job in flight at the kill (-j1): its file may
     # be written while Snakemake had not yet recorded the job as finished, so it is rerun
-    assert N_POINTS - len(done) <= planned <= N_POINTS - len(done) + 1
+    assert N_BLOCKS - len(done) <= planned <= N_BLOCKS - len(done) + 1
     wf.run(workdir, target, jobs=2)
     kept = {p.name for p in points.glob("*.json") if done.get(p.name) == p.stat().st_mtime_ns}
-    assert len(kept) == N_POINTS - planned  # every finished point was kept, none recomputed
+    assert len(kept) == N_BLOCKS - planned  # every finished block was kept, none recomputed
     # the resumed cube is the uninterrupted one (but for wall times and time stamps)
     xr.testing.assert_identical(
         _cube(workdir / target), _cube(_dir(tiny_study.workdir) / f"{species}.nc")

@@ -6,16 +6,19 @@
 #                                                 training and test points, the strip theory's
 #                                                 values at each (total, inviscid, attached
 #                                                 fraction)
-#     results/fidelity/{species}/uvlm/{point}.json  one UVLM run (ipmc.stages.fidelity.uvlm_point),
-#                                                 one job per point: outputs or the reason why not
+#     results/fidelity/{species}/uvlm/{block}.json  the UVLM runs of one job (points_per_job
+#                                                 consecutive design points,
+#                                                 ipmc.stages.fidelity.run_uvlm_block): per point
+#                                                 outputs or the reason why not (targets of
+#                                                 `all`, like the shards)
 #     results/fidelity/{species}.nc               the CF cube: both fidelities side by side
 #     results/fidelity/{species}/{target}.nc      the multi-fidelity surrogate (no pickle) and
 #     results/fidelity/{species}/{target}.json    its audit: vs strip alone and a UVLM-only GP
-#     results/logs/{rule}/{species}[_{point}|_{target}].log, results/benchmarks/{rule}/... (.tsv)
+#     results/logs/{rule}/{species}[_{block}|_{target}].log, results/benchmarks/{rule}/... (.tsv)
 
 
 FIDELITY_DESIGN = "results/fidelity/{species}/design.nc"
-FIDELITY_POINT = "results/fidelity/{species}/uvlm/{point}.json"
+FIDELITY_BLOCK = "results/fidelity/{species}/uvlm/{block}.json"
 FIDELITY_CUBE = "results/fidelity/{species}.nc"
 FIDELITY_SURROGATE = "results/fidelity/{species}/{target}.nc"
 FIDELITY_AUDIT = "results/fidelity/{species}/{target}.json"
@@ -32,13 +35,23 @@ fidelity_species = lambda: (
 fidelity_n_points = lambda: (
     config["fidelity"]["design"]["n_train"] + config["fidelity"]["design"]["n_test"]
 )
+fidelity_n_blocks = lambda: -(
+    -fidelity_n_points() // config["fidelity"]["points_per_job"]
+)
+# The blocks of points are targets of `all` like the shards: a deleted block file is rerun.
 fidelity_targets = lambda: expand(
     [FIDELITY_CUBE, FIDELITY_SURROGATE, FIDELITY_AUDIT],
     species=fidelity_species(),
     target=config["fidelity"]["targets"],
+) + expand(FIDELITY_BLOCK, species=fidelity_species(), block=range(fidelity_n_blocks()))
+# What the report reads: the cubes and the audits (the JSON beside each surrogate).
+fidelity_report_targets = lambda: expand(
+    [FIDELITY_CUBE, FIDELITY_AUDIT],
+    species=fidelity_species(),
+    target=config["fidelity"]["targets"],
 )
-fidelity_points = lambda wildcards: expand(
-    FIDELITY_POINT, species=wildcards.species, point=range(fidelity_n_points())
+fidelity_blocks = lambda wildcards: expand(
+    FIDELITY_BLOCK, species=wildcards.species, block=range(fidelity_n_blocks())
 )
 # What each job depends on, and nothing else (a changed GP setting must not rerun the UVLM):
 # the study's input distributions, pitch and model; the design settings; the UVLM settings.
@@ -78,20 +91,21 @@ rule fidelity_uvlm:
     input:
         FIDELITY_DESIGN,
     output:
-        FIDELITY_POINT,
+        FIDELITY_BLOCK,
     log:
-        "results/logs/fidelity_uvlm/{species}_{point}.log",
+        "results/logs/fidelity_uvlm/{species}_{block}.log",
     benchmark:
-        "results/benchmarks/fidelity_uvlm/{species}_{point}.tsv"
+        "results/benchmarks/fidelity_uvlm/{species}_{block}.tsv"
     wildcard_constraints:
         species=name_regex(fidelity_species()),
-        point=r"\d+",
+        block=r"\d+",
     group:
         "uvlm"
     threads: 1
     params:
         model=lambda wildcards: fidelity_spec()["model"],
         settings=fidelity_uvlm_settings(),
+        points_per_job=config["fidelity"]["points_per_job"],
     script:
         "../scripts/fidelity_uvlm.py"
 
@@ -99,7 +113,7 @@ rule fidelity_uvlm:
 rule fidelity_merge:
     input:
         design=FIDELITY_DESIGN,
-        points=fidelity_points,
+        points=fidelity_blocks,
     output:
         FIDELITY_CUBE,
     log:

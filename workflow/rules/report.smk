@@ -25,6 +25,7 @@ rule report:
         sensitivity=stage_targets("sensitivity"),
         sensitivity_maps=stage_targets("sensitivity_maps"),
         surrogates=stage_targets("surrogate"),
+        fidelity=stage_targets("fidelity_report"),
         calibration=stage_targets("calibration"),
         reproduction=stage_targets("reproduction"),
     output:

@@ -1008,6 +1008,7 @@ $defs:
         maximum: 1
         default: 1.0
         description: a point is attached flow when the strip model's attached fraction is at least this [1], in (0, 1] (1 - fully attached, to 1e-9); the surrogates are fitted and audited on attached points only
+      points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 8, description: "UVLM design points run by one Snakemake job, in point order [1]: each job pays the start of a process and PteraSoftware's import (about 3 CPU s), each point 1.5-3.4 s at the default discretisation; the results do not depend on it"}
       max_iterations: {type: integer, minimum: 1, maximum: 100, default: 20, description: "most alternations of the GLS (rho, beta) and the GP fit of delta [1]; they stop earlier when the likelihood stops improving"}
       gp:
         $ref: "#/$defs/gp"

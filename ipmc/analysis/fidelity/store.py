@@ -22,7 +22,15 @@ from ipmc.analysis.fidelity.regressor import StripRegressor
 from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import build
-from ipmc.study.io import package_versions, provenance, write_bytes, write_netcdf
+from ipmc.analysis.surrogate.store import AUDIT_KEY, META_KEY
+from ipmc.study.io import (
+    load_netcdf,
+    package_versions,
+    provenance,
+    read_json,
+    write_json,
+    write_netcdf,
+)
 
 __all__ = ["FORMAT", "REPRODUCE_RTOL", "load", "save", "training_sha256"]
 
@@ -191,18 +199,19 @@ def save(
         "iterations": list(s.iterations),
         "delta_hyperparameters": s.delta.hyperparameters(),
         "regressor": regressor,
-        "audit": dict(audit) if audit is not None else None,
+        AUDIT_KEY: dict(audit) if audit is not None else None,
         "check": {
             "inputs": {n: v.tolist() for n, v in pts.items()},
             "low_fidelity": pred.low_fidelity.tolist(),
             "mean": pred.mean.tolist(),
             "std": pred.std.tolist(),
         },
-        "meta": dict(extra_meta) if extra_meta is not None else {},
+        META_KEY: dict(extra_meta) if extra_meta is not None else {},
     }
-    text = json.dumps(meta, indent=1, allow_nan=False, default=_json_default)
-    write_netcdf(_to_dataset(s, sha, meta["meta"]), path)
-    write_bytes((text + "\n").encode(), path.with_suffix(".json"))  # the seal, last
+    json.dumps(meta, allow_nan=False, default=_json_default)  # fail before writing anything
+    # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
+    write_netcdf(_to_dataset(s, sha, meta[META_KEY]), path)
+    write_json(meta, path.with_suffix(".json"))
     return path, path.with_suffix(".json")
 
 
@@ -265,11 +274,10 @@ def load(path, *, regressor: Callable | None = None, verify: bool = True) -> Mul
     model makes a stored surrogate stale).
     """
     path = Path(path)
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        ds = ds.load()
+    ds = load_netcdf(path)  # verified (checksums, content hash)
     if ds.attrs.get("format") != FORMAT:
         raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
-    meta = json.loads(path.with_suffix(".json").read_text())
+    meta = read_json(path.with_suffix(".json"))
     if regressor is None and meta.get("regressor") is not None:
         regressor = StripRegressor.from_dict(meta["regressor"])
     s = _from_dataset(ds, tuple(meta.get("iterations", ())), regressor)

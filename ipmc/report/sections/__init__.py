@@ -20,6 +20,7 @@ from ipmc.report.reader import Study
 from ipmc.report.sections import (
     calibration,
     comparison,
+    fidelity,
     provenance,
     reproduction,
     sensitivity,
@@ -45,6 +46,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec("comparison", "The three-species comparison extended", comparison.build),
     SectionSpec("sensitivity", "Sensitivity", sensitivity.build),
     SectionSpec("surrogate", "Surrogate audit", surrogate.build),
+    SectionSpec("fidelity", "Fidelity", fidelity.build),
     SectionSpec("calibration", "Calibration", calibration.build),
     SectionSpec("provenance", "Provenance", provenance.build),
 )
