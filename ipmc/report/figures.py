@@ -389,6 +389,7 @@ def fidelity_parity(
         ax.set_xlabel(_label("UVLM", unit), fontsize=8.5)
         ax.set_ylabel(_label("strip theory", unit), fontsize=8.5)
         ax.tick_params(labelsize=7.5)
+        ax.locator_params(nbins=4)
         if (~att).any():
             ax.legend(fontsize=7, frameon=False)
     for ax in axes.flat:

@@ -39,7 +39,7 @@ BOUND_NOTE = "the UVLM value is an attached-flow bound, not a correction"
 DEFAULT_ATTACHED_MIN = 1.0
 
 HEADER_BIAS = ["species", "target", "attached train points", "rho", "± s.e.", "beta", "± s.e.",
-               "strip theory's scale bias"]  # fmt: skip
+               "units of beta", "strip theory's scale bias"]  # fmt: skip
 
 
 def _header_audit() -> list[str]:
@@ -48,6 +48,7 @@ def _header_audit() -> list[str]:
         "species",
         "target",
         "test points (attached)",
+        "units",
         *(f"RMSE {label}" for label in PREDICTORS.values()),
         f"coverage {level} % multi-fidelity",
         f"coverage {level} % UVLM-only GP",
@@ -134,7 +135,7 @@ def _intro(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> str
     return (
         f"The UVLM (PteraSoftware; {settings.get('kinematics', '?')} kinematics beside the "
         f"strip method {cube.attrs.get('strip_method', '?')}; {uvlm}) at the fidelity stage's "
-        f"design points. {facts.join(parts)}. A point counts as attached flow where the strip "
+        f"design points. {'; '.join(parts)}. A point counts as attached flow where the strip "
         f"model's attached fraction is at least {fmt(attached_min)}; the fits and audits use "
         f"those points only. The UVLM is attached potential flow with no stall: where the strip "
         f"model separates, {BOUND_NOTE}."
@@ -164,9 +165,11 @@ def _bias_row(study: R.Study, key: str, label: str) -> list:
     bias = audit.get("bias") or {}
     unit = bias.get("target_units") or audit.get("target_units", "")
     row = [text(F.species_label(name)), text(target), text(audit.get("n_train"))]
-    for k, u in (("rho", "1"), ("rho_se", "1"), ("beta", unit), ("beta_se", unit)):
+    for k, u, sig in (("rho", "1", 3), ("rho_se", "1", 2), ("beta", unit, 3), ("beta_se", unit, 2)):
         ok = isinstance(bias.get(k), int | float)
-        row.append(json_cell(study, key, [AUDIT_KEY, "bias", k], unit=u) if ok else text(None))
+        cell = json_cell(study, key, [AUDIT_KEY, "bias", k], unit=u, sig=sig)
+        row.append(cell if ok else text(None))
+    row.append(text(unit))
     phrase = facts.scale_bias_phrase(
         bias.get("rho"), bias.get("rho_se"), model="strip theory", reference="UVLM"
     )
@@ -178,7 +181,7 @@ def _audit_row(study: R.Study, key: str, label: str) -> list:
     name, target = label.split("/", 1)
     audit = study.documents[key].get(AUDIT_KEY) or {}
     unit = audit.get("target_units", "")
-    row = [text(F.species_label(name)), text(target), text(audit.get("n_test"))]
+    row = [text(F.species_label(name)), text(target), text(audit.get("n_test")), text(unit)]
     for k in PREDICTORS:
         ok = isinstance((audit.get(k) or {}).get("rmse"), int | float)
         row.append(json_cell(study, key, [AUDIT_KEY, k, "rmse"], unit=unit) if ok else text(None))

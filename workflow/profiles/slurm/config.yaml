@@ -61,9 +61,11 @@ set-resources:
     runtime: max(30, int(input.size_mb / 1000 * 2)) * attempt
   merge_sweep: *merge
   merge_monte_carlo: *merge
-  # One UVLM run of the fidelity stage (PteraSoftware with vtk, pyvista and numba loaded, one
-  # numba thread): seconds at the defaults; an empty numba cache on a node adds ~30 s of
-  # compilation once (the cache, ~/.cache/ipmc/numba, is shared through the home directory).
+  # One block of UVLM runs of the fidelity stage (fidelity.points_per_job points, 8 by
+  # default; PteraSoftware with vtk, pyvista and numba loaded, one numba thread): about 3 s of
+  # start-up plus 1.5-3.4 s per point at the defaults; an empty numba cache on a node adds
+  # ~30 s of compilation once (the cache, ~/.cache/ipmc/numba, is shared through the home
+  # directory).
   fidelity_uvlm:
     mem_mb: 2000 * attempt
     runtime: 10 * attempt
@@ -72,9 +74,9 @@ set-resources:
 # (workflow/rules/*.smk); here every 8 independent chunk jobs are packed into one Slurm job
 # (one sbatch, one queue wait, one Snakemake start-up). Raise the number when chunks take
 # seconds, lower it (down to 1) when they take hours. The merges (one per study) form group
-# `merge`, up to 4 per Slurm job. The fidelity stage's UVLM runs (rule fidelity_uvlm, one
-# design point each, seconds long) are in group `uvlm`, 16 per Slurm job (two layers of 8 on
-# the default 8-core group width). An alternative for many long chunks is Slurm job arrays
+# `merge`, up to 4 per Slurm job. The fidelity stage's UVLM jobs (rule fidelity_uvlm,
+# points_per_job design points each, tens of seconds) are in group `uvlm`, 16 per Slurm job
+# (two layers of 8 on the default 8-core group width). An alternative for many long chunks is Slurm job arrays
 # (slurm-array-jobs: solve_monte_carlo,...), which do not combine with groups.
 groups:
   merge_frequency_response: merge
