@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import subprocess
 import sys
@@ -50,11 +51,12 @@ def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
         chunks = n_chunks(study_spec(checked, name))
         assert int(counts[f"solve_{study['kind']}"]) == chunks
         assert 1 <= chunks <= 40  # seconds-long jobs, never one job per point
-    # the fidelity stage's UVLM runs are the one exception: a run takes seconds, one job each
+    # the fidelity stage's UVLM runs take seconds each: points_per_job of them to a job
     fid = checked["fidelity"]
     n_species = len(fid["species"] or checked["studies"][fid["study"]]["species"])
-    uvlm_jobs = n_species * (fid["design"]["n_train"] + fid["design"]["n_test"])
-    assert int(counts["fidelity_uvlm"]) == uvlm_jobs
+    n_points = fid["design"]["n_train"] + fid["design"]["n_test"]
+    uvlm_jobs = n_species * math.ceil(n_points / fid["points_per_job"])
+    assert int(counts["fidelity_uvlm"]) == uvlm_jobs and fid["points_per_job"] > 1
     assert int(counts["total"]) - uvlm_jobs < 100
     assert not (tmp_path / "results").exists()
 
