@@ -295,9 +295,11 @@ def taken_at(name: str, wanted: float, got: float, unit: str, *, sampled: str = 
 
 def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
     """What the fitted scale ``reference ≈ rho model + ...`` says of ``model``: ``"strip theory
-    high by 8.7 % (rho = 0.920 ± 0.004)"``, ``"... low by ..."``, or ``"no scale bias
-    measurable (rho = 0.998 ± 0.004, within 2 standard errors of 1)"``; rho < 1 means the
-    model's output overstates the reference's (before the offset and the discrepancy)."""
+    larger in magnitude by 8.70 % (rho = 0.920 ± 0.0040)"``, ``"... smaller in magnitude by
+    ..."``, or ``"no scale bias ... measurable (rho = 0.998 ± 0.0040, within 2.0 standard
+    errors of 1)"``. ``0 < rho < 1`` means ``|model| = |reference| / rho`` before the offset and
+    the discrepancy, whatever the sign of the values (a drag, thrust < 0, is "larger in
+    magnitude", never "higher")."""
     if rho is None or rho_se is None or not (math.isfinite(rho) and math.isfinite(rho_se)):
         return f"no scale of the {model} against the {reference} available"
     shown = f"rho = {fmt(rho)} ± {fmt(rho_se, 2)}"
@@ -306,5 +308,5 @@ def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
             return f"the {model} does not scale to the {reference} ({shown})"
         n = fmt(BIAS_STANDARD_ERRORS, 2)
         return f"no scale bias of the {model} measurable ({shown}, within {n} standard errors of 1)"
-    side = "high" if rho < 1 else "low"
-    return f"{model} {side} by {fmt(100 * abs(1 / rho - 1))} % ({shown})"
+    side = "larger" if rho < 1 else "smaller"
+    return f"{model} {side} in magnitude by {fmt(100 * abs(1 / rho - 1))} % ({shown})"

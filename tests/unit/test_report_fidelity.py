@@ -51,15 +51,18 @@ def test_the_section_has_the_parity_figure_the_bias_and_the_audit(study):
     assert len(bias.rows) == n and len(audit.rows) == n
     rho = bias.header.index("rho")
     assert {row[rho].value for row in bias.rows} == {synthetic.FIDELITY_RHO}
-    # UVLM = 0.92 strip: the strip theory is 1 / 0.92 - 1 = 8.70 % high
+    # UVLM = 0.92 strip: the strip theory is 1 / 0.92 - 1 = 8.70 % larger in magnitude
     verdict = bias.header.index("strip theory's scale bias")
-    assert all(row[verdict].text.startswith("strip theory high by 8.70 %") for row in bias.rows)
+    phrase = "strip theory larger in magnitude by 8.70 %"
+    assert all(row[verdict].text.startswith(phrase) for row in bias.rows)
     # every predictor's RMSE and both coverages are cells read from the audit files
     for label in ("RMSE multi-fidelity", "RMSE strip alone", "RMSE UVLM-only GP"):
         col = audit.header.index(label)
         assert all(row[col].source and row[col].value > 0 for row in audit.rows)
     col = audit.header.index("coverage 90 % multi-fidelity")
     assert {row[col].value for row in audit.rows} == {0.75}
+    # the synthetic audits raise no flag
+    assert {row[audit.header.index("flags")].text for row in audit.rows} == {"none"}
 
 
 def test_separated_points_are_counted_and_called_a_bound(study):
@@ -95,8 +98,8 @@ def test_a_disabled_stage_leaves_the_section_out(study):
 @pytest.mark.parametrize(
     ("rho", "se", "expected"),
     [
-        (0.92, 0.004, "strip theory high by 8.70 % (rho = 0.920 ± 0.0040)"),
-        (1.1, 0.01, "strip theory low by 9.09 % (rho = 1.10 ± 0.010)"),
+        (0.92, 0.004, "strip theory larger in magnitude by 8.70 % (rho = 0.920 ± 0.0040)"),
+        (1.1, 0.01, "strip theory smaller in magnitude by 9.09 % (rho = 1.10 ± 0.010)"),
         (1.006, 0.004, "no scale bias of the strip theory measurable (rho = 1.01 ± 0.0040, "),
         (None, 0.01, "no scale of the strip theory against the UVLM available"),
     ],

@@ -24,6 +24,7 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
+from ipmc.report.sections.surrogate import flag_text
 from ipmc.stages.fidelity import ATTACHED_ROUNDING, TARGETS, UVLM_OUTPUTS
 
 PREDICTORS = {
@@ -53,6 +54,7 @@ def _header_audit() -> list[str]:
         f"coverage {level} % multi-fidelity",
         f"coverage {level} % UVLM-only GP",
         "separated test points: RMSE multi-fidelity / strip",
+        "flags",
     ]
 
 
@@ -93,7 +95,9 @@ def build(study: R.Study, sec: Section) -> None:
                 "Held-out UVLM points (attached flow): RMSE of the multi-fidelity surrogate, of "
                 "the strip theory alone and of a GP fitted to the UVLM training points alone, "
                 "and the empirical coverage of the central 90 % predictive intervals (the strip "
-                f"theory has none); separated test points scored apart ({BOUND_NOTE}).",
+                f"theory has none); separated test points scored apart ({BOUND_NOTE}); flags "
+                "raised by the audit (90 % coverage outside its range, an RMSE above the strip "
+                "theory's or the UVLM-only GP's).",
                 _header_audit(),
                 [_audit_row(study, key, name) for name, key in audits.items()],
             )
@@ -197,6 +201,7 @@ def _audit_row(study: R.Study, key: str, label: str) -> list:
         row.append(text(f"{sep['n']} points: {fmt(mf)} / {fmt(low)} {unit} (bound only)"))
     else:
         row.append(text("none"))
+    row.append(text(flag_text(audit.get("flags"), None)))
     return row
 
 
