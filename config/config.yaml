@@ -245,7 +245,7 @@ fidelity:
     pitch: null               # [deg] {min, max} makes pitch an input; null: the study's pitch
   design:
     kind: lhs                 # lhs | sobol (both sizes powers of two) | random
-    n_train: 48               # [1] training points per species (one UVLM job each)
+    n_train: 48               # [1] training points per species (points_per_job to a UVLM job)
     n_test: 16                # [1] held-out test points per species (the audit)
     seed: 20240613            # [1] training design; test: seed + 1
   points_per_job: 8           # [1] UVLM points per Snakemake job (a job's start and PteraSoftware's

@@ -1,6 +1,6 @@
-"""The fidelity stage of config/test.yaml: one job (and log) per UVLM point, the CF cube with both
-fidelities, the stored multi-fidelity surrogates, resumption after a kill, and which jobs a
-changed setting reruns."""
+"""The fidelity stage of config/test.yaml: one job (and log) per block of UVLM points, the CF
+cube with both fidelities, the stored multi-fidelity surrogates, resumption after a kill, and
+which jobs a changed setting reruns."""
 
 from __future__ import annotations
 

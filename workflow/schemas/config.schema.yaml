@@ -1041,7 +1041,7 @@ $defs:
       design:
         type: object
         additionalProperties: false
-        description: the space-filling designs (ipmc.study.design.unit_design); training seed, test seed + 1; one UVLM job per point
+        description: the space-filling designs (ipmc.study.design.unit_design); training seed, test seed + 1; the UVLM runs points_per_job points per job
         properties:
           kind:
             enum: [lhs, sobol, random]
