@@ -27,6 +27,12 @@
 #     results/design/uvlm/{pick}.nc                the UVLM recheck of one pick of the main front
 #     results/design/uvlm.nc                       the UVLM recheck of every pick
 #     results/logs/{rule}/design[_{chunk}|_{front}|_{pick}].log  log of one design job
+#     results/fidelity/{species}/design.nc         UVLM design points of a species, strip values
+#     results/fidelity/{species}/uvlm/{block}.json the UVLM runs of one job (points_per_job
+#                                                  consecutive design points; targets of `all`)
+#     results/fidelity/{species}.nc                both fidelities side by side (CF cube)
+#     results/fidelity/{species}/{target}.nc       multi-fidelity surrogate (+ .json: audit)
+#     results/logs/{rule}/{species}[_{block}].log  log of one fidelity job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of
 # chunks of a study is ceil(design points / chunk_size), known when the DAG is built; the design
@@ -74,6 +80,7 @@ include: "workflow/rules/sweep.smk"
 include: "workflow/rules/montecarlo.smk"
 include: "workflow/rules/reproduction.smk"
 include: "workflow/rules/surrogate.smk"
+include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/design.smk"
@@ -93,6 +100,7 @@ rule all:
         surrogate_data_targets(),
         reproduction_targets(),
         surrogate_targets(),
+        fidelity_targets(),
         uncertainty_targets(),
         sensitivity_targets(),
         sensitivity_maps_targets(),

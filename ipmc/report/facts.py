@@ -16,6 +16,8 @@ built from one of these small pure functions, so that the rules hold everywhere:
   of P(success) reaches :data:`ROBUST_P` (:func:`robustness_phrase`); a value within
   :data:`TIE_RTOL` of a scale is "about zero" (:func:`about_zero`); a thrust < 0 is drag, the
   wing towed (:func:`thrust_phrase`).
+- a fitted scale factor is a bias only when it differs from 1 by more than
+  :data:`BIAS_STANDARD_ERRORS` standard errors (:func:`scale_bias_phrase`).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ __all__ = [
     "probability_phrase",
     "rank",
     "robustness_phrase",
+    "scale_bias_phrase",
     "sign_phrase",
     "sign_runs",
     "taken_at",
@@ -59,6 +62,10 @@ read as equal; a ranking between them would be noise."""
 
 TIE_RTOL = TIE_PERCENT / 100
 """:data:`TIE_PERCENT` as a fraction [1]."""
+
+BIAS_STANDARD_ERRORS = 2.0
+"""How many standard errors a fitted scale factor must lie from 1 to be called a bias (about
+95 % two-sided for a normal estimate)."""
 
 POSITIONS = ("interior", "lower end", "upper end", "flat", "only point")
 """Where an :class:`Extremum` lies in its sweep."""
@@ -362,3 +369,22 @@ def thrust_phrase(thrust: float, *, shown: str) -> str:
     if thrust == 0:
         return f"thrust is zero ({shown}): at the edge of self-propulsion"
     return f"thrust is positive ({shown}): self-propelled"
+
+
+def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
+    """What the fitted scale ``reference ≈ rho model + ...`` says of ``model``: ``"strip theory
+    larger in magnitude by 8.70 % (rho = 0.920 ± 0.0040)"``, ``"... smaller in magnitude by
+    ..."``, or ``"no scale bias ... measurable (rho = 0.998 ± 0.0040, within 2.0 standard
+    errors of 1)"``. ``0 < rho < 1`` means ``|model| = |reference| / rho`` before the offset and
+    the discrepancy, whatever the sign of the values (a drag, thrust < 0, is "larger in
+    magnitude", never "higher")."""
+    if rho is None or rho_se is None or not (math.isfinite(rho) and math.isfinite(rho_se)):
+        return f"no scale of the {model} against the {reference} available"
+    shown = f"rho = {fmt(rho)} ± {fmt(rho_se, 2)}"
+    if abs(rho - 1.0) <= BIAS_STANDARD_ERRORS * rho_se or rho <= 0:
+        if rho <= 0:
+            return f"the {model} does not scale to the {reference} ({shown})"
+        n = fmt(BIAS_STANDARD_ERRORS, 2)
+        return f"no scale bias of the {model} measurable ({shown}, within {n} standard errors of 1)"
+    side = "larger" if rho < 1 else "smaller"
+    return f"{model} {side} in magnitude by {fmt(100 * abs(1 / rho - 1))} % ({shown})"

@@ -4,11 +4,10 @@
 config against ``workflow/schemas/config.schema.yaml`` (JSON schema, draft 2020-12), fills the
 schema's defaults in place, then applies the checks a JSON schema cannot express (``min <=
 max``, a whole number of steps, Sobol sample counts, keys that refer to other keys, values
-inside the domains of :data:`ipmc.study.domains.DOMAINS`; those of the ``design`` section in
-:func:`ipmc.study.design_config.check_design`). Every problem is reported at once,
-one line each, naming the key path, the value and what is allowed. A ``number`` of the schema
-is a *finite* number here (JSON schema lets YAML's ``.nan`` and ``.inf`` through): nowhere in
-the config is infinity meaningful (stall switched off is ``null``).
+inside the domains of :data:`ipmc.study.domains.DOMAINS`). Every problem is reported at once,
+one line each, naming the key path, the value and what is allowed. A ``number`` of the schema is
+a *finite* number here (JSON schema lets YAML's ``.nan`` and ``.inf`` through): nowhere in the
+config is infinity meaningful (stall switched off is ``null``).
 
 :func:`check_sources` reads the config files and the ``--config`` entries again, with a YAML
 reader that refuses a key given twice (Snakemake's, like every YAML loader, silently keeps the
@@ -482,7 +481,7 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
     """Cross-references of the analysis stages that JSON schema cannot express."""
     studies = config["studies"]
     mc = sorted(k for k, v in studies.items() if v.get("kind") == "monte_carlo")
-    for section in ("uncertainty", "sensitivity", "surrogates"):
+    for section in ("uncertainty", "sensitivity", "surrogates", "fidelity"):
         block = config.get(section)
         if not isinstance(block, Mapping) or not block.get("enabled", True):
             continue
@@ -511,15 +510,46 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                 "of two; allowed: 8, 16, ..., 256, ... or design lhs | random"
             )
     _check_calibration_bounds(config.get("calibration"), problems)
-    sur = config.get("surrogates")
-    if isinstance(sur, Mapping) and sur.get("enabled", True):
-        for name, rng in (sur.get("inputs") or {}).items():
-            if isinstance(rng, Mapping) and {"min", "max"} <= set(rng):
-                if not rng["min"] < rng["max"]:
-                    problems.append(
-                        f"surrogates.inputs.{name}: min = {rng['min']} >= max = {rng['max']}; "
-                        "allowed: min < max"
-                    )
+    for section in ("surrogates", "fidelity"):
+        block = config.get(section)
+        if isinstance(block, Mapping) and block.get("enabled", True):
+            for name, rng in (block.get("inputs") or {}).items():
+                if isinstance(rng, Mapping) and {"min", "max"} <= set(rng):
+                    if not rng["min"] < rng["max"]:
+                        problems.append(
+                            f"{section}.inputs.{name}: min = {rng['min']} >= max = "
+                            f"{rng['max']}; allowed: min < max"
+                        )
+    _check_fidelity(config, problems)
+
+
+def _check_fidelity(config: Mapping, problems: list[str]) -> None:
+    """The fidelity stage: UVLM time steps, Sobol sizes, and a flat plate (zero-lift angle 0)."""
+    block = config.get("fidelity")
+    if not isinstance(block, Mapping) or not block.get("enabled", True):
+        return
+    uvlm = block["uvlm"]
+    steps = uvlm["steps_per_cycle"]
+    if uvlm["time_extrapolation"] and (steps % 2 or steps < 16):
+        problems.append(
+            f"fidelity.uvlm.steps_per_cycle: {steps} - time_extrapolation runs a second time "
+            "at half the steps; allowed: an even number >= 16, or time_extrapolation: false"
+        )
+    design = block["design"]
+    if design["kind"] == "sobol":
+        for key in ("n_train", "n_test"):
+            n = design[key]
+            if n & (n - 1):
+                problems.append(
+                    f"fidelity.design.{key}: {n} - design 'sobol' needs a power of two; "
+                    "use kind 'lhs' or 'random' otherwise"
+                )
+    zero_lift = config["model"]["aero"]["zero_lift_angle"]
+    if zero_lift != 0:
+        problems.append(
+            f"model.aero.zero_lift_angle: {zero_lift} - the fidelity stage's UVLM wing is a flat "
+            "plate; allowed: 0 while fidelity.enabled is true"
+        )
 
 
 def _check_calibration_bounds(block, problems: list[str]) -> None:

@@ -292,12 +292,12 @@ def test_registry_numbers_titles_and_takes_a_new_section(study):
     def build(study, sec):
         sec.blocks.append(Paragraph("new"))
 
-    specs = (*S.SECTIONS[:1], S.SectionSpec("fidelity", "Fidelity", build), *S.SECTIONS[1:])
+    specs = (*S.SECTIONS[:1], S.SectionSpec("example", "Example", build), *S.SECTIONS[1:])
     titles = S.numbered_titles(specs)
-    assert titles["summary"] == "1. Summary" and titles["fidelity"] == "2. Fidelity"
+    assert titles["summary"] == "1. Summary" and titles["example"] == "2. Example"
     assert titles["provenance"] == f"{len(specs)}. Provenance"
     built = S.build_sections(study, specs=(specs[1],), strict=True)
-    assert built[0].title == "1. Fidelity" and built[0].paragraphs == ["new"]
+    assert built[0].title == "1. Example" and built[0].paragraphs == ["new"]
 
 
 def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png):

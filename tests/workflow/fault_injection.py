@@ -60,7 +60,7 @@ def small_config() -> dict:
     config["design"]["enabled"] = False
     config["studies"]["material_sweeps"]["enabled"] = False
     config["studies"]["monte_carlo"]["chunk_size"] = 32  # 64 points: 2 shards
-    for stage in ("surrogates", "sensitivity", "calibration"):
+    for stage in ("surrogates", "sensitivity", "calibration", "fidelity"):
         config[stage]["enabled"] = False
     return config
 

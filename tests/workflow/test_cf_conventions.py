@@ -115,6 +115,7 @@ def test_every_other_netcdf_file_of_the_pipeline_passes_cf_1_8(check, tiny_study
         "sensitivity",
         "surrogates",
         "design",
+        "fidelity",
     }
     report = {}
     for path in files:

@@ -21,6 +21,7 @@ from ipmc.report.sections import (
     calibration,
     comparison,
     design,
+    fidelity,
     provenance,
     reproduction,
     sensitivity,
@@ -47,6 +48,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec("design", "Beyond the three species", design.build),
     SectionSpec("sensitivity", "Sensitivity", sensitivity.build),
     SectionSpec("surrogate", "Surrogate audit", surrogate.build),
+    SectionSpec("fidelity", "Fidelity", fidelity.build),
     SectionSpec("calibration", "Calibration", calibration.build),
     SectionSpec("provenance", "Provenance", provenance.build),
 )

@@ -28,3 +28,8 @@ set-threads:
   design_polish: 1
   design_lowest_voltage: 1
   design_front: 1
+  design_uvlm: 1
+  design_uvlm_merge: 1
+  # one UVLM run per job, numba pinned to one thread: two single-thread jobs use the 2 cores
+  # better than one two-thread job (README, UVLM tier)
+  fidelity_uvlm: 1
