@@ -55,13 +55,16 @@ def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
     design = design_chunks(design_spec(checked))
     assert int(counts["design_chunk"]) == design and 1 <= design <= 40
     assert int(counts["design_polish"]) == 2  # one job per front
+    # the design search's jobs: its chunks, merges, fronts and one UVLM job per pick (5)
+    design_jobs = sum(int(v) for k, v in counts.items() if k.startswith("design_"))
+    assert int(counts["design_uvlm"]) == 5 and design_jobs <= design + 15
     # the fidelity stage's UVLM runs take seconds each: points_per_job of them to a job
     fid = checked["fidelity"]
     n_species = len(fid["species"] or checked["studies"][fid["study"]]["species"])
     n_points = fid["design"]["n_train"] + fid["design"]["n_test"]
     uvlm_jobs = n_species * math.ceil(n_points / fid["points_per_job"])
     assert int(counts["fidelity_uvlm"]) == uvlm_jobs and fid["points_per_job"] > 1
-    assert int(counts["total"]) - uvlm_jobs < 100
+    assert int(counts["total"]) - uvlm_jobs - design_jobs < 100  # the other stages' jobs
     assert not (tmp_path / "results").exists()
 
 
