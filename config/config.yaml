@@ -261,6 +261,17 @@ fidelity:
     constant_bounds: [1.0e-3, 1.0e+4]
     noise_bounds: [1.0e-8, 1.0e-1]
     variance_calibration: loo
+  sobol:                      # UVLM-level Sobol indices at the sensitivity stage's operating points
+    enabled: true             # (sensitivity.operating_point; refused outside the inputs box above)
+    targets: [net_lift_pair, thrust]   # of `targets`
+    n_base: 1024              # [1] N (power of 2): N (D + 2) points per realization
+    n_realizations: 50        # [1] joint posterior realizations of the multi-fidelity surrogate
+    n_bootstrap: 100          # [1] bootstrap resamples per realization
+    conf_level: 0.95          # [1] probability of the posterior intervals
+    seed: 7                   # [1] Sobol sequence (the sensitivity stage's); bootstrap + 1, draws + 2
+    coverage_min: 0.75        # [1] held-out 90 % coverage below this: "intervals optimistic" (a
+                              # correct interval's coverage on 16 test points has s.d. 0.075:
+                              # 0.75 is two of those short)
 
 # ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.

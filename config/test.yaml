@@ -121,7 +121,7 @@ fidelity:
   uvlm: {n_chordwise: 2, n_spanwise: 2, steps_per_cycle: 8, n_cycles: 1, time_extrapolation: false}
   inputs:
     quantile: 1.0e-3            # [1]
-    voltage: {min: 0.3, max: 0.8}   # [V] attached flow at these speeds
+    voltage: {min: 0.6, max: 1.2}   # [V] attached flow at these speeds; holds the sensitivity point's 1 V
     speed: {min: 4.0, max: 6.0}     # [m/s]
     pitch: null                 # [deg] the study's 6.5
   design: {kind: lhs, n_train: 8, n_test: 4, seed: 20240613}
@@ -130,6 +130,7 @@ fidelity:
   attached_min: 1.0
   max_iterations: 5
   gp: {nu: 2.5, n_starts: 2, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+  sobol: {enabled: true, targets: [thrust, lift], n_base: 64, n_realizations: 4, n_bootstrap: 10, conf_level: 0.95, seed: 7, coverage_min: 0.75}
 
 sensitivity:
   enabled: true

@@ -14,6 +14,9 @@
 #     results/fidelity/{species}.nc               the CF cube: both fidelities side by side
 #     results/fidelity/{species}/{target}.nc      the multi-fidelity surrogate (no pickle) and
 #     results/fidelity/{species}/{target}.json    its audit: vs strip alone and a UVLM-only GP
+#     results/fidelity/{species}_sobol.nc         UVLM-level Sobol indices at the sensitivity
+#                                                 stage's operating point (fidelity.sobol) with
+#                                                 posterior intervals and the surrogates' audit
 #     results/logs/{rule}/{species}[_{block}|_{target}].log, results/benchmarks/{rule}/... (.tsv)
 
 
@@ -22,6 +25,7 @@ FIDELITY_BLOCK = "results/fidelity/{species}/uvlm/{block}.json"
 FIDELITY_CUBE = "results/fidelity/{species}.nc"
 FIDELITY_SURROGATE = "results/fidelity/{species}/{target}.nc"
 FIDELITY_AUDIT = "results/fidelity/{species}/{target}.json"
+FIDELITY_SOBOL = "results/fidelity/{species}_sobol.nc"
 
 # Target functions of the stage (lambdas, not defs: `snakemake --lint` wants defs in common.smk).
 fidelity_species = lambda: (
@@ -39,16 +43,31 @@ fidelity_n_blocks = lambda: -(
     -fidelity_n_points() // config["fidelity"]["points_per_job"]
 )
 # The blocks of points are targets of `all` like the shards: a deleted block file is rerun.
-fidelity_targets = lambda: expand(
-    [FIDELITY_CUBE, FIDELITY_SURROGATE, FIDELITY_AUDIT],
-    species=fidelity_species(),
-    target=config["fidelity"]["targets"],
-) + expand(FIDELITY_BLOCK, species=fidelity_species(), block=range(fidelity_n_blocks()))
+fidelity_sobol_on = lambda: bool(
+    config["fidelity"]["enabled"] and config["fidelity"]["sobol"]["enabled"]
+)
+fidelity_sobol_targets = lambda: (
+    expand(FIDELITY_SOBOL, species=fidelity_species()) if fidelity_sobol_on() else []
+)
+fidelity_targets = (
+    lambda: expand(
+        [FIDELITY_CUBE, FIDELITY_SURROGATE, FIDELITY_AUDIT],
+        species=fidelity_species(),
+        target=config["fidelity"]["targets"],
+    )
+    + expand(
+        FIDELITY_BLOCK, species=fidelity_species(), block=range(fidelity_n_blocks())
+    )
+    + fidelity_sobol_targets()
+)
 # What the report reads: the cubes and the audits (the JSON beside each surrogate).
-fidelity_report_targets = lambda: expand(
-    [FIDELITY_CUBE, FIDELITY_AUDIT],
-    species=fidelity_species(),
-    target=config["fidelity"]["targets"],
+fidelity_report_targets = lambda: (
+    expand(
+        [FIDELITY_CUBE, FIDELITY_AUDIT],
+        species=fidelity_species(),
+        target=config["fidelity"]["targets"],
+    )
+    + fidelity_sobol_targets()
 )
 fidelity_blocks = lambda wildcards: expand(
     FIDELITY_BLOCK, species=wildcards.species, block=range(fidelity_n_blocks())
@@ -66,6 +85,20 @@ fidelity_design_settings = lambda: {
 fidelity_uvlm_settings = lambda: {
     k: config["fidelity"][k] for k in ("kinematics", "uvlm")
 }
+fidelity_sobol_settings = lambda: {
+    **config["fidelity"]["sobol"],
+    "attached_min": config["fidelity"]["attached_min"],
+}
+fidelity_sobol_surrogates = lambda wildcards: expand(
+    FIDELITY_SURROGATE,
+    species=wildcards.species,
+    target=config["fidelity"]["sobol"]["targets"],
+)
+fidelity_sobol_audits = lambda wildcards: expand(
+    FIDELITY_AUDIT,
+    species=wildcards.species,
+    target=config["fidelity"]["sobol"]["targets"],
+)
 fidelity_fit_settings = lambda: {
     k: config["fidelity"][k] for k in ("attached_min", "max_iterations", "gp")
 }
@@ -145,3 +178,26 @@ rule fidelity_fit:
         settings=fidelity_fit_settings(),
     script:
         "../scripts/fidelity_fit.py"
+
+
+rule fidelity_sobol:
+    input:
+        surrogates=fidelity_sobol_surrogates,
+        audits=fidelity_sobol_audits,
+    output:
+        FIDELITY_SOBOL,
+    log:
+        "results/logs/fidelity_sobol/{species}.log",
+    benchmark:
+        "results/benchmarks/fidelity_sobol/{species}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+    params:
+        spec=lambda wildcards: fidelity_spec(),
+        settings=fidelity_sobol_settings(),
+        # the operating point the strip-theory indices are computed at
+        sensitivity=lambda wildcards: {
+            "operating_point": config["sensitivity"]["operating_point"]
+        },
+    script:
+        "../scripts/fidelity_sobol.py"

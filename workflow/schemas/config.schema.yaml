@@ -1069,3 +1069,23 @@ $defs:
       gp:
         $ref: "#/$defs/gp"
         default: {}
+      sobol:
+        type: object
+        additionalProperties: false
+        description: UVLM-level Sobol indices per species at the sensitivity stage's operating point, through the multi-fidelity surrogates (ipmc.stages.fidelity_sobol), with posterior intervals and the surrogates' held-out audit beside them
+        properties:
+          enabled: {type: boolean, default: true, description: "run the job (needs sensitivity.enabled and its operating point inside the fidelity box)"}
+          targets:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {$ref: "#/$defs/fidelity_target"}
+            default: [net_lift_pair, thrust]
+            description: outputs analysed; each must be one of fidelity.targets
+          n_base: {$ref: "#/$defs/power_of_two", default: 1024, description: "base samples N [1], power of two: N (D + 2) points per realization"}
+          n_realizations: {type: integer, minimum: 2, maximum: 100000, default: 50, description: "joint realizations K of the multi-fidelity posterior [1]"}
+          n_bootstrap: {type: integer, minimum: 10, maximum: 10000, default: 100, description: "bootstrap resamples per realization [1], 10 to 10000"}
+          conf_level: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95, description: "probability of the posterior intervals [1], in [0.5, 0.999]"}
+          seed: {type: integer, minimum: 0, maximum: 4294967293, default: 7, description: "seed of the scrambled Sobol sequence [1] (bootstrap: seed + 1, realizations: seed + 2)"}
+          coverage_min: {type: number, minimum: 0, maximum: 1, default: 0.75, description: "held-out coverage of the surrogate's 90 % intervals below which its indices are marked 'intervals optimistic' [1], in [0, 1]"}
+        default: {}
