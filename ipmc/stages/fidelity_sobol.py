@@ -74,7 +74,6 @@ PITCH_ATOL = 1e-9
 from config values; anything more is a different pitch)."""
 
 
-
 def operating_point(sensitivity: Mapping, species: str) -> dict[str, float]:
     """``{voltage [V], pitch [deg], speed [m/s]}`` of ``species`` from the ``sensitivity``
     config section's ``operating_point`` (the point the strip-theory indices are computed at).
@@ -367,8 +366,13 @@ def run_fidelity_sobol(
             "%s %s: ST %s; held-out coverage %.2f (%s)",
             species,
             t,
-            dict(zip(sel["input"].values.tolist(), np.round(sel["mean"].sel(index="ST").values,
-                                                              3).tolist(), strict=True)),
+            dict(
+                zip(
+                    sel["input"].values.tolist(),
+                    np.round(sel["mean"].sel(index="ST").values, 3).tolist(),
+                    strict=True,
+                )
+            ),
             float(sel["audit_coverage_90"]),
             str(sel["interval_status"].values),
         )

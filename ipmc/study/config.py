@@ -552,7 +552,6 @@ def _check_fidelity(config: Mapping, problems: list[str]) -> None:
         )
 
 
-
 def _check_fidelity_sobol(config: Mapping, block: Mapping, problems: list[str]) -> None:
     """The UVLM-level Sobol job: its targets are fitted, and the sensitivity stage's operating
     point (same study) lies inside the fidelity box for every species of the stage."""
