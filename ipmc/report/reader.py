@@ -36,6 +36,7 @@ from ipmc.analysis.surrogate import META_KEY
 from ipmc.physics.wing import METHODS
 from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
+from ipmc.stages import fidelity_sobol as _fidelity_sobol
 from ipmc.stages import sensitivity_surrogate as _surrogate_part
 from ipmc.stages.fidelity import CUBE_ATTRS
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
@@ -161,6 +162,8 @@ MORRIS_MU_STAR = prefixed_name(MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICE
 MORRIS_SIGMA = prefixed_name(MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS))
 STATISTIC = unc.STATISTIC
 FIDELITY_SPECIES_ATTR = _produced("species", CUBE_ATTRS, "ipmc.stages.fidelity.CUBE_ATTRS")
+FIDELITY_SOBOL_MARK = _fidelity_sobol.INTERVAL_STATUS
+"""A variable only the UVLM-level Sobol files hold (:mod:`ipmc.stages.fidelity_sobol`)."""
 
 SWEEPS = SweepSettings()
 REFERENCE_VOLTAGE = 1.0
@@ -190,6 +193,7 @@ INPUT_KEYS = (
     "sensitivity_maps",
     "surrogates",
     "fidelity",
+    "fidelity_sobol",
     "calibration",
     "calibration_per_species",
     "calibration_joint",
@@ -202,7 +206,14 @@ INPUT_KEYS = (
 named after its kind wins); ``reproduction`` takes the comparison (.json) and the mode shapes
 (.nc); ``calibration`` takes ``per_species.json`` and ``joint.json``."""
 
-PER_FILE_KEYS = ("uncertainty", "sensitivity", "sensitivity_maps", "surrogates", "fidelity")
+PER_FILE_KEYS = (
+    "uncertainty",
+    "sensitivity",
+    "sensitivity_maps",
+    "surrogates",
+    "fidelity",
+    "fidelity_sobol",
+)
 
 STUDY_KEYS: Mapping[str, str] = {
     "frequency_response": "frequency_response",
@@ -212,6 +223,7 @@ STUDY_KEYS: Mapping[str, str] = {
     "sensitivity": "sensitivity",
     "surrogates": "surrogates",
     "fidelity": "fidelity",
+    "fidelity_sobol": "fidelity",
     "calibration": "calibration",
     "reproduction": "reproduction",
 }
@@ -369,6 +381,8 @@ def _file_key(key: str, path: Path, content) -> str:
         return (
             f"surrogates/{meta.get('species', path.parent.name)}/{content.get('target', path.stem)}"
         )
+    if key in ("fidelity", "fidelity_sobol") and _is_fidelity_sobol(content):
+        return f"fidelity_sobol/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.stem)}"
     if key == "fidelity":  # the cube (fidelity/{species}) or an audit (fidelity/{species}/{target})
         if isinstance(content, xr.Dataset):
             return f"fidelity/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.stem)}"
@@ -382,6 +396,12 @@ def _file_key(key: str, path: Path, content) -> str:
     if key in ("sensitivity", "sensitivity_maps") and species_attr in content.attrs:
         return f"{key}/{content.attrs[species_attr]}"
     return f"{key}/{path.stem.removesuffix('_maps')}"
+
+
+def _is_fidelity_sobol(content) -> bool:
+    """Whether ``content`` is a file of the UVLM-level Sobol job (a folder given as input
+    ``fidelity`` holds them beside the cubes)."""
+    return isinstance(content, xr.Dataset) and FIDELITY_SOBOL_MARK in content.data_vars
 
 
 def load_study(

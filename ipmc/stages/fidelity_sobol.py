@@ -46,6 +46,7 @@ __all__ = [
     "AUDITED",
     "CONDITIONS",
     "COVERAGE_LEVEL",
+    "INTERVAL_STATUS",
     "NOT_AUDITED",
     "OPTIMISTIC",
     "FidelityPosterior",
@@ -68,6 +69,10 @@ OPTIMISTIC = "intervals optimistic"
 NOT_AUDITED = "not audited"
 """Values of ``interval_status``: the held-out 90 % coverage reaches ``coverage_min``, falls
 below it, or is unknown (no attached held-out point)."""
+
+INTERVAL_STATUS = "interval_status"
+"""The per-target variable holding :data:`AUDITED`, :data:`OPTIMISTIC` or :data:`NOT_AUDITED`
+(the report reads it through this name)."""
 
 PITCH_ATOL = 1e-9
 """[deg] A fixed pitch of the surrogate equals the operating point's within this (both come
@@ -291,7 +296,7 @@ def _per_target(targets: Sequence[str], rows: Sequence[Mapping]) -> dict[str, xr
         "rho": (col("rho"), "1", "fitted scale of the strip theory (UVLM = rho strip + beta + "
                 "delta)"),
         "beta": (col("beta"), None, "fitted offset of the multi-fidelity surrogate"),
-        "interval_status": (col("status", str), None, f"{AUDITED} | {OPTIMISTIC} | "
+        INTERVAL_STATUS: (col("status", str), None, f"{AUDITED} | {OPTIMISTIC} | "
                             f"{NOT_AUDITED}: the held-out {level} coverage against coverage_min"),
         "intervals_optimistic": (col("status", str) != AUDITED, None, "the intervals rest on a "
                                  "surrogate whose held-out coverage is short or unknown"),

@@ -60,14 +60,12 @@ fidelity_targets = (
     )
     + fidelity_sobol_targets()
 )
-# What the report reads: the cubes and the audits (the JSON beside each surrogate).
-fidelity_report_targets = lambda: (
-    expand(
-        [FIDELITY_CUBE, FIDELITY_AUDIT],
-        species=fidelity_species(),
-        target=config["fidelity"]["targets"],
-    )
-    + fidelity_sobol_targets()
+# What the report reads: the cubes and the audits (the JSON beside each surrogate); the
+# UVLM-level Sobol files are its input `fidelity_sobol` (fidelity_sobol_targets).
+fidelity_report_targets = lambda: expand(
+    [FIDELITY_CUBE, FIDELITY_AUDIT],
+    species=fidelity_species(),
+    target=config["fidelity"]["targets"],
 )
 fidelity_blocks = lambda wildcards: expand(
     FIDELITY_BLOCK, species=wildcards.species, block=range(fidelity_n_blocks())

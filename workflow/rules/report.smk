@@ -26,6 +26,7 @@ rule report:
         sensitivity_maps=stage_targets("sensitivity_maps"),
         surrogates=stage_targets("surrogate"),
         fidelity=stage_targets("fidelity_report"),
+        fidelity_sobol=stage_targets("fidelity_sobol"),
         calibration=stage_targets("calibration"),
         reproduction=stage_targets("reproduction"),
     output:

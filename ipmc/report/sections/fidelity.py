@@ -5,7 +5,9 @@ surrogates ``UVLM = rho f_strip + beta + delta``.
 Reads the stage's cube ``results/fidelity/{species}.nc`` (:func:`ipmc.stages.fidelity.
 fidelity_cube`: both fidelities side by side, the strip model's attached fraction) and the JSON
 that :func:`ipmc.analysis.fidelity.save` writes beside each surrogate (the audit of
-:func:`ipmc.stages.fidelity.fit_target` under ``audit``, the species under ``meta``).
+:func:`ipmc.stages.fidelity.fit_target` under ``audit``, the species under ``meta``); the
+UVLM-level Sobol indices beside the strip theory's are :mod:`ipmc.report.sections.
+fidelity_indices`.
 
 The UVLM is attached potential flow: where the strip model separates (attached fraction below
 the stage's ``attached_min``) its value is an attached-flow bound, not a correction; those
@@ -24,6 +26,7 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
+from ipmc.report.sections import fidelity_indices
 from ipmc.report.sections.surrogate import flag_text
 from ipmc.stages.fidelity import ATTACHED_ROUNDING, TARGETS, UVLM_OUTPUTS
 
@@ -103,6 +106,7 @@ def build(study: R.Study, sec: Section) -> None:
             )
         )
         sec.blocks.append(Paragraph(_verdicts(study, audits)))
+    sec.blocks.extend(fidelity_indices.blocks(study))
 
 
 def _attached_min(study: R.Study, audits: Mapping[str, str]) -> float:
