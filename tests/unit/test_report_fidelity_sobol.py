@@ -50,8 +50,16 @@ def _sobol(species: str, speed: float) -> xr.Dataset:
         data,
         coords={"target": list(TARGETS), "input": list(synthetic.INPUTS), "index": ["S1", "ST"]},
     )
-    ds.attrs = {"species": species, "voltage": 1.0, "pitch_deg": 6.5, "speed": speed,
-                "n_base": 64, "conf_level": 0.95, "coverage_min": 0.75, "Conventions": "CF-1.8"}  # fmt: skip
+    ds.attrs = {
+        "species": species,
+        "voltage": 1.0,
+        "pitch_deg": 6.5,
+        "speed": speed,
+        "n_base": 64,
+        "conf_level": 0.95,
+        "coverage_min": 0.75,
+        "Conventions": "CF-1.8",
+    }
     return ds
 
 
