@@ -1,6 +1,6 @@
 """The fidelity stage of config/test.yaml: one job (and log) per block of UVLM points, the CF
-cube with both fidelities, the stored multi-fidelity surrogates, resumption after a kill, and
-which jobs a changed setting reruns."""
+cube with both fidelities, the stored multi-fidelity surrogates, the UVLM-level Sobol file,
+resumption after a kill, and which jobs a changed setting reruns."""
 
 from __future__ import annotations
 
@@ -99,6 +99,20 @@ def test_the_surrogates_are_stored_audited_and_reload(tiny_study, species, targe
     assert audit["counts"]["train"] == s.n_train >= fidelity.MIN_TRAIN
     assert meta["meta"]["kinematics"] == SETTINGS["kinematics"]
     assert not list(nc.parent.glob("*.pkl"))
+
+
+@pytest.mark.parametrize("species", SPECIES)
+def test_the_uvlm_level_sobol_file_sits_at_the_sensitivity_point(tiny_study, species):
+    ds = load_netcdf(_dir(tiny_study.workdir) / f"{species}_sobol.nc")  # sealed
+    op = CONFIG["sensitivity"]["operating_point"]
+    assert (ds.attrs["voltage"], ds.attrs["pitch_deg"]) == (op["voltage"], op["pitch"])
+    assert ds.attrs["speed"] == op["speed"][species]
+    assert list(ds["target"].values) == SETTINGS["sobol"]["targets"]
+    assert list(ds["index"].values) == ["S1", "ST"]
+    assert set(ds["interval_status"].values) <= {"coverage met", "intervals optimistic"}
+    assert np.all(ds["lower"] <= ds["upper"])
+    log = tiny_study.workdir / "results" / "logs" / "fidelity_sobol" / f"{species}.log"
+    assert "held-out coverage" in log.read_text()
 
 
 def test_a_killed_run_reruns_only_the_missing_blocks(wf, tiny_study, tmp_path):
