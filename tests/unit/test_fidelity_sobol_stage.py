@@ -17,12 +17,13 @@ import numpy as np
 import pytest
 import yaml
 
+from ipmc.analysis.fidelity import load
 from ipmc.analysis.sensitivity import sobol_indices
 from ipmc.stages import fidelity as stage
 from ipmc.stages import fidelity_sobol as job
 from ipmc.stages.sensitivity import study_problem
-from ipmc.study.config import check_config, study_spec
-from ipmc.study.io import load_netcdf
+from ipmc.study.config import ConfigError, check_config, study_spec
+from ipmc.study.io import load_netcdf, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
 SPECIES_NAME = "anax_parthenope_julius"
@@ -59,8 +60,6 @@ def paths(tmp_path_factory):
     settings = {**SETTINGS, "kinematics": design.attrs["kinematics"]}
     cube = stage.fidelity_cube(design, records, settings)
     cube_path = tmp / "cube.nc"
-    from ipmc.study.io import write_netcdf
-
     write_netcdf(cube, cube_path)
     out = []
     for t in TARGETS:
@@ -102,8 +101,6 @@ def test_the_interval_verdict_follows_the_coverage_threshold(result):
 
 
 def test_an_affine_map_of_the_strip_theory_has_the_strip_theory_indices(result, paths):
-    from ipmc.analysis.fidelity import load
-
     problem, transform = study_problem(SPEC, SPECIES_NAME)
     op = job.operating_point(CONFIG["sensitivity"], SPECIES_NAME)
     for t, path in zip(TARGETS, paths, strict=True):
@@ -136,3 +133,34 @@ def test_an_operating_point_outside_the_fidelity_box_is_refused(paths):
     sens["operating_point"]["speed"] = {}
     with pytest.raises(ValueError, match="has no speed for 'anax_parthenope_julius'"):
         job.run_fidelity_sobol(SPEC, SPECIES_NAME, SOBOL, sens, paths, "unused.nc")
+
+
+def _problems(edit) -> str:
+    config = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    edit(config)
+    with pytest.raises(ConfigError) as info:
+        check_config(config, REPO / "workflow/schemas/config.schema.yaml")
+    return str(info.value)
+
+
+def test_the_config_check_refuses_a_point_outside_the_box_and_unfitted_targets():
+    def outside(c):
+        c["sensitivity"]["operating_point"]["voltage"] = 3.0
+
+    assert "sensitivity.operating_point.voltage: [3.0] outside fidelity.inputs.voltage" in (
+        _problems(outside)
+    )
+
+    def unfitted(c):
+        c["fidelity"]["targets"] = ["lift", "thrust"]
+
+    assert "fidelity.sobol.targets: ['net_lift_pair'] have no multi-fidelity surrogate" in (
+        _problems(unfitted)
+    )
+
+    def no_sensitivity(c):
+        c["sensitivity"]["enabled"] = False
+
+    assert "fidelity.sobol.enabled: true - the job analyses the sensitivity stage's" in (
+        _problems(no_sensitivity)
+    )
