@@ -147,7 +147,9 @@ class FidelityPosterior:
         self.surrogate = surrogate
         self.fixed = {k: float(v) for k, v in fixed.items()}
 
-    def _full(self, inputs: Mapping) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    def points(self, inputs: Mapping) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """The surrogate's inputs at the analysis points (the fixed conditions added, clipped
+        onto its box) and which points had an input outside it."""
         s = self.surrogate
         n = np.shape(next(iter(inputs.values())))
         x, outside = {}, np.zeros(n, dtype=bool)
@@ -160,15 +162,15 @@ class FidelityPosterior:
 
     def n_outside(self, inputs: Mapping) -> int:
         """Points of ``inputs`` with at least one input outside the surrogate's box."""
-        return int(self._full(inputs)[1].sum())
+        return int(self.points(inputs)[1].sum())
 
     def mean(self, inputs: Mapping) -> np.ndarray:
         """Posterior mean [target units] (the strip solver at the clipped points)."""
-        return self.surrogate.mean(self._full(inputs)[0])
+        return self.surrogate.mean(self.points(inputs)[0])
 
     def sample(self, inputs: Mapping, n_samples: int, seed: int) -> np.ndarray:
         """Joint realizations ``(n_samples, n)`` [target units]."""
-        return self.surrogate.sample(self._full(inputs)[0], n_samples, seed)
+        return self.surrogate.sample(self.points(inputs)[0], n_samples, seed)
 
 
 def _audit_numbers(audit: Mapping, coverage_min: float) -> dict:
@@ -268,7 +270,7 @@ def fidelity_sobol(
         row = _audit_numbers(audit, float(settings["coverage_min"]))
         row["n_clipped"] = post.n_outside(sample)
         row["separated"] = _separated_fraction(
-            s, post._full(sample)[0], float(settings["attached_min"])
+            s, post.points(sample)[0], float(settings["attached_min"])
         )
         row.update(rho=s.rho, beta=s.beta, units=s.target_units)
         rows.append(row)

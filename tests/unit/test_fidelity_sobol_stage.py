@@ -108,7 +108,7 @@ def test_an_affine_map_of_the_strip_theory_has_the_strip_theory_indices(result, 
         post = job.FidelityPosterior(s, job.check_operating_point(s, op))
 
         def strip(inputs, s=s, post=post, t=t):
-            return {t: s.regressor(post._full(inputs)[0])}
+            return {t: s.regressor(post.points(inputs)[0])}
 
         ref = sobol_indices(
             strip, problem, SOBOL["n_base"], seed=SOBOL["seed"], transform=transform
