@@ -32,6 +32,7 @@ from collections.abc import Mapping
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
+from ipmc.study.config_fidelity import check_fidelity
 from ipmc.study.design import axis_values, n_chunks
 from ipmc.study.design_config import check_design
 from ipmc.study.domains import DOMAINS
@@ -520,36 +521,7 @@ def _check_stages(config: Mapping, problems: list[str]) -> None:
                             f"{section}.inputs.{name}: min = {rng['min']} >= max = "
                             f"{rng['max']}; allowed: min < max"
                         )
-    _check_fidelity(config, problems)
-
-
-def _check_fidelity(config: Mapping, problems: list[str]) -> None:
-    """The fidelity stage: UVLM time steps, Sobol sizes, and a flat plate (zero-lift angle 0)."""
-    block = config.get("fidelity")
-    if not isinstance(block, Mapping) or not block.get("enabled", True):
-        return
-    uvlm = block["uvlm"]
-    steps = uvlm["steps_per_cycle"]
-    if uvlm["time_extrapolation"] and (steps % 2 or steps < 16):
-        problems.append(
-            f"fidelity.uvlm.steps_per_cycle: {steps} - time_extrapolation runs a second time "
-            "at half the steps; allowed: an even number >= 16, or time_extrapolation: false"
-        )
-    design = block["design"]
-    if design["kind"] == "sobol":
-        for key in ("n_train", "n_test"):
-            n = design[key]
-            if n & (n - 1):
-                problems.append(
-                    f"fidelity.design.{key}: {n} - design 'sobol' needs a power of two; "
-                    "use kind 'lhs' or 'random' otherwise"
-                )
-    zero_lift = config["model"]["aero"]["zero_lift_angle"]
-    if zero_lift != 0:
-        problems.append(
-            f"model.aero.zero_lift_angle: {zero_lift} - the fidelity stage's UVLM wing is a flat "
-            "plate; allowed: 0 while fidelity.enabled is true"
-        )
+    check_fidelity(config, problems)
 
 
 def _check_calibration_bounds(block, problems: list[str]) -> None:
