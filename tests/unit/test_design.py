@@ -27,6 +27,9 @@ TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
 def _spec(name: str, **changes) -> dict:
     config = copy.deepcopy(TEST_CONFIG)
     config["studies"][name].update(changes)
+    # the stages that read the studies are not under test here (a changed species list would
+    # need the fidelity stage's operating points to change with it)
+    config["fidelity"]["enabled"] = False
     return study_spec(check_config(config, SCHEMA), name)
 
 
