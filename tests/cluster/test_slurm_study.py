@@ -182,7 +182,9 @@ def test_tiny_study_through_slurm(slurm, tmp_path):
             _load(local / "results" / "cubes" / f"{study}.nc"),
         )
     # and the same UVLM results (all but their wall times)
-    for path in (local / "results" / "fidelity").glob("*.nc"):
+    cubes = [p for p in (local / "results" / "fidelity").glob("*.nc") if "_sobol" not in p.stem]
+    assert cubes, "the local run wrote no fidelity cube"
+    for path in cubes:  # the species' UVLM cubes ({species}_sobol.nc: analysis of them)
         cluster_cube = _load(cluster / "results" / "fidelity" / path.name)
         local_cube = _load(path)
         for cube in (cluster_cube, local_cube):
