@@ -2,11 +2,15 @@
 
 Every run uses the repository's Snakefile with ``--directory <tmp>``, so nothing is written
 into the repository (no results/, no .snakemake/). The tiny study is run once per session and
-reused by several tests.
+reused by several tests: once per session even with pytest-xdist's workers (the first worker
+that needs it runs it in the session's shared temporary folder, under a file lock; the others
+wait for it and read its results).
 """
 
 from __future__ import annotations
 
+import fcntl
+import json
 import os
 import subprocess
 import sys
@@ -108,11 +112,47 @@ def wf() -> SimpleNamespace:
     )
 
 
-@pytest.fixture(scope="session")
-def tiny_study(tmp_path_factory) -> StudyRun:
-    """config/test.yaml run end to end with -j2 (once per test session)."""
-    workdir = tmp_path_factory.mktemp("tiny_study")
+def _once_per_session(tmp_path_factory, name: str, build) -> dict:
+    """``build(folder)`` (a JSON-able dict) run once per test session, in a new folder.
+
+    Under pytest-xdist every worker has its own session fixtures; here the first worker that
+    asks runs ``build`` in the workers' shared temporary folder while holding a file lock, and
+    writes its result (or its failure) beside it; every other worker waits for the lock and
+    reads that. Without xdist it is a plain ``build(tmp_path_factory.mktemp(name))``.
+    """
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return build(tmp_path_factory.mktemp(name))
+    shared = tmp_path_factory.getbasetemp().parent  # the same folder for every worker
+    done, failed = shared / f"{name}.json", shared / f"{name}.failed"
+    with open(shared / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if failed.exists():
+            pytest.fail(f"{name} failed on another worker:\n{failed.read_text()}")
+        if not done.exists():
+            folder = shared / name
+            folder.mkdir()
+            try:
+                result = build(folder)
+            except BaseException as exc:
+                failed.write_text(f"{type(exc).__name__}: {exc}")
+                raise
+            done.write_text(json.dumps(result))
+        return json.loads(done.read_text())
+
+
+def _run_tiny_study(workdir: Path) -> dict:
     before = _repo_results()
     start = time.perf_counter()
     run_snakemake(workdir, jobs=2)
-    return StudyRun(workdir, time.perf_counter() - start, before)
+    return {
+        "workdir": str(workdir),
+        "seconds": time.perf_counter() - start,
+        "repo_results_before": before,
+    }
+
+
+@pytest.fixture(scope="session")
+def tiny_study(tmp_path_factory) -> StudyRun:
+    """config/test.yaml run end to end with -j2 (once per test session, xdist workers too)."""
+    run = _once_per_session(tmp_path_factory, "tiny_study", _run_tiny_study)
+    return StudyRun(Path(run["workdir"]), run["seconds"], run["repo_results_before"])

@@ -115,7 +115,7 @@ def test_the_uvlm_level_sobol_file_sits_at_the_sensitivity_point(tiny_study, spe
     assert "held-out coverage" in log.read_text()
 
 
-def test_a_killed_run_reruns_only_the_missing_blocks(wf, tiny_study, tmp_path):
+def test_a_killed_run_reruns_only_the_missing_blocks(wf, request, tmp_path):
     species = SPECIES[0]
     target = f"results/fidelity/{species}.nc"
     workdir = tmp_path / "run"
@@ -149,6 +149,7 @@ def test_a_killed_run_reruns_only_the_missing_blocks(wf, tiny_study, tmp_path):
     kept = {p.name for p in points.glob("*.json") if done.get(p.name) == p.stat().st_mtime_ns}
     assert len(kept) == N_BLOCKS - planned  # every finished block was kept, none recomputed
     # the resumed cube is the uninterrupted one (but for wall times and time stamps)
+    tiny_study = request.getfixturevalue("tiny_study")  # only now: see test_determinism.py
     xr.testing.assert_identical(
         _cube(workdir / target), _cube(_dir(tiny_study.workdir) / f"{species}.nc")
     )

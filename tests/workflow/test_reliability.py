@@ -249,7 +249,7 @@ def _incomplete_existing(checkout: Path) -> list[str]:
     return found
 
 
-def test_a_killed_tiny_study_resumes_with_the_documented_command(wf, tiny_study, tmp_path):
+def test_a_killed_tiny_study_resumes_with_the_documented_command(wf, request, tmp_path):
     """SIGKILL of the process group right after a job's output appears (before Snakemake
     records the job as finished), `snakemake --unlock`, the same command: it resumes. The
     control shows that the kill left an output marked incomplete, which stops a run without
@@ -285,6 +285,7 @@ def test_a_killed_tiny_study_resumes_with_the_documented_command(wf, tiny_study,
 
     snakemake(wf, run, *PROFILE, "--unlock", target, "--configfile", "config/test.yaml")
     snakemake(wf, run, *command)
+    tiny_study = request.getfixturevalue("tiny_study")  # only now: see test_determinism.py
     wf.assert_same_cube(wf.load_cube(run / target), wf.load_cube(tiny_study.cube("operating_grid")))
 
 

@@ -21,7 +21,7 @@ def _shards(workdir):
     return sorted((workdir / "results" / "shards" / "operating_grid").glob("[0-9]*.nc"))
 
 
-def test_killed_run_resumes_with_only_the_missing_chunks(wf, tiny_study, tmp_path):
+def test_killed_run_resumes_with_only_the_missing_chunks(wf, request, tmp_path):
     config = yaml.safe_load(wf.TEST_CONFIG.read_text())
     config["execution"]["debug_delay_s"] = DELAY_S
     slow = tmp_path / "slow.yaml"
@@ -60,6 +60,7 @@ def test_killed_run_resumes_with_only_the_missing_chunks(wf, tiny_study, tmp_pat
     wf.run(workdir, TARGET, configfile=slow, jobs=1)
     assert {p.name: p.stat().st_mtime_ns for p in _shards(workdir) if p.name in done} == done
     assert len(_shards(workdir)) == 3
+    tiny_study = request.getfixturevalue("tiny_study")  # only now: see test_determinism.py
     wf.assert_same_cube(
         wf.load_cube(workdir / TARGET), wf.load_cube(tiny_study.cube("operating_grid"))
     )
