@@ -22,7 +22,13 @@ from ipmc.analysis.fidelity.regressor import StripRegressor
 from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import build
-from ipmc.analysis.surrogate.store import AUDIT_KEY, META_KEY
+from ipmc.analysis.surrogate.store import (
+    AUDIT_KEY,
+    META_KEY,
+    gp_state_attrs,
+    gp_state_from_attrs,
+    hyperparameter_labels,
+)
 from ipmc.study.io import (
     load_netcdf,
     package_versions,
@@ -104,10 +110,7 @@ def _to_dataset(s: MultiFidelitySurrogate, sha: str, meta: Mapping) -> xr.Datase
             "input": np.array(d.input_names, dtype=object),
             "coefficient": np.array(["rho", "beta"], dtype=object),
             "coefficient_": np.array(["rho", "beta"], dtype=object),
-            "hyperparameter": np.array(
-                ["log_constant", *[f"log_length_scale_{n}" for n in d.input_names], "log_noise"],
-                dtype=object,
-            ),
+            "hyperparameter": hyperparameter_labels(d.input_names),
         },
         attrs={
             "title": f"multi-fidelity surrogate of {s.name}: rho f_low + beta + delta",
@@ -117,13 +120,7 @@ def _to_dataset(s: MultiFidelitySurrogate, sha: str, meta: Mapping) -> xr.Datase
             "nu": d.nu,
             "jitter": JITTER,
             "bounds_source": d.bounds_source,
-            "variance_calibration": d.variance_calibration,
-            "variance_scale": d.variance_scale,
-            "length_scale_bounds": np.array(d.length_scale_bounds),
-            "constant_bounds": np.array(d.constant_bounds),
-            "noise_bounds": np.array(d.noise_bounds),
-            "n_starts": d.n_starts,
-            "seed": d.seed,
+            **gp_state_attrs(d),
             "log_likelihood": s.log_likelihood,
             "rho": s.rho,
             "beta": s.beta,
@@ -215,10 +212,6 @@ def save(
     return path, path.with_suffix(".json")
 
 
-def _pair(value) -> tuple[float, float]:
-    return tuple(float(v) for v in np.atleast_1d(value))
-
-
 def _from_dataset(ds: xr.Dataset, iterations, regressor) -> MultiFidelitySurrogate:
     a = ds.attrs
     delta = build(
@@ -232,13 +225,7 @@ def _from_dataset(ds: xr.Dataset, iterations, regressor) -> MultiFidelitySurroga
         x_train=np.array(ds["x_train"].values, dtype=float),
         y_train=np.array(ds["delta_target"].values, dtype=float),
         theta=np.array(ds["theta"].values, dtype=float),
-        variance_calibration=str(a["variance_calibration"]),
-        variance_scale=float(a["variance_scale"]),
-        length_scale_bounds=_pair(a["length_scale_bounds"]),
-        constant_bounds=_pair(a["constant_bounds"]),
-        noise_bounds=_pair(a["noise_bounds"]),
-        n_starts=int(a["n_starts"]),
-        seed=int(a["seed"]),
+        **gp_state_from_attrs(a),
         optimizer_runs=(),
         target_units=str(a.get("target_units", "")),
         input_units=tuple(str(v) for v in ds["input_units"].values),

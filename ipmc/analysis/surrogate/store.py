@@ -33,6 +33,9 @@ __all__ = [
     "HISTORY_KEY",
     "META_KEY",
     "REPRODUCE_RTOL",
+    "gp_state_attrs",
+    "gp_state_from_attrs",
+    "hyperparameter_labels",
     "load",
     "save",
     "training_sha256",
@@ -74,6 +77,52 @@ def training_sha256(surrogate: Surrogate) -> str:
     return h.hexdigest()
 
 
+def hyperparameter_labels(input_names: Sequence[str]) -> np.ndarray:
+    """Coordinate ``hyperparameter`` of a stored GP: the labels of ``theta``, in its order."""
+    return np.array(
+        ["log_constant", *[f"log_length_scale_{n}" for n in input_names], "log_noise"],
+        dtype=object,
+    )
+
+
+def gp_state_attrs(gp: Surrogate) -> dict:
+    """Global attrs of a stored GP's variance calibration and optimiser settings, in the order
+    every stored file has them: ``variance_calibration``, ``variance_scale`` [1], the
+    ``length_scale_bounds``, ``constant_bounds`` and ``noise_bounds`` (arrays [1]),
+    ``n_starts`` and ``seed``. :func:`gp_state_from_attrs` reads them back."""
+    return {
+        "variance_calibration": gp.variance_calibration,
+        "variance_scale": gp.variance_scale,
+        "length_scale_bounds": np.array(gp.length_scale_bounds),
+        "constant_bounds": np.array(gp.constant_bounds),
+        "noise_bounds": np.array(gp.noise_bounds),
+        "n_starts": gp.n_starts,
+        "seed": gp.seed,
+    }
+
+
+def _pair(value) -> tuple[float, float]:
+    return tuple(float(v) for v in np.atleast_1d(value))
+
+
+def gp_state_from_attrs(attrs: Mapping) -> dict:
+    """Keyword arguments of :func:`~ipmc.analysis.surrogate.model.build` from the attrs that
+    :func:`gp_state_attrs` wrote (the same keys, as Python floats, ints and tuples)."""
+    a = attrs
+    # files written before the optimiser settings were renamed (same format) store the random
+    # restarts besides the initial guess, n_restarts = n_starts - 1
+    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
+    return {
+        "variance_calibration": str(a["variance_calibration"]),
+        "variance_scale": float(a["variance_scale"]),
+        "length_scale_bounds": _pair(a["length_scale_bounds"]),
+        "constant_bounds": _pair(a["constant_bounds"]),
+        "noise_bounds": _pair(a["noise_bounds"]),
+        "n_starts": n_starts,
+        "seed": int(a["seed"]),
+    }
+
+
 def _json_path(path: Path) -> Path:
     return path.with_suffix(".json")
 
@@ -103,10 +152,7 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
         },
         coords={
             "input": np.array(s.input_names, dtype=object),
-            "hyperparameter": np.array(
-                ["log_constant", *[f"log_length_scale_{n}" for n in s.input_names], "log_noise"],
-                dtype=object,
-            ),
+            "hyperparameter": hyperparameter_labels(s.input_names),
         },
         attrs={
             "title": f"Gaussian-process surrogate of {s.name}",
@@ -121,13 +167,7 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
             "jitter": JITTER,
             "constant_value": s.constant_value,
             "noise_level": s.noise_level,
-            "variance_calibration": s.variance_calibration,
-            "variance_scale": s.variance_scale,
-            "length_scale_bounds": np.array(s.length_scale_bounds),
-            "constant_bounds": np.array(s.constant_bounds),
-            "noise_bounds": np.array(s.noise_bounds),
-            "n_starts": s.n_starts,
-            "seed": s.seed,
+            **gp_state_attrs(s),
             "log_marginal_likelihood": s.log_marginal_likelihood,
             "training_sha256": sha,
             **provenance("ipmc.analysis.surrogate.save"),
@@ -219,15 +259,8 @@ def _json_default(o):
     raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
 
 
-def _pair(value) -> tuple[float, float]:
-    return tuple(float(v) for v in np.atleast_1d(value))
-
-
 def _from_dataset(ds: xr.Dataset) -> Surrogate:
     a = ds.attrs
-    # files written before the optimiser settings were renamed (same format) store the random
-    # restarts besides the initial guess, n_restarts = n_starts - 1
-    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
     return build(
         name=str(a["target"]),
         input_names=tuple(str(v) for v in ds["input"].values),
@@ -239,13 +272,7 @@ def _from_dataset(ds: xr.Dataset) -> Surrogate:
         x_train=np.array(ds["x_train"].values, dtype=float),
         y_train=np.array(ds["y_train"].values, dtype=float),
         theta=np.array(ds["theta"].values, dtype=float),
-        variance_calibration=str(a["variance_calibration"]),
-        variance_scale=float(a["variance_scale"]),
-        length_scale_bounds=_pair(a["length_scale_bounds"]),
-        constant_bounds=_pair(a["constant_bounds"]),
-        noise_bounds=_pair(a["noise_bounds"]),
-        n_starts=n_starts,
-        seed=int(a["seed"]),
+        **gp_state_from_attrs(a),
         optimizer_runs=(),
         target_units=str(a.get("target_units", "")),
         input_units=tuple(str(v) for v in ds["input_units"].values),
