@@ -52,7 +52,7 @@ from ipmc.analysis.fidelity import (
 from ipmc.physics import uvlm
 from ipmc.physics.units import deg_to_rad
 from ipmc.stages.surrogate import study_inputs
-from ipmc.study.adapters import point_model
+from ipmc.study.adapters import gp_settings, point_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
 from ipmc.study.design import unit_design
@@ -586,7 +586,6 @@ def fit_target(
             f"; a fit needs at least {MIN_TRAIN} - narrow fidelity.inputs (voltage) to attached "
             "flow, add training points or lower fidelity.attached_min"
         )
-    gp = settings["gp"]
     names = [str(n) for n in cube["input"].values]
     bounds = {
         n: (float(lo), float(hi))
@@ -601,13 +600,7 @@ def fit_target(
         bounds=bounds,
         target_units=UVLM_OUTPUTS[target][0],
         max_iterations=int(settings["max_iterations"]),
-        nu=float(gp["nu"]),
-        n_starts=int(gp["n_starts"]),
-        seed=int(gp["seed"]),
-        length_scale_bounds=tuple(gp["length_scale_bounds"]),
-        constant_bounds=tuple(gp["constant_bounds"]),
-        noise_bounds=tuple(gp["noise_bounds"]),
-        variance_calibration=gp["variance_calibration"],
+        **gp_settings(settings["gp"]),
     )
     test = masks["test"]
     report = audit(

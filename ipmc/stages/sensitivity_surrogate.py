@@ -54,6 +54,7 @@ from ipmc.analysis.sensitivity import (
     sobol_sample,
 )
 from ipmc.analysis.surrogate import Surrogate, fit
+from ipmc.study.adapters import gp_settings
 from ipmc.study.design import unit_design
 
 __all__ = [
@@ -154,7 +155,7 @@ def _check_points(problem, transform, model, settings) -> tuple[dict, dict]:
 def _local_surrogates(problem, transform, model, settings) -> tuple[dict, dict]:
     """Local GPs per target on the analysis's own input space, and their description."""
     loc = settings["local_surrogate"]
-    q, names, gp = float(loc["quantile"]), problem["names"], loc["gp"]
+    q, names, gp = float(loc["quantile"]), problem["names"], gp_settings(loc["gp"])
     d = problem["num_vars"]
     x = transform(_unit_rows(loc["design"], int(loc["n_train"]), d, int(loc["seed"]), q))
     edges = transform(np.array([[q] * d, [1.0 - q] * d]))
@@ -169,13 +170,7 @@ def _local_surrogates(problem, transform, model, settings) -> tuple[dict, dict]:
             yt[ok],
             name=t,
             bounds=bounds,
-            nu=float(gp["nu"]),
-            n_starts=int(gp["n_starts"]),
-            seed=int(gp["seed"]),
-            length_scale_bounds=tuple(gp["length_scale_bounds"]),
-            constant_bounds=tuple(gp["constant_bounds"]),
-            noise_bounds=tuple(gp["noise_bounds"]),
-            variance_calibration=gp["variance_calibration"],
+            **gp,
         )
         described[t] = {"n_train": int(ok.sum()), **fitted[t].hyperparameters()}
         described[t]["log_target"] = fitted[t].log_target

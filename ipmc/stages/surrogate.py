@@ -21,6 +21,7 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis.surrogate import Surrogate, audit, fit, predict, refine, save
 from ipmc.physics.checks import check_choice
+from ipmc.study.adapters import gp_settings
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
 from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
@@ -212,7 +213,6 @@ def _fit_kwargs(data: xr.Dataset, target: str, settings: Mapping) -> dict[str, A
     settings, ``log_target`` from ``settings["targets"]`` (``"auto"``/``True``/``False`` for
     None/True/False) and the cube's units."""
     log_setting = settings["targets"][target]
-    gp = settings["gp"]
     names = [str(n) for n in data["input"].values]
     return {
         "name": target,
@@ -222,13 +222,7 @@ def _fit_kwargs(data: xr.Dataset, target: str, settings: Mapping) -> dict[str, A
             for n, lo, hi in zip(names, data["lower"].values, data["upper"].values, strict=True)
         },
         "log_target": None if log_setting == "auto" else bool(log_setting),
-        "nu": float(gp["nu"]),
-        "n_starts": int(gp["n_starts"]),
-        "seed": int(gp["seed"]),
-        "length_scale_bounds": tuple(gp["length_scale_bounds"]),
-        "constant_bounds": tuple(gp["constant_bounds"]),
-        "noise_bounds": tuple(gp["noise_bounds"]),
-        "variance_calibration": gp["variance_calibration"],
+        **gp_settings(settings["gp"]),
         "target_units": PERFORMANCE_OUTPUTS[target][0],
     }
 

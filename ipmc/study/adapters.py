@@ -4,8 +4,9 @@ The config's ``model`` section (angles in degrees, ``null`` for an absent stall 
 :class:`~ipmc.physics.aero.AeroParams` and :class:`~ipmc.physics.material.IPMC`
 (:func:`aero_params`, :func:`nominal_model`); a dict of named input arrays becomes a
 :class:`~ipmc.physics.geometry.Wing`, an :class:`~ipmc.physics.material.IPMC`, aerodynamic
-overrides and operating conditions (:func:`build_physics`, :func:`wing_material`). Every stage
-and analysis goes through these, so the mapping exists once.
+overrides and operating conditions (:func:`build_physics`, :func:`wing_material`). A ``gp``
+block of the config becomes the keyword arguments of the Gaussian-process fits
+(:func:`gp_settings`). Every stage and analysis goes through these, so the mapping exists once.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ __all__ = [
     "CONDITIONS",
     "aero_params",
     "build_physics",
+    "gp_settings",
     "nominal_model",
     "point_model",
     "wing_material",
@@ -70,6 +72,23 @@ def nominal_model(model_config: Mapping) -> tuple[IPMC, AeroParams]:
     """The nominal material and aerodynamic parameters of the config's ``model`` section."""
     material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
     return material, aero_params(model_config["aero"])
+
+
+def gp_settings(block: Mapping) -> dict:
+    """Keyword arguments of the GP fits (``ipmc.analysis.surrogate.fit``,
+    ``ipmc.analysis.fidelity.fit``) of a config ``gp`` block (``surrogates.gp``,
+    ``fidelity.gp``, ``sensitivity.local_surrogate.gp``): ``nu`` [1] as float, ``n_starts`` and
+    ``seed`` as int, the ``length_scale_bounds``, ``constant_bounds`` and ``noise_bounds`` [1]
+    as tuples, ``variance_calibration`` as given (the fits check the values)."""
+    return {
+        "nu": float(block["nu"]),
+        "n_starts": int(block["n_starts"]),
+        "seed": int(block["seed"]),
+        "length_scale_bounds": tuple(block["length_scale_bounds"]),
+        "constant_bounds": tuple(block["constant_bounds"]),
+        "noise_bounds": tuple(block["noise_bounds"]),
+        "variance_calibration": block["variance_calibration"],
+    }
 
 
 def wing_material(values: Mapping[str, np.ndarray], idx: np.ndarray) -> tuple[Wing, IPMC]:
