@@ -9,28 +9,29 @@ fidelity)."""
 from __future__ import annotations
 
 import hashlib
-import json
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from scipy.stats import qmc
 
 from ipmc.analysis.fidelity.model import MultiFidelitySurrogate, predict, rebuild
 from ipmc.analysis.fidelity.regressor import StripRegressor
-from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import build
 from ipmc.analysis.surrogate.store import (
     AUDIT_KEY,
     META_KEY,
+    check_json,
+    check_points,
+    check_reproduced,
+    gp_inputs_meta,
     gp_state_attrs,
     gp_state_from_attrs,
     hyperparameter_labels,
+    open_stored,
 )
 from ipmc.study.io import (
-    load_netcdf,
     package_versions,
     provenance,
     read_json,
@@ -133,23 +134,6 @@ def _to_dataset(s: MultiFidelitySurrogate, sha: str, meta: Mapping) -> xr.Datase
     return ds
 
 
-def _check_points(s: MultiFidelitySurrogate, check_inputs) -> dict[str, np.ndarray]:
-    if check_inputs is not None:
-        X, _ = matrix(check_inputs, s.input_names, "check_inputs")
-    else:
-        u = qmc.Sobol(len(s.input_names), scramble=True, rng=np.random.default_rng(s.delta.seed))
-        X = s.lower + u.random(_N_CHECK_DEFAULT) * (s.upper - s.lower)
-    return {n: X[:, j] for j, n in enumerate(s.input_names)}
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
-
-
 def save(
     surrogate: MultiFidelitySurrogate,
     path,
@@ -172,7 +156,7 @@ def save(
     if path.suffix != ".nc":
         raise ValueError(f"path must end in .nc, got {str(path)!r}")
     sha = training_sha256(s)
-    pts = _check_points(s, check_inputs)
+    pts = check_points(s.delta, check_inputs, _N_CHECK_DEFAULT)
     pred = predict(s, pts, out_of_bounds="flag")
     if not np.all(np.isfinite(pred.low_fidelity)):
         raise ValueError("the check points must have a finite low fidelity (valid solver points)")
@@ -181,12 +165,7 @@ def save(
         "format": FORMAT,
         "target": s.name,
         "target_units": s.target_units,
-        "inputs": list(s.input_names),
-        "input_units": list(s.delta.input_units),
-        "bounds": {
-            n: [float(lo), float(hi)]
-            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
-        },
+        **gp_inputs_meta(s.delta),
         "n_train": s.n_train,
         "training_sha256": sha,
         "seed": s.delta.seed,
@@ -205,7 +184,7 @@ def save(
         },
         META_KEY: dict(extra_meta) if extra_meta is not None else {},
     }
-    json.dumps(meta, allow_nan=False, default=_json_default)  # fail before writing anything
+    check_json(meta)  # fail before writing anything
     # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
     write_netcdf(_to_dataset(s, sha, meta[META_KEY]), path)
     write_json(meta, path.with_suffix(".json"))
@@ -241,14 +220,7 @@ def _from_dataset(ds: xr.Dataset, iterations, regressor) -> MultiFidelitySurroga
 
 
 def _verify(path, label: str, got, ref, floor: float) -> None:
-    got, ref = np.asarray(got, dtype=float), np.asarray(ref, dtype=float)
-    bad = np.abs(got - ref) > REPRODUCE_RTOL * np.maximum(np.abs(ref), floor)
-    if bad.any():
-        raise ValueError(
-            f"{path}: the rebuilt surrogate does not reproduce the stored {label} (max abs "
-            f"difference {float(np.max(np.abs(got - ref))):.3g} at {int(bad.sum())} point(s), "
-            f"tolerance {REPRODUCE_RTOL:g} relative)"
-        )
+    check_reproduced(path, label, got, ref, floor, REPRODUCE_RTOL)
 
 
 def load(path, *, regressor: Callable | None = None, verify: bool = True) -> MultiFidelitySurrogate:
@@ -261,9 +233,7 @@ def load(path, *, regressor: Callable | None = None, verify: bool = True) -> Mul
     model makes a stored surrogate stale).
     """
     path = Path(path)
-    ds = load_netcdf(path)  # verified (checksums, content hash)
-    if ds.attrs.get("format") != FORMAT:
-        raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
+    ds = open_stored(path, FORMAT)
     meta = read_json(path.with_suffix(".json"))
     if regressor is None and meta.get("regressor") is not None:
         regressor = StripRegressor.from_dict(meta["regressor"])

@@ -33,10 +33,15 @@ __all__ = [
     "HISTORY_KEY",
     "META_KEY",
     "REPRODUCE_RTOL",
+    "check_json",
+    "check_points",
+    "check_reproduced",
+    "gp_inputs_meta",
     "gp_state_attrs",
     "gp_state_from_attrs",
     "hyperparameter_labels",
     "load",
+    "open_stored",
     "save",
     "training_sha256",
 ]
@@ -178,13 +183,35 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
     return ds
 
 
-def _check_points(s: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndarray]:
+def check_points(gp: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndarray]:
+    """The points whose predictions a stored file keeps for its load to reproduce:
+    ``check_inputs`` (a mapping or Dataset of the GP's inputs), or ``n_check`` scrambled Sobol
+    points in the GP's bounds drawn with its ``seed``; input name -> 1-D array."""
     if check_inputs is not None:
-        X, _ = matrix(check_inputs, s.input_names, "check_inputs")
+        X, _ = matrix(check_inputs, gp.input_names, "check_inputs")
     else:
-        u = qmc.Sobol(d=len(s.input_names), scramble=True, rng=np.random.default_rng(s.seed))
-        X = s.lower + u.random(n_check) * (s.upper - s.lower)
-    return {n: X[:, j] for j, n in enumerate(s.input_names)}
+        u = qmc.Sobol(d=len(gp.input_names), scramble=True, rng=np.random.default_rng(gp.seed))
+        X = gp.lower + u.random(n_check) * (gp.upper - gp.lower)
+    return {n: X[:, j] for j, n in enumerate(gp.input_names)}
+
+
+def gp_inputs_meta(gp: Surrogate) -> dict:
+    """The stored JSON's ``inputs``, ``input_units`` and ``bounds`` (name -> [lower, upper]
+    [input units]) of a GP."""
+    return {
+        "inputs": list(gp.input_names),
+        "input_units": list(gp.input_units),
+        "bounds": {
+            n: [float(lo), float(hi)]
+            for n, lo, hi in zip(gp.input_names, gp.lower, gp.upper, strict=True)
+        },
+    }
+
+
+def check_json(meta: Mapping) -> None:
+    """Raise (ValueError for a non-finite number, TypeError for an object JSON cannot hold)
+    unless ``meta`` can be stored as JSON: called before anything is written."""
+    json.dumps(meta, allow_nan=False, default=_json_default)
 
 
 def save(
@@ -214,18 +241,13 @@ def save(
     if path.suffix != ".nc":
         raise ValueError(f"path must end in .nc, got {str(path)!r}")
     sha = training_sha256(s)
-    pts = _check_points(s, check_inputs, _N_CHECK_DEFAULT)
+    pts = check_points(s, check_inputs, _N_CHECK_DEFAULT)
     pred = predict(s, pts, out_of_bounds="flag")
     meta = {
         "format": FORMAT,
         "target": s.name,
         "target_units": s.target_units,
-        "inputs": list(s.input_names),
-        "input_units": list(s.input_units),
-        "bounds": {
-            n: [float(lo), float(hi)]
-            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
-        },
+        **gp_inputs_meta(s),
         "log_target": s.log_target,
         "n_train": s.n_train,
         "training_sha256": sha,
@@ -243,7 +265,7 @@ def save(
         },
         META_KEY: dict(extra_meta) if extra_meta is not None else {},
     }
-    json.dumps(meta, allow_nan=False, default=_json_default)  # fail before writing anything
+    check_json(meta)  # fail before writing anything
     json_path = _json_path(path)
     # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
     write_netcdf(_to_dataset(s, sha, meta[META_KEY]), path)
@@ -279,6 +301,29 @@ def _from_dataset(ds: xr.Dataset) -> Surrogate:
     )
 
 
+def open_stored(path: Path, fmt: str) -> xr.Dataset:
+    """The verified netCDF file ``path`` (checksums, content hash) of the stored format
+    ``fmt``; ValueError for another format."""
+    ds = load_netcdf(path)
+    if ds.attrs.get("format") != fmt:
+        raise ValueError(f"{path}: not an {fmt} file (format={ds.attrs.get('format')!r})")
+    return ds
+
+
+def check_reproduced(path, label: str, got, ref, floor: float, rtol: float) -> None:
+    """ValueError unless the rebuilt ``got`` reproduces the stored ``ref`` to ``rtol`` relative
+    to each value's magnitude, with ``floor`` (e.g. the training target's spread) as the least
+    magnitude; ``label`` names the quantity in the message."""
+    got, ref = np.asarray(got, dtype=float), np.asarray(ref, dtype=float)
+    bad = np.abs(got - ref) > rtol * np.maximum(np.abs(ref), floor)
+    if bad.any():
+        raise ValueError(
+            f"{path}: the rebuilt surrogate does not reproduce the stored {label} (max abs "
+            f"difference {float(np.max(np.abs(got - ref))):.3g} at {int(bad.sum())} point(s), "
+            f"tolerance {rtol:g} relative)"
+        )
+
+
 def load(path, *, verify: bool = True) -> Surrogate:
     """Rebuild a surrogate written by :func:`save` (no optimiser run: one Cholesky).
 
@@ -288,9 +333,7 @@ def load(path, *, verify: bool = True) -> Surrogate:
     otherwise.
     """
     path = Path(path)
-    ds = load_netcdf(path)  # verified (checksums, content hash)
-    if ds.attrs.get("format") != FORMAT:
-        raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
+    ds = open_stored(path, FORMAT)
     s = _from_dataset(ds)
     if not verify:
         return s
@@ -302,14 +345,6 @@ def load(path, *, verify: bool = True) -> Surrogate:
     pred = predict(s, meta["check"]["inputs"], out_of_bounds="flag")
     floor = float(np.std(s.y_train))
     for key in ("mean", "std"):
-        got, ref = getattr(pred, key), np.asarray(meta["check"][key], dtype=float)
-        tol = REPRODUCE_RTOL * np.maximum(np.abs(ref), floor)
-        bad = np.abs(got - ref) > tol
-        if bad.any():
-            worst = float(np.max(np.abs(got - ref)))
-            raise ValueError(
-                f"{path}: the rebuilt surrogate does not reproduce the stored predictive {key} "
-                f"(max abs difference {worst:.3g} at {int(bad.sum())} point(s), tolerance "
-                f"{REPRODUCE_RTOL:g} relative)"
-            )
+        got, ref = getattr(pred, key), meta["check"][key]
+        check_reproduced(path, f"predictive {key}", got, ref, floor, REPRODUCE_RTOL)
     return s
