@@ -104,6 +104,20 @@ def _as_dataset(x, sample_dim) -> xr.Dataset:
     return xr.Dataset({"x": (dims, arr)})
 
 
+def _one_variable(x, sample_dim: str, caller: str) -> xr.DataArray:
+    """``x`` (a DataArray, a Dataset of one variable or an array) as a DataArray with the
+    dimension ``sample_dim``; ValueError otherwise (``caller`` names the function)."""
+    if isinstance(x, xr.Dataset):
+        if len(x.data_vars) != 1:
+            raise ValueError(f"{caller} takes one variable (a DataArray)")
+        x = next(iter(x.data_vars.values()))
+    if not isinstance(x, xr.DataArray):
+        x = _as_dataset(x, sample_dim)["x"]
+    if sample_dim not in x.dims:
+        raise ValueError(f"sample_dim {sample_dim!r} is not a dimension of x ({x.dims!r})")
+    return x
+
+
 def _finite(da: xr.DataArray) -> xr.DataArray:
     """NaN where ``da`` is not finite (inf would otherwise poison the sums)."""
     da = da.astype(float)
@@ -178,14 +192,7 @@ def probability_positive(
     """
     check_in_range("conf_level", conf_level, 0.5, 0.9999)
     check_choice("method", method, ("wilson", "clopper_pearson"))
-    if isinstance(x, xr.Dataset):
-        if len(x.data_vars) != 1:
-            raise ValueError("probability_positive takes one variable (a DataArray)")
-        x = next(iter(x.data_vars.values()))
-    if not isinstance(x, xr.DataArray):
-        x = _as_dataset(x, sample_dim)["x"]
-    if sample_dim not in x.dims:
-        raise ValueError(f"sample_dim {sample_dim!r} is not a dimension of x ({x.dims!r})")
+    x = _one_variable(x, sample_dim, "probability_positive")
     da = _finite(x)
     n = da.notnull().sum(sample_dim).astype(float)
     k = (da > 0).sum(sample_dim).astype(float)
@@ -258,14 +265,7 @@ def convergence(
     """
     check_in_range("tol", tol, 0.0, np.inf)
     check_in_range("atol", atol, 0.0, np.inf)
-    if isinstance(x, xr.Dataset):
-        if len(x.data_vars) != 1:
-            raise ValueError("convergence takes one variable (a DataArray)")
-        x = next(iter(x.data_vars.values()))
-    if not isinstance(x, xr.DataArray):
-        x = _as_dataset(x, sample_dim)["x"]
-    if sample_dim not in x.dims:
-        raise ValueError(f"sample_dim {sample_dim!r} is not a dimension of x ({x.dims!r})")
+    x = _one_variable(x, sample_dim, "convergence")
     n_total = x.sizes[sample_dim]
     cps = default_checkpoints(n_total) if checkpoints is None else np.asarray(checkpoints)
     cps = np.unique(cps.astype(np.int64))
