@@ -35,13 +35,6 @@ DEFINITIONS = {
 """The result's ``definitions``: what its residuals, cost, standard errors and pulls mean."""
 
 
-def check_integer(name: str, value, minimum: int) -> int:
-    """An integer >= ``minimum``: TypeError for a non-integer, ValueError below ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return check_int_at_least(name, value, minimum)
-
-
 @dataclass(frozen=True)
 class FitParameter:
     """One calibrated parameter.
@@ -245,11 +238,11 @@ def _check_fit(model, parameters, targets, fixed, *, n_starts, seed, penalty, st
     clash = [p.name for p in parameters if fixed and p.name in fixed]
     if clash:
         raise ValueError(f"parameters {clash!r} are both fitted and fixed")
-    check_integer("n_starts", n_starts, 1)
-    check_integer("seed", seed, 0)
+    check_int_at_least("n_starts", n_starts, 1)
+    check_int_at_least("seed", seed, 0)
     check_in_range("penalty", penalty, 0.0, np.inf)
     check_in_range("step", step, 1e-8, 0.1)
-    check_integer("max_nfev", max_nfev, 1)
+    check_int_at_least("max_nfev", max_nfev, 1)
 
 
 def _multistart(prob: _LeastSquares, parameters, *, n_starts, seed, tol, max_nfev) -> list:

@@ -120,11 +120,9 @@ def to_inputs(
 # --------------------------------------------------------------------------------------------
 
 
-def check_integer(name: str, value, minimum: int) -> int:
-    """An integer >= ``minimum``: TypeError for a non-integer, ValueError below ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return check_int_at_least(name, value, minimum)
+check_integer = check_int_at_least
+"""An integer >= ``minimum``: TypeError for a non-integer, ValueError below ``minimum``
+(:func:`ipmc.physics.checks.check_int_at_least`)."""
 
 
 def check_n_base(n_base) -> int:
