@@ -27,8 +27,7 @@ import xarray as xr
 from ipmc.analysis.design_search.front import Constraints
 from ipmc.analysis.design_search.picks import PICKS, bound_flags
 from ipmc.analysis.design_search.search import COUNTS, FRONTS
-from ipmc.analysis.design_search.space import OUTPUTS, VARIABLES, DesignSpace
-from ipmc.physics.units import rad_to_deg
+from ipmc.analysis.design_search.space import OUTPUTS, VARIABLES, DesignSpace, edge_values
 
 __all__ = [
     "FEASIBILITY_MASKS",
@@ -81,13 +80,6 @@ def _label(dim: str, values, long_name: str) -> tuple:
     return (dim, _labels(values), {"long_name": long_name})
 
 
-def _edge(name: str, value, units_map) -> tuple[np.ndarray, str, str]:
-    units, long_name = units_map[name]
-    if units == "rad":
-        return rad_to_deg(np.asarray(value, dtype=float)), "degree", long_name
-    return np.asarray(value, dtype=float), units, long_name
-
-
 # --------------------------------------------------------------------------------------------
 # Chunk shards and the sample cube
 # --------------------------------------------------------------------------------------------
@@ -108,21 +100,21 @@ def sample_part(
     var_units = {n: (v.units, v.long_name) for n, v in VARIABLES.items()}
     data = {}
     for name, info in VARIABLES.items():
-        v, units, long_name = _edge(name, values[name], var_units)
+        v, units, long_name = edge_values(name, values[name], var_units)
         if info.group == "geometry":
             data[name] = ("geometry", np.broadcast_to(v, (n_g, 1))[:, 0].copy())
         else:
             data[name] = (("geometry", "condition"), np.broadcast_to(v, (n_g, n_c)).astype("f4"))
         data[name] += ({"units": units, "long_name": long_name},)
     for name in SAMPLE_OUTPUTS:
-        v, units, long_name = _edge(name, outputs[name], OUTPUTS)
+        v, units, long_name = edge_values(name, outputs[name], OUTPUTS)
         data[name] = (
             ("geometry", "condition"),
             v.astype("f4"),
             {"units": units, "long_name": long_name},
         )
     for name in _GEOMETRIC:
-        v, units, long_name = _edge(name, outputs[name], OUTPUTS)
+        v, units, long_name = edge_values(name, outputs[name], OUTPUTS)
         data[name] = ("geometry", v[:, 0].copy(), {"units": units, "long_name": long_name})
     flags = constraints.check(outputs)
     bits = sum(bit * flags[name].astype(np.int8) for bit, name in FEASIBILITY_MASKS.items())

@@ -49,6 +49,7 @@ __all__ = [
     "DesignSpace",
     "Variable",
     "design_space",
+    "edge_values",
     "evaluate",
     "evaluate_sample",
     "nested_unit",
@@ -430,13 +431,18 @@ def evaluate_sample(
     return values, evaluate(space, values)
 
 
-def _edge_var(name, data, dims, units_map) -> xr.DataArray:
+def edge_values(name: str, value, units_map) -> tuple[np.ndarray, str, str]:
+    """``value`` of ``name`` as a float array in edge units (radians become degrees), its
+    units and long name; ``units_map``: name -> (units inside, long name), e.g. :data:`OUTPUTS`."""
     units, long_name = units_map[name]
     if units == "rad":
-        data, units = rad_to_deg(data), "degree"
-    return xr.DataArray(
-        np.asarray(data, dtype=float), dims=dims, attrs={"units": units, "long_name": long_name}
-    )
+        return rad_to_deg(np.asarray(value, dtype=float)), "degree", long_name
+    return np.asarray(value, dtype=float), units, long_name
+
+
+def _edge_var(name, data, dims, units_map) -> xr.DataArray:
+    data, units, long_name = edge_values(name, data, units_map)
+    return xr.DataArray(data, dims=dims, attrs={"units": units, "long_name": long_name})
 
 
 def sample_dataset(
