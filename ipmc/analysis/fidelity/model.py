@@ -43,6 +43,7 @@ from ipmc.analysis.surrogate import fit as fit_gp
 from ipmc.analysis.surrogate.inputs import check_inside, columns, inside, matrix
 from ipmc.analysis.surrogate.kernel import kernel_matrix
 from ipmc.analysis.surrogate.model import cross_covariance
+from ipmc.analysis.surrogate.sampling import _check_count
 from ipmc.physics.checks import check_choice, check_int_at_least
 
 __all__ = [
@@ -497,12 +498,6 @@ def predict(
         log_target=False,
         low_fidelity=f.reshape(shape),
     )
-
-
-def _check_count(name: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an integer >= {minimum}, got {type(value).__name__}")
-    return check_int_at_least(name, value, minimum)
 
 
 def sample_posterior(

@@ -26,20 +26,21 @@ This module reads the surrogate's fields only (``delta``, ``f_low``, ``coefficie
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.linalg import cho_solve, cholesky, eigh, solve_triangular
 from scipy.spatial.distance import cdist
 
-from ipmc.analysis.surrogate import EXACT_AUTO_MAX_POINTS, EXACT_MAX_POINTS, SAMPLE_JITTER
-from ipmc.analysis.surrogate.kernel import JITTER, correlation, spectral_frequencies
+from ipmc.analysis.surrogate.kernel import correlation
 from ipmc.analysis.surrogate.model import cross_covariance, scaled_by_length
+from ipmc.analysis.surrogate.sampling import (
+    SAMPLE_JITTER,
+    pathwise_chunk,
+    prior_draws,
+    resolve_method,
+)
 from ipmc.physics.checks import check_choice
 
 __all__ = ["draw"]
-
-_MEMORY_BUDGET = 32 * 2**20  # [bytes] per work array of the pathwise chunks
 
 
 def _basis(f: np.ndarray) -> np.ndarray:
@@ -80,12 +81,7 @@ def _features(a: np.ndarray, omega: np.ndarray) -> np.ndarray:
 def _pathwise(s, X, f, n_samples: int, n_features: int, rng) -> np.ndarray:
     d = s.delta
     scale = d.target_std_
-    c, noise = d.kernel_signal_variance, d.kernel_noise_variance
-    a_train = scaled_by_length(d, d.x_train)
-    omega, weight = spectral_frequencies(d.nu, a_train.shape[1], n_features, rng)
-    w = rng.standard_normal((2 * n_features, n_samples))
-    w *= np.sqrt(c * np.concatenate([weight, weight]))[:, None]
-    eps = rng.standard_normal((d.n_train, n_samples)) * math.sqrt(noise + JITTER)
+    a_train, omega, w, eps = prior_draws(d, n_features, n_samples, rng)
     # the data of the prior realizations at the training points, in target units
     data = scale * (_features(a_train, omega) @ w + eps)  # (n, S)
     # their universal-kriging coefficients and weights: P(x; data) = h B + k A
@@ -94,7 +90,7 @@ def _pathwise(s, X, f, n_samples: int, n_features: int, rng) -> np.ndarray:
     A = cho_solve((d.cholesky_, True), data - _basis(s.f_low) @ B, check_finite=False)  # (n, S)
     a = scaled_by_length(d, X)
     n_pts = a.shape[0]
-    chunk = max(1, min(n_pts, _MEMORY_BUDGET // (8 * max(2 * n_features, d.n_train, n_samples))))
+    chunk = pathwise_chunk(n_pts, n_features, d.n_train, n_samples)
     out = np.empty((n_samples, n_pts))
     for i in range(0, n_pts, chunk):
         sl = slice(i, i + chunk)
@@ -120,16 +116,9 @@ def draw(
 
     ``method``: ``"exact"`` (up to ``EXACT_MAX_POINTS`` points), ``"pathwise"`` or ``"auto"``
     (exact up to ``EXACT_AUTO_MAX_POINTS``), the thresholds of
-    :func:`ipmc.analysis.surrogate.sample_posterior`.
+    :func:`ipmc.analysis.surrogate.sample_posterior` (:func:`resolve_method`).
     """
     check_choice("method", method, ("auto", "exact", "pathwise"))
-    if method == "auto":
-        method = "exact" if X.shape[0] <= EXACT_AUTO_MAX_POINTS else "pathwise"
-    if method == "exact" and X.shape[0] > EXACT_MAX_POINTS:
-        raise ValueError(
-            f'method="exact" samples at most {EXACT_MAX_POINTS} points jointly, got '
-            f'{X.shape[0]}; use method="pathwise"'
-        )
-    if method == "exact":
+    if resolve_method(method, X.shape[0]) == "exact":
         return _exact(surrogate, X, f, n_samples, rng)
     return _pathwise(surrogate, X, f, n_samples, n_features, rng)

@@ -34,6 +34,9 @@ __all__ = [
     "EXACT_MAX_POINTS",
     "N_FEATURES",
     "SAMPLE_JITTER",
+    "pathwise_chunk",
+    "prior_draws",
+    "resolve_method",
     "sample_posterior",
 ]
 
@@ -51,6 +54,21 @@ SAMPLE_JITTER = 1e-10
 """Relative diagonal jitter (times ``c_s``) of the exact joint covariance before its Cholesky."""
 
 _MEMORY_BUDGET = 32 * 2**20  # [bytes] per work array of the pathwise chunks
+
+
+def resolve_method(method: str, n_points: int) -> str:
+    """The sampling method (``"exact"`` or ``"pathwise"``) of a request for ``n_points`` joint
+    points: ``"auto"`` is exact up to :data:`EXACT_AUTO_MAX_POINTS`; ValueError for an exact
+    request above :data:`EXACT_MAX_POINTS`. ``method`` is one of the three, checked by the
+    caller."""
+    if method == "auto":
+        method = "exact" if n_points <= EXACT_AUTO_MAX_POINTS else "pathwise"
+    if method == "exact" and n_points > EXACT_MAX_POINTS:
+        raise ValueError(
+            f'method="exact" samples at most {EXACT_MAX_POINTS} points jointly, got '
+            f'{n_points}; use method="pathwise"'
+        )
+    return method
 
 
 def _check_count(name: str, value, minimum: int) -> int:
@@ -118,13 +136,7 @@ def sample_posterior(
     X, shape = matrix(inputs, s.input_names, "inputs")
     if out_of_bounds == "raise":
         check_inside(s.input_names, X, s.lower, s.upper, "inputs")
-    if method == "auto":
-        method = "exact" if X.shape[0] <= EXACT_AUTO_MAX_POINTS else "pathwise"
-    if method == "exact" and X.shape[0] > EXACT_MAX_POINTS:
-        raise ValueError(
-            f'method="exact" samples at most {EXACT_MAX_POINTS} points jointly, got '
-            f'{X.shape[0]}; use method="pathwise"'
-        )
+    method = resolve_method(method, X.shape[0])
     rng = np.random.default_rng(seed)
     if method == "exact":
         f = _exact(s, X, n_samples, rng)
@@ -176,6 +188,27 @@ def _features(a: np.ndarray, omega: np.ndarray, out: np.ndarray) -> np.ndarray:
     return out
 
 
+def prior_draws(gp: Surrogate, n_features: int, n_samples: int, rng):
+    """The random draws of a pathwise sampler of ``gp`` (Matheron's rule), from ``rng`` in
+    this order: the frequencies ``omega`` of :func:`spectral_frequencies`, the feature weights
+    ``w`` (2 n_features, n_samples) with variances ``c_s m_j``, and the white noise ``eps``
+    (n_train, n_samples) of variance ``noise_s + JITTER``; returned with the training inputs
+    scaled by the length scales, ``(a_train, omega, w, eps)``."""
+    c, noise = gp.kernel_signal_variance, gp.kernel_noise_variance
+    a_train = scaled_by_length(gp, gp.x_train)
+    omega, weight = spectral_frequencies(gp.nu, a_train.shape[1], n_features, rng)
+    w = rng.standard_normal((2 * n_features, n_samples))
+    w *= np.sqrt(c * np.concatenate([weight, weight]))[:, None]
+    eps = rng.standard_normal((gp.n_train, n_samples))
+    eps *= math.sqrt(noise + JITTER)
+    return a_train, omega, w, eps
+
+
+def pathwise_chunk(n_points: int, n_features: int, n_train: int, n_samples: int) -> int:
+    """Points per chunk of a pathwise sampler: work arrays of about 32 MiB at the most."""
+    return max(1, min(n_points, _MEMORY_BUDGET // (8 * max(2 * n_features, n_train, n_samples))))
+
+
 def _pathwise(s: Surrogate, X: np.ndarray, n_samples: int, n_features: int, rng) -> np.ndarray:
     """Normalised latent realizations by Matheron's rule with a random-Fourier-feature prior.
 
@@ -185,13 +218,8 @@ def _pathwise(s: Surrogate, X: np.ndarray, n_samples: int, n_features: int, rng)
     Update: ``k(x, X) v`` with ``v = K^-1 (z - f(X) - eps)`` (one triangular solve pair for all
     realizations).
     """
-    c, noise = s.kernel_signal_variance, s.kernel_noise_variance
-    a_train = scaled_by_length(s, s.x_train)
-    omega, weight = spectral_frequencies(s.nu, a_train.shape[1], n_features, rng)
-    w = rng.standard_normal((2 * n_features, n_samples))
-    w *= np.sqrt(c * np.concatenate([weight, weight]))[:, None]
-    eps = rng.standard_normal((s.n_train, n_samples))
-    eps *= math.sqrt(noise + JITTER)
+    c = s.kernel_signal_variance
+    a_train, omega, w, eps = prior_draws(s, n_features, n_samples, rng)
     phi_train = _features(a_train, omega, np.empty((s.n_train, 2 * n_features)))
     f_train = phi_train @ w
     f_train += eps
@@ -199,7 +227,7 @@ def _pathwise(s: Surrogate, X: np.ndarray, n_samples: int, n_features: int, rng)
     np.subtract(s.dual_coef_[:, None], v, out=v)  # K^-1 (z - f(X) - eps)
     a = scaled_by_length(s, X)
     n_pts = a.shape[0]
-    chunk = max(1, min(n_pts, _MEMORY_BUDGET // (8 * max(2 * n_features, s.n_train, n_samples))))
+    chunk = pathwise_chunk(n_pts, n_features, s.n_train, n_samples)
     phi = np.empty((chunk, 2 * n_features))
     r, e, t = (np.empty((chunk, s.n_train)) for _ in range(3))
     out = np.empty((n_samples, n_pts))
