@@ -18,16 +18,15 @@ import xarray as xr
 from ipmc.analysis.fidelity.model import MultiFidelitySurrogate, predict, rebuild
 from ipmc.analysis.fidelity.regressor import StripRegressor
 from ipmc.analysis.surrogate.kernel import JITTER
-from ipmc.analysis.surrogate.model import build
 from ipmc.analysis.surrogate.store import (
     AUDIT_KEY,
     META_KEY,
     check_json,
     check_points,
     check_reproduced,
+    gp_from_dataset,
     gp_inputs_meta,
     gp_state_attrs,
-    gp_state_from_attrs,
     hyperparameter_labels,
     open_stored,
 )
@@ -193,21 +192,8 @@ def save(
 
 def _from_dataset(ds: xr.Dataset, iterations, regressor) -> MultiFidelitySurrogate:
     a = ds.attrs
-    delta = build(
-        name=f"delta_{a['target']}",
-        input_names=tuple(str(v) for v in ds["input"].values),
-        lower=np.array(ds["lower"].values, dtype=float),
-        upper=np.array(ds["upper"].values, dtype=float),
-        bounds_source=str(a["bounds_source"]),
-        log_target=False,
-        nu=float(a["nu"]),
-        x_train=np.array(ds["x_train"].values, dtype=float),
-        y_train=np.array(ds["delta_target"].values, dtype=float),
-        theta=np.array(ds["theta"].values, dtype=float),
-        **gp_state_from_attrs(a),
-        optimizer_runs=(),
-        target_units=str(a.get("target_units", "")),
-        input_units=tuple(str(v) for v in ds["input_units"].values),
+    delta = gp_from_dataset(
+        ds, name=f"delta_{a['target']}", target="delta_target", log_target=False
     )
     return rebuild(
         str(a["target"]),

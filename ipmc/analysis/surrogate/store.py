@@ -36,6 +36,7 @@ __all__ = [
     "check_json",
     "check_points",
     "check_reproduced",
+    "gp_from_dataset",
     "gp_inputs_meta",
     "gp_state_attrs",
     "gp_state_from_attrs",
@@ -281,18 +282,21 @@ def _json_default(o):
     raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
 
 
-def _from_dataset(ds: xr.Dataset) -> Surrogate:
+def gp_from_dataset(ds: xr.Dataset, *, name: str, target: str, log_target: bool) -> Surrogate:
+    """The GP stored in ``ds`` rebuilt (one Cholesky, no optimiser run): inputs, bounds,
+    ``bounds_source``, ``nu``, training inputs, ``theta``, the attrs of :func:`gp_state_attrs`
+    and the units, with the variable ``target`` as training target (no optimiser runs)."""
     a = ds.attrs
     return build(
-        name=str(a["target"]),
+        name=name,
         input_names=tuple(str(v) for v in ds["input"].values),
         lower=np.array(ds["lower"].values, dtype=float),
         upper=np.array(ds["upper"].values, dtype=float),
         bounds_source=str(a["bounds_source"]),
-        log_target=bool(int(a["log_target"])),
+        log_target=log_target,
         nu=float(a["nu"]),
         x_train=np.array(ds["x_train"].values, dtype=float),
-        y_train=np.array(ds["y_train"].values, dtype=float),
+        y_train=np.array(ds[target].values, dtype=float),
         theta=np.array(ds["theta"].values, dtype=float),
         **gp_state_from_attrs(a),
         optimizer_runs=(),
@@ -334,7 +338,10 @@ def load(path, *, verify: bool = True) -> Surrogate:
     """
     path = Path(path)
     ds = open_stored(path, FORMAT)
-    s = _from_dataset(ds)
+    a = ds.attrs
+    s = gp_from_dataset(
+        ds, name=str(a["target"]), target="y_train", log_target=bool(int(a["log_target"]))
+    )
     if not verify:
         return s
     meta = read_json(_json_path(path))
