@@ -32,6 +32,9 @@
 #                                                  consecutive design points; targets of `all`)
 #     results/fidelity/{species}.nc                both fidelities side by side (CF cube)
 #     results/fidelity/{species}/{target}.nc       multi-fidelity surrogate (+ .json: audit)
+#     results/fidelity/{species}/operating_points.nc  the nominal wing at the operating points,
+#                                                  both fidelities
+#     results/fidelity/{species}_sobol.nc          UVLM-level Sobol indices
 #     results/logs/{rule}/{species}[_{block}].log  log of one fidelity job
 #
 # {study} is a key of `studies` in the config (enabled), {rule} the rule's name. The number of

@@ -216,12 +216,14 @@ surrogates:
 # ------------------------------------------------------------------------------------------
 # Stage `fidelity`: the UVLM (PteraSoftware, ipmc.physics.uvlm) beside the strip theory, per
 # species at a space-filling design over the uncertain inputs of `study` plus voltage and
-# speed, one Snakemake job per UVLM point, and a multi-fidelity surrogate per target,
-# UVLM = rho strip + beta + delta(x) (rho, beta: the strip theory's measured bias):
+# speed, points_per_job UVLM points per Snakemake job, and a multi-fidelity surrogate per
+# target, UVLM = rho strip + beta + delta(x) (rho, beta: the strip theory's measured bias):
 #   results/fidelity/{species}/design.nc        the points, the strip theory's values at each
-#   results/fidelity/{species}/uvlm/{point}.json  one UVLM run
+#   results/fidelity/{species}/uvlm/{block}.json  the UVLM runs of one job
 #   results/fidelity/{species}.nc               both fidelities side by side (CF cube)
 #   results/fidelity/{species}/{target}.nc      multi-fidelity surrogate (+ .json: its audit)
+#   results/fidelity/{species}/operating_points.nc  the nominal wing at operating_points
+#   results/fidelity/{species}_sobol.nc         UVLM-level Sobol indices (sobol)
 # The UVLM is attached potential flow (no stall): the voltage range keeps most points attached
 # in the strip model too (at 7 V Sympetrum flaps by up to 80 deg and separates); separated
 # points are left out of the fits and scored apart. Cost: see README (UVLM tier, fidelity).
@@ -248,6 +250,11 @@ fidelity:
     n_train: 48               # [1] training points per species (points_per_job to a UVLM job)
     n_test: 16                # [1] held-out test points per species (the audit)
     seed: 20240613            # [1] training design; test: seed + 1
+  operating_points:           # the species' own operating points at UVLM fidelity: the nominal wing
+    enabled: true             # of each species at every voltage x speed, beside the strip theory
+    voltage: [1.0]            # [V]   -> results/fidelity/{species}/operating_points.nc
+    speed: [3.0, 5.0]         # [m/s]
+    pitch: null               # [deg] null: the study's pitch (6.5)
   points_per_job: 8           # [1] UVLM points per Snakemake job (a job's start and PteraSoftware's
                               # import cost about 3 CPU s, a point 1.5-3.4 s)
   targets: [lift, thrust, net_lift_pair, power]   # outputs given a multi-fidelity surrogate

@@ -125,6 +125,7 @@ fidelity:
     speed: {min: 4.0, max: 6.0}     # [m/s]
     pitch: null                 # [deg] the study's 6.5
   design: {kind: lhs, n_train: 8, n_test: 4, seed: 20240613}
+  operating_points: {enabled: true, voltage: [1.0], speed: [3.0, 5.0], pitch: null}   # 1 UVLM job
   points_per_job: 2             # [1] 6 UVLM jobs
   targets: [lift, thrust]
   attached_min: 1.0

@@ -336,11 +336,9 @@ def heatmaps(
     return fig
 
 
-def parity_grid(
-    entries: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray, np.ndarray | None, str]],
-) -> Figure:
-    """Parity plots, one row per species and one column per target, with 90 % predictive
-    intervals (1.645 sigma); ``entries[(species, target)] = (y_true, y_pred, y_std, unit)``."""
+def _species_by_target(entries: Mapping[tuple[str, str], object]):
+    """One row per species and one column per target of ``entries[(species, target)]``:
+    ``(species, targets, fig, axes)``."""
     species = list(dict.fromkeys(k[0] for k in entries))
     targets = list(dict.fromkeys(k[1] for k in entries))
     fig, axes = _new(
@@ -349,25 +347,51 @@ def parity_grid(
         width=2.9 * len(targets) + 0.4,
         height=2.6 * len(species) + 0.3,
     )
+    return species, targets, fig, axes
+
+
+def _parity_panel(ax, name: str, target: str, values, labels: tuple[str, str], unit: str) -> None:
+    """The diagonal over the range of ``values``, the title and the axis labels of one panel."""
+    both = np.concatenate([np.ravel(np.asarray(v, dtype=float)) for v in values])
+    both = both[np.isfinite(both)]
+    if both.size:
+        ax.plot([both.min(), both.max()], [both.min(), both.max()], color="0.3", lw=0.8)
+    ax.set_title(f"{species_label(name)}: {target.replace('_', ' ')}", fontsize=8.5, style="italic")
+    ax.set_xlabel(_label(labels[0], unit), fontsize=8.5)
+    ax.set_ylabel(_label(labels[1], unit), fontsize=8.5)
+    ax.tick_params(labelsize=7.5)
+
+
+def _hide_empty(axes) -> None:
+    for ax in axes.flat:
+        if not ax.has_data():
+            ax.set_visible(False)
+
+
+def parity_grid(
+    entries: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray, np.ndarray | None, str]],
+) -> Figure:
+    """Parity plots, one row per species and one column per target, with 90 % predictive
+    intervals (1.645 sigma); ``entries[(species, target)] = (y_true, y_pred, y_std, unit)``."""
+    species, targets, fig, axes = _species_by_target(entries)
     for (name, target), (yt, yp, ys, unit) in entries.items():
         ax = axes[species.index(name), targets.index(target)]
         c = species_colour(name)
         err = None if ys is None else 1.645 * np.asarray(ys)
         ax.errorbar(yt, yp, yerr=err, fmt="o", ms=2.5, color=c, ecolor=c, elinewidth=0.6, alpha=0.8)
-        both = np.concatenate([np.ravel(yt), np.ravel(yp)])
-        both = both[np.isfinite(both)]
-        if both.size:
-            ax.plot([both.min(), both.max()], [both.min(), both.max()], color="0.3", lw=0.8)
-        ax.set_title(
-            f"{species_label(name)}: {target.replace('_', ' ')}", fontsize=8.5, style="italic"
-        )
-        ax.set_xlabel(_label("solver", unit), fontsize=8.5)
-        ax.set_ylabel(_label("surrogate", unit), fontsize=8.5)
-        ax.tick_params(labelsize=7.5)
-    for ax in axes.flat:
-        if not ax.has_data():
-            ax.set_visible(False)
+        _parity_panel(ax, name, target, (yt, yp), ("solver", "surrogate"), unit)
+    _hide_empty(axes)
     return fig
+
+
+def _attached_markers(ax, x, y, attached, colour: str, label: str = "") -> None:
+    """Filled markers where the strip model is attached, open ones where it separates."""
+    att = np.asarray(attached, dtype=bool)
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    prefix = f"{label}, " if label else ""
+    ax.plot(x[att], y[att], "o", ms=3, color=colour, label=f"{prefix}attached")
+    if (~att).any():
+        ax.plot(x[~att], y[~att], "o", ms=3.5, mfc="none", color=colour, label=f"{prefix}separated")
 
 
 def fidelity_parity(
@@ -377,37 +401,59 @@ def fidelity_parity(
     ``entries[(species, target)] = (uvlm, strip, attached, unit)``: filled markers where the
     strip model is attached, open ones where it separates (the UVLM there is an attached-flow
     bound)."""
-    species = list(dict.fromkeys(k[0] for k in entries))
-    targets = list(dict.fromkeys(k[1] for k in entries))
-    fig, axes = _new(
-        ncols=len(targets),
-        nrows=len(species),
-        width=2.9 * len(targets) + 0.4,
-        height=2.6 * len(species) + 0.3,
-    )
+    species, targets, fig, axes = _species_by_target(entries)
     for (name, target), (high, low, attached, unit) in entries.items():
         ax = axes[species.index(name), targets.index(target)]
-        c = species_colour(name)
-        att = np.asarray(attached, dtype=bool)
-        high, low = np.asarray(high, dtype=float), np.asarray(low, dtype=float)
-        ax.plot(high[att], low[att], "o", ms=3, color=c, label="attached")
-        ax.plot(high[~att], low[~att], "o", ms=3.5, mfc="none", color=c, label="separated")
-        both = np.concatenate([high, low])
-        both = both[np.isfinite(both)]
-        if both.size:
-            ax.plot([both.min(), both.max()], [both.min(), both.max()], color="0.3", lw=0.8)
-        ax.set_title(
-            f"{species_label(name)}: {target.replace('_', ' ')}", fontsize=8.5, style="italic"
-        )
-        ax.set_xlabel(_label("UVLM", unit), fontsize=8.5)
-        ax.set_ylabel(_label("strip theory", unit), fontsize=8.5)
-        ax.tick_params(labelsize=7.5)
+        _attached_markers(ax, high, low, attached, species_colour(name))
+        _parity_panel(ax, name, target, (high, low), ("UVLM", "strip theory"), unit)
         ax.locator_params(nbins=4)
-        if (~att).any():
+        if not np.all(attached):
             ax.legend(fontsize=7, frameon=False)
-    for ax in axes.flat:
-        if not ax.has_data():
-            ax.set_visible(False)
+    _hide_empty(axes)
+    return fig
+
+
+def fidelity_discrepancy(
+    entries: Mapping[tuple[str, str], Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]]],
+    units: Mapping[str, str],
+    axes_labels: Mapping[str, tuple[str, str]],
+) -> Figure:
+    """UVLM minus strip theory against each operating condition: one row per target, one
+    column per condition; ``entries[(target, condition)][species] = (x, discrepancy,
+    attached)`` in the display units ``units[target]`` and ``axes_labels[condition] = (label,
+    unit)``; filled markers attached flow, open ones separated, a line at zero."""
+    targets = list(dict.fromkeys(k[0] for k in entries))
+    conditions = list(dict.fromkeys(k[1] for k in entries))
+    fig, axes = _new(
+        ncols=len(conditions),
+        nrows=len(targets),
+        width=3.3 * len(conditions) + 0.4,
+        height=2.5 * len(targets) + 0.5,
+    )
+    for (target, condition), by_species in entries.items():
+        ax = axes[targets.index(target), conditions.index(condition)]
+        for name, (x, d, attached) in by_species.items():
+            _attached_markers(ax, x, d, attached, species_colour(name), species_label(name))
+        ax.axhline(0.0, color="0.3", lw=0.8)
+        ax.set_xlabel(_label(*axes_labels[condition]), fontsize=8.5)
+        ax.set_ylabel(
+            _label(f"{target.replace('_', ' ')}: UVLM - strip", units[target]), fontsize=8.5
+        )
+        ax.tick_params(labelsize=7.5)
+    legend = {}
+    for ax in axes.flat:  # every species and flow kind once, from whichever panel has it
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, handle)
+    if legend:
+        fig.legend(
+            list(legend.values()),
+            list(legend),
+            loc="outside lower center",
+            ncol=min(len(legend), 6),
+            fontsize=7.5,
+            frameon=False,
+        )
+    _hide_empty(axes)
     return fig
 
 

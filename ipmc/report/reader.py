@@ -44,6 +44,8 @@ from ipmc.stages.design import FRONT_ATTRS
 from ipmc.stages.design_cubes import FRONT_NAMES, SPECIES_PREFIX
 from ipmc.stages.design_uvlm import UVLM_NAMES
 from ipmc.stages.fidelity import CUBE_ATTRS
+from ipmc.stages.fidelity_points import POINTS_FILE as FIDELITY_POINTS_FILE
+from ipmc.stages.fidelity_points import POINTS_FORMAT as FIDELITY_POINTS_FORMAT
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.design import CONDITIONS
@@ -230,6 +232,7 @@ INPUT_KEYS = (
     "surrogates",
     "fidelity",
     "fidelity_sobol",
+    "fidelity_points",
     "calibration",
     "calibration_per_species",
     "calibration_joint",
@@ -251,6 +254,7 @@ PER_FILE_KEYS = (
     "surrogates",
     "fidelity",
     "fidelity_sobol",
+    "fidelity_points",
 )
 
 STUDY_KEYS: Mapping[str, str] = {
@@ -262,6 +266,7 @@ STUDY_KEYS: Mapping[str, str] = {
     "surrogates": "surrogates",
     "fidelity": "fidelity",
     "fidelity_sobol": "fidelity",
+    "fidelity_points": "fidelity",
     "calibration": "calibration",
     "reproduction": "reproduction",
     DESIGN: "design",
@@ -423,6 +428,15 @@ def _file_key(key: str, path: Path, content) -> str:
         )
     if key in ("fidelity", "fidelity_sobol") and _is_fidelity_sobol(content):
         return f"fidelity_sobol/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.stem)}"
+    if key == "fidelity_points":  # the species' operating points, fidelity_points/{species}
+        if not isinstance(content, xr.Dataset) or content.attrs.get("format") != (
+            FIDELITY_POINTS_FORMAT
+        ):
+            raise ValueError(
+                f"{path}: not a file of the fidelity stage's operating points (format "
+                f"{FIDELITY_POINTS_FORMAT!r})"
+            )
+        return f"fidelity_points/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.parent.name)}"
     if key == "fidelity":  # the cube (fidelity/{species}) or an audit (fidelity/{species}/{target})
         if isinstance(content, xr.Dataset):
             return f"fidelity/{content.attrs.get(FIDELITY_SPECIES_ATTR, path.stem)}"
@@ -471,6 +485,8 @@ def load_study(
                 continue  # the GP itself (.nc) and its designs are not shown; the audit is
             elif key == "fidelity" and p.suffix == ".nc" and p.parent.name != "fidelity":
                 continue  # a species folder's design and surrogates (.nc); its audits are read
+            elif key == "fidelity_points" and p.name != FIDELITY_POINTS_FILE:
+                continue  # a species folder's other files (design, surrogates, audits)
             elif p.suffix == ".nc":
                 ds = _open_nc(p)
                 fkey = _file_key(key, p, ds)

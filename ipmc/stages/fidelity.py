@@ -78,11 +78,13 @@ __all__ = [
     "fidelity_cube",
     "fidelity_design",
     "fit_target",
+    "input_attrs",
     "run_fidelity_design",
     "run_fidelity_fit",
     "run_fidelity_merge",
     "run_uvlm_block",
     "run_uvlm_point",
+    "strip_vars",
     "uvlm_point",
 ]
 
@@ -144,12 +146,13 @@ def _reason_attrs(what: str) -> dict:
     }
 
 
-def _input_attrs(name: str, units: str) -> dict:
+def input_attrs(name: str, units: str) -> dict:
+    """CF attributes of design input ``name`` (its units, the long name of its domain)."""
     domain = DOMAINS[name]
     return {"units": units, "long_name": domain.long_name}
 
 
-def _strip_vars(inputs, spec, species, method, fixed) -> dict[str, Any]:
+def strip_vars(inputs, spec, species, method, fixed) -> dict[str, Any]:
     """Strip-model variables of the design: every output (total) and the inviscid parts."""
     data: dict[str, Any] = {}
     out, reason = strip_values(inputs, spec, species, method, fixed=fixed)
@@ -226,10 +229,10 @@ def fidelity_design(spec: Mapping, species: str, settings: Mapping) -> xr.Datase
         ),
     }
     for n, u in zip(names, units, strict=True):
-        data[n] = (("point",), inputs[n], _input_attrs(n, u))
+        data[n] = (("point",), inputs[n], input_attrs(n, u))
     for n, value in fixed.items():  # held fixed (the study's pitch): a scalar variable
-        data[n] = ((), float(value), _input_attrs(n, DOMAINS[n].units))
-    data.update(_strip_vars(inputs, spec, species, method, fixed))
+        data[n] = ((), float(value), input_attrs(n, DOMAINS[n].units))
+    data.update(strip_vars(inputs, spec, species, method, fixed))
     data["lower"] = (
         ("input",),
         np.array([bounds[n][0] for n in names]),

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from ipmc.study.design import axis_values
+
 __all__ = ["check_fidelity"]
 
 
@@ -31,6 +33,7 @@ def check_fidelity(config: Mapping, problems: list[str]) -> None:
                     "use kind 'lhs' or 'random' otherwise"
                 )
     _check_fidelity_sobol(config, block, problems)
+    _check_operating_points(config, block, problems)
     zero_lift = config["model"]["aero"]["zero_lift_angle"]
     if zero_lift != 0:
         problems.append(
@@ -85,3 +88,17 @@ def _check_fidelity_sobol(config: Mapping, block: Mapping, problems: list[str]) 
                 f"[{rng['min']}, {rng['max']}]; allowed: inside it while fidelity.sobol is "
                 "enabled (widen the box, or fidelity.sobol.enabled: false)"
             )
+
+
+def _check_operating_points(config: Mapping, block: Mapping, problems: list[str]) -> None:
+    """The species' operating points: a pitch of their own, or a study with one pitch."""
+    points = block.get("operating_points") or {}
+    if not points.get("enabled", False) or points.get("pitch") is not None:
+        return
+    pitch = (config["studies"].get(block.get("study")) or {}).get("pitch")
+    one = isinstance(pitch, Mapping) and axis_values(pitch).size == 1
+    if not one:
+        problems.append(
+            f"fidelity.operating_points.pitch: null, but study {block.get('study')!r} has not "
+            "one pitch; allowed: a pitch [deg] in [-45, 45], or a study with one pitch"
+        )

@@ -14,6 +14,9 @@
 #     results/fidelity/{species}.nc               the CF cube: both fidelities side by side
 #     results/fidelity/{species}/{target}.nc      the multi-fidelity surrogate (no pickle) and
 #     results/fidelity/{species}/{target}.json    its audit: vs strip alone and a UVLM-only GP
+#     results/fidelity/{species}/operating_points.nc  the nominal wing at the operating points
+#                                                 (fidelity.operating_points) through both
+#                                                 fidelities (ipmc.stages.fidelity_points)
 #     results/fidelity/{species}_sobol.nc         UVLM-level Sobol indices at the sensitivity
 #                                                 stage's operating point (fidelity.sobol) with
 #                                                 posterior intervals and the surrogates' audit
@@ -26,6 +29,7 @@ FIDELITY_CUBE = "results/fidelity/{species}.nc"
 FIDELITY_SURROGATE = "results/fidelity/{species}/{target}.nc"
 FIDELITY_AUDIT = "results/fidelity/{species}/{target}.json"
 FIDELITY_SOBOL = "results/fidelity/{species}_sobol.nc"
+FIDELITY_POINTS = "results/fidelity/{species}/operating_points.nc"
 
 # Target functions of the stage (lambdas, not defs: `snakemake --lint` wants defs in common.smk).
 fidelity_species = lambda: (
@@ -49,6 +53,12 @@ fidelity_sobol_on = lambda: bool(
 fidelity_sobol_targets = lambda: (
     expand(FIDELITY_SOBOL, species=fidelity_species()) if fidelity_sobol_on() else []
 )
+fidelity_points_targets = lambda: (
+    expand(FIDELITY_POINTS, species=fidelity_species())
+    if config["fidelity"]["enabled"]
+    and config["fidelity"]["operating_points"]["enabled"]
+    else []
+)
 fidelity_targets = (
     lambda: expand(
         [FIDELITY_CUBE, FIDELITY_SURROGATE, FIDELITY_AUDIT],
@@ -59,6 +69,7 @@ fidelity_targets = (
         FIDELITY_BLOCK, species=fidelity_species(), block=range(fidelity_n_blocks())
     )
     + fidelity_sobol_targets()
+    + fidelity_points_targets()
 )
 # What the report reads: the cubes and the audits (the JSON beside each surrogate); the
 # UVLM-level Sobol files are its input `fidelity_sobol` (fidelity_sobol_targets).
@@ -97,6 +108,9 @@ fidelity_sobol_audits = lambda wildcards: expand(
     species=wildcards.species,
     target=config["fidelity"]["sobol"]["targets"],
 )
+fidelity_points_settings = lambda: {
+    k: config["fidelity"][k] for k in ("kinematics", "uvlm", "operating_points")
+}
 fidelity_fit_settings = lambda: {
     k: config["fidelity"][k] for k in ("attached_min", "max_iterations", "gp")
 }
@@ -199,3 +213,22 @@ rule fidelity_sobol:
         },
     script:
         "../scripts/fidelity_sobol.py"
+
+
+rule fidelity_points:
+    output:
+        FIDELITY_POINTS,
+    log:
+        "results/logs/fidelity_points/{species}.log",
+    benchmark:
+        "results/benchmarks/fidelity_points/{species}.tsv"
+    wildcard_constraints:
+        species=name_regex(fidelity_species()),
+    group:
+        "uvlm"
+    threads: 1
+    params:
+        spec=lambda wildcards: fidelity_spec(),
+        settings=fidelity_points_settings(),
+    script:
+        "../scripts/fidelity_points.py"

@@ -27,6 +27,7 @@ rule report:
         surrogates=stage_targets("surrogate"),
         fidelity=stage_targets("fidelity_report"),
         fidelity_sobol=stage_targets("fidelity_sobol"),
+        fidelity_points=stage_targets("fidelity_points"),
         calibration=stage_targets("calibration"),
         reproduction=stage_targets("reproduction"),
         design=[DESIGN_FRONT] if design_enabled() else [],

@@ -1287,6 +1287,35 @@ $defs:
         maximum: 1
         default: 1.0
         description: a point is attached flow when the strip model's attached fraction is at least this [1], in (0, 1] (1 - fully attached, to 1e-9); the surrogates are fitted and audited on attached points only
+      operating_points:
+        type: object
+        additionalProperties: false
+        description: the species' own operating points at UVLM fidelity beside the strip theory (ipmc.stages.fidelity_points) - the nominal wing of each species of the stage at every voltage at every speed, one UVLM run per point, one job per species
+        properties:
+          enabled: {type: boolean, default: true, description: "run the job (one per species of the stage)"}
+          voltage:
+            type: array
+            minItems: 1
+            maxItems: 8
+            uniqueItems: true
+            items: {type: number, x-domain: voltage, exclusiveMinimum: 0, maximum: 7, description: "voltage [V], in (0, 7]"}
+            default: [1.0]
+            description: drive voltages [V], in (0, 7], 1 to 8 of them
+          speed:
+            type: array
+            minItems: 1
+            maxItems: 8
+            uniqueItems: true
+            items: {type: number, x-domain: speed, exclusiveMinimum: 0, maximum: 100, description: "speed [m/s], in (0, 100]"}
+            default: [3.0, 5.0]
+            description: flight speeds [m/s], in (0, 100], 1 to 8 of them
+          pitch:
+            oneOf:
+              - type: "null"
+              - {type: number, x-domain: pitch, minimum: -45, maximum: 45, description: "pitch [deg], in [-45, 45]"}
+            default: null
+            description: pitch [deg], in [-45, 45]; null - the study's pitch (it must have one value)
+        default: {}
       points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 8, description: "UVLM design points run by one Snakemake job, in point order [1]: each job pays the start of a process and PteraSoftware's import (about 3 CPU s), each point 1.5-3.4 s at the default discretisation; the results do not depend on it"}
       max_iterations: {type: integer, minimum: 1, maximum: 100, default: 20, description: "most alternations of the GLS (rho, beta) and the GP fit of delta [1]; they stop earlier when the likelihood stops improving"}
       gp:

@@ -26,8 +26,9 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
-from ipmc.report.sections import fidelity_indices
+from ipmc.report.sections import fidelity_indices, fidelity_points
 from ipmc.report.sections.surrogate import flag_text
+from ipmc.report.units import convert
 from ipmc.stages.fidelity import ATTACHED_ROUNDING, TARGETS, UVLM_OUTPUTS
 
 PREDICTORS = {
@@ -41,6 +42,12 @@ BOUND_NOTE = "the UVLM value is an attached-flow bound, not a correction"
 """What a separated point's UVLM value is (said wherever separated points are shown)."""
 
 DEFAULT_ATTACHED_MIN = 1.0
+
+DISPLAY_UNITS = {"lift": "mN", "thrust": "mN", "power": "mW"}
+"""Targets of the discrepancy figure and their display units (net lift is twice the lift's)."""
+
+CONDITION_LABELS = {"speed": ("flight speed", "m/s"), "voltage": ("voltage", "V")}
+"""Design inputs the discrepancy is drawn against, with their axis labels."""
 
 HEADER_BIAS = ["species", "target", "attached train points", "rho", "± s.e.", "beta", "± s.e.",
                "units of beta", "strip theory's scale bias"]  # fmt: skip
@@ -81,6 +88,19 @@ def build(study: R.Study, sec: Section) -> None:
                 F.encode(F.fidelity_parity(parity)),
             )
         )
+    discrepancy = _discrepancy(study, cubes, attached_min)
+    if discrepancy:
+        sec.blocks.append(
+            Figure(
+                "fig-fidelity-discrepancy",
+                "The strip theory's error over flight speed and voltage: UVLM minus strip "
+                "theory at every valid design point (training and test), per target (net lift "
+                "of a pair is twice the lift's: the wing mass cancels); the other inputs vary "
+                "over the design box, so each column is a projection, not a slice. Filled: "
+                f"attached flow; open: the strip model separates ({BOUND_NOTE}).",
+                F.encode(F.fidelity_discrepancy(discrepancy, DISPLAY_UNITS, CONDITION_LABELS)),
+            )
+        )
     if audits:
         sec.blocks.append(
             Table(
@@ -106,6 +126,7 @@ def build(study: R.Study, sec: Section) -> None:
             )
         )
         sec.blocks.append(Paragraph(_verdicts(study, audits)))
+    sec.blocks.extend(fidelity_points.blocks(study, attached_min))
     sec.blocks.extend(fidelity_indices.blocks(study))
 
 
@@ -164,6 +185,24 @@ def _parity(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> di
                 attached[valid],
                 UVLM_OUTPUTS[target][0],
             )
+    return out
+
+
+def _discrepancy(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> dict:
+    """``{(target, condition): {species: (x, UVLM - strip, attached)}}`` at the valid points."""
+    out: dict = {}
+    for name, key in cubes.items():
+        cube = study.datasets[key]
+        valid, attached = _valid(cube), _attached(cube, attached_min)
+        for target, unit in DISPLAY_UNITS.items():
+            if f"uvlm_{target}" not in cube or f"strip_{target}" not in cube:
+                continue
+            d = cube[f"uvlm_{target}"].values - cube[f"strip_{target}"].values
+            d = convert(d[valid], cube[f"uvlm_{target}"].attrs.get("units"), unit)
+            for condition in CONDITION_LABELS:
+                if condition in cube and cube[condition].dims == ("point",):
+                    x = cube[condition].values[valid]
+                    out.setdefault((target, condition), {})[name] = (x, d, attached[valid])
     return out
 
 

@@ -66,18 +66,22 @@ set-resources:
   # start-up plus 1.5-3.4 s per point at the defaults; an empty numba cache on a node adds
   # ~30 s of compilation once (the cache, ~/.cache/ipmc/numba, is shared through the home
   # directory).
-  fidelity_uvlm:
+  fidelity_uvlm: &uvlm
     mem_mb: 2000 * attempt
     runtime: 10 * attempt
+  # The species' operating points at UVLM fidelity (fidelity.operating_points: 2 points by
+  # default), the same kind of job.
+  fidelity_points: *uvlm
 
 # The chunked fan-out mapped to Slurm jobs. The chunk rules are in group `solve`
 # (workflow/rules/*.smk); here every 8 independent chunk jobs are packed into one Slurm job
 # (one sbatch, one queue wait, one Snakemake start-up). Raise the number when chunks take
 # seconds, lower it (down to 1) when they take hours. The merges (one per study) form group
-# `merge`, up to 4 per Slurm job. The fidelity stage's UVLM jobs (rule fidelity_uvlm,
-# points_per_job design points each, tens of seconds) are in group `uvlm`, 16 per Slurm job
-# (two layers of 8 on the default 8-core group width). An alternative for many long chunks is Slurm job arrays
-# (slurm-array-jobs: solve_monte_carlo,...), which do not combine with groups.
+# `merge`, up to 4 per Slurm job. The fidelity stage's UVLM jobs (rules fidelity_uvlm,
+# points_per_job design points each, and fidelity_points; tens of seconds) are in group
+# `uvlm`, 16 per Slurm job (two layers of 8 on the default 8-core group width). An
+# alternative for many long chunks is Slurm job arrays (slurm-array-jobs:
+# solve_monte_carlo,...), which do not combine with groups.
 groups:
   merge_frequency_response: merge
   merge_sweep: merge
