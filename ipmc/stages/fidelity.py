@@ -52,7 +52,7 @@ from ipmc.analysis.fidelity import (
 from ipmc.physics import uvlm
 from ipmc.physics.units import deg_to_rad
 from ipmc.stages.surrogate import study_inputs
-from ipmc.study.adapters import point_model
+from ipmc.study.adapters import gp_settings, point_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
 from ipmc.study.design import unit_design
@@ -78,11 +78,13 @@ __all__ = [
     "fidelity_cube",
     "fidelity_design",
     "fit_target",
+    "input_attrs",
     "run_fidelity_design",
     "run_fidelity_fit",
     "run_fidelity_merge",
     "run_uvlm_block",
     "run_uvlm_point",
+    "strip_vars",
     "uvlm_point",
 ]
 
@@ -144,12 +146,13 @@ def _reason_attrs(what: str) -> dict:
     }
 
 
-def _input_attrs(name: str, units: str) -> dict:
+def input_attrs(name: str, units: str) -> dict:
+    """CF attributes of design input ``name`` (its units, the long name of its domain)."""
     domain = DOMAINS[name]
     return {"units": units, "long_name": domain.long_name}
 
 
-def _strip_vars(inputs, spec, species, method, fixed) -> dict[str, Any]:
+def strip_vars(inputs, spec, species, method, fixed) -> dict[str, Any]:
     """Strip-model variables of the design: every output (total) and the inviscid parts."""
     data: dict[str, Any] = {}
     out, reason = strip_values(inputs, spec, species, method, fixed=fixed)
@@ -226,10 +229,10 @@ def fidelity_design(spec: Mapping, species: str, settings: Mapping) -> xr.Datase
         ),
     }
     for n, u in zip(names, units, strict=True):
-        data[n] = (("point",), inputs[n], _input_attrs(n, u))
+        data[n] = (("point",), inputs[n], input_attrs(n, u))
     for n, value in fixed.items():  # held fixed (the study's pitch): a scalar variable
-        data[n] = ((), float(value), _input_attrs(n, DOMAINS[n].units))
-    data.update(_strip_vars(inputs, spec, species, method, fixed))
+        data[n] = ((), float(value), input_attrs(n, DOMAINS[n].units))
+    data.update(strip_vars(inputs, spec, species, method, fixed))
     data["lower"] = (
         ("input",),
         np.array([bounds[n][0] for n in names]),
@@ -586,7 +589,6 @@ def fit_target(
             f"; a fit needs at least {MIN_TRAIN} - narrow fidelity.inputs (voltage) to attached "
             "flow, add training points or lower fidelity.attached_min"
         )
-    gp = settings["gp"]
     names = [str(n) for n in cube["input"].values]
     bounds = {
         n: (float(lo), float(hi))
@@ -601,13 +603,7 @@ def fit_target(
         bounds=bounds,
         target_units=UVLM_OUTPUTS[target][0],
         max_iterations=int(settings["max_iterations"]),
-        nu=float(gp["nu"]),
-        n_starts=int(gp["n_starts"]),
-        seed=int(gp["seed"]),
-        length_scale_bounds=tuple(gp["length_scale_bounds"]),
-        constant_bounds=tuple(gp["constant_bounds"]),
-        noise_bounds=tuple(gp["noise_bounds"]),
-        variance_calibration=gp["variance_calibration"],
+        **gp_settings(settings["gp"]),
     )
     test = masks["test"]
     report = audit(

@@ -33,7 +33,16 @@ __all__ = [
     "HISTORY_KEY",
     "META_KEY",
     "REPRODUCE_RTOL",
+    "check_json",
+    "check_points",
+    "check_reproduced",
+    "gp_from_dataset",
+    "gp_inputs_meta",
+    "gp_state_attrs",
+    "gp_state_from_attrs",
+    "hyperparameter_labels",
     "load",
+    "open_stored",
     "save",
     "training_sha256",
 ]
@@ -74,6 +83,52 @@ def training_sha256(surrogate: Surrogate) -> str:
     return h.hexdigest()
 
 
+def hyperparameter_labels(input_names: Sequence[str]) -> np.ndarray:
+    """Coordinate ``hyperparameter`` of a stored GP: the labels of ``theta``, in its order."""
+    return np.array(
+        ["log_constant", *[f"log_length_scale_{n}" for n in input_names], "log_noise"],
+        dtype=object,
+    )
+
+
+def gp_state_attrs(gp: Surrogate) -> dict:
+    """Global attrs of a stored GP's variance calibration and optimiser settings, in the order
+    every stored file has them: ``variance_calibration``, ``variance_scale`` [1], the
+    ``length_scale_bounds``, ``constant_bounds`` and ``noise_bounds`` (arrays [1]),
+    ``n_starts`` and ``seed``. :func:`gp_state_from_attrs` reads them back."""
+    return {
+        "variance_calibration": gp.variance_calibration,
+        "variance_scale": gp.variance_scale,
+        "length_scale_bounds": np.array(gp.length_scale_bounds),
+        "constant_bounds": np.array(gp.constant_bounds),
+        "noise_bounds": np.array(gp.noise_bounds),
+        "n_starts": gp.n_starts,
+        "seed": gp.seed,
+    }
+
+
+def _pair(value) -> tuple[float, float]:
+    return tuple(float(v) for v in np.atleast_1d(value))
+
+
+def gp_state_from_attrs(attrs: Mapping) -> dict:
+    """Keyword arguments of :func:`~ipmc.analysis.surrogate.model.build` from the attrs that
+    :func:`gp_state_attrs` wrote (the same keys, as Python floats, ints and tuples)."""
+    a = attrs
+    # files written before the optimiser settings were renamed (same format) store the random
+    # restarts besides the initial guess, n_restarts = n_starts - 1
+    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
+    return {
+        "variance_calibration": str(a["variance_calibration"]),
+        "variance_scale": float(a["variance_scale"]),
+        "length_scale_bounds": _pair(a["length_scale_bounds"]),
+        "constant_bounds": _pair(a["constant_bounds"]),
+        "noise_bounds": _pair(a["noise_bounds"]),
+        "n_starts": n_starts,
+        "seed": int(a["seed"]),
+    }
+
+
 def _json_path(path: Path) -> Path:
     return path.with_suffix(".json")
 
@@ -103,10 +158,7 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
         },
         coords={
             "input": np.array(s.input_names, dtype=object),
-            "hyperparameter": np.array(
-                ["log_constant", *[f"log_length_scale_{n}" for n in s.input_names], "log_noise"],
-                dtype=object,
-            ),
+            "hyperparameter": hyperparameter_labels(s.input_names),
         },
         attrs={
             "title": f"Gaussian-process surrogate of {s.name}",
@@ -121,13 +173,7 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
             "jitter": JITTER,
             "constant_value": s.constant_value,
             "noise_level": s.noise_level,
-            "variance_calibration": s.variance_calibration,
-            "variance_scale": s.variance_scale,
-            "length_scale_bounds": np.array(s.length_scale_bounds),
-            "constant_bounds": np.array(s.constant_bounds),
-            "noise_bounds": np.array(s.noise_bounds),
-            "n_starts": s.n_starts,
-            "seed": s.seed,
+            **gp_state_attrs(s),
             "log_marginal_likelihood": s.log_marginal_likelihood,
             "training_sha256": sha,
             **provenance("ipmc.analysis.surrogate.save"),
@@ -138,13 +184,35 @@ def _to_dataset(s: Surrogate, sha: str, extra_meta: Mapping) -> xr.Dataset:
     return ds
 
 
-def _check_points(s: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndarray]:
+def check_points(gp: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndarray]:
+    """The points whose predictions a stored file keeps for its load to reproduce:
+    ``check_inputs`` (a mapping or Dataset of the GP's inputs), or ``n_check`` scrambled Sobol
+    points in the GP's bounds drawn with its ``seed``; input name -> 1-D array."""
     if check_inputs is not None:
-        X, _ = matrix(check_inputs, s.input_names, "check_inputs")
+        X, _ = matrix(check_inputs, gp.input_names, "check_inputs")
     else:
-        u = qmc.Sobol(d=len(s.input_names), scramble=True, rng=np.random.default_rng(s.seed))
-        X = s.lower + u.random(n_check) * (s.upper - s.lower)
-    return {n: X[:, j] for j, n in enumerate(s.input_names)}
+        u = qmc.Sobol(d=len(gp.input_names), scramble=True, rng=np.random.default_rng(gp.seed))
+        X = gp.lower + u.random(n_check) * (gp.upper - gp.lower)
+    return {n: X[:, j] for j, n in enumerate(gp.input_names)}
+
+
+def gp_inputs_meta(gp: Surrogate) -> dict:
+    """The stored JSON's ``inputs``, ``input_units`` and ``bounds`` (name -> [lower, upper]
+    [input units]) of a GP."""
+    return {
+        "inputs": list(gp.input_names),
+        "input_units": list(gp.input_units),
+        "bounds": {
+            n: [float(lo), float(hi)]
+            for n, lo, hi in zip(gp.input_names, gp.lower, gp.upper, strict=True)
+        },
+    }
+
+
+def check_json(meta: Mapping) -> None:
+    """Raise (ValueError for a non-finite number, TypeError for an object JSON cannot hold)
+    unless ``meta`` can be stored as JSON: called before anything is written."""
+    json.dumps(meta, allow_nan=False, default=_json_default)
 
 
 def save(
@@ -174,18 +242,13 @@ def save(
     if path.suffix != ".nc":
         raise ValueError(f"path must end in .nc, got {str(path)!r}")
     sha = training_sha256(s)
-    pts = _check_points(s, check_inputs, _N_CHECK_DEFAULT)
+    pts = check_points(s, check_inputs, _N_CHECK_DEFAULT)
     pred = predict(s, pts, out_of_bounds="flag")
     meta = {
         "format": FORMAT,
         "target": s.name,
         "target_units": s.target_units,
-        "inputs": list(s.input_names),
-        "input_units": list(s.input_units),
-        "bounds": {
-            n: [float(lo), float(hi)]
-            for n, lo, hi in zip(s.input_names, s.lower, s.upper, strict=True)
-        },
+        **gp_inputs_meta(s),
         "log_target": s.log_target,
         "n_train": s.n_train,
         "training_sha256": sha,
@@ -203,7 +266,7 @@ def save(
         },
         META_KEY: dict(extra_meta) if extra_meta is not None else {},
     }
-    json.dumps(meta, allow_nan=False, default=_json_default)  # fail before writing anything
+    check_json(meta)  # fail before writing anything
     json_path = _json_path(path)
     # netCDF first, JSON (the seal load() requires) last; each write is atomic and sealed
     write_netcdf(_to_dataset(s, sha, meta[META_KEY]), path)
@@ -219,37 +282,50 @@ def _json_default(o):
     raise TypeError(f"cannot store {type(o).__name__} in the surrogate JSON")
 
 
-def _pair(value) -> tuple[float, float]:
-    return tuple(float(v) for v in np.atleast_1d(value))
-
-
-def _from_dataset(ds: xr.Dataset) -> Surrogate:
+def gp_from_dataset(ds: xr.Dataset, *, name: str, target: str, log_target: bool) -> Surrogate:
+    """The GP stored in ``ds`` rebuilt (one Cholesky, no optimiser run): inputs, bounds,
+    ``bounds_source``, ``nu``, training inputs, ``theta``, the attrs of :func:`gp_state_attrs`
+    and the units, with the variable ``target`` as training target (no optimiser runs)."""
     a = ds.attrs
-    # files written before the optimiser settings were renamed (same format) store the random
-    # restarts besides the initial guess, n_restarts = n_starts - 1
-    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
     return build(
-        name=str(a["target"]),
+        name=name,
         input_names=tuple(str(v) for v in ds["input"].values),
         lower=np.array(ds["lower"].values, dtype=float),
         upper=np.array(ds["upper"].values, dtype=float),
         bounds_source=str(a["bounds_source"]),
-        log_target=bool(int(a["log_target"])),
+        log_target=log_target,
         nu=float(a["nu"]),
         x_train=np.array(ds["x_train"].values, dtype=float),
-        y_train=np.array(ds["y_train"].values, dtype=float),
+        y_train=np.array(ds[target].values, dtype=float),
         theta=np.array(ds["theta"].values, dtype=float),
-        variance_calibration=str(a["variance_calibration"]),
-        variance_scale=float(a["variance_scale"]),
-        length_scale_bounds=_pair(a["length_scale_bounds"]),
-        constant_bounds=_pair(a["constant_bounds"]),
-        noise_bounds=_pair(a["noise_bounds"]),
-        n_starts=n_starts,
-        seed=int(a["seed"]),
+        **gp_state_from_attrs(a),
         optimizer_runs=(),
         target_units=str(a.get("target_units", "")),
         input_units=tuple(str(v) for v in ds["input_units"].values),
     )
+
+
+def open_stored(path: Path, fmt: str) -> xr.Dataset:
+    """The verified netCDF file ``path`` (checksums, content hash) of the stored format
+    ``fmt``; ValueError for another format."""
+    ds = load_netcdf(path)
+    if ds.attrs.get("format") != fmt:
+        raise ValueError(f"{path}: not an {fmt} file (format={ds.attrs.get('format')!r})")
+    return ds
+
+
+def check_reproduced(path, label: str, got, ref, floor: float, rtol: float) -> None:
+    """ValueError unless the rebuilt ``got`` reproduces the stored ``ref`` to ``rtol`` relative
+    to each value's magnitude, with ``floor`` (e.g. the training target's spread) as the least
+    magnitude; ``label`` names the quantity in the message."""
+    got, ref = np.asarray(got, dtype=float), np.asarray(ref, dtype=float)
+    bad = np.abs(got - ref) > rtol * np.maximum(np.abs(ref), floor)
+    if bad.any():
+        raise ValueError(
+            f"{path}: the rebuilt surrogate does not reproduce the stored {label} (max abs "
+            f"difference {float(np.max(np.abs(got - ref))):.3g} at {int(bad.sum())} point(s), "
+            f"tolerance {rtol:g} relative)"
+        )
 
 
 def load(path, *, verify: bool = True) -> Surrogate:
@@ -261,10 +337,11 @@ def load(path, *, verify: bool = True) -> Surrogate:
     otherwise.
     """
     path = Path(path)
-    ds = load_netcdf(path)  # verified (checksums, content hash)
-    if ds.attrs.get("format") != FORMAT:
-        raise ValueError(f"{path}: not an {FORMAT} file (format={ds.attrs.get('format')!r})")
-    s = _from_dataset(ds)
+    ds = open_stored(path, FORMAT)
+    a = ds.attrs
+    s = gp_from_dataset(
+        ds, name=str(a["target"]), target="y_train", log_target=bool(int(a["log_target"]))
+    )
     if not verify:
         return s
     meta = read_json(_json_path(path))
@@ -275,14 +352,6 @@ def load(path, *, verify: bool = True) -> Surrogate:
     pred = predict(s, meta["check"]["inputs"], out_of_bounds="flag")
     floor = float(np.std(s.y_train))
     for key in ("mean", "std"):
-        got, ref = getattr(pred, key), np.asarray(meta["check"][key], dtype=float)
-        tol = REPRODUCE_RTOL * np.maximum(np.abs(ref), floor)
-        bad = np.abs(got - ref) > tol
-        if bad.any():
-            worst = float(np.max(np.abs(got - ref)))
-            raise ValueError(
-                f"{path}: the rebuilt surrogate does not reproduce the stored predictive {key} "
-                f"(max abs difference {worst:.3g} at {int(bad.sum())} point(s), tolerance "
-                f"{REPRODUCE_RTOL:g} relative)"
-            )
+        got, ref = getattr(pred, key), meta["check"][key]
+        check_reproduced(path, f"predictive {key}", got, ref, floor, REPRODUCE_RTOL)
     return s
