@@ -11,6 +11,12 @@ The CPU time is ``points x seconds per point + jobs x JOB_OVERHEAD_S``, with the
 point of :data:`POINT_COST_S` (measured by ``benchmarks/bench_point_cost.py``). The disk is
 what the shards and the cube hold uncompressed (float64 outputs, int8 reason and efficiency
 status, bool mask); zlib level 1 writes about a third of it for the default studies.
+
+The UVLM tier is capped the same way (:func:`uvlm_estimates`): the fidelity stage runs
+``species x (n_train + n_test)`` UVLM points and the design stage rechecks its picks by the
+UVLM, each run costing :func:`uvlm_run_seconds` (panels, steps and the growing wake:
+:data:`UVLM_COST_S`) and each job :data:`UVLM_JOB_START_S`; a stage above
+``execution.max_core_hours`` is refused with its runs, their cost and the parameters to shrink.
 """
 
 from __future__ import annotations
@@ -22,7 +28,19 @@ from dataclasses import dataclass
 from ipmc.study.config import ConfigError, study_spec
 from ipmc.study.design import design_shape, n_chunks
 
-__all__ = ["JOB_OVERHEAD_S", "POINT_COST_S", "CostEstimate", "check_cost", "estimate"]
+__all__ = [
+    "DESIGN_UVLM_RUNS",
+    "JOB_OVERHEAD_S",
+    "POINT_COST_S",
+    "UVLM_COST_S",
+    "UVLM_JOB_START_S",
+    "CostEstimate",
+    "UVLMCost",
+    "check_cost",
+    "estimate",
+    "uvlm_estimates",
+    "uvlm_run_seconds",
+]
 
 POINT_COST_S: Mapping[tuple[str, str | None], tuple[float, float]] = {
     ("frequency_response", None): (2.4e-6, 0.0),
@@ -168,6 +186,7 @@ def check_cost(config: Mapping) -> dict[str, CostEstimate]:
                 f"can take it: `execution: {{{raise_to.rstrip(', ')}}}` in the config file"
             )
     problems += _design_problems(config, max_points, max_hours)
+    problems += _uvlm_problems(config, max_hours)
     if problems:
         raise ConfigError(problems)
     return estimates
@@ -194,3 +213,168 @@ def _design_problems(config: Mapping, max_points: int, max_hours: float) -> list
         f"{hours:.3g} core-hours; allowed: at most {' and '.join(over)} - shrink the sample, "
         "or raise the cap in `execution`"
     ]
+
+
+# --------------------------------------------------------------------------------------------
+# The UVLM tier: the fidelity stage's runs and the design stage's recheck
+
+UVLM_COST_S = (8.3e-3, 3.0e-3, 2.1e-4, 2.0e-7, 1.7e-7)
+"""CPU seconds of one PteraSoftware run, ``(r, s, p, q, w)``: ``r + n (s + p P + q P^2) +
+w P W`` with ``n`` the time steps, ``P = 2 n_chordwise n_spanwise`` the bound panels of the
+pair and ``W = n_spanwise n (n - 1)`` the wake panels summed over the steps (each step sheds a
+row of ``n_spanwise`` panels per wing and the whole wake is kept), :func:`uvlm_run_seconds`.
+
+``s + p P`` is the per-step work of the library's Python objects (geometry, movement, loads
+of each panel), ``q P^2`` the bound panels' mutual influence and ``w P W`` the wake's
+influence on them: the part of the solver's step that grows with the wake
+(``benchmarks/bench_uvlm.py --part split``); ``q`` and ``w`` come out alike, the same vortex
+kernel. Measured with ``benchmarks/bench_uvlm_cost.py --repeat 1`` (``time.process_time`` of
+:func:`ipmc.physics.uvlm.uvlm_performance`, one thread, warm numba cache, one cycle, no time
+extrapolation) on 13 discretisations, 2 x 2 panels per wing with 8 to 256 steps up to
+32 x 32 panels with 8 steps (0.05-12 s each), least squares on relative errors, on the
+project's 2-core machine at load average 4.8-5.3 (other engineers' jobs); each run within
+12 % of the rounded constants. A first calibration at load 3 without the ``q`` term fitted
+``r, s, p, w = 0.012, 2.4e-3, 2.6e-4, 1.6e-7``; at load 11 every run took ~1.5x longer: an
+estimate to a factor of ~2, all a cap needs. At the
+defaults (3 x 8 panels, 32 x 2 steps, extrapolated from a second run at 16 x 2) a run costs
+1.6 s, inside the 1.5-3.4 s per point measured for ``fidelity.points_per_job``."""
+
+UVLM_JOB_START_S = 3.0
+"""CPU seconds a UVLM job costs besides its runs: Snakemake's job start, the imports of the
+job's Python and PteraSoftware's (with pyvista, vtk and numba, ~2 s: ``ipmc.physics.
+uvlm_lattice``) and the load of numba's JIT cache (config ``fidelity.points_per_job``)."""
+
+DESIGN_UVLM_RUNS = 5
+"""UVLM runs of the design stage's recheck: one job per pick of the self-propelled front
+(``ipmc.analysis.design_search.picks.PICKS``; this layer may not import it)."""
+
+
+def uvlm_run_seconds(
+    n_chordwise: int,
+    n_spanwise: int,
+    steps_per_cycle: int,
+    n_cycles: int,
+    time_extrapolation: bool,
+) -> float:
+    """CPU seconds of one :func:`ipmc.physics.uvlm.uvlm_performance` call (:data:`UVLM_COST_S`;
+    with ``time_extrapolation`` a second run at half the steps per cycle)."""
+    r, s, p, q, w = UVLM_COST_S
+    panels = 2 * n_chordwise * n_spanwise
+
+    def one(steps: int) -> float:
+        per_step = s + p * panels + q * panels * panels
+        return r + steps * per_step + w * panels * n_spanwise * steps * (steps - 1)
+
+    seconds = one(steps_per_cycle * n_cycles)
+    if time_extrapolation:
+        seconds += one(steps_per_cycle // 2 * n_cycles)
+    return seconds
+
+
+@dataclass(frozen=True)
+class UVLMCost:
+    """The estimated cost of a stage's UVLM runs (:func:`uvlm_estimates`)."""
+
+    section: str
+    """The config section whose runs these are (``fidelity``, ``design.uvlm``)."""
+    counts: str
+    """How the runs are counted (``species 3 x (n_train 48 + n_test 16)``)."""
+    settings: Mapping
+    """The discretisation (``n_chordwise``, ``n_spanwise``, ``steps_per_cycle``,
+    ``n_cycles``, ``time_extrapolation``)."""
+    runs: int
+    """UVLM runs."""
+    jobs: int
+    """UVLM jobs (each pays :data:`UVLM_JOB_START_S`)."""
+    other_jobs: int
+    """The stage's other jobs (design, merge, fits: :data:`JOB_OVERHEAD_S` each)."""
+
+    @property
+    def seconds_per_run(self) -> float:
+        """CPU seconds of one run (:func:`uvlm_run_seconds`) [s]."""
+        return uvlm_run_seconds(**self.settings)
+
+    @property
+    def core_hours(self) -> float:
+        """CPU time of the runs and the jobs [h of one core]."""
+        seconds = self.runs * self.seconds_per_run + self.jobs * UVLM_JOB_START_S
+        return (seconds + self.other_jobs * JOB_OVERHEAD_S) / 3600.0
+
+    def describe(self) -> str:
+        """``192 UVLM runs of about 2.1 s each (species 3 x ...; 3 x 8 panels ...) ...``."""
+        u = self.settings
+        extrapolation = ", time extrapolation" * bool(u["time_extrapolation"])
+        return (
+            f"{self.runs} UVLM runs of about {self.seconds_per_run:.3g} s each ({self.counts}; "
+            f"{self.section}.uvlm: {u['n_chordwise']} x {u['n_spanwise']} panels per wing, "
+            f"{u['steps_per_cycle']} steps per cycle x {u['n_cycles']} cycles{extrapolation}) "
+            f"in {self.jobs} job{'s' if self.jobs != 1 else ''}: about "
+            f"{self.core_hours:.3g} core-hours"
+        )
+
+
+def _uvlm_settings(section: Mapping, time_extrapolation: bool) -> dict:
+    u = section["uvlm"]
+    names = ("n_chordwise", "n_spanwise", "steps_per_cycle", "n_cycles")
+    return {
+        **{k: int(u[k]) for k in names},
+        "time_extrapolation": bool(u.get("time_extrapolation", time_extrapolation)),
+    }
+
+
+def uvlm_estimates(config: Mapping) -> dict[str, UVLMCost]:
+    """The UVLM runs of a checked config: ``fidelity`` (species x (n_train + n_test) runs in
+    blocks of ``points_per_job``) and ``design`` (the recheck of :data:`DESIGN_UVLM_RUNS`
+    picks, one job each, with ``ipmc.physics.uvlm``'s time extrapolation); enabled ones only."""
+    out = {}
+    fidelity = config.get("fidelity")
+    if isinstance(fidelity, Mapping) and fidelity.get("enabled", True):
+        species = fidelity["species"] or config["studies"][fidelity["study"]]["species"]
+        n_train, n_test = fidelity["design"]["n_train"], fidelity["design"]["n_test"]
+        blocks = -(-(n_train + n_test) // fidelity["points_per_job"])
+        sobol = bool(fidelity["sobol"]["enabled"])
+        out["fidelity"] = UVLMCost(
+            section="fidelity",
+            counts=f"species {len(species)} x (n_train {n_train} + n_test {n_test})",
+            settings=_uvlm_settings(fidelity, True),
+            runs=len(species) * (n_train + n_test),
+            jobs=len(species) * blocks,
+            # per species: the design, the merge, a fit per target, the Sobol indices
+            other_jobs=len(species) * (2 + len(fidelity["targets"]) + sobol),
+        )
+    design = config.get("design")
+    if (
+        isinstance(design, Mapping)
+        and design.get("enabled", True)
+        and design["uvlm"].get("enabled", True)
+    ):
+        out["design"] = UVLMCost(
+            section="design",
+            counts=f"{DESIGN_UVLM_RUNS} picks of the self-propelled front",
+            # the recheck calls ipmc.physics.uvlm with its default time extrapolation (on)
+            settings=_uvlm_settings(design, True),
+            runs=DESIGN_UVLM_RUNS,
+            jobs=DESIGN_UVLM_RUNS,
+            other_jobs=1,  # the merge
+        )
+    return out
+
+
+_UVLM_SHRINK = {
+    "fidelity": "shrink fidelity.design.n_train / n_test, the species or fidelity.uvlm",
+    "design": "coarsen design.uvlm (or disable it: design.uvlm.enabled: false)",
+}
+
+
+def _uvlm_problems(config: Mapping, max_hours: float) -> list[str]:
+    """The UVLM runs of the fidelity stage and the design recheck against the CPU-time cap."""
+    problems = []
+    for name, cost in uvlm_estimates(config).items():
+        if cost.core_hours > max_hours:
+            problems.append(
+                f"{name}: {cost.describe()}; allowed: at most execution.max_core_hours = "
+                f"{max_hours:g} per stage - {_UVLM_SHRINK[name]}, or raise the cap if the "
+                f"machine can take it: `execution: {{max_core_hours: "
+                f"{math.ceil(cost.core_hours)}}}` in the config file"
+            )
+    return problems

@@ -5,14 +5,25 @@ from __future__ import annotations
 
 import copy
 import math
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from ipmc.analysis.design_search.picks import PICKS
 from ipmc.study.config import ConfigError, check_config, study_spec
-from ipmc.study.cost import JOB_OVERHEAD_S, POINT_COST_S, check_cost, estimate
+from ipmc.study.cost import (
+    JOB_OVERHEAD_S,
+    POINT_COST_S,
+    UVLM_COST_S,
+    UVLM_JOB_START_S,
+    check_cost,
+    estimate,
+    uvlm_estimates,
+    uvlm_run_seconds,
+)
 from ipmc.study.cube import assemble_cube, evaluate_chunk
 
 REPO = Path(__file__).resolve().parents[2]
@@ -135,3 +146,133 @@ def test_the_estimate_is_cheap():
     spec["speed"] = {"min": 1.0, "max": 10.0, "num": 100000}  # 1e11 points
     assert math.isfinite(estimate(spec).core_hours)
     assert np.isfinite(estimate(spec).disk_bytes)
+
+
+# -- the UVLM tier -----------------------------------------------------------------------------
+
+
+def _runaway_fidelity(config):
+    # the schema's largest fidelity study of one species: 2000 runs of 64 x 64 panels per wing
+    # and 512 x 20 steps (the issue's n_train 1e6 or n_spanwise 400 the schema refuses already)
+    config["fidelity"]["design"].update(n_train=1000, n_test=1000)
+    config["fidelity"]["uvlm"].update(
+        n_chordwise=64, n_spanwise=64, steps_per_cycle=512, n_cycles=20
+    )
+
+
+def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
+    config = _checked()
+    costs = uvlm_estimates(config)
+    fidelity, design = costs["fidelity"], costs["design"]
+    # test.yaml: one species (the monte_carlo study's), n_train 8 + n_test 4, 2 points a job
+    assert (fidelity.runs, fidelity.jobs) == (12, 6)
+    assert fidelity.other_jobs == 1 * (2 + 2 + 1)  # design, merge, 2 fits, Sobol
+    assert fidelity.settings == {
+        "n_chordwise": 2,
+        "n_spanwise": 2,
+        "steps_per_cycle": 8,
+        "n_cycles": 1,
+        "time_extrapolation": False,
+    }
+    assert (design.runs, design.jobs) == (len(PICKS), len(PICKS))  # one job per pick
+    assert design.settings["time_extrapolation"]  # ipmc.physics.uvlm's default
+    seconds = 12 * fidelity.seconds_per_run + 6 * UVLM_JOB_START_S + 5 * JOB_OVERHEAD_S
+    assert fidelity.core_hours == pytest.approx(seconds / 3600)
+    off = _checked(
+        lambda c: (c["fidelity"].update(enabled=False), c["design"]["uvlm"].update(enabled=False))
+    )
+    assert uvlm_estimates(off) == {}
+
+
+def test_a_run_costs_as_the_model_says():
+    r, s, p, q, w = UVLM_COST_S
+    assert all(c > 0 for c in UVLM_COST_S)
+    # 3 x 8 panels per wing (48 bound panels of the pair), 32 x 2 steps: the wake sheds a row
+    # of 8 panels per wing and step, 2 x 8 x (0 + 1 + ... + 63) wake panels in all
+    steps, panels, wake = 64, 48, 2 * 8 * (63 * 64 // 2)
+    one = r + steps * (s + p * panels + q * panels**2) + w * panels * wake
+    assert uvlm_run_seconds(3, 8, 32, 2, False) == pytest.approx(one)
+    # the extrapolation's second run at half the steps (16 x 2)
+    half = r + 32 * (s + p * panels + q * panels**2) + w * panels * 2 * 8 * (31 * 32 // 2)
+    assert uvlm_run_seconds(3, 8, 32, 2, True) == pytest.approx(one + half)
+    # the wake's part grows as the square of the steps, the rest linearly
+    assert uvlm_run_seconds(3, 8, 64, 2, False) > 2 * one
+
+
+@pytest.mark.slow
+def test_the_models_ratio_of_two_real_runs_is_within_a_factor_of_two():
+    # independent reference: the CPU time of two real runs (PteraSoftware) of another species
+    # than the calibration's, with 24 and 96 bound panels; the ratio cancels most of the
+    # machine's speed and load (measured 2.8 at load 8, the model's ratio is 3.3)
+    from ipmc.physics import uvlm  # lazy: PteraSoftware's import costs ~2 s
+    from ipmc.physics.material import IPMC
+    from ipmc.seed import SPECIES
+
+    def cpu(n_chordwise, n_spanwise):
+        best = math.inf
+        for _ in range(2):  # the first call of a process imports PteraSoftware: best of 2
+            t0 = time.process_time()
+            uvlm.uvlm_performance(
+                SPECIES["sympetrum_frequens"],
+                IPMC(),
+                pitch=0.113,
+                speed=4.0,
+                n_chordwise=n_chordwise,
+                n_spanwise=n_spanwise,
+                steps_per_cycle=32,
+                n_cycles=1,
+                time_extrapolation=False,
+            )
+            best = min(best, time.process_time() - t0)
+        return best
+
+    measured = cpu(6, 8) / cpu(3, 4)
+    model = uvlm_run_seconds(6, 8, 32, 1, False) / uvlm_run_seconds(3, 4, 32, 1, False)
+    assert measured > 1.5  # the panels' cost shows at all
+    # a factor of 2: the constants were fitted on another species (its operating point's
+    # search costs differ) on another day at another load; a cap needs no better
+    assert 0.5 < model / measured < 2.0, (model, measured)
+
+
+def test_a_runaway_fidelity_study_is_refused_naming_its_parameters_and_the_cap():
+    config = _checked(_runaway_fidelity)
+    with pytest.raises(ConfigError) as info:
+        check_cost(config)
+    (problem,) = info.value.problems
+    seconds = uvlm_run_seconds(64, 64, 512, 20, False)
+    assert problem.startswith(f"fidelity: 2000 UVLM runs of about {seconds:.3g} s each (")
+    for text in (
+        "species 1 x (n_train 1000 + n_test 1000); fidelity.uvlm: 64 x 64 panels per wing, "
+        "512 steps per cycle x 20 cycles) in 1000 jobs: about ",
+        "allowed: at most execution.max_core_hours = 24 per stage",
+        "shrink fidelity.design.n_train / n_test",
+        "`execution: {max_core_hours: ",
+    ):
+        assert text in problem
+    assert uvlm_estimates(config)["fidelity"].core_hours > 1000  # way above a day
+
+
+def test_a_runaway_design_recheck_is_refused():
+    config = _checked(
+        lambda c: c["design"]["uvlm"].update(
+            n_chordwise=64, n_spanwise=64, steps_per_cycle=512, n_cycles=20
+        )
+    )
+    with pytest.raises(ConfigError) as info:
+        check_cost(config)
+    (problem,) = info.value.problems
+    assert problem.startswith("design: 5 UVLM runs of about ")
+    assert "design.uvlm: 64 x 64 panels per wing, 512 steps per cycle x 20 cycles, time " in (
+        problem
+    )
+    assert "execution.max_core_hours = 24 per stage - coarsen design.uvlm" in problem
+
+
+@pytest.mark.parametrize("name", ["config.yaml", "test.yaml"])
+def test_the_default_and_test_uvlm_runs_are_well_inside_the_cap(name):
+    config = check_config(yaml.safe_load((REPO / "config" / name).read_text()), SCHEMA)
+    check_cost(config)
+    costs = uvlm_estimates(config)
+    assert set(costs) == {"fidelity", "design"}
+    for cost in costs.values():
+        assert cost.core_hours < config["execution"]["max_core_hours"] / 20

@@ -134,6 +134,19 @@ def test_a_runaway_grid_is_refused_with_its_estimate(wf, tmp_path):
     assert "`execution: {max_points: 4000000000" in output
 
 
+def test_a_runaway_uvlm_study_is_refused_with_its_estimate(wf, tmp_path):
+    # the fault: the schema's largest fidelity design and discretisation were accepted (two
+    # thousand UVLM runs of 64 x 64 panels per wing and 10240 steps: thousands of core-hours)
+    config = _base(wf)
+    config["fidelity"]["design"].update(n_train=1000, n_test=1000)
+    config["fidelity"]["uvlm"].update(n_spanwise=64, steps_per_cycle=512, n_cycles=20)
+    output = _refused(wf, tmp_path, yaml.safe_dump(config))
+    assert "fidelity: 2000 UVLM runs of about " in output
+    assert "(species 1 x (n_train 1000 + n_test 1000); fidelity.uvlm: 2 x 64 panels" in output
+    assert "allowed: at most execution.max_core_hours = 24 per stage" in output
+    assert "`execution: {max_core_hours: " in output
+
+
 def test_the_tiny_config_still_passes_a_dry_run(wf, tmp_path):
     path = tmp_path / "config.yaml"
     path.write_text(yaml.safe_dump(_base(wf)))
