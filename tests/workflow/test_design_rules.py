@@ -5,7 +5,9 @@ limited to what changed."""
 
 from __future__ import annotations
 
+import os
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,7 @@ from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.design_config import design_chunks, design_part, design_spec
-from ipmc.study.io import load_netcdf, open_netcdf
+from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf, open_netcdf
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
@@ -33,6 +35,12 @@ VARIABLES = ("length", "width", "thickness", "clamp_length", "voltage", "pitch",
 
 def _load(path: Path) -> xr.Dataset:
     return load_netcdf(path)  # verified: checksums and the content hash
+
+
+def _without_time_stamps(ds: xr.Dataset) -> xr.Dataset:
+    for key in TIMESTAMP_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds
 
 
 def _solver(values: dict) -> dict:
@@ -197,3 +205,33 @@ def test_the_tiny_studys_report_shows_the_section(tiny_study):
     assert "Most net lift on the self-propelled front" in body
     assert "rechecked the" in body and 'id="design-uvlm"' in body  # the UVLM recheck
     assert 'id="design-picks"' in body and 'id="fig-design-front"' in body
+
+
+def test_a_damaged_uvlm_pick_file_is_named_then_rebuilt_identical(wf, tiny_study, tmp_path):
+    """Bytes flipped in one pick's UVLM file (size and mtime kept), the merged file deleted,
+    rerun: the merge refuses in one line naming the file; delete it as the line says and rerun:
+    that pick's UVLM job reruns and both files equal the clean run's."""
+    name, merged = "results/design/uvlm/least_power.nc", "results/design/uvlm.nc"
+    run = tmp_path / "run"
+    shutil.copytree(tiny_study.workdir, run, symlinks=True)  # a finished run: files and mtimes
+    clean = {p: _without_time_stamps(_load(tiny_study.workdir / p)) for p in (name, merged)}
+    path = run / name
+    data, stat = bytearray(path.read_bytes()), path.stat()
+    rng = np.random.default_rng(4244)
+    for offset in rng.choice(len(data), 16, replace=False):  # bit rot all over the file
+        data[offset] ^= int(rng.integers(1, 256))
+    path.write_bytes(bytes(data))
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    (run / merged).unlink()
+
+    failed = wf.run(run, merged, check=False)
+    output = failed.stdout + failed.stderr
+    assert failed.returncode != 0, output
+    lines = [line for line in output.splitlines() if line.startswith(f"ERROR: {name}: ")]
+    assert lines and "delete this file and rerun snakemake" in lines[0], output
+    assert "Traceback" not in output and not (run / merged).exists(), output
+
+    path.unlink()  # what the message says
+    wf.run(run, merged)
+    for rel, expected in clean.items():
+        xr.testing.assert_identical(_without_time_stamps(_load(run / rel)), expected)

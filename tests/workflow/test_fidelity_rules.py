@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -164,3 +165,114 @@ def test_a_changed_gp_setting_refits_without_rerunning_the_uvlm(wf, tiny_study, 
     assert int(jobs["fidelity_fit"]) == len(SPECIES) * len(SETTINGS["targets"])
     assert "fidelity_uvlm" not in jobs and "fidelity_design" not in jobs
     assert "fidelity_merge" not in jobs
+
+
+# -- damaged files: named, then rebuilt ----------------------------------------------------------
+
+SP = SPECIES[0]
+FAULTS = {
+    # id: (damaged file, fault, the output deleted so that a rerun reads it, the rerun's target)
+    "block_flipped": (
+        f"results/fidelity/{SP}/uvlm/1.json",
+        "flip",
+        f"results/fidelity/{SP}.nc",
+        f"results/fidelity/{SP}.nc",
+    ),
+    "design_truncated": (
+        f"results/fidelity/{SP}/design.nc",
+        "truncate",
+        f"results/fidelity/{SP}/uvlm/0.json",
+        f"results/fidelity/{SP}/uvlm/0.json",
+    ),
+    "cube_flipped": (
+        f"results/fidelity/{SP}.nc",
+        "flip",
+        f"results/fidelity/{SP}/lift.nc",
+        f"results/fidelity/{SP}/lift.nc",
+    ),
+    "audit_flipped": (
+        f"results/fidelity/{SP}/thrust.json",
+        "flip",
+        f"results/fidelity/{SP}_sobol.nc",
+        f"results/fidelity/{SP}_sobol.nc",
+    ),
+    "surrogate_truncated": (
+        f"results/fidelity/{SP}/thrust.nc",
+        "truncate",
+        f"results/fidelity/{SP}_sobol.nc",
+        f"results/fidelity/{SP}_sobol.nc",
+    ),
+}
+FAULT_SEED = 4243  # of the byte positions flipped
+SUITE_FAULTS = ("block_flipped", "design_truncated", "surrogate_truncated")
+"""The faults of the test suite (each ~10 s on 2 idle cores: three Snakemake runs and the
+jobs to rebuild; the suite is over its time budget): a UVLM block, the design all blocks read,
+a surrogate the Sobol job reads. All of them: ``IPMC_FIDELITY_FAULTS=all pytest -k damaged``."""
+
+
+def _without_wall_times(obj):
+    """A JSON document without what records when and how fast it was made."""
+    if isinstance(obj, dict):
+        drop = {"provenance", "run_time", "timings", "created", "fit_time", "elapsed"}
+        return {k: _without_wall_times(v) for k, v in obj.items() if k not in drop}
+    if isinstance(obj, list):
+        return [_without_wall_times(v) for v in obj]
+    return obj
+
+
+def _content(path: Path):
+    """A result file verified (sealed, checksummed) and loaded, wall times aside."""
+    if path.suffix == ".json":
+        return _without_wall_times(read_json(path))
+    ds = load_netcdf(path)
+    for key in WALL_TIME_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds.drop_vars([v for v in WALL_TIME_VARIABLES if v in ds.variables])
+
+
+def _assert_same(a, b) -> None:
+    if isinstance(b, dict):
+        assert a == b
+    else:
+        xr.testing.assert_identical(a, b)
+
+
+def _damage(path: Path, fault: str) -> None:
+    data, stat = bytearray(path.read_bytes()), path.stat()
+    if fault == "truncate":
+        path.write_bytes(bytes(data[: len(data) // 2]))  # newer: its readers rerun
+        return
+    rng = np.random.default_rng(FAULT_SEED)
+    for offset in rng.choice(len(data), 16, replace=False):  # bit rot all over the file
+        data[offset] ^= int(rng.integers(1, 256))
+    path.write_bytes(bytes(data))
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # same size and mtime
+
+
+@pytest.mark.parametrize(
+    "fault", list(FAULTS) if os.environ.get("IPMC_FIDELITY_FAULTS") == "all" else SUITE_FAULTS
+)
+def test_a_damaged_fidelity_file_is_named_then_rebuilt_identical(wf, tiny_study, tmp_path, fault):
+    """Damage one file of the stage (bytes flipped with size and mtime kept, or cut in half),
+    delete an output that reads it, rerun: the job refuses in one line naming the file; delete
+    it as the line says and rerun: the file and its reader are rebuilt as the clean run's."""
+    name, how, reader, target = FAULTS[fault]
+    run = tmp_path / "run"
+    shutil.copytree(tiny_study.workdir, run, symlinks=True)  # a finished run: files and mtimes
+    clean = {p: _content(tiny_study.workdir / p) for p in (name, reader)}
+    _damage(run / name, how)
+    (run / reader).unlink()
+
+    failed = wf.run(run, target, check=False)
+    output = failed.stdout + failed.stderr
+    assert failed.returncode != 0, output
+    lines = [line for line in output.splitlines() if line.startswith(f"ERROR: {name}: ")]
+    assert lines, f"no one-line refusal naming {name}:\n{output}"
+    assert "delete this file and rerun snakemake" in lines[0]
+    assert "Traceback" not in output, output
+    assert not (run / reader).exists()
+
+    (run / name).unlink()  # what the message says
+    wf.run(run, target)
+    for path, expected in clean.items():
+        _assert_same(_content(run / path), expected)
