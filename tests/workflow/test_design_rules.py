@@ -38,7 +38,7 @@ def _load(path: Path) -> xr.Dataset:
 
 
 def _without_time_stamps(ds: xr.Dataset) -> xr.Dataset:
-    for key in TIMESTAMP_ATTRS:
+    for key in (*TIMESTAMP_ATTRS, "source"):  # `source`: the git commit, which may move
         ds.attrs.pop(key, None)
     return ds
 

@@ -202,12 +202,19 @@ FAULTS = {
         f"results/fidelity/{SP}_sobol.nc",
         f"results/fidelity/{SP}_sobol.nc",
     ),
+    "sobol_flipped": (
+        f"results/fidelity/{SP}_sobol.nc",
+        "flip",
+        "results/report/index.html",
+        "results/report/index.html",
+    ),
 }
 FAULT_SEED = 4243  # of the byte positions flipped
 SUITE_FAULTS = ("block_flipped", "design_truncated", "surrogate_truncated")
-"""The faults of the test suite (each ~10 s on 2 idle cores: three Snakemake runs and the
-jobs to rebuild; the suite is over its time budget): a UVLM block, the design all blocks read,
-a surrogate the Sobol job reads. All of them: ``IPMC_FIDELITY_FAULTS=all pytest -k damaged``."""
+"""The faults of the test suite (each 20-30 s on the 2 shared cores at load 6-10: two
+Snakemake runs and the jobs that rebuild; the suite is over its time budget): a UVLM block,
+the design every block reads, a surrogate the Sobol job reads. All six:
+``IPMC_FIDELITY_FAULTS=all pytest tests/workflow/test_fidelity_rules.py -k damaged``."""
 
 
 def _without_wall_times(obj):
@@ -225,7 +232,7 @@ def _content(path: Path):
     if path.suffix == ".json":
         return _without_wall_times(read_json(path))
     ds = load_netcdf(path)
-    for key in WALL_TIME_ATTRS:
+    for key in (*WALL_TIME_ATTRS, "source"):  # `source`: the git commit, which may move
         ds.attrs.pop(key, None)
     return ds.drop_vars([v for v in WALL_TIME_VARIABLES if v in ds.variables])
 
@@ -259,7 +266,11 @@ def test_a_damaged_fidelity_file_is_named_then_rebuilt_identical(wf, tiny_study,
     name, how, reader, target = FAULTS[fault]
     run = tmp_path / "run"
     shutil.copytree(tiny_study.workdir, run, symlinks=True)  # a finished run: files and mtimes
-    clean = {p: _content(tiny_study.workdir / p) for p in (name, reader)}
+    clean = {
+        p: _content(tiny_study.workdir / p)
+        for p in (name, reader)
+        if Path(p).suffix in (".nc", ".json")  # the report's HTML is checked elsewhere
+    }
     _damage(run / name, how)
     (run / reader).unlink()
 
