@@ -237,7 +237,10 @@ project's 2-core machine at load average 4.8-5.3 (other engineers' jobs); each r
 ``r, s, p, w = 0.012, 2.4e-3, 2.6e-4, 1.6e-7``; at load 11 every run took ~1.5x longer: an
 estimate to a factor of ~2, all a cap needs. At the
 defaults (3 x 8 panels, 32 x 2 steps, extrapolated from a second run at 16 x 2) a run costs
-1.6 s, inside the 1.5-3.4 s per point measured for ``fidelity.points_per_job``."""
+1.6 s, inside the 1.5-3.4 s per point measured for ``fidelity.points_per_job``.
+Cross-check: the default study's 24 UVLM jobs (192 points) took about a third of its 1750 CPU s
+(README, idle machine), ~580 s; the estimate is 192 x 1.6 + 24 x :data:`UVLM_JOB_START_S` =
+390 s, low by ~1.5x (a point's other work: its operating point, the record, the log)."""
 
 UVLM_JOB_START_S = 3.0
 """CPU seconds a UVLM job costs besides its runs: Snakemake's job start, the imports of the
@@ -307,7 +310,8 @@ class UVLMCost:
         return (
             f"{self.runs} UVLM runs of about {self.seconds_per_run:.3g} s each ({self.counts}; "
             f"{self.section}.uvlm: {u['n_chordwise']} x {u['n_spanwise']} panels per wing, "
-            f"{u['steps_per_cycle']} steps per cycle x {u['n_cycles']} cycles{extrapolation}) "
+            f"{u['steps_per_cycle']} steps per cycle x {u['n_cycles']} "
+            f"cycle{'s' if u['n_cycles'] != 1 else ''}{extrapolation}) "
             f"in {self.jobs} job{'s' if self.jobs != 1 else ''}: about "
             f"{self.core_hours:.3g} core-hours"
         )
