@@ -328,7 +328,8 @@ def _uvlm_settings(section: Mapping, time_extrapolation: bool) -> dict:
 
 def uvlm_estimates(config: Mapping) -> dict[str, UVLMCost]:
     """The UVLM runs of a checked config: ``fidelity`` (species x (n_train + n_test) runs in
-    blocks of ``points_per_job``) and ``design`` (the recheck of :data:`DESIGN_UVLM_RUNS`
+    blocks of ``points_per_job``, and the species' operating points, voltage x speed runs in one
+    job per species) and ``design`` (the recheck of :data:`DESIGN_UVLM_RUNS`
     picks, one job each, with ``ipmc.physics.uvlm``'s time extrapolation); enabled ones only."""
     out = {}
     fidelity = config.get("fidelity")
@@ -337,12 +338,16 @@ def uvlm_estimates(config: Mapping) -> dict[str, UVLMCost]:
         n_train, n_test = fidelity["design"]["n_train"], fidelity["design"]["n_test"]
         blocks = -(-(n_train + n_test) // fidelity["points_per_job"])
         sobol = bool(fidelity["sobol"]["enabled"])
+        # the species' own operating points: voltage x speed runs in one job per species
+        points = fidelity.get("operating_points") or {}
+        n_points = len(points["voltage"]) * len(points["speed"]) if points.get("enabled") else 0
+        extra = f" + operating_points {n_points}" * bool(n_points)
         out["fidelity"] = UVLMCost(
             section="fidelity",
-            counts=f"species {len(species)} x (n_train {n_train} + n_test {n_test})",
+            counts=f"species {len(species)} x (n_train {n_train} + n_test {n_test}{extra})",
             settings=_uvlm_settings(fidelity, True),
-            runs=len(species) * (n_train + n_test),
-            jobs=len(species) * blocks,
+            runs=len(species) * (n_train + n_test + n_points),
+            jobs=len(species) * (blocks + bool(n_points)),
             # per species: the design, the merge, a fit per target, the Sobol indices
             other_jobs=len(species) * (2 + len(fidelity["targets"]) + sobol),
         )

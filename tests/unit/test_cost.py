@@ -164,8 +164,9 @@ def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
     config = _checked()
     costs = uvlm_estimates(config)
     fidelity, design = costs["fidelity"], costs["design"]
-    # test.yaml: one species (the monte_carlo study's), n_train 8 + n_test 4, 2 points a job
-    assert (fidelity.runs, fidelity.jobs) == (12, 6)
+    # test.yaml: one species (the monte_carlo study's), n_train 8 + n_test 4, 2 points a job;
+    # the operating points (the schema's default: 1 voltage x 2 speeds) in one job
+    assert (fidelity.runs, fidelity.jobs) == (12 + 2, 6 + 1)
     assert fidelity.other_jobs == 1 * (2 + 2 + 1)  # design, merge, 2 fits, Sobol
     assert fidelity.settings == {
         "n_chordwise": 2,
@@ -176,8 +177,10 @@ def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
     }
     assert (design.runs, design.jobs) == (len(PICKS), len(PICKS))  # one job per pick
     assert design.settings["time_extrapolation"]  # ipmc.physics.uvlm's default
-    seconds = 12 * fidelity.seconds_per_run + 6 * UVLM_JOB_START_S + 5 * JOB_OVERHEAD_S
+    seconds = 14 * fidelity.seconds_per_run + 7 * UVLM_JOB_START_S + 5 * JOB_OVERHEAD_S
     assert fidelity.core_hours == pytest.approx(seconds / 3600)
+    no_points = _checked(lambda c: c["fidelity"].update(operating_points={"enabled": False}))
+    assert (uvlm_estimates(no_points)["fidelity"].runs, fidelity.jobs - 1) == (12, 6)
     off = _checked(
         lambda c: (c["fidelity"].update(enabled=False), c["design"]["uvlm"].update(enabled=False))
     )
@@ -240,10 +243,10 @@ def test_a_runaway_fidelity_study_is_refused_naming_its_parameters_and_the_cap()
         check_cost(config)
     (problem,) = info.value.problems
     seconds = uvlm_run_seconds(64, 64, 512, 20, False)
-    assert problem.startswith(f"fidelity: 2000 UVLM runs of about {seconds:.3g} s each (")
+    assert problem.startswith(f"fidelity: 2002 UVLM runs of about {seconds:.3g} s each (")
     for text in (
-        "species 1 x (n_train 1000 + n_test 1000); fidelity.uvlm: 64 x 64 panels per wing, "
-        "512 steps per cycle x 20 cycles) in 1000 jobs: about ",
+        "species 1 x (n_train 1000 + n_test 1000 + operating_points 2); fidelity.uvlm: "
+        "64 x 64 panels per wing, 512 steps per cycle x 20 cycles) in 1001 jobs: about ",
         "allowed: at most execution.max_core_hours = 24 per stage",
         "shrink fidelity.design.n_train / n_test",
         "`execution: {max_core_hours: ",

@@ -141,8 +141,11 @@ def test_a_runaway_uvlm_study_is_refused_with_its_estimate(wf, tmp_path):
     config["fidelity"]["design"].update(n_train=1000, n_test=1000)
     config["fidelity"]["uvlm"].update(n_spanwise=64, steps_per_cycle=512, n_cycles=20)
     output = _refused(wf, tmp_path, yaml.safe_dump(config))
-    assert "fidelity: 2000 UVLM runs of about " in output
-    assert "(species 1 x (n_train 1000 + n_test 1000); fidelity.uvlm: 2 x 64 panels" in output
+    assert "fidelity: 2002 UVLM runs of about " in output
+    assert (
+        "(species 1 x (n_train 1000 + n_test 1000 + operating_points 2); fidelity.uvlm: 2 x 64 "
+        "panels"
+    ) in output
     assert "allowed: at most execution.max_core_hours = 24 per stage" in output
     assert "`execution: {max_core_hours: " in output
 
