@@ -218,8 +218,8 @@ FAULTS = {
 FAULT_SEED = 4243  # of the byte positions flipped
 SUITE_FAULTS = ("block_flipped", "design_truncated", "surrogate_truncated")
 """The faults of the test suite (each 10-12 s on the 2 shared cores at load 4-5, 20-30 s
-at load 6-10: two Snakemake runs and the jobs that rebuild; the suite is over its time budget): a UVLM block,
-the design every block reads, a surrogate the Sobol job reads. All seven:
+at load 6-10: two Snakemake runs and the jobs that rebuild; the suite is over its time
+budget): a UVLM block, the design every block reads, a surrogate the Sobol job reads. All seven:
 ``IPMC_FIDELITY_FAULTS=all pytest tests/workflow/test_fidelity_rules.py -k damaged``."""
 
 
