@@ -444,11 +444,28 @@ def run_uvlm_block(design_path, block, points_per_job, model, settings, output, 
 def _read_points(paths: Sequence, design: xr.Dataset) -> list[dict]:
     """The point records of the block files (:func:`run_uvlm_block`; or single point files of
     :func:`run_uvlm_point`), in point order, checked against the design (every point once, same
-    design)."""
-    records = []
+    design); a ValueError names the file to delete."""
+    records, source = [], {}
     for p in paths:
         obj = read_json(p)
-        records += obj["points"] if obj.get("format") == BLOCK_FORMAT else [obj]
+        found = obj["points"] if obj.get("format") == BLOCK_FORMAT else [obj]
+        for r in found:
+            if (
+                r.get("format") != POINT_FORMAT
+                or r.get("design_sha256") != (design.attrs["design_sha256"])
+            ):
+                raise ValueError(
+                    f"{p}: UVLM point {r.get('point')} was computed for another design "
+                    f"(design_sha256 {r.get('design_sha256')}, expected "
+                    f"{design.attrs['design_sha256']}); delete this file and rerun snakemake"
+                )
+            if r["point"] in source:
+                raise ValueError(
+                    f"{p}: UVLM point {r['point']} is also in {source[r['point']]}; delete "
+                    "both files and rerun snakemake"
+                )
+            source[r["point"]] = p
+        records += found
     records.sort(key=lambda r: r["point"])
     n = design.sizes["point"]
     found = [r["point"] for r in records]
@@ -458,13 +475,6 @@ def _read_points(paths: Sequence, design: xr.Dataset) -> list[dict]:
             f"the UVLM point files hold points {found[:5]}...; expected 0 to "
             f"{n - 1} once each (missing {missing[:10]})"
         )
-    for r in records:
-        if r.get("format") != POINT_FORMAT or r["design_sha256"] != design.attrs["design_sha256"]:
-            raise ValueError(
-                f"UVLM point {r['point']} was computed for another design (design_sha256 "
-                f"{r.get('design_sha256')}, expected {design.attrs['design_sha256']}); delete "
-                "it and rerun"
-            )
     return records
 
 

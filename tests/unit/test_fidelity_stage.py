@@ -281,7 +281,11 @@ def test_the_merge_refuses_missing_points_and_points_of_another_design(design, t
         stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp_path / "cube.nc")
     record["design_sha256"] = "0" * 64
     write_json(record, paths[3])
-    with pytest.raises(ValueError, match="UVLM point 3 was computed for another design"):
+    with pytest.raises(ValueError, match=r"3\.json: UVLM point 3 was computed for another design"):
+        stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp_path / "cube.nc")
+    # a sealed file that repeats another's point: both files named
+    write_json(read_json(paths[4]), paths[3])
+    with pytest.raises(ValueError, match=r"4\.json: UVLM point 4 is also in .*3\.json"):
         stage.run_fidelity_merge(design_path, paths, SETTINGS, tmp_path / "cube.nc")
     assert not (tmp_path / "cube.nc").exists()
 
