@@ -449,7 +449,7 @@ def fidelity_discrepancy(
             list(legend.values()),
             list(legend),
             loc="outside lower center",
-            ncol=min(len(legend), 6),
+            ncol=min(len(legend), 3),
             fontsize=7.5,
             frameon=False,
         )
