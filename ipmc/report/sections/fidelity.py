@@ -19,17 +19,16 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 
-import numpy as np
-
 from ipmc.analysis.surrogate import AUDIT_KEY, COVERAGE_LEVELS
 from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
 from ipmc.report.sections import fidelity_indices, fidelity_points
+from ipmc.report.sections.fidelity_points import attached_points, valid_points
 from ipmc.report.sections.surrogate import flag_text
 from ipmc.report.units import convert
-from ipmc.stages.fidelity import ATTACHED_ROUNDING, TARGETS, UVLM_OUTPUTS
+from ipmc.stages.fidelity import TARGETS, UVLM_OUTPUTS
 
 PREDICTORS = {
     "multi_fidelity": "multi-fidelity",
@@ -138,21 +137,13 @@ def _attached_min(study: R.Study, audits: Mapping[str, str]) -> float:
     return float((study.config.get("fidelity") or {}).get("attached_min", DEFAULT_ATTACHED_MIN))
 
 
-def _attached(cube, attached_min: float) -> np.ndarray:
-    return cube["strip_attached_fraction"].values >= attached_min - ATTACHED_ROUNDING
-
-
-def _valid(cube) -> np.ndarray:
-    return (cube["uvlm_invalid_reason"].values == 0) & (cube["strip_invalid_reason"].values == 0)
-
-
 def _intro(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> str:
     if not cubes:
         return "No fidelity cube was produced by this run."
     parts = []
     for name, key in cubes.items():
         cube = study.datasets[key]
-        valid, attached = _valid(cube), _attached(cube, attached_min)
+        valid, attached = valid_points(cube), attached_points(cube, attached_min)
         n_sep = int((valid & ~attached).sum())
         parts.append(
             f"{F.species_label(name)}: {cube.sizes['point']} points, {int(valid.sum())} valid, "
@@ -175,7 +166,7 @@ def _parity(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> di
     out = {}
     for name, key in cubes.items():
         cube = study.datasets[key]
-        valid, attached = _valid(cube), _attached(cube, attached_min)
+        valid, attached = valid_points(cube), attached_points(cube, attached_min)
         for target in TARGETS:
             if f"uvlm_{target}" not in cube or f"strip_{target}" not in cube:
                 continue
@@ -193,7 +184,7 @@ def _discrepancy(study: R.Study, cubes: Mapping[str, str], attached_min: float) 
     out: dict = {}
     for name, key in cubes.items():
         cube = study.datasets[key]
-        valid, attached = _valid(cube), _attached(cube, attached_min)
+        valid, attached = valid_points(cube), attached_points(cube, attached_min)
         for target, unit in DISPLAY_UNITS.items():
             if f"uvlm_{target}" not in cube or f"strip_{target}" not in cube:
                 continue

@@ -17,7 +17,7 @@ from ipmc.report.blocks import Paragraph, Table, fmt, text, value_cell
 from ipmc.report.facts import point_label
 from ipmc.stages.fidelity import ATTACHED_ROUNDING, STRIP_METHOD
 
-__all__ = ["COLUMNS", "HEADER", "blocks"]
+__all__ = ["COLUMNS", "HEADER", "attached_points", "blocks", "valid_points"]
 
 BOUND = "separated: the UVLM value is an attached-flow bound"
 """The flow column of a row where the strip model separates."""
@@ -42,6 +42,17 @@ HEADER = ["species", "speed [m/s]", "voltage [V]", "pitch [deg]",
           *(h for _, _, h in COLUMNS), "flow"]  # fmt: skip
 
 
+def attached_points(ds, attached_min: float) -> np.ndarray:
+    """Where the strip model is attached flow in a file with the fidelity cube's layout (the
+    cube or the operating points): attached fraction at least ``attached_min``."""
+    return ds["strip_attached_fraction"].values >= attached_min - ATTACHED_ROUNDING
+
+
+def valid_points(ds) -> np.ndarray:
+    """Where both fidelities have valid outputs in a file with the fidelity cube's layout."""
+    return (ds["uvlm_invalid_reason"].values == 0) & (ds["strip_invalid_reason"].values == 0)
+
+
 def blocks(study: R.Study, attached_min: float) -> list:
     """The table of the operating points and a paragraph of what it shows (empty without
     files)."""
@@ -51,8 +62,7 @@ def blocks(study: R.Study, attached_min: float) -> list:
     rows, facts = [], []
     for name, key in keyed.items():
         ds = study.datasets[key]
-        attached = ds["strip_attached_fraction"].values >= attached_min - ATTACHED_ROUNDING
-        valid = (ds["uvlm_invalid_reason"].values == 0) & (ds["strip_invalid_reason"].values == 0)
+        attached, valid = attached_points(ds, attached_min), valid_points(ds)
         for i in range(ds.sizes["point"]):
             rows.append(_row(study, key, name, i, bool(valid[i]), bool(attached[i])))
         facts.append((name, ds, valid & attached, valid & ~attached))
