@@ -67,7 +67,8 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
     beam = structure.operating_point(SPECIES[VALIDATION_BEAM], material)
     rows[("frequency of the peak", VALIDATION_BEAM)] = float(beam.frequency)
 
-    common = dict(method=method, aero=aero, n_phase=n_phase)
+    # the seed's procedure: the motion in vacuo (one-way coupling, model.md sec. 3.8)
+    common = dict(method=method, aero=aero, n_phase=n_phase, coupling="none")
     pitch_deg = sweeps.pitch_values()
     by_pitch = performance(
         wing,

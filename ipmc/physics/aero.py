@@ -445,6 +445,7 @@ def _strip_kernel(
     loads_only=False,
     mean_axis=None,
     lift_weight=None,
+    normal_only=False,
 ):
     """DeLaurier's section loads, the one place where the formulas live.
 
@@ -461,7 +462,8 @@ def _strip_kernel(
     constant along those axes, i.e. no torsion) it is the tuple of their means over
     ``mean_axis`` (kept as length-1 axes), the lift weighted by ``lift_weight`` (``cos Gamma``,
     seed eq. 37): eqs 35-36 are linear in ``dN`` and ``dFx``, so the rotation is applied to
-    the means.
+    the means. With ``normal_only`` it is the normal force ``dN`` alone (the load of the
+    flapping beam, :mod:`ipmc.physics.aeroelastic_balance`).
     """
     thd = pitch_rate
     inputs = (
@@ -494,6 +496,8 @@ def _strip_kernel(
     normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
     if not attached.all():
         _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
+    if normal_only:
+        return normal
     if mean_axis is not None:
         return _cycle_means(s, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight)
     if power is None:

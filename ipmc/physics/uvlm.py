@@ -55,6 +55,7 @@ import numpy as np
 from ipmc.physics import checks as _checks
 from ipmc.physics import structure
 from ipmc.physics.aero import AeroParams, skin_friction_coefficient
+from ipmc.physics.aeroelastic import COUPLINGS, coupled_operating_point
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import STANDARD_GRAVITY
@@ -206,14 +207,15 @@ def _friction_parts(speed, chord, length, pitch, aero, cos_gamma):
     return -drag * math.sin(pitch) * cos_gamma, -drag * math.cos(pitch)
 
 
-def _mean_cos_gamma(op, length, voltage, kinematics, gamma_max):
+def _mean_cos_gamma(slope_of, length, kinematics, gamma_max):
     """Span and cycle mean of ``cos(Gamma)``: rigid ``Gamma = Gamma_max cos(wt)``; elastic
-    ``Gamma = atan(dw/dy)`` on the strip model's default Gauss-Legendre strips and phases."""
+    ``Gamma = atan(dw/dy)`` on the strip model's default Gauss-Legendre strips and phases
+    (``slope_of(y)``: the complex ``dw/dy`` at the voltage)."""
     phase = np.arange(_N_PHASE) * (2.0 * math.pi / _N_PHASE)
     if kinematics == "rigid":
         return float(np.mean(np.cos(gamma_max * np.cos(phase))))
     nodes, weights = np.polynomial.legendre.leggauss(_N_STRIPS)
-    slope = voltage * op.response.slope(0.5 * (1.0 + nodes) * length)  # (strips,)
+    slope = slope_of(0.5 * (1.0 + nodes) * length)  # (strips,)
     dw = (slope[:, None] * np.exp(1j * phase)).real
     return float(np.sum(0.5 * weights * np.mean(1.0 / np.sqrt(1.0 + dw * dw), axis=-1)))
 
@@ -235,6 +237,7 @@ def uvlm_performance(
     time_extrapolation=DEFAULTS["time_extrapolation"],
     n_modes=structure.DEFAULT_N_MODES,
     threads=1,
+    coupling="aeroelastic",
 ) -> UVLMPerformance:
     """UVLM cycle means of one IPMC wing of a flapping pair at its operating point.
 
@@ -265,6 +268,10 @@ def uvlm_performance(
         (defaults :data:`DEFAULTS`).
     n_modes : int
         Assumed modes of the structure, >= 1.
+    coupling : {"aeroelastic", "none"}
+        The motion: the strip model's coupled motion in air at this point (default,
+        :func:`ipmc.physics.aeroelastic.coupled_operating_point` with ``aero``), or the
+        in-vacuo operating point (the seed's procedure).
 
     Returns
     -------
@@ -281,18 +288,20 @@ def uvlm_performance(
         n_chordwise, n_spanwise, steps_per_cycle, n_cycles, wake_chords, time_extrapolation
     )
     threads = _check_threads(threads)
+    _checks.check_choice("coupling", coupling, set(COUPLINGS))
 
-    op = structure.operating_point(wing, material, voltage=1.0, n_modes=n_modes)
     length, chord = float(wing.length), float(wing.width)
-    tip = abs(voltage) * float(op.tip_deflection)
+    frequency, tip, deflection, slope = _motion(
+        wing, material, pitch, speed, voltage, aero, n_modes, coupling
+    )
     gamma_max = math.atan(tip / length)
     motion = {"rotation_amplitude": gamma_max} if kinematics == "rigid" else {}
     if kinematics == "elastic" and voltage != 0.0:
-        motion["deflection"] = lambda y: voltage * op.response.deflection(y)
+        motion["deflection"] = deflection
     loads = flapping_pair(
         chord=chord,
         span=length,
-        frequency=float(op.frequency),
+        frequency=frequency,
         pitch=pitch,
         speed=speed,
         air_density=aero.air_density,
@@ -300,19 +309,48 @@ def uvlm_performance(
         **settings,
         **motion,
     )
-    cos_gamma = _mean_cos_gamma(op, length, voltage, kinematics, gamma_max)
+    cos_gamma = _mean_cos_gamma(slope, length, kinematics, gamma_max)
     lift_f, thrust_f = _friction_parts(speed, chord, length, pitch, aero, cos_gamma)
     return _assemble(
         loads,
         friction=(lift_f, thrust_f),
         speed=speed,
-        frequency=float(op.frequency),
+        frequency=frequency,
         gamma_max=gamma_max,
         tip=tip,
         mass=float(structure.wing_mass(wing, material)),
         kinematics=kinematics,
         settings=settings,
         start=start,
+    )
+
+
+def _motion(wing, material, pitch, speed, voltage, aero, n_modes, coupling):
+    """Frequency [Hz], tip deflection amplitude [m] and the complex ``w(y)``, ``dw/dy`` (as
+    functions of ``y`` [m]) of the motion the UVLM is given, at the voltage."""
+    if coupling == "none":
+        op = structure.operating_point(wing, material, voltage=1.0, n_modes=n_modes)
+        return (
+            float(op.frequency),
+            abs(voltage) * float(op.tip_deflection),
+            lambda y: voltage * op.response.deflection(y),
+            lambda y: voltage * op.response.slope(y),
+        )
+    response, found = coupled_operating_point(
+        wing, material, speed=speed, pitch=pitch, voltage=voltage, aero=aero, n_modes=n_modes
+    )
+    if not (bool(found) and bool(response.converged)):
+        raise ValueError(
+            "the coupled motion of this point did not converge (resonance found: "
+            f"{bool(found)}, relative change {float(response.change):.3g}); the UVLM needs a "
+            "motion: use coupling='none' or another operating point"
+        )
+    length = float(wing.length)
+    return (
+        float(response.frequency),
+        float(np.abs(response.tip_deflection)),
+        lambda y: response.deflection(np.asarray(y) / length),
+        lambda y: response.slope(np.asarray(y) / length),
     )
 
 

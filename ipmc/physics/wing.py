@@ -42,6 +42,12 @@ from ipmc.physics.aero import (
     finite_span_terms,
     skin_friction_coefficient,
 )
+from ipmc.physics.aeroelastic import (
+    COUPLINGS,
+    BalanceSettings,
+    coupled_operating_point,
+    vacuum_budget,
+)
 from ipmc.physics.deficiency import _deficiency_parts
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
@@ -85,6 +91,22 @@ class Performance:
         Net lift of a pair of wings ``2 (lift - wing_mass g)`` [N].
     attached_fraction : ndarray
         Fraction of the cycle (and of the strips) with attached flow [-].
+    power_actuator : ndarray
+        Mean power of the actuation moment on the beam (electrical to mechanical) [W].
+    power_structural : ndarray
+        Mean material (hysteretic) dissipation of the beam [W].
+    power_aeroelastic : ndarray
+        Mean aerodynamic input power in the beam's energy budget [W]: the work the coupled
+        solve's strip loads take from the beam (``power_actuator = power_structural +
+        power_aeroelastic``); equal to ``power`` for ``method="strip"`` in attached flow; 0 in
+        vacuo (``coupling="none"``), where the air does no work on the beam.
+    coupling_iterations : ndarray
+        Harmonic-balance iterations of the coupled solve (0 in vacuo).
+    coupling_converged : ndarray
+        Boolean: the coupled solve converged (True in vacuo).
+    resonance_found : ndarray
+        Boolean: the operating frequency is a resonance (the in-vacuo peak of ``|W(f)|``, or
+        the coupled first mode's phase resonance).
     """
 
     frequency: np.ndarray
@@ -97,6 +119,12 @@ class Performance:
     wing_mass: np.ndarray
     net_lift_pair: np.ndarray
     attached_fraction: np.ndarray
+    power_actuator: np.ndarray
+    power_structural: np.ndarray
+    power_aeroelastic: np.ndarray
+    coupling_iterations: np.ndarray
+    coupling_converged: np.ndarray
+    resonance_found: np.ndarray
 
 
 def performance(
@@ -111,6 +139,8 @@ def performance(
     n_phase=180,
     n_strips=20,
     n_modes=6,
+    coupling="aeroelastic",
+    balance: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
 ) -> Performance:
     """Cycle-mean lift, thrust and power of an IPMC wing flapping at its operating point.
 
@@ -141,6 +171,13 @@ def performance(
         Strips over the free length for ``method="strip"``, >= 1.
     n_modes : int
         Assumed modes of the structure.
+    coupling : {"aeroelastic", "none"}
+        ``"aeroelastic"`` (default): the flapping motion of the beam in air, two-way coupled
+        to the strip loads at the phase resonance of the coupled first mode
+        (:mod:`ipmc.physics.aeroelastic`, model.md sec. 3.8); ``"none"``: the seed's one-way
+        procedure, the in-vacuo motion at the first-mode peak of ``|W(f)|``.
+    balance : ipmc.physics.aeroelastic.BalanceSettings
+        Numerical settings of the coupled solve's harmonic balance.
 
     Returns
     -------
@@ -152,15 +189,30 @@ def performance(
     n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
     n_strips = _checks.check_int_at_least("n_strips", n_strips, 1)
     n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
-    # structure, once per wing/material (the response is linear in the voltage)
-    response = _unit_voltage_response(wing, material, n_modes, n_strips if method == "strip" else 0)
+    _checks.check_choice("coupling", coupling, set(COUPLINGS))
+    if not isinstance(balance, BalanceSettings):
+        raise TypeError(f"balance must be an aeroelastic.BalanceSettings, got {balance!r}")
+    stations = n_strips if method == "strip" else 0
+    if coupling == "none":
+        # structure, once per wing/material (the response is linear in the voltage)
+        response = _unit_voltage_response(wing, material, n_modes, stations)
+        scale = voltage
+    else:
+        response = _coupled_motion(
+            wing, material, pitch, speed, voltage, aero, n_modes, stations, balance, shape
+        )
+        base_shape, scale = shape, np.ones(())
     lift, thrust, power, attached = _cycle_means(
-        response, base_shape, shape, pitch, speed, voltage, aero, method, n_phase, n_strips
+        response, base_shape, shape, pitch, speed, scale, aero, method, n_phase, n_strips
     )
     with np.errstate(divide="ignore", invalid="ignore"):
         efficiency = np.where((thrust > 0) & (power > 0), thrust * speed / power, np.nan)
     mass = np.broadcast_to(response["wing_mass"], shape)
-    tip = np.abs(voltage) * np.broadcast_to(response["tip_deflection"], shape)
+    tip = np.abs(scale) * np.broadcast_to(response["tip_deflection"], shape)
+    # the powers of the in-vacuo response are per 1 V, quadratic in the voltage
+    budget = {name: np.broadcast_to(response[name], shape) for name in _BUDGET}
+    for name in _BUDGET[:3]:
+        budget[name] = budget[name] * (scale * scale)
     return Performance(
         frequency=np.broadcast_to(response["frequency"], shape).copy(),
         flapping_angle=np.arctan(tip / np.broadcast_to(response["length"], shape)),
@@ -172,7 +224,19 @@ def performance(
         wing_mass=mass.copy(),
         net_lift_pair=2.0 * (lift - mass * STANDARD_GRAVITY),
         attached_fraction=attached,
+        **{name: value.copy() for name, value in budget.items()},
     )
+
+
+_BUDGET = (
+    "power_actuator",
+    "power_structural",
+    "power_aeroelastic",
+    "coupling_iterations",
+    "coupling_converged",
+    "resonance_found",
+)
+"""The energy budget (quadratic in the voltage in vacuo) and the coupled solve's flags."""
 
 
 def _check_inputs(wing, material, pitch, speed, voltage, method, aero):
@@ -260,12 +324,19 @@ def _unit_voltage_response(wing, material, n_modes, n_strips):
     """
     op = structure.operating_point(wing, material, voltage=1.0, n_modes=n_modes)
     base = np.broadcast_shapes(np.shape(op.frequency), wing.shape, material.shape)
+    actuator, structural = vacuum_budget(op.response)
     out = {
         "frequency": np.broadcast_to(op.frequency, base),
         "length": np.broadcast_to(wing.length, base),
         "chord": np.broadcast_to(wing.width, base),
         "tip_deflection": np.broadcast_to(op.tip_deflection, base),
         "wing_mass": np.broadcast_to(structure.wing_mass(wing, material), base),
+        "power_actuator": np.broadcast_to(actuator, base),
+        "power_structural": np.broadcast_to(structural, base),
+        "power_aeroelastic": np.zeros(base),
+        "coupling_iterations": np.zeros(base, dtype=np.int64),
+        "coupling_converged": np.ones(base, dtype=bool),
+        "resonance_found": np.broadcast_to(op.peak_found, base),
     }
     if n_strips:
         nodes, weights = np.polynomial.legendre.leggauss(n_strips)
@@ -275,6 +346,49 @@ def _unit_voltage_response(wing, material, n_modes, n_strips):
         shape_y, slope_y = _shape_and_slope(op, y)
         out["shape"] = np.broadcast_to(shape_y, (*base, n_strips)).reshape(-1, n_strips)
         out["slope"] = np.broadcast_to(slope_y, (*base, n_strips)).reshape(-1, n_strips)
+    out["flat"] = {
+        name: np.asarray(out[name]).reshape(-1)
+        for name in ("frequency", "length", "chord", "tip_deflection")
+    }
+    return out
+
+
+def _coupled_motion(wing, material, pitch, speed, voltage, aero, n_modes, n_strips, balance, shape):
+    """The coupled operating point of every point at its voltage, as flat arrays of the points
+    (the keys of :func:`_unit_voltage_response`, at the voltage instead of 1 V)."""
+    response, found = coupled_operating_point(
+        wing,
+        material,
+        speed=speed,
+        pitch=pitch,
+        voltage=voltage,
+        aero=aero,
+        n_modes=n_modes,
+        settings=balance,
+    )
+
+    def full(value):
+        return np.broadcast_to(value, shape)
+
+    out = {
+        "frequency": full(response.frequency),
+        "length": full(wing.length),
+        "chord": full(wing.width),
+        "tip_deflection": full(np.abs(response.tip_deflection)),
+        "wing_mass": full(structure.wing_mass(wing, material)),
+        "power_actuator": full(response.power_actuator),
+        "power_structural": full(response.power_structural),
+        "power_aeroelastic": full(response.power_aerodynamic),
+        "coupling_iterations": full(response.iterations),
+        "coupling_converged": full(response.converged),
+        "resonance_found": full(found),
+    }
+    if n_strips:
+        nodes, weights = np.polynomial.legendre.leggauss(n_strips)
+        out["strip_weights"] = 0.5 * weights
+        xi = 0.5 * (1.0 + nodes)  # Gauss-Legendre stations of the strips, y = xi L_f
+        for name, value in (("shape", response.deflection(xi)), ("slope", response.slope(xi))):
+            out[name] = np.broadcast_to(value, (*shape, n_strips)).reshape(-1, n_strips)
     out["flat"] = {
         name: np.asarray(out[name]).reshape(-1)
         for name in ("frequency", "length", "chord", "tip_deflection")

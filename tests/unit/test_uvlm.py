@@ -225,9 +225,10 @@ def test_rigid_flapping_lift_follows_the_downstroke():
     # Quasi-steady at k ~ 0.1: the lift rises with the downward plunge velocity
     # hd = y Gamma_max w sin(wt) (model.md sec. 3), i.e. lift(t) ~ sin(wt) = Re[-j e^{jwt}]:
     # the first harmonic's phase is -90 deg, less the circulatory lag (C(k) has a negative
-    # phase) and plus the apparent-mass lead; both are small here (k = 0.1).
+    # phase) and plus the apparent-mass lead; both are small here (k = 0.1). The in-vacuo
+    # motion (7.6 deg) makes the harmonic large against the mean lift.
     r = uvlm.uvlm_performance(
-        ANAX, MATERIAL, pitch=PITCH, speed=3.0, kinematics="rigid",
+        ANAX, MATERIAL, pitch=PITCH, speed=3.0, kinematics="rigid", coupling="none",
         n_chordwise=3, n_spanwise=3, steps_per_cycle=16, n_cycles=2,
     )  # fmt: skip
     assert -120.0 < math.degrees(r.lift_phase) < -60.0

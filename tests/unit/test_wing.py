@@ -15,6 +15,7 @@ import pytest
 import ipmc.physics.wing as wing_module
 from ipmc.physics import structure
 from ipmc.physics.aero import AeroParams, section_loads
+from ipmc.physics.aeroelastic import coupled_operating_point, phase_resonance
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import STANDARD_GRAVITY
@@ -31,12 +32,27 @@ def _phases(n):
     return np.arange(n) * 2 * np.pi / n
 
 
-def test_section75_matches_section_loads():
+def _motion(wing, voltage, speed, coupling, y=None):
+    """Frequency, flapping angle and (at ``y``) W(y), W'(y) of the motion ``performance``
+    must use: the in-vacuo operating point, or the coupled one (model.md sec. 3.8)."""
+    if coupling == "none":
+        op = structure.operating_point(wing, MATERIAL, voltage=voltage)
+        shape = None if y is None else (op.response.deflection(y), op.response.slope(y))
+        return float(op.frequency), float(op.flapping_angle), shape
+    op, found = coupled_operating_point(wing, MATERIAL, speed=speed, pitch=PITCH, voltage=voltage)
+    assert found and op.converged
+    xi = None if y is None else y / wing.length
+    shape = None if y is None else (op.deflection(xi), op.slope(xi))
+    return float(op.frequency), float(op.flapping_angle), shape
+
+
+@pytest.mark.parametrize("coupling", ["none", "aeroelastic"])
+def test_section75_matches_section_loads(coupling):
     # model.md sec. 3: rigid flapping Gamma = Gamma_max cos(wt), strip at y = 0.75 L_f,
     # loads per unit span times L_f, lift times cos(Gamma). Rounding-level agreement.
     for wing, speed, voltage in ((AESHNA, 3.0, 1.0), (SYMPETRUM, 2.0, 3.0)):
-        op = structure.operating_point(wing, MATERIAL, voltage=voltage)
-        f, gamma_max, length = float(op.frequency), float(op.flapping_angle), wing.length
+        f, gamma_max, _ = _motion(wing, voltage, speed, coupling)
+        length = wing.length
         omega = 2 * np.pi * f
         phase = _phases(180)
         y = 0.75 * length
@@ -53,7 +69,9 @@ def test_section75_matches_section_loads():
             PITCH,
             2 * length / wing.width,
         )
-        result = performance(wing, MATERIAL, pitch=PITCH, speed=speed, voltage=voltage)
+        result = performance(
+            wing, MATERIAL, pitch=PITCH, speed=speed, voltage=voltage, coupling=coupling
+        )
         lift = length * np.mean(loads.lift * np.cos(gamma_max * np.cos(phase)))
         assert float(result.lift) == pytest.approx(lift, rel=1e-12)
         assert float(result.thrust) == pytest.approx(length * loads.thrust.mean(), rel=1e-12)
@@ -61,18 +79,17 @@ def test_section75_matches_section_loads():
         assert float(result.attached_fraction) == pytest.approx(loads.attached.mean())
 
 
-def test_strip_matches_section_loads():
+@pytest.mark.parametrize("coupling", ["none", "aeroelastic"])
+def test_strip_matches_section_loads(coupling):
     # model.md sec. 3: w(y,t) = Re[W(y) e^{jwt}], hd = -dw/dt, hdd = -d2w/dt2,
     # Gamma = atan(dw/dy), strips at the Gauss-Legendre nodes of the free length.
     n_strips, n_phase, speed, voltage = 7, 64, 2.5, 2.0
     wing = SYMPETRUM
-    op = structure.operating_point(wing, MATERIAL, voltage=voltage)
-    f = float(op.frequency)
-    omega = 2 * np.pi * f
     nodes, gauss_weights = np.polynomial.legendre.leggauss(n_strips)
     y = 0.5 * (1 + nodes) * wing.length
-    shape = op.response.deflection(y)[:, None]  # complex W(y) at the voltage
-    slope = op.response.slope(y)[:, None]
+    f, _, (shape, slope) = _motion(wing, voltage, speed, coupling, y)
+    omega = 2 * np.pi * f
+    shape, slope = shape[:, None], slope[:, None]  # complex W(y), W'(y) at the voltage
     rotating = np.exp(1j * _phases(n_phase))[None, :]
     w_dot = np.real(1j * omega * shape * rotating)
     w_ddot = np.real(-(omega**2) * shape * rotating)
@@ -100,6 +117,7 @@ def test_strip_matches_section_loads():
         method="strip",
         n_strips=n_strips,
         n_phase=n_phase,
+        coupling=coupling,
     )
     assert float(result.lift) == pytest.approx(
         np.sum(dy * np.mean(loads.lift * np.cos(gamma), axis=-1)), rel=1e-12
@@ -124,12 +142,16 @@ def test_broadcasting_shapes_and_fields():
     assert isinstance(result, Performance)
     for field in dataclasses.fields(Performance):
         assert np.shape(getattr(result, field.name)) == (3, 2, 4), field.name
-    # each entry equals the single-point call
+    # each entry equals the single-point call (the coupled solve is a function of the point
+    # alone, so bit for bit; model.md sec. 3.8.3)
     single = performance(
         species[1], MATERIAL, pitch=PITCH, speed=np.linspace(2, 6, 4)[2], voltage=2.0
     )
-    assert result.lift[1, 1, 2] == pytest.approx(float(single.lift), rel=1e-13)
-    assert result.frequency[0, 0, 0] == pytest.approx(
+    assert result.lift[1, 1, 2] == float(single.lift)
+    frequency, _ = phase_resonance(species[0], MATERIAL, speed=2.0, pitch=PITCH)
+    assert result.frequency[0, 0, 0] == float(frequency)
+    vacuum = performance(wing, MATERIAL, pitch=PITCH, speed=2.0, voltage=1.0, coupling="none")
+    assert vacuum.frequency[0, 0] == pytest.approx(
         float(structure.operating_point(species[0], MATERIAL).frequency), rel=1e-12
     )
 
@@ -160,17 +182,22 @@ def test_chunking_does_not_change_results(monkeypatch, method):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
 
 
-def test_voltage_linearity_and_sign():
-    one = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=1.0)
-    two = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=2.0)
-    minus = performance(AESHNA, MATERIAL, pitch=PITCH, speed=3.0, voltage=-2.0)
-    assert float(two.tip_deflection) == pytest.approx(2 * float(one.tip_deflection), rel=1e-14)
-    assert float(two.flapping_angle) == pytest.approx(
-        math.atan(2 * math.tan(float(one.flapping_angle))), rel=1e-14
-    )
+@pytest.mark.parametrize("coupling", ["none", "aeroelastic"])
+def test_voltage_linearity_and_sign(coupling):
+    kwargs = dict(pitch=PITCH, speed=3.0, coupling=coupling)
+    one = performance(AESHNA, MATERIAL, voltage=1.0, **kwargs)
+    two = performance(AESHNA, MATERIAL, voltage=2.0, **kwargs)
+    minus = performance(AESHNA, MATERIAL, voltage=-2.0, **kwargs)
+    if coupling == "none":  # in vacuo the motion is linear in the voltage
+        assert float(two.tip_deflection) == pytest.approx(2 * float(one.tip_deflection), rel=1e-14)
+        assert float(two.flapping_angle) == pytest.approx(
+            math.atan(2 * math.tan(float(one.flapping_angle))), rel=1e-14
+        )
+        assert float(two.power_actuator) == pytest.approx(4 * float(one.power_actuator), rel=1e-14)
     # a voltage of opposite sign is the same motion half a period later: same cycle means
     assert float(minus.lift) == pytest.approx(float(two.lift), rel=1e-12)
     assert float(minus.power) == pytest.approx(float(two.power), rel=1e-12)
+    assert float(minus.power_actuator) == pytest.approx(float(two.power_actuator), rel=1e-12)
 
 
 @pytest.mark.parametrize("method", ["section75", "strip"])
@@ -186,9 +213,12 @@ def test_wing_held_still_is_the_steady_section_times_span(method):
 
 
 def test_efficiency_mass_and_net_lift():
-    # 1 V, 3 m/s: net drag; 5 V, 4 m/s: the flapping wing produces thrust
+    # in vacuo (the seed's motion): 1 V, 3 m/s: net drag; 5 V, 4 m/s: the flapping wing
+    # produces thrust
     speed = np.array([3.0, 4.0])
-    result = performance(SYMPETRUM, MATERIAL, pitch=PITCH, speed=speed, voltage=[1.0, 5.0])
+    result = performance(
+        SYMPETRUM, MATERIAL, pitch=PITCH, speed=speed, voltage=[1.0, 5.0], coupling="none"
+    )
     assert result.thrust[0] < 0 and np.isnan(result.efficiency[0])
     assert result.thrust[1] > 0 and result.power[1] > 0
     assert result.efficiency[1] == pytest.approx(
@@ -275,9 +305,10 @@ AERO_SAMPLE = dict(
 MODULI = _RNG.uniform(3.5e8, 5.5e8, N_SAMPLE)
 
 
+@pytest.mark.parametrize("coupling", ["none", "aeroelastic"])
 @pytest.mark.parametrize("friction", ["constant", "laminar"])
 @pytest.mark.parametrize("method", ["section75", "strip"])
-def test_aero_sample_equals_the_loop_of_scalar_calls(method, friction):
+def test_aero_sample_equals_the_loop_of_scalar_calls(method, friction, coupling):
     # One call with arrays of 7 aero parameters and a material sample against 7 calls with
     # scalar AeroParams. Bit-identical: the reference calls keep the same material array (so
     # the structure and the chunk, 7 points, are the same; the vectorised operating point
@@ -289,7 +320,10 @@ def test_aero_sample_equals_the_loop_of_scalar_calls(method, friction):
         sample.pop("friction")
         sample["kinematic_viscosity"] = _RNG.uniform(1e-5, 2e-5, N_SAMPLE)
     material = IPMC(youngs_modulus=MODULI)
-    kwargs = dict(pitch=0.15, speed=3.0, voltage=4.0, method=method, n_strips=6)
+    # points that separate over part of the cycle: 4 V at 3 m/s in vacuo; the motion in air is
+    # smaller (model.md sec. 3.8), 7 V at 2 m/s
+    condition = dict(speed=3.0, voltage=4.0) if coupling == "none" else dict(speed=2.0, voltage=7.0)
+    kwargs = dict(pitch=0.15, method=method, n_strips=6, coupling=coupling, **condition)
     result = performance(SYMPETRUM, material, aero=AeroParams(**sample), **kwargs)
     assert result.lift.shape == (N_SAMPLE,)
     assert np.all((result.attached_fraction > 0) & (result.attached_fraction < 1))

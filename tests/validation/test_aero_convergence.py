@@ -56,9 +56,10 @@ def test_phase_convergence_away_from_stall(method):
 
 
 def test_phase_convergence_with_stall_is_first_order():
-    # Sympetrum at 6.5 deg and 3 m/s stalls over part of the cycle (model.md's stall switch);
-    # the mean is then only first-order accurate in 1/N: 180 phases are within a few 1e-3.
-    kwargs = dict(pitch=math.radians(6.5), speed=3.0)
+    # Sympetrum at 6.5 deg stalls over part of the cycle (model.md's stall switch): in
+    # vacuo at 3 m/s and 1 V, in air (the coupled motion, smaller) at 1.5 m/s and 5 V; the mean
+    # is then only first-order accurate in 1/N: 180 phases are within a few 1e-3.
+    kwargs = dict(pitch=math.radians(6.5), speed=1.5, voltage=5.0)
     coarse = performance(SPECIES["sympetrum_frequens"], MATERIAL, **kwargs)
     fine = performance(SPECIES["sympetrum_frequens"], MATERIAL, n_phase=1440, **kwargs)
     assert 0.0 < float(coarse.attached_fraction) < 1.0

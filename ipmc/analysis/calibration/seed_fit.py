@@ -200,6 +200,7 @@ def seed_model(
             method=method,
             aero=a,
             n_phase=n_phase,
+            coupling="none",  # the seed's procedure: the motion in vacuo (model.md sec. 3.8)
         )
         mass = np.broadcast_to(wing_mass(w2, m2)[:, 0], (int(np.prod(shape)),))
         return _seed_outputs({f: getattr(perf, f) for f in _PERF}, mass, cases)
