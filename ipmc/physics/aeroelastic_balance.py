@@ -20,6 +20,7 @@ measures the convergence honestly.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from ipmc.physics.aeroelastic_model import (
     energy_budget,
 )
 
-__all__ = ["balance"]
+__all__ = ["Flow", "balance", "solve"]
 
 # Elements (points x stations x phases) per kernel call: the size at which the strip kernel
 # runs best on the project's machines (ipmc.physics.wing._CHUNK_ELEMENTS).
@@ -68,23 +69,12 @@ def balance(
     }
     point_aero = _replace_unchecked(aero, aero_flat) if aero_flat else aero
     chord, length = fields["width"], fields["length"]
-    z_aero, factors = _impedance(f, u, chord, 2.0 * length / chord, theta, point_aero)
     beam = _beam(fields, f, v, coupling)
-    den = _denominators(beam, basis, z_aero)
-    state, _ = _linear_state(beam, basis, den)
-    n = state.shape[0]
-    loads = np.zeros_like(state)
-    iterations = np.zeros(n, dtype=np.int64)
-    change = np.zeros(n)
-    if nonlinear and n:
-        context = _Context(basis, s, u, chord, theta, z_aero, factors, point_aero, aero_flat)
-        _iterate(context, beam, den, state, loads, iterations, change)
+    flow = Flow(speed=u, chord=chord, pitch=theta, aspect_ratio=2.0 * length / chord)
+    state, _, iterations, change, power = solve(beam, basis, flow, point_aero, nonlinear, s)
     converged = change <= s.tolerance
     theta_tip = np.sum(basis.tip_slope * state, axis=-1)
     m_act = beam.static_slope + beam.feedback * theta_tip  # m_act = m_v + e Theta
-    omega_a2 = z_aero * beam.length**4 / beam.bending
-    generalized = omega_a2[:, None] * basis.air_mass * state + loads
-    power = energy_budget(beam, basis, state, m_act, generalized)
     scale = beam.bending / beam.length
 
     def out(a):
@@ -105,6 +95,51 @@ def balance(
         length=out(length),
         basis=basis,
     )
+
+
+@dataclass(frozen=True)
+class Flow:
+    """The strip theory's inputs per point (flat arrays): speed [m/s], chord [m], pitch [rad]
+    and aspect ratio of the pair [-]."""
+
+    speed: np.ndarray
+    chord: np.ndarray
+    pitch: np.ndarray
+    aspect_ratio: np.ndarray
+
+
+def solve(beam, basis, flow: Flow, aero, nonlinear, s):
+    """The balance on any diagonal Ritz basis (model.md sec. 3.8): the cantilever's
+    (:func:`balance`) or, in the validation, a rigid plunge mode (a typical section).
+
+    ``beam``: the per-point constants (:class:`~ipmc.physics.aeroelastic_model._Beam`);
+    ``aero``: the parameters with array fields flat over the points. Returns the state ``z``,
+    the remainder loads, the iterations, the final change and the energy budget.
+    """
+    aero_flat = {
+        name: getattr(aero, name) for name in _NUMERIC_FIELDS if np.ndim(getattr(aero, name))
+    }
+    frequency = beam.omega / (2.0 * math.pi)
+    z_aero, factors = _impedance(
+        frequency, flow.speed, flow.chord, flow.aspect_ratio, flow.pitch, aero
+    )
+    den = _denominators(beam, basis, z_aero)
+    state, _ = _linear_state(beam, basis, den)
+    n = state.shape[0]
+    loads = np.zeros_like(state)
+    iterations = np.zeros(n, dtype=np.int64)
+    change = np.zeros(n)
+    if nonlinear and n:
+        context = _Context(
+            basis, s, flow.speed, flow.chord, flow.pitch, z_aero, factors, aero, aero_flat
+        )
+        _iterate(context, beam, den, state, loads, iterations, change)
+    theta_tip = np.sum(basis.tip_slope * state, axis=-1)
+    m_act = beam.static_slope + beam.feedback * theta_tip  # m_act = m_v + e Theta
+    omega_a2 = z_aero * beam.length**4 / beam.bending
+    generalized = omega_a2[:, None] * basis.air_mass * state + loads
+    power = energy_budget(beam, basis, state, m_act, generalized)
+    return state, loads, iterations, change, power
 
 
 class _Context:
