@@ -120,7 +120,7 @@ def test_arcs_describing_function_converges_to_a_dense_phase_average():
     # same kernel: 1e-4, the dense rule's O(1/N) error at the two jumps.
     u, c, ar, f = 2.0, 0.01, 10.0, 6.0
     aero = AeroParams()
-    z, (a_v, a_a, a_0, *_rest) = balance_module._impedance(
+    z, (a_v, a_a, *_rest) = balance_module._impedance(
         np.array([f]), np.array([u]), np.array([c]), np.array([ar]), np.array([PITCH]), aero
     )
     omega = 2 * math.pi * f
