@@ -172,6 +172,7 @@ class _Context:
         )
         self.stall_max = np.broadcast_to(aero.stall_angle_max, speed.shape)
         self.stall_min = np.broadcast_to(aero.stall_angle_min, speed.shape)
+        self.lower_stall = bool(np.any(np.isfinite(self.stall_min)))
         # points per chunk: the series stations cost a few numbers each; a chunk whose
         # stations all need the kernel holds _CHUNK_ELEMENTS x 16 phase evaluations at most
         per_point = s.n_stations * max(s.n_phase, 4 * s.n_arc)
@@ -226,8 +227,9 @@ def _harmonic_items(c: _Context, point, rule, amplitude, beta, magnitude, omega)
     else:
         psi, weights = _arcs(c, point, amplitude)
         cos, sin = np.cos(psi), np.sin(psi)
-        shifted = psi - beta[col]
-        shifted_sin, shifted_cos = np.sin(shifted), np.cos(shifted)
+        cb, sb = np.cos(beta)[col], np.sin(beta)[col]
+        shifted_sin = sin * cb - cos * sb  # sin(psi - beta)
+        shifted_cos = cos * cb + sin * sb
     hd = np.multiply((omega * magnitude)[col], shifted_sin, out=shifted_sin)
     hdd = np.multiply((omega * omega * magnitude)[col], shifted_cos, out=shifted_cos)
     angle = amplitude[col] * cos
@@ -251,9 +253,10 @@ def _arcs(c: _Context, point, amplitude):
     psi_1 = np.arccos(np.clip(np.nan_to_num(upper, nan=1.0), -1.0, 1.0))
     psi_2 = np.arccos(np.clip(np.nan_to_num(lower, nan=-1.0), -1.0, 1.0))
     psi_2 = np.maximum(psi_1, psi_2)
-    ends = np.stack(
-        [(-psi_1, psi_1), (psi_1, psi_2), (psi_2, 2.0 * math.pi - psi_2), (-psi_2, -psi_1)]
-    )  # (arc, 2, items)
+    arcs = [(-psi_1, psi_1), (psi_1, psi_2), (-psi_2, -psi_1)]
+    if c.lower_stall:  # the arc around pi only where a lower stall angle exists
+        arcs.append((psi_2, 2.0 * math.pi - psi_2))
+    ends = np.stack(arcs)  # (arc, 2, items)
     middle = 0.5 * (ends[:, 0] + ends[:, 1])  # (arc, items)
     half = 0.5 * (ends[:, 1] - ends[:, 0])
     psi = middle[..., None] + half[..., None] * c.arc_nodes  # (arc, items, nodes)
@@ -360,41 +363,44 @@ def _project(c: _Context, beam, residual):
     return np.sum((c.weights[:, None] * c.psi) * residual[..., None], axis=1) * scale
 
 
-def _newton(c: _Context, index, beam, den, state, q, residual, w):
+def _newton(c: _Context, index, beam, den, state, q, residual, w, before):
     """Newton step of the points with a separated station (model.md sec. 3.8.3).
 
     The equations ``F(z) = den z - e g (g^T z) - m_v g - q(z) = 0``. The strip theory is
     local and phase invariant: ``R_j(W) = D_j(|W|) W`` at each station, so
     ``dR_j = D_j dW_j + u_j (|W_j| dD_j/d|W|) Re(conj(u_j) dW_j)`` with ``u_j = W_j/|W_j|``;
-    ``|W| dD/d|W|`` by a forward difference of one more evaluation at ``(1 + h) W``. The
-    second term is real-linear only, so the step solves the ``2K x 2K`` real system.
-    Returns the target state ``z + dz`` and the residual norm ``|F(z)|``.
+    ``|W| dD/d|W|`` by the secant through the point's previous evaluation ``before = (|W|,
+    D)`` of each station (0 where the amplitude did not move: the first step is the
+    equivalent-linear one). The second term is real-linear only, so the step solves the
+    ``2K x 2K`` real system. Returns the target state ``z + dz``, the residual norm
+    ``|F(z)|`` and this evaluation ``(|W|, D)``.
     """
     g = c.basis.tip_slope
-    h = _NEWTON_STEP
     magnitude = np.abs(w)
     moving = magnitude > 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
         gain = np.where(moving, residual / w, 0.0)  # D_j
         unit = np.where(moving, w / magnitude, 1.0)
-    plus, _ = _station_remainder(c, index, beam, w * (1.0 + h))
+    plus, _ = _station_remainder(c, index, beam, w * (1.0 + _NEWTON_STEP))
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.where(moving, (plus / (w * (1.0 + h)) - gain) / h, 0.0)  # |W| dD/d|W|
+        slope = np.where(
+            moving, (plus / (w * (1.0 + _NEWTON_STEP)) - gain) / _NEWTON_STEP, 0.0
+        )  # |W| dD/d|W|
     theta = np.sum(g * state, axis=-1)
     forcing = (beam.static_slope + beam.feedback * theta)[:, None] * g
     f = den * state - forcing - q
     # dW_j = L sum_k psi_jk dz_k;  dq_k = (L^3/EI) sum_j w_j psi_jk dR_j
     scale = (beam.length**4 / beam.bending)[:, None, None]
-    left = c.weights[:, None] * c.psi  # (stations, shapes): the projection
-    a = -np.einsum("jk,pj,jl->pkl", left, gain, c.psi) * scale
+    left = (c.weights[:, None] * c.psi).T  # (shapes, stations): the projection
+    a = -((left * gain[:, None, :]) @ c.psi) * scale
     a -= beam.feedback[:, None, None] * np.outer(g, g)
     diagonal = np.arange(g.size)
     a[:, diagonal, diagonal] += den
     # the real-linear part: - (L^4/EI) sum_j w_j psi_jk u_j s_j Re(conj(u_j) psi_jl dz_l)
-    v = unit * slope
+    weighted = left * (unit * slope)[:, None, :]  # (points, shapes, stations)
     row = np.conj(unit)[:, :, None] * c.psi  # (points, stations, shapes)
-    b = -np.einsum("jk,pj,pjl->pkl", left, v, row.real) * scale  # times dx
-    d = np.einsum("jk,pj,pjl->pkl", left, v, row.imag) * scale  # times dy (- (-Im))
+    b = -(weighted @ row.real) * scale  # times dx
+    d = (weighted @ row.imag) * scale  # times dy (- (-Im))
     k = g.size
     jac = np.empty((state.shape[0], 2 * k, 2 * k))
     jac[:, :k, :k] = a.real + b.real
@@ -403,7 +409,8 @@ def _newton(c: _Context, index, beam, den, state, q, residual, w):
     jac[:, k:, k:] = a.real + d.imag
     rhs = -np.concatenate([f.real, f.imag], axis=-1)
     step = np.linalg.solve(jac, rhs[..., None])[..., 0]
-    return state + (step[:, :k] + 1j * step[:, k:]), np.sqrt(np.sum(np.abs(f) ** 2, axis=-1))
+    norm = np.sqrt(np.sum(np.abs(f) ** 2, axis=-1))
+    return state + (step[:, :k] + 1j * step[:, k:]), norm, (magnitude, gain)
 
 
 def _iterate(c: _Context, beam, den, state, loads, iterations, change):
@@ -419,6 +426,7 @@ def _iterate(c: _Context, beam, den, state, loads, iterations, change):
     previous = state.copy()  # Newton: the last accepted state, its step and |F|
     direction = np.zeros_like(state)
     norm = np.full(n, np.inf)
+    last = (np.zeros((n, c.psi.shape[0])), np.zeros((n, c.psi.shape[0]), dtype=complex))
     change[:] = np.inf
     active = np.arange(n)
     for it in range(1, s.max_iterations + 1):
@@ -435,10 +443,11 @@ def _iterate(c: _Context, beam, den, state, loads, iterations, change):
             if stalled.any():
                 at = np.flatnonzero(stalled)
                 points = index[at]
-                t_newton, f_norm = _newton(
+                t_newton, f_norm, seen = _newton(
                     c, points, _take(sub, at), den[index][at], current[at], q[at],
-                    residual[at], w[at],
+                    residual[at], w[at], (last[0][points], last[1][points]),
                 )  # fmt: skip
+                last[0][points], last[1][points] = seen
                 accept = f_norm <= norm[points]
                 relaxation[points] = np.where(accept, 1.0, 0.5 * relaxation[points])
                 step = t_newton - current[at]
