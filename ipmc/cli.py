@@ -33,6 +33,7 @@ import numpy as np
 
 from ipmc import __version__
 from ipmc.physics import units
+from ipmc.physics.aeroelastic import COUPLINGS
 from ipmc.physics.material import IPMC
 from ipmc.physics.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
 from ipmc.seed import SPECIES
@@ -273,8 +274,38 @@ def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
         default=20,
         help=_option_help("n_strips", "strips for --method strip"),
     )
+    parser.add_argument(
+        "--coupling",
+        choices=COUPLINGS,
+        default="aeroelastic",
+        help="aeroelastic: the wing's motion in air, the beam carrying the strip loads "
+        "(docs/model.md sec. 3.8); none: the motion in vacuo, the seed's one-way procedure "
+        "(default: %(default)s)",
+    )
     _add_uvlm_arguments(parser)
     _add_json_flag(parser)
+
+
+def _coupled_or_refuse(result, coupling) -> None:
+    """Refuse to print the numbers of a coupled solve that did not converge."""
+    if coupling == "aeroelastic" and not bool(result.coupling_converged):
+        raise ValueError(
+            "the coupled solve of this operating point did not converge (its mean angle of "
+            "attack is at the stall switch, where the first-harmonic balance of the jumping "
+            "load can have no solution; docs/model.md sec. 3.8.3): change the pitch or the "
+            "speed, or use --coupling none for the motion in vacuo"
+        )
+
+
+def _budget(result) -> dict:
+    """The JSON keys of the energy budget of one wing [W] and the coupled solve's flags."""
+    return {
+        "tip_deflection_m": float(result.tip_deflection),
+        "power_actuator_w": float(result.power_actuator),
+        "power_structural_w": float(result.power_structural),
+        "power_aeroelastic_w": float(result.power_aeroelastic),
+        "coupling_iterations": int(result.coupling_iterations),
+    }
 
 
 def cmd_performance(args: argparse.Namespace) -> int:
@@ -302,7 +333,9 @@ def cmd_performance(args: argparse.Namespace) -> int:
         n_phase=args.n_phase,
         n_strips=args.n_strips,
         n_modes=args.n_modes,
+        coupling=args.coupling,
     )
+    _coupled_or_refuse(result, args.coupling)
     lift = float(result.lift)
     payload = {
         "species": args.species,
@@ -310,6 +343,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
         "method": args.method,
+        "coupling": args.coupling,
         "operating_frequency_hz": float(result.frequency),
         "flapping_angle_deg": float(units.rad_to_deg(result.flapping_angle)),
         "lift_n": lift,
@@ -320,14 +354,17 @@ def cmd_performance(args: argparse.Namespace) -> int:
         "wing_mass_kg": float(result.wing_mass),
         "net_lift_pair_gf": float(units.newton_to_gram_force(result.net_lift_pair)),
         "attached_fraction": float(result.attached_fraction),
+        **_budget(result),
     }
     efficiency = payload["efficiency"]
+    motion = "in air (two-way coupling)" if args.coupling == "aeroelastic" else "in vacuo (seed)"
     lines = [
         f"species                 {args.species}",
         f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
-        f"method                  {args.method}",
+        f"method                  {args.method}, motion {motion}",
         f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
-        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg",
+        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg "
+        f"(tip deflection {payload['tip_deflection_m'] * 1e3:.4g} mm)",
         f"mean lift (one wing)    {lift:.6g} N = {payload['lift_gf']:.4g} gf",
         f"mean thrust (one wing)  {payload['thrust_n']:.6g} N",
         f"mean power (one wing)   {payload['power_w']:.6g} W",
@@ -336,6 +373,8 @@ def cmd_performance(args: argparse.Namespace) -> int:
         f"wing mass               {payload['wing_mass_kg'] * 1e6:.4g} mg",
         f"net lift of a pair      {payload['net_lift_pair_gf']:.4g} gf",
         f"attached flow           {100 * payload['attached_fraction']:.3g} % of the cycle",
+        f"energy budget (one wing) actuator {payload['power_actuator_w']:.5g} W = material "
+        f"{payload['power_structural_w']:.5g} W + air {payload['power_aeroelastic_w']:.5g} W",
     ]
     emit(payload, lines, args.json)
     return 0
@@ -366,22 +405,25 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     settings["time_extrapolation"] = not args.no_time_extrapolation
     wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
     start = time.perf_counter()
-    r = uvlm.uvlm_performance(
-        wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage,
-        kinematics=kinematics, n_modes=args.n_modes, **settings,
-    )  # fmt: skip
-    run_time = time.perf_counter() - start
     method = "section75" if kinematics == "rigid" else "strip"
     strip = performance(
         wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage, method=method,
         n_phase=args.n_phase, n_strips=args.n_strips, n_modes=args.n_modes,
+        coupling=args.coupling,
     )  # fmt: skip
+    _coupled_or_refuse(strip, args.coupling)
+    r = uvlm.uvlm_performance(
+        wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage,
+        kinematics=kinematics, n_modes=args.n_modes, coupling=args.coupling, **settings,
+    )  # fmt: skip
+    run_time = time.perf_counter() - start
     payload = {
         "species": args.species,
         "voltage_v": args.voltage,
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
         "method": "uvlm",
+        "coupling": args.coupling,
         "kinematics": kinematics,
         "uvlm_settings": settings,
         "operating_frequency_hz": float(r.frequency),
