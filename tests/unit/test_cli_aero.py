@@ -134,3 +134,50 @@ def test_reproduce_json(capsys):
     assert data["note_threshold"] == 0.1
     assert data["sweeps"]["pitch_step_deg"] == 0.05
     assert {"quantity", "species", "seed", "project", "ratio", "note"} <= set(data["rows"][0])
+
+
+@pytest.mark.parametrize("coupling", ["aeroelastic", "none"])
+def test_performance_prints_the_energy_budget_of_its_motion(capsys, coupling):
+    # the budget keys of the CLI, equal to the API's, and closing: with --method strip
+    # in attached flow the air's share is the strip theory's own power (model.md sec. 3.8.5;
+    # 1e-9, the balance's tolerance); in vacuo the air does no work on the beam
+    argv = ["performance", "--species", "sympetrum_frequens", "--voltage", "2", "--pitch"]
+    argv += ["6.5", "--speed", "4", "--method", "strip", "--coupling", coupling, "--json"]
+    status, out = _run(capsys, *argv)
+    assert status == 0
+    data = json.loads(out)
+    assert data["coupling"] == coupling
+    api = performance(
+        SPECIES["sympetrum_frequens"], IPMC(), pitch=math.radians(6.5), speed=4.0,
+        voltage=2.0, method="strip", coupling=coupling,
+    )  # fmt: skip
+    for key, field in (("tip_deflection_m", "tip_deflection"), ("power_w", "power"),
+                       ("power_actuator_w", "power_actuator"),
+                       ("power_structural_w", "power_structural")):  # fmt: skip
+        assert data[key] == pytest.approx(float(getattr(api, field)), rel=1e-14)
+    if coupling == "aeroelastic":
+        assert data["attached_fraction"] > 1 - 1e-12
+        closure = data["power_actuator_w"] - data["power_structural_w"] - data["power_w"]
+        assert abs(closure) < 1e-9 * data["power_actuator_w"]
+    else:
+        assert data["power_aeroelastic_w"] == 0.0
+        assert data["power_actuator_w"] == pytest.approx(data["power_structural_w"], rel=1e-12)
+
+
+def test_performance_refuses_a_coupled_solve_that_did_not_converge(capsys, monkeypatch):
+    # a point whose balance fails is refused in one line, naming the cause and the way out:
+    # one iteration of the balance at a point that separates over part of the cycle
+    import ipmc.physics.wing as wing_module
+    from ipmc.physics.aeroelastic import BalanceSettings
+
+    original = wing_module.performance
+
+    def one_iteration(*args, **kwargs):
+        return original(*args, balance=BalanceSettings(max_iterations=1), **kwargs)
+
+    monkeypatch.setattr(wing_module, "performance", one_iteration)
+    argv = ["performance", "--species", "sympetrum_frequens", "--voltage", "7", "--pitch", "6.5"]
+    status = cli.main([*argv, "--speed", "1.5"])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert "did not converge" in err and "--coupling none" in err
