@@ -290,10 +290,11 @@ def _coupled_or_refuse(result, coupling) -> None:
     """Refuse to print the numbers of a coupled solve that did not converge."""
     if coupling == "aeroelastic" and not bool(result.coupling_converged):
         raise ValueError(
-            "the coupled solve of this operating point did not converge (its mean angle of "
-            "attack is at the stall switch, where the first-harmonic balance of the jumping "
-            "load can have no solution; docs/model.md sec. 3.8.3): change the pitch or the "
-            "speed, or use --coupling none for the motion in vacuo"
+            "the coupled solve of this operating point did not converge in "
+            f"{int(result.coupling_iterations)} iterations (where the flow separates over "
+            "part of the cycle, the stall switch's jump can leave the first-harmonic balance "
+            "without a solution; docs/model.md sec. 3.8.3): change the pitch or the speed, or "
+            "use --coupling none for the motion in vacuo"
         )
 
 

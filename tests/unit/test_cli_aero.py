@@ -177,7 +177,9 @@ def test_performance_refuses_a_coupled_solve_that_did_not_converge(capsys, monke
 
     monkeypatch.setattr(wing_module, "performance", one_iteration)
     argv = ["performance", "--species", "sympetrum_frequens", "--voltage", "7", "--pitch", "6.5"]
-    status = cli.main([*argv, "--speed", "1.5"])
+    with pytest.raises(SystemExit) as stop:
+        cli.main([*argv, "--speed", "1.5"])
     err = capsys.readouterr().err
-    assert status == 2
-    assert "did not converge" in err and "--coupling none" in err
+    assert stop.value.code == 2
+    assert "did not converge in 1 iterations" in err and "--coupling none" in err
+    assert len(err.strip().splitlines()) == 1
