@@ -26,10 +26,27 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, VALIDATION_BEAM, SeedValue, SweepSettings
 
-__all__ = ["NOTE_THRESHOLD", "ROW_KEYS", "format_table", "reproduce"]
+__all__ = ["IN_AIR_CONDITION", "NOTE_THRESHOLD", "ROW_KEYS", "format_table", "reproduce"]
 
-ROW_KEYS = ("quantity", "species", "unit", "seed", "project", "ratio", "note", "source")
-"""Keys of every row of :func:`reproduce`, in order."""
+ROW_KEYS = (
+    "quantity",
+    "species",
+    "unit",
+    "seed",
+    "project",
+    "ratio",
+    "note",
+    "source",
+    "in_air",
+    "in_air_ratio",
+)
+"""Keys of every row of :func:`reproduce`, in order: ``project`` is the seed's procedure (the
+motion in vacuo), ``in_air`` the same procedure with the wing's motion in air (the two-way
+coupling, model.md sec. 3.8; None where the quantity has no in-air counterpart)."""
+
+IN_AIR_CONDITION = "at the seed's speed of maximum lift and 6.5 deg"
+"""Where the in-air amplitudes and frequencies are taken: in air they depend on the flight
+(model.md sec. 3.8), and the seed quotes them without one."""
 
 NOTE_THRESHOLD = 0.10
 """Relative difference above which a row gets a note (the issue's 10 %)."""
@@ -49,26 +66,45 @@ def _species_wing(names):
     )
 
 
-def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
+def _operating_points(wing, material, aero, sweeps, coupling, names):
+    """Tip deflection [m], frequency [Hz] and flapping angle [rad] at 1 V, (species, 1): the
+    in-vacuo peak (the seed's), or the motion in air at :data:`IN_AIR_CONDITION`."""
+    if coupling == "none":
+        op = structure.operating_point(wing, material, voltage=1.0)
+        return op.tip_deflection, op.frequency, op.flapping_angle
+    seed_speed = {v.species: v.value for v in SEED_VALUES if v.quantity == "speed of max lift"}
+    r = performance(
+        wing,
+        material,
+        pitch=units.deg_to_rad(sweeps.speed_sweep_pitch_deg),
+        speed=np.array([seed_speed[name] for name in names])[:, None],
+        voltage=1.0,
+        aero=aero,
+    )
+    return r.tip_deflection, r.frequency, r.flapping_angle
+
+
+def _project_values(material, aero, method, n_phase, sweeps: SweepSettings, coupling="none"):
     """The project's numbers for every seed quantity, plus diagnostics for the notes."""
     names = DRAGONFLIES
     wing = _species_wing(names)
     rows = {}
     diag = {}
-    op = structure.operating_point(wing, material, voltage=1.0)
+    tip, frequency, angle = _operating_points(wing, material, aero, sweeps, coupling, names)
     mass = structure.wing_mass(wing, material)[:, 0]
     for i, name in enumerate(names):
         rows[("wing length", name)] = wing.length[i, 0] * 1e3
         rows[("wing width", name)] = wing.width[i, 0] * 1e3
         rows[("wing mass", name)] = mass[i] * 1e6
-        rows[("peak tip deflection at 1 V", name)] = op.tip_deflection[i, 0] * 1e3
-        rows[("frequency of the peak", name)] = op.frequency[i, 0]
-        rows[("flapping angle at 1 V", name)] = units.rad_to_deg(op.flapping_angle[i, 0])
-    beam = structure.operating_point(SPECIES[VALIDATION_BEAM], material)
-    rows[("frequency of the peak", VALIDATION_BEAM)] = float(beam.frequency)
+        rows[("peak tip deflection at 1 V", name)] = tip[i, 0] * 1e3
+        rows[("frequency of the peak", name)] = frequency[i, 0]
+        rows[("flapping angle at 1 V", name)] = units.rad_to_deg(angle[i, 0])
+    if coupling == "none":
+        beam = structure.operating_point(SPECIES[VALIDATION_BEAM], material)
+        rows[("frequency of the peak", VALIDATION_BEAM)] = float(beam.frequency)
 
-    # the seed's procedure: the motion in vacuo (one-way coupling, model.md sec. 3.8)
-    common = dict(method=method, aero=aero, n_phase=n_phase, coupling="none")
+    # the seed's procedure with the motion in vacuo (one-way, the seed's) or in air
+    common = dict(method=method, aero=aero, n_phase=n_phase, coupling=coupling)
     pitch_deg = sweeps.pitch_values()
     by_pitch = performance(
         wing,
@@ -98,7 +134,7 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
         **common,
     )
     for i, name in enumerate(names):
-        k = int(np.argmax(by_pitch.lift[i]))
+        k = int(np.nanargmax(_solved(by_pitch, "lift")[i]))
         rows[("pitch of max lift at 3 m/s", name)] = pitch_deg[k]
         diag[("pitch", name)] = {
             "at_edge": k in (0, pitch_deg.size - 1),
@@ -106,7 +142,7 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
             "attached_at": float(by_pitch.attached_fraction[i, k]),
         }
         for v_index, label in ((0, ""), (1, " at 5 V")):
-            j = int(np.argmax(by_speed.lift[v_index, i]))
+            j = int(np.nanargmax(_solved(by_speed, "lift")[v_index, i]))
             at = (v_index, i, j)
             if v_index == 0:
                 rows[("max lift vs speed at 6.5 deg", name)] = units.newton_to_gram_force(
@@ -129,19 +165,27 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings):
             rows[("net lift of a pair" + label, name)] = units.newton_to_gram_force(
                 by_speed.net_lift_pair[at]
             )
-    return rows, diag, {"implied_modulus": _implied_moduli(material, op, names)}
+    if coupling != "none":
+        return rows, diag, {}
+    return rows, diag, {"implied_modulus": _implied_moduli(material, frequency, names)}
 
 
-def _implied_moduli(material, op, names):
+def _solved(result, field):
+    """``field`` of a :class:`~ipmc.physics.wing.Performance`, NaN where its coupled solve
+    did not converge (model.md sec. 3.8.3): a sweep's maximum is taken over solved points."""
+    return np.where(result.coupling_converged, getattr(result, field), np.nan)
+
+
+def _implied_moduli(material, frequency, names):
     """Storage modulus that would put each species' peak at the seed's frequency [Pa].
 
     The peak frequency scales as ``sqrt(Y)`` at fixed geometry and density (model.md sec. 1,
     ``f_n`` formula), so ``Y_seed = Y (f_seed / f_project)^2``.
     """
     seed_f = {v.species: v.value for v in SEED_VALUES if v.quantity == "frequency of the peak"}
-    modulus = np.broadcast_to(material.youngs_modulus, op.frequency.shape)
+    modulus = np.broadcast_to(material.youngs_modulus, frequency.shape)
     return {
-        name: float(modulus[i, 0] * (seed_f[name] / op.frequency[i, 0]) ** 2)
+        name: float(modulus[i, 0] * (seed_f[name] / frequency[i, 0]) ** 2)
         for i, name in enumerate(names)
     }
 
@@ -232,13 +276,18 @@ def reproduce(
     list of dict
         One row per :data:`SEED_VALUES` entry with keys ``quantity``, ``species``, ``unit``,
         ``seed``, ``project``, ``ratio`` (project / seed), ``note`` ('' within
-        :data:`NOTE_THRESHOLD`) and ``source`` (where the seed states the number).
+        :data:`NOTE_THRESHOLD`), ``source`` (where the seed states the number), ``in_air``
+        and ``in_air_ratio`` (the same procedure with the motion in air; the amplitudes and
+        frequencies :data:`IN_AIR_CONDITION`; None for the validation beam).
     """
     material = IPMC() if material is None else material
     project, diag, extra = _project_values(material, aero, method, n_phase, sweeps)
+    air, _, _ = _project_values(material, aero, method, n_phase, sweeps, "aeroelastic")
     rows = []
     for seed in SEED_VALUES:
         value = float(project[(seed.quantity, seed.species)])
+        in_air = air.get((seed.quantity, seed.species))
+        in_air = None if in_air is None else float(in_air)
         values = (
             seed.quantity,
             seed.species,
@@ -248,6 +297,8 @@ def reproduce(
             value / seed.value if seed.value else math.nan,
             _note(seed, value, diag, extra, material),
             seed.source,
+            in_air,
+            None if in_air is None or not seed.value else in_air / seed.value,
         )
         rows.append(dict(zip(ROW_KEYS, values, strict=True)))
     return rows

@@ -84,11 +84,27 @@ def test_table_shape_and_notes(rows):
             "ratio",
             "note",
             "source",
+            "in_air",
+            "in_air_ratio",
         }
         assert row["ratio"] == pytest.approx(row["project"] / row["seed"], rel=1e-15)
+        if row["in_air"] is not None:
+            assert row["in_air_ratio"] == pytest.approx(row["in_air"] / row["seed"], rel=1e-15)
         off = abs(row["ratio"] - 1.0) > NOTE_THRESHOLD
         assert bool(row["note"]) == off, _key(row)
         assert "\n" not in row["note"]
+
+
+def test_the_motion_in_air_is_smaller_than_in_vacuo(rows):
+    # the air damps the flapping (model.md sec. 3.8): at the seed's speeds of maximum lift the
+    # amplitude in air is a fraction of the in-vacuo one, and the geometry rows are the same
+    for row in rows:
+        if row["quantity"] in ("peak tip deflection at 1 V", "flapping angle at 1 V"):
+            assert 0 < row["in_air"] < 0.5 * row["project"], _key(row)
+        if row["quantity"] in ("wing length", "wing width", "wing mass"):
+            assert row["in_air"] == row["project"]
+        if row["species"] == "validation_beam":
+            assert row["in_air"] is None
 
 
 def test_geometry_and_validation_beam_rows_agree(rows):
