@@ -16,7 +16,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / "ipmc"
 
 LAYERS = ("physics", "seed", "study", "analysis", "stages", "report", "top")
-"""Lowest first. ``top`` holds the command line and the compatibility re-exports."""
+"""Lowest first. ``top`` holds the command line (and the package root)."""
 
 MAX_MODULE_LINES = 700
 MAX_FUNCTION_LINES = 100
@@ -33,7 +33,7 @@ def _layer(module: str) -> str:
         return "top"  # the package's own __init__
     if parts[1] in LAYERS:
         return parts[1]
-    return "top"  # ipmc.cli, ipmc.cube, ipmc.surrogate
+    return "top"  # ipmc.cli
 
 
 MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}

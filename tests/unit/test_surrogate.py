@@ -19,7 +19,6 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate import kernel
-from ipmc.study import io
 from ipmc.study.io import read_json, write_json
 from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
 
@@ -333,20 +332,6 @@ def test_load_refuses_a_surrogate_that_does_not_reproduce(fitted, tmp_path):
     write_json(meta, js)
     with pytest.raises(ValueError, match="sha256"):
         sur.load(nc)
-
-
-def test_load_reads_the_optimiser_settings_of_earlier_files(fitted, tmp_path):
-    # files written before the rename store n_restarts (random starts besides the initial
-    # guess) and random_state instead of n_starts and seed
-    nc, _ = sur.save(fitted, tmp_path / "lift.nc")
-    with xr.open_dataset(nc) as ds:
-        ds = ds.load()
-    ds.attrs["n_restarts"] = ds.attrs.pop("n_starts") - 1
-    ds.attrs["random_state"] = ds.attrs["seed"]
-    del ds.attrs[io.HASH_ATTR]
-    io.write_netcdf(ds, nc)  # re-sealed: the test is about the renamed keys, not the hash
-    loaded = sur.load(nc)
-    assert (loaded.n_starts, loaded.seed) == (fitted.n_starts, fitted.seed) == (2, 0)
 
 
 def test_failed_save_leaves_no_file(fitted, tmp_path):

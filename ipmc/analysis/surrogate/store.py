@@ -115,16 +115,13 @@ def gp_state_from_attrs(attrs: Mapping) -> dict:
     """Keyword arguments of :func:`~ipmc.analysis.surrogate.model.build` from the attrs that
     :func:`gp_state_attrs` wrote (the same keys, as Python floats, ints and tuples)."""
     a = attrs
-    # files written before the optimiser settings were renamed (same format) store the random
-    # restarts besides the initial guess, n_restarts = n_starts - 1
-    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
     return {
         "variance_calibration": str(a["variance_calibration"]),
         "variance_scale": float(a["variance_scale"]),
         "length_scale_bounds": _pair(a["length_scale_bounds"]),
         "constant_bounds": _pair(a["constant_bounds"]),
         "noise_bounds": _pair(a["noise_bounds"]),
-        "n_starts": n_starts,
+        "n_starts": int(a["n_starts"]),
         "seed": int(a["seed"]),
     }
 
