@@ -12,7 +12,7 @@ thrust, net lift of a pair), under 2 minutes on this machine.
 
 - Inputs: the uncertain inputs of the ``monte_carlo`` study of ``config/config.yaml`` (D = 8,
   their marginals through :func:`ipmc.stages.sensitivity.study_problem`, i.e.
-  :func:`ipmc.study.design.uncertain_inputs`), operating point 1 V, pitch 6.5 deg, each species
+  :func:`ipmc.study.experiments.uncertain_inputs`), operating point 1 V, pitch 6.5 deg, each species
   at the seed's speed of maximum lift (docs/model.md sec. 5).
 - Direct: ``N (D + 2)`` solver points per species in one batched
   :func:`ipmc.physics.wing.performance` call (:func:`ipmc.analysis.sensitivity.performance_model`,
@@ -53,7 +53,7 @@ from ipmc.analysis.sensitivity import (
 from ipmc.seed import SPECIES
 from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import check_config, study_spec
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEED = {"aeshna_multicolor": 7.1, "anax_parthenope_julius": 5.1, "sympetrum_frequens": 4.0}

@@ -54,7 +54,7 @@ from ipmc.physics.material import IPMC  # noqa: E402
 from ipmc.physics.wing import performance  # noqa: E402
 from ipmc.seed import SPECIES  # noqa: E402
 from ipmc.stages.surrogate import STUDY_TARGETS  # noqa: E402
-from ipmc.study.design import marginal, unit_design  # noqa: E402
+from ipmc.study.experiments import marginal, unit_design  # noqa: E402
 
 PITCH = math.radians(6.5)  # the seed's cruise pitch [rad]
 

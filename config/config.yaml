@@ -195,7 +195,7 @@ surrogates:
     pitch: null               # [deg] {min, max} makes pitch an input; null: the study's pitch
                               # (fixed when it has one value, else an input over its range)
   design:
-    kind: lhs                 # lhs | sobol (every size a power of two) | random (ipmc.study.design.unit_design)
+    kind: lhs                 # lhs | sobol (every size a power of two) | random (ipmc.study.experiments.unit_design)
     n_train: 512              # [1] training points run through the solver
     n_test: 256               # [1] held-out test points run through the solver (the audit)
     n_candidates: 4096        # [1] refinement candidates (only the picked ones are solved)
@@ -283,7 +283,7 @@ fidelity:
 # ------------------------------------------------------------------------------------------
 # Stage `sensitivity` (issue 7): which uncertain inputs drive lift, thrust, net lift.
 # Inputs and their distributions are those of the `study` (the Monte-Carlo study), sampled in
-# the unit cube and mapped through the same inverse CDFs (ipmc.study.design.uncertain_inputs).
+# the unit cube and mapped through the same inverse CDFs (ipmc.study.experiments.uncertain_inputs).
 #   results/sensitivity/{species}.nc       Sobol S1/ST with bootstrap intervals (solver) + Morris;
 #                                          with `surrogate`: a surrogate's Q^2 at the operating
 #                                          point, its posterior Sobol indices (GP + Monte-Carlo

@@ -3,7 +3,7 @@
 :func:`load_study` reads the stages' files (cubes, uncertainty, sensitivity, surrogate audits,
 calibration, reproduction, mode shapes, Snakemake benchmark tables) into a :class:`Study`.
 Nothing here guesses a layout: the names of variables, dimensions, attributes and JSON keys
-are the producers' own constants and registries (``ipmc.study.cube``, ``ipmc.study.design``,
+are the producers' own constants and registries (``ipmc.study.cube``, ``ipmc.study.experiments``,
 ``ipmc.analysis.*``, ``ipmc.stages.*``), each checked once, at import, by :func:`_produced`;
 a name that a producer no longer writes fails there, naming the producer.
 
@@ -48,7 +48,7 @@ from ipmc.stages.fidelity_points import POINTS_FILE as FIDELITY_POINTS_FILE
 from ipmc.stages.fidelity_points import POINTS_FORMAT as FIDELITY_POINTS_FORMAT
 from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
-from ipmc.study.design import CONDITIONS
+from ipmc.study.experiments import CONDITIONS
 from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
@@ -127,7 +127,7 @@ def _produced(name: str, registry, producer: str) -> str:
     return name
 
 
-_DESIGN = "ipmc.study.design.CONDITIONS"
+_DESIGN = "ipmc.study.experiments.CONDITIONS"
 SPECIES = _produced("species", CONDITIONS, _DESIGN)
 METHOD = _produced("aero_method", CONDITIONS, _DESIGN)
 VOLTAGE = _produced("voltage", CONDITIONS, _DESIGN)
@@ -213,7 +213,7 @@ SEED_POINT: Mapping[str, object] = {
     PITCH: SWEEPS.speed_sweep_pitch_deg,
     SPEED: SWEEPS.pitch_sweep_speed,
 }
-"""The seed's conditions, in the units of :data:`ipmc.study.design.CONDITIONS`: the speed
+"""The seed's conditions, in the units of :data:`ipmc.study.experiments.CONDITIONS`: the speed
 sweep's pitch and the pitch sweep's speed (:class:`ipmc.seed.SweepSettings`), 1 V, section75.
 A file's nearest grid values are used (and printed beside every number)."""
 
@@ -512,7 +512,7 @@ def species_of(ds: xr.Dataset | None) -> list[str]:
 
 def index_of(ds: xr.Dataset, dim: str, value) -> int | None:
     """Index along ``dim`` of ``value``: a label exactly, a number as the nearest coordinate
-    value (``value`` in the unit of :data:`ipmc.study.design.CONDITIONS`, converted to the
+    value (``value`` in the unit of :data:`ipmc.study.experiments.CONDITIONS`, converted to the
     coordinate's ``units``); None when ``dim`` is not a dimension or the label is absent."""
     if dim not in ds.dims:
         return None

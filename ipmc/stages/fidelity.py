@@ -55,8 +55,8 @@ from ipmc.stages.surrogate import study_inputs
 from ipmc.study.adapters import gp_settings, point_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
-from ipmc.study.design import unit_design
 from ipmc.study.domains import DOMAINS
+from ipmc.study.experiments import unit_design
 from ipmc.study.io import (
     load_netcdf,
     package_versions,

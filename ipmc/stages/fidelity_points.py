@@ -37,8 +37,8 @@ from ipmc.stages.fidelity import (
     uvlm_point,
 )
 from ipmc.study.config import canonical_json, sha256_of
-from ipmc.study.design import axis_values
 from ipmc.study.domains import DOMAINS
+from ipmc.study.experiments import axis_values
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = [

@@ -16,7 +16,7 @@ from ipmc.physics.structure import natural_frequencies
 from ipmc.seed import DRAGONFLIES, SPECIES
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
-from ipmc.study.design import CONDITIONS
+from ipmc.study.experiments import CONDITIONS
 from ipmc.study.io import provenance, write_json, write_netcdf
 
 __all__ = [
@@ -53,7 +53,7 @@ MODE = "mode"
 SPAN_FRACTION = "span_fraction"
 """Dimension of :func:`mode_shapes`: position along the free length x / L_f."""
 
-_SPECIES = "species"  # the cubes' species dimension (ipmc.study.design.CONDITIONS)
+_SPECIES = "species"  # the cubes' species dimension (ipmc.study.experiments.CONDITIONS)
 
 
 def reproduce_study(model_config: Mapping, *, method: str = "section75") -> dict:

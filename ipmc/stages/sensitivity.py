@@ -3,7 +3,7 @@ own uncertainty) at the config's operating point, and total-index maps over (vol
 (config `sensitivity`).
 
 :func:`study_problem` turns a ``monte_carlo`` study's uncertain inputs into a Sobol problem and
-the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.design.uncertain_inputs`);
+the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.experiments.uncertain_inputs`);
 :func:`sobol_study` and :func:`map_study` run :mod:`ipmc.analysis.sensitivity` on the solver
 model at the operating point; the surrogate half of :func:`sobol_study` (Q^2 gate, global or
 local surrogate, posterior indices, agreement with the solver) is
@@ -33,7 +33,7 @@ from ipmc.stages.sensitivity_facts import has_surrogate, target_summary
 from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
-from ipmc.study.design import axis_values, uncertain_inputs
+from ipmc.study.experiments import axis_values, uncertain_inputs
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = [
@@ -60,7 +60,8 @@ POINT_ATTRS = {
     "speed": "speed",
 }
 """Global attributes of the Sobol result naming its species and operating point, by the cubes'
-dimension names (:data:`ipmc.study.design.CONDITIONS`); the maps carry species, method, pitch."""
+dimension names (:data:`ipmc.study.experiments.CONDITIONS`); the maps carry species, method,
+pitch."""
 
 
 def operating_point(attrs: Mapping) -> dict[str, object]:
@@ -81,7 +82,7 @@ def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
     """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
 
     The inputs are the study's ``parameters`` (in their order), mapped exactly as the
-    Monte-Carlo design maps them (:func:`ipmc.study.design.uncertain_inputs`: the marginal's
+    Monte-Carlo design maps them (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's
     inverse CDF, times the species' nominal for a relative draw). The problem's bounds are the
     unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
     """

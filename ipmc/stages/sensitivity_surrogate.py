@@ -6,7 +6,7 @@ Per species and target (:func:`surrogate_parts`, called by
 
 1. **Check points.** ``surrogate_gate.n_check`` fresh solver points drawn from exactly the
    distribution the Sobol analysis samples: the operating point fixed, the uncertain inputs
-   i.i.d. from their marginals (:func:`ipmc.study.design.uncertain_inputs`, uniform ``u`` with
+   i.i.d. from their marginals (:func:`ipmc.study.experiments.uncertain_inputs`, uniform ``u`` with
    ``surrogate_gate.seed``). Where the solver model also returns :data:`STALL_OUTPUT`, the
    fraction of them whose flow separates in part of the cycle is recorded
    (:data:`CHECK_STALLED_FRACTION`): the stall switch puts a kink into the outputs, which a
@@ -55,7 +55,7 @@ from ipmc.analysis.sensitivity import (
 )
 from ipmc.analysis.surrogate import Surrogate, fit
 from ipmc.study.adapters import gp_settings
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 __all__ = [
     "AGREE",

@@ -24,7 +24,7 @@ from ipmc.physics.checks import check_choice
 from ipmc.study.adapters import gp_settings
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
-from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
+from ipmc.study.experiments import PARAMETERS, axis_values, uncertain_inputs, unit_design
 from ipmc.study.io import load_netcdf, provenance, write_netcdf
 
 # ---------------------------------------------------------------------------------------------
@@ -56,7 +56,7 @@ def study_inputs(spec: Mapping, species: str, settings: Mapping):
 
     The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
     exactly as the Monte-Carlo design and the Sobol analysis map them
-    (:func:`ipmc.study.design.uncertain_inputs`: the marginal's inverse CDF, times the species'
+    (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's inverse CDF, times the species'
     nominal for relative draws), from ``u`` restricted to ``[q, 1 - q]``: the box of each is its
     ``[q, 1 - q]`` quantiles and the design is space-filling in probability. Voltage [V], speed
     [m/s] and (optionally) pitch [deg] are mapped linearly onto their ranges.

@@ -21,7 +21,7 @@ from ipmc.physics.aero import AeroParams
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.seed import SPECIES
-from ipmc.study.design import PARAMETERS
+from ipmc.study.experiments import PARAMETERS
 
 __all__ = [
     "CONDITIONS",
@@ -105,7 +105,7 @@ def point_model(
 ) -> tuple[Wing, IPMC, AeroParams]:
     """Wing, IPMC and AeroParams (scalar fields) of one design point.
 
-    The point's inputs of :data:`ipmc.study.design.PARAMETERS` (absolute, SI) replace the
+    The point's inputs of :data:`ipmc.study.experiments.PARAMETERS` (absolute, SI) replace the
     species' geometry (:data:`ipmc.seed.SPECIES`) and the ``model`` section's material and
     aerodynamics, as :func:`ipmc.study.cube.evaluate_points` maps them; other keys of ``point``
     (operating conditions) are ignored.

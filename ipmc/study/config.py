@@ -15,7 +15,7 @@ last copy); :func:`load_config` reads one file that way.
 
 :func:`study_spec` resolves one study into a self-contained, canonical, JSON-able specification
 (the study's section plus the part of the ``model`` section it uses): the input of
-:mod:`ipmc.study.design` and :mod:`ipmc.study.cube`; without its chunking
+:mod:`ipmc.study.experiments` and :mod:`ipmc.study.cube`; without its chunking
 (:func:`result_spec`) it is what ``config_sha256`` hashes and what the jobs' ``params`` hold.
 """
 
@@ -33,9 +33,9 @@ from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 from ipmc.study.config_fidelity import check_fidelity
-from ipmc.study.design import axis_values, n_chunks
 from ipmc.study.design_config import check_design
 from ipmc.study.domains import DOMAINS
+from ipmc.study.experiments import axis_values, n_chunks
 
 __all__ = [
     "EXECUTION_KEYS",
@@ -630,7 +630,7 @@ def study_spec(config: Mapping, name: str) -> dict:
     (a ``frequency_response`` study: ``n_modes`` and ``material``). Canonical, so that equal
     studies give equal specifications (and Snakemake's ``params`` rerun trigger fires only when
     a result changes): every axis as ``{"values": [...]}`` (the values
-    :func:`ipmc.study.design.axis_values` gives for any of its forms), keys sorted except in
+    :func:`ipmc.study.experiments.axis_values` gives for any of its forms), keys sorted except in
     ``parameters`` (whose order sets the design's columns), ``enabled`` and the ``execution``
     knobs left out. ``chunk_size`` stays (the design's chunking); :func:`result_spec` drops it.
     """

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from ipmc.study.design import axis_values
+from ipmc.study.experiments import axis_values
 
 __all__ = ["check_fidelity"]
 

@@ -26,7 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ipmc.study.config import ConfigError, study_spec
-from ipmc.study.design import design_shape, n_chunks
+from ipmc.study.experiments import experiment_shape, n_chunks
 
 __all__ = [
     "DESIGN_UVLM_RUNS",
@@ -144,7 +144,7 @@ def _bytes_per_point(kind: str) -> int:
 
 def estimate(spec: Mapping) -> CostEstimate:
     """The cost of study ``spec`` (:func:`ipmc.study.config.study_spec`), before it runs."""
-    shape = design_shape(spec)
+    shape = experiment_shape(spec)
     points = math.prod(shape.values())
     jobs = n_chunks(spec)
     per_point = _seconds_per_point(spec)

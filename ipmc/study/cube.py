@@ -3,7 +3,7 @@
 A *shard* (:func:`evaluate_chunk`) holds the outputs of a contiguous range of design points
 along a ``point`` dimension, plus ``invalid_reason`` (0 where the point was solved) and, for the
 performance kinds, ``efficiency_status`` (0 where the efficiency is defined). A *cube*
-(:func:`assemble_cube`) is the study's design (:mod:`ipmc.study.design`) with every output
+(:func:`assemble_cube`) is the study's design (:mod:`ipmc.study.experiments`) with every output
 reshaped onto the design's dimensions, a boolean ``valid`` mask, and provenance attrs.
 
 What ``valid`` promises: every output of the point is finite, except ``efficiency``, which is
@@ -36,15 +36,15 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study.adapters import aero_params, wing_material
 from ipmc.study.config import canonical_json, result_spec, sha256_of
-from ipmc.study.design import (
+from ipmc.study.domains import DOMAINS
+from ipmc.study.experiments import (
     PARAMETERS,
-    build_design,
+    build_experiment,
     chunk_bounds,
     chunk_points,
     design_dims,
     n_points,
 )
-from ipmc.study.domains import DOMAINS
 
 __all__ = [
     "EFFICIENCY_STATUS",
@@ -336,8 +336,8 @@ def evaluate_points(
         ``species`` (a key of :data:`ipmc.seed.SPECIES`) and, for the performance kinds,
         ``aero_method`` (``section75`` or ``strip``), ``voltage`` [V], ``pitch`` [deg] and
         ``speed`` [m/s]; for ``frequency_response``, ``voltage`` [V] and ``frequency`` [Hz].
-        Any input of :data:`ipmc.study.design.PARAMETERS` given here (absolute values, SI) replaces
-        its nominal (the species' geometry, the spec's ``model`` material and aero).
+        Any input of :data:`ipmc.study.experiments.PARAMETERS` given here (absolute values, SI)
+        replaces its nominal (the species' geometry, the spec's ``model`` material and aero).
     spec : mapping
         A study specification (:func:`ipmc.study.config.study_spec`): its ``kind`` selects the
         outputs and its ``model`` section supplies the nominal inputs.
@@ -386,10 +386,10 @@ def evaluate_chunk(
         A study specification (:func:`ipmc.study.config.study_spec`, or its
         :func:`ipmc.study.config.result_spec` when ``bounds`` is given).
     chunk : int
-        Chunk number, ``0 <= chunk < ipmc.study.design.n_chunks(spec)``.
+        Chunk number, ``0 <= chunk < ipmc.study.experiments.n_chunks(spec)``.
     bounds : (int, int), optional
         The chunk's flat point range ``[start, stop)``; default
-        ``ipmc.study.design.chunk_bounds(spec, chunk)`` (which needs ``chunk_size``).
+        ``ipmc.study.experiments.chunk_bounds(spec, chunk)`` (which needs ``chunk_size``).
     delay : float
         TEST AID [s]: sleep before solving (``execution.debug_delay_s``), 0 otherwise.
 
@@ -407,7 +407,7 @@ def evaluate_chunk(
     start, stop = chunk_bounds(spec, chunk) if bounds is None else (int(bounds[0]), int(bounds[1]))
     if not 0 <= start < stop <= n_points(spec):
         raise ValueError(f"bounds must satisfy 0 <= start < stop <= {n_points(spec)}, got {bounds}")
-    points = chunk_points(build_design(spec), start, stop)
+    points = chunk_points(build_experiment(spec), start, stop)
     evaluator, registry = _EVALUATORS[spec["kind"]]
     reason = np.zeros(stop - start, dtype=np.int8)
     failures = _Failures()
@@ -521,7 +521,7 @@ def assemble_cube(
         (:func:`ipmc.study.io.open_shards` does); shards in memory are recounted here and must
         agree.
     """
-    design = build_design(spec)
+    design = build_experiment(spec)
     dims = design_dims(design)
     shape = tuple(design.sizes[d] for d in dims)
     if shards.sizes.get("point") != n_points(spec):

@@ -10,8 +10,9 @@ except angles in degrees), the UDUNITS units and a long name. Its users:
   (the schema stays the hand-written, commented document that Snakemake's ``validate`` and
   the users read; the test keeps it honest);
 - :mod:`ipmc.study.config`: sweep values, absolute Monte-Carlo bounds and calibration bounds;
-- :mod:`ipmc.study.design` (:data:`~ipmc.study.design.PARAMETERS`, the inputs a study may vary)
-  and :mod:`ipmc.study.cube`, which masks a point outside the table instead of evaluating it;
+- :mod:`ipmc.study.experiments` (:data:`~ipmc.study.experiments.PARAMETERS`, the inputs a study
+  may vary) and :mod:`ipmc.study.cube`, which masks a point outside the table instead of
+  evaluating it;
 - :mod:`ipmc.cli`, whose options are parsed by :func:`Domain.parse`.
 
 The physics' own checks (``__post_init__`` of the dataclasses, ``check_int_at_least`` in the

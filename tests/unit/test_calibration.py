@@ -195,7 +195,7 @@ def test_bad_calls():
 
 
 def test_wrong_types_raise_type_error():
-    from ipmc.study.design import PARAMETERS
+    from ipmc.study.experiments import PARAMETERS
 
     p = [FitParameter("a", 0.1, 10.0)]
     t = [Target("y", 1.0)]
@@ -212,7 +212,7 @@ def test_wrong_types_raise_type_error():
 def test_the_fit_parameter_is_not_the_design_parameter():
     import ipmc.analysis.calibration as calibration
 
-    # one name, one meaning: ipmc.study.design.Parameter is a study input
+    # one name, one meaning: ipmc.study.experiments.Parameter is a study input
     assert not hasattr(calibration, "Parameter")
 
 

@@ -15,7 +15,7 @@ from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
-from ipmc.study import cube, design
+from ipmc.study import cube, experiments
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -31,7 +31,7 @@ def _spec(name: str, **changes) -> dict:
 
 
 def _all_shards(spec) -> xr.Dataset:
-    shards = [cube.evaluate_chunk(spec, c) for c in range(design.n_chunks(spec))]
+    shards = [cube.evaluate_chunk(spec, c) for c in range(experiments.n_chunks(spec))]
     return xr.concat(shards, dim="point", combine_attrs="drop_conflicts")
 
 
@@ -67,7 +67,7 @@ def test_chunk_results_do_not_depend_on_the_chunking(name):
 def test_shard_variables_carry_units_and_long_names(name):
     spec = _spec(name)
     shard = cube.evaluate_chunk(spec, 0)
-    assert shard.sizes["point"] == design.chunk_bounds(spec, 0)[1]
+    assert shard.sizes["point"] == experiments.chunk_bounds(spec, 0)[1]
     for var in shard.data_vars.values():
         assert var.attrs["units"] and var.attrs["long_name"], var.name
     assert shard.attrs["config_sha256"] == sha256_of(result_spec(spec))
@@ -79,7 +79,9 @@ def test_shard_variables_carry_units_and_long_names(name):
 def test_values_match_a_direct_physics_call():
     spec = _spec("operating_grid")
     shard = cube.evaluate_chunk(spec, 1)
-    points = design.chunk_points(design.build_design(spec), *design.chunk_bounds(spec, 1))
+    points = experiments.chunk_points(
+        experiments.build_experiment(spec), *experiments.chunk_bounds(spec, 1)
+    )
     i = 7
     wing = SPECIES[str(points["species"][i])]
     direct = performance(
@@ -117,7 +119,7 @@ def test_inputs_outside_the_domain_are_masked_not_evaluated():
     params["thickness"] = {"distribution": "normal", "mean": 1.0, "cov": 1.5}
     spec = _spec("monte_carlo", parameters=params, chunk_size=1000)
     shard = cube.evaluate_chunk(spec, 0)
-    h = design.chunk_points(design.build_design(spec), 0, 64)["thickness"]
+    h = experiments.chunk_points(experiments.build_experiment(spec), 0, 64)["thickness"]
     bad = h <= 0
     assert bad.any() and not bad.all()
     np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(bad, 1, 0))
@@ -136,7 +138,7 @@ def test_points_the_physics_raises_on_are_isolated_and_masked(monkeypatch, caplo
     spec = _spec("operating_grid", chunk_size=1000)
     with caplog.at_level("WARNING", logger="ipmc.study.cube"):
         shard = cube.evaluate_chunk(spec, 0)
-    speed = design.chunk_points(design.build_design(spec), 0, 72)["speed"]
+    speed = experiments.chunk_points(experiments.build_experiment(spec), 0, 72)["speed"]
     np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(speed > 5.5, 3, 0))
     assert np.all(np.isnan(shard["thrust"].values[speed > 5.5]))
     assert shard.attrs["n_invalid_solver_error"] == 24
@@ -252,7 +254,7 @@ def test_sweep_views_have_dimensions_named_after_the_parameters():
 def test_evaluate_points_matches_the_chunk_evaluation_and_masks_bad_points():
     spec = _spec("monte_carlo")
     shard = cube.evaluate_chunk(spec, 0)
-    pts = design.chunk_points(design.build_design(spec), 0, 5)
+    pts = experiments.chunk_points(experiments.build_experiment(spec), 0, 5)
     pts.pop("point")
     pts["thickness"] = pts["thickness"].copy()
     pts["thickness"][2] = -1.0  # outside the model's domain
@@ -271,7 +273,7 @@ def test_evaluate_points_matches_the_chunk_evaluation_and_masks_bad_points():
 def test_efficiency_status_says_why_efficiency_is_undefined():
     spec = _spec("operating_grid", chunk_size=1000)
     shard = cube.evaluate_chunk(spec, 0)
-    pts = design.chunk_points(design.build_design(spec), 0, 72)
+    pts = experiments.chunk_points(experiments.build_experiment(spec), 0, 72)
     # reference: the physics called directly, one batched call per species and method
     status = np.full(72, -1)
     for species in spec["species"]:

@@ -19,7 +19,7 @@ from scipy import stats
 
 from ipmc.analysis.design_search import robust
 from ipmc.analysis.design_search.space import design_space, evaluate
-from ipmc.study.design import sample_inputs
+from ipmc.study.experiments import sample_inputs
 
 SPACE = design_space(n_phase=60)
 # The Aeshna wing at 6 deg and 4.5 m/s is self-propelled and lifting only between ~5.35 V

@@ -21,8 +21,8 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study.config import check_config, load_schema, study_spec
 from ipmc.study.cube import evaluate_points
-from ipmc.study.design import PARAMETERS
 from ipmc.study.domains import DOMAINS, Domain
+from ipmc.study.experiments import PARAMETERS
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = load_schema(REPO / "workflow/schemas/config.schema.yaml")

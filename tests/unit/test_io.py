@@ -13,7 +13,7 @@ import xarray as xr
 import yaml
 
 from ipmc.stages.cubes import merge_shards
-from ipmc.study import cube, design, io
+from ipmc.study import cube, experiments, io
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -29,7 +29,7 @@ def _spec(name: str, **changes) -> dict:
 
 def _write_shards(spec, directory: Path) -> list[Path]:
     paths = []
-    for c in range(design.n_chunks(spec)):
+    for c in range(experiments.n_chunks(spec)):
         paths.append(io.write_netcdf(cube.evaluate_chunk(spec, c), directory / f"{c}.nc"))
     return paths
 

@@ -28,7 +28,7 @@ import xarray as xr
 import yaml
 
 from ipmc.stages.cubes import merge_shards
-from ipmc.study import cube, design, io
+from ipmc.study import cube, experiments, io
 from ipmc.study.config import check_config, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -47,7 +47,7 @@ def shards(tmp_path_factory) -> list[Path]:
     spec, folder = _spec(), tmp_path_factory.mktemp("shards")
     return [
         io.write_netcdf(cube.evaluate_chunk(spec, c), folder / f"{c}.nc")
-        for c in range(design.n_chunks(spec))
+        for c in range(experiments.n_chunks(spec))
     ]
 
 

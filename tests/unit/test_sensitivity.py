@@ -393,7 +393,7 @@ SETTINGS = {
 
 def test_study_problem_uses_the_design_marginals():
     from ipmc.stages.sensitivity import study_problem
-    from ipmc.study.design import marginal
+    from ipmc.study.experiments import marginal
 
     problem, transform = study_problem(SPEC, "sympetrum_frequens")
     assert problem["names"] == list(SPEC["parameters"])

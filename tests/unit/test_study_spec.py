@@ -2,8 +2,8 @@
 
 Snakemake reruns a job when its ``params`` (compared by ``repr``) change, so equal studies must
 give equal specifications, whatever form their config takes. The references are the study
-designs themselves (:func:`ipmc.study.design.build_design` of the raw, unnormalised section),
-which say what a job computes.
+designs themselves (:func:`ipmc.study.experiments.build_experiment` of the raw, unnormalised
+section), which say what a job computes.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from ipmc.study import design
+from ipmc.study import experiments
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -64,13 +64,13 @@ def test_an_axis_in_an_equivalent_form_gives_the_same_spec(name, key, other_form
     assert repr(other) == repr(spec)  # Snakemake's params comparison
     # the reference: the design of the section as written is the design of the spec
     xr.testing.assert_identical(
-        design.build_design(_raw_spec(config, name)), design.build_design(other)
+        experiments.build_experiment(_raw_spec(config, name)), experiments.build_experiment(other)
     )
 
 
 def test_a_sweep_axis_in_an_equivalent_form_gives_the_same_spec():
     spec = _spec("material_sweeps")
-    values = design.axis_values({"min": 0.5, "max": 2.0, "num": 3, "scale": "log"}).tolist()
+    values = experiments.axis_values({"min": 0.5, "max": 2.0, "num": 3, "scale": "log"}).tolist()
 
     def edit(c):
         c["studies"]["material_sweeps"]["parameters"]["youngs_modulus"] = {

@@ -9,7 +9,7 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate import sampling
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 NAMES = ("a", "b")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0)}

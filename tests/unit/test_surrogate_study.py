@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from ipmc.stages import surrogate
-from ipmc.study import cube, design
+from ipmc.study import cube, experiments
 from ipmc.study.config import check_config, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -44,7 +44,7 @@ def test_design_box_is_the_quantile_box_and_outputs_match_the_solver(data):
     assert data["lower"].values[j] == pytest.approx(0.5 + 0.5 * q)
     assert data["upper"].values[j] == pytest.approx(1.0 - 0.5 * q)
     j = names.index("youngs_modulus")  # relative lognormal: nominal times the quantile
-    dist = design.marginal(SPEC["parameters"]["youngs_modulus"])
+    dist = experiments.marginal(SPEC["parameters"]["youngs_modulus"])
     nominal = SPEC["model"]["material"]["youngs_modulus"]
     assert data["lower"].values[j] == pytest.approx(nominal * dist.ppf(q))
     assert data["upper"].values[j] == pytest.approx(nominal * dist.ppf(1 - q))

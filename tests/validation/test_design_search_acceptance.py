@@ -26,7 +26,7 @@ from ipmc.analysis.design_search.front import (
 )
 from ipmc.analysis.design_search.search import run_search
 from ipmc.analysis.design_search.space import design_space, evaluate
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 SPACE = design_space(
     {

@@ -49,7 +49,7 @@ from ipmc.analysis.sensitivity import (
     predictivity,
     resolution_bounds,
 )
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 A, B = 7.0, 0.1
 NAMES = ("x1", "x2", "x3")

@@ -7,7 +7,7 @@ Functions (evaluated here in closed form, never with the tested code):
   ``f = sin x1 + a sin^2 x2 + b x3^4 sin x1``, ``a = 7``, ``b = 0.1``, ``x_i ~ U(-pi, pi)``.
 - a smooth cubic polynomial of three inputs with interactions on ``[-1, 1]^3``.
 
-Training designs: Latin hypercubes of :func:`ipmc.study.design.unit_design` (the pipeline's
+Training designs: Latin hypercubes of :func:`ipmc.study.experiments.unit_design` (the pipeline's
 space-filling designs), 400 points (Ishigami) and 200 points (polynomial), fixed seeds. Test sets:
 1000 independent uniform random points, fixed seed.
 
@@ -40,7 +40,7 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 NAMES = ("x1", "x2", "x3")
 

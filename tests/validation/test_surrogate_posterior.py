@@ -32,7 +32,7 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate.kernel import spectral_frequencies
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 from tests.fixtures.reference_gp import reference_gp
 
 NAMES = ("x1", "x2")

@@ -37,7 +37,7 @@ import yaml
 
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, _reason_attrs
-from ipmc.study.design import chunk_bounds, n_chunks, n_points
+from ipmc.study.experiments import chunk_bounds, n_chunks, n_points
 from ipmc.study.io import seal_netcdf, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]

@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 from ipmc.study.config import check_config, study_spec
-from ipmc.study.design import n_chunks
 from ipmc.study.design_config import design_chunks, design_spec
+from ipmc.study.experiments import n_chunks
 
 pytestmark = pytest.mark.slow
 

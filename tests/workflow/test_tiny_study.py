@@ -14,7 +14,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
-from ipmc.study.design import n_chunks
+from ipmc.study.experiments import n_chunks
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

@@ -11,7 +11,7 @@ from ipmc.study.config import (
     study_names,
     study_spec,
 )
-from ipmc.study.design import chunk_bounds, n_chunks
+from ipmc.study.experiments import chunk_bounds, n_chunks
 from ipmc.study.design_config import design_chunks, design_part, design_spec
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through

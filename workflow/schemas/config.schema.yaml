@@ -409,7 +409,7 @@ $defs:
       - crossflow_drag
       - air_density
       - kinematic_viscosity
-    description: a model input that studies may vary (ipmc.study.design.PARAMETERS)
+    description: a model input that studies may vary (ipmc.study.experiments.PARAMETERS)
 
   frequency_response:
     type: object
@@ -736,7 +736,7 @@ $defs:
           design:
             enum: [lhs, sobol, random]
             default: lhs
-            description: space-filling design in probability (ipmc.study.design.unit_design) - lhs, sobol (n_train a power of two) or random
+            description: space-filling design in probability (ipmc.study.experiments.unit_design) - lhs, sobol (n_train a power of two) or random
           quantile:
             type: number
             exclusiveMinimum: 0
@@ -929,7 +929,7 @@ $defs:
       design:
         type: object
         additionalProperties: false
-        description: the space-filling designs (scipy.stats.qmc via ipmc.study.design.unit_design); training seed, test seed + 1, candidates seed + 2
+        description: the space-filling designs (scipy.stats.qmc via ipmc.study.experiments.unit_design); training seed, test seed + 1, candidates seed + 2
         properties:
           kind:
             enum: [lhs, sobol, random]
@@ -1084,7 +1084,7 @@ $defs:
         additionalProperties: false
         description: the nested space-filling sample (geometries x operating points) through the solver, fanned out in chunk jobs
         properties:
-          design: {enum: [sobol, lhs, random], default: sobol, description: "sampling design (ipmc.study.design.unit_design); sobol needs powers of two"}
+          design: {enum: [sobol, lhs, random], default: sobol, description: "sampling design (ipmc.study.experiments.unit_design); sobol needs powers of two"}
           n_geometries: {type: integer, minimum: 1, maximum: 1048576, default: 16384, description: "space-filling geometries [1], 1 to 2^20"}
           n_conditions: {type: integer, minimum: 1, maximum: 65536, default: 128, description: "operating points per geometry [1], 1 to 2^16"}
           chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 262144, description: "design points per chunk job [1], a multiple of n_conditions (whole geometries)"}
@@ -1113,7 +1113,7 @@ $defs:
             default: monte_carlo
             description: the monte_carlo study whose `parameters` (distributions) are drawn; must name a monte_carlo study unless enabled is false
           n_samples: {type: integer, minimum: 2, maximum: 65536, default: 1024, description: "draws per design [1], 2 to 2^16 (a power of two for design sobol)"}
-          design: {enum: [sobol, lhs, random], default: sobol, description: "design of the draws (ipmc.study.design.sample_inputs)"}
+          design: {enum: [sobol, lhs, random], default: sobol, description: "design of the draws (ipmc.study.experiments.sample_inputs)"}
           conf_level: {type: number, minimum: 0.5, maximum: 0.9999, default: 0.95, description: "level of the P(success) interval [1]"}
           interval: {enum: [wilson, clopper_pearson], default: wilson, description: "binomial interval of P(success)"}
         default: {}
@@ -1264,7 +1264,7 @@ $defs:
       design:
         type: object
         additionalProperties: false
-        description: the space-filling designs (ipmc.study.design.unit_design); training seed, test seed + 1; the UVLM runs points_per_job points per job
+        description: the space-filling designs (ipmc.study.experiments.unit_design); training seed, test seed + 1; the UVLM runs points_per_job points per job
         properties:
           kind:
             enum: [lhs, sobol, random]

@@ -32,7 +32,7 @@ import numpy as np
 
 from ipmc.analysis.design_search.front import nondominated
 from ipmc.physics import checks as _checks
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 __all__ = ["converge_points", "front_normals", "refine_points"]
 

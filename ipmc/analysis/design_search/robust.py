@@ -2,7 +2,7 @@
 
 Every design is run with the same ``N`` draws of the uncertain inputs (common random numbers,
 so designs are compared on the same material batches), all designs and draws in one batched
-solver call. The draws are the Monte-Carlo study's: :func:`ipmc.study.design.sample_inputs`
+solver call. The draws are the Monte-Carlo study's: :func:`ipmc.study.experiments.sample_inputs`
 (its marginals and inverse CDFs, one unit-design column per input in sorted name order), and a
 ``relative`` draw (the default) multiplies the design's own value for a geometry input and the
 space's nominal value for a material or aerodynamic input, exactly as the Monte-Carlo cube
@@ -13,7 +13,7 @@ Per design: ``P(net lift > 0 and thrust >= 0)`` with a Wilson (or Clopper-Pearso
 (:func:`ipmc.analysis.uncertainty.probability_positive`), ``P(flapping angle <= limit)``, and
 mean, standard deviation and 5/50/95 % quantiles of the net lift and the power of the pair
 (:func:`ipmc.analysis.uncertainty.summarize`). A draw outside an input's physical domain
-(:data:`ipmc.study.design.PARAMETERS`, e.g. a negative thickness from a normal tail) is not
+(:data:`ipmc.study.experiments.PARAMETERS`, e.g. a negative thickness from a normal tail) is not
 evaluated and counts in no statistic (``n_valid`` says how many remain).
 """
 
@@ -28,7 +28,7 @@ from ipmc.analysis.design_search.front import Constraints
 from ipmc.analysis.design_search.space import VARIABLES, DesignSpace, evaluate
 from ipmc.analysis.uncertainty import QUANTILES, probability_positive, summarize
 from ipmc.physics import checks as _checks
-from ipmc.study.design import PARAMETERS, sample_inputs
+from ipmc.study.experiments import PARAMETERS, sample_inputs
 
 __all__ = ["robustness", "uncertain_inputs"]
 
@@ -55,10 +55,11 @@ def uncertain_inputs(
     designs : mapping
         Physical values [SI, rad] of the k designs, name -> (k,) (every free variable).
     parameters : mapping
-        Uncertain inputs, name -> distribution spec of :func:`ipmc.study.design.marginal` with
-        an optional ``relative`` (default True); names from :data:`ipmc.study.design.PARAMETERS`.
+        Uncertain inputs, name -> distribution spec of :func:`ipmc.study.experiments.marginal`
+        with an optional ``relative`` (default True); names from
+        :data:`ipmc.study.experiments.PARAMETERS`.
     n_samples, kind, seed
-        ``N`` draws of :func:`ipmc.study.design.sample_inputs` with this design kind and seed.
+        ``N`` draws of :func:`ipmc.study.experiments.sample_inputs` with this design kind and seed.
 
     Returns
     -------

@@ -9,7 +9,7 @@ angles are in degrees.
 
 The *unit box* maps each free variable (``lower < upper``) linearly onto ``[0, 1]``; a variable
 with ``lower == upper`` is fixed and not part of the box. The samples of the search are nested
-[choice]: ``n_geometries`` space-filling geometries (:func:`ipmc.study.design.unit_design` over
+[choice]: ``n_geometries`` space-filling geometries (:func:`ipmc.study.experiments.unit_design` over
 the free geometry variables), each with ``n_conditions`` operating points, the same
 space-filling set over the free condition variables for every geometry, rotated by a random
 shift per geometry (a Cranley-Patterson rotation, modulo 1), so that no two geometries see the
@@ -40,7 +40,7 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 __all__ = [
     "DEFAULT_BOUNDS",

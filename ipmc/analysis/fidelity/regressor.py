@@ -42,7 +42,7 @@ def strip_values(
     Parameters
     ----------
     inputs : mapping of str to 1-D array
-        Design inputs in the cube's units: inputs of :data:`ipmc.study.design.PARAMETERS`
+        Design inputs in the cube's units: inputs of :data:`ipmc.study.experiments.PARAMETERS`
         (absolute, SI), ``voltage`` [V], ``speed`` [m/s], ``pitch`` [deg].
     spec : mapping
         A performance study's specification (``kind``, ``name``, ``model``).

@@ -11,7 +11,7 @@ and an analytic test function are interchangeable:
   (``num_vars`` is optional). Samples are drawn in the unit hypercube and mapped to the inputs
   either linearly onto ``bounds`` or, when ``transform`` is given, by ``transform(u)`` with
   ``u`` of shape ``(n, D)`` returning a dict of input arrays; pass the Monte-Carlo design's
-  inverse-CDF map there (:func:`ipmc.study.design.uncertain_inputs`) so that the Sobol indices
+  inverse-CDF map there (:func:`ipmc.study.experiments.uncertain_inputs`) so that the Sobol indices
   refer to the same input distributions as the uncertainty study; ``bounds`` are then not used
   for the mapping.
 

@@ -4,7 +4,7 @@ A *problem* is a SALib problem dict ``{"names": [...], "bounds": [[low, high], .
 (``num_vars`` optional). The samplers draw in the unit hypercube of the problem
 (:func:`unit_problem`); :func:`to_inputs` maps those samples to the model's inputs, linearly
 onto ``bounds`` or through a ``transform`` (e.g. the Monte-Carlo design's inverse CDFs,
-:func:`ipmc.study.design.uncertain_inputs`), in which case ``bounds`` are not used.
+:func:`ipmc.study.experiments.uncertain_inputs`), in which case ``bounds`` are not used.
 """
 
 from __future__ import annotations

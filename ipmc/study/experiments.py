@@ -1,18 +1,20 @@
-"""Designs of a parametric study: grids, unit-hypercube samples, input distributions, chunks.
+"""The design of experiments of a parametric study: grids, unit-hypercube samples, input
+distributions, chunks.
 
-A *design* is an :class:`xarray.Dataset` whose dimensions are the study's axes (``species``,
-``method``, ``voltage``, ``pitch``, ``speed``, ``frequency``, ``case``, ``sample``, ...), with one
-coordinate per axis and one data variable per non-nominal model input (a Monte-Carlo draw, a
-swept material property), each with ``units`` and ``long_name``. The study's cube
-(:mod:`ipmc.study.cube`) is the design plus the outputs.
+An *experiment* (:func:`build_experiment`) is an :class:`xarray.Dataset` whose dimensions are
+the study's axes (``species``, ``aero_method``, ``voltage``, ``pitch``, ``speed``,
+``frequency``, ``case``, ``sample``, ...), with one coordinate per axis and one data variable
+per non-nominal model input (a Monte-Carlo draw, a swept material property), each with
+``units`` and ``long_name``; in the words of the design of experiments it is the study's
+*design*, and its cube (:mod:`ipmc.study.cube`) is the design plus the outputs. (The design
+*search* for better wings is another thing: :mod:`ipmc.analysis.design_search`.)
 
-The points of a design are its grid points in C order (last dimension fastest); a *chunk* is a
-contiguous range of those flat indices. Everything here is a pure function of the study
-specification (:func:`ipmc.study.config.study_spec`), so every chunk job rebuilds the same design
-and
-a point's inputs do not depend on how the design is chunked.
+The points of an experiment are its grid points in C order (last dimension fastest); a *chunk*
+is a contiguous range of those flat indices. Everything here is a pure function of the study
+specification (:func:`ipmc.study.config.study_spec`), so every chunk job rebuilds the same
+points and a point's inputs do not depend on how the experiment is chunked.
 
-Units: the study specification and the design use the units of the config file (SI, except
+Units: the study specification and the experiment use the units of the config file (SI, except
 angles in degrees); :mod:`ipmc.study.cube` converts to the physics' radians.
 """
 
@@ -35,11 +37,11 @@ __all__ = [
     "Transform",
     "UncertainInputs",
     "axis_values",
-    "build_design",
+    "build_experiment",
     "chunk_bounds",
     "chunk_points",
     "design_dims",
-    "design_shape",
+    "experiment_shape",
     "marginal",
     "marginal_transform",
     "n_chunks",
@@ -313,14 +315,14 @@ def _dims(spec: Mapping) -> dict[str, np.ndarray]:
     raise ValueError(f"unknown study kind {kind!r}")
 
 
-def design_shape(spec: Mapping) -> dict[str, int]:
-    """Dimension name -> length of a study's design (cheap; used at DAG-build time)."""
+def experiment_shape(spec: Mapping) -> dict[str, int]:
+    """Dimension name -> length of a study's experiment (cheap; used at DAG-build time)."""
     return {name: len(values) for name, values in _dims(spec).items()}
 
 
 def n_points(spec: Mapping) -> int:
     """Number of grid points of a study's design."""
-    return math.prod(design_shape(spec).values())
+    return math.prod(experiment_shape(spec).values())
 
 
 def n_chunks(spec: Mapping) -> int:
@@ -455,11 +457,12 @@ _BUILDERS = {
 }
 
 
-def build_design(spec: Mapping) -> xr.Dataset:
-    """The design Dataset of a study specification (see the module docstring).
+def build_experiment(spec: Mapping) -> xr.Dataset:
+    """The experiment (design of experiments) of a study specification, as a Dataset (see the
+    module docstring).
 
     Its ``design_dims`` attr lists the dimensions in point order (``Dataset.sizes`` follows the
-    order in which variables mention them, which is not the design's).
+    order in which variables mention them, which is not the design's); the cubes keep it.
     """
     design = _BUILDERS[spec["kind"]](spec)
     design.attrs["design_dims"] = " ".join(_dims(spec))
@@ -467,7 +470,8 @@ def build_design(spec: Mapping) -> xr.Dataset:
 
 
 def design_dims(design: xr.Dataset) -> tuple[str, ...]:
-    """Dimensions of a design (or cube) in point order (C order, last fastest)."""
+    """Dimensions of an experiment (or cube) in point order (C order, last fastest): its
+    ``design_dims`` attr."""
     return tuple(design.attrs["design_dims"].split())
 
 

@@ -1,4 +1,4 @@
-"""Unit tests of ipmc.study.design: axes, unit-hypercube designs, marginals, study designs,
+"""Unit tests of ipmc.study.experiments: axes, unit-hypercube designs, marginals, study designs,
 chunks."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from scipy.special import ndtr, ndtri
 
 from ipmc.seed import SPECIES
-from ipmc.study import design
+from ipmc.study import experiments
 from ipmc.study.config import check_config, study_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -37,7 +37,7 @@ def _spec(name: str, **changes) -> dict:
 
 
 def test_step_axis_hits_decimal_values_exactly():
-    values = design.axis_values({"min": 1.0, "max": 10.0, "step": 0.1})
+    values = experiments.axis_values({"min": 1.0, "max": 10.0, "step": 0.1})
     assert len(values) == 91
     assert values[0] == 1.0 and values[-1] == 10.0
     # computed in decimal, so a user's `sel(speed=5.1)` finds the float 5.1
@@ -46,18 +46,18 @@ def test_step_axis_hits_decimal_values_exactly():
 
 
 def test_log_axis_symmetric_about_one_contains_one_exactly():
-    values = design.axis_values({"min": 0.5, "max": 2.0, "num": 25, "scale": "log"})
+    values = experiments.axis_values({"min": 0.5, "max": 2.0, "num": 25, "scale": "log"})
     assert values[12] == 1.0
     np.testing.assert_allclose(values[0], 0.5, rtol=1e-15)
     np.testing.assert_allclose(values * values[::-1], 1.0, rtol=1e-14)
 
 
 def test_other_axis_forms():
-    np.testing.assert_array_equal(design.axis_values({"values": [3, 1.5]}), [3.0, 1.5])
+    np.testing.assert_array_equal(experiments.axis_values({"values": [3, 1.5]}), [3.0, 1.5])
     np.testing.assert_allclose(
-        design.axis_values({"min": 0, "max": 1, "num": 5}), np.linspace(0, 1, 5)
+        experiments.axis_values({"min": 0, "max": 1, "num": 5}), np.linspace(0, 1, 5)
     )
-    assert design.axis_values({"min": 2.0, "max": 2.0, "num": 1}).tolist() == [2.0]
+    assert experiments.axis_values({"min": 2.0, "max": 2.0, "num": 1}).tolist() == [2.0]
 
 
 # -- unit designs -------------------------------------------------------------------------------
@@ -65,9 +65,9 @@ def test_other_axis_forms():
 
 @pytest.mark.parametrize("kind", ["random", "lhs", "sobol"])
 def test_unit_design_is_reproducible_and_in_the_unit_cube(kind):
-    a = design.unit_design(kind, 64, 5, seed=7)
-    b = design.unit_design(kind, 64, 5, seed=7)
-    c = design.unit_design(kind, 64, 5, seed=8)
+    a = experiments.unit_design(kind, 64, 5, seed=7)
+    b = experiments.unit_design(kind, 64, 5, seed=7)
+    c = experiments.unit_design(kind, 64, 5, seed=8)
     assert a.shape == (64, 5)
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c)
@@ -76,47 +76,47 @@ def test_unit_design_is_reproducible_and_in_the_unit_cube(kind):
 
 def test_lhs_puts_one_point_in_every_stratum():
     n = 50
-    u = design.unit_design("lhs", n, 3, seed=1)
+    u = experiments.unit_design("lhs", n, 3, seed=1)
     for column in u.T:  # the defining property of a Latin hypercube
         assert sorted(np.floor(column * n).astype(int)) == list(range(n))
 
 
 def test_sobol_is_balanced_and_refuses_other_sizes():
-    u = design.unit_design("sobol", 256, 2, seed=3)
+    u = experiments.unit_design("sobol", 256, 2, seed=3)
     # a (t, m, s)-net: each half of each axis holds exactly half of the points
     assert np.count_nonzero(u[:, 0] < 0.5) == 128
     assert np.count_nonzero(u[:, 1] < 0.5) == 128
     with pytest.raises(ValueError, match=r"power of two.*n=100.*use 64 or 128"):
-        design.unit_design("sobol", 100, 2, seed=3)
+        experiments.unit_design("sobol", 100, 2, seed=3)
 
 
 # -- marginals ----------------------------------------------------------------------------------
 
 
 def test_lognormal_has_the_requested_mean_and_cov():
-    dist = design.marginal({"distribution": "lognormal", "mean": 4.5e8, "cov": 0.1})
+    dist = experiments.marginal({"distribution": "lognormal", "mean": 4.5e8, "cov": 0.1})
     # closed form of the lognormal's moments: mean exp(mu + s^2/2), cov sqrt(exp(s^2) - 1)
     assert dist.mean() == pytest.approx(4.5e8, rel=1e-12)
     assert dist.std() / dist.mean() == pytest.approx(0.1, rel=1e-12)
 
 
 def test_other_marginals():
-    normal = design.marginal({"distribution": "normal", "mean": 2.0, "cov": 0.05})
+    normal = experiments.marginal({"distribution": "normal", "mean": 2.0, "cov": 0.05})
     assert (normal.mean(), normal.std()) == pytest.approx((2.0, 0.1))
-    uniform = design.marginal({"distribution": "uniform", "lower": 0.5, "upper": 1.0})
+    uniform = experiments.marginal({"distribution": "uniform", "lower": 0.5, "upper": 1.0})
     assert (uniform.ppf(0.0), uniform.ppf(1.0)) == (0.5, 1.0)
-    trunc = design.marginal(
+    trunc = experiments.marginal(
         {"distribution": "truncnorm", "mean": 1.0, "cov": 0.5, "lower": 0.8, "upper": 1.1}
     )
     assert trunc.ppf(1e-12) >= 0.8 and trunc.ppf(1 - 1e-12) <= 1.1
     with pytest.raises(ValueError, match="distribution must be one of"):
-        design.marginal({"distribution": "weibull"})
+        experiments.marginal({"distribution": "weibull"})
 
 
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.floats(0.0, 1.0), min_size=2, max_size=20))
 def test_ppf_transform_is_monotone(u):
-    dist = design.marginal({"distribution": "lognormal", "mean": 1.0, "cov": 0.2})
+    dist = experiments.marginal({"distribution": "lognormal", "mean": 1.0, "cov": 0.2})
     u = np.clip(np.sort(u), 2.0**-53, 1 - 2.0**-53)
     x = dist.ppf(u)
     assert np.all(np.isfinite(x)) and np.all(np.diff(x) >= 0)
@@ -125,18 +125,18 @@ def test_ppf_transform_is_monotone(u):
 def test_sample_inputs_maps_columns_in_name_order_whatever_the_key_order():
     a = {"distribution": "uniform", "lower": 0.0, "upper": 1.0}
     b = {"distribution": "uniform", "lower": 10.0, "upper": 20.0}
-    draws = design.sample_inputs({"b": b, "a": a}, 32, "sobol", 5)
-    u = design.unit_design("sobol", 32, 2, 5)
+    draws = experiments.sample_inputs({"b": b, "a": a}, 32, "sobol", 5)
+    u = experiments.unit_design("sobol", 32, 2, 5)
     np.testing.assert_allclose(draws["a"], u[:, 0])
     np.testing.assert_allclose(draws["b"], 10.0 + 10.0 * u[:, 1])
-    again = design.sample_inputs({"a": a, "b": b}, 32, "sobol", 5)
+    again = experiments.sample_inputs({"a": a, "b": b}, 32, "sobol", 5)
     np.testing.assert_array_equal(again["b"], draws["b"])
 
 
 def test_uncertain_inputs_follow_the_distribution_definitions():
     spec = _spec("monte_carlo")
     species = "anax_parthenope_julius"
-    names, transform, descriptions = design.uncertain_inputs(spec, species)
+    names, transform, descriptions = experiments.uncertain_inputs(spec, species)
     assert names == ("youngs_modulus", "thickness", "loss_factor", "suction_efficiency")
     u = np.array([[0.1, 0.5, 0.9, 0.25], [0.0, 0.3, 1.0, 1.0]])  # columns in `names` order
     x = transform(u)
@@ -170,22 +170,22 @@ def test_uncertain_inputs_follow_the_distribution_definitions():
 def test_uncertain_inputs_refuse_bad_arguments():
     spec = _spec("monte_carlo")
     with pytest.raises(TypeError, match="spec must be"):
-        design.uncertain_inputs([spec], "sympetrum_frequens")
+        experiments.uncertain_inputs([spec], "sympetrum_frequens")
     with pytest.raises(ValueError, match="monte_carlo study with parameters"):
-        design.uncertain_inputs(_spec("operating_grid"), "sympetrum_frequens")
+        experiments.uncertain_inputs(_spec("operating_grid"), "sympetrum_frequens")
     with pytest.raises(ValueError, match="species must be one of"):
-        design.uncertain_inputs(spec, "apis_mellifera")
+        experiments.uncertain_inputs(spec, "apis_mellifera")
 
 
 def test_monte_carlo_design_is_the_uncertain_inputs_map_of_its_unit_design():
     # the design, the Sobol analysis and the surrogates share one unit-cube -> input map; the
     # design's unit columns are the inputs in sorted name order (see sample_inputs)
     spec = _spec("monte_carlo", species=["sympetrum_frequens", "aeshna_multicolor"])
-    d = design.build_design(spec)
+    d = experiments.build_experiment(spec)
     order = sorted(spec["parameters"])
-    u = design.unit_design("sobol", 16, len(order), 12345)
+    u = experiments.unit_design("sobol", 16, len(order), 12345)
     for i, species in enumerate(spec["species"]):
-        names, transform, _ = design.uncertain_inputs(spec, species)
+        names, transform, _ = experiments.uncertain_inputs(spec, species)
         x = transform(u[:, [order.index(n) for n in names]])
         np.testing.assert_array_equal(d["thickness"].values[i], x["thickness"])
         np.testing.assert_array_equal(d["youngs_modulus"].values, x["youngs_modulus"])
@@ -197,21 +197,21 @@ def test_monte_carlo_design_is_the_uncertain_inputs_map_of_its_unit_design():
 
 def test_operating_grid_design_dims_and_units():
     spec = _spec("operating_grid")
-    d = design.build_design(spec)
-    assert design.design_dims(d) == ("species", "aero_method", "voltage", "pitch", "speed")
-    assert design.n_points(spec) == 2 * 2 * 2 * 3 * 3
+    d = experiments.build_experiment(spec)
+    assert experiments.design_dims(d) == ("species", "aero_method", "voltage", "pitch", "speed")
+    assert experiments.n_points(spec) == 2 * 2 * 2 * 3 * 3
     assert d["pitch"].attrs["units"] == "degree" and d["speed"].attrs["units"] == "m s-1"
     assert d["pitch"].values.tolist() == [0.0, 6.0, 12.0]
 
 
 def test_monte_carlo_design_relative_and_absolute_inputs():
     spec = _spec("monte_carlo")
-    d = design.build_design(spec)
+    d = experiments.build_experiment(spec)
     nominal_h = SPECIES["sympetrum_frequens"].thickness
     assert d["thickness"].dims == ("species", "sample")  # geometry: nominal per species
     assert d["youngs_modulus"].dims == ("sample",)
     assert d["youngs_modulus"].attrs["units"] == "Pa"
-    draws = design.sample_inputs(spec["parameters"], 16, "sobol", 12345)
+    draws = experiments.sample_inputs(spec["parameters"], 16, "sobol", 12345)
     np.testing.assert_allclose(d["thickness"].values[0], nominal_h * draws["thickness"])
     np.testing.assert_allclose(d["suction_efficiency"].values, draws["suction_efficiency"])
     assert np.all((d["suction_efficiency"] >= 0.5) & (d["suction_efficiency"] <= 1.0))
@@ -221,7 +221,7 @@ def test_monte_carlo_design_relative_and_absolute_inputs():
 
 def test_material_sweep_cases():
     spec = _spec("material_sweeps")
-    d = design.build_design(spec)
+    d = experiments.build_experiment(spec)
     # one-at-a-time: 3 + 3 + 2 values; two-way youngs_modulus x thickness: 3 x 3
     assert d.sizes["case"] == 8 + 9
     sweeps = list(d["sweep"].values)
@@ -243,19 +243,19 @@ def test_material_sweep_cases():
 @given(st.integers(1, 80))
 def test_chunks_cover_every_point_once(chunk_size):
     spec = _spec("operating_grid", chunk_size=chunk_size)
-    total = design.n_points(spec)
-    bounds = [design.chunk_bounds(spec, c) for c in range(design.n_chunks(spec))]
-    assert design.n_chunks(spec) == math.ceil(total / chunk_size)
+    total = experiments.n_points(spec)
+    bounds = [experiments.chunk_bounds(spec, c) for c in range(experiments.n_chunks(spec))]
+    assert experiments.n_chunks(spec) == math.ceil(total / chunk_size)
     assert bounds[0][0] == 0 and bounds[-1][1] == total
     assert all(a[1] == b[0] for a, b in itertools.pairwise(bounds))
     with pytest.raises(ValueError, match="chunk must be in"):
-        design.chunk_bounds(spec, design.n_chunks(spec))
+        experiments.chunk_bounds(spec, experiments.n_chunks(spec))
 
 
 def test_chunk_points_gathers_inputs_along_their_dims():
     spec = _spec("monte_carlo")
-    d = design.build_design(spec)
-    points = design.chunk_points(d, 5, 40)
+    d = experiments.build_experiment(spec)
+    points = experiments.chunk_points(d, 5, 40)
     # flat index i -> (species, method, sample, voltage, pitch, speed) in C order
     i = np.arange(5, 40)
     sample = (i // 4) % 16
