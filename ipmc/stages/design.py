@@ -1,8 +1,8 @@
 """Stage `design`: the design search beyond the three species (config section ``design``).
 
 The jobs of ``workflow/rules/design.smk``, each one function here, each taking the part of
-:func:`ipmc.study.design_config.design_spec` it computes from
-(:func:`ipmc.study.design_config.design_part`) and writing one file atomically:
+:func:`ipmc.study.config.design_search.design_spec` it computes from
+(:func:`ipmc.study.config.design_search.design_part`) and writing one file atomically:
 
 - :func:`run_design_chunk`: chunk ``k`` of the nested sample (whole geometries) through the
   solver; its shard holds the chunk's front candidates (the points of its main and towed
@@ -59,7 +59,7 @@ from ipmc.seed import SPECIES
 from ipmc.stages import design_cubes as cubes
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import canonical_json, sha256_of
-from ipmc.study.design_config import PARTS, design_chunks, geometries_per_chunk
+from ipmc.study.config.design_search import PARTS, design_chunks, geometries_per_chunk
 from ipmc.study.io import open_cube, provenance, write_netcdf
 
 __all__ = [

@@ -24,7 +24,7 @@ from ipmc.stages import design as stage
 from ipmc.stages import design_cubes as cubes
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
-from ipmc.study.design_config import design_chunks, design_part, design_spec
+from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.io import load_netcdf
 
 REPO = Path(__file__).resolve().parents[2]

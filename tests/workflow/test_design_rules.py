@@ -19,7 +19,7 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
-from ipmc.study.design_config import design_chunks, design_part, design_spec
+from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf, open_netcdf
 
 pytestmark = pytest.mark.slow

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from ipmc.study.config import check_config, study_spec
-from ipmc.study.design_config import design_chunks, design_spec
+from ipmc.study.config.design_search import design_chunks, design_spec
 from ipmc.study.experiments import n_chunks
 
 pytestmark = pytest.mark.slow

@@ -1,6 +1,7 @@
-"""The config section `design` (ipmc.study.design_config, workflow/schemas/config.schema.yaml):
-every bad section refused before any job with a message naming the key, the value and what is
-allowed; the defaults are the issue's; the spec and its parts."""
+"""The config section `design` (ipmc.study.config.design_search,
+workflow/schemas/config.schema.yaml): every bad section refused before any job with a message
+naming the key, the value and what is allowed; the defaults are the issue's; the spec and its
+parts."""
 
 from __future__ import annotations
 
@@ -14,8 +15,8 @@ import yaml
 from ipmc.analysis.design_search.front import DEFAULT_OBJECTIVES, Constraints
 from ipmc.analysis.design_search.space import DEFAULT_BOUNDS
 from ipmc.study.config import ConfigError, check_config, sha256_of
+from ipmc.study.config.design_search import PARTS, design_chunks, design_part, design_spec
 from ipmc.study.cost import check_cost
-from ipmc.study.design_config import PARTS, design_chunks, design_part, design_spec
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
