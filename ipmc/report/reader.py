@@ -40,9 +40,9 @@ from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
 from ipmc.stages import fidelity_sobol as _fidelity_sobol
 from ipmc.stages import sensitivity_surrogate as _surrogate_part
-from ipmc.stages.design import FRONT_ATTRS
-from ipmc.stages.design_cubes import FRONT_NAMES, SPECIES_PREFIX
-from ipmc.stages.design_uvlm import UVLM_NAMES
+from ipmc.stages.design_search import FRONT_ATTRS
+from ipmc.stages.design_search_files import FRONT_NAMES, SPECIES_PREFIX
+from ipmc.stages.design_search_uvlm import UVLM_NAMES
 from ipmc.stages.fidelity import CUBE_ATTRS
 from ipmc.stages.fidelity_points import POINTS_FILE as FIDELITY_POINTS_FILE
 from ipmc.stages.fidelity_points import POINTS_FORMAT as FIDELITY_POINTS_FORMAT
@@ -181,12 +181,13 @@ FIDELITY_SOBOL_MARK = _fidelity_sobol.INTERVAL_STATUS
 """A variable only the UVLM-level Sobol files hold (:mod:`ipmc.stages.fidelity_sobol`)."""
 
 DESIGN = "design"
-"""Input key of the design stage's ``front.nc`` (:func:`ipmc.stages.design.run_design_front`)."""
-_FRONT = "ipmc.stages.design_cubes.FRONT_NAMES"
+"""Input key of the design stage's ``front.nc``
+(:func:`ipmc.stages.design_search.run_design_front`)."""
+_FRONT = "ipmc.stages.design_search_files.FRONT_NAMES"
 DESIGN_VAR: Mapping[str, str] = {n: _produced(n, FRONT_NAMES, _FRONT) for n in FRONT_NAMES}
 """front.nc's variables by name (each checked against the producer's registry)."""
 DESIGN_ATTR: Mapping[str, str] = {
-    n: _produced(n, FRONT_ATTRS, "ipmc.stages.design.FRONT_ATTRS") for n in FRONT_ATTRS
+    n: _produced(n, FRONT_ATTRS, "ipmc.stages.design_search.FRONT_ATTRS") for n in FRONT_ATTRS
 }
 """front.nc's global attrs by name."""
 DESIGN_FRONTS = tuple(
@@ -198,8 +199,9 @@ DESIGN_PICKS = tuple(PICKS)
 """The picks along front.nc's ``pick`` dim (:data:`ipmc.analysis.design_search.picks.PICKS`)."""
 DESIGN_SPECIES_PREFIX = SPECIES_PREFIX
 DESIGN_UVLM = "design_uvlm"
-"""Input key of the UVLM recheck of the picks, ``uvlm.nc`` (:mod:`ipmc.stages.design_uvlm`)."""
-_UVLM = "ipmc.stages.design_uvlm.UVLM_NAMES"
+"""Input key of the UVLM recheck of the picks, ``uvlm.nc``
+(:mod:`ipmc.stages.design_search_uvlm`)."""
+_UVLM = "ipmc.stages.design_search_uvlm.UVLM_NAMES"
 DESIGN_UVLM_VAR: Mapping[str, str] = {n: _produced(n, UVLM_NAMES, _UVLM) for n in UVLM_NAMES}
 """uvlm.nc's variables by name."""
 

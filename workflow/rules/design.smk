@@ -1,6 +1,6 @@
 # Stage `design`: the design search beyond the three species - over a box of wing geometries
 # and operating points, the wings with the most net lift for the least power while they
-# propel themselves (ipmc.stages.design, ipmc.analysis.design_search). Config section `design`.
+# propel themselves (ipmc.stages.design_search, ipmc.analysis.design_search). Config section `design`.
 #
 #     results/design/shards/{chunk}.nc     chunk {chunk} of the nested sample (whole geometries):
 #                                          its front candidates (float64), counts and evaluated

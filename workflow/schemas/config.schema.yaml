@@ -983,7 +983,7 @@ $defs:
     description: >
       design search beyond the three species - over a box of wing geometries and operating
       points (nominal material of `model`), the most net lift for the least power, fronts,
-      polishing, robustness, lowest voltages and picked designs (ipmc.stages.design)
+      polishing, robustness, lowest voltages and picked designs (ipmc.stages.design_search)
     properties:
       enabled: {$ref: "#/$defs/enabled", default: true}
       method:

@@ -1,6 +1,6 @@
 """Section "Beyond the three species": the design search's fronts, picks and the species.
 
-Reads ``results/design/front.nc`` of :func:`ipmc.stages.design.run_design_front` through the
+Reads ``results/design/front.nc`` of :func:`ipmc.stages.design_search.run_design_front` through the
 producer's names (:data:`ipmc.report.reader.DESIGN_VAR`, :data:`~ipmc.report.reader.DESIGN_ATTR`):
 the two fronts along ``design`` (``design_front``: 0 self-propelled, 1 towed), the picks along
 ``(front, pick)`` (``pick_design``: index along ``design``, -1 when none qualifies), the flags
@@ -8,7 +8,7 @@ the two fronts along ``design`` (``design_front``: 0 self-propelled, 1 towed), t
 (``p_success`` with its interval) and the species at their own operating points
 (``species_*``). Every sentence that states an optimum, a sign or a probability goes through
 :mod:`ipmc.report.facts`. The UVLM recheck of the main front's picks, ``uvlm.nc`` of
-:mod:`ipmc.stages.design_uvlm` (input :data:`~ipmc.report.reader.DESIGN_UVLM`, names
+:mod:`ipmc.stages.design_search_uvlm` (input :data:`~ipmc.report.reader.DESIGN_UVLM`, names
 :data:`~ipmc.report.reader.DESIGN_UVLM_VAR`), is a second table when present; otherwise the
 section says that none was run.
 """

@@ -5,7 +5,7 @@ the JSON schema, the stage's self-contained specification and its chunks.
 filled the defaults; it adds one line per problem (key path, value, what is allowed).
 :func:`design_spec` resolves the section into a JSON-able specification (the section, the
 ``model`` it uses and the uncertain inputs of its robustness study), the input of
-:mod:`ipmc.stages.design`; :func:`design_part` is the part one job depends on, so that a job
+:mod:`ipmc.stages.design_search`; :func:`design_part` is the part one job depends on, so that a job
 reruns only when what it computes from changes (Snakemake's ``params`` trigger) and a file's
 ``config_sha256`` says which inputs made it. Light on imports: the Snakefile calls these at
 every parse.

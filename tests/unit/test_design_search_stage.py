@@ -1,7 +1,7 @@
-"""Stage `design` (ipmc.stages.design) run in process on a small spec: the fan-out composes to
-the library's one-process search, the files hold what the solver gives (checked with direct
-calls of ipmc.physics.wing.performance, not the search's evaluation), stale or missing shards
-are refused, and the picks, flags and lowest voltages hold on the files' own numbers."""
+"""Stage `design` (ipmc.stages.design_search) run in process on a small spec: the fan-out
+composes to the library's one-process search, the files hold what the solver gives (checked with
+direct calls of ipmc.physics.wing.performance, not the search's evaluation), stale or missing
+shards are refused, and the picks, flags and lowest voltages hold on the files' own numbers."""
 
 from __future__ import annotations
 
@@ -20,8 +20,8 @@ from ipmc.analysis.design_search.space import sample_unit
 from ipmc.physics.geometry import Wing
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
-from ipmc.stages import design as stage
-from ipmc.stages import design_cubes as cubes
+from ipmc.stages import design_search as stage
+from ipmc.stages import design_search_files as files
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
@@ -276,7 +276,7 @@ def test_files_carry_their_spec_and_provenance(run):
     assert "thrust >= 0" in front.attrs["constraints_self_propelled"]
     assert "thrust" not in front.attrs["constraints_towed"]
     # the names the report reads (ipmc.report.reader.DESIGN_VAR / DESIGN_ATTR) are all written
-    assert {*cubes.FRONT_NAMES, "design"} == set(front.variables)
+    assert {*files.FRONT_NAMES, "design"} == set(front.variables)
     assert set(stage.FRONT_ATTRS) <= set(front.attrs)
     with pytest.raises(ValueError, match="another configuration"):
         other = copy.deepcopy(design_part(SPEC, "polish"))
@@ -322,15 +322,15 @@ def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp
     import netCDF4
 
     from ipmc.physics.uvlm import uvlm_performance
-    from ipmc.stages import design_uvlm
+    from ipmc.stages import design_search_uvlm
 
     out, _ = run
     spec = {**design_part(SPEC, "uvlm"), "uvlm": {**COARSE_UVLM, "n_cycles": 1}}
     paths = []
     for pick in ("least_power", "most_net_lift"):
         paths.append(tmp_path / f"{pick}.nc")
-        design_uvlm.run_design_uvlm(out / "front.nc", pick, spec, paths[-1])
-    merged = design_uvlm.run_design_uvlm_merge(paths, spec, tmp_path / "uvlm.nc")
+        design_search_uvlm.run_design_uvlm(out / "front.nc", pick, spec, paths[-1])
+    merged = design_search_uvlm.run_design_uvlm_merge(paths, spec, tmp_path / "uvlm.nc")
     ds = _load(merged)
     assert ds["pick_name"].values.astype(str).tolist() == ["most_net_lift", "least_power"]
     material, aero = nominal_model(SPEC["model"])
@@ -363,4 +363,4 @@ def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp
     assert ds["strip_separated"].values[0] == int(v["attached_fraction"] < 1)
     other = {**spec, "uvlm": {**spec["uvlm"], "n_cycles": 2}}
     with pytest.raises(ValueError, match="another configuration"):
-        design_uvlm.run_design_uvlm_merge(paths, other, tmp_path / "never.nc")
+        design_search_uvlm.run_design_uvlm_merge(paths, other, tmp_path / "never.nc")

@@ -56,7 +56,7 @@ from ipmc.analysis.design_search.space import DesignSpace, design_space, sample_
 from ipmc.analysis.design_search.voltage import lowest_voltage
 from ipmc.physics.units import deg_to_rad
 from ipmc.seed import SPECIES
-from ipmc.stages import design_cubes as cubes
+from ipmc.stages import design_search_files as files
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, geometries_per_chunk
@@ -148,7 +148,7 @@ def _attrs(spec: Mapping, command: str | None, **extra) -> dict:
     return {
         "title": TITLE,
         "Conventions": "CF-1.8",
-        **provenance(command or "ipmc.stages.design"),
+        **provenance(command or "ipmc.stages.design_search"),
         "config": canonical_json(spec),
         "config_sha256": sha256_of(spec),
         "seed": int(spec["seed"]) if "seed" in spec else "none (deterministic grid)",
@@ -198,8 +198,8 @@ def run_design_chunk(
             objectives=objectives_of(spec),
             return_sample=True,
         )
-    shard = cubes.sample_part(space, values, outputs, constraints, first_geometry=start)
-    shard = shard.merge(cubes.candidates_part(candidates["u"].values, space.names))
+    shard = files.sample_part(space, values, outputs, constraints, first_geometry=start)
+    shard = shard.merge(files.candidates_part(candidates["u"].values, space.names))
     counts = {k: int(candidates.attrs[k]) for k in COUNTS}
     shard.attrs = {
         "title": f"{TITLE}: chunk {int(chunk)} of the sample",
@@ -261,13 +261,13 @@ def run_design_merge(
     shards = _open_shards(paths, spec)
     try:
         parts = [
-            cubes.library_candidates(ds[["u", "variable_name"]].load(), ds.attrs) for ds in shards
+            files.library_candidates(ds[["u", "variable_name"]].load(), ds.attrs) for ds in shards
         ]
     finally:
         for ds in shards:
             ds.close()
     merged = merge_candidates(parts)
-    out = cubes.candidates_part(merged["u"].values, merged["variable"].values)
+    out = files.candidates_part(merged["u"].values, merged["variable"].values)
     out.attrs = _attrs(spec, command, **merged.attrs)
     log.info("%d candidates of %d points", out.sizes["candidate"], merged.attrs["n_points"])
     return write_netcdf(out, output)
@@ -324,7 +324,7 @@ def run_design_polish(
     space, constraints = space_of(spec), constraints_of(spec)
     with open_cube(candidates_path) as ds:
         _check_sha(candidates_path, ds.attrs, {k: spec[k] for k in PARTS["sample"]})
-        candidates = cubes.library_candidates(ds.load(), ds.attrs)
+        candidates = files.library_candidates(ds.load(), ds.attrs)
     clock = time.perf_counter()
     with threadpool_limits(limits=threads):
         fronts = search_front(
@@ -336,7 +336,7 @@ def run_design_polish(
             seed=spec["seed"] + 3,  # the sample uses seed, seed + 1 and seed + 2
             **polish_options(spec),
         )
-    ds = cubes.front_part(front_dataset(space, fronts, constraints, front))
+    ds = files.front_part(front_dataset(space, fronts, constraints, front))
     log.info(
         "front %s: %d designs from %d candidates in %.1f s",
         front,
@@ -386,7 +386,7 @@ def run_design_front(
     for name in FRONTS:
         with open_cube(front_paths[name]) as ds:
             _check_sha(front_paths[name], ds.attrs, polish_spec)
-            fronts[name] = cubes.library_front(ds)
+            fronts[name] = files.library_front(ds)
             fronts[name].attrs = {k: ds.attrs[k] for k in ("front", *COUNTS)}
     main = fronts[FRONTS[0]]
     with threadpool_limits(limits=threads):
@@ -401,7 +401,7 @@ def run_design_front(
             for name in FRONTS
         }
     limit = float(spec["constraints"]["max_flapping_angle"])
-    ds = cubes.front_cube(space, fronts, robust, picks, species, limit_deg=limit)
+    ds = files.front_cube(space, fronts, robust, picks, species, limit_deg=limit)
     ds.attrs = _attrs(spec, command, **_front_attrs(spec, fronts, robust))
     write_netcdf(ds, output)
     return ds
@@ -507,7 +507,7 @@ def run_design_lowest_voltage(
             constraints=constraints,
         )
     labels = ["grid"] * grid[0].size + list(designs)
-    ds = cubes.lowest_voltage_part(ds, labels)
+    ds = files.lowest_voltage_part(ds, labels)
     ds.attrs = _attrs(
         spec,
         command,

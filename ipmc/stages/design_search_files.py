@@ -1,4 +1,4 @@
-"""The files of stage `design` as CF-1.8 Datasets (:mod:`ipmc.stages.design` runs the jobs).
+"""The files of stage `design` as CF-1.8 Datasets (:mod:`ipmc.stages.design_search` runs the jobs).
 
 Conventions of every file: SI units in UDUNITS strings, angles in ``degree``, a ``long_name``
 on every variable; integers are int8/int32 (CF-1.8 has no 64-bit integers), labels are

@@ -29,7 +29,7 @@ from ipmc.analysis.design_search.picks import PICKS
 from ipmc.analysis.design_search.search import FRONTS
 from ipmc.physics.geometry import Wing
 from ipmc.physics.uvlm import uvlm_performance
-from ipmc.stages.design import _attrs, _check_sha
+from ipmc.stages.design_search import _attrs, _check_sha
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config.design_search import design_part
 from ipmc.study.io import load_netcdf, write_netcdf
