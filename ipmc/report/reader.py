@@ -3,9 +3,10 @@
 :func:`load_study` reads the stages' files (cubes, uncertainty, sensitivity, surrogate audits,
 calibration, reproduction, mode shapes, Snakemake benchmark tables) into a :class:`Study`.
 Nothing here guesses a layout: the names of variables, dimensions, attributes and JSON keys
-are the producers' own constants and registries (``ipmc.study.cube``, ``ipmc.study.experiments``,
-``ipmc.analysis.*``, ``ipmc.stages.*``), each checked once, at import, by :func:`_produced`;
-a name that a producer no longer writes fails there, naming the producer.
+are the producers' own constants and registries: the file formats of :mod:`ipmc.study.formats`
+(which the stages write through), ``ipmc.study.cube``, ``ipmc.study.experiments`` and
+``ipmc.analysis.*``, each checked once, at import, by :func:`_produced`; a name that a producer
+no longer writes fails there, naming the producer. Nothing here imports :mod:`ipmc.stages`.
 
 The selection helpers at the end pick points of a file by coordinate value (nearest grid
 value) and lines along one dimension with the invalid points masked; the report's operating
@@ -24,8 +25,6 @@ import numpy as np
 import xarray as xr
 
 from ipmc.analysis import uncertainty as unc
-from ipmc.analysis.design_search.picks import PICKS
-from ipmc.analysis.design_search.search import FRONTS
 from ipmc.analysis.sensitivity import (
     INDEX_DIM,
     INDEX_LONG_NAMES,
@@ -38,17 +37,11 @@ from ipmc.analysis.surrogate import META_KEY
 from ipmc.physics.wing import METHODS
 from ipmc.report.units import convert
 from ipmc.seed import SweepSettings
-from ipmc.stages import fidelity_sobol as _fidelity_sobol
-from ipmc.stages import sensitivity_surrogate as _surrogate_part
-from ipmc.stages.design_search import FRONT_ATTRS
-from ipmc.stages.design_search_files import FRONT_NAMES, SPECIES_PREFIX
-from ipmc.stages.design_search_uvlm import UVLM_NAMES
-from ipmc.stages.fidelity import CUBE_ATTRS
-from ipmc.stages.fidelity_points import POINTS_FILE as FIDELITY_POINTS_FILE
-from ipmc.stages.fidelity_points import POINTS_FORMAT as FIDELITY_POINTS_FORMAT
-from ipmc.stages.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.cube import FREQUENCY_OUTPUTS, PERFORMANCE_OUTPUTS, VALID
 from ipmc.study.experiments import CONDITIONS
+from ipmc.study.formats import design_search as design_format
+from ipmc.study.formats import fidelity as fidelity_format
+from ipmc.study.formats import sensitivity as sensitivity_format
 from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
@@ -158,8 +151,10 @@ ST, ST_CONF = (
     _produced("ST", INDEX_LONG_NAMES, _SOBOL),
     _produced("ST_conf", INDEX_LONG_NAMES, _SOBOL),
 )
-# the surrogate part of the sensitivity file: its producer's constants
-# (ipmc.stages.sensitivity_surrogate; the facts of ipmc.stages.sensitivity_facts read the same)
+# the surrogate part of the sensitivity file: its format's names (ipmc.study.formats.sensitivity,
+# written by ipmc.stages.sensitivity_surrogate; the facts of ipmc.report.sensitivity_facts read
+# the same)
+_surrogate_part = sensitivity_format
 DIRECT, DIRECT_CONF = _surrogate_part.DIRECT, _surrogate_part.DIRECT_CONF
 """The solver's S1/ST on the ``index`` dim and their bootstrap half-widths."""
 _POSTERIOR = _surrogate_part.POSTERIOR_VARIABLES
@@ -173,36 +168,48 @@ SURROGATE_Q2, SURROGATE_VARIANCE_RATIO = _surrogate_part.Q2, _surrogate_part.VAR
 SURROGATE_Q2_GLOBAL = _surrogate_part.Q2_BY_SOURCE["global"]
 SURROGATE_Q2_LOCAL = _surrogate_part.Q2_BY_SOURCE["local"]
 _MORRIS = "ipmc.analysis.sensitivity.MORRIS_INDICES"
-MORRIS_MU_STAR = prefixed_name(MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICES, _MORRIS))
-MORRIS_SIGMA = prefixed_name(MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS))
+MORRIS_MU_STAR = sensitivity_format.prefixed_name(
+    sensitivity_format.MORRIS_PREFIX, _produced("mu_star", MORRIS_INDICES, _MORRIS)
+)
+MORRIS_SIGMA = sensitivity_format.prefixed_name(
+    sensitivity_format.MORRIS_PREFIX, _produced("sigma", MORRIS_INDICES, _MORRIS)
+)
 STATISTIC = unc.STATISTIC
-FIDELITY_SPECIES_ATTR = _produced("species", CUBE_ATTRS, "ipmc.stages.fidelity.CUBE_ATTRS")
-FIDELITY_SOBOL_MARK = _fidelity_sobol.INTERVAL_STATUS
+_FIDELITY = "ipmc.study.formats.fidelity"
+FIDELITY_SPECIES_ATTR = _produced("species", fidelity_format.CUBE_ATTRS, f"{_FIDELITY}.CUBE_ATTRS")
+FIDELITY_SOBOL_MARK = fidelity_format.INTERVAL_STATUS
 """A variable only the UVLM-level Sobol files hold (:mod:`ipmc.stages.fidelity_sobol`)."""
+FIDELITY_POINTS_FILE = fidelity_format.POINTS_FILE
+FIDELITY_POINTS_FORMAT = fidelity_format.POINTS_FORMAT
 
 DESIGN = "design"
 """Input key of the design stage's ``front.nc``
 (:func:`ipmc.stages.design_search.run_design_front`)."""
-_FRONT = "ipmc.stages.design_search_files.FRONT_NAMES"
-DESIGN_VAR: Mapping[str, str] = {n: _produced(n, FRONT_NAMES, _FRONT) for n in FRONT_NAMES}
+_FRONT = "ipmc.study.formats.design_search.FRONT_NAMES"
+DESIGN_VAR: Mapping[str, str] = {
+    n: _produced(n, design_format.FRONT_NAMES, _FRONT) for n in design_format.FRONT_NAMES
+}
 """front.nc's variables by name (each checked against the producer's registry)."""
+_FRONT_ATTRS = "ipmc.study.formats.design_search.FRONT_ATTRS"
 DESIGN_ATTR: Mapping[str, str] = {
-    n: _produced(n, FRONT_ATTRS, "ipmc.stages.design_search.FRONT_ATTRS") for n in FRONT_ATTRS
+    n: _produced(n, design_format.FRONT_ATTRS, _FRONT_ATTRS) for n in design_format.FRONT_ATTRS
 }
 """front.nc's global attrs by name."""
 DESIGN_FRONTS = tuple(
-    _produced(n, FRONTS, "ipmc.analysis.design_search.search.FRONTS")
+    _produced(n, design_format.FRONTS, "ipmc.study.formats.design_search.FRONTS")
     for n in ("self_propelled", "towed")
 )
 """The fronts along front.nc's ``front`` dim: the main (thrust >= 0) one first, then towed."""
-DESIGN_PICKS = tuple(PICKS)
-"""The picks along front.nc's ``pick`` dim (:data:`ipmc.analysis.design_search.picks.PICKS`)."""
-DESIGN_SPECIES_PREFIX = SPECIES_PREFIX
+DESIGN_PICKS = tuple(design_format.PICKS)
+"""The picks along front.nc's ``pick`` dim (:data:`ipmc.study.formats.design_search.PICKS`)."""
+DESIGN_SPECIES_PREFIX = design_format.SPECIES_PREFIX
 DESIGN_UVLM = "design_uvlm"
 """Input key of the UVLM recheck of the picks, ``uvlm.nc``
 (:mod:`ipmc.stages.design_search_uvlm`)."""
-_UVLM = "ipmc.stages.design_search_uvlm.UVLM_NAMES"
-DESIGN_UVLM_VAR: Mapping[str, str] = {n: _produced(n, UVLM_NAMES, _UVLM) for n in UVLM_NAMES}
+_UVLM = "ipmc.study.formats.design_search.UVLM_NAMES"
+DESIGN_UVLM_VAR: Mapping[str, str] = {
+    n: _produced(n, design_format.UVLM_NAMES, _UVLM) for n in design_format.UVLM_NAMES
+}
 """uvlm.nc's variables by name."""
 
 SWEEPS = SweepSettings()
@@ -448,7 +455,7 @@ def _file_key(key: str, path: Path, content) -> str:
         )
     if key == "uncertainty" and SPECIES in content.coords and content[SPECIES].ndim == 0:
         return f"uncertainty/{content[SPECIES].item()}"
-    species_attr = POINT_ATTRS[SPECIES]
+    species_attr = sensitivity_format.POINT_ATTRS[SPECIES]
     if key in ("sensitivity", "sensitivity_maps") and species_attr in content.attrs:
         return f"{key}/{content.attrs[species_attr]}"
     return f"{key}/{path.stem.removesuffix('_maps')}"

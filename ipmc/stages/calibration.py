@@ -17,22 +17,15 @@ from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
 from ipmc.study.adapters import aero_params, nominal_model
 from ipmc.study.config import sha256_of
+from ipmc.study.formats.calibration import JOINT_KEY, PER_SPECIES_KEY
 from ipmc.study.io import provenance, read_json, write_json
 
 __all__ = [
-    "JOINT_KEY",
-    "PER_SPECIES_KEY",
     "calibrated_reproduction",
     "calibration_study",
     "run_calibrated_reproduction",
     "run_calibration",
 ]
-
-PER_SPECIES_KEY = "per_species"
-"""Key of the per-species fits (``{species: result}``) in ``per_species.json``."""
-
-JOINT_KEY = "joint"
-"""Key of the joint fit (with ``by_group`` and ``verdict``) in ``joint.json``."""
 
 
 def calibrated_reproduction(

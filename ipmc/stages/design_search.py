@@ -45,8 +45,6 @@ from ipmc.analysis.design_search.picks import (
 )
 from ipmc.analysis.design_search.robust import robustness
 from ipmc.analysis.design_search.search import (
-    COUNTS,
-    FRONTS,
     chunk_candidates,
     front_dataset,
     merge_candidates,
@@ -60,10 +58,10 @@ from ipmc.stages import design_search_files as files
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, geometries_per_chunk
+from ipmc.study.formats.design_search import COUNTS, FRONTS
 from ipmc.study.io import open_cube, provenance, write_netcdf
 
 __all__ = [
-    "FRONT_ATTRS",
     "constraints_of",
     "objectives_of",
     "polish_options",
@@ -377,7 +375,7 @@ def run_design_front(
 ) -> xr.Dataset:
     """Rule ``design_front``: ``front.nc`` from the two polished fronts (spec part ``front``).
 
-    ``front_paths`` maps each front of :data:`~ipmc.analysis.design_search.search.FRONTS` to
+    ``front_paths`` maps each front of :data:`~ipmc.study.formats.design_search.FRONTS` to
     its file (:func:`run_design_polish`).
     """
     space, constraints = space_of(spec), constraints_of(spec)
@@ -405,28 +403,6 @@ def run_design_front(
     ds.attrs = _attrs(spec, command, **_front_attrs(spec, fronts, robust))
     write_netcdf(ds, output)
     return ds
-
-
-FRONT_ATTRS = (
-    *COUNTS,
-    *(f"n_designs_{name}" for name in FRONTS),
-    "objectives",
-    "constraints_self_propelled",
-    "constraints_towed",
-    "max_flapping_angle_deg",
-    "bound_tol",
-    "negative_power_note",
-    "species_operating_point",
-    "robustness_n_samples",
-    "robustness_design",
-    "robustness_seed",
-    "robustness_uncertain_inputs",
-    "robustness_study",
-    "robustness_conf_level",
-    "robustness_interval",
-)
-"""The global attrs of front.nc besides the provenance (:func:`_front_attrs`; the report reads
-them by these names)."""
 
 
 def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:

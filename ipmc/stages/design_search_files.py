@@ -25,15 +25,24 @@ import numpy as np
 import xarray as xr
 
 from ipmc.analysis.design_search.front import Constraints
-from ipmc.analysis.design_search.picks import PICKS, bound_flags
-from ipmc.analysis.design_search.search import COUNTS, FRONTS
-from ipmc.analysis.design_search.space import OUTPUTS, VARIABLES, DesignSpace, edge_values
+from ipmc.analysis.design_search.picks import bound_flags
+from ipmc.analysis.design_search.space import DesignSpace, edge_values
+from ipmc.study.formats.design_search import (
+    COUNTS,
+    DESIGN_FIELDS,
+    FEASIBILITY_MASKS,
+    FLAG_NAMES,
+    FRONTS,
+    OUTPUTS,
+    PICKS,
+    ROBUST_FIELDS,
+    SAMPLE_OUTPUTS,
+    SPECIES_PREFIX,
+    STATS,
+    VARIABLES,
+)
 
 __all__ = [
-    "FEASIBILITY_MASKS",
-    "FRONT_NAMES",
-    "SAMPLE_OUTPUTS",
-    "SPECIES_PREFIX",
     "candidates_part",
     "front_cube",
     "front_part",
@@ -43,23 +52,7 @@ __all__ = [
     "sample_part",
 ]
 
-SAMPLE_OUTPUTS = (
-    "net_lift_pair",
-    "power_pair",
-    "lift",
-    "thrust",
-    "flapping_angle",
-    "frequency",
-    "tip_deflection",
-    "attached_fraction",
-)
-"""Outputs of the sample cube on ``(geometry, condition)`` (``power`` = power_pair / 2 left out)."""
-
 _GEOMETRIC = ("wing_mass", "aspect_ratio")
-
-FEASIBILITY_MASKS = {1: "self_propelled", 2: "lifts", 4: "valid"}
-"""Bits of the sample cube's ``feasibility``: thrust >= 0, net lift of the pair > 0, flapping
-angle within the validity limit (7: feasible on the main front, 6: on the towed one)."""
 
 
 def _labels(values) -> np.ndarray:
@@ -149,7 +142,7 @@ _U_ATTRS = {"units": "1", "long_name": "unit-box coordinates (free variables, bo
 def library_candidates(ds: xr.Dataset, counts: Mapping[str, int]) -> xr.Dataset:
     """The on-disk candidates back in the form of
     :func:`ipmc.analysis.design_search.search.merge_candidates` (``variable`` coordinate, the
-    :data:`~ipmc.analysis.design_search.search.COUNTS` of ``counts`` as attrs)."""
+    :data:`~ipmc.study.formats.design_search.COUNTS` of ``counts`` as attrs)."""
     names = ds["variable_name"].values.astype(str)
     out = xr.Dataset(
         {"u": (("candidate", "variable"), np.asarray(ds["u"].values, dtype=float))},
@@ -189,21 +182,12 @@ def library_front(ds: xr.Dataset) -> xr.Dataset:
 # front.nc
 # --------------------------------------------------------------------------------------------
 
-_FLAG_NAMES = {
-    "self_propelled": "thrust >= 0",
-    "lifts": "net lift of the pair > 0",
-    "valid": "flapping angle <= the model-validity limit",
-}
-_DESIGN_FIELDS = (*VARIABLES, *OUTPUTS, "self_propelled", "lifts", "valid", "origin")
-_ROBUST_FIELDS = ("p_success", "p_success_lower", "p_success_upper", "p_valid")
-_STATS = ("net_lift_pair_stats", "power_pair_stats")
-
 
 def _robust_vars(robust: xr.Dataset, n_main: int, n_towed: int) -> dict:
     """Robustness along ``design``: the main front's statistics, NaN on the towed front."""
     n = n_main + n_towed
     data = {}
-    for name in _ROBUST_FIELDS:
+    for name in ROBUST_FIELDS:
         v = np.full(n, np.nan)
         v[:n_main] = robust[name].values
         attrs = dict(robust[name].attrs)
@@ -216,7 +200,7 @@ def _robust_vars(robust: xr.Dataset, n_main: int, n_towed: int) -> dict:
         valid,
         {"units": "1", "long_name": "draws inside the inputs' domains (0 on the towed front)"},
     )
-    for name in _STATS:
+    for name in STATS:
         v = np.full((n, robust.sizes["statistic"]), np.nan)
         v[:n_main] = robust[name].transpose("design", "statistic").values
         data[name] = (("design", "statistic"), v, dict(robust[name].attrs))
@@ -231,7 +215,7 @@ VALIDITY_TOL = 1e-3
 def _design_vars(space: DesignSpace, fronts: Mapping[str, xr.Dataset], limit_deg: float) -> dict:
     parts = [fronts[name] for name in FRONTS]
     data = {}
-    for name in _DESIGN_FIELDS:
+    for name in DESIGN_FIELDS:
         var = parts[0][name]
         data[name] = ("design", np.concatenate([p[name].values for p in parts]), dict(var.attrs))
     u = np.concatenate([p["u"].values for p in parts])
@@ -320,44 +304,15 @@ def _species_vars(species: Mapping[str, xr.Dataset]) -> dict:
     """``species_<name>`` variables along ``species`` and the gaps to each front."""
     first = species[FRONTS[0]]
     data = {}
-    for name in (*VARIABLES, *OUTPUTS, *_FLAG_NAMES, "in_box"):
+    for name in (*VARIABLES, *OUTPUTS, *FLAG_NAMES, "in_box"):
         var = first[name]
-        attrs = {"long_name": _FLAG_NAMES.get(name, ""), **var.attrs}
+        attrs = {"long_name": FLAG_NAMES.get(name, ""), **var.attrs}
         data[f"{SPECIES_PREFIX}{name}"] = ("species", var.values, attrs)
     for name in ("front_net_lift_at_power", "front_power_at_net_lift"):
         values = np.stack([species[f][name].values for f in FRONTS], axis=-1)
         attrs = dict(first[name].attrs)
         data[f"{SPECIES_PREFIX}{name}"] = (("species", "front"), values, attrs)
     return data
-
-
-SPECIES_PREFIX = "species_"
-"""Prefix of front.nc's variables along ``species`` (``species_thrust``, ...)."""
-
-FRONT_NAMES = (
-    *_DESIGN_FIELDS,
-    "u",
-    "design_front",
-    "at_bound",
-    "physical_limit",
-    "negative_power",
-    "at_validity_limit",
-    "outside_validity",
-    *_ROBUST_FIELDS,
-    "n_draws_valid",
-    *_STATS,
-    "pick_design",
-    "pick_bounds",
-    *(f"{SPECIES_PREFIX}{n}" for n in (*VARIABLES, *OUTPUTS, *_FLAG_NAMES, "in_box")),
-    *(f"{SPECIES_PREFIX}{n}" for n in ("front_net_lift_at_power", "front_power_at_net_lift")),
-    "variable_name",
-    "front_name",
-    "pick_name",
-    "species_name",
-    "statistic_name",
-)
-"""Every variable and coordinate :func:`front_cube` writes (the report reads them by these
-names)."""
 
 
 def front_cube(
@@ -372,7 +327,7 @@ def front_cube(
     """``results/design/front.nc`` without its global attrs (module docstring).
 
     ``fronts``, ``picks`` and ``species`` map each front of
-    :data:`~ipmc.analysis.design_search.search.FRONTS` to its library Dataset (front,
+    :data:`~ipmc.study.formats.design_search.FRONTS` to its library Dataset (front,
     :func:`~ipmc.analysis.design_search.picks.pick_designs`,
     :func:`~ipmc.analysis.design_search.picks.compare_points`); ``robust`` holds the main
     front's :func:`~ipmc.analysis.design_search.robust.robustness`; ``limit_deg`` is the

@@ -25,18 +25,16 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ipmc.analysis.design_search.picks import PICKS
-from ipmc.analysis.design_search.search import FRONTS
 from ipmc.physics.geometry import Wing
 from ipmc.physics.uvlm import uvlm_performance
 from ipmc.stages.design_search import _attrs, _check_sha
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config.design_search import design_part
+from ipmc.study.formats.design_search import FRONTS, PICKS, UVLM_COMPARED, UVLM_RATIOS
 from ipmc.study.io import load_netcdf, write_netcdf
 
 __all__ = [
     "SEPARATED_NOTE",
-    "UVLM_NAMES",
     "kinematics_of",
     "run_design_uvlm",
     "run_design_uvlm_merge",
@@ -48,25 +46,6 @@ SEPARATED_NOTE = (
     "separated in the strip model: the UVLM value is an attached-flow bound, not a correction"
 )
 """What the report says next to a pick whose strip flow is not attached over the cycle."""
-
-_COMPARED = {  # name: (units, long_name)
-    "lift": ("N", "cycle-mean lift per wing"),
-    "thrust": ("N", "cycle-mean thrust per wing"),
-    "net_lift_pair": ("N", "net lift of the pair"),
-    "power_pair": ("W", "input power of the pair"),
-}
-_RATIOS = ("lift", "power_pair")
-
-UVLM_NAMES = (
-    *(f"uvlm_{n}" for n in _COMPARED),
-    *(f"strip_{n}" for n in _COMPARED),
-    *(f"ratio_{n}" for n in _RATIOS),
-    "strip_attached_fraction",
-    "strip_separated",
-    "design_index",
-    "pick_name",
-)
-"""The variables of ``uvlm.nc`` along ``pick`` (the report reads them by these names)."""
 
 
 def kinematics_of(method: str) -> str:
@@ -96,10 +75,10 @@ def run_design_uvlm(
     front = load_netcdf(front_path)
     _check_sha(front_path, front.attrs, design_part(spec, "front"))
     row = _pick_row(front, pick)
-    values = {f"{p}_{n}": math.nan for p in ("uvlm", "strip") for n in _COMPARED}
+    values = {f"{p}_{n}": math.nan for p in ("uvlm", "strip") for n in UVLM_COMPARED}
     values |= {"strip_attached_fraction": math.nan}
     if row >= 0:
-        r = {k: float(front[k].values[row]) for k in (*_COMPARED, "attached_fraction")}
+        r = {k: float(front[k].values[row]) for k in (*UVLM_COMPARED, "attached_fraction")}
         geometry = ("length", "width", "thickness", "clamp_length")
         wing = Wing(**{k: float(front[k].values[row]) for k in geometry})
         material, aero = nominal_model(spec["model"])
@@ -125,8 +104,8 @@ def run_design_uvlm(
             "net_lift_pair": result.net_lift_pair,
             "power_pair": 2.0 * result.power,
         }
-        values = {f"uvlm_{n}": uvlm[n] for n in _COMPARED}
-        values |= {f"strip_{n}": r[n] for n in _COMPARED}
+        values = {f"uvlm_{n}": uvlm[n] for n in UVLM_COMPARED}
+        values |= {f"strip_{n}": r[n] for n in UVLM_COMPARED}
         values["strip_attached_fraction"] = r["attached_fraction"]
         # the run time goes to the log only: the file is the same for the same config
         log.info("pick %s (design %d): UVLM in %.1f s", pick, row, result.run_time)
@@ -147,14 +126,14 @@ def _uvlm_attrs(spec: Mapping) -> dict:
 def _dataset(picks: Sequence[str], rows: Sequence[Mapping]) -> xr.Dataset:
     data = {}
     for prefix, what in (("uvlm", "UVLM"), ("strip", "strip model")):
-        for name, (units, long_name) in _COMPARED.items():
+        for name, (units, long_name) in UVLM_COMPARED.items():
             values = np.array([r[f"{prefix}_{name}"] for r in rows], dtype=float)
             data[f"{prefix}_{name}"] = (
                 "pick",
                 values,
                 {"units": units, "long_name": long_name + f" ({what})"},
             )
-    for name in _RATIOS:
+    for name in UVLM_RATIOS:
         ratio = data[f"uvlm_{name}"][1] / data[f"strip_{name}"][1]
         data[f"ratio_{name}"] = ("pick", ratio, {"units": "1", "long_name": f"UVLM / strip {name}"})
     attached = np.array([r["strip_attached_fraction"] for r in rows], dtype=float)

@@ -57,6 +57,14 @@ from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
 from ipmc.study.domains import DOMAINS
 from ipmc.study.experiments import unit_design
+from ipmc.study.formats.fidelity import (
+    ATTACHED_ROUNDING,
+    BLOCK_FORMAT,
+    POINT_FORMAT,
+    STRIP_METHOD,
+    TARGETS,
+    UVLM_OUTPUTS,
+)
 from ipmc.study.io import (
     load_netcdf,
     package_versions,
@@ -67,13 +75,6 @@ from ipmc.study.io import (
 )
 
 __all__ = [
-    "ATTACHED_ROUNDING",
-    "BLOCK_FORMAT",
-    "CUBE_ATTRS",
-    "POINT_FORMAT",
-    "STRIP_METHOD",
-    "TARGETS",
-    "UVLM_OUTPUTS",
     "block_points",
     "fidelity_cube",
     "fidelity_design",
@@ -89,45 +90,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-TARGETS = ("lift", "thrust", "net_lift_pair", "power")
-"""Outputs with a multi-fidelity surrogate (both fidelities compute them)."""
-
-STRIP_METHOD = {"rigid": "section75", "elastic": "strip"}
-"""UVLM kinematics -> the strip integration it stands beside."""
-
-ATTACHED_ROUNDING = 1e-9
-"""An attached fraction within this of ``attached_min`` counts as reaching it (the strip
-method's Gauss-weighted mean of a fully attached wing is 1 - 1e-16)."""
-
-POINT_FORMAT = "ipmc.stages.fidelity/point-1"
-"""Identifier of a UVLM point record (:func:`run_uvlm_point`)."""
-
-BLOCK_FORMAT = "ipmc.stages.fidelity/block-1"
-"""Identifier of a file of one UVLM job's point records (:func:`run_uvlm_block`)."""
-
-CUBE_ATTRS = ("species", "kinematics", "strip_method", "fixed_inputs", "uvlm_settings",
-              "uvlm_run_time_total", "n_points")  # fmt: skip
-"""Global attributes of the cube (:func:`fidelity_cube`) that its readers use (the report)."""
-
-UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
-    "lift": ("N", "cycle-mean lift of one wing (inviscid plus the strip model's friction)"),
-    "thrust": ("N", "cycle-mean thrust of one wing (inviscid plus the strip model's friction)"),
-    "power": ("W", "cycle-mean aerodynamic input power of one wing (the friction does no work)"),
-    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
-    "lift_inviscid": ("N", "cycle-mean inviscid lift of one wing"),
-    "thrust_inviscid": ("N", "cycle-mean inviscid thrust of one wing"),
-    "power_inviscid": ("W", "cycle-mean inviscid aerodynamic input power of one wing"),
-    "lift_friction": ("N", "the strip model's friction drag resolved into lift"),
-    "thrust_friction": ("N", "the strip model's friction drag resolved into thrust"),
-    "lift_amplitude": ("N", "amplitude of the first lift harmonic"),
-    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
-    "flapping_angle": ("degree", "flapping angle atan(|W(L_f)| / L_f)"),
-    "tip_deflection": ("m", "tip deflection amplitude |W(L_f)| at the operating point"),
-    "wing_mass": ("kg", "mass of one wing rho b h L_t"),
-    "run_time": ("s", "wall time of the UVLM run"),
-}
-"""Outputs of a UVLM point (cube variables ``uvlm_<name>``)."""
 
 _STRIP_INVISCID = ("lift", "thrust", "power", "net_lift_pair", "attached_fraction")
 _SPLITS = ("train", "test")

@@ -29,8 +29,6 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from ipmc.stages.fidelity import (
-    STRIP_METHOD,
-    TARGETS,
     fidelity_cube,
     input_attrs,
     strip_vars,
@@ -39,23 +37,16 @@ from ipmc.stages.fidelity import (
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.domains import DOMAINS
 from ipmc.study.experiments import axis_values
+from ipmc.study.formats.fidelity import POINTS_FORMAT, STRIP_METHOD, TARGETS
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = [
-    "POINTS_FILE",
-    "POINTS_FORMAT",
     "operating_points",
     "run_fidelity_points",
     "species_operating_points",
 ]
 
 log = logging.getLogger(__name__)
-
-POINTS_FORMAT = "ipmc.stages.fidelity_points/operating-points-1"
-"""Value of the ``format`` attribute of an operating-points file (its readers check it)."""
-
-POINTS_FILE = "operating_points.nc"
-"""Name of the file of one species (``results/fidelity/{species}/operating_points.nc``)."""
 
 CONDITIONS = ("voltage", "speed", "pitch")
 """The operating conditions of a point, in cube units: voltage [V], speed [m/s], pitch [deg]."""
@@ -119,7 +110,7 @@ def species_operating_points(
         On ``point``: ``voltage``, ``speed``, ``pitch`` and the variables of
         :func:`ipmc.stages.fidelity.fidelity_cube` (strip total and inviscid, UVLM, invalid
         reasons), ``discrepancy_<target>`` (UVLM minus strip, for each of
-        :data:`ipmc.stages.fidelity.TARGETS`) and ``lift_ratio`` (UVLM over strip). Attrs as
+        :data:`ipmc.study.formats.fidelity.TARGETS`) and ``lift_ratio`` (UVLM over strip). Attrs as
         the cube's, plus ``format`` (:data:`POINTS_FORMAT`).
     """
     inputs = operating_points(settings, spec)

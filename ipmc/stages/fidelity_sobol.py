@@ -37,18 +37,20 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis.fidelity import MultiFidelitySurrogate, StripRegressor, load
 from ipmc.analysis.sensitivity import INDICES, posterior_sobol, sobol_sample
 from ipmc.analysis.surrogate import AUDIT_KEY
-from ipmc.stages.fidelity import ATTACHED_ROUNDING
 from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import sha256_of
+from ipmc.study.formats.fidelity import (
+    ATTACHED_ROUNDING,
+    AUDITED,
+    INTERVAL_STATUS,
+    NOT_AUDITED,
+    OPTIMISTIC,
+)
 from ipmc.study.io import provenance, read_json, write_netcdf
 
 __all__ = [
-    "AUDITED",
     "CONDITIONS",
     "COVERAGE_LEVEL",
-    "INTERVAL_STATUS",
-    "NOT_AUDITED",
-    "OPTIMISTIC",
     "FidelityPosterior",
     "check_operating_point",
     "fidelity_sobol",
@@ -63,16 +65,6 @@ CONDITIONS = ("voltage", "pitch", "speed")
 
 COVERAGE_LEVEL = "0.9"
 """Key of the audit's coverage that the threshold applies to (central 90 % intervals)."""
-
-AUDITED = "coverage met"
-OPTIMISTIC = "intervals optimistic"
-NOT_AUDITED = "not audited"
-"""Values of ``interval_status``: the held-out 90 % coverage reaches ``coverage_min``, falls
-below it, or is unknown (no attached held-out point)."""
-
-INTERVAL_STATUS = "interval_status"
-"""The per-target variable holding :data:`AUDITED`, :data:`OPTIMISTIC` or :data:`NOT_AUDITED`
-(the report reads it through this name)."""
 
 PITCH_ATOL = 1e-9
 """[deg] A fixed pitch of the surrogate equals the operating point's within this (both come

@@ -17,41 +17,25 @@ from ipmc.seed import DRAGONFLIES, SPECIES
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.experiments import CONDITIONS
+from ipmc.study.formats.reproduction import (
+    COMPARISON_ROWS,
+    EIGENVALUE,
+    MODE,
+    MODE_SHAPE,
+    NATURAL_FREQUENCY,
+    SPAN_FRACTION,
+)
 from ipmc.study.io import provenance, write_json, write_netcdf
 
 __all__ = [
-    "COMPARISON_ROWS",
-    "EIGENVALUE",
-    "MODE",
-    "MODE_SHAPE",
-    "NATURAL_FREQUENCY",
     "N_MODE_SHAPES",
-    "SPAN_FRACTION",
     "mode_shapes",
     "reproduce_study",
     "run_reproduction",
 ]
 
-COMPARISON_ROWS = "rows"
-"""Key of the rows of :func:`ipmc.analysis.reproduction.reproduce` in the comparison JSON."""
-
 N_MODE_SHAPES = 3
 """Modes drawn in the seed's Fig. 7."""
-
-MODE_SHAPE = "mode_shape"
-"""Variable ``(species, mode, span_fraction)`` of :func:`mode_shapes`: unit tip deflection."""
-
-NATURAL_FREQUENCY = "natural_frequency"
-"""Variable ``(species, mode)`` of :func:`mode_shapes` [Hz]."""
-
-EIGENVALUE = "eigenvalue"
-"""Variable ``(mode,)`` of :func:`mode_shapes`: ``lambda_n`` of ``cos cosh = -1`` [1]."""
-
-MODE = "mode"
-"""Dimension of :func:`mode_shapes`: mode number n = 1, 2, ..."""
-
-SPAN_FRACTION = "span_fraction"
-"""Dimension of :func:`mode_shapes`: position along the free length x / L_f."""
 
 _SPECIES = "species"  # the cubes' species dimension (ipmc.study.experiments.CONDITIONS)
 

@@ -34,46 +34,16 @@ from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.experiments import axis_values, uncertain_inputs
+from ipmc.study.formats.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = [
-    "MORRIS_PREFIX",
-    "POINT_ATTRS",
     "map_study",
-    "operating_point",
-    "prefixed_name",
     "run_maps",
     "run_sobol",
     "sobol_study",
     "study_problem",
 ]
-
-MORRIS_PREFIX = "morris"
-"""Prefix of the Morris variables in :func:`sobol_study`'s result (``morris_mu_star``, ...)."""
-
-
-POINT_ATTRS = {
-    "species": "species",
-    "aero_method": "method",
-    "voltage": "voltage",
-    "pitch": "pitch_deg",
-    "speed": "speed",
-}
-"""Global attributes of the Sobol result naming its species and operating point, by the cubes'
-dimension names (:data:`ipmc.study.experiments.CONDITIONS`); the maps carry species, method,
-pitch."""
-
-
-def operating_point(attrs: Mapping) -> dict[str, object]:
-    """The species and operating point a sensitivity file was computed at (``{dim: value}``,
-    pitch [deg], speed [m/s], voltage [V]), from its global attributes."""
-    return {dim: attrs[name] for dim, name in POINT_ATTRS.items() if name in attrs}
-
-
-def prefixed_name(prefix: str, name: str) -> str:
-    """The name of variable ``name`` of a part stored under ``prefix`` (``morris_mu_star``)."""
-    return f"{prefix}_{name}"
-
 
 log = logging.getLogger(__name__)
 

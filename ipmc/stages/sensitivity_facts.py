@@ -29,7 +29,7 @@ from ipmc.analysis.sensitivity import (
     TARGET_DIM,
     format_q2,
 )
-from ipmc.stages import sensitivity_surrogate as names
+from ipmc.study.formats import sensitivity as names
 
 __all__ = [
     "AGREEMENT_WORDS",

@@ -56,84 +56,27 @@ from ipmc.analysis.sensitivity import (
 from ipmc.analysis.surrogate import Surrogate, fit
 from ipmc.study.adapters import gp_settings
 from ipmc.study.experiments import unit_design
+from ipmc.study.formats.sensitivity import (
+    ATTRS,
+    CHECK_STALLED_FRACTION,
+    GATE_PASSED,
+    GATE_REASON,
+    N_CLIPPED,
+    POSTERIOR_VARIABLES,
+    Q2,
+    Q2_BY_SOURCE,
+    RESOLUTION,
+    SOURCE,
+    SOURCE_REASON,
+    STATUS,
+    VARIANCE_RATIO,
+    VARIANCE_RATIO_BY_SOURCE,
+)
 
 __all__ = [
-    "AGREE",
-    "AGREEMENT",
-    "ATTRS",
-    "CHECK_STALLED_FRACTION",
-    "DIRECT",
-    "DIRECT_CONF",
-    "GATE_PASSED",
-    "GATE_REASON",
-    "N_AGREE",
-    "N_CLIPPED",
-    "N_INSIDE",
-    "POSTERIOR_VARIABLES",
-    "Q2",
-    "Q2_BY_SOURCE",
-    "RESOLUTION",
-    "SOURCE",
-    "SOURCE_REASON",
     "STALL_OUTPUT",
-    "STATUS",
-    "VARIANCE_RATIO",
-    "VARIANCE_RATIO_BY_SOURCE",
     "surrogate_parts",
 ]
-
-# -- per (target, input, index) ---------------------------------------------------------------
-POSTERIOR_VARIABLES = {
-    "mean": "surrogate_mean",
-    "lower": "surrogate_lower",
-    "upper": "surrogate_upper",
-    "var_gp": "surrogate_var_gp",
-    "var_mc": "surrogate_var_mc",
-    "point": "surrogate_point",
-}
-"""posterior_sobol's variables -> their names in the file (dims target, input, index)."""
-DIRECT = "direct"
-"""The solver's S1/ST on the ``index`` dim (the same numbers as ``S1``/``ST``)."""
-DIRECT_CONF = "direct_conf"
-AGREEMENT = "agreement"
-"""Code of :data:`ipmc.analysis.sensitivity.AGREEMENT_CODES`."""
-AGREE = "agree"
-# -- per target ---------------------------------------------------------------------------------
-N_AGREE = "n_agree"
-N_INSIDE = "n_inside"
-Q2 = "surrogate_q2"
-"""Q^2 of the surrogate used, on the check points."""
-VARIANCE_RATIO = "surrogate_variance_ratio"
-Q2_BY_SOURCE = {"global": "surrogate_q2_global", "local": "surrogate_q2_local"}
-VARIANCE_RATIO_BY_SOURCE = {
-    "global": "surrogate_variance_ratio_global",
-    "local": "surrogate_variance_ratio_local",
-}
-RESOLUTION = "surrogate_resolution"
-"""``max(0, 1 - Q^2)``: the index below which the surrogate resolves no effect."""
-GATE_PASSED = "surrogate_gate_passed"
-GATE_REASON = "surrogate_gate_reason"
-SOURCE = "surrogate_source"
-"""``global``, ``local`` or ``none``."""
-SOURCE_REASON = "surrogate_source_reason"
-STATUS = "surrogate_status"
-N_CLIPPED = "surrogate_n_clipped"
-ATTRS = {
-    "source_setting": "surrogate_source_setting",
-    "q2_min": "q2_min",
-    "n_check": "n_check",
-    "check_seed": "check_seed",
-    "n_realizations": "n_realizations",
-    "posterior_seed": "posterior_seed",
-    "n_base_surrogate": "n_base_surrogate",
-    "agreement_rule": "agreement_rule",
-    "local_surrogates": "local_surrogates",
-}
-"""The global attributes this part adds (``{key: attribute name}``): the settings of the gate,
-the posterior and the local GPs (JSON, by target), and the agreement rule's text."""
-# -- per species (no dimension) -----------------------------------------------------------------
-CHECK_STALLED_FRACTION = "surrogate_check_stalled_fraction"
-"""Fraction of the check points with separated flow in part of the cycle (NaN: not known)."""
 
 STALL_OUTPUT = "attached_fraction"
 """The :class:`ipmc.physics.wing.Performance` field whose value below 1 means separated flow

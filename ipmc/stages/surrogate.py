@@ -25,6 +25,7 @@ from ipmc.study.adapters import gp_settings
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
 from ipmc.study.experiments import PARAMETERS, axis_values, uncertain_inputs, unit_design
+from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
 from ipmc.study.io import load_netcdf, provenance, write_netcdf
 
 # ---------------------------------------------------------------------------------------------
@@ -40,10 +41,6 @@ STUDY_TARGETS = (
 )
 """Solver outputs a study surrogate may model (issue #6), of
 ``ipmc.study.cube.PERFORMANCE_OUTPUTS``."""
-
-TEST_PREDICTIONS_KEY = "test"
-"""Key of the held-out predictions (``y``, ``mean``, ``std``, ``lower90``, ``upper90``) that
-:func:`fit_target` adds to the audit."""
 
 _CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")

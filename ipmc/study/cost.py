@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 from ipmc.study.config import ConfigError, study_spec
 from ipmc.study.experiments import experiment_shape, n_chunks
+from ipmc.study.formats.design_search import PICKS
 
 __all__ = [
     "DESIGN_UVLM_RUNS",
@@ -247,9 +248,9 @@ UVLM_JOB_START_S = 3.0
 job's Python and PteraSoftware's (with pyvista, vtk and numba, ~2 s: ``ipmc.physics.
 uvlm_lattice``) and the load of numba's JIT cache (config ``fidelity.points_per_job``)."""
 
-DESIGN_UVLM_RUNS = 5
+DESIGN_UVLM_RUNS = len(PICKS)
 """UVLM runs of the design stage's recheck: one job per pick of the self-propelled front
-(``ipmc.analysis.design_search.picks.PICKS``; this layer may not import it)."""
+(:data:`ipmc.study.formats.design_search.PICKS`)."""
 
 
 def uvlm_run_seconds(

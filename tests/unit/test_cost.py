@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 import yaml
 
-from ipmc.analysis.design_search.picks import PICKS
 from ipmc.study.config import ConfigError, check_config, study_spec
 from ipmc.study.cost import (
     JOB_OVERHEAD_S,
@@ -25,6 +24,7 @@ from ipmc.study.cost import (
     uvlm_run_seconds,
 )
 from ipmc.study.cube import assemble_cube, evaluate_chunk
+from ipmc.study.formats.design_search import PICKS
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"

@@ -21,10 +21,10 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import design_search as stage
-from ipmc.stages import design_search_files as files
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
+from ipmc.study.formats import design_search as design_format
 from ipmc.study.io import load_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
@@ -276,8 +276,8 @@ def test_files_carry_their_spec_and_provenance(run):
     assert "thrust >= 0" in front.attrs["constraints_self_propelled"]
     assert "thrust" not in front.attrs["constraints_towed"]
     # the names the report reads (ipmc.report.reader.DESIGN_VAR / DESIGN_ATTR) are all written
-    assert {*files.FRONT_NAMES, "design"} == set(front.variables)
-    assert set(stage.FRONT_ATTRS) <= set(front.attrs)
+    assert {*design_format.FRONT_NAMES, "design"} == set(front.variables)
+    assert set(design_format.FRONT_ATTRS) <= set(front.attrs)
     with pytest.raises(ValueError, match="another configuration"):
         other = copy.deepcopy(design_part(SPEC, "polish"))
         other["polish"]["rounds"] = 2

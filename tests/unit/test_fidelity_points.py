@@ -24,6 +24,7 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import fidelity_points as stage
 from ipmc.study.config import ConfigError, check_config, study_spec
+from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import load_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
@@ -52,7 +53,7 @@ SPEC = study_spec(CONFIG, "monte_carlo")
 @pytest.fixture(scope="module")
 def sympetrum(tmp_path_factory):
     """Sympetrum's default operating points (1 V, 6.5 deg, 3 and 5 m/s), written and read back."""
-    path = tmp_path_factory.mktemp("points") / stage.POINTS_FILE
+    path = tmp_path_factory.mktemp("points") / fidelity_format.POINTS_FILE
     stage.run_fidelity_points(SPEC, "sympetrum_frequens", SETTINGS, path)
     return load_netcdf(path)
 
@@ -86,7 +87,7 @@ def test_the_nominal_wing_is_run_through_both_fidelities(sympetrum):
     np.testing.assert_array_equal(sympetrum["discrepancy_thrust"].values, d)
     ratio = sympetrum["uvlm_lift"].values / sympetrum["strip_lift"].values
     np.testing.assert_array_equal(sympetrum["lift_ratio"].values, ratio)
-    assert sympetrum.attrs["format"] == stage.POINTS_FORMAT
+    assert sympetrum.attrs["format"] == fidelity_format.POINTS_FORMAT
     assert sympetrum.attrs["species"] == "sympetrum_frequens"
 
 

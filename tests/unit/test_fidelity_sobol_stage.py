@@ -23,6 +23,7 @@ from ipmc.stages import fidelity as stage
 from ipmc.stages import fidelity_sobol as job
 from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import ConfigError, check_config, study_spec
+from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import load_netcdf, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
@@ -95,9 +96,14 @@ def test_the_file_holds_indices_and_the_audit_per_target(result):
 def test_the_interval_verdict_follows_the_coverage_threshold(result):
     cov = result["audit_coverage_90"].values
     status = result["interval_status"].values
-    expected = np.where(cov >= SOBOL["coverage_min"], job.AUDITED, job.OPTIMISTIC)
+    expected = np.where(
+        cov >= SOBOL["coverage_min"], fidelity_format.AUDITED, fidelity_format.OPTIMISTIC
+    )
     assert status.tolist() == expected.tolist()
-    assert result["intervals_optimistic"].values.tolist() == (expected != job.AUDITED).tolist()
+    assert (
+        result["intervals_optimistic"].values.tolist()
+        == (expected != fidelity_format.AUDITED).tolist()
+    )
 
 
 def test_an_affine_map_of_the_strip_theory_has_the_strip_theory_indices(result, paths):

@@ -25,6 +25,7 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import fidelity as stage
 from ipmc.study.config import check_config, study_spec
+from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import CorruptFileError, load_netcdf, read_json, write_json, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
@@ -87,7 +88,9 @@ def test_a_block_holds_the_records_of_its_points_run_alone(design, cube, tmp_pat
     design_path = tmp_path / "design.nc"
     write_netcdf(design, design_path)
     block = stage.run_uvlm_block(design_path, 2, 5, CONFIG["model"], SETTINGS, tmp_path / "b.json")
-    assert read_json(tmp_path / "b.json") == block and block["format"] == stage.BLOCK_FORMAT
+    assert (
+        read_json(tmp_path / "b.json") == block and block["format"] == fidelity_format.BLOCK_FORMAT
+    )
     alone = stage.run_uvlm_point(design_path, 11, CONFIG["model"], SETTINGS, tmp_path / "11.json")
     got = block["points"][1]
     assert [r["point"] for r in block["points"]] == [10, 11]
@@ -258,7 +261,7 @@ def test_the_cube_holds_both_fidelities_side_by_side_with_cf_metadata(cube, tmp_
         assert f"strip_inviscid_{name}" in cube
     assert np.all(cube["uvlm_invalid_reason"].values == 0)
     assert cube.attrs["n_points"] == 12 and cube.attrs["uvlm_run_time_total"] > 0
-    assert set(stage.CUBE_ATTRS) <= set(cube.attrs)  # what the report reads
+    assert set(fidelity_format.CUBE_ATTRS) <= set(cube.attrs)  # what the report reads
     assert json.loads(cube.attrs["uvlm_settings"]) == {"kinematics": "rigid", **COARSE}
     write_netcdf(cube, tmp_path / "c.nc")
     assert _cf_problems(load_netcdf(tmp_path / "c.nc")) == []

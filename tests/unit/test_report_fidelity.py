@@ -15,7 +15,7 @@ from ipmc.report.reader import load_study
 from ipmc.report.sections import fidelity as section
 from ipmc.report.sections import fidelity_points
 from ipmc.seed import DRAGONFLIES
-from ipmc.stages.fidelity import TARGETS
+from ipmc.study.formats.fidelity import TARGETS
 from tests.fixtures import synthetic_study as synthetic
 
 

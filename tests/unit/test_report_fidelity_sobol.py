@@ -16,7 +16,7 @@ from ipmc.report.reader import load_study
 from ipmc.report.sections import fidelity as section
 from ipmc.report.sections import fidelity_indices
 from ipmc.seed import DRAGONFLIES
-from ipmc.stages import fidelity_sobol as job
+from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import write_netcdf
 from tests.fixtures import synthetic_study as synthetic
 
@@ -38,7 +38,9 @@ def _sobol(species: str, speed: float) -> xr.Dataset:
         "audit_n_test": np.array([16, 16]),
         "n_clipped": np.array([0, 40]),
         "separated_fraction": np.array([0.0, 0.0]),
-        job.INTERVAL_STATUS: np.array([job.OPTIMISTIC, job.AUDITED]),
+        fidelity_format.INTERVAL_STATUS: np.array(
+            [fidelity_format.OPTIMISTIC, fidelity_format.AUDITED]
+        ),
     }
     for k, v in per.items():
         data[k] = (
@@ -96,7 +98,9 @@ def test_the_table_holds_uvlm_indices_beside_the_strip_indices_at_the_same_point
         assert row[col["UVLM ST"]].value == pytest.approx(want)
         strip = float(sens["ST"].sel(target=target, input=inp))
         assert row[col["strip ST"]].value == pytest.approx(strip)
-        status = job.OPTIMISTIC if target == "net_lift_pair" else job.AUDITED
+        status = (
+            fidelity_format.OPTIMISTIC if target == "net_lift_pair" else fidelity_format.AUDITED
+        )
         assert row[col["intervals"]].text == status
     # OTHER's sensitivity file is at another speed: no strip index beside its UVLM ones
     for row in table.rows[len(TARGETS) * len(synthetic.INPUTS) :]:
@@ -110,4 +114,4 @@ def test_the_operating_point_and_the_coverage_caveat_are_said(study):
     assert "5.00 m/s" in text and "its indices are not shown beside" in text
     assert fidelity_indices.CAVEAT in text
     assert "covered from 0.27 to 0.93 of the points" in text
-    assert f'marked "{job.OPTIMISTIC}"' in text and "not validated" in text
+    assert f'marked "{fidelity_format.OPTIMISTIC}"' in text and "not validated" in text

@@ -20,7 +20,7 @@ import xarray as xr
 
 from ipmc.report import figures as F
 from ipmc.report.build import build_report
-from ipmc.stages import sensitivity_surrogate as names
+from ipmc.study.formats import sensitivity as names
 from tests.fixtures import synthetic_sensitivity as planted
 from tests.fixtures import synthetic_study as synthetic
 

@@ -23,15 +23,14 @@ from scipy.optimize import brentq
 from ipmc.analysis.reproduction import ROW_KEYS
 from ipmc.physics.material import IPMC
 from ipmc.seed import DRAGONFLIES, SPECIES
-from ipmc.stages.reproduction import (
+from ipmc.stages.reproduction import mode_shapes, run_reproduction
+from ipmc.study.formats.reproduction import (
     COMPARISON_ROWS,
     EIGENVALUE,
     MODE,
     MODE_SHAPE,
     NATURAL_FREQUENCY,
     SPAN_FRACTION,
-    mode_shapes,
-    run_reproduction,
 )
 
 PUBLISHED_LAMBDA = [1.875104, 4.694091, 7.854757]

@@ -22,7 +22,6 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis import surrogate
 from ipmc.analysis.sensitivity import AGREEMENT_CODES, INDICES, performance_model
 from ipmc.seed import SPECIES
-from ipmc.stages import sensitivity_surrogate as names
 from ipmc.stages.sensitivity import run_sobol, sobol_study, study_problem
 from ipmc.stages.sensitivity_facts import (
     AGREEMENT_WORDS,
@@ -30,6 +29,7 @@ from ipmc.stages.sensitivity_facts import (
     index_rows,
     target_summary,
 )
+from ipmc.study.formats import sensitivity as names
 from ipmc.study.io import JSON_HASH_KEY, CorruptFileError, load_netcdf, verify_netcdf, write_netcdf
 from tests.unit.test_sensitivity import SETTINGS, SPEC
 

@@ -13,6 +13,7 @@ from ipmc.study.config import (
 )
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.experiments import chunk_bounds, n_chunks
+from ipmc.study.formats.design_search import FRONTS, PICKS
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
 # the environment (not `params:`, which would make -j1 and -j2 runs rerun each other's jobs).

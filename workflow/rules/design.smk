@@ -23,14 +23,8 @@ DESIGN_LOWEST_VOLTAGE = "results/design/lowest_voltage.nc"
 DESIGN_FRONT = "results/design/front.nc"
 DESIGN_UVLM_PICK = "results/design/uvlm/{pick}.nc"
 DESIGN_UVLM = "results/design/uvlm.nc"
-DESIGN_FRONTS = ("self_propelled", "towed")  # ipmc.analysis.design_search.search.FRONTS
-DESIGN_PICKS = (  # ipmc.analysis.design_search.picks.PICKS
-    "most_net_lift",
-    "least_power",
-    "best_lift_per_power",
-    "lowest_voltage",
-    "most_robust",
-)
+DESIGN_FRONTS = FRONTS  # the {front} wildcard: self_propelled, towed
+DESIGN_PICKS = PICKS  # the {pick} wildcard: most_net_lift, ...
 
 # Target functions and spec parts of the stage (lambdas, not defs: `snakemake --lint` wants
 # defs in common.smk). Each job gets only the part of the spec it computes from, so a change

@@ -38,11 +38,9 @@ from ipmc.analysis.design_search.front import (
 from ipmc.analysis.design_search.space import OUTPUTS, VARIABLES, DesignSpace, evaluate
 from ipmc.physics import checks as _checks
 from ipmc.physics.units import rad_to_deg
+from ipmc.study.formats.design_search import PICKS
 
 __all__ = ["BOUND_TOL", "NEGATIVE_POWER", "PICKS", "bound_flags", "compare_points", "pick_designs"]
-
-PICKS = ("most_net_lift", "least_power", "best_lift_per_power", "lowest_voltage", "most_robust")
-"""Names of the picked designs, in report order."""
 
 BOUND_TOL = 1e-3
 """Distance to a bound, in the unit box, within which a variable is flagged at it."""

@@ -36,6 +36,7 @@ from ipmc.analysis.design_search.space import (
 )
 from ipmc.physics import checks as _checks
 from ipmc.physics.units import rad_to_deg
+from ipmc.study.formats.design_search import COUNTS, FRONTS
 
 __all__ = [
     "COUNTS",
@@ -48,23 +49,6 @@ __all__ = [
     "search_front",
     "search_fronts",
 ]
-
-FRONTS = ("self_propelled", "towed")
-"""The two fronts: with ``thrust >= 0`` (the main one) and without (towed or gliding wings)."""
-
-COUNTS = (
-    "n_points",
-    "n_self_propelled",
-    "n_lifts",
-    "n_valid",
-    "n_feasible",
-    "n_feasible_towed",
-    "n_negative_power",
-    "n_negative_power_feasible_towed",
-)
-"""Counts a chunk records (summed by :func:`merge_candidates`): every point, thrust >= 0, net
-lift > 0, flapping angle within the limit, all three, the towed constraints, power < 0, and
-power < 0 among the towed-feasible points."""
 
 ORIGINS = {0: "sample", 1: "refined_front", 2: "epsilon_search", 3: "slsqp"}
 """``origin`` codes of a front point (CF flag_values / flag_meanings)."""
@@ -320,7 +304,7 @@ def front_dataset(
     """One front as a Dataset along ``design`` (sorted by power), edge units (degrees).
 
     Variables: every design variable (the full operating point), every output of
-    :data:`~ipmc.analysis.design_search.space.OUTPUTS`, the constraint flags
+    :data:`~ipmc.study.formats.design_search.OUTPUTS`, the constraint flags
     ``self_propelled``, ``lifts``, ``valid`` (int8), ``u`` (design, variable) and ``origin``.
     """
     _checks.check_choice("name", name, set(FRONTS))

@@ -41,6 +41,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
 from ipmc.study.experiments import unit_design
+from ipmc.study.formats.design_search import OUTPUTS, VARIABLES, Variable
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -57,27 +58,6 @@ __all__ = [
     "sample_unit",
 ]
 
-
-@dataclass(frozen=True)
-class Variable:
-    """A design variable: which object it belongs to, its units inside and at the edges."""
-
-    group: str
-    units: str
-    edge_units: str
-    long_name: str
-
-
-VARIABLES: Mapping[str, Variable] = {
-    "length": Variable("geometry", "m", "m", "free wing length L_f"),
-    "width": Variable("geometry", "m", "m", "wing width (chord) b"),
-    "thickness": Variable("geometry", "m", "m", "IPMC thickness h"),
-    "clamp_length": Variable("geometry", "m", "m", "clamped electroded length L_c"),
-    "voltage": Variable("condition", "V", "V", "amplitude of the harmonic drive voltage"),
-    "pitch": Variable("condition", "rad", "degree", "pitch angle of the flapping axis theta_a"),
-    "speed": Variable("condition", "m s-1", "m s-1", "flight speed U"),
-}
-"""The design variables in box order (geometry first), name -> :class:`Variable`."""
 
 DEFAULT_BOUNDS: Mapping[str, tuple[float, float]] = {
     "length": (20e-3, 80e-3),
@@ -102,21 +82,6 @@ _DOMAIN = {
     "pitch": (-math.pi / 2, False, math.pi / 2),
     "speed": (0.0, False, math.inf),
 }
-
-OUTPUTS: Mapping[str, tuple[str, str]] = {
-    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
-    "power_pair": ("W", "cycle-mean aerodynamic input power of a pair of wings 2 power"),
-    "lift": ("N", "cycle-mean lift of one wing"),
-    "thrust": ("N", "cycle-mean thrust of one wing"),
-    "power": ("W", "cycle-mean aerodynamic input power of one wing"),
-    "flapping_angle": ("rad", "flapping angle atan(|W(L_f)| / L_f)"),
-    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
-    "tip_deflection": ("m", "tip deflection amplitude |W(L_f)|"),
-    "attached_fraction": ("1", "fraction of the cycle with attached flow"),
-    "wing_mass": ("kg", "mass of one wing rho b h L_t"),
-    "aspect_ratio": ("1", "aspect ratio of the pair 2 L_f / b"),
-}
-"""Outputs of :func:`evaluate`, name -> (units inside, long_name); angles in rad inside."""
 
 _MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
 _AERO_FIELDS = tuple(

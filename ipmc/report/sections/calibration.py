@@ -16,8 +16,8 @@ from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
 from ipmc.report.units import canonical_unit
-from ipmc.stages.calibration import JOINT_KEY, PER_SPECIES_KEY
 from ipmc.study.experiments import PARAMETERS
+from ipmc.study.formats.calibration import JOINT_KEY, PER_SPECIES_KEY
 
 JOINT = "joint"
 """The label of the joint fit in the tables."""

@@ -28,7 +28,7 @@ from ipmc.report.sections import fidelity_indices, fidelity_points
 from ipmc.report.sections.fidelity_points import attached_points, valid_points
 from ipmc.report.sections.surrogate import flag_text
 from ipmc.report.units import convert
-from ipmc.stages.fidelity import TARGETS, UVLM_OUTPUTS
+from ipmc.study.formats.fidelity import TARGETS, UVLM_OUTPUTS
 
 PREDICTORS = {
     "multi_fidelity": "multi-fidelity",

@@ -20,8 +20,8 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Paragraph, Table, fmt, text, value_cell
-from ipmc.stages.fidelity_sobol import AUDITED, INTERVAL_STATUS, NOT_AUDITED, OPTIMISTIC
-from ipmc.stages.sensitivity import operating_point
+from ipmc.study.formats.fidelity import AUDITED, INTERVAL_STATUS, NOT_AUDITED, OPTIMISTIC
+from ipmc.study.formats.sensitivity import operating_point
 
 __all__ = ["CAVEAT", "HEADER", "blocks"]
 

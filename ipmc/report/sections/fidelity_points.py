@@ -15,7 +15,7 @@ from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Paragraph, Table, fmt, text, value_cell
 from ipmc.report.facts import point_label
-from ipmc.stages.fidelity import ATTACHED_ROUNDING, STRIP_METHOD
+from ipmc.study.formats.fidelity import ATTACHED_ROUNDING, STRIP_METHOD
 
 __all__ = ["COLUMNS", "HEADER", "attached_points", "blocks", "valid_points"]
 

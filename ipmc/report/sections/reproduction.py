@@ -18,7 +18,7 @@ from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Note, Section, Table, fmt, json_cell, text
 from ipmc.report.facts import point_label
 from ipmc.seed import DRAGONFLIES, SPECIES, VALIDATION_BEAM, seed_value
-from ipmc.stages.reproduction import (
+from ipmc.study.formats.reproduction import (
     COMPARISON_ROWS,
     MODE,
     MODE_SHAPE,

@@ -29,8 +29,8 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Figure, Paragraph, Section, Table, text, value_cell
-from ipmc.stages.sensitivity import operating_point
 from ipmc.stages.sensitivity_facts import display_rule, has_surrogate, index_rows, target_summary
+from ipmc.study.formats.sensitivity import operating_point
 
 INDEX_KINDS = ("S1", "ST")
 """Labels of the ``index`` dimension (first-order, total)."""

@@ -17,7 +17,7 @@ from ipmc.analysis.surrogate import AUDIT_KEY, COVERAGE_LEVELS, HISTORY_KEY
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Section, Table, fmt, json_cell, text
-from ipmc.stages.surrogate import TEST_PREDICTIONS_KEY
+from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
 
 HEADER = [
     "species",

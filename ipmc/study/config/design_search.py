@@ -17,10 +17,10 @@ import json
 import math
 from collections.abc import Mapping
 
+from ipmc.study.formats.design_search import CONDITIONS, GEOMETRY
+
 __all__ = ["PARTS", "check_design", "design_chunks", "design_part", "design_spec"]
 
-GEOMETRY = ("length", "width", "thickness", "clamp_length")
-CONDITIONS = ("voltage", "pitch", "speed")
 
 _SAMPLE = ("method", "bounds", "objectives", "constraints", "seed", "sample", "model")
 PARTS: Mapping[str, tuple[str, ...]] = {

@@ -1,0 +1,223 @@
+"""The files of the design search (stage ``design``, ``results/design/``): the names their
+writer (:mod:`ipmc.stages.design_search`, :mod:`ipmc.stages.design_search_files`,
+:mod:`ipmc.stages.design_search_uvlm`) and their reader (:mod:`ipmc.report`) share.
+
+The search's vocabulary comes first, since every file is labelled with it: the design
+variables (:data:`VARIABLES`, with their units inside the search and in the files), the outputs
+(:data:`OUTPUTS`), the fronts (:data:`FRONTS`), the chunk counts (:data:`COUNTS`) and the picks
+(:data:`PICKS`); :mod:`ipmc.analysis.design_search` computes with them. Then the files:
+``sample.nc`` (:data:`SAMPLE_OUTPUTS`, :data:`FEASIBILITY_MASKS`), ``front.nc``
+(:data:`FRONT_NAMES`, :data:`FRONT_ATTRS`) and ``uvlm.nc`` (:data:`UVLM_NAMES`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+__all__ = [
+    "CONDITIONS",
+    "COUNTS",
+    "DESIGN_FIELDS",
+    "FEASIBILITY_MASKS",
+    "FLAG_NAMES",
+    "FRONTS",
+    "FRONT_ATTRS",
+    "FRONT_NAMES",
+    "GEOMETRY",
+    "OUTPUTS",
+    "PICKS",
+    "ROBUST_FIELDS",
+    "SAMPLE_OUTPUTS",
+    "SPECIES_PREFIX",
+    "STATS",
+    "UVLM_COMPARED",
+    "UVLM_NAMES",
+    "UVLM_RATIOS",
+    "VARIABLES",
+    "Variable",
+]
+
+# --------------------------------------------------------------------------------------------
+# The search's vocabulary
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: which object it belongs to, its units inside and at the edges."""
+
+    group: str
+    units: str
+    edge_units: str
+    long_name: str
+
+
+VARIABLES: Mapping[str, Variable] = {
+    "length": Variable("geometry", "m", "m", "free wing length L_f"),
+    "width": Variable("geometry", "m", "m", "wing width (chord) b"),
+    "thickness": Variable("geometry", "m", "m", "IPMC thickness h"),
+    "clamp_length": Variable("geometry", "m", "m", "clamped electroded length L_c"),
+    "voltage": Variable("condition", "V", "V", "amplitude of the harmonic drive voltage"),
+    "pitch": Variable("condition", "rad", "degree", "pitch angle of the flapping axis theta_a"),
+    "speed": Variable("condition", "m s-1", "m s-1", "flight speed U"),
+}
+"""The design variables in box order (geometry first), name -> :class:`Variable`."""
+
+GEOMETRY = tuple(name for name, v in VARIABLES.items() if v.group == "geometry")
+"""The wing's variables (length, width, thickness, clamp length), in box order."""
+
+CONDITIONS = tuple(name for name, v in VARIABLES.items() if v.group == "condition")
+"""The operating point's variables (voltage, pitch, speed), in box order."""
+
+OUTPUTS: Mapping[str, tuple[str, str]] = {
+    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
+    "power_pair": ("W", "cycle-mean aerodynamic input power of a pair of wings 2 power"),
+    "lift": ("N", "cycle-mean lift of one wing"),
+    "thrust": ("N", "cycle-mean thrust of one wing"),
+    "power": ("W", "cycle-mean aerodynamic input power of one wing"),
+    "flapping_angle": ("rad", "flapping angle atan(|W(L_f)| / L_f)"),
+    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
+    "tip_deflection": ("m", "tip deflection amplitude |W(L_f)|"),
+    "attached_fraction": ("1", "fraction of the cycle with attached flow"),
+    "wing_mass": ("kg", "mass of one wing rho b h L_t"),
+    "aspect_ratio": ("1", "aspect ratio of the pair 2 L_f / b"),
+}
+"""Outputs of :func:`ipmc.analysis.design_search.space.evaluate`, name -> (units inside,
+long_name); angles in rad inside."""
+
+FRONTS = ("self_propelled", "towed")
+"""The two fronts: with ``thrust >= 0`` (the main one) and without (towed or gliding wings)."""
+
+COUNTS = (
+    "n_points",
+    "n_self_propelled",
+    "n_lifts",
+    "n_valid",
+    "n_feasible",
+    "n_feasible_towed",
+    "n_negative_power",
+    "n_negative_power_feasible_towed",
+)
+"""Counts a chunk records (summed by :func:`ipmc.analysis.design_search.search.merge_candidates`):
+every point, thrust >= 0, net lift > 0, flapping angle within the limit, all three, the towed
+constraints, power < 0, and power < 0 among the towed-feasible points."""
+
+PICKS = ("most_net_lift", "least_power", "best_lift_per_power", "lowest_voltage", "most_robust")
+"""Names of the picked designs, in report order."""
+
+# --------------------------------------------------------------------------------------------
+# sample.nc
+# --------------------------------------------------------------------------------------------
+
+SAMPLE_OUTPUTS = (
+    "net_lift_pair",
+    "power_pair",
+    "lift",
+    "thrust",
+    "flapping_angle",
+    "frequency",
+    "tip_deflection",
+    "attached_fraction",
+)
+"""Outputs of the sample cube on ``(geometry, condition)`` (``power`` = power_pair / 2 left out)."""
+
+FEASIBILITY_MASKS = {1: "self_propelled", 2: "lifts", 4: "valid"}
+"""Bits of the sample cube's ``feasibility``: thrust >= 0, net lift of the pair > 0, flapping
+angle within the validity limit (7: feasible on the main front, 6: on the towed one)."""
+
+# --------------------------------------------------------------------------------------------
+# front.nc
+# --------------------------------------------------------------------------------------------
+
+FLAG_NAMES = {
+    "self_propelled": "thrust >= 0",
+    "lifts": "net lift of the pair > 0",
+    "valid": "flapping angle <= the model-validity limit",
+}
+"""The constraint flags of a design, name -> long_name."""
+
+DESIGN_FIELDS = (*VARIABLES, *OUTPUTS, *FLAG_NAMES, "origin")
+"""front.nc's variables along ``design`` taken from the fronts as they are."""
+
+ROBUST_FIELDS = ("p_success", "p_success_lower", "p_success_upper", "p_valid")
+"""front.nc's robustness variables along ``design`` (NaN on the towed front)."""
+
+STATS = ("net_lift_pair_stats", "power_pair_stats")
+"""front.nc's statistics under uncertainty, ``(design, statistic)``."""
+
+SPECIES_PREFIX = "species_"
+"""Prefix of front.nc's variables along ``species`` (``species_thrust``, ...)."""
+
+FRONT_NAMES = (
+    *DESIGN_FIELDS,
+    "u",
+    "design_front",
+    "at_bound",
+    "physical_limit",
+    "negative_power",
+    "at_validity_limit",
+    "outside_validity",
+    *ROBUST_FIELDS,
+    "n_draws_valid",
+    *STATS,
+    "pick_design",
+    "pick_bounds",
+    *(f"{SPECIES_PREFIX}{n}" for n in (*VARIABLES, *OUTPUTS, *FLAG_NAMES, "in_box")),
+    *(f"{SPECIES_PREFIX}{n}" for n in ("front_net_lift_at_power", "front_power_at_net_lift")),
+    "variable_name",
+    "front_name",
+    "pick_name",
+    "species_name",
+    "statistic_name",
+)
+"""Every variable and coordinate of front.nc
+(:func:`ipmc.stages.design_search_files.front_cube`; the report reads them by these names)."""
+
+FRONT_ATTRS = (
+    *COUNTS,
+    *(f"n_designs_{name}" for name in FRONTS),
+    "objectives",
+    "constraints_self_propelled",
+    "constraints_towed",
+    "max_flapping_angle_deg",
+    "bound_tol",
+    "negative_power_note",
+    "species_operating_point",
+    "robustness_n_samples",
+    "robustness_design",
+    "robustness_seed",
+    "robustness_uncertain_inputs",
+    "robustness_study",
+    "robustness_conf_level",
+    "robustness_interval",
+)
+"""The global attrs of front.nc besides the provenance
+(:func:`ipmc.stages.design_search.run_design_front`; the report reads them by these names)."""
+
+# --------------------------------------------------------------------------------------------
+# uvlm.nc
+# --------------------------------------------------------------------------------------------
+
+UVLM_COMPARED = {
+    "lift": ("N", "cycle-mean lift per wing"),
+    "thrust": ("N", "cycle-mean thrust per wing"),
+    "net_lift_pair": ("N", "net lift of the pair"),
+    "power_pair": ("W", "input power of the pair"),
+}
+"""The outputs uvlm.nc gives at both fidelities (``uvlm_<name>``, ``strip_<name>``), name ->
+(units, long_name)."""
+
+UVLM_RATIOS = ("lift", "power_pair")
+"""The outputs uvlm.nc gives as UVLM / strip ratios (``ratio_<name>``)."""
+
+UVLM_NAMES = (
+    *(f"uvlm_{n}" for n in UVLM_COMPARED),
+    *(f"strip_{n}" for n in UVLM_COMPARED),
+    *(f"ratio_{n}" for n in UVLM_RATIOS),
+    "strip_attached_fraction",
+    "strip_separated",
+    "design_index",
+    "pick_name",
+)
+"""The variables of ``uvlm.nc`` along ``pick`` (the report reads them by these names)."""
