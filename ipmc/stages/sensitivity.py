@@ -29,12 +29,11 @@ from ipmc.analysis.sensitivity import (
 )
 from ipmc.analysis.surrogate import load
 from ipmc.seed import SPECIES
-from ipmc.stages.sensitivity_facts import has_surrogate, target_summary
 from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.experiments import axis_values, uncertain_inputs
-from ipmc.study.formats.sensitivity import MORRIS_PREFIX, POINT_ATTRS, prefixed_name
+from ipmc.study.formats.sensitivity import GATE_REASON, MORRIS_PREFIX, POINT_ATTRS, prefixed_name
 from ipmc.study.io import provenance, write_netcdf
 
 __all__ = [
@@ -262,9 +261,10 @@ def run_sobol(
     with threadpool_limits(limits=threads):
         result = sobol_study(spec, species, settings, surrogates)
     write_netcdf(_stage_attrs(result, settings, spec, command), output)
-    if has_surrogate(result):
+    if GATE_REASON in result:  # the surrogate's gate per target (the report words its verdict)
         for target in result["target"].values:
-            log.info("%s", target_summary(result, str(target))["sentence"])
+            reason = result[GATE_REASON].sel(target=target).item()
+            log.info("%s: surrogate gate: %s", target, reason)
     return result
 
 

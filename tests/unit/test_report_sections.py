@@ -272,7 +272,7 @@ def test_sensitivity_tables_columns_are_the_registry(study, cheap_png):
 
 
 def test_sensitivity_without_the_surrogate_part_shows_the_solver_only(study, cheap_png):
-    from ipmc.stages.sensitivity_facts import has_surrogate
+    from ipmc.report.sensitivity_facts import has_surrogate
 
     plain = dict(study.datasets)
     for key in study.keyed("sensitivity").values():

@@ -1,5 +1,5 @@
 """The surrogate half of stage `sensitivity` (ipmc.stages.sensitivity_surrogate through
-ipmc.stages.sensitivity.sobol_study) and the report's facts (ipmc.stages.sensitivity_facts), on
+ipmc.stages.sensitivity.sobol_study) and the report's facts (ipmc.report.sensitivity_facts), on
 the small study of tests/unit/test_sensitivity.py (three uncertain inputs, 32 phases).
 
 The numbers themselves are checked by tests/unit/test_sensitivity_posterior.py and
@@ -21,14 +21,14 @@ from threadpoolctl import threadpool_limits
 
 from ipmc.analysis import surrogate
 from ipmc.analysis.sensitivity import AGREEMENT_CODES, INDICES, performance_model
-from ipmc.seed import SPECIES
-from ipmc.stages.sensitivity import run_sobol, sobol_study, study_problem
-from ipmc.stages.sensitivity_facts import (
+from ipmc.report.sensitivity_facts import (
     AGREEMENT_WORDS,
     has_surrogate,
     index_rows,
     target_summary,
 )
+from ipmc.seed import SPECIES
+from ipmc.stages.sensitivity import run_sobol, sobol_study, study_problem
 from ipmc.study.formats import sensitivity as names
 from ipmc.study.io import JSON_HASH_KEY, CorruptFileError, load_netcdf, verify_netcdf, write_netcdf
 from tests.unit.test_sensitivity import SETTINGS, SPEC

@@ -4,12 +4,12 @@ and the Monte-Carlo error), gated and compared index by index; Morris screening;
 total-index maps.
 
 What it says, per species at the file's operating point: the rule by which a surrogate index
-is a result (:func:`ipmc.stages.sensitivity_facts.display_rule`), the verdict per output
-(:func:`~ipmc.stages.sensitivity_facts.target_summary`: Q^2 of the global and local surrogates,
+is a result (:func:`ipmc.report.sensitivity_facts.display_rule`), the verdict per output
+(:func:`~ipmc.report.sensitivity_facts.target_summary`: Q^2 of the global and local surrogates,
 the one used, the gate, how many indices agree), a bar figure of the primary output and a table
 per (output, input, index) with the solver's estimate, the surrogate's posterior mean, interval
 and GP / Monte-Carlo variance parts, and the agreement with a one-line explanation when they
-disagree (:func:`~ipmc.stages.sensitivity_facts.index_rows`). A surrogate index that is not a
+disagree (:func:`~ipmc.report.sensitivity_facts.index_rows`). A surrogate index that is not a
 result is greyed (:attr:`ipmc.report.blocks.Cell.muted`; hatched grey in the figure), with
 its reason.
 
@@ -29,7 +29,7 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Figure, Paragraph, Section, Table, text, value_cell
-from ipmc.stages.sensitivity_facts import display_rule, has_surrogate, index_rows, target_summary
+from ipmc.report.sensitivity_facts import display_rule, has_surrogate, index_rows, target_summary
 from ipmc.study.formats.sensitivity import operating_point
 
 INDEX_KINDS = ("S1", "ST")
@@ -42,7 +42,7 @@ SOLVER_VARIABLES = {"S1": (R.S1, R.S1_CONF), "ST": (R.ST, R.ST_CONF)}
 @dataclass(frozen=True)
 class Row:
     """One row of the Sobol table: the file, the position of (target, input, index) in it and
-    the facts of :func:`ipmc.stages.sensitivity_facts.index_rows` (None without a surrogate)."""
+    the facts of :func:`ipmc.report.sensitivity_facts.index_rows` (None without a surrogate)."""
 
     key: str
     ds: xr.Dataset

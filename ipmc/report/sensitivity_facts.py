@@ -3,7 +3,8 @@ indices may be shown as results, and per index the solver-vs-surrogate row with 
 and, when they disagree, a one-line explanation.
 
 Everything here reads a ``results/sensitivity/{species}.nc`` Dataset through the variable names
-of :mod:`ipmc.stages.sensitivity_surrogate` and returns plain facts (dicts and sentences), so
+of :mod:`ipmc.study.formats.sensitivity` (written by
+:mod:`ipmc.stages.sensitivity_surrogate`) and returns plain facts (dicts and sentences), so
 that the report's section only renders them (and adds the operating point, which its captions
 and rows name).
 
