@@ -25,7 +25,8 @@ from ipmc.report.blocks import Section, fmt
 from ipmc.report.reader import INPUT_KEYS, load_study
 from ipmc.report.sections import build_sections
 from ipmc.study.config import sha256_of
-from ipmc.study.io import PROVENANCE_PACKAGES, git_commit, package_versions, write_bytes
+from ipmc.study.io import write_bytes
+from ipmc.study.provenance import PROVENANCE_PACKAGES, git_commit, package_versions
 
 __all__ = [
     "INPUT_KEYS",

@@ -18,7 +18,8 @@ from ipmc.physics.material import IPMC
 from ipmc.study.adapters import aero_params, nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.formats.calibration import JOINT_KEY, PER_SPECIES_KEY
-from ipmc.study.io import provenance, read_json, write_json
+from ipmc.study.io import read_json, write_json
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "calibrated_reproduction",

@@ -15,7 +15,8 @@ from pathlib import Path
 from threadpoolctl import threadpool_limits
 
 from ipmc.study.cube import assemble_cube, evaluate_chunk
-from ipmc.study.io import open_shards, provenance, write_netcdf
+from ipmc.study.io import open_shards, write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = ["merge_shards", "solve_chunk"]
 

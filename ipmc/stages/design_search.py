@@ -59,7 +59,8 @@ from ipmc.study.adapters import nominal_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, geometries_per_chunk
 from ipmc.study.formats.design_search import COUNTS, FRONTS
-from ipmc.study.io import open_cube, provenance, write_netcdf
+from ipmc.study.io import open_cube, write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "constraints_of",

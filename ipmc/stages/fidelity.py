@@ -65,14 +65,8 @@ from ipmc.study.formats.fidelity import (
     TARGETS,
     UVLM_OUTPUTS,
 )
-from ipmc.study.io import (
-    load_netcdf,
-    package_versions,
-    provenance,
-    read_json,
-    write_json,
-    write_netcdf,
-)
+from ipmc.study.io import load_netcdf, read_json, write_json, write_netcdf
+from ipmc.study.provenance import package_versions, provenance
 
 __all__ = [
     "block_points",

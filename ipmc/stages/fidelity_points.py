@@ -38,7 +38,8 @@ from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.domains import DOMAINS
 from ipmc.study.experiments import axis_values
 from ipmc.study.formats.fidelity import POINTS_FORMAT, STRIP_METHOD, TARGETS
-from ipmc.study.io import provenance, write_netcdf
+from ipmc.study.io import write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "operating_points",

@@ -46,7 +46,8 @@ from ipmc.study.formats.fidelity import (
     NOT_AUDITED,
     OPTIMISTIC,
 )
-from ipmc.study.io import provenance, read_json, write_netcdf
+from ipmc.study.io import read_json, write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "CONDITIONS",

@@ -25,7 +25,8 @@ from ipmc.study.formats.reproduction import (
     NATURAL_FREQUENCY,
     SPAN_FRACTION,
 )
-from ipmc.study.io import provenance, write_json, write_netcdf
+from ipmc.study.io import write_json, write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "N_MODE_SHAPES",

@@ -34,7 +34,8 @@ from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
 from ipmc.study.experiments import axis_values, uncertain_inputs
 from ipmc.study.formats.sensitivity import GATE_REASON, MORRIS_PREFIX, POINT_ATTRS, prefixed_name
-from ipmc.study.io import provenance, write_netcdf
+from ipmc.study.io import write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
     "map_study",

@@ -26,7 +26,8 @@ from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
 from ipmc.study.experiments import PARAMETERS, axis_values, uncertain_inputs, unit_design
 from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
-from ipmc.study.io import load_netcdf, provenance, write_netcdf
+from ipmc.study.io import load_netcdf, write_netcdf
+from ipmc.study.provenance import provenance
 
 # ---------------------------------------------------------------------------------------------
 

@@ -8,7 +8,8 @@ import xarray as xr
 
 from ipmc.analysis.uncertainty import analyze_monte_carlo
 from ipmc.study.config import sha256_of
-from ipmc.study.io import open_cube, provenance, write_netcdf
+from ipmc.study.io import open_cube, write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = ["run_uncertainty"]
 

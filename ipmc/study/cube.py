@@ -515,7 +515,7 @@ def assemble_cube(
     spec : mapping
         The study specification (``chunk_size`` is not needed).
     provenance : mapping
-        Global attrs from :func:`ipmc.study.io.provenance` (source, history, versions, ...).
+        Global attrs from :func:`ipmc.study.provenance.provenance` (source, history, versions, ...).
     counts : mapping
         ``n_invalid_<reason>`` of the shards, counted in their ``invalid_reason`` data
         (:func:`ipmc.study.io.open_shards` does); shards in memory are recounted here and must

@@ -1,4 +1,4 @@
-"""Disk access of the study layer: netCDF and JSON files with checksums, and provenance.
+"""Disk access of the study layer: sealed netCDF and JSON files with checksums.
 
 The only :mod:`ipmc` module that touches disk. Every file it writes is
 
@@ -29,14 +29,10 @@ strings as character arrays, and coordinate variables carry no ``_FillValue``.
 
 from __future__ import annotations
 
-import datetime as _dt
 import hashlib
-import importlib.metadata
 import json
 import os
-import platform
 import socket
-import subprocess
 import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -44,23 +40,17 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-import ipmc
 from ipmc.study.config import result_spec, sha256_of
 
 __all__ = [
     "HASH_ATTR",
     "JSON_HASH_KEY",
-    "PROVENANCE_PACKAGES",
-    "TIMESTAMP_ATTRS",
     "CorruptFileError",
     "content_sha256",
-    "git_commit",
     "load_netcdf",
     "open_cube",
     "open_netcdf",
     "open_shards",
-    "package_versions",
-    "provenance",
     "read_json",
     "remove_stale_temporaries",
     "seal_netcdf",
@@ -69,26 +59,6 @@ __all__ = [
     "write_json",
     "write_netcdf",
 ]
-
-PROVENANCE_PACKAGES = (
-    "numpy",
-    "scipy",
-    "xarray",
-    "netCDF4",
-    "dask",
-    "snakemake",
-    "scikit-learn",
-    "SALib",
-    "matplotlib",
-    "jinja2",
-    "pyyaml",
-)
-"""Packages whose versions every output records (with Python and ipmc): cubes, analysis files,
-stored surrogates and the report's provenance section. The one list of the package."""
-
-TIMESTAMP_ATTRS = ("history", "date_created")
-"""Global attrs that carry the time of the run (with the seal, the only ones that differ
-between reruns)."""
 
 HASH_ATTR = "ipmc_sha256"
 """Global attribute of a finished netCDF file: its :func:`content_sha256`."""
@@ -595,57 +565,3 @@ def write_bytes(data: bytes, path: str | os.PathLike) -> Path:
             os.fsync(fh.fileno())
 
     return _atomic(path, write)
-
-
-# --------------------------------------------------------------------------------------------
-# Provenance
-# --------------------------------------------------------------------------------------------
-
-
-def git_commit(directory: str | os.PathLike | None = None) -> str:
-    """Commit of the git work tree holding ``directory`` (default: the ipmc package).
-
-    ``<sha>`` or ``<sha>+dirty`` (tracked files modified); ``"unknown (not a git repository)"``
-    or ``"unknown (no commit yet)"`` when there is none; never raises.
-    """
-    where = Path(directory) if directory is not None else Path(ipmc.__file__).resolve().parent
-
-    def git(*args):
-        return subprocess.run(
-            ["git", "-C", str(where), *args], capture_output=True, text=True, timeout=20
-        )
-
-    try:
-        inside = git("rev-parse", "--is-inside-work-tree")
-        if inside.returncode != 0:
-            return "unknown (not a git repository)"
-        head = git("rev-parse", "--verify", "--quiet", "HEAD")
-        if head.returncode != 0:
-            return "unknown (no commit yet)"
-        dirty = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown (git not available)"
-    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-
-
-def package_versions(names: Sequence[str] = PROVENANCE_PACKAGES) -> dict[str, str]:
-    """Versions of Python, ipmc and the packages ``names`` (``"absent"`` if missing)."""
-    versions = {"python": platform.python_version(), "ipmc": ipmc.__version__}
-    for name in names:
-        try:
-            versions[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            versions[name] = "absent"
-    return versions
-
-
-def provenance(command: str | None = None) -> dict[str, str]:
-    """Global provenance attrs of a cube (CF ``source``/``history`` plus versions)."""
-    now = _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
-    versions = package_versions()
-    return {
-        "source": f"ipmc {ipmc.__version__} (git {git_commit()})",
-        "history": f"{now}: {command or 'ipmc.study.io.merge_shards'}",
-        "date_created": now,
-        "package_versions": " ".join(f"{k}={v}" for k, v in versions.items()),
-    }

@@ -22,7 +22,8 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf
+from ipmc.study.io import load_netcdf
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 pytestmark = pytest.mark.cluster
 

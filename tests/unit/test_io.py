@@ -1,9 +1,9 @@
-"""Unit tests of ipmc.study.io: atomic writes, lazy shard merge, provenance."""
+"""Unit tests of ipmc.study.io: atomic writes, lazy shard merge (provenance:
+tests/unit/test_provenance.py)."""
 
 from __future__ import annotations
 
 import copy
-import subprocess
 from pathlib import Path
 
 import dask.array
@@ -102,35 +102,3 @@ def test_cube_round_trips_flags_strings_and_attrs(tmp_path):
         assert list(ds["invalid_reason"].attrs["flag_values"]) == [0, 1, 2, 3]
         assert ds.attrs["config_sha256"] == sha256_of(result_spec(spec))
         assert yaml.safe_load(ds.attrs["config"])["name"] == "material_sweeps"
-
-
-# -- provenance ---------------------------------------------------------------------------------
-
-
-def test_provenance_attrs():
-    attrs = io.provenance("snakemake -j2")
-    assert attrs["source"].startswith("ipmc ")
-    assert "git " in attrs["source"]
-    assert attrs["history"].endswith(": snakemake -j2")
-    for package in ("numpy=", "scipy=", "xarray=", "netCDF4=", "dask=", "snakemake=", "python="):
-        assert package in attrs["package_versions"]
-    assert set(io.TIMESTAMP_ATTRS) <= set(attrs)
-
-
-def test_git_commit_outside_a_repository(tmp_path):
-    assert io.git_commit(tmp_path) == "unknown (not a git repository)"
-
-
-def test_git_commit_of_a_repository(tmp_path):
-    def git(*args):
-        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
-
-    git("init", "-q")
-    assert io.git_commit(tmp_path) == "unknown (no commit yet)"
-    (tmp_path / "f").write_text("1")
-    git("add", "f")
-    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c")
-    sha = io.git_commit(tmp_path)
-    assert len(sha) == 40
-    (tmp_path / "f").write_text("2")
-    assert io.git_commit(tmp_path) == sha + "+dirty"

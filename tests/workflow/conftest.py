@@ -22,7 +22,8 @@ from types import SimpleNamespace
 import pytest
 import xarray as xr
 
-from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf
+from ipmc.study.io import load_netcdf
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

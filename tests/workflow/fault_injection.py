@@ -43,6 +43,7 @@ import xarray as xr
 import yaml
 
 from ipmc.study import io
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -108,7 +109,7 @@ def results(checkout: Path) -> dict[str, object]:
         if path.suffix == ".nc":
             ds = io.load_netcdf(path)
             # the time stamps, and `source`, whose git commit moves if one commits meanwhile
-            for key in (*io.TIMESTAMP_ATTRS, "source"):
+            for key in (*TIMESTAMP_ATTRS, "source"):
                 ds.attrs.pop(key, None)
             out[rel] = ds
         elif path.suffix == ".json":

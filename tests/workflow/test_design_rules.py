@@ -20,7 +20,8 @@ from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
-from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf, open_netcdf
+from ipmc.study.io import load_netcdf, open_netcdf
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

@@ -20,7 +20,8 @@ import yaml
 
 from ipmc.analysis import fidelity
 from ipmc.study.config import check_config
-from ipmc.study.io import TIMESTAMP_ATTRS, load_netcdf, open_netcdf, read_json
+from ipmc.study.io import load_netcdf, open_netcdf, read_json
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

@@ -30,13 +30,8 @@ from ipmc.analysis.surrogate.store import (
     hyperparameter_labels,
     open_stored,
 )
-from ipmc.study.io import (
-    package_versions,
-    provenance,
-    read_json,
-    write_json,
-    write_netcdf,
-)
+from ipmc.study.io import read_json, write_json, write_netcdf
+from ipmc.study.provenance import package_versions, provenance
 
 __all__ = ["FORMAT", "REPRODUCE_RTOL", "load", "save", "training_sha256"]
 

@@ -18,14 +18,8 @@ from scipy.stats import qmc
 from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import Surrogate, build, check_surrogate, predict
-from ipmc.study.io import (
-    load_netcdf,
-    package_versions,
-    provenance,
-    read_json,
-    write_json,
-    write_netcdf,
-)
+from ipmc.study.io import load_netcdf, read_json, write_json, write_netcdf
+from ipmc.study.provenance import package_versions, provenance
 
 __all__ = [
     "AUDIT_KEY",

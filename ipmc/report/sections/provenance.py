@@ -1,6 +1,6 @@
 """Section "Provenance": how to reproduce the study, the config and its sha256, the git commit,
 the seeds and provenance attributes of every file, the timings per rule, the package versions
-(the list of :data:`ipmc.study.io.PROVENANCE_PACKAGES`)."""
+(the list of :data:`ipmc.study.provenance.PROVENANCE_PACKAGES`)."""
 
 from __future__ import annotations
 
