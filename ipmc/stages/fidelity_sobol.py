@@ -14,7 +14,7 @@ quantiles) are moved onto its edge, as the sensitivity stage does with its surro
 counted (``n_clipped``).
 
 The intervals are only as good as the surrogate's own. Beside the indices the file records the
-surrogate's held-out audit (:func:`ipmc.stages.fidelity.fit_target`): the RMSE of the
+surrogate's held-out audit (:func:`ipmc.stages.fidelity_fit.fit_target`): the RMSE of the
 multi-fidelity surrogate and of the strip theory alone, and the empirical coverage of its
 central 90 % predictive intervals; a coverage below ``fidelity.sobol.coverage_min`` marks the
 target's indices ``intervals optimistic`` (:data:`OPTIMISTIC`), no held-out point ``not
@@ -215,7 +215,7 @@ def fidelity_sobol(
     species : str
     surrogates : mapping
         ``{target: (surrogate, audit)}``: the multi-fidelity surrogates and their audits (the
-        ``audit`` of the JSON beside each, :func:`ipmc.stages.fidelity.fit_target`).
+        ``audit`` of the JSON beside each, :func:`ipmc.stages.fidelity_fit.fit_target`).
     point : mapping
         ``voltage`` [V], ``pitch`` [deg], ``speed`` [m/s] (:func:`operating_point`).
     settings : mapping

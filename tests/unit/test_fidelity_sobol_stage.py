@@ -20,6 +20,7 @@ import yaml
 from ipmc.analysis.fidelity import load
 from ipmc.analysis.sensitivity import sobol_indices
 from ipmc.stages import fidelity as stage
+from ipmc.stages import fidelity_fit
 from ipmc.stages import fidelity_sobol as job
 from ipmc.stages.sensitivity import study_problem
 from ipmc.study.config import ConfigError, check_config, study_spec
@@ -65,7 +66,7 @@ def paths(tmp_path_factory):
     out = []
     for t in TARGETS:
         out.append(tmp / f"{t}.nc")
-        stage.run_fidelity_fit(cube_path, t, SETTINGS, out[-1])
+        fidelity_fit.run_fidelity_fit(cube_path, t, SETTINGS, out[-1])
     return out
 
 

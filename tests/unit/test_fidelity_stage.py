@@ -24,6 +24,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import fidelity as stage
+from ipmc.stages import fidelity_fit
 from ipmc.study.config import check_config, study_spec
 from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import CorruptFileError, load_netcdf, read_json, write_json, write_netcdf
@@ -301,7 +302,7 @@ def test_the_fit_uses_attached_training_points_and_scores_the_separated_apart(cu
     c = cube.copy(deep=True)
     frac = c["strip_attached_fraction"].values
     frac[[0, 9]] = 0.9  # one separated training and one separated test point
-    s, report = stage.fit_target(c, "lift", SETTINGS)
+    s, report = fidelity_fit.fit_target(c, "lift", SETTINGS)
     assert report["counts"]["train"] == 7 and report["counts"]["test"] == 3
     assert report["separated"]["train"]["n"] == 1 and report["separated"]["test"]["point"] == [9]
     assert s.n_train == 7 and report["test"]["point"] == [8, 10, 11]
@@ -313,14 +314,14 @@ def test_too_few_attached_points_stop_the_fit_with_a_clear_message(cube):
     c = cube.copy(deep=True)
     c["strip_attached_fraction"].values[:6] = 0.5
     with pytest.raises(ValueError, match=r"2 valid attached-flow training points .* 6 separated"):
-        stage.fit_target(c, "thrust", SETTINGS)
+        fidelity_fit.fit_target(c, "thrust", SETTINGS)
 
 
 def test_the_stored_surrogate_reloads_with_its_strip_regressor(cube, tmp_path):
     from ipmc.analysis import fidelity
 
     write_netcdf(cube, tmp_path / "cube.nc")
-    stage.run_fidelity_fit(tmp_path / "cube.nc", "power", SETTINGS, tmp_path / "power.nc")
+    fidelity_fit.run_fidelity_fit(tmp_path / "cube.nc", "power", SETTINGS, tmp_path / "power.nc")
     loaded = fidelity.load(tmp_path / "power.nc")  # verifies, calling the strip solver
     assert isinstance(loaded.regressor, fidelity.StripRegressor)
     meta = read_json(tmp_path / "power.json")

@@ -5,7 +5,7 @@ surrogates ``UVLM = rho f_strip + beta + delta``.
 Reads the stage's cube ``results/fidelity/{species}.nc`` (:func:`ipmc.stages.fidelity.
 fidelity_cube`: both fidelities side by side, the strip model's attached fraction) and the JSON
 that :func:`ipmc.analysis.fidelity.save` writes beside each surrogate (the audit of
-:func:`ipmc.stages.fidelity.fit_target` under ``audit``, the species under ``meta``); the
+:func:`ipmc.stages.fidelity_fit.fit_target` under ``audit``, the species under ``meta``); the
 UVLM-level Sobol indices beside the strip theory's are :mod:`ipmc.report.sections.
 fidelity_indices`.
 
