@@ -1,4 +1,5 @@
-"""Shared pytest configuration for all test layers (unit, validation, workflow, cluster)."""
+"""Shared pytest configuration for all test layers (unit, regression, validation, workflow,
+cluster)."""
 
 from __future__ import annotations
 
@@ -61,10 +62,10 @@ def _slowest_first(items) -> list:
     longest first: one test that needs the session's tiny study (it starts the shared run at
     once), the workflow tests that share a module-scoped run (test_reliability's clean run,
     test_large_cube's shards), the other workflow tests that run Snakemake themselves, those
-    that read the tiny study (finished by then), the validation tests, and the unit tests (many
-    short ones, which fill the end). Stable: the tests of a module keep their order, and the
-    tests of an xdist group all take the highest rank among them (a group that reads the tiny
-    study waits for it), so that the group stays in one piece."""
+    that read the tiny study (finished by then), the validation tests, and the unit and
+    regression tests (many short ones, which fill the end). Stable: the tests of a module keep
+    their order, and the tests of an xdist group all take the highest rank among them (a group
+    that reads the tiny study waits for it), so that the group stays in one piece."""
     first_tiny = next((i for i in items if "tiny_study" in i.fixturenames and not _groups(i)), None)
 
     def rank(item) -> int:
@@ -77,7 +78,7 @@ def _slowest_first(items) -> list:
         if layer == "workflow":
             reads_tiny = {"tiny_study", "tiny_study_report"} & set(item.fixturenames)
             return 3 if reads_tiny else 1 if _groups(item) else 2
-        return {"validation": 4, "unit": 5}.get(layer, 6)
+        return {"validation": 4, "unit": 5, "regression": 5}.get(layer, 6)
 
     group_rank: dict[str, int] = {}
     for item in items:

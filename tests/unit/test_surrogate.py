@@ -128,6 +128,55 @@ def test_fitted_hyperparameters_are_a_maximum(fitted):
     assert [r["start"] for r in fitted.optimizer_runs] == ["initial", "random"]  # n_starts=2
 
 
+def _reference_lml(fitted):
+    """scikit-learn's log marginal likelihood (and its gradient) of the fitted GP's training set
+    as a function of the log hyperparameters ``[log c, log l_1..l_d, log noise]`` (the
+    independent reference: its own kernel and Cholesky; bounds wide open)."""
+    z = np.log(fitted.y_train) if fitted.log_target else np.asarray(fitted.y_train)
+    kernel = sklearn_kernel(fitted.theta, fitted.nu, bounds=(1e-12, 1e12))
+    gp = GaussianProcessRegressor(kernel, alpha=sur.JITTER, optimizer=None, normalize_y=True)
+    return gp.fit(fitted.scaled(np.asarray(fitted.x_train)), z).log_marginal_likelihood
+
+
+def test_fitted_hyperparameters_are_a_local_maximum_of_the_likelihood(fitted):
+    # A maximum under the box constraints of the optimiser, checked with scikit-learn's LML:
+    # (1) at a bound the gradient points out of the box, inside it theta sits at the top along
+    # each axis (KKT); (2) no hyperparameters 1 % away (log step 0.01) along any axis or any of
+    # 16 random feasible directions are more likely.
+    lml = _reference_lml(fitted)
+    theta = np.asarray(fitted.theta)
+    # the same closed form evaluated in another order, with cond(K) ~ 1e12 (the audit test
+    # above): rounding only, measured 1e-8 relative
+    assert lml(theta) == pytest.approx(fitted.log_marginal_likelihood, rel=1e-6)
+    lower = np.log([fitted.constant_bounds[0], *[fitted.length_scale_bounds[0]] * (theta.size - 2),
+                    fitted.noise_bounds[0]])  # fmt: skip
+    upper = np.log([fitted.constant_bounds[1], *[fitted.length_scale_bounds[1]] * (theta.size - 2),
+                    fitted.noise_bounds[1]])  # fmt: skip
+    at_lower, at_upper = theta <= lower + 1e-9, theta >= upper - 1e-9  # L-BFGS-B clips exactly
+    inside = ~(at_lower | at_upper)
+    assert inside.any()  # the length scales here: the test is not vacuous
+    value, gradient = lml(theta, eval_gradient=True)
+    assert np.all(gradient[at_upper] > 0) and np.all(gradient[at_lower] < 0), gradient
+    # inside, the distance to the maximum along each axis, gradient / curvature (a central
+    # second difference), is below 1e-3 in log space: the optimiser cannot resolve LML changes
+    # below its rounding, ~2e-6 here, which leaves it within sqrt(2 x 2e-6 / curvature) <= 4e-4
+    # of the maximum (curvatures 26-360 per unit log step squared, measured)
+    h = 0.01
+    for i in np.flatnonzero(inside):
+        e = h * np.eye(theta.size)[i]
+        curvature = -(lml(theta + e) - 2 * value + lml(theta - e)) / h**2
+        assert curvature > 0 and abs(gradient[i]) / curvature < 1e-3, (i, gradient[i], curvature)
+    directions = [sign * np.eye(theta.size)[i] for i in range(theta.size) for sign in (-1, 1)]
+    rng = np.random.default_rng(0)
+    directions += list(rng.normal(size=(16, theta.size)))
+    for d in directions:
+        d = np.where(at_lower, np.abs(d), np.where(at_upper, -np.abs(d), d))  # stay in the box
+        step = theta + h * d / np.linalg.norm(d)
+        # 1 % steps lower the LML by >= 5e-4 here (measured), three orders of magnitude above
+        # the rounding of its evaluation (1e-8 relative of ~160)
+        assert lml(step) < value, (d, lml(step) - value)
+
+
 # ------------------------------------------------------------------ log target, intervals
 
 

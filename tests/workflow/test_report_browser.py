@@ -1,8 +1,8 @@
 """The HTML report opened in a real headless browser (Debian's chromium via playwright).
 
 Two reports are checked: the synthetic one (tests.fixtures.synthetic_study, seconds) and the
-report of
-the tiny study (``config/test.yaml``, run by Snakemake in a temporary copy of the workflow).
+report of the tiny study (``config/test.yaml``: the session's run of the workflow in a temporary
+folder, whose rule ``all`` builds the report).
 For each: no console error, every image decoded (naturalWidth > 0), all seven section
 headings, no request to any network address (only ``file:`` and ``data:``), and a full-page
 screenshot saved next to the report (``results/report/screenshot.png`` of that run).
@@ -121,14 +121,8 @@ def test_synthetic_report_in_browser(tmp_path):
 # --------------------------------------------------------------------------------------------
 
 
-def _has_report_rule(repo: Path) -> bool:
-    rules = repo / "workflow" / "rules" / "report.smk"
-    snakefile = repo / "Snakefile"
-    return rules.exists() and snakefile.exists() and "report.smk" in snakefile.read_text()
-
-
 @pytest.fixture(scope="session")
-def tiny_study_report(request, repo_root) -> Path:
+def tiny_study_report(request) -> Path:
     """``results/report/index.html`` of the tiny study (the session's ``tiny_study`` run of
     tests/workflow/conftest.py: config/test.yaml with -j2 in a temporary folder).
 
@@ -137,10 +131,6 @@ def tiny_study_report(request, repo_root) -> Path:
     reuse = os.environ.get("IPMC_TINY_STUDY_DIR")
     if reuse:
         return Path(reuse) / "results" / "report" / "index.html"
-    if not _has_report_rule(repo_root):
-        if os.environ.get("CI"):
-            pytest.fail("the Snakefile does not include workflow/rules/report.smk")
-        pytest.skip("the pipeline's report rule is not wired into the Snakefile yet")
     run = request.getfixturevalue("tiny_study")
     report = run.workdir / "results" / "report" / "index.html"
     assert report.exists(), "the tiny study wrote no results/report/index.html (rule all?)"

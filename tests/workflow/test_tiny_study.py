@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +32,27 @@ DIMS = {
 }
 
 
-def test_tiny_study_finishes(tiny_study):
+def _jobs(dry_run_output: str) -> int:
+    """The ``total`` of the job table that Snakemake prints before it runs (or dry-runs)."""
+    totals = re.findall(r"^total\s+(\d+)\s*$", dry_run_output, re.M)
+    assert totals, f"no job table in Snakemake's output:\n{dry_run_output[-2000:]}"
+    return int(totals[0])
+
+
+def test_tiny_study_runs_every_job_of_its_dag(tiny_study, wf, tmp_path):
     # Speed is measured by benchmarks/bench_pipeline.sh, not asserted here (a timed test fails
     # on a loaded machine without saying anything about the code); the time is printed.
     print(f"tiny study: {tiny_study.seconds:.1f} s")
-    assert tiny_study.seconds > 0
+    # The run's own log (the first in its folder: later tests run Snakemake there too) ends with
+    # "N of N steps (100%) done", and N is the whole DAG of the config: the jobs a dry run in an
+    # empty folder plans. A run that skipped or lost jobs, or stopped early, fails here.
+    logs = sorted((tiny_study.workdir / ".snakemake" / "log").glob("*.snakemake.log"))
+    steps = re.findall(r"^(\d+) of (\d+) steps \((\d+)%\) done$", logs[0].read_text(), re.M)
+    assert steps, f"no progress line in {logs[0]}"
+    done, total, percent = map(int, steps[-1])
+    dry = wf.run(tmp_path, "-n")
+    planned = _jobs(dry.stdout + dry.stderr)
+    assert (done, total, percent) == (planned, planned, 100)
 
 
 def test_every_job_has_its_log_and_nothing_lands_in_the_repository(tiny_study):

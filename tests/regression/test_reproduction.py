@@ -1,17 +1,20 @@
-"""The seed's three-species comparison (ipmc.analysis.reproduction) and the project's pinned values.
+"""Regression: the seed's three-species comparison (ipmc.analysis.reproduction) and the
+project's pinned values.
 
-Sources: the seed's reported numbers, model.md section 5 (transcribed again here, by hand,
-independently of ``ipmc.seed.SEED_VALUES``); the project's own values are pinned in
+This is not a validation (tests/validation holds the independent references: closed forms,
+limits, published numbers): the project's own values are pinned in
 ``data/reproduction_pinned.json``, computed once with the command stored in that file and
-reviewed (the full table is in the file).
+reviewed (the full table is in the file), so that an *unintended* change of the model's output
+fails here. The seed's reported numbers, model.md section 5, are transcribed again here, by hand,
+independently of ``ipmc.seed.SEED_VALUES``.
 
-Tolerance of the pin: 1e-6 relative. The pin is not a validation of the physics (the seed's
-numbers are mutually inconsistent, model.md sec. 5); it detects *unintended* changes of the
-model's output. Rounding differences between machines/BLAS builds are ~1e-13; a physics change
-moves these numbers by far more than 1e-6. When the physics or a default changes on purpose,
-regenerate the pin deliberately and review the diff:
+Tolerance of the pin: 1e-6 relative. The seed's numbers are mutually inconsistent (model.md
+sec. 5), so no tolerance against them could validate the physics. Rounding differences between
+machines/BLAS builds are ~1e-13; a physics change moves these numbers by far more than 1e-6.
+When the physics or a default changes on purpose, regenerate the pin deliberately and review
+the diff:
 
-    .venv/bin/python tests/validation/test_reproduction.py --regenerate
+    .venv/bin/python tests/regression/test_reproduction.py --regenerate
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from ipmc.analysis.reproduction import NOTE_THRESHOLD, reproduce
 from ipmc.seed import SEED_VALUES
 
 PIN = Path(__file__).parent / "data" / "reproduction_pinned.json"
-COMMAND = ".venv/bin/python tests/validation/test_reproduction.py --regenerate"
+COMMAND = ".venv/bin/python tests/regression/test_reproduction.py --regenerate"
 
 # model.md section 5, by hand: (quantity, species, value)
 A, X, S = "aeshna_multicolor", "anax_parthenope_julius", "sympetrum_frequens"
