@@ -32,7 +32,8 @@ ROW_KEYS = ("quantity", "species", "unit", "seed", "project", "ratio", "note", "
 """Keys of every row of :func:`reproduce`, in order."""
 
 NOTE_THRESHOLD = 0.10
-"""Relative difference above which a row gets a note (the issue's 10 %)."""
+"""Relative difference above which a row gets a note: a project value more than 10 % away from
+the seed's is explained in its row."""
 
 
 def _species_wing(names):

@@ -40,8 +40,9 @@ STUDY_TARGETS = (
     "flapping_angle",
     "tip_deflection",
 )
-"""Solver outputs a study surrogate may model (issue #6), of
-``ipmc.study.cube.PERFORMANCE_OUTPUTS``."""
+"""Solver outputs a study surrogate may model, of ``ipmc.study.cube.PERFORMANCE_OUTPUTS``: the
+forces and the power of a wing, the net lift of a pair, the flapping frequency and angle and the
+tip deflection."""
 
 _CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")

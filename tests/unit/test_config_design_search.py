@@ -1,7 +1,7 @@
 """The config section `design` (ipmc.study.config.design_search,
 workflow/schemas/config.schema.yaml): every bad section refused before any job with a message
-naming the key, the value and what is allowed; the defaults are the issue's; the spec and its
-parts."""
+naming the key, the value and what is allowed; the defaults are the specified search box and
+objectives; the spec and its parts."""
 
 from __future__ import annotations
 
@@ -165,11 +165,11 @@ def test_a_fixed_variable_is_allowed():
     check_config(config, SCHEMA)
 
 
-def test_the_defaults_are_the_issues():
-    """Schema defaults = config/config.yaml = the library's defaults = the issue's numbers
-    (length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V, pitch 0-15 deg, 1-10 m/s;
-    most net lift of a pair for the least power; flapping angle <= 20 deg), except the clamp
-    length, which the issue does not bound: fixed at 0 here."""
+def test_the_defaults_are_the_specified_search():
+    """Schema defaults = config/config.yaml = the library's defaults = the numbers specified
+    for the design search (length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V, pitch
+    0-15 deg, 1-10 m/s; most net lift of a pair for the least power; flapping angle <= 20 deg),
+    except the clamp length, for which no range is specified: fixed at 0 here."""
     filled = check_config({"studies": copy.deepcopy(DEFAULT["studies"])}, SCHEMA)["design"]
     shipped = check_config(copy.deepcopy(DEFAULT), SCHEMA)["design"]
     for section in (filled, shipped):
@@ -178,7 +178,7 @@ def test_the_defaults_are_the_issues():
         for name, pair in DEFAULT_BOUNDS.items():  # 20e-3 (library) vs 0.020 (YAML): one rounding
             if name != "clamp_length":
                 assert bounds[name] == pytest.approx(pair, rel=1e-15), name
-        # the issue gives no clamp range; the clamp adds mass only, so it is fixed at 0
+        # no clamp range is specified; the clamp adds mass only, so it is fixed at 0
         assert bounds["clamp_length"] == (0.0, 0.0)
         assert bounds["length"] == (0.02, 0.08) and bounds["voltage"] == (0.5, 7.0)
         objectives = [(o["output"], o["sense"]) for o in section["objectives"]]

@@ -39,7 +39,7 @@ def _checked(mutate=None):
 
 
 def _huge_grid(config):
-    # the 1000 x 1000 x 1000 operating grid, one species and method: 1e9 points,
+    # a runaway 1000 x 1000 x 1000 operating grid, one species and method: 1e9 points,
     # 100 jobs of the largest chunk_size the schema allows
     config["studies"]["operating_grid"].update(
         species=["sympetrum_frequens"],
@@ -153,7 +153,7 @@ def test_the_estimate_is_cheap():
 
 def _runaway_fidelity(config):
     # the schema's largest fidelity study of one species: 2000 runs of 64 x 64 panels per wing
-    # and 512 x 20 steps (the n_train 1e6 or n_spanwise 400 the schema refuses already)
+    # and 512 x 20 steps (larger ones, n_train 1e6 or n_spanwise 400, the schema refuses already)
     config["fidelity"]["design"].update(n_train=1000, n_test=1000)
     config["fidelity"]["uvlm"].update(
         n_chordwise=64, n_spanwise=64, steps_per_cycle=512, n_cycles=20

@@ -1,9 +1,9 @@
-"""The package's layout (issue 12): layers, sizes and facts written once.
+"""The package's layout: layers, sizes and facts written once.
 
 The layers of :mod:`ipmc`, lowest first; a module may import its own layer and the layers below,
 never a layer above, and the module import graph has no cycle. Imports are read with :mod:`ast`
 from the source (module-level and function-level alike, so an import hidden inside a function
-counts). The sizes are the issue's limits: no module over 700 lines, no function over 100.
+counts). The sizes are the house limits: no module over 700 lines, no function over 100.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ Strips. The strips sit at the Gauss-Legendre nodes of the free length (ipmc.phys
 so the span integral of the smooth elastic loads converges exponentially: measured for Anax at
 6.5 deg, 3 m/s, 1 V, lift, thrust and power at 10, 20, 40 and 160 strips agree to ~1e-14 (a
 midpoint rule, the earlier choice, left the power 1.2e-3 off at 20 strips and converged as
-N^-2). The issue's criterion, 20 vs 160 strips within 1e-3, is therefore met with a wide margin;
+N^-2). The required criterion, 20 vs 160 strips within 1e-3, is therefore met with a wide margin;
 the test below also checks the much stronger 1e-8, the level that distinguishes a Gauss rule
 from any low-order rule (a midpoint rule would need ~10^4 strips for it).
 """
@@ -51,7 +51,7 @@ def test_phase_convergence_away_from_stall(method):
     fine = performance(WINGS, MATERIAL, pitch=PITCH, speed=SPEED, method=method, n_phase=1440)
     assert np.allclose(coarse.attached_fraction, 1.0, rtol=0, atol=1e-12)  # sum of weights
     for field in ("lift", "thrust", "power"):
-        # exponential convergence: rounding level (the issue's bound is 1e-3)
+        # exponential convergence: rounding level (the required bound is 1e-3)
         assert np.max(_rel(getattr(coarse, field), getattr(fine, field))) < 1e-10, field
 
 

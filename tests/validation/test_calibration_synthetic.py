@@ -1,13 +1,12 @@
 """Calibration recovers known parameters from targets the model itself produced.
 
-Two models, as the issue asks: a fully analytic toy (power laws, exact optimum known), and the
-structure (:func:`ipmc.physics.structure.operating_point`: first-mode peak frequency and tip
-deflection
-at 1 V) of two seed species fitted jointly for Young's modulus and the strain scale. Targets are
-the model's own outputs at known "true" parameters, so the truth is an exact zero-residual
-optimum; tolerance 1e-3 relative (the issue's), far above the optimizer's tolerance (1e-10 on
-the cost) and the peak search's ``rtol`` (1e-8), far below the 10-100 % errors of a fit that
-went to a wrong optimum.
+Two models, the two a calibration must be shown on: a fully analytic toy (power laws, exact
+optimum known), and the structure (:func:`ipmc.physics.structure.operating_point`: first-mode
+peak frequency and tip deflection at 1 V) of two seed species fitted jointly for Young's modulus
+and the strain scale. Targets are the model's own outputs at known "true" parameters, so the
+truth is an exact zero-residual optimum; tolerance 1e-3 relative (the required recovery), far
+above the optimizer's tolerance (1e-10 on the cost) and the peak search's ``rtol`` (1e-8), far
+below the 10-100 % errors of a fit that went to a wrong optimum.
 
 Inconsistent targets: the peak frequency of a cantilever is proportional to ``sqrt(Y)``
 (model.md sec. 1, ``f_n = lambda_n^2/(2 pi L^2) sqrt(Y h^2/(12 rho))``, up to the small

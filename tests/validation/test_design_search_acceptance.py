@@ -1,4 +1,4 @@
-"""The design search on the solver: the issue's acceptance checks on a small problem.
+"""The design search on the solver: its acceptance checks on a small problem.
 
 - the reported front contains no dominated design (brute force over its designs);
 - every constraint holds at every front design (re-evaluated with the solver);

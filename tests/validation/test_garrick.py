@@ -8,13 +8,13 @@ power coefficient per ``rho U^3 c / 2`` is ``C_P = pi k^2 (h0/b)^2 F`` (``b = c/
 full leading-edge suction of linear theory, hence the test runs DeLaurier's model with
 ``eta_s = 1``, no friction, no stall, no finite-span correction, ``theta = 0`` (model.md sec. 4).
 
-Tolerance 1e-4 relative (the issue's): DeLaurier's dynamic pressure uses ``V = U sqrt(1 +
-alpha'^2)`` where linear theory has ``U``; with ``k h0 / b = 1e-3`` that is a relative change of
-order 1e-6, and the 64-phase mean of a trigonometric polynomial of degree < 64 is exact.
-For the exact case the reference ``F, G`` come from scipy's Hankel functions written out here;
-for Scherer's form they come from :func:`ipmc.physics.aero.lift_deficiency`, which is legitimate
-only for the claim "the thrust is Garrick's with the same F, G" (the F, G themselves are checked in
-test_theodorsen.py).
+Tolerance 1e-4 relative (required against Garrick's closed form): DeLaurier's dynamic pressure uses
+``V = U sqrt(1 + alpha'^2)`` where linear theory has ``U``; with ``k h0 / b = 1e-3`` that is a
+relative change of order 1e-6, and the 64-phase mean of a trigonometric polynomial of degree < 64 is
+exact. For the exact case the reference ``F, G`` come from scipy's Hankel functions written out
+here; for Scherer's form they come from :func:`ipmc.physics.aero.lift_deficiency`, which is
+legitimate only for the claim "the thrust is Garrick's with the same F, G" (the F, G themselves are
+checked in test_theodorsen.py).
 """
 
 from __future__ import annotations

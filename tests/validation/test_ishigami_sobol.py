@@ -8,8 +8,9 @@ Levitan 1999 / Saltelli et al. 2008, not computed with the tested code):
 ``V = a^2/8 + b pi^4/5 + b^2 pi^8/18 + 1/2``, ``V1 = (1 + b pi^4/5)^2 / 2``, ``V2 = a^2/8``,
 ``V3 = 0``, ``V13 = b^2 pi^8 (1/18 - 1/50)``.
 
-Tolerance: each estimate must lie within its own 95 % bootstrap half-width (the issue's
-requirement), with N = 2^12 base samples and a fixed seed. For a fixed seed the check is
+Tolerance: each estimate must lie within its own 95 % bootstrap half-width of the analytic
+index (the estimator's interval must hold the truth), with N = 2^12 base samples and a fixed
+seed. For a fixed seed the check is
 deterministic; a failure would be fixed by raising N, never by widening the interval.
 """
 

@@ -49,7 +49,7 @@ def _textbook(n, derivative=0):
 
 
 def test_eigenvalues_match_published_values():
-    # Published to 7 digits: agreement to 1e-6 relative (the tolerance) is what the
+    # Published to 7 digits: agreement to 1e-6 relative (the required tolerance) is what the
     # rounding allows.
     modes = cantilever_modes(5)
     assert modes.eigenvalues == pytest.approx(PUBLISHED_LAMBDA, rel=1e-6)

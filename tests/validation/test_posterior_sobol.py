@@ -16,8 +16,8 @@ References (closed forms written out here, not computed with the tested code):
 
 Why the thresholds are what they are:
 
-- Coverage: the intervals are at 95 %; the issue asks that they cover the true indices in at
-  least 90 % of repetitions for a well-sampled surrogate (300 Latin-hypercube training points:
+- Coverage: the intervals are at 95 %; they must cover the true indices in at least 90 % of
+  repetitions for a well-sampled surrogate (300 Latin-hypercube training points:
   Q^2 0.98-0.99 on the Ishigami function). The repetitions differ in the training design, the
   optimiser's starts, the Sobol sample, the bootstrap and the realizations. Counts: 8
   repetitions (48 intervals) at N = 2^10, where the Monte-Carlo part dominates, and 12 (72
@@ -56,7 +56,7 @@ NAMES = ("x1", "x2", "x3")
 BOX = dict.fromkeys(NAMES, (-math.pi, math.pi))
 PROBLEM = make_problem(BOX)
 Q2_MIN = 0.9  # the config's default gate
-COVERAGE_MIN = 0.9  # the issue's requirement
+COVERAGE_MIN = 0.9  # the true index inside its 95 % interval in >= 90 % of repetitions
 
 
 @pytest.fixture(autouse=True)

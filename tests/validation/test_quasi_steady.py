@@ -7,11 +7,11 @@ exactly these (his eqs 2-3), so a steady wing (no plunge, ``w -> 0``) must give
 ``Cn / (2 pi theta_bar) = AR/(2+AR)``, and with full leading-edge suction (``eta_s = 1``) the
 streamwise force must be minus the induced drag (model.md section 4).
 
-Tolerances: 1e-3 for the normal-force slope (the issue's), because the model's dynamic pressure
-uses ``V = U sqrt(cos^2 theta + alpha'^2)`` where lifting-line theory uses ``U``: a relative
-difference below 1e-4 at theta = 1 deg. 2 % for the induced drag (the issue's), because DeLaurier
-resolves the forces with ``cos theta, sin theta`` where the linear theory uses 1 and theta,
-differences of relative order theta^2 ~ 1e-3 at 2 deg, plus the V/U factor.
+Tolerances: 1e-3 for the normal-force slope (the required agreement), because the model's dynamic
+pressure uses ``V = U sqrt(cos^2 theta + alpha'^2)`` where lifting-line theory uses ``U``: a
+relative difference below 1e-4 at theta = 1 deg. 2 % for the induced drag (the required agreement),
+because DeLaurier resolves the forces with ``cos theta, sin theta`` where the linear theory uses 1
+and theta, differences of relative order theta^2 ~ 1e-3 at 2 deg, plus the V/U factor.
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@
 Sources: f_n = lambda_n^2 / (2 pi L_f^2) sqrt(Y h^2 / (12 rho)) (Euler-Bernoulli cantilever,
 model.md sec. 1); the seed's 16 Hz resonance of its 38 x 3 x 0.3 mm validation beam (seed
 sec. 4, Fig. 4), which the default modulus reproduces; the first-mode frequencies of the three
-wings that follow from the same defaults (14.44, 8.22, 5.15 Hz, the issue); the seed's wing
+wings that follow from the same defaults (14.44, 8.22, 5.15 Hz, the values the project's
+specification gives for them); the seed's wing
 masses (sec. 4: 240, 382 and 265 mg).
 """
 
@@ -47,8 +48,8 @@ def test_natural_frequencies_match_closed_form(name):
 
 @pytest.mark.parametrize(("name", "expected"), sorted(RESONANCE_HZ.items()))
 def test_operating_frequency_matches_reported_resonance(name, expected):
-    # +-0.5 % (the issue): the numbers are rounded to 3-4 digits, and the peak of |W| sits
-    # below f_1 by eta^2/4 plus the 1/f fall of |d| (~0.06 %), well inside the band.
+    # +-0.5 % (the required agreement): the numbers are rounded to 3-4 digits, and the peak of
+    # |W| sits below f_1 by eta^2/4 plus the 1/f fall of |d| (~0.06 %), well inside the band.
     point = operating_point(SPECIES[name], IPMC())
     assert point.frequency == pytest.approx(expected, rel=5e-3)
     assert bool(point.peak_found)
@@ -57,7 +58,7 @@ def test_operating_frequency_matches_reported_resonance(name, expected):
 @pytest.mark.parametrize("name", ["validation_beam", "sympetrum_frequens"])
 def test_operating_frequency_is_the_peak_to_1e6(name):
     # An independent search (scipy's bounded Brent on the scalar -|W(f)|, xatol 1e-10 f_1)
-    # finds the same peak to 1e-6 relative (the issue's accuracy).
+    # finds the same peak to 1e-6 relative (the accuracy required of the operating point).
     wing, material = SPECIES[name], IPMC()
     f1 = natural_frequencies(wing, material, 1)[0]
     res = minimize_scalar(

@@ -9,9 +9,10 @@ the package: its discretisation, mass, stiffness, material laws and solver (a ba
 the bordered system) are written here. With 120 elements its discretisation error is below
 1e-6 in 0.5-40 Hz (checked against 240 elements below), so it stands in for the continuum.
 
-Tolerance 0.5 % (the issue): model.md sec. 1 reports ~2e-4 for the 6-mode, statically
-corrected sum against a 120-element FE; the seed's plain sum is off by up to ~45 % near the
-first antiresonance, so 0.5 % separates a correct model from an uncorrected or wrong one.
+Tolerance 0.5 % (required of the structural model over 0.5-40 Hz): model.md sec. 1 reports ~2e-4 for
+the 6-mode, statically corrected sum against a 120-element FE; the seed's plain sum is off by up to
+~45 % near the first antiresonance, so 0.5 % separates a correct model from an uncorrected or wrong
+one.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.structure import frequency_response
 from ipmc.seed import SPECIES
 
-FREQUENCIES = np.linspace(0.5, 40.0, 80)  # Hz, the band of the issue
+FREQUENCIES = np.linspace(0.5, 40.0, 80)  # Hz, the band the structural model must cover
 BAND = 3  # half bandwidth of the Hermite beam with (w, w') per node, and of the border
 
 

@@ -94,7 +94,7 @@ def test_plain_modal_sum_fractions(n_modes, fraction):
 
 
 def test_plain_sum_is_within_one_percent_at_six_modes():
-    # The issue: "within 1 % at 6 modes" for the seed's plain sum (tip deflection).
+    # Required: the seed's plain sum (tip deflection) within 1 % of the static value at 6 modes.
     wing, material = SPECIES["aeshna_multicolor"], IPMC()
     r = frequency_response(wing, material, LOW, static_correction=False, coupling=False)
     w0 = 3 * seed_d(material, LOW) * wing.length**2 / wing.thickness**2

@@ -11,8 +11,9 @@ Training designs: Latin hypercubes of :func:`ipmc.study.experiments.unit_design`
 space-filling designs), 400 points (Ishigami) and 200 points (polynomial), fixed seeds. Test sets:
 1000 independent uniform random points, fixed seed.
 
-Thresholds (issue #6): test R^2 > 0.99 (Ishigami) and > 0.999 (polynomial); empirical coverage
-of the central 90 % predictive interval in [0.80, 0.97]. With 1000 test points the binomial
+Thresholds (what a surrogate must reach on a smooth known function): test R^2 > 0.99
+(Ishigami) and > 0.999 (polynomial); a nominal 90 % predictive interval must cover 80-97 % of
+the held-out points. With 1000 test points the binomial
 standard error of a 0.90 coverage is sqrt(0.9 * 0.1 / 1000) = 0.0095, so sampling alone moves it
 by up to ~0.03 (3 sigma); the rest of the band allows for the miscalibration of a GP on a
 deterministic function, which is what the audit of the real surrogates measures.

@@ -66,7 +66,8 @@ def _steady_reference_lift(chord, span, pitch, speed, n_chordwise, n_spanwise):
 
 
 def test_steady_limit_matches_the_steady_solver():
-    # Anax at 0 V: no flapping, the default discretisation. Tolerance 3 % (the issue's): the
+    # Anax at 0 V: no flapping, the default discretisation. Tolerance 3 % (required of the
+    # unsteady solver's steady limit): the
     # unsteady solver regularises its bound vortices with a core of 3 % of the chord (the
     # steady solver has none), which raises the lift by about 1-2 % at 4 chordwise panels and
     # more on finer chordwise meshes; its trailing-edge ring ends a quarter of a time step's

@@ -33,8 +33,8 @@ def _refused(wf, tmp_path, text: str, *extra: str, dry_run: bool = True) -> str:
 
 
 NAN_FAULTS = [
-    # (where, mutation putting a NaN there): the four, each once wrote a cube of
-    # invalid_fraction 1.0
+    # (where, mutation putting a NaN there): four places where a NaN once went through the
+    # checks and wrote a cube of invalid_fraction 1.0; each must now be refused before any job
     ("model.material.density", lambda c: c["model"]["material"].update(density=math.nan)),
     (
         "studies.monte_carlo.parameters.thickness.cov",

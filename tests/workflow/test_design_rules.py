@@ -1,6 +1,6 @@
 """Stage `design` of config/test.yaml end to end through Snakemake (the session's tiny study;
 its CF-1.8 check is in test_cf_conventions.py): its files, the front's content checked with
-direct solver calls, the issue's random-dominance check on the stage's own file and reruns
+direct solver calls, the random-dominance acceptance check on the stage's own file and reruns
 limited to what changed."""
 
 from __future__ import annotations
@@ -151,8 +151,9 @@ def test_flags_of_the_front_and_its_picks(front):
 
 
 def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(front):
-    """The issue's check on the stage's file: designs drawn uniformly in the config's box with
-    numpy (not the search's sample, seed or design kind), evaluated with the solver directly."""
+    """The search's acceptance check on the stage's file: no feasible design drawn uniformly in
+    the config's box with numpy (not the search's sample, seed or design kind), evaluated with
+    the solver directly, dominates a front design by more than 1 % in both objectives."""
     rng = np.random.default_rng(2024)
     n = 1 << 16
     values = {

@@ -83,8 +83,9 @@ def _one_line_refusal(proc, path: str) -> str:
 
 
 def test_flipped_bytes_in_a_shard_are_named_and_the_shard_is_rebuilt(wf, clean, tmp_path):
-    """The issue's case: bytes flipped inside a shard (same size and mtime), cube deleted,
-    rerun. Before: exit 0 and a cube with 30 points invalid_reason=-127 and n_invalid=0."""
+    """Bytes flipped inside a shard (same size and mtime), cube deleted, rerun: the rerun must
+    refuse the shard in one line and rebuild it. Before the seals: exit 0 and a cube with 30
+    points invalid_reason=-127 and n_invalid=0."""
     checkout, expected, _ = clean
     run = clone(checkout, tmp_path / "run")
     shard = run / "results/shards/operating_grid/1.nc"

@@ -71,7 +71,7 @@ class Objective:
 
 
 DEFAULT_OBJECTIVES = (Objective("net_lift_pair", "max"), Objective("power_pair", "min"))
-"""The issue's: most net lift of a pair for the least input power of a pair."""
+"""The default objectives: most net lift of a pair for the least input power of a pair."""
 
 
 @dataclass(frozen=True)
@@ -199,7 +199,8 @@ def dominates_by(front_F, points_F, rtol: float = 0.01) -> np.ndarray:
 
     Point ``p`` dominates front point ``f`` by more than ``rtol`` when
     ``p_k < f_k - rtol |f_k|`` for every objective ``k`` (minimisation form). Returns a boolean
-    array (k,); the issue's check is that it is all False for feasible random designs.
+    array (k,); the search's acceptance check is that it is all False for feasible random
+    designs (none dominates a front design by more than 1 % in both objectives).
     """
     front_F = np.asarray(front_F, dtype=float)
     points_F = np.asarray(points_F, dtype=float)

@@ -63,14 +63,15 @@ DEFAULT_BOUNDS: Mapping[str, tuple[float, float]] = {
     "length": (20e-3, 80e-3),
     "width": (3e-3, 15e-3),
     "thickness": (0.1e-3, 0.5e-3),
-    # [choice] the issue gives no range; 0-10 mm is the material sweeps' range. In this model
+    # [choice] no range is specified for it; 0-10 mm is the material sweeps' range. In this model
     # the clamp adds mass only (model.md sec. 1), so its optimum is the physical limit 0.
     "clamp_length": (0.0, 10e-3),
     "voltage": (0.5, 7.0),
     "pitch": (0.0, 15.0),
     "speed": (1.0, 10.0),
 }
-"""Default box [edge units: m, V, degree, m/s] (the issue's; 0.5-7 V: EMI-Tf IPMCs)."""
+"""Default box [edge units: m, V, degree, m/s], as specified for the search: length 20-80 mm,
+width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V (EMI-Tf IPMCs), pitch 0-15 deg, speed 1-10 m/s."""
 
 # Physical domain of each variable (the box must lie inside): (lower, lower allowed, upper)
 _DOMAIN = {

@@ -30,10 +30,11 @@ COVERAGE_LEVELS = (0.5, 0.9, 0.95)
 """Central predictive-interval levels whose empirical coverage the audit reports."""
 
 COVERAGE_90_RANGE = (0.85, 0.95)
-"""Allowed empirical coverage of the central 90 % interval (issue #6); outside it is flagged."""
+"""Allowed empirical coverage of the central 90 % interval on the held-out test points (a
+calibrated interval covers 85-95 % of them); outside it the surrogate is flagged."""
 
 R2_MIN = 0.99
-"""Minimum test-set R^2 (issue #6); below it the surrogate is flagged."""
+"""Minimum test-set R^2 of a trusted surrogate (0.99); below it the surrogate is flagged."""
 
 STD_DISCREPANCY_MAX = 1e-2
 """Largest tolerated relative disagreement of two exact predictive-std algorithms (see
