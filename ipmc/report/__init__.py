@@ -1,8 +1,9 @@
-"""The study report: the study files read through their producers' names
+"""The study report: the study files read through their formats' names
 (:mod:`~ipmc.report.reader`), the checked facts behind every conclusion
-(:mod:`~ipmc.report.facts`), the blocks and cells of a section (:mod:`~ipmc.report.blocks`),
-figures (:mod:`~ipmc.report.figures`, matplotlib), one module per section with their registry
-(:mod:`ipmc.report.sections`) and the self-contained HTML file
+(:mod:`~ipmc.report.facts`; of a sensitivity file: :mod:`~ipmc.report.sensitivity_facts`), the
+blocks and cells of a section (:mod:`~ipmc.report.blocks`), figures (the package
+:mod:`~ipmc.report.figures`, matplotlib, one module per section), one module per section with
+their registry (:mod:`ipmc.report.sections`) and the self-contained HTML file
 (:func:`ipmc.report.build.build_report`, Jinja2 templates in ``templates/``).
 """
 

@@ -135,7 +135,7 @@ def training_data(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
         The ``monte_carlo`` study specification (:func:`ipmc.study.config.study_spec`): uncertain
         inputs, their distributions and the nominal ``model``.
     species : str
-        A wing of :data:`ipmc.physics.geometry.SPECIES`.
+        A wing of :data:`ipmc.seed.SPECIES`.
     settings : mapping
         The ``surrogates`` config section: ``method``, ``inputs`` {``quantile`` [1],
         ``voltage``/``speed`` {min, max} [V, m/s], ``pitch`` null or {min, max} [deg]},

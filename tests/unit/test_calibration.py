@@ -209,10 +209,11 @@ def test_wrong_types_raise_type_error():
         calibrate("model", p, t)
 
 
-def test_the_fit_parameter_is_not_the_design_parameter():
+def test_the_fit_parameter_is_not_the_study_input():
     import ipmc.analysis.calibration as calibration
 
-    # one name, one meaning: ipmc.study.experiments.Parameter is a study input
+    # one name, one meaning: a study input is a Domain of ipmc.study.experiments.PARAMETERS; the
+    # calibration's is a FitParameter, and nothing there is called Parameter
     assert not hasattr(calibration, "Parameter")
 
 
