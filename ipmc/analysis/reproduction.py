@@ -49,7 +49,8 @@ IN_AIR_CONDITION = "at the seed's speed of maximum lift and 6.5 deg"
 (model.md sec. 3.8), and the seed quotes them without one."""
 
 NOTE_THRESHOLD = 0.10
-"""Relative difference above which a row gets a note (the issue's 10 %)."""
+"""Relative difference above which a row gets a note: a project value more than 10 % away from
+the seed's is explained in its row."""
 
 
 def _species_wing(names):

@@ -3,7 +3,7 @@ own uncertainty) at the config's operating point, and total-index maps over (vol
 (config `sensitivity`).
 
 :func:`study_problem` turns a ``monte_carlo`` study's uncertain inputs into a Sobol problem and
-the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.design.uncertain_inputs`);
+the unit-cube transform of its Monte-Carlo design (:func:`ipmc.study.experiments.uncertain_inputs`);
 :func:`sobol_study` and :func:`map_study` run :mod:`ipmc.analysis.sensitivity` on the solver
 model at the operating point; the surrogate half of :func:`sobol_study` (Q^2 gate, global or
 local surrogate, posterior indices, agreement with the solver) is
@@ -29,50 +29,21 @@ from ipmc.analysis.sensitivity import (
 )
 from ipmc.analysis.surrogate import load
 from ipmc.seed import SPECIES
-from ipmc.stages.sensitivity_facts import has_surrogate, target_summary
 from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import sha256_of
-from ipmc.study.design import axis_values, uncertain_inputs
-from ipmc.study.io import provenance, write_netcdf
+from ipmc.study.experiments import axis_values, uncertain_inputs
+from ipmc.study.formats.sensitivity import GATE_REASON, MORRIS_PREFIX, POINT_ATTRS, prefixed_name
+from ipmc.study.io import write_netcdf
+from ipmc.study.provenance import provenance
 
 __all__ = [
-    "MORRIS_PREFIX",
-    "POINT_ATTRS",
     "map_study",
-    "operating_point",
-    "prefixed_name",
     "run_maps",
     "run_sobol",
     "sobol_study",
     "study_problem",
 ]
-
-MORRIS_PREFIX = "morris"
-"""Prefix of the Morris variables in :func:`sobol_study`'s result (``morris_mu_star``, ...)."""
-
-
-POINT_ATTRS = {
-    "species": "species",
-    "aero_method": "method",
-    "voltage": "voltage",
-    "pitch": "pitch_deg",
-    "speed": "speed",
-}
-"""Global attributes of the Sobol result naming its species and operating point, by the cubes'
-dimension names (:data:`ipmc.study.design.CONDITIONS`); the maps carry species, method, pitch."""
-
-
-def operating_point(attrs: Mapping) -> dict[str, object]:
-    """The species and operating point a sensitivity file was computed at (``{dim: value}``,
-    pitch [deg], speed [m/s], voltage [V]), from its global attributes."""
-    return {dim: attrs[name] for dim, name in POINT_ATTRS.items() if name in attrs}
-
-
-def prefixed_name(prefix: str, name: str) -> str:
-    """The name of variable ``name`` of a part stored under ``prefix`` (``morris_mu_star``)."""
-    return f"{prefix}_{name}"
-
 
 log = logging.getLogger(__name__)
 
@@ -81,7 +52,7 @@ def study_problem(spec: Mapping, species: str) -> tuple[dict, Transform]:
     """Sobol problem and unit-cube transform of a ``monte_carlo`` study's uncertain inputs.
 
     The inputs are the study's ``parameters`` (in their order), mapped exactly as the
-    Monte-Carlo design maps them (:func:`ipmc.study.design.uncertain_inputs`: the marginal's
+    Monte-Carlo design maps them (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's
     inverse CDF, times the species' nominal for a relative draw). The problem's bounds are the
     unit interval (the transform does the mapping); its ``dists`` entry records the marginals.
     """
@@ -291,9 +262,10 @@ def run_sobol(
     with threadpool_limits(limits=threads):
         result = sobol_study(spec, species, settings, surrogates)
     write_netcdf(_stage_attrs(result, settings, spec, command), output)
-    if has_surrogate(result):
+    if GATE_REASON in result:  # the surrogate's gate per target (the report words its verdict)
         for target in result["target"].values:
-            log.info("%s", target_summary(result, str(target))["sentence"])
+            reason = result[GATE_REASON].sel(target=target).item()
+            log.info("%s: surrogate gate: %s", target, reason)
     return result
 
 

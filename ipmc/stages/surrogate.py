@@ -24,8 +24,10 @@ from ipmc.physics.checks import check_choice
 from ipmc.study.adapters import gp_settings
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
-from ipmc.study.design import PARAMETERS, axis_values, uncertain_inputs, unit_design
-from ipmc.study.io import load_netcdf, provenance, write_netcdf
+from ipmc.study.experiments import PARAMETERS, axis_values, uncertain_inputs, unit_design
+from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
+from ipmc.study.io import load_netcdf, write_netcdf
+from ipmc.study.provenance import provenance
 
 # ---------------------------------------------------------------------------------------------
 
@@ -38,12 +40,9 @@ STUDY_TARGETS = (
     "flapping_angle",
     "tip_deflection",
 )
-"""Solver outputs a study surrogate may model (issue #6), of
-``ipmc.study.cube.PERFORMANCE_OUTPUTS``."""
-
-TEST_PREDICTIONS_KEY = "test"
-"""Key of the held-out predictions (``y``, ``mean``, ``std``, ``lower90``, ``upper90``) that
-:func:`fit_target` adds to the audit."""
+"""Solver outputs a study surrogate may model, of ``ipmc.study.cube.PERFORMANCE_OUTPUTS``: the
+forces and the power of a wing, the net lift of a pair, the flapping frequency and angle and the
+tip deflection."""
 
 _CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")
@@ -56,7 +55,7 @@ def study_inputs(spec: Mapping, species: str, settings: Mapping):
 
     The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
     exactly as the Monte-Carlo design and the Sobol analysis map them
-    (:func:`ipmc.study.design.uncertain_inputs`: the marginal's inverse CDF, times the species'
+    (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's inverse CDF, times the species'
     nominal for relative draws), from ``u`` restricted to ``[q, 1 - q]``: the box of each is its
     ``[q, 1 - q]`` quantiles and the design is space-filling in probability. Voltage [V], speed
     [m/s] and (optionally) pitch [deg] are mapped linearly onto their ranges.
@@ -136,7 +135,7 @@ def training_data(spec: Mapping, species: str, settings: Mapping) -> xr.Dataset:
         The ``monte_carlo`` study specification (:func:`ipmc.study.config.study_spec`): uncertain
         inputs, their distributions and the nominal ``model``.
     species : str
-        A wing of :data:`ipmc.physics.geometry.SPECIES`.
+        A wing of :data:`ipmc.seed.SPECIES`.
     settings : mapping
         The ``surrogates`` config section: ``method``, ``inputs`` {``quantile`` [1],
         ``voltage``/``speed`` {min, max} [V, m/s], ``pitch`` null or {min, max} [deg]},

@@ -26,7 +26,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ipmc.study.config import ConfigError, study_spec
-from ipmc.study.design import design_shape, n_chunks
+from ipmc.study.experiments import experiment_shape, n_chunks
+from ipmc.study.formats.design_search import PICKS
 
 __all__ = [
     "DESIGN_UVLM_RUNS",
@@ -144,7 +145,7 @@ def _bytes_per_point(kind: str) -> int:
 
 def estimate(spec: Mapping) -> CostEstimate:
     """The cost of study ``spec`` (:func:`ipmc.study.config.study_spec`), before it runs."""
-    shape = design_shape(spec)
+    shape = experiment_shape(spec)
     points = math.prod(shape.values())
     jobs = n_chunks(spec)
     per_point = _seconds_per_point(spec)
@@ -247,9 +248,9 @@ UVLM_JOB_START_S = 3.0
 job's Python and PteraSoftware's (with pyvista, vtk and numba, ~2 s: ``ipmc.physics.
 uvlm_lattice``) and the load of numba's JIT cache (config ``fidelity.points_per_job``)."""
 
-DESIGN_UVLM_RUNS = 5
+DESIGN_UVLM_RUNS = len(PICKS)
 """UVLM runs of the design stage's recheck: one job per pick of the self-propelled front
-(``ipmc.analysis.design_search.picks.PICKS``; this layer may not import it)."""
+(:data:`ipmc.study.formats.design_search.PICKS`)."""
 
 
 def uvlm_run_seconds(

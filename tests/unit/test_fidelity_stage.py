@@ -24,7 +24,9 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import fidelity as stage
+from ipmc.stages import fidelity_fit
 from ipmc.study.config import check_config, study_spec
+from ipmc.study.formats import fidelity as fidelity_format
 from ipmc.study.io import CorruptFileError, load_netcdf, read_json, write_json, write_netcdf
 
 REPO = Path(__file__).resolve().parents[2]
@@ -87,7 +89,9 @@ def test_a_block_holds_the_records_of_its_points_run_alone(design, cube, tmp_pat
     design_path = tmp_path / "design.nc"
     write_netcdf(design, design_path)
     block = stage.run_uvlm_block(design_path, 2, 5, CONFIG["model"], SETTINGS, tmp_path / "b.json")
-    assert read_json(tmp_path / "b.json") == block and block["format"] == stage.BLOCK_FORMAT
+    assert (
+        read_json(tmp_path / "b.json") == block and block["format"] == fidelity_format.BLOCK_FORMAT
+    )
     alone = stage.run_uvlm_point(design_path, 11, CONFIG["model"], SETTINGS, tmp_path / "11.json")
     got = block["points"][1]
     assert [r["point"] for r in block["points"]] == [10, 11]
@@ -258,7 +262,7 @@ def test_the_cube_holds_both_fidelities_side_by_side_with_cf_metadata(cube, tmp_
         assert f"strip_inviscid_{name}" in cube
     assert np.all(cube["uvlm_invalid_reason"].values == 0)
     assert cube.attrs["n_points"] == 12 and cube.attrs["uvlm_run_time_total"] > 0
-    assert set(stage.CUBE_ATTRS) <= set(cube.attrs)  # what the report reads
+    assert set(fidelity_format.CUBE_ATTRS) <= set(cube.attrs)  # what the report reads
     assert json.loads(cube.attrs["uvlm_settings"]) == {"kinematics": "rigid", **COARSE}
     write_netcdf(cube, tmp_path / "c.nc")
     assert _cf_problems(load_netcdf(tmp_path / "c.nc")) == []
@@ -298,7 +302,7 @@ def test_the_fit_uses_attached_training_points_and_scores_the_separated_apart(cu
     c = cube.copy(deep=True)
     frac = c["strip_attached_fraction"].values
     frac[[0, 9]] = 0.9  # one separated training and one separated test point
-    s, report = stage.fit_target(c, "lift", SETTINGS)
+    s, report = fidelity_fit.fit_target(c, "lift", SETTINGS)
     assert report["counts"]["train"] == 7 and report["counts"]["test"] == 3
     assert report["separated"]["train"]["n"] == 1 and report["separated"]["test"]["point"] == [9]
     assert s.n_train == 7 and report["test"]["point"] == [8, 10, 11]
@@ -310,14 +314,14 @@ def test_too_few_attached_points_stop_the_fit_with_a_clear_message(cube):
     c = cube.copy(deep=True)
     c["strip_attached_fraction"].values[:6] = 0.5
     with pytest.raises(ValueError, match=r"2 valid attached-flow training points .* 6 separated"):
-        stage.fit_target(c, "thrust", SETTINGS)
+        fidelity_fit.fit_target(c, "thrust", SETTINGS)
 
 
 def test_the_stored_surrogate_reloads_with_its_strip_regressor(cube, tmp_path):
     from ipmc.analysis import fidelity
 
     write_netcdf(cube, tmp_path / "cube.nc")
-    stage.run_fidelity_fit(tmp_path / "cube.nc", "power", SETTINGS, tmp_path / "power.nc")
+    fidelity_fit.run_fidelity_fit(tmp_path / "cube.nc", "power", SETTINGS, tmp_path / "power.nc")
     loaded = fidelity.load(tmp_path / "power.nc")  # verifies, calling the strip solver
     assert isinstance(loaded.regressor, fidelity.StripRegressor)
     meta = read_json(tmp_path / "power.json")

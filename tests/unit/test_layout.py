@@ -1,9 +1,9 @@
-"""The package's layout (issue 12): layers, sizes and facts written once.
+"""The package's layout: layers, sizes and facts written once.
 
 The layers of :mod:`ipmc`, lowest first; a module may import its own layer and the layers below,
 never a layer above, and the module import graph has no cycle. Imports are read with :mod:`ast`
 from the source (module-level and function-level alike, so an import hidden inside a function
-counts). The sizes are the issue's limits: no module over 700 lines, no function over 100.
+counts). The sizes are the house limits: no module over 700 lines, no function over 100.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / "ipmc"
 
 LAYERS = ("physics", "seed", "study", "analysis", "stages", "report", "top")
-"""Lowest first. ``top`` holds the command line and the compatibility re-exports."""
+"""Lowest first. ``top`` holds the command line (and the package root)."""
 
 MAX_MODULE_LINES = 700
 MAX_FUNCTION_LINES = 100
@@ -33,7 +33,7 @@ def _layer(module: str) -> str:
         return "top"  # the package's own __init__
     if parts[1] in LAYERS:
         return parts[1]
-    return "top"  # ipmc.cli, ipmc.cube, ipmc.surrogate
+    return "top"  # ipmc.cli
 
 
 MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}

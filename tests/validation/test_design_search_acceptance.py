@@ -1,4 +1,4 @@
-"""The design search on the solver: the issue's acceptance checks on a small problem.
+"""The design search on the solver: its acceptance checks on a small problem.
 
 - the reported front contains no dominated design (brute force over its designs);
 - every constraint holds at every front design (re-evaluated with the solver);
@@ -26,7 +26,7 @@ from ipmc.analysis.design_search.front import (
 )
 from ipmc.analysis.design_search.search import run_search
 from ipmc.analysis.design_search.space import design_space, evaluate
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
 
 SPACE = design_space(
     {

@@ -9,7 +9,7 @@ angles are in degrees.
 
 The *unit box* maps each free variable (``lower < upper``) linearly onto ``[0, 1]``; a variable
 with ``lower == upper`` is fixed and not part of the box. The samples of the search are nested
-[choice]: ``n_geometries`` space-filling geometries (:func:`ipmc.study.design.unit_design` over
+[choice]: ``n_geometries`` space-filling geometries (:func:`ipmc.study.experiments.unit_design` over
 the free geometry variables), each with ``n_conditions`` operating points, the same
 space-filling set over the free condition variables for every geometry, rotated by a random
 shift per geometry (a Cranley-Patterson rotation, modulo 1), so that no two geometries see the
@@ -40,7 +40,8 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
-from ipmc.study.design import unit_design
+from ipmc.study.experiments import unit_design
+from ipmc.study.formats.design_search import OUTPUTS, VARIABLES, Variable
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -58,39 +59,19 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Variable:
-    """A design variable: which object it belongs to, its units inside and at the edges."""
-
-    group: str
-    units: str
-    edge_units: str
-    long_name: str
-
-
-VARIABLES: Mapping[str, Variable] = {
-    "length": Variable("geometry", "m", "m", "free wing length L_f"),
-    "width": Variable("geometry", "m", "m", "wing width (chord) b"),
-    "thickness": Variable("geometry", "m", "m", "IPMC thickness h"),
-    "clamp_length": Variable("geometry", "m", "m", "clamped electroded length L_c"),
-    "voltage": Variable("condition", "V", "V", "amplitude of the harmonic drive voltage"),
-    "pitch": Variable("condition", "rad", "degree", "pitch angle of the flapping axis theta_a"),
-    "speed": Variable("condition", "m s-1", "m s-1", "flight speed U"),
-}
-"""The design variables in box order (geometry first), name -> :class:`Variable`."""
-
 DEFAULT_BOUNDS: Mapping[str, tuple[float, float]] = {
     "length": (20e-3, 80e-3),
     "width": (3e-3, 15e-3),
     "thickness": (0.1e-3, 0.5e-3),
-    # [choice] the issue gives no range; 0-10 mm is the material sweeps' range. In this model
+    # [choice] no range is specified for it; 0-10 mm is the material sweeps' range. In this model
     # the clamp adds mass only (model.md sec. 1), so its optimum is the physical limit 0.
     "clamp_length": (0.0, 10e-3),
     "voltage": (0.5, 7.0),
     "pitch": (0.0, 15.0),
     "speed": (1.0, 10.0),
 }
-"""Default box [edge units: m, V, degree, m/s] (the issue's; 0.5-7 V: EMI-Tf IPMCs)."""
+"""Default box [edge units: m, V, degree, m/s], as specified for the search: length 20-80 mm,
+width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V (EMI-Tf IPMCs), pitch 0-15 deg, speed 1-10 m/s."""
 
 # Physical domain of each variable (the box must lie inside): (lower, lower allowed, upper)
 _DOMAIN = {
@@ -102,21 +83,6 @@ _DOMAIN = {
     "pitch": (-math.pi / 2, False, math.pi / 2),
     "speed": (0.0, False, math.inf),
 }
-
-OUTPUTS: Mapping[str, tuple[str, str]] = {
-    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
-    "power_pair": ("W", "cycle-mean aerodynamic input power of a pair of wings 2 power"),
-    "lift": ("N", "cycle-mean lift of one wing"),
-    "thrust": ("N", "cycle-mean thrust of one wing"),
-    "power": ("W", "cycle-mean aerodynamic input power of one wing"),
-    "flapping_angle": ("rad", "flapping angle atan(|W(L_f)| / L_f)"),
-    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
-    "tip_deflection": ("m", "tip deflection amplitude |W(L_f)|"),
-    "attached_fraction": ("1", "fraction of the cycle with attached flow"),
-    "wing_mass": ("kg", "mass of one wing rho b h L_t"),
-    "aspect_ratio": ("1", "aspect ratio of the pair 2 L_f / b"),
-}
-"""Outputs of :func:`evaluate`, name -> (units inside, long_name); angles in rad inside."""
 
 _MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
 _AERO_FIELDS = tuple(

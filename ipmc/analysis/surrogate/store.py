@@ -18,14 +18,8 @@ from scipy.stats import qmc
 from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
 from ipmc.analysis.surrogate.model import Surrogate, build, check_surrogate, predict
-from ipmc.study.io import (
-    load_netcdf,
-    package_versions,
-    provenance,
-    read_json,
-    write_json,
-    write_netcdf,
-)
+from ipmc.study.io import load_netcdf, read_json, write_json, write_netcdf
+from ipmc.study.provenance import package_versions, provenance
 
 __all__ = [
     "AUDIT_KEY",
@@ -115,16 +109,13 @@ def gp_state_from_attrs(attrs: Mapping) -> dict:
     """Keyword arguments of :func:`~ipmc.analysis.surrogate.model.build` from the attrs that
     :func:`gp_state_attrs` wrote (the same keys, as Python floats, ints and tuples)."""
     a = attrs
-    # files written before the optimiser settings were renamed (same format) store the random
-    # restarts besides the initial guess, n_restarts = n_starts - 1
-    n_starts = int(a["n_starts"]) if "n_starts" in a else int(a["n_restarts"]) + 1
     return {
         "variance_calibration": str(a["variance_calibration"]),
         "variance_scale": float(a["variance_scale"]),
         "length_scale_bounds": _pair(a["length_scale_bounds"]),
         "constant_bounds": _pair(a["constant_bounds"]),
         "noise_bounds": _pair(a["noise_bounds"]),
-        "n_starts": n_starts,
+        "n_starts": int(a["n_starts"]),
         "seed": int(a["seed"]),
     }
 
