@@ -269,9 +269,8 @@ def uvlm_performance(
     n_modes : int
         Assumed modes of the structure, >= 1.
     coupling : {"aeroelastic", "none"}
-        The motion: the strip model's coupled motion in air at this point (default,
-        :func:`ipmc.physics.aeroelastic.coupled_operating_point` with ``aero``), or the
-        in-vacuo operating point (the seed's procedure).
+        The motion: the strip model's coupled motion in air at this point (default, with
+        ``aero``; model.md sec. 3.8), or the in-vacuo operating point (the seed's).
 
     Returns
     -------
@@ -281,15 +280,12 @@ def uvlm_performance(
     _check_model(wing, material)
     pitch, speed = _check_flight(pitch, speed)
     voltage = _check_scalar("voltage", voltage, _checks.check_finite, "V")
-    _checks.check_choice("kinematics", kinematics, set(KINEMATICS))
-    _check_aero(aero)
+    _check_choices(kinematics, coupling, aero)
     n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
     settings = _check_discretisation(
         n_chordwise, n_spanwise, steps_per_cycle, n_cycles, wake_chords, time_extrapolation
     )
     threads = _check_threads(threads)
-    _checks.check_choice("coupling", coupling, set(COUPLINGS))
-
     length, chord = float(wing.length), float(wing.width)
     frequency, tip, deflection, slope = _motion(
         wing, material, pitch, speed, voltage, aero, n_modes, coupling
@@ -323,6 +319,12 @@ def uvlm_performance(
         settings=settings,
         start=start,
     )
+
+
+def _check_choices(kinematics, coupling, aero):
+    _checks.check_choice("kinematics", kinematics, set(KINEMATICS))
+    _checks.check_choice("coupling", coupling, set(COUPLINGS))
+    _check_aero(aero)
 
 
 def _motion(wing, material, pitch, speed, voltage, aero, n_modes, coupling):
