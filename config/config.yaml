@@ -22,6 +22,15 @@ model:
   n_modes: 6          # [1] assumed clamped-free modes of the structure (model.md sec. 1: >= 4)
   n_phase: 180        # [1] phases per flapping cycle for the cycle means (model.md sec. 2)
   n_strips: 20        # [1] span strips of the `strip` method (model.md sec. 3)
+  coupling: aeroelastic  # the wing's motion: aeroelastic (two-way: the beam carries the strip
+                         # loads, docs/model.md sec. 3.8) | none (in vacuo: the seed's one-way
+                         # procedure; the air does no work on the beam)
+  balance:            # the coupled solve's harmonic balance (docs/model.md sec. 3.8.3)
+    n_stations: 8       # [1] Gauss stations of the nonlinear remainder's projection
+    n_phase: 16         # [1] phases of the first harmonic at stations attached over the cycle
+    n_arc: 8            # [1] Gauss phases per arc between the stall crossings
+    tolerance: 1.0e-10  # [1] relative change of the modal coordinates: converged
+    max_iterations: 60  # [1] then a point that has not converged is masked
   material:           # ipmc.physics.material.IPMC
     density: 2000.0             # [kg/m^3] IPMC density rho (seed sec. 4)
     youngs_modulus: 4.546e+8    # [Pa] storage modulus Y: validation beam resonates at 16 Hz

@@ -55,7 +55,7 @@ from ipmc.analysis.design_search.voltage import lowest_voltage
 from ipmc.physics.units import deg_to_rad
 from ipmc.seed import SPECIES
 from ipmc.stages import design_search_files as files
-from ipmc.study.adapters import nominal_model
+from ipmc.study.adapters import nominal_model, performance_options
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, geometries_per_chunk
 from ipmc.study.formats.design_search import COUNTS, FRONTS
@@ -95,9 +95,7 @@ def space_of(spec: Mapping) -> DesignSpace:
         material=material,
         aero=aero,
         method=spec["method"],
-        n_phase=model["n_phase"],
-        n_strips=model["n_strips"],
-        n_modes=model["n_modes"],
+        **performance_options(model),
     )
 
 

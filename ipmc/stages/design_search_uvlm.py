@@ -96,6 +96,7 @@ def run_design_uvlm(
             steps_per_cycle=u["steps_per_cycle"],
             n_cycles=u["n_cycles"],
             n_modes=spec["model"]["n_modes"],
+            coupling=spec["model"].get("coupling", "aeroelastic"),
             threads=threads,
         )
         uvlm = {

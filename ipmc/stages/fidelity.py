@@ -282,6 +282,7 @@ def uvlm_point(
             kinematics=settings["kinematics"],
             aero=aero,
             n_modes=int(model["n_modes"]),
+            coupling=model.get("coupling", "aeroelastic"),
             threads=threads,
             **settings["uvlm"],
         )

@@ -30,7 +30,7 @@ from ipmc.analysis.sensitivity import (
 from ipmc.analysis.surrogate import load
 from ipmc.seed import SPECIES
 from ipmc.stages.sensitivity_surrogate import STALL_OUTPUT, surrogate_parts
-from ipmc.study.adapters import nominal_model
+from ipmc.study.adapters import nominal_model, performance_options
 from ipmc.study.config import sha256_of
 from ipmc.study.experiments import axis_values, uncertain_inputs
 from ipmc.study.formats.sensitivity import GATE_REASON, MORRIS_PREFIX, POINT_ATTRS, prefixed_name
@@ -85,9 +85,7 @@ def _operating_model(
         voltage=float(op["voltage"]) if fixed_speed else None,
         targets=tuple(dict.fromkeys([*settings["targets"], *extra])),
         method=settings["method"],
-        n_phase=int(model_cfg["n_phase"]),
-        n_strips=int(model_cfg["n_strips"]),
-        n_modes=int(model_cfg["n_modes"]),
+        **performance_options(model_cfg),
     )
 
 

@@ -18,6 +18,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ipmc.physics.aero import AeroParams
+from ipmc.physics.aeroelastic import BalanceSettings
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.seed import SPECIES
@@ -72,6 +73,22 @@ def nominal_model(model_config: Mapping) -> tuple[IPMC, AeroParams]:
     """The nominal material and aerodynamic parameters of the config's ``model`` section."""
     material = IPMC(**{k: float(v) for k, v in model_config["material"].items()})
     return material, aero_params(model_config["aero"])
+
+
+def performance_options(model_config: Mapping) -> dict:
+    """Keyword arguments of :func:`ipmc.physics.wing.performance` from the config's ``model``
+    section: ``n_phase``, ``n_strips``, ``n_modes`` as int, ``coupling`` and ``balance`` (the
+    coupled solve's :class:`~ipmc.physics.aeroelastic.BalanceSettings`)."""
+    balance = model_config.get("balance", {})
+    return {
+        "n_phase": int(model_config["n_phase"]),
+        "n_strips": int(model_config["n_strips"]),
+        "n_modes": int(model_config["n_modes"]),
+        "coupling": str(model_config.get("coupling", "aeroelastic")),
+        "balance": BalanceSettings(
+            **{k: (float(v) if k == "tolerance" else int(v)) for k, v in balance.items()}
+        ),
+    }
 
 
 def gp_settings(block: Mapping) -> dict:

@@ -34,7 +34,7 @@ from ipmc.physics.structure import frequency_response
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
-from ipmc.study.adapters import aero_params, wing_material
+from ipmc.study.adapters import aero_params, performance_options, wing_material
 from ipmc.study.config import canonical_json, result_spec, sha256_of
 from ipmc.study.domains import DOMAINS
 from ipmc.study.experiments import (
@@ -66,8 +66,10 @@ REASONS = {
     1: "input_out_of_domain",
     2: "non_finite_output",
     3: "solver_error",
+    4: "coupling_not_converged",
 }
-"""``invalid_reason`` codes (CF ``flag_values`` / ``flag_meanings``)."""
+"""``invalid_reason`` codes (CF ``flag_values`` / ``flag_meanings``); 4: the coupled solve of
+the wing's motion in air did not converge (docs/model.md sec. 3.8.3)."""
 
 INVALID_REASON = "invalid_reason"
 """Name of the variable holding each point's :data:`REASONS` code (shards and cubes)."""
@@ -78,7 +80,11 @@ VALID = "valid"
 _POINT_ERRORS = (ValueError, ArithmeticError)  # np.linalg.LinAlgError is a ValueError
 
 PERFORMANCE_OUTPUTS: Mapping[str, tuple[str, str]] = {
-    "frequency": ("Hz", "flapping frequency (first-mode resonance peak of |W(f)|)"),
+    "frequency": (
+        "Hz",
+        "flapping frequency (coupled: phase resonance of the first mode in air; in vacuo: the "
+        "first-mode peak of |W(f)|)",
+    ),
     "tip_deflection": ("m", "tip deflection amplitude |W(L_f)| at the operating point"),
     "flapping_angle": ("degree", "flapping angle atan(|W(L_f)| / L_f)"),
     "lift": ("N", "cycle-mean lift of one wing"),
@@ -91,6 +97,12 @@ PERFORMANCE_OUTPUTS: Mapping[str, tuple[str, str]] = {
     "wing_mass": ("kg", "mass of one wing rho b h L_t"),
     "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g)"),
     "attached_fraction": ("1", "fraction of the cycle (and strips) with attached flow"),
+    "power_actuator": ("W", "cycle-mean power of the actuation moment on the beam (one wing)"),
+    "power_structural": ("W", "cycle-mean material dissipation of the beam (one wing)"),
+    "power_aeroelastic": (
+        "W",
+        "cycle-mean aerodynamic input power in the beam's energy budget (one wing; 0 in vacuo)",
+    ),
 }
 """Outputs of the performance studies (operating_grid, material_sweeps, monte_carlo)."""
 
@@ -178,8 +190,12 @@ def _in_domain(values: Mapping[str, np.ndarray]) -> np.ndarray:
     return ok
 
 
+_CONVERGED = "coupling_converged"
+
+
 def _evaluate_performance(points, spec, reason, failures):
     model = spec["model"]
+    options = performance_options(model)
     values = _inputs(points, model)
     voltage = np.asarray(points["voltage"], dtype=float)
     pitch = deg_to_rad(np.asarray(points["pitch"], dtype=float))
@@ -210,17 +226,17 @@ def _evaluate_performance(points, spec, reason, failures):
                     voltage=voltage[idx],
                     method=method,
                     aero=aero,
-                    n_phase=int(model["n_phase"]),
-                    n_strips=int(model["n_strips"]),
-                    n_modes=int(model["n_modes"]),
+                    **options,
                 )
-            return {name: np.asarray(getattr(result, name)) for name in PERFORMANCE_OUTPUTS}
+            solved = {name: np.asarray(getattr(result, name)) for name in PERFORMANCE_OUTPUTS}
+            return {**solved, _CONVERGED: np.asarray(result.coupling_converged)}
 
         idx = np.flatnonzero(ok & (methods == method))
         solved = _bisect(solve, idx, failures) if len(idx) else None
         if solved:
             for name in PERFORMANCE_OUTPUTS:
                 out[name][solved["idx"]] = solved[name]
+            reason[solved["idx"][~solved[_CONVERGED]]] = 4
     out["flapping_angle"] = rad_to_deg(out["flapping_angle"])
     # every output must be finite at a solved point, efficiency only where it is defined
     required = {k: None for k in PERFORMANCE_OUTPUTS}

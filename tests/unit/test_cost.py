@@ -67,8 +67,9 @@ def test_the_estimate_counts_points_jobs_time_and_disk():
     assert cost.seconds_per_point == pytest.approx(a + b * 32)  # test.yaml: n_phase 32
     hours = (1e9 * (a + b * 32) + 101 * JOB_OVERHEAD_S) / 3600
     assert cost.core_hours == pytest.approx(hours)
-    # 10 float64 outputs, int8 reason and efficiency status; shard: int64 point; cube: bool valid
-    assert cost.disk_bytes == 1000**3 * ((10 * 8 + 1 + 1 + 8) + (10 * 8 + 1 + 1 + 1))
+    # 13 float64 outputs (10 loads and motion, 3 of the energy budget), invalid_reason and
+    # efficiency_status (int8), the point index (shards, int64) and valid (cube, bool)
+    assert cost.disk_bytes == 1000**3 * ((13 * 8 + 1 + 1 + 8) + (13 * 8 + 1 + 1 + 1))
 
 
 def test_a_strip_study_costs_per_phase_and_strip():
@@ -110,7 +111,7 @@ def test_a_runaway_grid_is_refused_with_its_estimate_and_how_to_raise_the_cap():
         "studies.operating_grid: 1e+09 design points (species 1 x aero_method 1 x voltage 1000 "
         "x pitch 1000 x speed 1000) in 100 chunk jobs: about ",
         " core-hours (",
-        " us per point) and 173 GB of shards and cube (uncompressed)",
+        " us per point) and 221 GB of shards and cube (uncompressed)",
         "allowed: at most execution.max_points = 10000000 points",
         "`execution: {max_points: 1000000000",
     ):

@@ -21,7 +21,9 @@ from ipmc.analysis.design_search import robust
 from ipmc.analysis.design_search.space import design_space, evaluate
 from ipmc.study.experiments import sample_inputs
 
-SPACE = design_space(n_phase=60)
+# the motion in vacuo (coupling="none"): the case must be informative (0.1 < P < 0.9), and in
+# air (docs/model.md sec. 3.8) no design near this one is self-propelled
+SPACE = design_space(n_phase=60, coupling="none")
 # The Aeshna wing at 6 deg and 4.5 m/s is self-propelled and lifting only between ~5.35 V
 # (thrust onset) and ~5.55 V (dynamic stall sets in; with n_phase = 60): a narrow window, so
 # a 2 % scatter of the strain scale gives an informative probability.

@@ -33,6 +33,9 @@ CONFIG["design"]["sample"].update(n_geometries=128, n_conditions=16, chunk_size=
 CONFIG["design"]["polish"].update(rounds=1, refine_rounds=4, converge_rounds=6, max_centers=8)
 CONFIG["design"]["robustness"]["n_samples"] = 16
 CONFIG["design"]["bounds"]["clamp_length"] = {"min": 0.0, "max": 0.0}  # fixed, as by default
+# the stage's machinery on a front that is not empty: the motion in vacuo (in air, docs/model.md
+# sec. 3.8, no design of the test box is self-propelled)
+CONFIG["model"]["coupling"] = "none"
 SPEC = design_spec(check_config(CONFIG, REPO / "workflow/schemas/config.schema.yaml"))
 
 
@@ -80,6 +83,7 @@ def _physics(values: dict) -> dict:
         n_phase=SPEC["model"]["n_phase"],
         n_strips=SPEC["model"]["n_strips"],
         n_modes=SPEC["model"]["n_modes"],
+        coupling=SPEC["model"]["coupling"],
     )
     return {
         "net_lift_pair": perf.net_lift_pair,
@@ -353,6 +357,7 @@ def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp
         steps_per_cycle=16,
         n_cycles=1,
         n_modes=SPEC["model"]["n_modes"],
+        coupling=SPEC["model"]["coupling"],
     )
     # same inputs, same single-threaded solver: equal to round-off
     np.testing.assert_allclose(ds["uvlm_lift"].values[0], direct.lift, rtol=1e-10)

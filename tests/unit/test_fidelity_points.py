@@ -91,13 +91,20 @@ def test_the_nominal_wing_is_run_through_both_fidelities(sympetrum):
     assert sympetrum.attrs["species"] == "sympetrum_frequens"
 
 
-def test_sympetrum_separates_at_3_but_not_at_5_m_s(sympetrum):
-    # Sympetrum flaps 15.2 deg at 1 V (seed wing, default material): at 3 m/s the pitch plus
-    # the plunge-induced angle passes the strip model's 13 deg stall switch over part of the
-    # cycle, at 5 m/s the faster free stream keeps it below (the fraction is a share of phases)
+def test_sympetrum_flaps_with_its_motion_in_air(sympetrum):
+    # In air (the two-way coupling, docs/model.md sec. 3.8) Sympetrum flaps about 1.2 deg at
+    # 3 m/s and 0.8 deg at 5 m/s at 1 V (15.2 deg in vacuo), so the strip flow stays attached;
+    # the UVLM is given that motion: its flapping angle is the coupled strip motion's, from an
+    # independent call of the physics (rounding only)
     frac = sympetrum["strip_attached_fraction"].values
-    assert frac[0] < 1.0 - 1e-6 and frac[1] == pytest.approx(1.0, abs=1e-9)
-    assert sympetrum["uvlm_flapping_angle"].values == pytest.approx(15.2, abs=0.05)
+    assert np.all(frac == pytest.approx(1.0, abs=1e-9))
+    air = performance(
+        SPECIES["sympetrum_frequens"], IPMC(), pitch=np.radians(6.5), speed=np.array([3.0, 5.0])
+    )
+    np.testing.assert_allclose(
+        sympetrum["uvlm_flapping_angle"].values, np.degrees(air.flapping_angle), rtol=1e-12
+    )
+    assert np.all(sympetrum["uvlm_flapping_angle"].values < 2.0)
 
 
 def test_a_study_with_several_pitches_needs_a_pitch_of_its_own():

@@ -11,6 +11,8 @@
 The box is a part of the default one around its self-propelled front (where ~0.2 % of the
 box is feasible instead of ~2e-5 of the default box, so 2^16 random designs hold ~100 feasible
 ones), with 60 phases per cycle: the search, not the solver's resolution, is under test.
+The wing's motion is the one in vacuo (``coupling="none"``): in air (docs/model.md sec. 3.8)
+no design of this box is self-propelled, and an empty front tests no search.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ SPACE = design_space(
         "speed": (3.5, 7.0),
     },
     n_phase=60,
+    coupling="none",
 )
 CONSTRAINTS = Constraints()
 BUDGET = {  # a reduced polishing budget that runs in seconds

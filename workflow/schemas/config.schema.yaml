@@ -71,6 +71,14 @@ $defs:
         maximum: 500
         default: 20
         description: span strips of the `strip` method [1], in [1, 500]
+      coupling:
+        type: string
+        enum: [aeroelastic, none]
+        default: aeroelastic
+        description: "the wing's motion: aeroelastic (two-way, the beam carries the strip loads, docs/model.md sec. 3.8) or none (in vacuo, the seed's one-way procedure)"
+      balance:
+        $ref: "#/$defs/balance"
+        default: {}
       material:
         $ref: "#/$defs/material"
         default: {}
@@ -78,6 +86,41 @@ $defs:
         $ref: "#/$defs/aero"
         default: {}
 
+  balance:
+    type: object
+    additionalProperties: false
+    description: the coupled solve's harmonic balance (ipmc.physics.aeroelastic.BalanceSettings, docs/model.md sec. 3.8.3)
+    properties:
+      n_stations:
+        type: integer
+        minimum: 1
+        maximum: 64
+        default: 8
+        description: Gauss-Legendre stations of the nonlinear remainder's projection [1], in [1, 64]
+      n_phase:
+        type: integer
+        minimum: 8
+        maximum: 512
+        default: 16
+        description: equally spaced phases of the first harmonic at attached stations [1], in [8, 512]
+      n_arc:
+        type: integer
+        minimum: 2
+        maximum: 64
+        default: 8
+        description: Gauss phases on each arc between the stall crossings at separating stations [1], in [2, 64]
+      tolerance:
+        type: number
+        minimum: 1.0e-15
+        maximum: 1.0e-2
+        default: 1.0e-10
+        description: relative change of the modal coordinates at which a point has converged [1], in [1e-15, 1e-2]
+      max_iterations:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 60
+        description: iterations after which a point that has not converged is masked (invalid_reason coupling_not_converged) [1], in [1, 1000]
   material:
     type: object
     additionalProperties: false

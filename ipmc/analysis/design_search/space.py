@@ -36,6 +36,7 @@ import xarray as xr
 
 from ipmc.physics import checks as _checks
 from ipmc.physics.aero import AeroParams
+from ipmc.physics.aeroelastic import COUPLINGS, BalanceSettings
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.units import deg_to_rad, rad_to_deg
@@ -111,6 +112,8 @@ class DesignSpace:
     n_phase: int = 180
     n_strips: int = 20
     n_modes: int = 6
+    coupling: str = "aeroelastic"
+    balance: BalanceSettings = BalanceSettings()  # noqa: RUF009 -- frozen, immutable default
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -191,6 +194,8 @@ def design_space(
     n_phase: int = 180,
     n_strips: int = 20,
     n_modes: int = 6,
+    coupling: str = "aeroelastic",
+    balance: BalanceSettings | None = None,
 ) -> DesignSpace:
     """A checked :class:`DesignSpace`.
 
@@ -201,8 +206,10 @@ def design_space(
         here take :data:`DEFAULT_BOUNDS`; ``lower == upper`` fixes a variable.
     material, aero : IPMC, AeroParams, optional
         The fixed (nominal) material and aerodynamic parameters, scalar fields only.
-    method, n_phase, n_strips, n_modes
-        Passed to :func:`ipmc.physics.wing.performance`.
+    method, n_phase, n_strips, n_modes, coupling, balance
+        Passed to :func:`ipmc.physics.wing.performance` (``balance``: the coupled solve's
+        settings, default ``BalanceSettings()``); points whose coupled solve did not converge
+        get NaN outputs, so they are on no front.
     """
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
@@ -213,6 +220,10 @@ def design_space(
     if material.shape or aero.shape:
         raise ValueError("material and aero of a design space must have scalar fields")
     _checks.check_choice("method", method, set(METHODS))
+    _checks.check_choice("coupling", coupling, set(COUPLINGS))
+    balance = BalanceSettings() if balance is None else balance
+    if not isinstance(balance, BalanceSettings):
+        raise TypeError(f"balance must be an aeroelastic.BalanceSettings, got {balance!r}")
     bounds = dict(bounds or {})
     unknown = sorted(set(bounds) - set(VARIABLES))
     if unknown:
@@ -241,6 +252,8 @@ def design_space(
         n_phase=_checks.check_int_at_least("n_phase", n_phase, 16),
         n_strips=_checks.check_int_at_least("n_strips", n_strips, 1),
         n_modes=_checks.check_int_at_least("n_modes", n_modes, 1),
+        coupling=coupling,
+        balance=balance,
     )
 
 
@@ -268,8 +281,19 @@ def _solve(space: DesignSpace, values: Mapping[str, np.ndarray]) -> dict[str, np
         n_phase=space.n_phase,
         n_strips=space.n_strips,
         n_modes=space.n_modes,
+        coupling=space.coupling,
+        balance=space.balance,
     )
     shape = perf.lift.shape
+    solved = np.where(perf.coupling_converged, 1.0, np.nan)  # NaN: on no front
+    return {
+        name: value * solved if value.dtype.kind == "f" else value
+        for name, value in _outputs(perf, wing, shape).items()
+    }
+
+
+def _outputs(perf, wing, shape) -> dict[str, np.ndarray]:
+    """The outputs of one solver call by name."""
     return {
         "net_lift_pair": perf.net_lift_pair,
         "power_pair": 2.0 * perf.power,

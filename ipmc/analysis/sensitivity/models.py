@@ -47,7 +47,8 @@ def performance_model(
     ``targets`` (fields of :class:`ipmc.physics.wing.Performance`). Every sample is evaluated
     in one ``performance`` call, aero parameters included (array fields of
     :class:`ipmc.physics.aero.AeroParams` broadcast with the design). ``options`` go to
-    ``performance`` (``method``, ``n_phase``, ``n_strips``, ``n_modes``).
+    ``performance`` (``method``, ``n_phase``, ``n_strips``, ``n_modes``, ``coupling``,
+    ``balance``); the float targets are NaN where the coupled solve did not converge.
     """
     if not isinstance(wing, Wing):
         raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
@@ -67,7 +68,12 @@ def performance_model(
             raise ValueError(f"operating conditions {missing!r} are neither fixed nor inputs")
         a = dataclasses.replace(aero, **aero_over) if aero_over else aero
         res = performance(w, m, aero=a, **cond, **options)
-        return {t: getattr(res, t) for t in targets}
+        # a point whose coupled solve did not converge has no outputs (model.md sec. 3.8.3)
+        solved = np.where(res.coupling_converged, 1.0, np.nan)
+        return {
+            t: getattr(res, t) * solved if getattr(res, t).dtype.kind == "f" else getattr(res, t)
+            for t in targets
+        }
 
     return model
 
