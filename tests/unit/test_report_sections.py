@@ -225,8 +225,15 @@ def test_reproduction_section_has_table_and_seed_figures(study, cheap_png):
         assert fig in ids
     assert "fig-15" in ids
     table = next(b for b in sec.blocks if isinstance(b, Table))
-    assert table.header == ["quantity", "species", "unit", "seed", "project", "ratio", "note"]
+    assert table.header == [
+        "quantity", "species", "unit", "seed", "in vacuo", "ratio", "in air", "ratio in air",
+        "note",
+    ]  # fmt: skip
     assert len(table.rows) == len(synthetic.reproduction_rows())
+    # the in-air cells are the file's own (the validation beam has none: a dash)
+    in_air = [row[6] for row in table.rows]
+    assert in_air[0].text == "–"
+    assert [c.value for c in in_air[1:]] == [r["in_air"] for r in synthetic.reproduction_rows()[1:]]
 
 
 def test_mode_shapes_come_from_the_stage_file_not_the_solver(study, cheap_png, monkeypatch):

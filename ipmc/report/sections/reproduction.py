@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
-from ipmc.analysis.reproduction import ROW_KEYS
+from ipmc.analysis.reproduction import IN_AIR_CONDITION, ROW_KEYS
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Note, Section, Table, fmt, json_cell, text
@@ -59,7 +59,7 @@ def _table(study: R.Study) -> Table | None:
     doc = study.doc("reproduction")
     if doc is None:
         return None
-    quantity, species, unit, seed, project, ratio, note = ROW_KEYS[:7]
+    quantity, species, unit, seed, project, ratio, note, _source, in_air, air_ratio = ROW_KEYS
     rows = []
     for i, r in enumerate(doc[COMPARISON_ROWS]):
         rows.append(
@@ -69,16 +69,29 @@ def _table(study: R.Study) -> Table | None:
                 text(r[unit]),
                 *(
                     json_cell(study, "reproduction", [COMPARISON_ROWS, i, k])
-                    for k in (seed, project, ratio)
+                    for k in (seed, project, ratio, in_air, air_ratio)
                 ),
                 text(r[note]),
             ]
         )
     return Table(
         "reproduction-table",
-        "Every number of the seed (model.md section 5) beside the project's; "
-        "ratio = project / seed.",
-        ["quantity", "species", "unit", "seed", "project", "ratio", "note"],
+        "Every number of the seed (model.md section 5) beside the project's, by the seed's "
+        "procedure with the wing's motion in vacuo (the seed's one-way coupling) and in air "
+        f"(the two-way coupling, model.md sec. 3.8; amplitudes and frequencies {IN_AIR_CONDITION},"
+        " where the motion in air depends on the flight); ratio = project / seed; the note "
+        "explains the in-vacuo ratio.",
+        [
+            "quantity",
+            "species",
+            "unit",
+            "seed",
+            "in vacuo",
+            "ratio",
+            "in air",
+            "ratio in air",
+            "note",
+        ],
         rows,
     )
 
