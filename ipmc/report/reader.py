@@ -46,6 +46,7 @@ from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
     # the sections read the producers' names from here (dims and attrs re-exported)
+    "BUDGET",
     "DESIGN",
     "DESIGN_ATTR",
     "DESIGN_FRONTS",
@@ -69,6 +70,7 @@ __all__ = [
     "MORRIS_SIGMA",
     "NET_LIFT",
     "PITCH",
+    "POWER",
     "S1",
     "S1_CONF",
     "SAMPLE",
@@ -78,6 +80,7 @@ __all__ = [
     "SPEED",
     "ST",
     "STATISTIC",
+    "STRIP_METHOD",
     "ST_CONF",
     "SURROGATE_LOWER",
     "SURROGATE_MEAN",
@@ -135,6 +138,14 @@ THRUST = _produced("thrust", PERFORMANCE_OUTPUTS, _PERF)
 NET_LIFT = _produced("net_lift_pair", PERFORMANCE_OUTPUTS, _PERF)
 FLAPPING_FREQUENCY = _produced("frequency", PERFORMANCE_OUTPUTS, _PERF)
 FLAPPING_ANGLE = _produced("flapping_angle", PERFORMANCE_OUTPUTS, _PERF)
+POWER = _produced("power", PERFORMANCE_OUTPUTS, _PERF)
+BUDGET = tuple(
+    _produced(name, PERFORMANCE_OUTPUTS, _PERF)
+    for name in ("power_actuator", "power_structural", "power_aeroelastic")
+)
+"""The energy budget of the wing: actuator = material + air (docs/model.md sec. 3.8.5)."""
+STRIP_METHOD = _produced("strip", METHODS, "ipmc.physics.wing.METHODS")
+"""The elastic span integration, whose input power closes the energy budget."""
 TIP_AMPLITUDE = _produced(
     "tip_deflection_amplitude", FREQUENCY_OUTPUTS, "ipmc.study.cube.FREQUENCY_OUTPUTS"
 )

@@ -431,3 +431,13 @@ def test_a_name_the_producer_no_longer_writes_fails_loudly():
         ImportError, match=r"'mean_lift' from ipmc\.study\.cube\.PERFORMANCE_OUTPUTS"
     ):
         R._produced("mean_lift", {"lift": 1}, "ipmc.study.cube.PERFORMANCE_OUTPUTS")
+
+
+def test_the_energy_budget_figure_and_the_coupling_sentence(study, cheap_png):
+    # the figure reads the operating grid's budget variables (strip integration); the sentence
+    # the comparison rows' in-vacuo and in-air flapping angles (the synthetic rows have none:
+    # no sentence rather than an unchecked one)
+    sec = _build(S.reproduction, study)
+    fig = next(f for f in sec.figures if f.id == "fig-energy-budget")
+    assert "strip integration" in fig.caption and "1.00 V" in fig.caption
+    assert not any("flapping angle at 1 V falls" in getattr(b, "text", "") for b in sec.blocks)

@@ -23,7 +23,7 @@ from ipmc.report.figures.common import (
 from ipmc.report.figures.comparison import bands
 from ipmc.report.figures.design import design_fronts
 from ipmc.report.figures.fidelity import fidelity_discrepancy, fidelity_parity
-from ipmc.report.figures.reproduction import mode_shapes
+from ipmc.report.figures.reproduction import energy_budget, mode_shapes
 from ipmc.report.figures.sensitivity import heatmaps, morris, sobol_bars
 from ipmc.report.figures.surrogate import parity_grid, pit_histograms, refinement
 
@@ -35,6 +35,7 @@ __all__ = [
     "bands",
     "design_fronts",
     "encode",
+    "energy_budget",
     "fidelity_discrepancy",
     "fidelity_parity",
     "grouped_lines",

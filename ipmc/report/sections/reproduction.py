@@ -15,7 +15,7 @@ import xarray as xr
 from ipmc.analysis.reproduction import IN_AIR_CONDITION, ROW_KEYS
 from ipmc.report import figures as F
 from ipmc.report import reader as R
-from ipmc.report.blocks import Figure, Note, Section, Table, fmt, json_cell, text
+from ipmc.report.blocks import Figure, Note, Paragraph, Section, Table, fmt, json_cell, text
 from ipmc.report.facts import point_label
 from ipmc.seed import DRAGONFLIES, SPECIES, VALIDATION_BEAM, seed_value
 from ipmc.study.formats.reproduction import (
@@ -41,6 +41,9 @@ def _seed(quantity: str, species: str) -> float:
 def build(study: R.Study, sec: Section) -> None:
     """The comparison table and the redrawn figures (each part left out without its input)."""
     sec.blocks.append(_table(study) or Note(R.left_out(study, ["reproduction"]) or ""))
+    sentence = _coupling_sentence(study)
+    if sentence:
+        sec.blocks.append(Paragraph(sentence))
     fr, og = study.ds("frequency_response"), study.ds("operating_grid")
     if fr is None:
         sec.blocks.append(Note(R.left_out(study, ["frequency_response"]) or ""))
@@ -52,7 +55,7 @@ def build(study: R.Study, sec: Section) -> None:
     if og is None:
         sec.blocks.append(Note(R.left_out(study, ["operating_grid"]) or ""))
     else:
-        sec.blocks += _pitch_figures(og) + _speed_figures(og)
+        sec.blocks += _pitch_figures(og) + _speed_figures(og) + _budget_figures(og)
 
 
 def _table(study: R.Study) -> Table | None:
@@ -94,6 +97,56 @@ def _table(study: R.Study) -> Table | None:
         ],
         rows,
     )
+
+
+def _coupling_sentence(study: R.Study) -> str | None:
+    """What the air's load on the beam changes at the species' operating points, read from
+    the comparison's rows (in vacuo: the seed's procedure; in air: the two-way coupling)."""
+    doc = study.doc("reproduction")
+    if doc is None:
+        return None
+    rows = {(r["quantity"], r["species"]): r for r in doc[COMPARISON_ROWS]}
+    parts, ratios = [], []
+    for name in DRAGONFLIES:
+        angle = rows.get(("flapping angle at 1 V", name))
+        if angle is None or angle.get("in_air") is None or not angle["project"]:
+            continue
+        ratios.append(angle["in_air"] / angle["project"])
+        parts.append(
+            f"{F.species_label(name)} {fmt(angle['project'], 3)} to {fmt(angle['in_air'], 3)} deg"
+        )
+    if not ratios:
+        return None
+    return (
+        "With the air's load on the beam (the two-way coupling, model.md sec. 3.8) the flapping "
+        f"angle at 1 V falls from its in-vacuo value to {fmt(min(ratios), 2)}-"
+        f"{fmt(max(ratios), 2)} of it {IN_AIR_CONDITION} (" + "; ".join(parts) + "): the "
+        "air's damping is several times the material's, so the resonant amplification the "
+        "seed's one-way procedure assumes is lost, and with it most of the flapping thrust and "
+        "power (the rows of the maximum lift, its speed, the thrust there and the net lift)."
+    )
+
+
+def _budget_figures(og: xr.Dataset) -> list:
+    """Where the actuator's power goes, per species against speed (model.md sec. 3.8.5)."""
+    budget = [v for v in R.BUDGET if v in og.data_vars]
+    if len(budget) < 3 or R.SPEED not in og.dims:
+        return []
+    sel = R.seed_selection(og, R.BUDGET[0], free=(R.SPEED,), at={R.METHOD: R.STRIP_METHOD})
+    where = _where(og, sel, R.PITCH, R.VOLTAGE, R.METHOD)
+    speed = R.coord(og, R.SPEED, "m/s")
+    budgets = {}
+    for i, name in enumerate(R.species_of(og)):
+        at = {**sel, R.SPECIES: i}
+        actuator, material, air = (R.line(og, v, at, "mW", free=R.SPEED) for v in R.BUDGET)
+        budgets[name] = {"actuator": actuator, "material": material, "air": air}
+    fig = F.energy_budget(speed, budgets, "mW")
+    caption = (
+        f"Energy budget of one wing in air at {where}, elastic strip integration: the "
+        "actuator's power (line) is the material's dissipation (grey) plus the air's input power "
+        "(coloured), which the coupled solve balances (model.md sec. 3.8.5)."
+    )
+    return [Figure("fig-energy-budget", caption, F.encode(fig))]
 
 
 def _validation_figure(fr: xr.Dataset) -> list:
