@@ -42,7 +42,7 @@ import numpy as np
 
 from ipmc.physics import checks as _checks
 
-__all__ = ["DEFAULTS", "PairLoads", "flapping_pair", "span_stations"]
+__all__ = ["DEFAULTS", "PairLoads", "flapping_pair", "project_normal_force", "span_stations"]
 
 DEFAULTS = {
     "n_chordwise": 3,
@@ -87,7 +87,7 @@ _LIMITS = {
 }
 _PITCH_LIMIT = math.radians(45.0)  # attached-flow panel method; the library allows (-180, 180]
 _LOGGER_LEVEL_SET = False
-_LOAD_NAMES = ("lift", "thrust", "power", "lift_harmonic")
+_LOAD_NAMES = ("lift", "thrust", "power", "lift_harmonic", "normal_harmonic")
 
 
 @dataclass(frozen=True)
@@ -105,14 +105,23 @@ class PairLoads:
     lift_harmonic : complex
         First harmonic of the lift [N]: ``lift(t) ~ lift + Re[lift_harmonic e^{jwt}]`` with the
         time origin of the kinematics (``Gamma = Gamma_max``, ``w = Re[W]`` at ``t = 0``).
+    normal_harmonic : numpy.ndarray
+        First harmonic [N] (complex, same time origin and last cycle) of the air's force normal
+        to the wing plane at rest, on each spanwise strip of panels of one wing, root to tip
+        (strip ``i`` between the stations ``y_i`` and ``y_(i+1)`` of :func:`span_stations`,
+        summed over its chordwise panels); shape ``(n_spanwise,)``. Positive up (the geometry
+        axes' +z: the direction of the heave ``w`` and the plunge, so ``N`` and ``w`` are both
+        positive up), so ``-(omega/2) Im(sum_i N_i conj(W_i))`` is the input power of a heave
+        ``W_i`` of the strips' panel centres. :func:`project_normal_force` gives the
+        generalized forces ``int psi_k N dy``.
     delta_time : float
         Time step [s] of the (finer) run.
     n_steps : int
         Time steps of the (finer) run.
     runs : tuple of dict
         The cycle means of each PteraSoftware run (``steps_per_cycle``, ``lift``, ``thrust``,
-        ``power``, ``lift_harmonic``): one run, or the run at ``steps_per_cycle`` and the one at
-        half of it whose extrapolation the loads are.
+        ``power``, ``lift_harmonic``, ``normal_harmonic``): one run, or the run at
+        ``steps_per_cycle`` and the one at half of it whose extrapolation the loads are.
     timings : dict
         Wall time [s] of ``"import"`` (PteraSoftware, first call only), ``"build"`` (geometry
         and movement of every step), ``"solve"`` (the solver, JIT compilation included when
@@ -123,6 +132,7 @@ class PairLoads:
     thrust: float
     power: float
     lift_harmonic: complex
+    normal_harmonic: np.ndarray
     delta_time: float
     n_steps: int
     runs: tuple
@@ -259,6 +269,47 @@ def span_stations(span, n_spanwise):
     return span * np.arange(n_spanwise + 1) / (n_spanwise + 0.25)
 
 
+def project_normal_force(normal_harmonic, shapes):
+    """Generalized forces ``P_k = int psi_k(y) N_1(y) dy`` [N x unit of psi] of the lattice.
+
+    ``P_k = sum_i N_i (psi_k(y_i) + psi_k(y_(i+1))) / 2`` over the spanwise strips ``i`` of
+    :attr:`PairLoads.normal_harmonic` (``N_i``, positive up), with ``psi_k`` at the stations
+    ``y_i`` of :func:`span_stations`. The mean of a strip's two stations is ``psi_k`` at its
+    panels' centres as the lattice moves them (a panel's corners lie on the two stations'
+    cross sections, which heave; the centre is the mean of the corners), so for a heave
+    ``W(y_i) = sum_k psi_k(y_i) z_k`` the virtual work of the lattice's forces is
+    ``sum_k P_k dz_k``, and ``-(omega/2) Im(sum_k conj(z_k) P_k)`` is the input power of that
+    heave with exact velocities (model.md sec. 6.12).
+
+    Parameters
+    ----------
+    normal_harmonic : array_like
+        ``N_i`` [N], complex, shape ``(n_spanwise,)``.
+    shapes : array_like
+        ``psi_k(y_i)``, real, shape ``(n_spanwise + 1, K)`` (the stations on the first axis).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``P_k``, complex, shape ``(K,)``.
+    """
+    normal = np.asarray(normal_harmonic, dtype=complex)
+    shapes = np.asarray(shapes, dtype=float)
+    if normal.ndim != 1 or shapes.ndim != 2 or shapes.shape[0] != normal.size + 1:
+        raise ValueError(
+            f"shapes must have shape (n_spanwise + 1, K) = ({normal.size + 1}, K) for "
+            f"normal_harmonic of shape (n_spanwise,), got {shapes.shape} and {normal.shape}"
+        )
+    if not (np.all(np.isfinite(normal)) and np.all(np.isfinite(shapes))):
+        raise ValueError("normal_harmonic and shapes must be finite")
+    centres = 0.5 * (shapes[:-1] + shapes[1:])  # (strips, K)
+    # explicit sum over the strips in a fixed order (bit for bit, whatever BLAS does)
+    total = np.zeros(shapes.shape[1], dtype=complex)
+    for i in range(normal.size):
+        total = total + normal[i] * centres[i]
+    return total
+
+
 def _phase_deg(z):
     """Phase [deg] in (-180, 180] of the sine ``|z| sin(wt + phase)`` equal to ``Re[z e^{jwt}]``."""
     phase = math.degrees(math.atan2(z.imag, z.real)) + 90.0
@@ -393,7 +444,8 @@ def _step_loads(problem, step):
 
 
 def _cycle_means(problem, steps_per_cycle, delta_time):
-    """Lift, thrust, power and the first lift harmonic of one wing over the last full cycle.
+    """Lift, thrust, power, the first lift harmonic and the first harmonic of the strips' normal
+    force (:attr:`PairLoads.normal_harmonic`) of one wing over the last full cycle.
 
     Equal weights on the last ``steps_per_cycle`` steps (the exact mean of a periodic signal
     sampled without its end point; PteraSoftware's ``finalMeanForces_W`` is a trapezoid one
@@ -405,23 +457,30 @@ def _cycle_means(problem, steps_per_cycle, delta_time):
     and 32/64 steps differ by 2.3 % in Garrick's plunge, against 0.2 % with these).
     """
     n_steps = problem.num_steps
+    n_strips = problem.steady_problems[0].airplanes[0].wings[0].panels.shape[1]
     if problem.movement.static:  # time-independent: the last step is the most converged
         _, force = _step_loads(problem, n_steps - 1)
-        return float(-force[2]), float(force[0]), 0.0, 0j
+        return float(-force[2]), float(force[0]), 0.0, 0j, np.zeros(n_strips, dtype=complex)
     steps = range(n_steps - steps_per_cycle, n_steps)
     first = steps[0] - 1 if steps[0] > 0 else n_steps - 1  # the motion is periodic
     previous = _panel_centres(problem, first)
     lift, thrust, power = np.empty((3, steps_per_cycle))
+    normal = np.empty((steps_per_cycle, n_strips))
     for i, step in enumerate(steps):
         forces_g, force = _step_loads(problem, step)
         centres = _panel_centres(problem, step)
         # wind axes in PteraSoftware 5.1: x forward, z down
         lift[i], thrust[i] = -force[2], force[0]
         power[i] = -np.sum(forces_g * (centres - previous)) / delta_time
+        # geometry axes: z up, normal to the wing plane at rest; panels (chordwise, spanwise)
+        normal[i] = np.sum(forces_g[:, 2].reshape(-1, n_strips), axis=0)
         previous = centres
     phase = 2.0 * math.pi * np.arange(steps_per_cycle) / steps_per_cycle
-    harmonic = 2.0 * np.mean(lift * np.exp(-1j * phase))
-    return float(np.mean(lift)), float(np.mean(thrust)), float(np.mean(power)), complex(harmonic)
+    rotor = np.exp(-1j * phase)
+    harmonic = 2.0 * np.mean(lift * rotor)
+    normal_harmonic = 2.0 * np.mean(normal * rotor[:, None], axis=0)
+    means = float(np.mean(lift)), float(np.mean(thrust)), float(np.mean(power))
+    return (*means, complex(harmonic), normal_harmonic)
 
 
 # --------------------------------------------------------------------------------------------
@@ -566,11 +625,18 @@ def flapping_pair(
         thrust=float(values["thrust"]),
         power=float(values["power"]),
         lift_harmonic=complex(values["lift_harmonic"]),
+        normal_harmonic=_readonly(values["normal_harmonic"]),
         delta_time=delta_time,
         n_steps=n_steps,
         runs=tuple(runs),
         timings=timings,
     )
+
+
+def _readonly(values):
+    arr = np.array(values, dtype=complex)
+    arr.setflags(write=False)
+    return arr
 
 
 def _solve(ps, numba, flight, kin, stations, settings, steps_per_cycle, threads, timings):
@@ -587,7 +653,9 @@ def _solve(ps, numba, flight, kin, stations, settings, steps_per_cycle, threads,
     with _numba_threads(numba, threads):
         solver.run(prescribed_wake=True, calculate_streamlines=False, show_progress=False)
     t2 = time.perf_counter()
-    lift, thrust, power, harmonic = _cycle_means(problem, steps_per_cycle, movement.delta_time)
+    lift, thrust, power, harmonic, normal = _cycle_means(
+        problem, steps_per_cycle, movement.delta_time
+    )
     t3 = time.perf_counter()
     timings["build"] += t1 - t0
     timings["solve"] += t2 - t1
@@ -598,5 +666,6 @@ def _solve(ps, numba, flight, kin, stations, settings, steps_per_cycle, threads,
         "thrust": thrust,
         "power": power,
         "lift_harmonic": harmonic,
+        "normal_harmonic": normal,
     }
     return means, float(movement.delta_time), int(problem.num_steps)
