@@ -139,9 +139,10 @@ class UVLMCoupledMotion:
     budget_residual : float
         ``(P_act - P_struct - P_aero) / P_act`` [-]: zero at an exact fixed point.
     quadrature_offset : float
-        ``arg(D) + pi/2`` [rad] of the first mode's dynamic stiffness with the UVLM's load,
-        ``D = kappa_1 - Omega^2 - q_1 / z_1`` (``-pi/2`` at phase resonance with this module's
-        signs): 0 where the frequency is the UVLM's own phase resonance too.
+        ``arg(D EI) - pi/2`` [rad] of the first mode's dynamic stiffness with the UVLM's load,
+        ``D = kappa_1 - Omega^2 - q_1 / z_1``: the real part of ``D EI`` (storage stiffness
+        against the mass and the air's in-phase load) vanishes at a phase resonance, so the
+        offset is 0 where the frequency is the UVLM's own phase resonance too.
     iterations : tuple of UVLMIteration
         One per UVLM evaluation.
     converged : bool
@@ -280,7 +281,8 @@ def fixed_point(problem: _Problem, z0, evaluate: Callable, tolerance, max_iterat
 
 
 def _budget(problem: _Problem, z, q):
-    """``(P_act, P_struct, P_aero)`` [W] and ``m_act`` of the state ``z`` with the loads ``q``."""
+    """``(P_act, P_struct, P_aero)`` [W], ``m_act`` and ``Theta`` of the state ``z`` with the
+    loads ``q``."""
     beam, basis = problem.beam, problem.basis
     theta = np.sum(basis.tip_slope * z)
     m_act = beam.static_slope + beam.feedback * theta  # m_act = m_v + e Theta

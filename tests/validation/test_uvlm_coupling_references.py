@@ -95,7 +95,7 @@ def test_plunging_section_with_the_uvlms_loads_lands_on_theodorsens_response():
     # Tolerance 8 %, from measurements of the UVLM's plunge impedance on this lattice (3 x 6
     # panels per wing, 32 steps per cycle extrapolated with 16, 2 cycles) at aspect ratio 30:
     # 1.051 + 0.025j times Theodorsen's, which lowers the amplitude by about 5 %; with 48 and
-    # 64 steps it is 1.028 + 0.066j and 1.019 + 0.086j (the time step's error), with 4 x 10
+    # 64 steps it is 1.027 + 0.066j and 1.019 + 0.086j (the time step's error), with 4 x 10
     # panels 1.054 + 0.008j; the 3-D deficit at aspect ratio 30 lowers it by a few per cent
     # (at aspect ratio 10: 0.968 + 0.071j). A wrong sign, factor or phase origin of the
     # UVLM's load would be O(1); the 2 UVLM evaluations of the fixed point are the Aitken
