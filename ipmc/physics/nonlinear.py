@@ -363,6 +363,8 @@ class NonlinearResponse:
         Largest inward tip motion ``L_f - x_tip`` [m].
     first_harmonic : numpy.ndarray
         ``|Z_1|``, the first harmonic of ``z_tip`` [m].
+    phase : numpy.ndarray
+        ``arg(Z_1 / K)`` [rad]: the tip's first harmonic against the induced curvature.
     in_range : numpy.ndarray
         False where the response exceeds the table (``|Z_1| / L_f`` > ``AMPLITUDES[-1]``); the
         outputs are NaN there.
@@ -378,6 +380,7 @@ class NonlinearResponse:
     chord_angle: np.ndarray
     tip_inward: np.ndarray
     first_harmonic: np.ndarray
+    phase: np.ndarray
     in_range: np.ndarray
     coefficients: np.ndarray = field(repr=False)
     length: np.ndarray = field(repr=False)
@@ -486,6 +489,7 @@ def _solve_group(table, k_ref, f1, per_hz):
     out["omega"] = at(table.omega)
     out["first_harmonic"] = np.exp(log_a)
     phase = at(table.drive_phase)
+    out["phase"] = -phase
     Q = np.stack(
         [at(table.coefficients[..., n, h], 1) for n in range(table.coefficients.shape[-2])
          for h in range(table.coefficients.shape[-1])], axis=-1,
@@ -531,7 +535,8 @@ def resonance(wing: Wing, material: IPMC, voltage=1.0) -> NonlinearResponse:
         )
     flat = [np.broadcast_to(arr, shape).ravel() for arr in (k_ref, f1, per_hz)]
     n_q, n_h = N_MODES + 1, len(HARMONICS)
-    result = {name: np.full(eta.size, np.nan) for name in (*_OUTPUTS, "omega", "first_harmonic")}
+    names = (*_OUTPUTS, "omega", "first_harmonic", "phase")
+    result = {name: np.full(eta.size, np.nan) for name in names}
     result["coefficients"] = np.full((eta.size, n_q, n_h), np.nan, dtype=complex)
     in_range = np.zeros(eta.size, dtype=bool)
     for value in values:
@@ -552,7 +557,36 @@ def resonance(wing: Wing, material: IPMC, voltage=1.0) -> NonlinearResponse:
         chord_angle=r["chord_angle"],
         tip_inward=r["tip_inward"] * L,
         first_harmonic=r["first_harmonic"] * L,
+        phase=r["phase"],
         in_range=in_range.reshape(shape),
         coefficients=r["coefficients"],
         length=np.array(L),
+    )
+
+
+def static_tip(curvature_length, n_modes: int = N_MODES):
+    """Galerkin statics of the elastica under a pure induced curvature (the static check).
+
+    Solves the model's elastic equations ``sum_m S_nm q_m = K L_f b_n`` (inertia and loss
+    vanish at rest) in the basis of the module docstring and integrates the exact kinematics
+    by the same quadrature.
+
+    Parameters
+    ----------
+    curvature_length : float or array_like
+        ``kappa_e L_f`` [-], finite (the exact tip rotation).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(x_tip / L_f, z_tip / L_f, tip rotation [rad])``.
+    """
+    k = _checks.check_finite("curvature_length", curvature_length, "")
+    basis = _basis(n_modes)
+    q = np.linalg.solve(basis.stiffness, basis.load)  # per unit K L_f
+    theta = k[..., None] * (q @ basis.psi)
+    return (
+        np.cos(theta) @ basis.weights,
+        np.sin(theta) @ basis.weights,
+        k * (q @ basis.tip),
     )

@@ -21,9 +21,11 @@ The rod [lit: Gazzola et al. 2018, R. Soc. open sci. 5:171628; choices marked]:
   half element beyond the tip carries a quarter of an element's mass, taken from the node
   before it (second order; the node keeps the axial time-step limit of the interior nodes).
 - Affordable [choice, justified by ``tests/validation/test_rod_convergence.py``]: the axial
-  and shear stiffnesses are softened (:attr:`RodSettings.axial_scale`,
-  :attr:`RodSettings.shear_scale`), the rotary inertia about ``d2`` is raised
-  (:attr:`RodSettings.rotary_inertia_scale`) and the in-plane bending stiffness about ``d1``
+  and shear stiffnesses are softened and the rotary inertia about ``d2`` is raised to fixed
+  fractions of the bending stiffness (:attr:`RodSettings.axial_ratio`,
+  :attr:`RodSettings.shear_ratio`, :attr:`RodSettings.rotary_ratio`, each relative to
+  ``L_f^2``, so their effect and the steps per cycle are the same for every design), and the
+  in-plane bending stiffness about ``d1``
   is set to ``B_22`` (planar motion never bends the rod about ``d1``; the plate's real
   ``(b/h)^2`` times stiffer value would only shrink the stable time step). Euler-Bernoulli
   beams have no shear, extension or rotary inertia; these changes move the first resonance by
@@ -95,11 +97,13 @@ class RodSettings:
         Time step as a fraction of the explicit stability limit ``2 / omega_max`` [-], in
         (0, 0.9]; ``omega_max`` is estimated from the rod's fastest axial, shear, rotational
         and bending element modes.
-    axial_scale, shear_scale : float
-        Factors on the axial stiffness ``Y b h`` and the shear stiffness ``alpha G b h``
-        (``G = Y / 3``) [-], in (0, 1].
-    rotary_inertia_scale : float
-        Factor on the rotary inertia about ``d2`` [-], >= 1.
+    axial_ratio, shear_ratio : float
+        ``B_22 / (EA L_f^2)`` and ``B_22 / (alpha G A L_f^2)`` of the rod [-], in [0, 0.01]:
+        the axial and shear stiffnesses are lowered to these (never raised above the plate's
+        ``Y b h`` and ``alpha G b h``, ``G = Y / 3``).
+    rotary_ratio : float
+        Squared radius of gyration about ``d2`` over ``L_f^2`` [-], in [0, 0.01]: the rotary
+        inertia is raised to it (never below the plate's ``h^2 / 12``).
     n_cycles : int
         Full drive cycles simulated, >= 4.
     ramp_cycles : float
@@ -108,9 +112,9 @@ class RodSettings:
 
     n_elements: int = 30
     courant: float = 0.5
-    axial_scale: float = 0.01
-    shear_scale: float = 0.05
-    rotary_inertia_scale: float = 200.0
+    axial_ratio: float = 2.7e-4
+    shear_ratio: float = 1.7e-4
+    rotary_ratio: float = 5.3e-4
     n_cycles: int = 24
     ramp_cycles: float = 4.0
 
@@ -119,9 +123,9 @@ class RodSettings:
         _checks.check_int_at_least("RodSettings.n_cycles", self.n_cycles, 4)
         for name, low, high in (
             ("courant", 1e-6, 0.9),
-            ("axial_scale", 1e-6, 1.0),
-            ("shear_scale", 1e-6, 1.0),
-            ("rotary_inertia_scale", 1.0, 1e6),
+            ("axial_ratio", 0.0, 0.01),
+            ("shear_ratio", 0.0, 0.01),
+            ("rotary_ratio", 0.0, 0.01),
             ("ramp_cycles", 0.0, 1e3),
         ):
             _checks.check_in_range(f"RodSettings.{name}", getattr(self, name), low, high)
@@ -239,16 +243,27 @@ def _section(wing: Wing, material: IPMC):
     )
 
 
+def _scales(sec, settings: RodSettings):
+    """Factors on the plate's axial and shear stiffness and rotary inertia (RodSettings)."""
+    slender = sec["h"] ** 2 / (12.0 * sec["L"] ** 2)  # B_22 / (Y A L^2)
+    axial = 1.0 if settings.axial_ratio <= slender else slender / settings.axial_ratio
+    shear_plate = slender * 3.0 / SHEAR_CORRECTION  # B_22 / (alpha G A L^2), G = Y / 3
+    shear = 1.0 if settings.shear_ratio <= shear_plate else shear_plate / settings.shear_ratio
+    rotary = max(1.0, settings.rotary_ratio / slender)
+    return axial, shear, rotary
+
+
 def _stable_step(sec, settings: RodSettings) -> float:
     """Largest stable explicit step [s] times the Courant factor (module docstring)."""
     n = settings.n_elements
     dl = sec["L"] / (n - 1)
     rho, Y, h = sec["rho"], sec["Y"], sec["h"]
     c = math.sqrt(Y / rho)
-    g_shear = SHEAR_CORRECTION * Y / 3.0 * settings.shear_scale
-    inertia = h * h / 12.0 * settings.rotary_inertia_scale  # I_2 / A with the scale
+    axial, shear, rotary = _scales(sec, settings)
+    g_shear = SHEAR_CORRECTION * Y / 3.0 * shear
+    inertia = h * h / 12.0 * rotary  # I_2 / A with the scale
     omegas = (
-        2.0 * c * math.sqrt(settings.axial_scale) / dl,  # axial node mode
+        2.0 * c * math.sqrt(axial) / dl,  # axial node mode
         2.0 * math.sqrt(g_shear / rho) / dl,  # shear node mode
         math.sqrt(g_shear / (rho * inertia) + 4.0 * Y * h * h / 12.0 / (rho * inertia * dl * dl)),
         4.0 * c * h / math.sqrt(12.0) / (dl * dl),  # flexural (zigzag) mode
@@ -275,17 +290,18 @@ def _build_rod(ea, sec, settings: RodSettings):
         youngs_modulus=Y,
         shear_modulus=shear,
     )
-    ga = SHEAR_CORRECTION * shear * area * settings.shear_scale
+    axial, shear_scale, rotary = _scales(sec, settings)
+    ga = SHEAR_CORRECTION * shear * area * shear_scale
     rod.shear_matrix[...] = 0.0
     rod.shear_matrix[0, 0, :] = ga
     rod.shear_matrix[1, 1, :] = ga
-    rod.shear_matrix[2, 2, :] = Y * area * settings.axial_scale
+    rod.shear_matrix[2, 2, :] = Y * area * axial
     torsion = shear * b * h**3 / 3.0 * (1.0 - 0.63 * h / b)  # thin rectangle [lit: Roark]
     rod.bend_matrix[...] = 0.0
     rod.bend_matrix[0, 0, :] = Y * i2  # about d1 (in-plane): set to B_22 (docstring)
     rod.bend_matrix[1, 1, :] = Y * i2  # about d2: the flapping stiffness
     rod.bend_matrix[2, 2, :] = torsion
-    inertia = rho * dl * np.array([i1, i2 * settings.rotary_inertia_scale, i1 + i2])
+    inertia = rho * dl * np.array([i1, i2 * rotary, i1 + i2])
     rod.mass_second_moment_of_inertia[...] = 0.0
     rod.inv_mass_second_moment_of_inertia[...] = 0.0
     for axis in range(3):
@@ -361,7 +377,7 @@ def _loss_matrix(sec, settings: RodSettings, loss_time: float, dt: float) -> np.
     n = settings.n_elements
     dl = sec["L"] / (n - 1)
     bending = sec["Y"] * sec["b"] * sec["h"] ** 3 / 12.0
-    inertia = sec["rho"] * dl * sec["b"] * sec["h"] ** 3 / 12.0 * settings.rotary_inertia_scale
+    inertia = sec["rho"] * dl * sec["b"] * sec["h"] ** 3 / 12.0 * _scales(sec, settings)[2]
     g = (np.eye(n - 1, n, 1) - np.eye(n - 1, n)) / dl
     damping = bending * loss_time * dl * (g.T @ g)
     free = damping[1:, 1:]  # element 0 is clamped
@@ -369,6 +385,17 @@ def _loss_matrix(sec, settings: RodSettings, loss_time: float, dt: float) -> np.
 
 
 def _damper_class(ea):
+    import numba
+
+    @numba.njit(cache=True)
+    def _apply(matrix, rates):  # rates[1:] <- matrix @ rates[1:] (element 0 is clamped)
+        n = matrix.shape[0]
+        new = np.zeros(n)
+        for i in range(n):
+            for j in range(n):
+                new[i] += matrix[i, j] * rates[j + 1]
+        rates[1:] = new
+
     class KelvinVoigtLoss(ea.DamperBase):
         """Kelvin-Voigt bending loss, one implicit step per time step (:func:`_loss_matrix`)."""
 
@@ -377,8 +404,7 @@ def _damper_class(ea):
             self.matrix = matrix
 
         def dampen_rates(self, system, time):
-            rates = system.omega_collection[1]
-            rates[1:] = self.matrix @ rates[1:]
+            _apply(self.matrix, system.omega_collection[1])
 
     return KelvinVoigtLoss
 
@@ -639,4 +665,95 @@ def _response(sec, f, K, cycles, steps, dt, run_time):
         steps_per_cycle=int(steps),
         time_step=float(dt),
         run_time=float(run_time),
+    )
+
+
+@dataclass(frozen=True)
+class RodResonance:
+    """The rod's first-mode resonance at a voltage: the peak of its response curve.
+
+    Attributes
+    ----------
+    frequency : float
+        Frequency of the largest tip deflection [Hz].
+    tip_deflection : float
+        Half the peak-to-peak tip displacement there, ``|W|`` [m].
+    flapping_angle : float
+        ``atan(|W| / L_f)`` [rad].
+    tip_slope_angle : float
+        Half the peak-to-peak tip rotation there [rad].
+    chord_angle : float
+        Largest exact chord angle there [rad].
+    phase : float
+        ``arg(Z_1 / K)`` there [rad]: the tip's first harmonic against the induced curvature.
+    runs : tuple of RodResponse
+        The runs the peak was fitted through.
+    """
+
+    frequency: float
+    tip_deflection: float
+    flapping_angle: float
+    tip_slope_angle: float
+    chord_angle: float
+    phase: float
+    runs: tuple = field(repr=False)
+
+
+RESONANCE_OFFSETS = (-0.25, 0.0, 0.25)
+"""Run frequencies of :func:`rod_resonance`: ``f_fast (1 + eta x)`` for these ``x`` [-]."""
+
+
+def rod_resonance(
+    wing: Wing, material: IPMC, voltage, settings: RodSettings = RodSettings()
+) -> RodResonance:
+    """The rod's resonance at ``voltage``: three runs about the fast model's, a parabola fit.
+
+    The fast model (:func:`ipmc.physics.nonlinear.resonance`) gives the frequency ``f_fast``
+    and the periodic orbit that starts every run; the runs sit at ``f_fast (1 + eta x)``,
+    ``x`` in :data:`RESONANCE_OFFSETS` (a quarter of the half-power width, where the curve is
+    nearly quadratic); ``1 / |W|^2``, exactly quadratic in ``f^2`` for a linear oscillator, is
+    fitted by a parabola in ``f`` whose vertex is the peak; the other outputs are interpolated
+    there by the parabola through their three values.
+    """
+    from ipmc.physics import nonlinear
+
+    sec = _section(wing, material)
+    v = _scalar("voltage", voltage, _checks.check_finite, "V")
+    fast = nonlinear.resonance(wing, material, v)
+    if not bool(fast.in_range):
+        raise ValueError(f"voltage {v} V: the fast model's table does not reach this amplitude")
+    centres = element_centres(wing, settings)
+    theta = fast.tangent_angle(centres)  # (N_h, n), drive-referenced
+    k = np.asarray(nonlinear.HARMONICS, dtype=float)[:, None]
+    runs = []
+    for x in RESONANCE_OFFSETS:
+        f = float(fast.frequency) * (1.0 + sec["eta"] * x)
+        K = _drive(wing, material, f, v, None)
+        # off the peak: the single-mode curve's amplitude and phase lag at x (a closer start)
+        lag = math.atan(2.0 * x)
+        rotated = theta * np.exp(1j * k * (np.angle(K) - lag)) / math.sqrt(1.0 + 4.0 * x * x)
+        initial = (nonlinear.HARMONICS, rotated)
+        runs.append(rod_response(wing, material, f, v, settings=settings, initial=initial))
+    freqs = np.array([r.frequency for r in runs])
+    inv = np.array([r.tip_deflection_amplitude**-2 for r in runs])
+    c2, c1, _ = np.polyfit(freqs, inv, 2)
+    f_peak = -c1 / (2.0 * c2) if c2 > 0 else freqs[np.argmin(inv)]
+    f_peak = float(np.clip(f_peak, freqs[0], freqs[-1]))
+
+    def at(values):
+        return float(np.polyval(np.polyfit(freqs, np.asarray(values), 2), f_peak))
+
+    W = (
+        at(1.0 / np.sqrt(inv))
+        if c2 <= 0
+        else float(np.polyval(np.polyfit(freqs, inv, 2), f_peak)) ** -0.5
+    )
+    return RodResonance(
+        frequency=f_peak,
+        tip_deflection=W,
+        flapping_angle=math.atan(W / sec["L"]),
+        tip_slope_angle=at([r.tip_slope_angle for r in runs]),
+        chord_angle=at([r.chord_angle for r in runs]),
+        phase=at(np.unwrap([np.angle(r.tip_deflection / r.curvature_amplitude) for r in runs])),
+        runs=tuple(runs),
     )
