@@ -65,7 +65,7 @@ N_NODES = 24
 N_PHASES = 16
 """Phases per cycle of the alternating frequency-time residual [choice]."""
 
-AMPLITUDES = np.concatenate([[1e-3, 3e-3], np.linspace(0.01, 0.80, 80)])
+AMPLITUDES = np.concatenate([[1e-3, 3e-3], np.linspace(0.01, 0.90, 90)])
 """Table amplitudes ``a = |Z_1| / L_f`` [-] (:func:`response_table`)."""
 
 DETUNINGS = np.linspace(-1.0, 1.0, 9)

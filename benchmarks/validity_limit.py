@@ -1,0 +1,83 @@
+"""Measure where the linear beam stops: the linear and the fast model against the rod.
+
+Run as ``.venv/bin/python benchmarks/validity_limit.py [--output PATH] [--angles A ...]``
+(about 20-30 min on one core: three rod runs per point, docs/large_amplitude.md sec. 4). For
+the three species of :data:`ipmc.seed.SPECIES` and five designs spread over the design box of
+``config/config.yaml`` (``design.bounds``: corners and centre of length x thickness, the
+width alternating; the width does not enter the dimensionless beam), at drives whose linear
+flapping angle is each of ``--angles`` [deg], it runs
+:func:`ipmc.analysis.validity.measure_wing` and writes a sealed JSON document
+(:func:`ipmc.study.io.write_json`): every point, the figure's error curves and the limits
+(:func:`ipmc.analysis.validity.summary`), printed at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ipmc.analysis import validity
+from ipmc.physics.geometry import Wing
+from ipmc.physics.material import IPMC
+from ipmc.physics.rod import RodSettings
+from ipmc.seed import DRAGONFLIES, SPECIES
+from ipmc.study.io import provenance, write_json
+
+DESIGNS = {  # spread over design.bounds: length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm
+    "box_short_thick": Wing(length=0.020, width=0.015, thickness=5.0e-4),
+    "box_short_thin": Wing(length=0.020, width=0.003, thickness=1.0e-4),
+    "box_centre": Wing(length=0.050, width=0.009, thickness=3.0e-4),
+    "box_long_thick": Wing(length=0.080, width=0.003, thickness=5.0e-4),
+    "box_long_thin": Wing(length=0.080, width=0.015, thickness=1.0e-4),
+}
+ANGLES = (10.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", default="ipmc/data/validity_limit.json")
+    parser.add_argument("--angles", type=float, nargs="+", default=list(ANGLES))
+    parser.add_argument("--wings", nargs="+", default=None, help="a subset of the wing names")
+    args = parser.parse_args(argv)
+    material, settings = IPMC(), RodSettings()
+    wings = {**{n: SPECIES[n] for n in DRAGONFLIES}, **DESIGNS}
+    if args.wings:
+        wings = {n: wings[n] for n in args.wings}
+    start = time.perf_counter()
+    measured = []
+    for name, wing in wings.items():
+        measured.append(validity.measure_wing(name, wing, material, args.angles, settings))
+        for p in measured[-1]["points"]:
+            e = p["errors"]
+            print(
+                f"{name:24s} Gamma_lin {p['linear_angle_deg']:5.1f} deg  rod "
+                f"{p['rod']['flapping_angle_deg']:6.2f} deg {p['rod']['frequency_hz']:8.4f} Hz"
+                f"  linear err {100 * e['linear_flapping_angle_corrected']:+6.2f} % angle "
+                f"{100 * e['linear_frequency_corrected']:+6.2f} % freq  fast err "
+                f"{100 * e['fast_flapping_angle_corrected']:+6.2f} % "
+                f"{100 * e['fast_frequency_corrected']:+6.2f} %  ({p['rod_seconds']:.0f} s)",
+                flush=True,
+            )
+    result = validity.summary(measured)
+    document = {
+        "title": "validity limit of the linear beam, measured against the PyElastica rod",
+        "method": "docs/large_amplitude.md sec. 4; benchmarks/validity_limit.py",
+        "command": " ".join(["benchmarks/validity_limit.py", *(argv or sys.argv[1:])]),
+        "provenance": provenance("benchmarks/validity_limit.py"),
+        "rod_settings": settings.__dict__,
+        "summary": result,
+        "curves": validity.error_curves(measured),
+        "wings": measured,
+    }
+    write_json(document, args.output)
+    print(f"linear limit (5 % flapping-angle error): {result['linear_limit_deg']} deg "
+          f"(raw {result['linear_limit_raw_deg']}); fast model agrees up to "
+          f"{result['fast_limit_deg']} deg (raw {result['fast_limit_raw_deg']}); largest fast "
+          f"errors {result['largest_fast_errors']}; {time.perf_counter() - start:.0f} s; "
+          f"written {args.output}")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
