@@ -473,6 +473,8 @@ def _solve_group(table, k_ref, f1, per_hz):
     la = np.log(a[rows])
     w = -np.log(m[:, 0]) / (np.log(m[:, 1]) - np.log(m[:, 0]))  # log m is linear in log a
     log_a = la[:, 0] + w * (la[:, 1] - la[:, 0])
+    # below the table's first amplitude the response is linear: required drive ~ amplitude
+    log_a = np.where(w < 0.0, la[:, 0] - np.log(m[:, 0]), log_a)
     wc = np.clip(w, 0.0, 1.0)
     x = xs[:, 0] + wc * (xs[:, 1] - xs[:, 0])
     amp = np.exp(log_a)

@@ -63,6 +63,7 @@ count is stated in :attr:`RodResponse.cycles`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -470,7 +471,8 @@ def rod_static(
     Dynamic relaxation from the straight rod with PyElastica's analytical linear damper at
     twice the first natural angular frequency (critical for the first mode; the damper does
     not move the equilibrium) for ``periods`` first-mode periods, the curvature ramped over the
-    first period.
+    first period. The rotary inertia does not enter the equilibrium either: the relaxation
+    runs with the largest ``rotary_ratio`` (0.01), which allows a larger stable step.
 
     Parameters
     ----------
@@ -487,6 +489,7 @@ def rod_static(
     kappa = _scalar("curvature", curvature, _checks.check_finite, "1/m")
     periods = float(_checks.check_in_range("periods", periods, 2.0, 100.0))
     ea = _import_elastica()
+    settings = dataclasses.replace(settings, rotary_ratio=0.01)
     f1 = first_natural_frequency(wing, material)
     ramp = 1.0 / f1
 
