@@ -14,15 +14,17 @@ flapping angle is each of ``--angles`` [deg], it runs
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
+from pathlib import Path
 
 from ipmc.analysis import validity
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.rod import RodSettings
 from ipmc.seed import DRAGONFLIES, SPECIES
-from ipmc.study.io import provenance, write_json
+from ipmc.study.io import provenance, read_json, write_json
 
 DESIGNS = {  # spread over design.bounds: length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm
     "box_short_thick": Wing(length=0.020, width=0.015, thickness=5.0e-4),
@@ -34,43 +36,71 @@ DESIGNS = {  # spread over design.bounds: length 20-80 mm, width 3-15 mm, thickn
 ANGLES = (10.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0)
 
 
+def _print_point(name, p):
+    e = p["errors"]
+    print(
+        f"{name:24s} Gamma_lin {p['linear_angle_deg']:5.1f} deg  rod "
+        f"{p['rod']['flapping_angle_deg']:6.2f} deg {p['rod']['frequency_hz']:8.4f} Hz"
+        f"  linear err {100 * e['linear_flapping_angle_corrected']:+6.2f} % angle "
+        f"{100 * e['linear_frequency_corrected']:+6.2f} % freq  fast err "
+        f"{100 * e['fast_flapping_angle_corrected']:+6.2f} % "
+        f"{100 * e['fast_frequency_corrected']:+6.2f} %  ({p['rod_seconds']:.0f} s)",
+        flush=True,
+    )
+
+
+def _write(measured, settings, command, output):
+    """The sealed document of the wings measured so far; returns its summary."""
+    result = validity.summary(measured)
+    write_json(
+        {
+            "title": "validity limit of the linear beam, measured against the PyElastica rod",
+            "method": "docs/large_amplitude.md sec. 4; benchmarks/validity_limit.py",
+            "command": command,
+            "provenance": provenance(command),
+            "rod_settings": dataclasses.asdict(settings),
+            "summary": result,
+            "curves": validity.error_curves(measured),
+            "wings": measured,
+        },
+        output,
+    )
+    return result
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", default="ipmc/data/validity_limit.json")
     parser.add_argument("--angles", type=float, nargs="+", default=list(ANGLES))
     parser.add_argument("--wings", nargs="+", default=None, help="a subset of the wing names")
+    parser.add_argument("--order", nargs="+", default=None, help="measure these wings first")
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the wings already in --output and measure only the others (the document "
+        "is rewritten after every wing, so an interrupted run loses at most one wing)",
+    )
     args = parser.parse_args(argv)
     material, settings = IPMC(), RodSettings()
     wings = {**{n: SPECIES[n] for n in DRAGONFLIES}, **DESIGNS}
+    if args.order:
+        wings = {n: wings[n] for n in args.order} | wings
     if args.wings:
         wings = {n: wings[n] for n in args.wings}
     start = time.perf_counter()
     measured = []
+    if args.resume and Path(args.output).exists():
+        measured = [w for w in read_json(args.output)["wings"] if w["name"] in wings]
+    done = {w["name"] for w in measured}
+    command = " ".join(["benchmarks/validity_limit.py", *(argv or sys.argv[1:])])
     for name, wing in wings.items():
+        if name in done:
+            continue
         measured.append(validity.measure_wing(name, wing, material, args.angles, settings))
         for p in measured[-1]["points"]:
-            e = p["errors"]
-            print(
-                f"{name:24s} Gamma_lin {p['linear_angle_deg']:5.1f} deg  rod "
-                f"{p['rod']['flapping_angle_deg']:6.2f} deg {p['rod']['frequency_hz']:8.4f} Hz"
-                f"  linear err {100 * e['linear_flapping_angle_corrected']:+6.2f} % angle "
-                f"{100 * e['linear_frequency_corrected']:+6.2f} % freq  fast err "
-                f"{100 * e['fast_flapping_angle_corrected']:+6.2f} % "
-                f"{100 * e['fast_frequency_corrected']:+6.2f} %  ({p['rod_seconds']:.0f} s)",
-                flush=True,
-            )
+            _print_point(name, p)
+        _write(measured, settings, command, args.output)
     result = validity.summary(measured)
-    document = {
-        "title": "validity limit of the linear beam, measured against the PyElastica rod",
-        "method": "docs/large_amplitude.md sec. 4; benchmarks/validity_limit.py",
-        "command": " ".join(["benchmarks/validity_limit.py", *(argv or sys.argv[1:])]),
-        "provenance": provenance("benchmarks/validity_limit.py"),
-        "rod_settings": settings.__dict__,
-        "summary": result,
-        "curves": validity.error_curves(measured),
-        "wings": measured,
-    }
-    write_json(document, args.output)
     print(f"linear limit (5 % flapping-angle error): {result['linear_limit_deg']} deg "
           f"(raw {result['linear_limit_raw_deg']}); fast model agrees up to "
           f"{result['fast_limit_deg']} deg (raw {result['fast_limit_raw_deg']}); largest fast "
