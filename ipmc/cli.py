@@ -156,14 +156,75 @@ def _add_voltage_and_modes(parser: argparse.ArgumentParser) -> None:
     )
 
 
+STRUCTURES = ("linear", "nonlinear", "rod")
+"""Structural models of ``ipmc peak --structure`` (docs/large_amplitude.md)."""
+
+
 def _add_peak_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
     _add_voltage_and_modes(parser)
+    parser.add_argument(
+        "--structure",
+        choices=STRUCTURES,
+        default="linear",
+        help="linear: the assumed-modes beam; nonlinear: the fast large-amplitude elastica "
+        "(harmonic balance); rod: the PyElastica Cosserat rod (tens of seconds), at its "
+        "resonance; both in vacuo, --n-modes applies to linear only (default: %(default)s)",
+    )
     _add_json_flag(parser)
+
+
+def _large_amplitude_peak(args: argparse.Namespace) -> int:
+    """``ipmc peak --structure nonlinear|rod``: the resonance of a large-amplitude model."""
+    import time
+
+    from ipmc.physics import nonlinear, rod
+
+    wing, material = SPECIES[args.species], IPMC()
+    start = time.perf_counter()
+    if args.structure == "nonlinear":
+        r = nonlinear.resonance(wing, material, args.voltage)
+        if not bool(r.in_range):
+            raise ValueError(
+                f"--voltage {args.voltage:g}: the response exceeds the fast model's table "
+                f"(|Z_1| / L_f > {nonlinear.AMPLITUDES[-1]:g}); choose a lower voltage"
+            )
+    else:
+        r = rod.rod_resonance(wing, material, args.voltage)
+    deflection = float(r.tip_deflection)
+    payload = {
+        "species": args.species,
+        "voltage_v": args.voltage,
+        "structure": args.structure,
+        "operating_frequency_hz": float(r.frequency),
+        "tip_deflection_m": deflection,
+        "tip_deflection_mm": deflection * 1e3,
+        "flapping_angle_deg": float(units.rad_to_deg(r.flapping_angle)),
+        "tip_slope_angle_deg": float(units.rad_to_deg(r.tip_slope_angle)),
+        "chord_angle_deg": float(units.rad_to_deg(r.chord_angle)),
+        "wing_mass_kg": float(wing_mass(wing, material)),
+        "run_time_s": time.perf_counter() - start,
+    }
+    lines = [
+        f"species                 {args.species}",
+        f"voltage                 {args.voltage:g} V",
+        f"structure               {args.structure} (in vacuo; the frequency of largest |W|)",
+        f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
+        f"tip deflection          {payload['tip_deflection_mm']:.6g} mm ({deflection:.6g} m)",
+        f"flapping angle          {payload['flapping_angle_deg']:.4g} deg (atan(|W|/L_f))",
+        f"tip slope angle         {payload['tip_slope_angle_deg']:.4g} deg (tip rotation)",
+        f"chord angle             {payload['chord_angle_deg']:.4g} deg (atan2(z_tip, x_tip))",
+        f"wing mass               {payload['wing_mass_kg'] * 1e6:.4g} mg",
+        f"run time                {payload['run_time_s']:.3g} s",
+    ]
+    emit(payload, lines, args.json)
+    return 0
 
 
 def cmd_peak(args: argparse.Namespace) -> int:
     """First-mode resonance of a species' wing with the default material."""
+    if args.structure != "linear":
+        return _large_amplitude_peak(args)
     wing = SPECIES[args.species]
     material = IPMC()
     point = operating_point(wing, material, voltage=args.voltage, n_modes=args.n_modes)
