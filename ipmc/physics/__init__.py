@@ -12,6 +12,10 @@
   unsteady vortex-lattice solver, like for like with ``wing.performance``
 - :mod:`ipmc.physics.uvlm_lattice` -- its PteraSoftware side (lattice, kinematics, runs),
   imported lazily (the package itself is only loaded on the first run)
+- :mod:`ipmc.physics.nonlinear` -- the fast large-amplitude model: the inextensible elastica
+  by harmonic balance, tabulated once per loss factor, batched over designs
+- :mod:`ipmc.physics.rod` -- the large-amplitude reference: one design as a PyElastica
+  Cosserat rod; :mod:`ipmc.physics.rod_elastica` its PyElastica side, imported lazily
 
 Nothing here imports from the rest of :mod:`ipmc`; the model is documented in ``docs/model.md``.
 """

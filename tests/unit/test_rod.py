@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ipmc.physics import rod
+from ipmc.physics import rod, rod_elastica
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 
@@ -17,10 +17,10 @@ COARSE = rod.RodSettings(n_elements=8, n_cycles=4)
 
 def _relaxed_tip_under_torque(axis: int, torque: float):
     """A tip torque on PyElastica's ``external_torques[axis]`` of the last element, relaxed."""
-    ea = rod._import_elastica()
+    ea = rod_elastica._import_elastica()
     sec = rod._section(WING, IPMC())
     settings = rod.RodSettings(n_elements=8, rotary_ratio=0.01)
-    dt = rod._stable_step(sec, settings)
+    dt = rod_elastica._stable_step(sec, settings)
 
     class TipTorque(ea.NoForces):
         def apply_torques(self, system, time=0.0):
@@ -28,7 +28,7 @@ def _relaxed_tip_under_torque(axis: int, torque: float):
 
     f1 = rod.first_natural_frequency(WING, IPMC())
     damping = 4.0 * math.pi * f1  # critical for the first mode (as rod_static)
-    sim, body = rod._simulator(ea, sec, settings, lambda t: (0.0, 0.0), 0.0, dt, damping)
+    sim, body = rod_elastica._simulator(ea, sec, settings, lambda t: (0.0, 0.0), 0.0, dt, damping)
     sim.add_forcing_to(body).using(TipTorque)
     sim.finalize()
     stepper = ea.PositionVerlet()
@@ -82,12 +82,12 @@ def test_element_centres_span_the_free_length():
 
 def test_set_state_places_the_arc_of_a_constant_angle_rate():
     """Nodes, directors and rates of a state given by tangent angles (an exact arc here)."""
-    ea = rod._import_elastica()
+    ea = rod_elastica._import_elastica()
     sec = rod._section(WING, IPMC())
-    body = rod._build_rod(ea, sec, COARSE)
+    body = rod_elastica._build_rod(ea, sec, COARSE)
     dl = WING.length / 7
     angle = 0.3 * np.arange(8)
-    rod._set_state(body, angle, 2.0 * np.ones(8), dl)
+    rod_elastica._set_state(body, angle, 2.0 * np.ones(8), dl)
     d = np.diff(body.position_collection, axis=1)
     np.testing.assert_allclose(np.arctan2(d[2], d[0]), angle, atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(d, axis=0), dl, rtol=1e-12)
