@@ -110,7 +110,8 @@ class RodSettings:
         Squared radius of gyration about ``d2`` over ``L_f^2`` [-], in [0, 0.01]: the rotary
         inertia is raised to it (never below the plate's ``h^2 / 12``).
     n_cycles : int
-        Full drive cycles simulated, >= 4.
+        Full drive cycles simulated, >= 4. The default 12 is for a start on the fast model's
+        periodic orbit (:func:`rod_resonance`); from rest, with the ramp, use 30 or more.
     ramp_cycles : float
         Cycles of the raised-cosine ramp of the drive when starting from rest [-], >= 0.
     """
@@ -120,7 +121,7 @@ class RodSettings:
     axial_ratio: float = 2.7e-4
     shear_ratio: float = 1.7e-4
     rotary_ratio: float = 5.3e-4
-    n_cycles: int = 24
+    n_cycles: int = 12
     ramp_cycles: float = 4.0
 
     def __post_init__(self):
