@@ -72,6 +72,7 @@ DETUNINGS = np.linspace(-1.0, 1.0, 9)
 """Table frequencies ``Omega_b(a) (1 + eta x)``, the ``x`` [-]."""
 
 _PHASES_OUT = 128  # phases of the reconstructed cycle (amplitudes, chord angle)
+_CHUNK = 2**14  # designs per batch of resonance(): about 20 MiB of temporaries
 
 
 # --------------------------------------------------------------------------------------------
@@ -542,11 +543,14 @@ def resonance(wing: Wing, material: IPMC, voltage=1.0) -> NonlinearResponse:
     result["coefficients"] = np.full((eta.size, n_q, n_h), np.nan, dtype=complex)
     in_range = np.zeros(eta.size, dtype=bool)
     for value in values:
-        mask = eta == value
-        out, ok = _solve_group(response_table(float(value)), *(arr[mask] for arr in flat))
-        for name, arr in out.items():
-            result[name][mask] = arr
-        in_range[mask] = ok
+        table = response_table(float(value))
+        index = np.flatnonzero(eta == value)
+        for start in range(0, index.size, _CHUNK):  # bounded temporaries (points x amplitudes)
+            part = index[start : start + _CHUNK]
+            out, ok = _solve_group(table, *(arr[part] for arr in flat))
+            for name, arr in out.items():
+                result[name][part] = arr
+            in_range[part] = ok
     L = np.broadcast_to(wing.length, shape)
     per = np.broadcast_to(per_hz, shape)
     r = {name: arr.reshape(shape + arr.shape[1:]) for name, arr in result.items()}
