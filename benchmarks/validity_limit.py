@@ -68,6 +68,25 @@ def _write(measured, settings, command, output):
     return result
 
 
+def _report(document) -> int:
+    """Print a written document: every point, the rod's bias per wing, the limits."""
+    for wing in document["wings"]:
+        bias = wing["rod_bias"]
+        ref = wing["reference"]["rod"]
+        print(f"{wing['name']:24s} rod at Gamma_lin 1 deg against linear: flapping angle "
+              f"{bias['flapping_angle_deg'] - 1:+.2e}, resonance {bias['frequency_hz'] - 1:+.2e}"
+              f" ({ref['frequency_hz']:.5g} Hz)")  # fmt: skip
+        for p in wing["points"]:
+            _print_point(wing["name"], p)
+    s = document["summary"]
+    print(
+        f"linear limit (5 % flapping-angle error): {s['linear_limit_deg']} deg (raw "
+        f"{s['linear_limit_raw_deg']}); fast model agrees up to {s['fast_limit_deg']} deg "
+        f"(raw {s['fast_limit_raw_deg']}); largest fast errors {s['largest_fast_errors']}"
+    )
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", default="ipmc/data/validity_limit.json")
@@ -80,7 +99,12 @@ def main(argv=None) -> int:
         help="keep the wings already in --output and measure only the others (the document "
         "is rewritten after every wing, so an interrupted run loses at most one wing)",
     )
+    parser.add_argument(
+        "--report", action="store_true", help="print the document at --output, measure nothing"
+    )
     args = parser.parse_args(argv)
+    if args.report:
+        return _report(read_json(args.output))
     material, settings = IPMC(), RodSettings()
     wings = {**{n: SPECIES[n] for n in DRAGONFLIES}, **DESIGNS}
     if args.order:
