@@ -25,11 +25,11 @@ The rod [lit: Gazzola et al. 2018, R. Soc. open sci. 5:171628; choices marked]:
   fractions of the bending stiffness (:attr:`RodSettings.axial_ratio`,
   :attr:`RodSettings.shear_ratio`, :attr:`RodSettings.rotary_ratio`, each relative to
   ``L_f^2``, so their effect and the steps per cycle are the same for every design), and the
-  in-plane bending stiffness about ``d1``
-  is set to ``B_22`` (planar motion never bends the rod about ``d1``; the plate's real
-  ``(b/h)^2`` times stiffer value would only shrink the stable time step). Euler-Bernoulli
-  beams have no shear, extension or rotary inertia; these changes move the first resonance by
-  less than 1e-4 (measured in the convergence test).
+  in-plane bending stiffness about ``d1`` is set to ``B_22`` (planar motion never bends the
+  rod about ``d1``; the plate's ``(b/h)^2`` times stiffer value would only shrink the stable
+  time step). Euler-Bernoulli beams have no shear, extension or rotary inertia; the three
+  ratios lower the first resonance by about 1.7e-3, the same at every amplitude to first
+  order (``benchmarks/rod_checks.py``), which the comparisons divide out.
 
 Actuation [choice]: the electrically induced curvature ``kappa_e(t) = Re[K e^{j w t}]``,
 ``K = M_eff / (c11 I)`` with ``M_eff`` the linear electromechanical model's actuation moment
@@ -49,7 +49,7 @@ Forcing convention (why a tip torque "did not move the rod"): PyElastica's
 ``external_torques`` are in the material (director) frame, not the lab frame; index 0 is about
 ``d1``, 1 about ``d2``, 2 about ``d3`` (twist). A torque meant about a lab axis that is, in the
 material frame, the rod's own axis only twists it, and the positions do not change. Here the
-actuation and the loss are added as material-frame torques about ``d2`` (index 1),
+actuation is added as material-frame torques about ``d2`` (index 1),
 ``Delta(delta_c)`` over the elements for a couple ``delta_c`` at the interior nodes, the
 discrete form PyElastica uses for its own bending couple. ``tests/unit/test_rod.py`` shows
 both.
