@@ -58,7 +58,8 @@ def _build_rod(ea, sec, settings):
         np.array([1.0, 0.0, 0.0]),
         np.array([0.0, 0.0, 1.0]),
         n * dl,
-        math.sqrt(area / math.pi),
+        L,  # a placeholder radius: every sectional array is overwritten below (a thin plate's
+        # own radius would trip the factory's warning on its circular-section inertia)
         rho,
         youngs_modulus=Y,
         shear_modulus=shear,
@@ -81,6 +82,7 @@ def _build_rod(ea, sec, settings):
         rod.mass_second_moment_of_inertia[axis, axis, :] = inertia[axis]
         rod.inv_mass_second_moment_of_inertia[axis, axis, :] = 1.0 / inertia[axis]
     rod.volume[:] = area * dl
+    rod.radius[:] = math.sqrt(area / math.pi)  # recomputed from the volume at every step
     rod.mass[:] = rho * area * dl
     rod.mass[0] *= 0.5
     rod.mass[-1] = 0.25 * rho * area * dl  # the half element beyond the tip (docstring)
