@@ -78,7 +78,8 @@ def _report(document) -> int:
               f" ({ref['frequency_hz']:.5g} Hz)")  # fmt: skip
         for p in wing["points"]:
             _print_point(wing["name"], p)
-    s = document["summary"]
+    s = validity.summary(document["wings"])
+    print(f"rod's flapping angle at the linear limit: {s['rod_angle_at_linear_limit_deg']} deg")
     print(
         f"linear limit (5 % flapping-angle error): {s['linear_limit_deg']} deg (raw "
         f"{s['linear_limit_raw_deg']}); fast model agrees up to {s['fast_limit_deg']} deg "

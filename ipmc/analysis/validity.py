@@ -124,6 +124,22 @@ def linear_limit(wings: list[dict], tolerance: float = LINEAR_TOLERANCE, correct
     return min(limits) if limits else None
 
 
+def rod_angle_at(wings: list[dict], level: float | None):
+    """The rod's flapping angle [deg] at ``Gamma_lin = level``, interpolated, per wing (max)."""
+    if level is None:
+        return None
+    values = []
+    for wing in wings:
+        x = [0.0] + [p["linear_angle_deg"] for p in wing["points"]]
+        y = [0.0] + [p["rod"]["flapping_angle_deg"] for p in wing["points"]]
+        for i in range(1, len(x)):
+            if x[i - 1] <= level <= x[i]:
+                w = (level - x[i - 1]) / (x[i] - x[i - 1])
+                values.append(y[i - 1] + w * (y[i] - y[i - 1]))
+                break
+    return max(values) if values else None
+
+
 def fast_limit(wings: list[dict], tolerance=FAST_TOLERANCE, corrected=True):
     """Largest measured ``Gamma_lin`` [deg] up to which the fast model agrees on every wing."""
     suffix = "_corrected" if corrected else ""
@@ -164,6 +180,7 @@ def summary(wings: list[dict]) -> dict:
         "fast_tolerance": dict(FAST_TOLERANCE),
         "linear_limit_deg": linear_limit(wings),
         "linear_limit_raw_deg": linear_limit(wings, corrected=False),
+        "rod_angle_at_linear_limit_deg": rod_angle_at(wings, linear_limit(wings)),
         "fast_limit_deg": fast_limit(wings),
         "fast_limit_raw_deg": fast_limit(wings, corrected=False),
         "largest_fast_errors": {
