@@ -68,6 +68,26 @@ def _write(measured, settings, command, output):
     return result
 
 
+def _table(wings) -> None:
+    """Per level, the range over the wings: rod angle, linear and fast errors (corrected, %)."""
+    columns = [
+        (lambda p: p["rod"]["flapping_angle_deg"], "%.2f"),
+        (lambda p: 100 * p["errors"]["linear_flapping_angle_corrected"], "%+.2f"),
+        (lambda p: 100 * p["errors"]["linear_frequency_corrected"], "%+.2f"),
+        (lambda p: 100 * p["errors"]["fast_flapping_angle_corrected"], "%+.2f"),
+        (lambda p: 100 * p["errors"]["fast_frequency_corrected"], "%+.2f"),
+    ]
+    print("| Gamma_lin | rod Gamma | linear angle % | linear resonance % | fast angle % | fast "
+          "resonance % |")  # fmt: skip
+    for level in sorted({p["linear_angle_deg"] for w in wings for p in w["points"]}):
+        points = [p for w in wings for p in w["points"] if p["linear_angle_deg"] == level]
+        cells = []
+        for value, fmt in columns:
+            lo, hi = (fmt % min(map(value, points))), (fmt % max(map(value, points)))
+            cells.append(lo if lo == hi else f"{lo} to {hi}")
+        print(f"| {level:g} | " + " | ".join(cells) + " |")
+
+
 def _report(document) -> int:
     """Print a written document: every point, the rod's bias per wing, the limits."""
     for wing in document["wings"]:
@@ -78,6 +98,7 @@ def _report(document) -> int:
               f" ({ref['frequency_hz']:.5g} Hz)")  # fmt: skip
         for p in wing["points"]:
             _print_point(wing["name"], p)
+    _table(document["wings"])
     s = validity.summary(document["wings"])
     print(f"rod's flapping angle at the linear limit: {s['rod_angle_at_linear_limit_deg']} deg")
     print(
