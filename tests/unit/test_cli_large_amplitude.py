@@ -39,7 +39,7 @@ def test_nonlinear_gives_the_fast_models_resonance(capsys):
 
 
 def test_rod_is_wired_to_the_rods_resonance(capsys, monkeypatch):
-    """The command's plumbing (the rod itself is tested in tests/validation/test_rod.py)."""
+    """The command's plumbing (the rod itself is tested in tests/validation/test_rod_models.py)."""
     fake = rod.RodResonance(frequency=8.3, tip_deflection=0.02, flapping_angle=0.36,
                             tip_slope_angle=0.5, chord_angle=0.4, phase=-1.5, runs=())  # fmt: skip
     calls = []
