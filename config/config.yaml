@@ -403,8 +403,11 @@ design:
     - {output: net_lift_pair, sense: max}   # [N] net lift of a pair 2 (lift - m g)
     - {output: power_pair, sense: min}      # [W] aerodynamic input power of a pair
   constraints:                # always: net lift of the pair > 0; thrust >= 0 on the main front
-    max_flapping_angle: 20.0  # [deg] model-validity limit (linear Euler-Bernoulli beam,
-                              # small slopes): beyond it a design is never on a front
+    max_flapping_angle: measured  # [deg] or `measured`: the linear beam's validity limit as
+                              # measured against a geometrically exact Cosserat rod
+                              # (PyElastica), where its flapping angle is 5 % off the rod's:
+                              # ipmc/data/validity_limit.json, written by
+                              # `benchmarks/validity_limit.py`; beyond it a design is on no front
   seed: 20240613              # [1] sample: seed, seed + 1, seed + 2; polishing seed + 3;
                               # robustness draws seed + 4
   sample:                     # nested: space-filling geometries x operating points

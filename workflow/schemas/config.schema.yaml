@@ -1110,11 +1110,13 @@ $defs:
           drops it) and net lift of the pair > 0 (both fronts) always apply
         properties:
           max_flapping_angle:
-            type: number
-            exclusiveMinimum: 0
-            exclusiveMaximum: 90
-            default: 20.0
-            description: model-validity limit on the flapping angle [deg], in (0, 90) - beyond it a design is outside the linear beam's validity and never on a front
+            oneOf:
+              - type: number
+                exclusiveMinimum: 0
+                exclusiveMaximum: 90
+              - const: measured
+            default: measured
+            description: "model-validity limit on the flapping angle [deg], in (0, 90), or `measured`: the linear beam's measured limit (ipmc/data/validity_limit.json, benchmarks/validity_limit.py: where its flapping angle is 5 % off the Cosserat rod's) - beyond it a design is outside the linear beam's validity and never on a front"
         default: {}
       seed:
         type: integer

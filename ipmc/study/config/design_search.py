@@ -16,7 +16,10 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
+from pathlib import Path
 
+from ipmc.study.config.errors import ConfigError
+from ipmc.study.config.spec import sha256_of
 from ipmc.study.formats.design_search import CONDITIONS, GEOMETRY
 
 __all__ = ["PARTS", "check_design", "design_chunks", "design_part", "design_spec"]
@@ -54,10 +57,55 @@ def _json(obj):
     return json.loads(json.dumps(obj))
 
 
+MEASURED = "measured"
+"""The value of ``design.constraints.max_flapping_angle`` that stands for the linear beam's
+measured validity limit (:func:`measured_flapping_limit`)."""
+
+VALIDITY_LIMIT_FILE = "data/validity_limit.json"
+"""The measured limit inside the package (written by ``benchmarks/validity_limit.py``, sealed)."""
+
+
+def measured_flapping_limit() -> tuple[float, str]:
+    """The linear beam's measured validity limit [deg] and the content hash of its file.
+
+    The flapping angle at which the linear assumed-modes model's flapping angle is 5 % off the
+    geometrically exact Cosserat rod's (PyElastica), measured in vacuo on the three species and
+    designs over the design box (docs/model.md, the large-amplitude tier;
+    ``benchmarks/validity_limit.py``): ``summary.linear_limit_deg`` of
+    :data:`VALIDITY_LIMIT_FILE`, read through the sealed reader.
+    """
+    path = Path(__file__).resolve().parents[2] / VALIDITY_LIMIT_FILE
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(
+            [f"design.constraints.max_flapping_angle: {MEASURED!r} reads {path}: {exc}"]
+        ) from exc
+    # the seal of ipmc.study.io.write_json (that module imports this package, so the rule is
+    # applied here): the SHA-256 of the canonical JSON of every other key
+    sha = doc.pop("content_sha256", None)
+    if sha is None or sha != sha256_of(doc):
+        raise ConfigError(
+            [
+                f"design.constraints.max_flapping_angle: {MEASURED!r} reads {path}, which is "
+                "unsealed or changed since benchmarks/validity_limit.py wrote it; restore it "
+                "from git or rerun that script"
+            ]
+        )
+    return float(doc["summary"]["linear_limit_deg"]), str(sha)
+
+
 def design_spec(config: Mapping) -> dict:
     """The ``design`` section of a checked config, with ``model`` and ``uncertain_inputs`` (the
-    ``parameters`` of the robustness study; ``{}`` when that study does not exist)."""
+    ``parameters`` of the robustness study; ``{}`` when that study does not exist). A
+    ``max_flapping_angle`` of :data:`MEASURED` becomes the measured limit (degrees), with the
+    file's hash under ``max_flapping_angle_source``."""
     spec = _json(config["design"])
+    constraints = spec["constraints"]
+    if constraints.get("max_flapping_angle") == MEASURED:
+        limit, sha = measured_flapping_limit()
+        constraints["max_flapping_angle"] = limit
+        constraints["max_flapping_angle_source"] = f"ipmc/{VALIDITY_LIMIT_FILE} sha256 {sha}"
     spec.pop("enabled", None)
     study = config["studies"].get(spec["robustness"]["study"]) or {}
     spec["uncertain_inputs"] = _json(study.get("parameters", {}))
