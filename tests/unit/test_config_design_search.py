@@ -6,13 +6,14 @@ objectives; the spec and its parts."""
 from __future__ import annotations
 
 import copy
+import json
 import math
 from pathlib import Path
 
 import pytest
 import yaml
 
-from ipmc.analysis.design_search.front import DEFAULT_OBJECTIVES, Constraints
+from ipmc.analysis.design_search.front import DEFAULT_OBJECTIVES
 from ipmc.analysis.design_search.space import DEFAULT_BOUNDS
 from ipmc.study.config import ConfigError, check_config, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, design_part, design_spec
@@ -168,8 +169,9 @@ def test_a_fixed_variable_is_allowed():
 def test_the_defaults_are_the_specified_search():
     """Schema defaults = config/config.yaml = the library's defaults = the numbers specified
     for the design search (length 20-80 mm, width 3-15 mm, thickness 0.1-0.5 mm, 0.5-7 V, pitch
-    0-15 deg, 1-10 m/s; most net lift of a pair for the least power; flapping angle <= 20 deg),
-    except the clamp length, for which no range is specified: fixed at 0 here."""
+    0-15 deg, 1-10 m/s; most net lift of a pair for the least power), except the clamp length,
+    for which no range is specified: fixed at 0 here; the flapping angle's limit is the linear
+    beam's measured one (ipmc/data/validity_limit.json, read here with json, not the reader)."""
     filled = check_config({"studies": copy.deepcopy(DEFAULT["studies"])}, SCHEMA)["design"]
     shipped = check_config(copy.deepcopy(DEFAULT), SCHEMA)["design"]
     for section in (filled, shipped):
@@ -184,13 +186,16 @@ def test_the_defaults_are_the_specified_search():
         objectives = [(o["output"], o["sense"]) for o in section["objectives"]]
         assert objectives == [(o.name, o.sense) for o in DEFAULT_OBJECTIVES]
         assert objectives == [("net_lift_pair", "max"), ("power_pair", "min")]
-        limit = section["constraints"]["max_flapping_angle"]
-        assert math.radians(limit) == pytest.approx(Constraints().max_flapping_angle)
-        assert limit == 20.0
+        assert section["constraints"]["max_flapping_angle"] == "measured"
         sample = section["sample"]
         assert sample["n_geometries"] * sample["n_conditions"] == 2**21  # the author's size
         assert section["polish"]["rounds"] == 2
     assert filled == shipped  # the config file spells out the schema's defaults
+    measured = json.loads((REPO / "ipmc/data/validity_limit.json").read_text())
+    spec = design_spec(check_config(copy.deepcopy(DEFAULT), SCHEMA))
+    limit = spec["constraints"]["max_flapping_angle"]
+    assert limit == measured["summary"]["linear_limit_deg"] and 20.0 < limit < 30.0
+    assert measured["content_sha256"] in spec["constraints"]["max_flapping_angle_source"]
 
 
 def test_spec_parts_hash_only_what_a_job_computes_from():

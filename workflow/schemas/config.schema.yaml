@@ -1110,11 +1110,10 @@ $defs:
           drops it) and net lift of the pair > 0 (both fronts) always apply
         properties:
           max_flapping_angle:
-            oneOf:
-              - type: number
-                exclusiveMinimum: 0
-                exclusiveMaximum: 90
-              - const: measured
+            type: [number, string]
+            exclusiveMinimum: 0
+            exclusiveMaximum: 90
+            pattern: "^measured$"
             default: measured
             description: "model-validity limit on the flapping angle [deg], in (0, 90), or `measured`: the linear beam's measured limit (ipmc/data/validity_limit.json, benchmarks/validity_limit.py: where its flapping angle is 5 % off the Cosserat rod's) - beyond it a design is outside the linear beam's validity and never on a front"
         default: {}
