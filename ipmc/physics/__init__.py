@@ -12,6 +12,8 @@
   unsteady vortex-lattice solver, like for like with ``wing.performance``
 - :mod:`ipmc.physics.uvlm_lattice` -- its PteraSoftware side (lattice, kinematics, runs),
   imported lazily (the package itself is only loaded on the first run)
+- :mod:`ipmc.physics.validity`  -- the strip theory's validity domain (``hd/U``, ``k``,
+  ``AR``): a reason code per point and the one-line refusal (``docs/validity.md``)
 
 Nothing here imports from the rest of :mod:`ipmc`; the model is documented in ``docs/model.md``.
 """
