@@ -1,8 +1,8 @@
 """Where the strip theory and the UVLM part ways: the check of docs/validity.md's bounds.
 
 Run as ``.venv/bin/python benchmarks/validity_strip.py [--part lines|convergence|aspect|box|all]``
-(``all``: about 100 UVLM runs, about 8 CPU minutes on one core; ``aspect`` runs only
-PteraSoftware's steady solver, ``box`` no lattice at all).
+(``all``: about 110 UVLM runs, about 10 CPU minutes on one core; ``lines`` about 70 runs and
+4 minutes; ``aspect`` runs only PteraSoftware's steady solver, ``box`` no lattice at all).
 
 - ``lines``: along lines that cross the ``hd/U`` bound, the strip theory's inviscid
   counterpart (``ipmc.physics.uvlm.strip_inviscid``, no stall: the UVLM has none) beside the
@@ -17,9 +17,10 @@ PteraSoftware's steady solver, ``box`` no lattice at all).
   ``ratio / reference - 1``, and per line the ``hd/U`` at which the largest departure first
   passes ``ipmc.physics.validity.TOLERANCE`` (linear interpolation). Each point is three runs:
   the point, its 0 V state and its reference.
-- ``convergence`` (runs ``lines`` first): the points around each method's lowest crossing with
-  the discretisation refined once (steps 32 -> 64, spanwise 8 -> 12, cycles 2 -> 3), and the
-  small-amplitude ratios at the highest reduced frequency of the lines.
+- ``convergence`` (runs ``lines`` first): each method's lowest-crossing line again with twice
+  the steps per cycle (the refinement that moves the departures most) and its crossing there;
+  the first point beyond it with 12 spanwise panels and with 3 cycles; the small-amplitude
+  ratios at the highest reduced frequency of the lines with each refined.
 - ``aspect``: the steady lift of PteraSoftware's steady ring-vortex solver on the UVLM tier's
   lattice over the strip theory's, against the aspect ratio (8 to 64 spanwise panels), and its
   departure from the limit ``AR -> inf``.
@@ -202,34 +203,32 @@ def _departures(q):
     return " ".join(f"{100 * q['departures'][n]:+7.2f}" for n in ("lift", "dT", "power"))
 
 
-def _refined(label, wing, voltage, coupling, kinematics, p, names):
-    for name in ("defaults", *names):
-        value = REFINEMENTS.get(name)
-        q = p if value is None else point(
-            wing, p["speed"], voltage, coupling, kinematics, {name: value}
-        )  # fmt: skip
-        setting = "defaults" if value is None else f"{name} {value}"
-        print(f"{p['speed']:5.2f} {p['ratio']:6.3f}  {setting:22s} {_departures(q)}")
-
-
 def convergence(results):
-    """Refine the discretisation at the points around each method's lowest crossing, and at
-    the small-amplitude reference of the highest reduced frequency."""
+    """Each method's lowest-crossing line again with twice the steps per cycle (its crossing
+    there), the point beyond it with the wake's age and the spanwise panels refined, and the
+    small-amplitude ratios at the highest reduced frequency of the lines."""
     for kinematics in ("rigid", "elastic"):
         label, wing, voltage, coupling, _, pts, cross = min(
             (r for r in results if r[-1] is not None and r[4] == kinematics),
             key=lambda r: r[-1],
         )
-        ordered = sorted(pts, key=lambda p: p["ratio"])
-        inside = [p for p in ordered if p["ratio"] < cross][-1:]
-        outside = [p for p in ordered if p["ratio"] >= cross][:1]
         print(f"\nconvergence at the lowest crossing ({label}, {kinematics}): departure [%]")
         print(f"{'U':>5s} {'hd/U':>6s}  {'setting':22s} {'lift':>7s} {'dT':>7s} {'power':>7s}")
-        # the section75 bound binds the design box: every refinement on both sides of it;
-        # the strip's: the time step and the wake's age on the point beyond it
-        names = tuple(REFINEMENTS) if kinematics == "rigid" else ("steps_per_cycle", "n_cycles")
-        for p in (inside + outside) if kinematics == "rigid" else outside:
-            _refined(label, wing, voltage, coupling, kinematics, p, names)
+        fine = []
+        for p in sorted(pts, key=lambda p: p["ratio"]):
+            q = point(wing, p["speed"], voltage, coupling, kinematics, {"steps_per_cycle": 64})
+            fine.append(q)
+            rows = [("defaults", p), ("steps_per_cycle 64", q)]
+            if p["ratio"] >= cross and len([f for f in fine if f["ratio"] >= cross]) == 1:
+                for name in ("n_spanwise", "n_cycles"):  # the first point beyond the crossing
+                    settings = {name: REFINEMENTS[name]}
+                    rows.append(
+                        (f"{name} {REFINEMENTS[name]}",
+                         point(wing, p["speed"], voltage, coupling, kinematics, settings))
+                    )  # fmt: skip
+            for setting, r in rows:
+                print(f"{p['speed']:5.2f} {p['ratio']:6.3f}  {setting:22s} {_departures(r)}")
+        print(f"  crossing: hd/U = {cross:.3f} at the defaults, {crossing(fine):.3f} at 64 steps")
     top = max((r for r in results), key=lambda r: max(p["k"] for p in r[5]))
     p = max(top[5], key=lambda p: p["k"])
     print(f"\nsmall-amplitude ratios at the highest k ({top[0]}, k {p['k']:.3f})")

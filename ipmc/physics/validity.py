@@ -53,13 +53,13 @@ TOLERANCE = 0.10
 power) from its value in the theory's own limit at which a bound is drawn (docs/validity.md
 sec. 3)."""
 
-MAX_PLUNGE_RATIO = MappingProxyType({"section75": 0.5, "strip": 0.9})
+MAX_PLUNGE_RATIO = MappingProxyType({"section75": 0.5, "strip": 0.8})
 """Largest tip plunge ratio ``hd/U = 2 pi f |W(L_f)| / U`` of the domain per span integration
 (``method`` of :func:`ipmc.physics.wing.performance`): the lowest ``hd/U`` at which a load's
 strip/UVLM ratio departs from its small-amplitude value by :data:`TOLERANCE` over the
-benchmark's lines, rounded down to the first decimal (docs/validity.md sec. 4.1). The seed's
-representative section (``section75``) moves the whole span like its 75 % station and
-departs first."""
+benchmark's lines, at the UVLM's defaults or with twice its steps per cycle, rounded down to
+the first decimal (docs/validity.md sec. 4.1). The seed's representative section
+(``section75``) moves the whole span like its 75 % station and departs first."""
 
 METHODS = tuple(MAX_PLUNGE_RATIO)
 """The span integrations the bounds are stated for (those of :mod:`ipmc.physics.wing`)."""
