@@ -6,9 +6,9 @@ the three species of :data:`ipmc.seed.SPECIES` and five designs spread over the 
 ``config/config.yaml`` (``design.bounds``: corners and centre of length x thickness, the
 width alternating; the width does not enter the dimensionless beam), at drives whose linear
 flapping angle is each of ``--angles`` [deg], it runs
-:func:`ipmc.analysis.validity.measure_wing` and writes a sealed JSON document
+:func:`ipmc.analysis.beam_validity.measure_wing` and writes a sealed JSON document
 (:func:`ipmc.study.io.write_json`): every point, the figure's error curves and the limits
-(:func:`ipmc.analysis.validity.summary`), printed at the end.
+(:func:`ipmc.analysis.beam_validity.summary`), printed at the end.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from ipmc.analysis import validity
+from ipmc.analysis import beam_validity as validity
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.rod import RodSettings

@@ -16,6 +16,8 @@
   by harmonic balance, tabulated once per loss factor, batched over designs
 - :mod:`ipmc.physics.rod` -- the large-amplitude reference: one design as a PyElastica
   Cosserat rod; :mod:`ipmc.physics.rod_elastica` its PyElastica side, imported lazily
+- :mod:`ipmc.physics.validity`  -- the strip theory's validity domain (``hd/U``, ``k``,
+  ``AR``): a reason code per point and the one-line refusal (``docs/validity.md``)
 
 Nothing here imports from the rest of :mod:`ipmc`; the model is documented in ``docs/model.md``.
 """

@@ -74,7 +74,7 @@ def test_the_softened_axial_and_shear_response_and_raised_rotary_inertia_are_sma
     """The stiffness and inertia ratios of rod.RodSettings against ratios halved (twice
     closer to the plate): the resonance moves by 0.8e-3 (measured), half the ratios' whole
     effect, which is linear in them: 1.6e-3, a third of the 5e-3 resonance tolerance, and
-    divided out of every comparison at large amplitude (ipmc.analysis.validity)."""
+    divided out of every comparison at large amplitude (ipmc.analysis.beam_validity)."""
     a = _run(drive, BASE)
     closer = dataclasses.replace(BASE, axial_ratio=BASE.axial_ratio / 2,
                                  shear_ratio=BASE.shear_ratio / 2,

@@ -96,7 +96,7 @@ def test_fast_model_agrees_with_the_rod_at_large_amplitude(small_amplitude):
     """Anax at a linear flapping angle of 30 deg: the rod's resonance against the fast model's.
 
     The rod's small-amplitude ratios to the linear model (its coarse-setting bias, the same at
-    every amplitude to first order) are divided out, as in ipmc.analysis.validity.
+    every amplitude to first order) are divided out, as in ipmc.analysis.beam_validity.
     """
     ref_small, lin_small = small_amplitude
     voltage = _voltage_for(ANAX, 30.0)
@@ -104,7 +104,7 @@ def test_fast_model_agrees_with_the_rod_at_large_amplitude(small_amplitude):
     fast = nonlinear.resonance(ANAX, IPMC(), voltage)
     bias_f = ref_small.frequency / float(lin_small.frequency)
     bias_w = ref_small.tip_deflection / float(lin_small.tip_deflection)
-    # ipmc.analysis.validity.FAST_TOLERANCE (docs/large_amplitude.md sec. 4: the fast model's
+    # ipmc.analysis.beam_validity.FAST_TOLERANCE (docs/large_amplitude.md sec. 4: the fast model's
     # truncation to the harmonics 1, 3 and the rod's extrapolated steady state)
     assert float(fast.frequency) == pytest.approx(ref.frequency / bias_f, rel=5e-3)
     assert float(fast.flapping_angle) == pytest.approx(
