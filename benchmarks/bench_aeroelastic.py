@@ -64,9 +64,7 @@ def speed(points: int) -> None:
     phase_resonance(Wing(length=0.05, width=0.01, thickness=3e-4), material, speed=3.0, pitch=0.1)
     _, t_res = _timed(lambda: phase_resonance(wing, material, **kwargs))
     _, t_lin = _timed(
-        lambda: coupled_operating_point(
-            wing, material, voltage=voltage, nonlinear=False, **kwargs
-        )
+        lambda: coupled_operating_point(wing, material, voltage=voltage, nonlinear=False, **kwargs)
     )
     (resp, found), t_full = _timed(
         lambda: coupled_operating_point(wing, material, voltage=voltage, **kwargs)

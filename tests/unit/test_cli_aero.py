@@ -138,7 +138,7 @@ def test_reproduce_json(capsys):
 
 @pytest.mark.parametrize("coupling", ["aeroelastic", "none"])
 def test_performance_prints_the_energy_budget_of_its_motion(capsys, coupling):
-    # the budget keys of the CLI, equal to the API's, and closing: with --method strip
+    # the CLI prints the energy budget under the API's keys, and it closes: with --method strip
     # in attached flow the air's share is the strip theory's own power (model.md sec. 3.8.5;
     # 1e-9, the balance's tolerance); in vacuo the air does no work on the beam
     argv = ["performance", "--species", "sympetrum_frequens", "--voltage", "2", "--pitch"]
