@@ -19,11 +19,21 @@ Workflow (the library stays pure: the solver is called by the caller, through a 
     mean = predict_mean(sur, sobol_inputs)               # no variance: cheap
     paths = sample_posterior(sur, inputs, 100, seed=1)   # (100, n_points) realizations
 
+The same GP as a scikit-learn estimator (:class:`SurrogateRegressor`, the same numbers bit for
+bit), for ``cross_val_score``, a ``Pipeline`` or a swap with ``GaussianProcessRegressor``::
+
+    gp = SurrogateRegressor(bounds=box, log_target=True).fit(X, y)   # X: (n, n_inputs)
+    mean, std = gp.predict(X_new, return_std=True)
+    paths = gp.sample_y(X_new, 100, random_state=1)                 # (n_points, 100)
+    gp.surrogate_                          # the Surrogate that audit, save, ... take
+    SurrogateRegressor.from_surrogate(load("results/surrogates/aeshna/lift.nc"))
+
 Modules: :mod:`~ipmc.analysis.surrogate.kernel` (Matern correlation, log marginal likelihood and
 gradient, spectral density), :mod:`~ipmc.analysis.surrogate.optimize` (multi-start L-BFGS-B),
 :mod:`~ipmc.analysis.surrogate.inputs`, :mod:`~ipmc.analysis.surrogate.model` (the dataclasses,
 predict), :mod:`~ipmc.analysis.surrogate.fitting` (fit, update),
 :mod:`~ipmc.analysis.surrogate.sampling` (posterior realizations),
+:mod:`~ipmc.analysis.surrogate.estimator` (the scikit-learn estimator),
 :mod:`~ipmc.analysis.surrogate.auditing`, :mod:`~ipmc.analysis.surrogate.refinement`,
 :mod:`~ipmc.analysis.surrogate.store`. The pipeline's stage is :mod:`ipmc.stages.surrogate`.
 
@@ -66,6 +76,7 @@ from ipmc.analysis.surrogate.auditing import (
     STD_DISCREPANCY_MAX,
     audit,
 )
+from ipmc.analysis.surrogate.estimator import SurrogateRegressor
 from ipmc.analysis.surrogate.fitting import fit, update
 from ipmc.analysis.surrogate.inputs import BOUNDS_RTOL
 from ipmc.analysis.surrogate.kernel import JITTER, NU_CHOICES
@@ -115,6 +126,7 @@ __all__ = [
     "STD_DISCREPANCY_MAX",
     "Prediction",
     "Surrogate",
+    "SurrogateRegressor",
     "audit",
     "fit",
     "load",

@@ -122,8 +122,14 @@ def inside(X, lower, upper) -> np.ndarray:
     return (X >= lower - tol) & (X <= upper + tol)
 
 
-def check_inside(names, X, lower, upper, what) -> None:
-    """Raise a ValueError naming the first input of ``X`` outside the bounds."""
+_OUT_OF_BOUNDS_HINT = {
+    "flag": 'Pass out_of_bounds="flag" to predict anyway and get in_bounds=False there.'
+}
+
+
+def check_inside(names, X, lower, upper, what, *, allow: str = "flag") -> None:
+    """Raise a ValueError naming the first input of ``X`` outside the bounds; ``allow`` is the
+    caller's ``out_of_bounds`` value that would predict there anyway (named in the message)."""
     ok = inside(X, lower, upper)
     if not ok.all():
         j = int(np.nonzero(~ok.all(axis=0))[0][0])
@@ -132,5 +138,5 @@ def check_inside(names, X, lower, upper, what) -> None:
             f"{what}: input {names[j]!r} = {float(bad[0])!r} ({bad.size} point(s)) is outside "
             f"the surrogate's bounds [{float(lower[j])!r}, {float(upper[j])!r}]; a GP does not "
             "extrapolate. "
-            'Pass out_of_bounds="flag" to predict anyway and get in_bounds=False there.'
+            + _OUT_OF_BOUNDS_HINT.get(allow, f'Pass out_of_bounds="{allow}" to predict anyway.')
         )

@@ -40,7 +40,9 @@ __all__ = [
     "build",
     "check_surrogate",
     "cross_covariance",
+    "joint_latent",
     "latent_moments",
+    "natural_moments",
     "predict",
     "predict_mean",
     "scaled_by_length",
@@ -406,6 +408,34 @@ def latent_moments(
     return mean, s.target_std_ * np.sqrt(var)
 
 
+def joint_latent(s: Surrogate, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised latent posterior mean ``k(X, X_train) K^-1 z`` (n_points,) and joint
+    covariance of the latent *function*, ``c_s M(a, a) - k(a, X) K^-1 k(X, a)`` (R&W 2006,
+    eq. 2.24; no white noise), at the natural inputs ``X`` (in one piece: n_points^2 floats)."""
+    c = s.kernel_signal_variance
+    k = cross_covariance(s, X)  # (n_points, n_train)
+    mean = k @ s.dual_coef_
+    v = s.cholesky_inverse_ @ k.T  # L^-1 k(X_train, x)
+    a = scaled_by_length(s, X)
+    C = correlation(cdist(a, a), s.nu)
+    C *= c
+    C -= v.T @ v
+    return mean, C
+
+
+def natural_moments(
+    mu: np.ndarray, sd: np.ndarray, log_target: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(mean, std, median)`` in natural units of the latent Gaussian ``N(mu, sd^2)``: the
+    log-normal's moments and median ``exp(mu)`` for a log target, else ``(mu, sd, mu)``."""
+    if log_target:
+        median = np.exp(mu)
+        mean = np.exp(mu + 0.5 * sd**2)
+        std = mean * np.sqrt(np.expm1(sd**2))
+        return mean, std, median
+    return mu, sd, mu
+
+
 def _points(s: Surrogate, inputs, out_of_bounds: str):
     """``(X, shape, in_bounds)`` of prediction inputs, checked against the bounds."""
     check_choice("out_of_bounds", out_of_bounds, ("raise", "flag"))
@@ -438,13 +468,7 @@ def predict(surrogate: Surrogate, inputs, *, out_of_bounds: str = "raise") -> Pr
     s = check_surrogate(surrogate)
     X, shape, in_bounds = _points(s, inputs, out_of_bounds)
     mu, sd = latent_moments(s, X)
-    if s.log_target:
-        median = np.exp(mu)
-        mean = np.exp(mu + 0.5 * sd**2)
-        std = mean * np.sqrt(np.expm1(sd**2))
-    else:
-        mean = median = mu
-        std = sd
+    mean, std, median = natural_moments(mu, sd, s.log_target)
     return Prediction(
         mean=mean.reshape(shape),
         std=std.reshape(shape),

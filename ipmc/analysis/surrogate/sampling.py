@@ -24,7 +24,7 @@ from ipmc.analysis.surrogate.kernel import JITTER, correlation, spectral_frequen
 from ipmc.analysis.surrogate.model import (
     Surrogate,
     check_surrogate,
-    cross_covariance,
+    joint_latent,
     scaled_by_length,
 )
 from ipmc.physics.checks import check_choice, check_int_at_least
@@ -135,7 +135,7 @@ def sample_posterior(
     check_choice("out_of_bounds", out_of_bounds, ("raise", "allow"))
     X, shape = matrix(inputs, s.input_names, "inputs")
     if out_of_bounds == "raise":
-        check_inside(s.input_names, X, s.lower, s.upper, "inputs")
+        check_inside(s.input_names, X, s.lower, s.upper, "inputs", allow="allow")
     method = resolve_method(method, X.shape[0])
     rng = np.random.default_rng(seed)
     if method == "exact":
@@ -165,13 +165,7 @@ def _exact(s: Surrogate, X: np.ndarray, n_samples: int, rng) -> np.ndarray:
     """Normalised latent realizations by the Cholesky factor of the joint covariance
     ``c_s M(a, a) - k(a, X) K^-1 k(X, a)`` (R&W 2006, eq. 2.24 without the noise)."""
     c = s.kernel_signal_variance
-    k = cross_covariance(s, X)  # (n_points, n_train)
-    mean = k @ s.dual_coef_
-    v = s.cholesky_inverse_ @ k.T  # L^-1 k(X_train, x)
-    a = scaled_by_length(s, X)
-    C = correlation(cdist(a, a), s.nu)
-    C *= c
-    C -= v.T @ v
+    mean, C = joint_latent(s, X)
     root = _covariance_root(C, c)
     z = rng.standard_normal((n_samples, X.shape[0]))
     f = z @ root.T
