@@ -1,6 +1,7 @@
 """Unit tests of :mod:`ipmc.analysis.surrogate`: small training sets, few optimiser starts,
 fixed seeds. scikit-learn's GaussianProcessRegressor is the independent reference of the
-likelihood, its gradient and the predictions (tests.fixtures.reference_gp)."""
+likelihood, its gradient and the predictions (tests.fixtures.reference_gp): for the predictions
+a drop-in one, the same calls on the project's estimator and on scikit-learn's."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate import kernel
 from ipmc.study.io import read_json, write_json
-from tests.fixtures.reference_gp import reference_gp, sklearn_kernel
+from tests.fixtures.reference_gp import sklearn_kernel, sklearn_twin
 
 NAMES = ("a", "b", "c")
 BOUNDS = {"a": (0.0, 2.0), "b": (-1.0, 1.0), "c": (10.0, 20.0)}
@@ -71,18 +72,34 @@ def test_log_marginal_likelihood_and_gradient_match_sklearn(nu):
     np.testing.assert_allclose(grad, grad_ref, rtol=1e-9, atol=1e-9 * np.abs(grad_ref).max())
 
 
+def _matrix(points, names=NAMES):
+    return np.column_stack([points[k] for k in names])
+
+
 @pytest.mark.parametrize("nu", [0.5, 1.5, 2.5, math.inf])
 def test_prediction_matches_sklearn(nu):
-    # a target the 60 points under-resolve: a well-conditioned kernel matrix (cond ~ 1e4), so
-    # both algorithms agree to rounding (for smooth targets see test_audit_reports_numerics)
-    train = _points(60, seed=1)
+    # a target the 60 points under-resolve: a well-conditioned kernel matrix (cond <= 3e4), so
+    # both algorithms agree to rounding, cond x eps ~ 1e-11 (for smooth targets see
+    # test_audit_reports_numerics). The target is log(y) of a positive function, modelled
+    # linearly by both: the GP that fit(..., log_target=True) builds from y, bit for bit
+    train, test = _points(60, seed=1), _points(300, seed=5)
     rough = lambda p: np.sin(4 * p["a"]) * np.cos(3 * p["b"]) + 0.1 * p["c"]  # noqa: E731
-    s = sur.fit(train, rough(train), bounds=BOUNDS, n_starts=1, nu=nu)
-    x = _points(300, seed=5)
-    pred = sur.predict(s, x)
-    mean, std = reference_gp(s).predict(s.scaled(np.column_stack([x[k] for k in NAMES])), True)
-    np.testing.assert_allclose(pred.latent_mean, mean, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(pred.latent_std, std, rtol=1e-10)
+    X, z, X_test = _matrix(train), np.log(rough(train)), _matrix(test)
+    ours = sur.SurrogateRegressor(nu=nu, n_starts=1, bounds=list(BOUNDS.values())).fit(X, z)
+    theirs = sklearn_twin(ours)  # GaussianProcessRegressor(ours.kernel_, optimizer=None, ...)
+    (mean, std), (mean_ref, std_ref) = (g.predict(X_test, return_std=True) for g in (ours, theirs))
+    np.testing.assert_allclose(mean, mean_ref, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(std, std_ref, rtol=1e-10)
+    (_, cov), (_, cov_ref) = (g.predict(X_test, return_cov=True) for g in (ours, theirs))
+    np.testing.assert_allclose(cov, cov_ref, rtol=1e-10, atol=1e-10 * np.abs(cov_ref).max())
+    z_test = np.log(rough(test))  # R^2 from RegressorMixin on both
+    assert ours.score(X_test, z_test) == pytest.approx(theirs.score(X_test, z_test), rel=1e-10)
+    # the functional API is the same GP: the log target's latent moments, bit for bit
+    s = sur.fit(train, rough(train), bounds=BOUNDS, n_starts=1, nu=nu, log_target=True)
+    np.testing.assert_array_equal(s.theta, ours.surrogate_.theta)
+    pred = sur.predict(s, test)
+    np.testing.assert_array_equal(pred.latent_mean, mean)
+    np.testing.assert_array_equal(pred.latent_std, std)
 
 
 def test_predict_mean_is_the_mean_without_the_variance(fitted):
@@ -98,7 +115,7 @@ def test_predict_mean_is_the_mean_without_the_variance(fitted):
     with pytest.raises(ValueError, match=r"input 'a' = 3\.0 .*outside"):
         sur.predict_mean(fitted, {"a": [3.0], "b": [0.0], "c": [15.0]})
     with pytest.raises(TypeError, match="surrogate must be an ipmc"):
-        sur.predict_mean(reference_gp(fitted), x)
+        sur.predict_mean(sklearn_twin(sur.SurrogateRegressor.from_surrogate(fitted)), x)
 
 
 def test_audit_reports_numerics(fitted):
@@ -106,7 +123,7 @@ def test_audit_reports_numerics(fitted):
     # by rounding amplified by the conditioning, which the audit measures and reports
     test = _points(50, seed=5)
     numerics = sur.audit(fitted, test, _smooth(test))["numerics"]
-    gp = reference_gp(fitted)
+    gp = sklearn_twin(sur.SurrogateRegressor.from_surrogate(fitted))
     cond = np.linalg.cond(gp.kernel_(gp.X_train_) + sur.JITTER * np.eye(fitted.n_train))
     assert 1 <= numerics["condition_number_lower_bound"] <= cond * (1 + 1e-6)
     assert 0 < numerics["max_rel_std_discrepancy"] < sur.STD_DISCREPANCY_MAX
@@ -412,8 +429,8 @@ def test_select_batch_is_greedy_posterior_variance(fitted):
     assert pick[0] == np.argmax(sur.predict(fitted, cand).latent_std)
     # the 4th pick maximises the variance after conditioning on the first three: check with
     # scikit-learn, same kernel, the three picks appended (the variance ignores the outputs)
-    gp = reference_gp(fitted)
-    xc = fitted.scaled(np.column_stack([cand[k] for k in NAMES]))
+    gp = sklearn_twin(sur.SurrogateRegressor.from_surrogate(fitted))
+    xc = _matrix(cand)
     augmented = np.vstack([gp.X_train_, xc[pick[:3]]])
     ref = GaussianProcessRegressor(gp.kernel_, alpha=sur.JITTER, optimizer=None)
     ref.fit(augmented, np.zeros(len(augmented)))

@@ -1,7 +1,8 @@
 """Posterior realizations of a surrogate (ipmc.analysis.surrogate.sample_posterior) against the
 exact predictive distribution of the latent function, computed independently by scikit-learn's
-GaussianProcessRegressor (``predict(return_cov=True)`` at the surrogate's hyperparameters, the
-white noise in ``alpha`` so that the covariance is of the latent function: see
+GaussianProcessRegressor (the same ``predict(X, return_cov=True)`` call on the surrogate's
+estimator, :class:`~ipmc.analysis.surrogate.SurrogateRegressor`, and on scikit-learn's GP at its
+kernel, the white noise in ``alpha`` so that the covariance is of the latent function: see
 tests.fixtures.reference_gp), and the random Fourier frequencies against scikit-learn's Matern
 correlation.
 
@@ -26,6 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from sklearn.gaussian_process.kernels import Matern
 from threadpoolctl import threadpool_limits
@@ -33,7 +35,7 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis import surrogate as sur
 from ipmc.analysis.surrogate.kernel import spectral_frequencies
 from ipmc.study.experiments import unit_design
-from tests.fixtures.reference_gp import reference_gp
+from tests.fixtures.reference_gp import sklearn_twin
 
 NAMES = ("x1", "x2")
 BOUNDS = dict.fromkeys(NAMES, (0.0, 1.0))
@@ -60,7 +62,9 @@ def fitted():
 def _exact_latent(s, x):
     """Latent (log-space) predictive mean and covariance without the white noise, by
     scikit-learn."""
-    return reference_gp(s, latent=True).predict(s.scaled(x), return_cov=True)
+    return sklearn_twin(sur.SurrogateRegressor.from_surrogate(s), latent=True).predict(
+        x, return_cov=True
+    )
 
 
 def _test_points():
@@ -84,9 +88,9 @@ def test_exact_realizations_have_the_predictive_mean_and_covariance(fitted):
     cov = cov + sur.SAMPLE_JITTER * fitted.kernel_signal_variance * fitted.target_std_**2 * np.eye(
         len(x)
     )
-    f = sur.sample_posterior(
-        fitted, dict(zip(NAMES, x.T, strict=True)), 20000, seed=1, method="exact"
-    )
+    # scikit-learn's call: sample_y(X, n_samples, random_state) -> (n_points, n_samples)
+    gp = sur.SurrogateRegressor.from_surrogate(fitted)  # fitted with feature names x1, x2
+    f = gp.sample_y(pd.DataFrame(x, columns=NAMES), 20000, 1, method="exact").T
     assert f.shape == (20000, 12) and np.all(f > 0)  # log target: log-normal realizations
     z_mean, z_cov = _z_scores_iid(np.log(f), mean, cov)
     assert z_mean.max() < Z_MEAN
