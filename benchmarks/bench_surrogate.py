@@ -16,13 +16,17 @@ efficiency, voltage, speed; pitch fixed at 6.5 deg), it
 3. times the solver on the same 1e5 points (``section75`` and ``strip``, one vectorised call
    each, the suction efficiency at its nominal value because ``AeroParams`` takes scalars;
    the structure alone; one solver call per point, extrapolated) unless ``--no-solver-timing``;
-4. compares, for ``--sklearn-targets`` (default lift and thrust), the project's GP with
-   scikit-learn's ``GaussianProcessRegressor`` on the same training set, kernel, bounds,
-   initial guess and number of starts (scikit-learn draws its own random starts): fit time,
-   log marginal likelihood of both optima (by scikit-learn's ``log_marginal_likelihood``),
-   the largest log-hyperparameter difference, predict time on 1e5 points, and how close the
-   predictions are, at the two optima and at identical hyperparameters (the project's fitted
-   with ``variance_calibration="ml"`` so that both are plain maximum-likelihood GPs);
+4. compares, for ``--sklearn-targets`` (default lift and thrust), the project's GP as a
+   scikit-learn estimator (``SurrogateRegressor``) with scikit-learn's
+   ``GaussianProcessRegressor`` by the same calls, ``fit(X, z)`` and ``predict(X_big,
+   return_std=True)`` / ``predict(X_big)`` on the natural inputs: the same training set (``z``
+   the latent target, ``log`` of a positive one), kernel, hyperparameter bounds, initial guess
+   and number of starts (scikit-learn draws its own random starts): fit time, log marginal
+   likelihood of both optima (by scikit-learn's ``log_marginal_likelihood``), the largest
+   log-hyperparameter difference, predict time on 1e5 points, and how close the predictions
+   are, at the two optima and at identical hyperparameters (``GaussianProcessRegressor`` at
+   the project's ``kernel_``; ``variance_calibration="ml"`` so that both are plain
+   maximum-likelihood GPs);
 5. times ``sample_posterior`` on the first target: pathwise, 40,000 points x 100 realizations;
    exact, 2,000 points x 100; and the pathwise pointwise variance (4,000 realizations) over the
    exact posterior variance at 300 points.
@@ -201,23 +205,24 @@ def surrogate_rows(args, box, train, test, y_train, y_test, big, solver):
     return rows, fitted
 
 
-def _sklearn_gp(s, n_starts: int, seed: int):
-    """scikit-learn's GP with the project's kernel, bounds, initial guess, normalisation and
-    jitter; ``n_starts - 1`` random restarts (drawn by scikit-learn)."""
+def _sklearn_gp(gp, span):
+    """scikit-learn's GP with the project's kernel, hyperparameter bounds (the length-scale
+    bounds times each input's range ``span``), initial guess, normalisation and jitter;
+    ``n_starts - 1`` random restarts (drawn by scikit-learn)."""
     from sklearn.gaussian_process import GaussianProcessRegressor  # the reference only
     from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 
-    kernel = ConstantKernel(1.0, s.constant_bounds) * Matern(
-        length_scale=np.full(len(s.input_names), 0.5),
-        length_scale_bounds=s.length_scale_bounds,
-        nu=s.nu,
-    ) + WhiteKernel(max(1e-6, 10 * s.noise_bounds[0]), s.noise_bounds)
+    kernel = ConstantKernel(1.0, gp.constant_bounds) * Matern(
+        length_scale=0.5 * span,
+        length_scale_bounds=span[:, None] * np.asarray(gp.length_scale_bounds),
+        nu=gp.nu,
+    ) + WhiteKernel(max(1e-6, 10 * gp.noise_bounds[0]), gp.noise_bounds)
     return GaussianProcessRegressor(
         kernel,
         alpha=sur.JITTER,
         normalize_y=True,
-        n_restarts_optimizer=n_starts - 1,
-        random_state=seed,
+        n_restarts_optimizer=gp.n_starts - 1,
+        random_state=gp.seed,
     )
 
 
@@ -228,51 +233,55 @@ def _rel(a, b, *, pointwise: bool) -> float:
 
 
 def sklearn_rows(args, box, train, y_train, big) -> list[dict]:
-    """The project's GP vs scikit-learn's on the same data (step 4)."""
+    """The project's GP vs scikit-learn's on the same data, by the same calls (step 4)."""
+    from sklearn.gaussian_process import GaussianProcessRegressor  # the reference only
+
+    names = list(box)
+    X = np.column_stack([train[n] for n in names])
+    X_big = np.column_stack([big[n] for n in names])
+    span = np.array([hi - lo for lo, hi in box.values()])
     rows = []
     for target in args.sklearn_targets:
-        log_target = False if target in LINEAR else None
-        s, t_own = timed(
-            sur.fit,
-            train,
-            y_train[target],
-            name=target,
-            bounds=box,
+        y = np.asarray(y_train[target])
+        # the latent target of the project's default (log for a positive one), given to both
+        z = y if target in LINEAR or np.any(y <= 0) else np.log(y)
+        own = sur.SurrogateRegressor(
             nu=args.nu,
             n_starts=args.starts,
             seed=0,
-            log_target=log_target,
+            bounds=list(box.values()),
             variance_calibration="ml",
         )
-        z = np.log(s.y_train) if s.log_target else np.asarray(s.y_train)
-        xs = s.scaled(np.asarray(s.x_train))
+        ref = _sklearn_gp(own, span)
         with warnings.catch_warnings():  # ConvergenceWarning: a length scale at its bound
             warnings.simplefilter("ignore")
-            gp, t_sk = timed(_sklearn_gp(s, args.starts, 0).fit, xs, z)
-        X = np.column_stack([big[n] for n in s.input_names])
-        own, t_own_pred = timed(sur.predict, s, big)
-        _, t_own_mean = timed(sur.predict_mean, s, big)
-        (mu_sk, sd_sk), t_sk_pred = timed(gp.predict, s.scaled(X), return_std=True)
-        _, t_sk_mean = timed(gp.predict, s.scaled(X))
-        same = _sklearn_gp(s, 1, 0).set_params(optimizer=None)
-        same.kernel = same.kernel.clone_with_theta(s.theta)
-        mu_same, sd_same = same.fit(xs, z).predict(s.scaled(X), return_std=True)
+            _, t_own = timed(own.fit, X, z)
+            _, t_sk = timed(ref.fit, X, z)
+        (mu, sd), t_own_pred = timed(own.predict, X_big, return_std=True)
+        _, t_own_mean = timed(own.predict, X_big)
+        (mu_sk, sd_sk), t_sk_pred = timed(ref.predict, X_big, return_std=True)
+        _, t_sk_mean = timed(ref.predict, X_big)
+        same = GaussianProcessRegressor(
+            own.kernel_, alpha=sur.JITTER, optimizer=None, normalize_y=True
+        ).fit(X, z)
+        mu_same, sd_same = same.predict(X_big, return_std=True)
+        theta = own.surrogate_.theta + np.r_[0.0, np.log(span), 0.0]  # length scales in units
         rows.append(
             {
                 "target": target,
                 "fit_s": t_own,
                 "sklearn_fit_s": t_sk,
-                "lml": float(gp.log_marginal_likelihood(s.theta)),
-                "sklearn_lml": float(gp.log_marginal_likelihood(gp.kernel_.theta)),
-                "max_abs_dtheta": float(np.max(np.abs(s.theta - gp.kernel_.theta))),
+                "lml": float(ref.log_marginal_likelihood(theta)),
+                "sklearn_lml": float(ref.log_marginal_likelihood_value_),
+                "max_abs_dtheta": float(np.max(np.abs(theta - ref.kernel_.theta))),
                 "predict_s": t_own_pred,
                 "predict_mean_s": t_own_mean,
                 "sklearn_predict_s": t_sk_pred,
                 "sklearn_predict_mean_s": t_sk_mean,
-                "mean_rel_diff_optima": _rel(own.latent_mean, mu_sk, pointwise=False),
-                "std_rel_diff_optima": _rel(own.latent_std, sd_sk, pointwise=True),
-                "mean_rel_diff_same_theta": _rel(own.latent_mean, mu_same, pointwise=False),
-                "std_rel_diff_same_theta": _rel(own.latent_std, sd_same, pointwise=True),
+                "mean_rel_diff_optima": _rel(mu, mu_sk, pointwise=False),
+                "std_rel_diff_optima": _rel(sd, sd_sk, pointwise=True),
+                "mean_rel_diff_same_theta": _rel(mu, mu_same, pointwise=False),
+                "std_rel_diff_same_theta": _rel(sd, sd_same, pointwise=True),
             }
         )
     return rows
