@@ -34,7 +34,6 @@ from collections.abc import Mapping
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ipmc.analysis.surrogate.fitting import fit as fit_surrogate
@@ -292,6 +291,10 @@ class SurrogateRegressor(RegressorMixin, BaseEstimator):
         normalised latent target: ``ConstantKernel(c_s) * Matern(length_scale = l * (upper -
         lower), nu) + WhiteKernel(noise_s)``, hyperparameters fixed (the variance scale of the
         leave-one-out calibration included)."""
+        # lazy: the kernels module costs ~0.1 CPU s per job that imports the surrogates, and
+        # only this property (a user's swap to GaussianProcessRegressor, the tests) needs it
+        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
         check_is_fitted(self)
         s = self.surrogate_
         length = np.exp(s.theta[1:-1]) * (s.upper - s.lower)
