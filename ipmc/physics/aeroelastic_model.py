@@ -32,8 +32,12 @@ class BalanceSettings:
         Equally spaced phases per cycle for the first harmonic at stations where the flow stays
         attached over the cycle (periodic trapezoid: exponential convergence), >= 8.
     n_arc : int
-        Gauss-Legendre phases on each of the four arcs between the stall crossings at stations
-        where the flow separates over part of the cycle, >= 2.
+        Gauss-Legendre phases on each arc where the flow differs from its state at vanishing
+        amplitude (between two stall crossings), at stations where the flow separates over
+        part of the cycle, >= 2.
+    n_table : int
+        Chebyshev nodes per segment of the table of a separated point's describing function
+        (:mod:`ipmc.physics.aeroelastic_describing`), >= 8.
     tolerance : float
         Relative change of the modal coordinates below which a point has converged, in
         [1e-15, 1e-2].
@@ -44,6 +48,7 @@ class BalanceSettings:
     n_stations: int = 8
     n_phase: int = 16
     n_arc: int = 8
+    n_table: int = 32
     tolerance: float = 1e-10
     max_iterations: int = 60
 
@@ -51,6 +56,7 @@ class BalanceSettings:
         _checks.check_int_at_least("BalanceSettings.n_stations", self.n_stations, 1)
         _checks.check_int_at_least("BalanceSettings.n_phase", self.n_phase, 8)
         _checks.check_int_at_least("BalanceSettings.n_arc", self.n_arc, 2)
+        _checks.check_int_at_least("BalanceSettings.n_table", self.n_table, 8)
         _checks.check_in_range("BalanceSettings.tolerance", self.tolerance, 1e-15, 1e-2)
         _checks.check_int_at_least("BalanceSettings.max_iterations", self.max_iterations, 1)
 
@@ -236,6 +242,10 @@ class AeroelasticResponse:
         Boolean: the relative change fell below the tolerance.
     change : numpy.ndarray
         Final relative change of the coordinates [-].
+    status : numpy.ndarray
+        Outcome of the balance per point (int8, :data:`ipmc.physics.aeroelastic_newton.STATUS`):
+        0 converged, 1 no root of the amplitude equation below the table's cap, 2 Newton
+        stalled from every root, 3 the attached iteration ran out of iterations.
     basis : RitzBasis
         The basis of :attr:`coordinates`.
     """
@@ -251,6 +261,7 @@ class AeroelasticResponse:
     iterations: np.ndarray
     converged: np.ndarray
     change: np.ndarray
+    status: np.ndarray
     length: np.ndarray = field(repr=False)
     basis: RitzBasis = field(repr=False)
 

@@ -1,0 +1,354 @@
+"""Newton on the harmonic balance of a point with a separated station (model.md 3.8.3).
+
+The ``2K`` real equations ``F(z) = den z - e g (g^T z) - m_v g - q(z) = 0`` on the table of
+the point's describing function (:class:`~ipmc.physics.aeroelastic_describing.GainTable`,
+with its exact derivative), solved by Newton with Armijo backtracking on ``|F|``
+(:func:`newton`); and the same with the tip deflection held at ``s`` and the forcing
+``mu g`` free in place of ``m_v g`` (the fixed-amplitude problem of the continuation,
+:func:`fixed_amplitude`). Used by :mod:`ipmc.physics.aeroelastic_separated`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ipmc.physics.aeroelastic_table import table_gain
+
+__all__ = ["STATUS", "fixed_amplitude", "newton", "residual", "stations"]
+
+STATUS = {"converged": 0, "no_root": 1, "stalled": 2, "iterations": 3, "switch": 4}
+"""Status codes of a point's balance (:mod:`ipmc.physics.aeroelastic_separated`): converged;
+no root: the forcing of the fixed-amplitude balances never reaches ``|m_v|`` below the
+table's cap; stalled: Newton did not converge from a crossing of the continuation between
+converged fixed-amplitude balances; iterations: the attached iteration ran out of
+iterations; switch: the crossing lies where a fixed-amplitude balance next to it did not
+converge (the forcing jumps over ``|m_v|`` as the tip station's stall switch opens: the
+relay of a mean angle on the stall angle)."""
+
+_MAX_BACKTRACKS = 10
+_ARMIJO = 1e-4  # sufficient decrease of |F| per unit step
+
+
+def stations(c, z):
+    """``sum_k psi_jk z_k`` (points, stations): explicit sums over the shapes (a point's
+    result is its own)."""
+    out = np.zeros((z.shape[0], c.psi.shape[0]), dtype=complex)
+    for k in range(z.shape[1]):
+        out += z[:, k, None] * c.psi[:, k]
+    return out
+
+
+def _project(c, values):
+    """``sum_j w_j psi_jk values_j`` (points, shapes): explicit sums over the stations."""
+    weighted = c.weights * c.psi.T  # (shapes, stations)
+    out = np.zeros((values.shape[0], c.psi.shape[1]), dtype=complex)
+    for j in range(c.psi.shape[0]):
+        out += values[:, j, None] * weighted[:, j]
+    return out
+
+
+def residual(c, beam, den, table, rows, z, derivative=False, forcing=None):
+    """``F(z)`` of the points ``rows`` (with ``forcing`` [-] in place of ``m_v`` if given),
+    their remainder loads ``q``, what the Jacobian needs (the station deflections ``W``,
+    gains ``D`` and, with ``derivative``, slopes ``A dD/dA``) and whether every station's
+    amplitude lies within the table."""
+    w = beam.length[rows, None] * stations(c, z)
+    amplitude = c.kappa_abs[rows, None] * np.abs(w)
+    gain, slope, valid = table_gain(c, table, rows, amplitude, derivative)
+    scale = (beam.length[rows] ** 3 / beam.bending[rows])[:, None]
+    q = _project(c, gain * w) * scale
+    g = c.basis.tip_slope
+    theta = np.sum(g * z, axis=-1)
+    m_v = beam.static_slope[rows] if forcing is None else forcing
+    f = den[rows] * z - (m_v + beam.feedback[rows] * theta)[:, None] * g - q
+    return f, q, (w, gain, slope), valid.all(axis=-1)
+
+
+def norm(f):
+    """``|f|`` over the last axis (complex)."""
+    return np.sqrt(np.sum(f.real**2 + f.imag**2, axis=-1))
+
+
+def jacobian(c, beam, den, rows, w, gain, slope):
+    """The ``2K x 2K`` real Jacobian of ``F`` (model.md sec. 3.8.3). The strip theory is local
+    and phase invariant: ``R_j(W) = D_j(|W|) W`` at each station, so ``dR_j = D_j dW_j + u_j
+    (A dD/dA)_j Re(conj(u_j) dW_j)`` with ``u_j = W_j/|W_j|``; the second term is real-linear
+    only. ``dW_j = L sum_k psi_jk dz_k``, ``dq_k = (L^3/EI) sum_j w_j psi_jk dR_j``."""
+    g = c.basis.tip_slope
+    magnitude = np.abs(w)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        unit = np.where(magnitude > 0.0, w / magnitude, 1.0)
+    scale = (beam.length[rows] ** 4 / beam.bending[rows])[:, None, None]
+    left = (c.weights[:, None] * c.psi).T  # (shapes, stations): the projection
+    a = -((left * gain[:, None, :]) @ c.psi) * scale
+    a -= beam.feedback[rows, None, None] * np.outer(g, g)
+    diagonal = np.arange(g.size)
+    a[:, diagonal, diagonal] += den[rows]
+    weighted = left * (unit * slope)[:, None, :]  # (points, shapes, stations)
+    row = np.conj(unit)[:, :, None] * c.psi  # (points, stations, shapes)
+    b = -(weighted @ row.real) * scale  # times dx
+    d = (weighted @ row.imag) * scale  # times dy (- (-Im))
+    k = g.size
+    jac = np.empty((rows.size, 2 * k, 2 * k))
+    jac[:, :k, :k] = a.real + b.real
+    jac[:, :k, k:] = -a.imag + d.real
+    jac[:, k:, :k] = a.imag + b.imag
+    jac[:, k:, k:] = a.real + d.imag
+    return jac
+
+
+def _complex(x, k):
+    return x[..., :k] + 1j * x[..., k:]
+
+
+def newton(c, beam, den, table, rows, z, s):
+    """Newton with Armijo backtracking on ``|F|`` from ``z`` for the points ``rows``.
+
+    Returns the final states, their loads, the iterations, the final relative step and
+    whether each converged (its Newton step fell below the tolerance: it stops at the state
+    whose loads were evaluated last)."""
+    z = z.copy()
+    n = rows.size
+    k = z.shape[1]
+    iterations = np.zeros(n, dtype=np.int64)
+    change = np.full(n, np.inf)
+    converged = np.zeros(n, dtype=bool)
+    f, loads, parts, _ = residual(c, beam, den, table, rows, z, True)
+    size = norm(f)
+    active = np.arange(n)
+    for it in range(1, s.max_iterations + 1):
+        r = rows[active]
+        jac = jacobian(c, beam, den, r, *parts)
+        rhs = -np.concatenate([f.real, f.imag], axis=-1)
+        step = _complex(np.linalg.solve(jac, rhs[..., None])[..., 0], k)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.max(np.abs(step), axis=-1) / np.max(np.abs(z[active]), axis=-1)
+        iterations[active] = it
+        change[active] = rel
+        done = rel <= s.tolerance
+        converged[active[done]] = True
+        go = active[~done]
+        found, (new_z, new_q, new_norm) = _line_search(
+            lambda rr, zz: residual(c, beam, den, table, rr, zz),
+            rows[go], z[go], step[~done], size[go],
+        )  # fmt: skip
+        go = go[found]
+        z[go], loads[go], size[go] = new_z[found], new_q[found], new_norm[found]
+        active = go
+        if not active.size:
+            break
+        f, _, parts, _ = residual(c, beam, den, table, rows[active], z[active], True)
+    return z, loads, iterations, change, converged
+
+
+def _line_search(evaluate, rows, z, step, size, backtracks=_MAX_BACKTRACKS):
+    """Armijo backtracking: the first ``t = 2^-i`` with ``|F(z + t dz)| <= (1 - 1e-4 t)
+    |F(z)|`` and every station within the table; ``evaluate(rows, z)`` returns ``F``, the
+    loads and the validity as :func:`residual`. Returns which points found one, and their
+    new states, loads and ``|F|``."""
+    n = rows.size
+    t = np.ones(n)
+    found = np.zeros(n, dtype=bool)
+    new_z, new_q, new_norm = z.copy(), None, size.copy()
+    todo = np.arange(n)
+    for _ in range(backtracks + 1):
+        trial = z[todo] + t[todo, None] * step[todo]
+        f, q, _, valid = evaluate(rows[todo], trial)
+        if new_q is None:
+            new_q = np.zeros((n, q.shape[1]), dtype=q.dtype)
+        trial_norm = norm(f)
+        good = valid & (trial_norm <= (1.0 - _ARMIJO * t[todo]) * size[todo])
+        hit = todo[good]
+        found[hit] = True
+        new_z[hit], new_q[hit], new_norm[hit] = trial[good], q[good], trial_norm[good]
+        todo = todo[~good]
+        if not todo.size:
+            break
+        t[todo] *= 0.5
+    return found, (new_z, new_q, new_norm)
+
+
+def fixed_amplitude(c, beam, den, table, rows, z, mu, tip, iterations, tolerance, backtracks):
+    """Newton on ``F(z) + (m_v - mu) g = 0`` with the tip deflection ``L t^T z = tip`` (real,
+    [m]) held, for ``(z, mu)`` (``2K + 2`` real unknowns), from ``(z, mu)``: at most
+    ``iterations`` steps, Armijo backtracking. Returns ``z``, ``mu`` and whether the Newton
+    step fell below ``tolerance`` (relative); a point whose backtracking fails stops there."""
+    z, mu = z.copy(), mu.copy()
+    g, length = c.basis.tip_slope, beam.length[rows]
+    k = g.size
+    t = length[:, None] * c.basis.tip_value
+
+    def evaluate(rr, x):  # rr: a subset of the sorted rows
+        at = np.searchsorted(rows, rr)
+        f, q, parts, valid = residual(c, beam, den, table, rr, x[:, :k], forcing=x[:, k])
+        end = np.sum(t[at] * x[:, :k], axis=-1) - tip[at]
+        return np.concatenate([f, end[:, None]], axis=1), q, parts, valid
+
+    ok = np.zeros(rows.size, dtype=bool)
+    active = np.arange(rows.size)
+    for _ in range(iterations):
+        r = rows[active]
+        f, _, parts, _ = residual(c, beam, den, table, r, z[active], True, forcing=mu[active])
+        end = np.sum(t[active] * z[active], axis=-1) - tip[active]
+        jac = np.zeros((active.size, 2 * k + 2, 2 * k + 2))
+        jac[:, : 2 * k, : 2 * k] = jacobian(c, beam, den, r, *parts)
+        jac[:, :k, 2 * k] = -g  # d/d Re(mu): -g (g is real)
+        jac[:, k : 2 * k, 2 * k + 1] = -g  # d/d Im(mu)
+        jac[:, 2 * k, :k] = t[active]  # Re(L t^T z)
+        jac[:, 2 * k + 1, k : 2 * k] = t[active]  # Im(L t^T z)
+        # unknowns (Re z, Im z, Re mu, Im mu); equations (Re F, Im F, Re end, Im end)
+        rhs = -np.concatenate([f.real, f.imag, end.real[:, None], end.imag[:, None]], axis=-1)
+        step = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        dz, dmu = _complex(step[:, : 2 * k], k), step[:, 2 * k] + 1j * step[:, 2 * k + 1]
+        small = np.max(np.abs(dz), axis=-1) <= tolerance * np.max(np.abs(z[active]), axis=-1)
+        ok[active[small]] = True
+        go = ~small
+        size = norm(np.concatenate([f, end[:, None]], axis=1))[go]
+        x = np.concatenate([z[active[go]], mu[active[go], None]], axis=1)
+        dx = np.concatenate([dz[go], dmu[go, None]], axis=1)
+        found, (new_x, _, _) = _line_search(evaluate, r[go], x, dx, size, backtracks)
+        moved = active[go][found]
+        z[moved], mu[moved] = new_x[found, :k], new_x[found, k]
+        active = moved
+        if not active.size:
+            break
+    return z, mu, ok
+
+
+# --------------------------------------------------------------------------------------------
+# Newton in the station amplitudes
+
+
+class Stations:
+    """The balance as a fixed point of the station amplitudes (model.md sec. 3.8.3).
+
+    For station amplitudes ``A`` (points, stations) the gains ``D_j(A_j)`` make the modal
+    equations linear: ``M(A) z = m_v g`` with ``M = den - e g g^T - (L^4/EI) sum_j w_j D_j
+    psi_j psi_j^T``; the balance is ``A = Phi(A) = |kappa| |L psi z(A)|``. Near a stall
+    crossing ``D_j`` opens as ``sqrt(A_j - k)``; in the variable ``t_j`` with ``A_j = k + t_j``
+    (``t_j <= 0``) and ``k + t_j^2`` beyond, ``A - Phi`` is Lipschitz with bounded one-sided
+    derivatives, so Newton in ``t`` does not stall at the crossing. With ``tip`` given, the
+    forcing is free and the tip deflection held: ``z = tip v / (L t^T v)``, ``v = M^{-1} g``
+    (the fixed-amplitude balances of the continuation), and ``mu = tip / (L t^T v)``.
+    """
+
+    def __init__(self, c, beam, den, table, rows):
+        self.c, self.beam, self.den, self.table, self.rows = c, beam, den, table, rows
+        g = c.basis.tip_slope
+        columns = (c.weights * c.psi.T)  # (shapes, stations): w_j psi_j
+        self.rhs = np.concatenate([g[:, None], columns], axis=1).astype(complex)
+        self.kink = np.broadcast_to(table.kink[rows, 1][:, None], (rows.size, c.psi.shape[0]))
+        self.kinked = np.isfinite(table.start[rows, 1])[:, None] & (self.kink > 0.0)
+
+    def amplitude(self, idx, t):
+        """``A(t)`` and ``dA/dt`` of the points ``idx`` (positions in ``rows``)."""
+        k, kinked = self.kink[idx], self.kinked[idx]
+        a = np.where(kinked, np.where(t > 0.0, k + t * t, k + t), t)
+        da = np.where(kinked & (t > 0.0), 2.0 * t, 1.0)
+        return a, da
+
+    def variable(self, idx, a):
+        """``t(A)`` (the inverse of :meth:`amplitude`)."""
+        k, kinked = self.kink[idx], self.kinked[idx]
+        return np.where(kinked, np.where(a > k, np.sqrt(np.maximum(a - k, 0.0)), a - k), a)
+
+    def evaluate(self, idx, t, tip=None, derivative=True):
+        """At ``t`` of the points ``idx``: ``G = A - Phi(A)``, its Jacobian in ``t`` (with
+        ``derivative``), the state ``z``, the forcing ``mu`` (``m_v``, or that of the held tip)
+        and whether every amplitude lies within the table."""
+        c, beam, r = self.c, self.beam, self.rows[idx]
+        a, da = self.amplitude(idx, t)
+        inside = (a >= 0.0) & (a <= self.table.cap[r, None])
+        a = np.where(inside, a, 0.0)  # outside the table: no load (and the point invalid)
+        gain, slope, valid = table_gain(c, self.table, r, a, derivative)
+        valid &= inside
+        g, psi = c.basis.tip_slope, c.psi
+        scale = (beam.length[r] ** 4 / beam.bending[r])[:, None, None]
+        columns = self.rhs[:, 1:]  # (shapes, stations): w_j psi_j
+        m = -((columns * gain[:, None, :]) @ psi) * scale
+        m -= beam.feedback[r, None, None] * np.outer(g, g)
+        diagonal = np.arange(g.size)
+        m[:, diagonal, diagonal] += self.den[r]
+        x = np.linalg.solve(m, np.broadcast_to(self.rhs, (r.size, *self.rhs.shape)))
+        v = x[:, :, 0]
+        length = beam.length[r]
+        if tip is None:
+            mu = beam.static_slope[r]
+        else:
+            mu = tip / (length * np.sum(c.basis.tip_value * v, axis=-1))
+        z = mu[:, None] * v
+        w = length[:, None] * stations(c, z)
+        phi = c.kappa_abs[r, None] * np.abs(w)
+        out = {"g": a - phi, "z": z, "mu": mu, "valid": valid.all(axis=-1), "amplitude": a}
+        if derivative:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                d_gain = np.where(a > 0.0, slope / a, 0.0)  # dD/dA
+                unit = np.where(phi > 0.0, w / np.abs(w), 1.0)
+            # dv/dA_l = (L^4/EI) D'_l (psi_l . v) M^-1 (w_l psi_l)
+            dv = x[:, :, 1:] * (scale[:, :, 0] * d_gain * stations(c, v))[:, None, :]
+            if tip is not None:  # z = tip v / (L t^T v): the normalisation's derivative
+                dtau = length[:, None] * np.sum(c.basis.tip_value[None, :, None] * dv, axis=1)
+                tau = length * np.sum(c.basis.tip_value * v, axis=-1)
+                dv = dv - v[:, :, None] * (dtau / tau[:, None])[:, None, :]
+            dw = length[:, None, None] * (psi @ (mu[:, None, None] * dv))  # (points, j, l)
+            dphi = c.kappa_abs[r, None, None] * np.real(np.conj(unit)[:, :, None] * dw)
+            jac = -dphi
+            stations_ = np.arange(psi.shape[0])
+            jac[:, stations_, stations_] += 1.0
+            out["jacobian"] = jac * da[:, None, :]
+        return out
+
+    def solve(self, idx, t, iterations, tolerance, tip=None, backtracks=_MAX_BACKTRACKS):
+        """Newton in ``t`` with Armijo backtracking on ``|G|`` from ``t`` (points ``idx``, sorted
+        positions in ``rows``): the final ``t``, the iterations, the final relative Newton step
+        of the amplitudes and whether it fell below ``tolerance``."""
+        t = t.copy()
+        n = idx.size
+        iterations_done = np.zeros(n, dtype=np.int64)
+        change = np.full(n, np.inf)
+        ok = np.zeros(n, dtype=bool)
+        active = np.arange(n)
+        tips = None if tip is None else np.asarray(tip)
+
+        def tip_of(pos):
+            return None if tips is None else tips[pos]
+
+        out = self.evaluate(idx, t, tip_of(active))
+        for it in range(1, iterations + 1):
+            g, jac = out["g"], out["jacobian"]
+            step = np.linalg.solve(jac, -g[..., None])[..., 0]
+            a = out["amplitude"]
+            _, da = self.amplitude(idx[active], t[active])
+            rel = np.max(np.abs(da * step), axis=-1) / np.max(a, axis=-1)
+            iterations_done[active] = it
+            change[active] = rel
+            small = rel <= tolerance
+            ok[active[small]] = True
+            go = active[~small]
+            size = norm(g[~small])
+            trial_t, found = self._search(idx, go, t[go], step[~small], size, tip_of(go), backtracks)
+            t[go[found]] = trial_t[found]
+            active = go[found]
+            if not active.size:
+                break
+            out = self.evaluate(idx[active], t[active], tip_of(active))
+        return t, iterations_done, change, ok
+
+    def _search(self, idx, pos, t, step, size, tip, backtracks):
+        """Armijo backtracking on ``|G|`` (every amplitude within the table) for the points at
+        ``pos``: their new ``t`` and whether one was found."""
+        lam = np.ones(pos.size)
+        found = np.zeros(pos.size, dtype=bool)
+        new = t.copy()
+        todo = np.arange(pos.size)
+        for _ in range(backtracks + 1):
+            trial = t[todo] + lam[todo, None] * step[todo]
+            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo], False)
+            good = out["valid"] & (norm(out["g"]) <= (1.0 - _ARMIJO * lam[todo]) * size[todo])
+            new[todo[good]] = trial[good]
+            found[todo[good]] = True
+            todo = todo[~good]
+            if not todo.size:
+                break
+            lam[todo] *= 0.5
+        return new, found

@@ -1,0 +1,198 @@
+"""The table of a separated point's describing function ``D(A)`` (model.md sec. 3.8.3).
+
+Between two stall crossings the remainder gain ``D(A)`` of :mod:`ipmc.physics.aeroelastic_describing`
+is analytic in ``v = asinh(sqrt(A / k - 1))`` (``k``: the crossing at the segment's start),
+below the first crossing in ``A`` itself. Each segment is interpolated on ``n_table``
+Chebyshev nodes of the first kind in that variable (the decomposed rule of
+:func:`~ipmc.physics.aeroelastic_describing.gain`, through the strip kernel, at each node),
+which converges geometrically; for fast evaluation the interpolant is re-expanded on
+:data:`PIECES` equal pieces of ``x in [-1, 1]`` into local Chebyshev series of
+:data:`TERMS` terms (a fixed linear map of its coefficients), summed by Clenshaw's
+recurrence with their exact derivative. On the design box of ``config/config.yaml`` (a
+sample of 1500 points, amplitudes up to the cap) the interpolant with 32 nodes is within
+1.1e-6 of the rule (99 % of the points within 1.3e-10; the worst where a_0 lies within
+0.05 deg of the stall angle, whose segment spans ``A / k`` up to 10^4), and the pieces within
+3.2e-7 of the interpolant (99 %: 2.8e-10), relative to ``|Z| + |D|``: below the rule's own
+error at large amplitudes (~1e-6 with 8 nodes per arc) [measured by
+``tests/unit/test_aeroelastic.py``].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ipmc.physics.aeroelastic_describing import crossings, gain, series_gain
+
+__all__ = ["GainTable", "build_table", "table_gain"]
+
+SEGMENTS = 3  # below the first crossing (beyond the series), after the first, after the second
+PIECES = 8
+TERMS = 12
+CHUNK_ELEMENTS = 1 << 14  # kernel elements per call: its buffers stay in the L2 cache
+
+
+@dataclass(frozen=True)
+class GainTable:
+    """The pieces of ``D(A)`` of each point, one set per segment.
+
+    Segment 0 runs from the series' limit (attached base; 0 for a separated one) to the first
+    crossing ``k_1``, in ``A`` itself; segment 1 from ``k_1`` to ``k_2`` (or the cap) and
+    segment 2 from ``k_2`` to the cap, each in ``v`` of its crossing. Arrays (points,
+    segments); an absent segment has ``start = stop = nan`` and ``pair = -1``.
+    """
+
+    start: np.ndarray  # [rad]
+    stop: np.ndarray  # [rad]
+    kink: np.ndarray  # the crossing k of a segment in v [rad] (clamped > 0); 0 for one in A
+    span: np.ndarray  # v at the segment's stop (in v), or stop - start (in A)
+    pair: np.ndarray  # int: the row of ``local`` of a present segment, -1 for an absent one
+    local: np.ndarray  # (pairs, PIECES, TERMS) complex: local Chebyshev coefficients
+    series_limit: np.ndarray  # (points,): the series applies for A <= series_limit
+    cap: np.ndarray  # (points,): the largest amplitude tabulated [rad]
+
+
+def _nodes(n):
+    """Chebyshev points of the first kind ``cos(pi (m + 1/2) / n)`` and the cosine matrix."""
+    theta = math.pi * (np.arange(n) + 0.5) / n
+    return np.cos(theta), np.cos(np.outer(theta, np.arange(n)))
+
+
+@lru_cache(maxsize=8)
+def _local_matrix(n):
+    """The map (n, PIECES * TERMS) from the coefficients of a degree ``n - 1`` Chebyshev series
+    on ``[-1, 1]`` to those of its local series of TERMS terms on each piece (interpolation at
+    the pieces' first-kind points)."""
+    xi, cosines = _nodes(TERMS)
+    transform = cosines * (2.0 / TERMS)
+    transform[:, 0] *= 0.5  # values at the local points -> local coefficients
+    edges = np.linspace(-1.0, 1.0, PIECES + 1)
+    out = np.zeros((n, PIECES, TERMS))
+    for q in range(PIECES):
+        x = 0.5 * (edges[q] + edges[q + 1]) + 0.5 * (edges[q + 1] - edges[q]) * xi
+        values = np.cos(np.outer(np.arange(n), np.arccos(np.clip(x, -1.0, 1.0))))
+        out[:, q, :] = values @ transform
+    return out.reshape(n, PIECES * TERMS).astype(complex)
+
+
+def _chebyshev(values, cosines):
+    """Coefficients (rows, n) of the interpolant through ``values`` (rows, n) at the first-kind
+    points; explicit sums over the nodes (a row's result is its own)."""
+    n = values.shape[-1]
+    a = np.zeros(values.shape, dtype=complex)
+    for m in range(n):
+        a += values[:, m, None] * cosines[m]
+    a *= 2.0 / n
+    a[:, 0] *= 0.5
+    return a
+
+
+def _segment_bounds(c, cap):
+    """(start, stop, kink) of the three segments of every point of ``c`` and the series'
+    limit."""
+    point = np.arange(c.a_0.size)
+    (upper, lower), attached = crossings(c, point)
+    k_1, k_2 = np.minimum(upper[0], lower[0]), np.maximum(upper[0], lower[0])
+    limit = np.where(attached, np.minimum(c.series_limit, k_1), 0.0)
+    start = np.stack([limit, k_1, k_2], axis=1)
+    stop = np.stack([np.minimum(k_1, cap), np.minimum(k_2, cap), cap], axis=1)
+    kink = np.stack([np.zeros_like(k_1), k_1, k_2], axis=1)
+    present = start < stop
+    start, stop = np.where(present, start, np.nan), np.where(present, stop, np.nan)
+    return start, stop, np.where(present, kink, np.nan), limit
+
+
+def build_table(c, cap, nodes):
+    """The :class:`GainTable` of every point of ``c`` up to the amplitudes ``cap`` [rad] on
+    ``nodes`` Chebyshev nodes per segment: the decomposed rule (:func:`gain`) at each node."""
+    n_points = c.a_0.size
+    cap = np.broadcast_to(cap, (n_points,)).astype(float)
+    start, stop, kink, limit = _segment_bounds(c, cap)
+    x, cosines = _nodes(nodes)
+    in_v = np.isfinite(start) & (np.arange(SEGMENTS) > 0)  # segments 1 and 2: in v
+    # a_0 on the stall angle (k -> 0) keeps a finite map: v at the cap ~ 11 at most
+    k = np.where(in_v, np.maximum(kink, 1e-9 * stop), 0.0)
+    with np.errstate(invalid="ignore"):
+        ratio = stop / np.where(in_v, k, 1.0)
+        span = np.where(in_v, np.arcsinh(np.sqrt(ratio - 1.0)), stop - start)
+        u = 0.5 * (1.0 + x) * span[..., None]
+        amplitude = np.where(in_v[..., None], k[..., None] * np.cosh(u) ** 2, start[..., None] + u)
+    rows, segment = np.nonzero(np.isfinite(start))
+    pair = np.full((n_points, SEGMENTS), -1)
+    pair[rows, segment] = np.arange(rows.size)
+    coefficients = np.zeros((rows.size, nodes), dtype=complex)
+    step = max(1, CHUNK_ELEMENTS // (nodes * 2 * c.arc_nodes.size))
+    for begin in range(0, rows.size, step):
+        r, g = rows[begin : begin + step], segment[begin : begin + step]
+        values = gain(c, np.repeat(r, nodes), amplitude[r, g].reshape(-1))
+        coefficients[begin : begin + step] = _chebyshev(values.reshape(r.size, nodes), cosines)
+    # one matrix product per pair (a stack): a point's pieces do not depend on the others
+    local = (coefficients[:, None, :] @ _local_matrix(nodes))[:, 0, :]
+    return GainTable(
+        start=start,
+        stop=stop,
+        kink=k,
+        span=span,
+        pair=pair,
+        local=local.reshape(rows.size, PIECES, TERMS),
+        series_limit=limit,
+        cap=cap,
+    )
+
+
+def _clenshaw(c, xi, derivative):
+    """``sum_l c_l T_l(xi)`` (items, TERMS) at ``xi`` (items,), and its ``d/dxi``."""
+    c = np.ascontiguousarray(c.T)  # (TERMS, items)
+    b1 = np.zeros(xi.shape, dtype=complex)
+    b2 = np.zeros_like(b1)
+    d1, d2 = np.zeros_like(b1), np.zeros_like(b1)
+    two = 2.0 * xi
+    for m in range(c.shape[0] - 1, 0, -1):
+        if derivative:
+            d1, d2 = 2.0 * b1 + two * d1 - d2, d1
+        b1, b2 = c[m] + two * b1 - b2, b1
+    value = c[0] + xi * b1 - b2
+    return value, (b1 + xi * d1 - d2) if derivative else None
+
+
+def table_gain(c, table, rows, amplitude, derivative=False):
+    """``D`` (and with ``derivative`` ``A dD/dA``) at amplitudes (rows, stations) of the table's
+    points ``rows``: the series up to its limit, the segments' pieces beyond; and which
+    amplitudes lie within the table (``A <= cap``)."""
+    value = np.zeros(amplitude.shape, dtype=complex)
+    slope = np.zeros_like(value) if derivative else None
+    row = np.broadcast_to(rows[:, None], amplitude.shape)
+    series = amplitude <= table.series_limit[rows][:, None]
+    if series.any():
+        out = series_gain(c, row[series], amplitude[series], derivative)
+        if derivative:
+            value[series], slope[series] = out
+        else:
+            value[series] = out
+    segment = np.full(amplitude.shape, -1)
+    for s in range(SEGMENTS - 1, -1, -1):  # the first segment that holds A wins
+        inside = (amplitude >= table.start[rows, s][:, None]) & (
+            amplitude <= table.stop[rows, s][:, None]
+        )
+        segment = np.where(inside & ~series, s, segment)
+    tabled = segment >= 0
+    if tabled.any():
+        r, s, a = row[tabled], segment[tabled], amplitude[tabled]
+        span, k = table.span[r, s], table.kink[r, s]
+        in_v = s > 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v = np.arcsinh(np.sqrt(np.maximum(a / np.where(in_v, k, 1.0) - 1.0, 0.0)))
+            x = np.where(in_v, v, a - table.start[r, s]) / span
+            # d x / d ln A: (A dv/dA) / span = 1 / (2 span tanh v) in v, A / span in A
+            dx = np.where(in_v, 0.5 / (span * np.tanh(np.maximum(v, 1e-300))), a / span)
+        t = np.clip(x, 0.0, 1.0) * PIECES  # x in [0, 1] here
+        q = np.minimum(t.astype(np.int64), PIECES - 1)
+        xi = 2.0 * (t - q) - 1.0
+        val, der = _clenshaw(table.local[table.pair[r, s], q], xi, derivative)
+        value[tabled] = val
+        if derivative:  # d xi / dx = 2 PIECES
+            slope[tabled] = der * (2.0 * PIECES) * dx
+    return value, slope, series | tabled
