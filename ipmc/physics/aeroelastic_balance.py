@@ -212,6 +212,8 @@ class _Context:
             self.a_0, self.cos_pitch, self.zero_lift, terms
         )
         self.series_limit = fraction * radius
+        # the attached iteration's series: the first terms, exact to a quarter of the radius
+        self.short_terms, self.short_limit = _SERIES_TERMS, _SERIES_RADIUS * radius
 
     def subset(self, index, terms, fraction):
         """The context of the points ``index`` (aerodynamic arrays sliced alike), with the

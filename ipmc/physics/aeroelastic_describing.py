@@ -76,12 +76,12 @@ def series_coefficients(a_0, cos_pitch, zero_lift_angle, terms):
     return np.stack(coefficients, axis=-1), s[0]
 
 
-def series_gain(c, rows, amplitude, derivative=False):
+def series_gain(c, rows, amplitude, derivative=False, terms=None):
     """``D(A)`` of the series (attached, within its limit) at amplitudes (items,) of the points
     ``rows`` of ``c``, and with ``derivative`` also ``A dD/dA``: ``D = pi rho c U^2 kappa
-    sum_k c_k A^(2k+2)`` (the coefficients of :func:`series_coefficients`), by Horner in
-    ``A^2``."""
-    coefficients = np.ascontiguousarray(c.series[rows].T)  # (terms, items)
+    sum_k c_k A^(2k+2)`` (the coefficients of :func:`series_coefficients`, the first
+    ``terms`` of them if given), by Horner in ``A^2``."""
+    coefficients = np.ascontiguousarray(c.series[rows, :terms].T)  # (terms, items)
     a2 = amplitude * amplitude
     total = np.zeros_like(a2)
     slope = np.zeros_like(a2) if derivative else None

@@ -14,7 +14,7 @@ import numpy as np
 
 from ipmc.physics.aeroelastic_table import table_gain
 
-__all__ = ["STATUS", "fixed_amplitude", "newton", "residual", "stations"]
+__all__ = ["STATUS", "Stations", "newton", "norm", "residual", "stations"]
 
 STATUS = {"converged": 0, "no_root": 1, "stalled": 2, "iterations": 3, "switch": 4}
 """Status codes of a point's balance (:mod:`ipmc.physics.aeroelastic_separated`): converged;
@@ -106,10 +106,10 @@ def newton(c, beam, den, table, rows, z, s):
 
     Returns the final states, their loads, the iterations, the final relative step and
     whether each converged (its Newton step fell below the tolerance: it stops at the state
-    whose loads were evaluated last)."""
+    whose loads were evaluated last). A point whose backtracking fails stops (not
+    converged)."""
     z = z.copy()
-    n = rows.size
-    k = z.shape[1]
+    n, k = z.shape
     iterations = np.zeros(n, dtype=np.int64)
     change = np.full(n, np.inf)
     converged = np.zeros(n, dtype=bool)
@@ -117,8 +117,7 @@ def newton(c, beam, den, table, rows, z, s):
     size = norm(f)
     active = np.arange(n)
     for it in range(1, s.max_iterations + 1):
-        r = rows[active]
-        jac = jacobian(c, beam, den, r, *parts)
+        jac = jacobian(c, beam, den, rows[active], *parts)
         rhs = -np.concatenate([f.real, f.imag], axis=-1)
         step = _complex(np.linalg.solve(jac, rhs[..., None])[..., 0], k)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -127,92 +126,41 @@ def newton(c, beam, den, table, rows, z, s):
         change[active] = rel
         done = rel <= s.tolerance
         converged[active[done]] = True
-        go = active[~done]
-        found, (new_z, new_q, new_norm) = _line_search(
-            lambda rr, zz: residual(c, beam, den, table, rr, zz),
-            rows[go], z[go], step[~done], size[go],
-        )  # fmt: skip
-        go = go[found]
-        z[go], loads[go], size[go] = new_z[found], new_q[found], new_norm[found]
-        active = go
+        go = ~done
+        found, trial = _backtrack(c, beam, den, table, rows, active[go], z, step[go], size)
+        moved = active[go][found]
+        z[moved], loads[moved], size[moved] = trial["z"], trial["q"], trial["norm"]
+        active, f, parts = moved, trial["f"], trial["parts"]
         if not active.size:
             break
-        f, _, parts, _ = residual(c, beam, den, table, rows[active], z[active], True)
     return z, loads, iterations, change, converged
 
 
-def _line_search(evaluate, rows, z, step, size, backtracks=_MAX_BACKTRACKS):
-    """Armijo backtracking: the first ``t = 2^-i`` with ``|F(z + t dz)| <= (1 - 1e-4 t)
-    |F(z)|`` and every station within the table; ``evaluate(rows, z)`` returns ``F``, the
-    loads and the validity as :func:`residual`. Returns which points found one, and their
-    new states, loads and ``|F|``."""
-    n = rows.size
-    t = np.ones(n)
-    found = np.zeros(n, dtype=bool)
-    new_z, new_q, new_norm = z.copy(), None, size.copy()
-    todo = np.arange(n)
-    for _ in range(backtracks + 1):
-        trial = z[todo] + t[todo, None] * step[todo]
-        f, q, _, valid = evaluate(rows[todo], trial)
-        if new_q is None:
-            new_q = np.zeros((n, q.shape[1]), dtype=q.dtype)
+def _backtrack(c, beam, den, table, rows, pos, z, step, size):
+    """Armijo backtracking for the points at ``pos``: the first ``t = 2^-i`` with
+    ``|F(z + t dz)| <= (1 - 1e-4 t) |F(z)|`` and every station within the table. Returns which
+    points found one and, for those (in order), the new state, loads, ``F``, ``|F|`` and the
+    Jacobian's parts there (evaluated with the derivative: the next step needs them)."""
+    t = np.ones(pos.size)
+    found = np.zeros(pos.size, dtype=bool)
+    keep = {"z": [], "q": [], "f": [], "norm": [], "w": [], "gain": [], "slope": [], "at": []}
+    todo = np.arange(pos.size)
+    for _ in range(_MAX_BACKTRACKS + 1):
+        trial = z[pos[todo]] + t[todo, None] * step[todo]
+        f, q, parts, valid = residual(c, beam, den, table, rows[pos[todo]], trial, True)
         trial_norm = norm(f)
-        good = valid & (trial_norm <= (1.0 - _ARMIJO * t[todo]) * size[todo])
-        hit = todo[good]
-        found[hit] = True
-        new_z[hit], new_q[hit], new_norm[hit] = trial[good], q[good], trial_norm[good]
+        good = valid & (trial_norm <= (1.0 - _ARMIJO * t[todo]) * size[pos[todo]])
+        found[todo[good]] = True
+        for name, value in zip(keep, (trial, q, f, trial_norm, *parts, todo), strict=True):
+            keep[name].append(value[good])
         todo = todo[~good]
         if not todo.size:
             break
         t[todo] *= 0.5
-    return found, (new_z, new_q, new_norm)
-
-
-def fixed_amplitude(c, beam, den, table, rows, z, mu, tip, iterations, tolerance, backtracks):
-    """Newton on ``F(z) + (m_v - mu) g = 0`` with the tip deflection ``L t^T z = tip`` (real,
-    [m]) held, for ``(z, mu)`` (``2K + 2`` real unknowns), from ``(z, mu)``: at most
-    ``iterations`` steps, Armijo backtracking. Returns ``z``, ``mu`` and whether the Newton
-    step fell below ``tolerance`` (relative); a point whose backtracking fails stops there."""
-    z, mu = z.copy(), mu.copy()
-    g, length = c.basis.tip_slope, beam.length[rows]
-    k = g.size
-    t = length[:, None] * c.basis.tip_value
-
-    def evaluate(rr, x):  # rr: a subset of the sorted rows
-        at = np.searchsorted(rows, rr)
-        f, q, parts, valid = residual(c, beam, den, table, rr, x[:, :k], forcing=x[:, k])
-        end = np.sum(t[at] * x[:, :k], axis=-1) - tip[at]
-        return np.concatenate([f, end[:, None]], axis=1), q, parts, valid
-
-    ok = np.zeros(rows.size, dtype=bool)
-    active = np.arange(rows.size)
-    for _ in range(iterations):
-        r = rows[active]
-        f, _, parts, _ = residual(c, beam, den, table, r, z[active], True, forcing=mu[active])
-        end = np.sum(t[active] * z[active], axis=-1) - tip[active]
-        jac = np.zeros((active.size, 2 * k + 2, 2 * k + 2))
-        jac[:, : 2 * k, : 2 * k] = jacobian(c, beam, den, r, *parts)
-        jac[:, :k, 2 * k] = -g  # d/d Re(mu): -g (g is real)
-        jac[:, k : 2 * k, 2 * k + 1] = -g  # d/d Im(mu)
-        jac[:, 2 * k, :k] = t[active]  # Re(L t^T z)
-        jac[:, 2 * k + 1, k : 2 * k] = t[active]  # Im(L t^T z)
-        # unknowns (Re z, Im z, Re mu, Im mu); equations (Re F, Im F, Re end, Im end)
-        rhs = -np.concatenate([f.real, f.imag, end.real[:, None], end.imag[:, None]], axis=-1)
-        step = np.linalg.solve(jac, rhs[..., None])[..., 0]
-        dz, dmu = _complex(step[:, : 2 * k], k), step[:, 2 * k] + 1j * step[:, 2 * k + 1]
-        small = np.max(np.abs(dz), axis=-1) <= tolerance * np.max(np.abs(z[active]), axis=-1)
-        ok[active[small]] = True
-        go = ~small
-        size = norm(np.concatenate([f, end[:, None]], axis=1))[go]
-        x = np.concatenate([z[active[go]], mu[active[go], None]], axis=1)
-        dx = np.concatenate([dz[go], dmu[go, None]], axis=1)
-        found, (new_x, _, _) = _line_search(evaluate, r[go], x, dx, size, backtracks)
-        moved = active[go][found]
-        z[moved], mu[moved] = new_x[found, :k], new_x[found, k]
-        active = moved
-        if not active.size:
-            break
-    return z, mu, ok
+    order = np.argsort(np.concatenate(keep["at"]), kind="stable")
+    out = {name: np.concatenate(value)[order] for name, value in keep.items() if name != "at"}
+    out["parts"] = (out.pop("w"), out.pop("gain"), out.pop("slope"))
+    return found, out
 
 
 # --------------------------------------------------------------------------------------------

@@ -42,9 +42,9 @@ from ipmc.physics.aeroelastic_newton import STATUS, Stations, newton, residual, 
 __all__ = ["solve_separated"]
 
 _CAP = 0.5 * math.pi  # [rad]: the largest angle amplitude tabulated
-_MARCH = 24  # steps of the march in v up to the cap
-_ATTACHED = (-1.0, -0.5, -0.25)  # the march's attached positions: A = k e^(6 u)
-_ILLINOIS = 10  # iterations refining a bracket of the amplitude equation
+_MARCH = 16  # steps of the march in v up to the cap
+_ATTACHED = (-1.0, -0.25)  # the march's attached positions: A = k e^(6 u)
+_ILLINOIS = 10  # iterations refining the bracket of the amplitude equation
 _FIRST = 20  # Newton iterations from the root of the amplitude equation (then step 3)
 _STEPS = 16  # steps of the continuation up to the cap
 _CORRECTOR = 3  # Newton iterations per continuation step
@@ -200,6 +200,9 @@ def solve_separated(c, beam, den, state, s):
         first = replace(s, max_iterations=min(s.max_iterations, _FIRST))
         z, q, its, rel, ok = newton(c, beam, den, table, rows, start, first)
         _record(out, rows, z, q, its, rel, ok)
+        # where Newton on the modal coordinates stalls (a station at its stall crossing):
+        # Newton in the station amplitudes from the same start
+        _amplitude_newton(c, beam, den, table, system, rows[~ok], start[~ok], first, out)
     todo = np.flatnonzero(out["status"] != STATUS["converged"])
     if todo.size:
         start, outcome = _continuation(c, amp, system, todo)
@@ -218,14 +221,23 @@ def _record(out, rows, z, q, its, rel, ok):
     out["status"][hit] = STATUS["converged"]
 
 
-def _polish(c, beam, den, table, system, rows, start, s, out):
-    """Newton in the station amplitudes from the states ``start`` (crossings of the
-    continuation); a point that does not converge keeps its status, or is ``stalled`` if its
-    crossing lay between converged balances."""
+def _amplitude_newton(c, beam, den, table, system, rows, start, s, out):
+    """Newton in the station amplitudes (:class:`~ipmc.physics.aeroelastic_newton.Stations`)
+    from the states ``start`` of the points ``rows``; the converged ones are recorded."""
+    if not rows.size:
+        return np.zeros(0, dtype=bool)
     a = c.kappa_abs[rows, None] * np.abs(beam.length[rows, None] * stations(c, start))
     t, its, rel, ok = system.solve(rows, system.variable(rows, a), s.max_iterations, s.tolerance)
     z = system.evaluate(rows, t, derivative=False)["z"]
     _, q, _, _ = residual(c, beam, den, table, rows, z)
-    clean = out["status"][rows] != STATUS["switch"]
-    out["status"][rows[~ok & clean]] = STATUS["stalled"]
     _record(out, rows, z, q, its, rel, ok)
+    return ok
+
+
+def _polish(c, beam, den, table, system, rows, start, s, out):
+    """Newton in the station amplitudes from the crossings ``start`` of the continuation; a
+    point that does not converge keeps its status (``switch``), or is ``stalled`` if its
+    crossing lay between converged fixed-amplitude balances."""
+    clean = out["status"][rows] != STATUS["switch"]
+    ok = _amplitude_newton(c, beam, den, table, system, rows, start, s, out)
+    out["status"][rows[~ok & clean]] = STATUS["stalled"]

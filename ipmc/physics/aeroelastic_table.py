@@ -33,6 +33,7 @@ SEGMENTS = 3  # below the first crossing (beyond the series), after the first, a
 PIECES = 8
 TERMS = 12
 CHUNK_ELEMENTS = 1 << 14  # kernel elements per call: its buffers stay in the L2 cache
+WIDE, NARROW = 3.0, 2.0  # [-]: the v-spans beyond which a segment takes more nodes
 
 
 @dataclass(frozen=True)
@@ -105,32 +106,50 @@ def _segment_bounds(c, cap):
     return start, stop, np.where(present, kink, np.nan), limit
 
 
+def _node_counts(span, in_v, nodes):
+    """Chebyshev nodes of each segment: ``nodes`` (the setting) for a segment in ``v`` wider
+    than :data:`WIDE`, two thirds of it up to that, half of it up to :data:`NARROW` and for
+    a segment in ``A`` (geometric convergence in the ratio span / (pi / 2), the half-width of
+    the strip of analyticity in ``v``)."""
+    half, two_thirds = max(8, nodes // 2), max(8, (2 * nodes) // 3)
+    return np.where(
+        in_v & (span > WIDE), nodes, np.where(in_v & (span > NARROW), two_thirds, half)
+    )
+
+
 def build_table(c, cap, nodes):
-    """The :class:`GainTable` of every point of ``c`` up to the amplitudes ``cap`` [rad] on
-    ``nodes`` Chebyshev nodes per segment: the decomposed rule (:func:`gain`) at each node."""
+    """The :class:`GainTable` of every point of ``c`` up to the amplitudes ``cap`` [rad] with
+    up to ``nodes`` Chebyshev nodes per segment: the decomposed rule (:func:`gain`) at each
+    node."""
     n_points = c.a_0.size
     cap = np.broadcast_to(cap, (n_points,)).astype(float)
     start, stop, kink, limit = _segment_bounds(c, cap)
-    x, cosines = _nodes(nodes)
     in_v = np.isfinite(start) & (np.arange(SEGMENTS) > 0)  # segments 1 and 2: in v
     # a_0 on the stall angle (k -> 0) keeps a finite map: v at the cap ~ 11 at most
     k = np.where(in_v, np.maximum(kink, 1e-9 * stop), 0.0)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):
         ratio = stop / np.where(in_v, k, 1.0)
         span = np.where(in_v, np.arcsinh(np.sqrt(ratio - 1.0)), stop - start)
-        u = 0.5 * (1.0 + x) * span[..., None]
-        amplitude = np.where(in_v[..., None], k[..., None] * np.cosh(u) ** 2, start[..., None] + u)
     rows, segment = np.nonzero(np.isfinite(start))
     pair = np.full((n_points, SEGMENTS), -1)
     pair[rows, segment] = np.arange(rows.size)
-    coefficients = np.zeros((rows.size, nodes), dtype=complex)
-    step = max(1, CHUNK_ELEMENTS // (nodes * 2 * c.arc_nodes.size))
-    for begin in range(0, rows.size, step):
-        r, g = rows[begin : begin + step], segment[begin : begin + step]
-        values = gain(c, np.repeat(r, nodes), amplitude[r, g].reshape(-1))
-        coefficients[begin : begin + step] = _chebyshev(values.reshape(r.size, nodes), cosines)
-    # one matrix product per pair (a stack): a point's pieces do not depend on the others
-    local = (coefficients[:, None, :] @ _local_matrix(nodes))[:, 0, :]
+    local = np.zeros((rows.size, PIECES * TERMS), dtype=complex)
+    counts = _node_counts(span[rows, segment], in_v[rows, segment], nodes)
+    for count in np.unique(counts):
+        group = np.flatnonzero(counts == count)
+        x, cosines = _nodes(int(count))
+        step = max(1, CHUNK_ELEMENTS // (int(count) * 2 * c.arc_nodes.size))
+        for begin in range(0, group.size, step):
+            g = group[begin : begin + step]
+            r, seg = rows[g], segment[g]
+            u = 0.5 * (1.0 + x) * span[r, seg][:, None]
+            amplitude = np.where(
+                in_v[r, seg][:, None], k[r, seg][:, None] * np.cosh(u) ** 2, start[r, seg][:, None] + u
+            )
+            values = gain(c, np.repeat(r, count), amplitude.reshape(-1))
+            a = _chebyshev(values.reshape(g.size, int(count)), cosines)
+            # one matrix product per pair (a stack): a point's pieces do not depend on others
+            local[g] = (a[:, None, :] @ _local_matrix(int(count)))[:, 0, :]
     return GainTable(
         start=start,
         stop=stop,
@@ -166,12 +185,14 @@ def table_gain(c, table, rows, amplitude, derivative=False):
     slope = np.zeros_like(value) if derivative else None
     row = np.broadcast_to(rows[:, None], amplitude.shape)
     series = amplitude <= table.series_limit[rows][:, None]
-    if series.any():
-        out = series_gain(c, row[series], amplitude[series], derivative)
-        if derivative:
-            value[series], slope[series] = out
-        else:
-            value[series] = out
+    short = series & (amplitude <= c.short_limit[rows][:, None])
+    for mask, terms in ((short, c.short_terms), (series & ~short, None)):
+        if mask.any():  # the short series (its first terms) where it is exact already
+            out = series_gain(c, row[mask], amplitude[mask], derivative, terms)
+            if derivative:
+                value[mask], slope[mask] = out
+            else:
+                value[mask] = out
     segment = np.full(amplitude.shape, -1)
     for s in range(SEGMENTS - 1, -1, -1):  # the first segment that holds A wins
         inside = (amplitude >= table.start[rows, s][:, None]) & (
