@@ -149,10 +149,11 @@ def _solve(beam, basis, flow, aero, nonlinear, s):
         if separated.size:
             sub = c.subset(separated, _TABLE_SERIES_TERMS, _TABLE_SERIES_RADIUS)
             z, q, its, rel, code = solve_separated(
-                sub, _take(beam, separated), den[separated], state[separated], s
-            )
+                sub, _take(beam, separated), den[separated], state[separated], s,
+                iterations[separated],
+            )  # fmt: skip
             state[separated], loads[separated] = z, q
-            iterations[separated] += its
+            iterations[separated] = its
             change[separated], status[separated] = rel, code
     theta_tip = np.sum(basis.tip_slope * state, axis=-1)
     m_act = beam.static_slope + beam.feedback * theta_tip  # m_act = m_v + e Theta

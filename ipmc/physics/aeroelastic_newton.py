@@ -21,9 +21,11 @@ STATUS = {"converged": 0, "no_root": 1, "stalled": 2, "iterations": 3, "switch":
 no root: the forcing of the fixed-amplitude balances never reaches ``|m_v|`` below the
 table's cap; stalled: Newton did not converge from a crossing of the continuation between
 converged fixed-amplitude balances; iterations: the attached iteration ran out of
-iterations; switch: the crossing lies where a fixed-amplitude balance next to it did not
-converge (the forcing jumps over ``|m_v|`` as the tip station's stall switch opens: the
-relay of a mean angle on the stall angle)."""
+iterations; switch: the balance sits on the stall switch, where the first harmonic of the
+jumping load does not vanish with the amplitude (a relay): the mean angle on a stall angle
+(within 1e-9 of the table's cap), or the continuation's crossing where a fixed-amplitude
+balance next to it did not converge (its forcing jumps over ``|m_v|`` as the tip station's
+switch opens)."""
 
 _MAX_BACKTRACKS = 10
 _ARMIJO = 1e-4  # sufficient decrease of |F| per unit step
@@ -101,8 +103,9 @@ def _complex(x, k):
     return x[..., :k] + 1j * x[..., k:]
 
 
-def newton(c, beam, den, table, rows, z, s):
-    """Newton with Armijo backtracking on ``|F|`` from ``z`` for the points ``rows``.
+def newton(c, beam, den, table, rows, z, limit, tolerance):
+    """Newton with Armijo backtracking on ``|F|`` from ``z`` for the points ``rows``, at most
+    ``limit`` iterations each (an int or one per point).
 
     Returns the final states, their loads, the iterations, the final relative step and
     whether each converged (its Newton step fell below the tolerance: it stops at the state
@@ -110,13 +113,18 @@ def newton(c, beam, den, table, rows, z, s):
     converged)."""
     z = z.copy()
     n, k = z.shape
+    limit = np.broadcast_to(limit, (n,))
     iterations = np.zeros(n, dtype=np.int64)
     change = np.full(n, np.inf)
     converged = np.zeros(n, dtype=bool)
     f, loads, parts, _ = residual(c, beam, den, table, rows, z, True)
     size = norm(f)
     active = np.arange(n)
-    for it in range(1, s.max_iterations + 1):
+    for it in range(1, int(limit.max(initial=0)) + 1):
+        keep = limit[active] >= it
+        active, f, parts = active[keep], f[keep], tuple(p[keep] for p in parts)
+        if not active.size:
+            break
         jac = jacobian(c, beam, den, rows[active], *parts)
         rhs = -np.concatenate([f.real, f.imag], axis=-1)
         step = _complex(np.linalg.solve(jac, rhs[..., None])[..., 0], k)
@@ -124,7 +132,7 @@ def newton(c, beam, den, table, rows, z, s):
             rel = np.max(np.abs(step), axis=-1) / np.max(np.abs(z[active]), axis=-1)
         iterations[active] = it
         change[active] = rel
-        done = rel <= s.tolerance
+        done = rel <= tolerance
         converged[active[done]] = True
         go = ~done
         found, trial = _backtrack(c, beam, den, table, rows, active[go], z, step[go], size)
@@ -248,10 +256,12 @@ class Stations:
 
     def solve(self, idx, t, iterations, tolerance, tip=None, backtracks=_MAX_BACKTRACKS):
         """Newton in ``t`` with Armijo backtracking on ``|G|`` from ``t`` (points ``idx``, sorted
-        positions in ``rows``): the final ``t``, the iterations, the final relative Newton step
-        of the amplitudes and whether it fell below ``tolerance``."""
+        positions in ``rows``), at most ``iterations`` each (an int or one per point): the
+        final ``t``, the iterations, the final relative Newton step of the amplitudes and
+        whether it fell below ``tolerance``."""
         t = t.copy()
         n = idx.size
+        limit = np.broadcast_to(iterations, (n,))
         iterations_done = np.zeros(n, dtype=np.int64)
         change = np.full(n, np.inf)
         ok = np.zeros(n, dtype=bool)
@@ -262,7 +272,11 @@ class Stations:
             return None if tips is None else tips[pos]
 
         out = self.evaluate(idx, t, tip_of(active))
-        for it in range(1, iterations + 1):
+        for it in range(1, int(limit.max(initial=0)) + 1):
+            keep = limit[active] >= it
+            active, out = active[keep], {k: v[keep] for k, v in out.items()}
+            if not active.size:
+                break
             g, jac = out["g"], out["jacobian"]
             step = np.linalg.solve(jac, -g[..., None])[..., 0]
             a = out["amplitude"]

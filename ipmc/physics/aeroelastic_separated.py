@@ -32,7 +32,6 @@ reach before the first fold. A point ends with a status
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -123,7 +122,7 @@ def _illinois(evaluate, u0, u1, f0, f1, iterations=_ILLINOIS):
     return u, out
 
 
-def _continuation(c, amp, system, rows):
+def _continuation(c, amp, system, rows, iterations):
     """Step 3 of the module docstring for the points ``rows`` (sorted): the fixed-amplitude
     balances ``A = Phi_s(A)`` (:class:`~ipmc.physics.aeroelastic_newton.Stations` with the tip
     held) along the march, each from the last one scaled to the new tip; at the first sign
@@ -136,7 +135,7 @@ def _continuation(c, amp, system, rows):
 
     def track(pos, a, tip):
         t = system.variable(rows[pos], a)
-        t, _, _, ok = system.solve(rows[pos], t, _CORRECTOR, _TRACK, tip, _CORRECTOR_BACKTRACKS)
+        t, _, _, ok = system.solve(rows[pos], t, iterations, _TRACK, tip, _CORRECTOR_BACKTRACKS)
         out = system.evaluate(rows[pos], t, tip, False)
         return out["amplitude"], out["mu"], out["z"], ok
 
@@ -175,10 +174,12 @@ def _continuation(c, amp, system, rows):
     return start, outcome
 
 
-def solve_separated(c, beam, den, state, s):
+def solve_separated(c, beam, den, state, s, used):
     """The balance of the points of ``c`` (every per-point array restricted to them) from
-    their entry ``state``: the states, loads, iterations, final change and status per point
-    (module docstring)."""
+    their entry ``state``, after ``used`` iterations each (the attached iteration's): the
+    states, loads, iterations, final change and status per point (module docstring). The
+    Newton runs share what is left of ``max_iterations``; the continuation's correctors
+    (auxiliary balances, at most :data:`_CORRECTOR` steps each) are not counted."""
     n = state.shape[0]
     table = build_table(c, _CAP, s.n_table)
     amp = _Amplitude(c, beam, den, table, state)
@@ -186,58 +187,71 @@ def solve_separated(c, beam, den, state, s):
     out = {
         "z": state.copy(),
         "q": residual(c, beam, den, table, np.arange(n), state)[1],
-        "iterations": np.zeros(n, dtype=np.int64),
+        "iterations": np.asarray(used, dtype=np.int64).copy(),
         "change": np.full(n, np.inf),
         "status": np.full(n, STATUS["no_root"], dtype=np.int8),
     }
     lower, upper, e_lower, e_upper = _bracket(amp, n)
-    rows = np.flatnonzero(np.isfinite(lower))
+    rows = np.flatnonzero(np.isfinite(lower) & (out["iterations"] < s.max_iterations))
     if rows.size:
         _, (_, lam, tip) = _illinois(
             lambda u: amp.excess(rows, u), lower[rows], upper[rows], e_lower[rows], e_upper[rows]
         )
         start = (tip * beam.static_slope[rows] / lam)[:, None] * amp.y[rows]
-        first = replace(s, max_iterations=min(s.max_iterations, _FIRST))
-        z, q, its, rel, ok = newton(c, beam, den, table, rows, start, first)
+        limit = np.minimum(_FIRST, s.max_iterations - out["iterations"][rows])
+        z, q, its, rel, ok = newton(c, beam, den, table, rows, start, limit, s.tolerance)
         _record(out, rows, z, q, its, rel, ok)
         # where Newton on the modal coordinates stalls (a station at its stall crossing):
         # Newton in the station amplitudes from the same start
-        _amplitude_newton(c, beam, den, table, system, rows[~ok], start[~ok], first, out)
+        _amplitude_newton(c, beam, den, table, system, rows[~ok], start[~ok], s, out, _FIRST)
     todo = np.flatnonzero(out["status"] != STATUS["converged"])
+    todo = todo[out["iterations"][todo] < s.max_iterations]
     if todo.size:
-        start, outcome = _continuation(c, amp, system, todo)
+        corrector = min(_CORRECTOR, s.max_iterations)
+        start, outcome = _continuation(c, amp, system, todo, corrector)
         out["status"][todo] = np.where(outcome == 2, STATUS["switch"], STATUS["no_root"])
         found = todo[outcome > 0]
         if found.size:
             _polish(c, beam, den, table, system, found, start[outcome > 0], s, out)
+    failed = out["status"] != STATUS["converged"]
+    out["status"][failed & (out["iterations"] >= s.max_iterations)] = STATUS["iterations"]
+    # a mean angle on the stall angle (the crossing clamped in the table): the relay
+    relay = (table.start[:, 1] < table.kink[:, 1]) & failed
+    out["status"][relay] = STATUS["switch"]
     return out["z"], out["q"], out["iterations"], out["change"], out["status"]
 
 
 def _record(out, rows, z, q, its, rel, ok):
-    """Keep the converged states (and their loads) of ``rows``."""
+    """Count the iterations of ``rows``; keep the converged states (and their loads)."""
     out["iterations"][rows] += its
     hit = rows[ok]
     out["z"][hit], out["q"][hit], out["change"][hit] = z[ok], q[ok], rel[ok]
     out["status"][hit] = STATUS["converged"]
 
 
-def _amplitude_newton(c, beam, den, table, system, rows, start, s, out):
+def _amplitude_newton(c, beam, den, table, system, rows, start, s, out, cap=None):
     """Newton in the station amplitudes (:class:`~ipmc.physics.aeroelastic_newton.Stations`)
-    from the states ``start`` of the points ``rows``; the converged ones are recorded."""
+    from the states ``start`` of the points ``rows``, within what is left of their budget
+    (and at most ``cap`` iterations); the converged ones are recorded."""
+    limit = s.max_iterations - out["iterations"][rows]
+    if cap is not None:
+        limit = np.minimum(limit, cap)
+    go = limit > 0
+    rows, start, limit = rows[go], start[go], limit[go]
     if not rows.size:
-        return np.zeros(0, dtype=bool)
+        return np.zeros(0, dtype=bool), rows
     a = c.kappa_abs[rows, None] * np.abs(beam.length[rows, None] * stations(c, start))
-    t, its, rel, ok = system.solve(rows, system.variable(rows, a), s.max_iterations, s.tolerance)
+    t, its, rel, ok = system.solve(rows, system.variable(rows, a), limit, s.tolerance)
     z = system.evaluate(rows, t, derivative=False)["z"]
     _, q, _, _ = residual(c, beam, den, table, rows, z)
     _record(out, rows, z, q, its, rel, ok)
-    return ok
+    return ok, rows
 
 
 def _polish(c, beam, den, table, system, rows, start, s, out):
     """Newton in the station amplitudes from the crossings ``start`` of the continuation; a
     point that does not converge keeps its status (``switch``), or is ``stalled`` if its
     crossing lay between converged fixed-amplitude balances."""
+    ok, rows = _amplitude_newton(c, beam, den, table, system, rows, start, s, out)
     clean = out["status"][rows] != STATUS["switch"]
-    ok = _amplitude_newton(c, beam, den, table, system, rows, start, s, out)
     out["status"][rows[~ok & clean]] = STATUS["stalled"]

@@ -213,7 +213,16 @@ def table_gain(c, table, rows, amplitude, derivative=False):
         q = np.minimum(t.astype(np.int64), PIECES - 1)
         xi = 2.0 * (t - q) - 1.0
         val, der = _clenshaw(table.local[table.pair[r, s], q], xi, derivative)
-        value[tabled] = val
         if derivative:  # d xi / dx = 2 PIECES
-            slope[tabled] = der * (2.0 * PIECES) * dx
+            der = der * (2.0 * PIECES) * dx
+        # below a clamped crossing (a_0 within 1e-9 of the cap from the stall angle) the arc
+        # is already half the cycle: the relay's first harmonic, D(A) = D(k) k / A
+        relay = in_v & (a < k)
+        if relay.any():
+            val = np.where(relay, val * k / np.where(relay, a, 1.0), val)
+            if derivative:
+                der = np.where(relay, -val, der)
+        value[tabled] = val
+        if derivative:
+            slope[tabled] = der
     return value, slope, series | tabled
