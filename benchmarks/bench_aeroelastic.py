@@ -6,9 +6,13 @@ BLAS is pinned to one thread (set before numpy is imported).
 - ``speed``: N design points (default 1e5) drawn uniformly (seed 1) over the design box of
   ``config/config.yaml`` (``design.bounds``), one call each of: the phase resonance alone,
   the coupled solve's linear part (``nonlinear=False``), the whole coupled operating point, and
-  ``performance`` with ``method="section75"`` in air and in vacuo; points/s on one core, the
-  fraction of points with a separated station, their iterations, and the points that did not
-  converge. Target (the coupled section75 solve): >= 5e4 points/s.
+  ``performance`` with ``method="section75"`` in air and in vacuo; points/s on one core (wall
+  clock, and in brackets per second of the process's CPU time: the machine is shared, and the
+  CPU time is what the other jobs' load does not stretch), the fraction of points with a
+  separated station, their iterations, and the points that did not converge, by status
+  (``ipmc.physics.aeroelastic_newton.STATUS``) and by the distance of their mean angle of
+  attack ``a_0`` from the stall angle. Target (the coupled section75 solve): >= 5e4
+  points/s.
 - ``species``: the three species at 1 V and 6.5 deg at 1, 3 and 5.1 m/s: the flapping angle
   and frequency in vacuo (the seed's procedure) and in air, the air's power against the
   material's (one-way, as the seed computes it, and coupled), and the thrust (section75).
@@ -29,7 +33,10 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
+from ipmc.physics.aero import AeroParams  # noqa: E402
 from ipmc.physics.aeroelastic import coupled_operating_point, phase_resonance  # noqa: E402
+from ipmc.physics.aeroelastic_model import _impedance  # noqa: E402
+from ipmc.physics.aeroelastic_newton import STATUS  # noqa: E402
 from ipmc.physics.geometry import Wing  # noqa: E402
 from ipmc.physics.material import IPMC  # noqa: E402
 from ipmc.physics.wing import performance  # noqa: E402
@@ -52,9 +59,9 @@ def box_sample(points: int, seed: int = 1):
 
 
 def _timed(fn):
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     out = fn()
-    return out, time.perf_counter() - start
+    return out, (time.perf_counter() - start, time.process_time() - cpu)
 
 
 def speed(points: int) -> None:
@@ -77,15 +84,15 @@ def speed(points: int) -> None:
     )
     separated = perf.attached_fraction < 1.0
     print(f"design box of {CONFIG.name}, {points} points (uniform, seed 1), one core:")
-    for label, t in (
+    for label, (wall, cpu) in (
         ("phase resonance", t_res),
         ("coupled solve, linear part", t_lin),
         ("coupled solve (operating point)", t_full),
         ("performance section75 in air", t_perf),
         ("performance section75 in vacuo", t_vac),
     ):
-        print(f"  {label:34s} {points / t:10.3g} points/s")
-    rate = points / t_perf
+        print(f"  {label:34s} {points / wall:10.3g} points/s (cpu {points / cpu:.3g})")
+    rate = points / t_perf[0]
     verdict = "meets" if rate >= TARGET else "BELOW TARGET"
     print(f"  coupled section75 {rate:.3g} points/s: {verdict} ({TARGET:.0e})")
     print(
@@ -95,6 +102,30 @@ def speed(points: int) -> None:
         f"{resp.iterations[separated].mean():.2f}); not converged "
         f"{(~resp.converged).mean():.4f} of the points"
     )
+    _failures(resp, wing, pitch, speed_)
+
+
+def _failures(resp, wing, pitch, speed_):
+    """The points that did not converge by status and by ``|a_0 - stall angle|``."""
+    names = {code: name for name, code in STATUS.items()}
+    failed = ~resp.converged
+    counts = ", ".join(
+        f"{names[code]} {int(np.sum(resp.status == code))}"
+        for code in sorted(names)
+        if code and np.any(resp.status == code)
+    )
+    print(f"  not converged {int(failed.sum())} ({counts or 'none'})", end="")
+    if failed.any():
+        aspect = 2.0 * np.asarray(wing.length) / np.asarray(wing.width)
+        _, factors = _impedance(resp.frequency, speed_, wing.width, aspect, pitch, AeroParams())
+        distance = np.degrees(np.abs(factors[2] - AeroParams().stall_angle_max))
+        near = distance[failed] <= 1.5
+        print(
+            f"; |a_0 - stall| of those: max {distance[failed].max():.3f} deg, within 1.5 deg: "
+            f"{int(near.sum())} (of {int(np.sum(distance <= 1.5))} points there)"
+        )
+    else:
+        print()
 
 
 def species() -> None:

@@ -279,38 +279,38 @@ class Stations:
                 break
             g, jac = out["g"], out["jacobian"]
             step = np.linalg.solve(jac, -g[..., None])[..., 0]
-            a = out["amplitude"]
             _, da = self.amplitude(idx[active], t[active])
-            rel = np.max(np.abs(da * step), axis=-1) / np.max(a, axis=-1)
+            rel = np.max(np.abs(da * step), axis=-1) / np.max(out["amplitude"], axis=-1)
             iterations_done[active] = it
             change[active] = rel
             small = rel <= tolerance
             ok[active[small]] = True
             go = active[~small]
-            size = norm(g[~small])
-            trial_t, found = self._search(idx, go, t[go], step[~small], size, tip_of(go), backtracks)
-            t[go[found]] = trial_t[found]
-            active = go[found]
-            if not active.size:
-                break
-            out = self.evaluate(idx[active], t[active], tip_of(active))
+            found, trial = self._search(idx, go, t[go], step[~small], norm(g[~small]),
+                                        tip_of(go), backtracks)  # fmt: skip
+            t[go[found]] = trial.pop("t")
+            active, out = go[found], trial
         return t, iterations_done, change, ok
 
     def _search(self, idx, pos, t, step, size, tip, backtracks):
         """Armijo backtracking on ``|G|`` (every amplitude within the table) for the points at
-        ``pos``: their new ``t`` and whether one was found."""
+        ``pos``: whether one was found and, for those (in order), the new ``t`` and the
+        evaluation there (with the Jacobian: the next step needs it)."""
         lam = np.ones(pos.size)
         found = np.zeros(pos.size, dtype=bool)
-        new = t.copy()
+        kept, at = [], []
         todo = np.arange(pos.size)
         for _ in range(backtracks + 1):
             trial = t[todo] + lam[todo, None] * step[todo]
-            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo], False)
+            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo])
             good = out["valid"] & (norm(out["g"]) <= (1.0 - _ARMIJO * lam[todo]) * size[todo])
-            new[todo[good]] = trial[good]
             found[todo[good]] = True
+            out["t"] = trial
+            kept.append({k: v[good] for k, v in out.items()})
+            at.append(todo[good])
             todo = todo[~good]
             if not todo.size:
                 break
             lam[todo] *= 0.5
-        return new, found
+        order = np.argsort(np.concatenate(at), kind="stable")
+        return found, {k: np.concatenate([d[k] for d in kept])[order] for k in kept[0]}
