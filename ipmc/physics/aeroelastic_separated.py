@@ -93,16 +93,23 @@ def _march():
 
 
 def _bracket(amp, n):
-    """The first sign change of ``|lambda| - |m_v|`` along the march of every point: the lower
-    and upper ``u`` and their excess (nan where there is none)."""
+    """The first sign change of ``|lambda| - |m_v|`` along the march of every point (a point
+    leaves the march at its first one): the lower and upper ``u`` and their excess (nan where
+    there is none below the cap)."""
     grid = _march()
-    rows = np.arange(n)
-    excess = np.stack([amp.excess(rows, np.full(n, u))[0] for u in grid], axis=1)
-    change = (excess[:, 1:] > 0.0) != (excess[:, :-1] > 0.0)
-    first = np.argmax(change, axis=1)
-    found = change[rows, first]
-    out = (grid[first], grid[first + 1], excess[rows, first], excess[rows, first + 1])
-    return [np.where(found, o, np.nan) for o in out]
+    out = [np.full(n, np.nan) for _ in range(4)]
+    active = np.arange(n)
+    previous = amp.excess(active, np.full(n, grid[0]))[0]
+    for lower, upper in zip(grid[:-1], grid[1:], strict=True):
+        excess = amp.excess(active, np.full(active.size, upper))[0]
+        change = (excess > 0.0) != (previous > 0.0)
+        hit = active[change]
+        for o, value in zip(out, (lower, upper, previous[change], excess[change]), strict=True):
+            o[hit] = value
+        active, previous = active[~change], excess[~change]
+        if not active.size:
+            break
+    return out
 
 
 def _illinois(evaluate, u0, u1, f0, f1, iterations=_ILLINOIS):
