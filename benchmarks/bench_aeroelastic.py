@@ -1,6 +1,7 @@
 """Benchmark and measurement: the two-way aeroelastic coupling (docs/model.md sec. 3.8).
 
-Run as ``.venv/bin/python benchmarks/bench_aeroelastic.py [--points N] [--part speed|species]``.
+Run as ``.venv/bin/python benchmarks/bench_aeroelastic.py [--points N]
+[--part speed|table|species]``.
 BLAS is pinned to one thread (set before numpy is imported).
 
 - ``speed``: N design points (default 1e5) drawn uniformly (seed 1) over the design box of
@@ -13,6 +14,13 @@ BLAS is pinned to one thread (set before numpy is imported).
   (``ipmc.physics.aeroelastic_newton.STATUS``) and by the distance of their mean angle of
   attack ``a_0`` from the stall angle. Target (the coupled section75 solve): >= 5e4
   points/s.
+- ``table``: the accuracy of the table of a separated point's describing function
+  (``ipmc.physics.aeroelastic_table``) against the rule it tabulates
+  (``ipmc.physics.aeroelastic_describing.gain``), on N/30 points of the design box at their
+  coupled phase resonance, at 12 amplitudes each up to the cap (6 uniform in the crossing's
+  variable ``v``, 6 uniform in ``A``): the largest, 99th-percentile and median error relative
+  to ``|Z| + |D|``, overall and without the points whose mean angle lies within 0.05 deg of
+  the stall angle.
 - ``species``: the three species at 1 V and 6.5 deg at 1, 3 and 5.1 m/s: the flapping angle
   and frequency in vacuo (the seed's procedure) and in air, the air's power against the
   material's (one-way, as the seed computes it, and coupled), and the thrust (section75).
@@ -71,9 +79,7 @@ def speed(points: int) -> None:
     phase_resonance(Wing(length=0.05, width=0.01, thickness=3e-4), material, speed=3.0, pitch=0.1)
     _, t_res = _timed(lambda: phase_resonance(wing, material, **kwargs))
     _, t_lin = _timed(
-        lambda: coupled_operating_point(
-            wing, material, voltage=voltage, nonlinear=False, **kwargs
-        )
+        lambda: coupled_operating_point(wing, material, voltage=voltage, nonlinear=False, **kwargs)
     )
     (resp, found), t_full = _timed(
         lambda: coupled_operating_point(wing, material, voltage=voltage, **kwargs)
@@ -128,6 +134,45 @@ def _failures(resp, wing, pitch, speed_):
         print()
 
 
+def table(points: int) -> None:
+    from ipmc.physics import aeroelastic_balance as balance
+    from ipmc.physics import aeroelastic_describing as describing
+    from ipmc.physics import aeroelastic_table as tables
+    from ipmc.physics.aeroelastic_model import BalanceSettings
+    from ipmc.physics.ritz import ritz_basis
+
+    n = max(1, points // 30)
+    wing, _, pitch, speed_ = box_sample(n, seed=2)
+    frequency, _ = phase_resonance(wing, IPMC(), speed=speed_, pitch=pitch)
+    chord, aspect = np.asarray(wing.width), 2.0 * np.asarray(wing.length) / np.asarray(wing.width)
+    aero = AeroParams()
+    z, factors = _impedance(frequency, speed_, chord, aspect, pitch, aero)
+    flow = balance.Flow(speed=speed_, chord=chord, pitch=pitch, aspect_ratio=aspect)
+    settings = BalanceSettings()
+    context = balance._Context(
+        ritz_basis(6), settings, flow, z, factors, aero, {}, 2 * math.pi * frequency
+    ).subset(np.arange(n), balance._TABLE_SERIES_TERMS, balance._TABLE_SERIES_RADIUS)
+    cap = 0.5 * math.pi
+    built = tables.build_table(context, cap, settings.n_table)
+    rng = np.random.default_rng(3)
+    k = np.maximum(np.abs(context.stall_max - context.a_0), 1e-6)
+    v_cap = np.arcsinh(np.sqrt(np.maximum(cap / k - 1.0, 0.0)))
+    in_v = k[:, None] * np.cosh(rng.uniform(0.0, 1.0, (n, 6)) * v_cap[:, None]) ** 2
+    amplitude = np.minimum(np.concatenate([in_v, rng.uniform(0.0, cap, (n, 6))], 1), cap)
+    rows = np.arange(n)
+    value, _, _ = tables.table_gain(context, built, rows, amplitude)
+    exact = describing.gain(context, np.repeat(rows, 12), amplitude.ravel()).reshape(n, 12)
+    error = np.max(np.abs(value - exact) / (np.abs(z)[:, None] + np.abs(exact)), axis=1)
+    near = np.degrees(np.abs(context.a_0 - context.stall_max)) < 0.05
+    print(
+        f"table of the separated gain, {n} points of the design box (seed 2), 12 amplitudes "
+        f"each up to {math.degrees(cap):.0f} deg, n_table = {settings.n_table}: error / (|Z| + "
+        f"|D|) max {error.max():.2g}, 99 % {np.percentile(error, 99):.2g}, median "
+        f"{np.median(error):.2g}; without the {int(near.sum())} points within 0.05 deg of the "
+        f"stall angle: max {error[~near].max():.2g}"
+    )
+
+
 def species() -> None:
     material = IPMC()
     pitch = math.radians(6.5)
@@ -159,12 +204,14 @@ def species() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=100_000)
-    parser.add_argument("--part", choices=("speed", "species", "all"), default="all")
+    parser.add_argument("--part", choices=("speed", "table", "species", "all"), default="all")
     args = parser.parse_args()
     if args.part in ("species", "all"):
         species()
     if args.part in ("speed", "all"):
         speed(args.points)
+    if args.part in ("table", "all"):
+        table(args.points)
 
 
 if __name__ == "__main__":

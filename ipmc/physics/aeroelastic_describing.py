@@ -36,7 +36,6 @@ nodes in ``v`` between consecutive crossings, with geometric convergence in thei
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 

@@ -29,20 +29,22 @@ class BalanceSettings:
     n_stations : int
         Gauss-Legendre stations over the free length for the remainder's projection, >= 1.
     n_phase : int
-        Equally spaced phases per cycle for the first harmonic at stations where the flow stays
-        attached over the cycle (periodic trapezoid: exponential convergence), >= 8.
+        Equally spaced phases per cycle for the first harmonic of a flow state over the whole
+        cycle (the periodic trapezoid: exponential convergence) where the series does not
+        reach, >= 8.
     n_arc : int
         Gauss-Legendre phases on each arc where the flow differs from its state at vanishing
-        amplitude (between two stall crossings), at stations where the flow separates over
-        part of the cycle, >= 2.
+        amplitude (beyond a stall crossing; the arcs are under pi wide), >= 2.
     n_table : int
-        Chebyshev nodes per segment of the table of a separated point's describing function
-        (:mod:`ipmc.physics.aeroelastic_describing`), >= 8.
+        Chebyshev nodes of the widest segment of a separated point's table of its describing
+        function (:mod:`ipmc.physics.aeroelastic_table`; narrower segments take fewer), >= 8.
     tolerance : float
-        Relative change of the modal coordinates below which a point has converged, in
-        [1e-15, 1e-2].
+        Relative Newton step (or fixed-point change) of the modal coordinates below which a
+        point has converged, in [1e-15, 1e-2].
     max_iterations : int
-        Iterations after which a point that has not converged is reported so, >= 1.
+        Iterations a point may take in all (the attached fixed point and the Newton runs of
+        :mod:`ipmc.physics.aeroelastic_separated`; the continuation's correctors take at most
+        3 each, not counted), after which a point that has not converged is reported so, >= 1.
     """
 
     n_stations: int = 8

@@ -1,11 +1,11 @@
 """Newton on the harmonic balance of a point with a separated station (model.md 3.8.3).
 
-The ``2K`` real equations ``F(z) = den z - e g (g^T z) - m_v g - q(z) = 0`` on the table of
-the point's describing function (:class:`~ipmc.physics.aeroelastic_describing.GainTable`,
-with its exact derivative), solved by Newton with Armijo backtracking on ``|F|``
-(:func:`newton`); and the same with the tip deflection held at ``s`` and the forcing
-``mu g`` free in place of ``m_v g`` (the fixed-amplitude problem of the continuation,
-:func:`fixed_amplitude`). Used by :mod:`ipmc.physics.aeroelastic_separated`.
+On the table of the point's describing function (:mod:`ipmc.physics.aeroelastic_table`, with
+its exact derivative): the ``2K`` real equations ``F(z) = den z - e g (g^T z) - m_v g - q(z) =
+0`` by Newton with Armijo backtracking on ``|F|`` (:func:`newton`); and the balance as a fixed
+point of the station amplitudes (:class:`Stations`), free or with the tip deflection held
+(the fixed-amplitude balances of the continuation). Used by
+:mod:`ipmc.physics.aeroelastic_separated`.
 """
 
 from __future__ import annotations
@@ -191,7 +191,7 @@ class Stations:
     def __init__(self, c, beam, den, table, rows):
         self.c, self.beam, self.den, self.table, self.rows = c, beam, den, table, rows
         g = c.basis.tip_slope
-        columns = (c.weights * c.psi.T)  # (shapes, stations): w_j psi_j
+        columns = c.weights * c.psi.T  # (shapes, stations): w_j psi_j
         self.rhs = np.concatenate([g[:, None], columns], axis=1).astype(complex)
         self.kink = np.broadcast_to(table.kink[rows, 1][:, None], (rows.size, c.psi.shape[0]))
         self.kinked = np.isfinite(table.start[rows, 1])[:, None] & (self.kink > 0.0)

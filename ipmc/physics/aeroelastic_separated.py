@@ -1,42 +1,48 @@
 """Harmonic balance of the points with a station that separates over part of the cycle.
 
 docs/model.md sec. 3.8.3. Beyond the stall angle the describing function ``D(A)`` of a station
-changes by O(1) over a small range of amplitudes (the separated arc opens as
-``sqrt(A - k)``, and its jump makes the aerodynamic damping fall, often below zero): the
-balance may lie far from the linear solution (at several times its amplitude), or on a fold
-with other balances below it, and Newton from the linear solution stalls between them. On the
-table of each point's ``D`` (:class:`~ipmc.physics.aeroelastic_describing.GainTable`) the
-balance is found in up to three steps:
+changes by O(1) over a small range of amplitudes: the separated arc opens as ``sqrt(A - k)``,
+and the jump of the load at its ends makes the aerodynamic damping fall, often below zero.
+The balance may then lie far from the linear solution (at several times its amplitude), or
+on a fold with other balances below it, and Newton from the linear solution stalls between
+them (4.4 % of the design box did not converge so). On the table of each point's ``D``
+(:mod:`ipmc.physics.aeroelastic_table`) the balance is found in up to four steps:
 
 1. The amplitude equation. With the shape ``y`` of the entry state (tip deflection 1 m) held,
    the state ``z = s y`` balances the forcing ``lambda(s) g`` of the complex Rayleigh quotient
    ``lambda(s) = s y^T M(s y) y / y^T g`` (``M z = den z - e g g^T z - q(z)`` is complex
    symmetric, so the quotient is stationary in the shape); the balance needs
    ``|lambda(s)| = |m_v|``. ``s`` is marched up from the attached range through the crossing
-   (uniformly in ``v`` of the largest station, where ``D`` is smooth) and the first sign
-   changes of ``|lambda| - |m_v|`` are refined by the Illinois method.
-2. Newton (:func:`ipmc.physics.aeroelastic_newton.newton`) from ``s y m_v / lambda(s)`` at
-   each root in turn (the phase that closes the one-shape balance), until one converges.
-3. Where every such Newton stalls (the shape of the balance differs from the entry state's,
-   near the stall switch), the continuation of the balances of fixed tip amplitude ``s``
-   (:func:`ipmc.physics.aeroelastic_newton.fixed_amplitude`: the forcing ``mu(s)`` they need,
-   with the shape free) from the attached range up along the same march; at the first sign
-   change of ``|mu| - |m_v|`` (refined by Illinois), Newton from ``z(s) m_v / mu(s)``.
+   (uniformly in ``v`` of the largest station, where ``D`` is smooth) to the first sign
+   change of ``|lambda| - |m_v|``, refined by the Illinois method: the smallest amplitude at
+   which the one-shape balance closes.
+2. Newton on the modal coordinates (:func:`~ipmc.physics.aeroelastic_newton.newton`) from
+   ``s y m_v / lambda(s)`` (the phase that closes the one-shape balance).
+3. Where it stalls (a station at its stall crossing, where ``|F|`` has a corner), Newton in
+   the station amplitudes (:class:`~ipmc.physics.aeroelastic_newton.Stations`, in a variable
+   in which the crossing is Lipschitz) from the same start.
+4. Where that stalls too (the balance's shape differs from the entry state's, near the stall
+   switch), the continuation of the balances of fixed tip deflection ``s`` (the forcing
+   ``mu(s)`` they need, the shape free) from the attached range up along the same march; at
+   the first sign change of ``|mu| - |m_v|``, refined by Illinois, ``z(s) m_v / mu(s)`` is a
+   balance (the strip theory is phase invariant), polished by Newton in the amplitudes.
 
-So the balance reported is the one of smallest amplitude that the amplitude equation (or the
-continuation) reaches from the attached range: the one a voltage raised from zero would
-reach before the first fold. A point ends with a status
-(:data:`ipmc.physics.aeroelastic_newton.STATUS`).
+So the balance reported is the one of smallest amplitude that the one-shape amplitude
+equation (or the continuation) reaches from the attached range: the one a voltage raised
+from zero reaches before a fold, where the shape is close to the linear one. A point ends
+with a status (:data:`ipmc.physics.aeroelastic_newton.STATUS`); one that did not converge
+keeps its entry state, with its loads.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 
-from ipmc.physics.aeroelastic_table import build_table, table_gain
 from ipmc.physics.aeroelastic_newton import STATUS, Stations, newton, residual, stations
+from ipmc.physics.aeroelastic_table import build_table, table_gain
 
 __all__ = ["solve_separated"]
 
@@ -100,7 +106,7 @@ def _bracket(amp, n):
     out = [np.full(n, np.nan) for _ in range(4)]
     active = np.arange(n)
     previous = amp.excess(active, np.full(n, grid[0]))[0]
-    for lower, upper in zip(grid[:-1], grid[1:], strict=True):
+    for lower, upper in itertools.pairwise(grid):
         excess = amp.excess(active, np.full(active.size, upper))[0]
         change = (excess > 0.0) != (previous > 0.0)
         hit = active[change]
@@ -147,7 +153,8 @@ def _continuation(c, amp, system, rows, iterations):
         return out["amplitude"], out["mu"], out["z"], ok
 
     tip = amp.tip(rows, np.full(n, grid[0]))
-    a, mu, _, ok = track(np.arange(n), (c.kappa_abs[rows] * tip)[:, None] * np.abs(amp.p[rows]), tip)
+    start_a = (c.kappa_abs[rows] * tip)[:, None] * np.abs(amp.p[rows])
+    a, mu, _, ok = track(np.arange(n), start_a, tip)
     excess = np.abs(mu) - amp.target[rows]
     bracket = np.full((n, 4), np.nan)  # u and excess at both ends
     end_a, end_tip = np.zeros_like(a), np.zeros(n)
@@ -172,7 +179,7 @@ def _continuation(c, amp, system, rows, iterations):
 
         def evaluate(uu):
             t = amp.tip(rows[j], uu)
-            aa, mm, zz, good = track(j, end_a[j] * (t / end_tip[j])[:, None], t)
+            _, mm, zz, good = track(j, end_a[j] * (t / end_tip[j])[:, None], t)
             return np.abs(mm) - amp.target[rows[j]], zz, mm, good
 
         _, (_, zz, mm, good) = _illinois(evaluate, *bracket[j].T, _REFINE)

@@ -1,20 +1,18 @@
 """The table of a separated point's describing function ``D(A)`` (model.md sec. 3.8.3).
 
-Between two stall crossings the remainder gain ``D(A)`` of :mod:`ipmc.physics.aeroelastic_describing`
-is analytic in ``v = asinh(sqrt(A / k - 1))`` (``k``: the crossing at the segment's start),
-below the first crossing in ``A`` itself. Each segment is interpolated on ``n_table``
-Chebyshev nodes of the first kind in that variable (the decomposed rule of
-:func:`~ipmc.physics.aeroelastic_describing.gain`, through the strip kernel, at each node),
-which converges geometrically; for fast evaluation the interpolant is re-expanded on
-:data:`PIECES` equal pieces of ``x in [-1, 1]`` into local Chebyshev series of
-:data:`TERMS` terms (a fixed linear map of its coefficients), summed by Clenshaw's
-recurrence with their exact derivative. On the design box of ``config/config.yaml`` (a
-sample of 1500 points, amplitudes up to the cap) the interpolant with 32 nodes is within
-1.1e-6 of the rule (99 % of the points within 1.3e-10; the worst where a_0 lies within
-0.05 deg of the stall angle, whose segment spans ``A / k`` up to 10^4), and the pieces within
-3.2e-7 of the interpolant (99 %: 2.8e-10), relative to ``|Z| + |D|``: below the rule's own
-error at large amplitudes (~1e-6 with 8 nodes per arc) [measured by
-``tests/unit/test_aeroelastic.py``].
+Between two stall crossings the remainder gain ``D(A)`` of
+:mod:`ipmc.physics.aeroelastic_describing` is analytic in ``v = asinh(sqrt(A / k - 1))``
+(``k``: the crossing at the segment's start), below the first crossing in ``A`` itself. Each
+segment is interpolated on Chebyshev nodes of the first kind in that variable (the
+decomposed rule of :func:`~ipmc.physics.aeroelastic_describing.gain`, through the strip
+kernel, at each node), which converges geometrically, the faster the narrower the segment
+(:func:`_node_counts`); for fast evaluation the interpolant is re-expanded on :data:`PIECES`
+equal pieces of its variable into local Chebyshev series of :data:`TERMS` terms (a fixed
+linear map of its coefficients), summed by Clenshaw's recurrence with their exact derivative.
+Against the rule, relative to ``|Z| + |D|``, on 3333 points of the design box at 12
+amplitudes each up to the cap of 90 deg: at most 1.7e-7, 99 % within 8.6e-8, median 2.7e-9
+(``benchmarks/bench_aeroelastic.py --part table``), below the rule's own error at large
+amplitudes (~1e-7 at 1 rad with 8 nodes per arc).
 """
 
 from __future__ import annotations
@@ -33,7 +31,7 @@ SEGMENTS = 3  # below the first crossing (beyond the series), after the first, a
 PIECES = 8
 TERMS = 12
 CHUNK_ELEMENTS = 1 << 14  # kernel elements per call: its buffers stay in the L2 cache
-WIDE, NARROW = 3.0, 2.0  # [-]: the v-spans beyond which a segment takes more nodes
+NARROW, WIDE, WIDEST = 2.0, 3.0, 4.0  # [-]: the v-spans beyond which a segment takes more nodes
 
 
 @dataclass(frozen=True)
@@ -107,14 +105,15 @@ def _segment_bounds(c, cap):
 
 
 def _node_counts(span, in_v, nodes):
-    """Chebyshev nodes of each segment: ``nodes`` (the setting) for a segment in ``v`` wider
-    than :data:`WIDE`, two thirds of it up to that, half of it up to :data:`NARROW` and for
-    a segment in ``A`` (geometric convergence in the ratio span / (pi / 2), the half-width of
-    the strip of analyticity in ``v``)."""
-    half, two_thirds = max(8, nodes // 2), max(8, (2 * nodes) // 3)
-    return np.where(
-        in_v & (span > WIDE), nodes, np.where(in_v & (span > NARROW), two_thirds, half)
-    )
+    """Chebyshev nodes of each segment: ``nodes`` (the setting) for a segment in ``v`` of span
+    up to :data:`WIDE`, two thirds of it up to :data:`NARROW` and half for a segment in ``A``
+    or narrower; half as many again beyond :data:`WIDEST` (a mean angle within ~0.3 deg of the
+    stall angle). The interpolant converges geometrically with a ratio that falls with the
+    span over the strip of analyticity's half-width ``pi / 2``."""
+    half, two_thirds, more = max(8, nodes // 2), max(8, (2 * nodes) // 3), (3 * nodes) // 2
+    count = np.where(in_v & (span > NARROW), two_thirds, half)
+    count = np.where(in_v & (span > WIDE), nodes, count)
+    return np.where(in_v & (span > WIDEST), more, count)
 
 
 def build_table(c, cap, nodes):
@@ -143,9 +142,8 @@ def build_table(c, cap, nodes):
             g = group[begin : begin + step]
             r, seg = rows[g], segment[g]
             u = 0.5 * (1.0 + x) * span[r, seg][:, None]
-            amplitude = np.where(
-                in_v[r, seg][:, None], k[r, seg][:, None] * np.cosh(u) ** 2, start[r, seg][:, None] + u
-            )
+            kink, first = k[r, seg][:, None], start[r, seg][:, None]
+            amplitude = np.where(in_v[r, seg][:, None], kink * np.cosh(u) ** 2, first + u)
             values = gain(c, np.repeat(r, count), amplitude.reshape(-1))
             a = _chebyshev(values.reshape(g.size, int(count)), cosines)
             # one matrix product per pair (a stack): a point's pieces do not depend on others

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -14,7 +15,6 @@ import ipmc.physics.aeroelastic_model as aeroelastic_model
 import ipmc.physics.aeroelastic_table as aeroelastic_table
 from ipmc.physics import structure
 from ipmc.physics.aero import AeroParams, section_loads
-from ipmc.physics.aeroelastic_newton import STATUS, newton
 from ipmc.physics.aeroelastic import (
     BalanceSettings,
     coupled_operating_point,
@@ -23,6 +23,7 @@ from ipmc.physics.aeroelastic import (
     strip_impedance,
     vacuum_budget,
 )
+from ipmc.physics.aeroelastic_newton import STATUS, newton
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.modes import cantilever_modes
@@ -155,7 +156,7 @@ def _reference_harmonic(f, u, c, ar, pitch, w, aero):
     edges.append(2 * math.pi)
     x, weights = np.polynomial.legendre.leggauss(64)
     total = 0j
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
+    for a, b in itertools.pairwise(edges):
         phase = 0.5 * (a + b) + 0.5 * (b - a) * x
         total += 0.5 * (b - a) * np.sum(loads(phase).normal * np.exp(-1j * phase) * weights)
     return total / math.pi
@@ -173,7 +174,7 @@ def test_describing_function_equals_the_kernels_first_harmonic(aero, amplitudes)
     # The decomposed rule (the base state over the cycle plus the arcs where the flow
     # differs, model.md sec. 3.8.3) against an independent quadrature of section_loads
     # between its own stall switches. 1e-6 of |N_1|: 8 Gauss nodes per arc (< pi wide) and
-    # 16 trapezoid phases leave ~1e-8 at these amplitudes and ~1e-6 at 1 rad (near the branch
+    # 16 trapezoid phases leave below 1e-9 up to 0.6 rad and ~1e-7 at 1 rad (near the branch
     # points of sqrt(C^2 + angle^2), model.md sec. 3.8.3); a lost arc or sign is O(1).
     u, c, ar, f = 2.0, 0.01, 10.0, 6.0
     context, z = _context(f, u, c, ar, PITCH, aero)
@@ -188,8 +189,8 @@ def test_table_reproduces_the_describing_function():
     # The table of a separated point's gain (Chebyshev nodes in v, local pieces, model.md
     # sec. 3.8.3) against the rule itself at random amplitudes up to the cap, on 40 points of
     # the design box (a_0 from 0 to 14.5 deg). 1e-6 of |Z| + |D|: the interpolation error
-    # measured over 3000 box points is at most 5.5e-7 (aeroelastic_table's docstring); a
-    # wrong segment or map would be O(1).
+    # measured over 3333 box points is at most 1.7e-7 (benchmarks/bench_aeroelastic.py --part
+    # table); a wrong segment or map would be O(1).
     rng = np.random.default_rng(3)
     n = 40
     length, width = rng.uniform(0.02, 0.08, n), rng.uniform(0.003, 0.015, n)
@@ -255,7 +256,7 @@ def _kernel_residual(wing, voltage, pitch, speed, z):
     """``|F(z)| / |q(z)|`` of the balance with the remainder recomputed from section_loads
     (:func:`_reference_harmonic` at the 8 Gauss stations), independently of the solver's rule
     and table."""
-    context, beam, den, _, _, frequency, z_aero = _separated_problem(wing, voltage, pitch, speed)
+    _, beam, den, _, _, frequency, z_aero = _separated_problem(wing, voltage, pitch, speed)
     length, ar = wing.length, 2 * wing.length / wing.width
     x, weights = np.polynomial.legendre.leggauss(8)
     psi = ritz_basis(6).shape(0.5 * (1 + x))
