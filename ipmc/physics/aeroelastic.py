@@ -14,11 +14,12 @@ motion comes from structure, actuator and air together.
   ``Omega_a^2 = Z L_f^4 / EI``.
 - Nonlinear remainder (describing function, harmonic balance): the rest of the strip normal
   force (the flow speed's dependence on the angle, the stall switch and the separated flow)
-  is evaluated by the strip kernel itself at ``n_stations`` Gauss-Legendre stations over
-  ``n_phase`` phases of the current motion; its first harmonic minus ``Z W`` is projected on
-  the basis and the modal equations are iterated to a fixed point
-  (:mod:`ipmc.physics.aeroelastic_balance`), with the iterations and the final relative
-  change reported per point.
+  is evaluated by the strip kernel itself at ``n_stations`` Gauss-Legendre stations (its
+  first harmonic on the motion, :mod:`ipmc.physics.aeroelastic_describing`); the first
+  harmonic minus ``Z W`` is projected on the basis and the modal equations are balanced
+  (:mod:`ipmc.physics.aeroelastic_balance`; points with a station beyond the stall angle by
+  :mod:`ipmc.physics.aeroelastic_separated`), with the iterations, the final relative change
+  and a status reported per point.
 - Chordwise forces (suction, camber drag, friction) act in the plane of the plate: they do no
   work on the flapping (bending) motion and do not load it.
 - Operating point: the phase resonance of the coupled first mode, ``Re(den_1) = 0``: the drive
