@@ -21,10 +21,11 @@ so ``H`` is the first harmonic of the flow state at ``A -> 0`` over the whole cy
 that the angle crosses (``A > k_t = |t - a_0|``), ``+-(1/pi) int (f_a - f_s) e^{-j psi}``
 over the arc where the flow differs from the base, centred on ``psi = 0`` (``t`` above
 ``a_0``) or ``pi`` and of half-width ``arccos(k_t / A) < pi/2``. Each term has a smooth
-integrand: the base by the series of the circulatory force (attached, ``A`` within
-``radius_fraction`` of the series' radius) or the periodic trapezoid on ``n_phase`` phases
-(exponential), each arc by Gauss-Legendre on ``n_arc`` nodes (exponential); the jumps of the
-load sit at the arcs' ends. Every load comes from :func:`ipmc.physics.aero._strip_kernel`.
+integrand: the base by the series of the circulatory force (attached, ``A`` within the
+context's ``series_limit``, a fraction of the series' radius) or the periodic trapezoid on
+``n_phase`` phases (exponential), each arc by Gauss-Legendre on ``n_arc`` nodes
+(exponential); the jumps of the load sit at the arcs' ends. Every load comes from
+:func:`ipmc.physics.aero._strip_kernel`.
 
 Beyond a crossing, ``H`` has a square-root singularity at ``A = k_t`` (the arc opens as
 ``sqrt(A - k_t)``) but is analytic in ``v = asinh(sqrt(A / k_t - 1))`` (the arc's half-width

@@ -50,7 +50,7 @@ _CAP = 0.5 * math.pi  # [rad]: the largest angle amplitude tabulated
 _MARCH = 16  # steps of the march in v up to the cap
 _ATTACHED = (-1.0, -0.25)  # the march's attached positions: A = k e^(6 u)
 _ILLINOIS = 10  # iterations refining the bracket of the amplitude equation
-_FIRST = 20  # Newton iterations from the root of the amplitude equation (then step 3)
+_FIRST = 20  # Newton iterations of steps 2 and 3 each (then step 4)
 _STEPS = 16  # steps of the continuation up to the cap
 _CORRECTOR = 3  # Newton iterations per continuation step
 _CORRECTOR_BACKTRACKS = 3  # halvings of a corrector's step before it hands its iterate on
@@ -136,7 +136,7 @@ def _illinois(evaluate, u0, u1, f0, f1, iterations=_ILLINOIS):
 
 
 def _continuation(c, amp, system, rows, iterations):
-    """Step 3 of the module docstring for the points ``rows`` (sorted): the fixed-amplitude
+    """Step 4 of the module docstring for the points ``rows`` (sorted): the fixed-amplitude
     balances ``A = Phi_s(A)`` (:class:`~ipmc.physics.aeroelastic_newton.Stations` with the tip
     held) along the march, each from the last one scaled to the new tip; at the first sign
     change of ``|mu| - |m_v|`` the crossing is refined (Illinois) and rotated onto the forcing,
