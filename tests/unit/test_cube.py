@@ -24,9 +24,11 @@ TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
 KINDS = ["frequency_response", "operating_grid", "material_sweeps", "monte_carlo"]
 
 
-def _spec(name: str, **changes) -> dict:
+def _spec(name: str, *, coupling: str | None = None, **changes) -> dict:
     config = copy.deepcopy(TEST_CONFIG)
     config["studies"][name].update(changes)
+    if coupling is not None:
+        config["model"]["coupling"] = coupling
     return study_spec(check_config(config, SCHEMA), name)
 
 
@@ -271,7 +273,10 @@ def test_evaluate_points_matches_the_chunk_evaluation_and_masks_bad_points():
 
 
 def test_efficiency_status_says_why_efficiency_is_undefined():
-    spec = _spec("operating_grid", chunk_size=1000)
+    # In air no point of the tiny grid has a positive thrust (the flapping amplitude is several
+    # times smaller than in vacuo, docs/model.md sec. 3.8.6), so the bookkeeping of the status
+    # is checked on the motion in vacuo, where the grid has both statuses.
+    spec = _spec("operating_grid", coupling="none", chunk_size=1000)
     shard = cube.evaluate_chunk(spec, 0)
     pts = experiments.chunk_points(experiments.build_experiment(spec), 0, 72)
     # reference: the physics called directly, one batched call per species and method
@@ -288,6 +293,7 @@ def test_efficiency_status_says_why_efficiency_is_undefined():
                 method=method,
                 n_phase=32,
                 n_strips=4,
+                coupling="none",
             )
             thrust, power = np.asarray(r.thrust), np.asarray(r.power)
             status[at] = np.where(thrust <= 0, 1, np.where(power <= 0, 2, 0))
@@ -326,7 +332,8 @@ def test_valid_points_have_finite_outputs_except_flagged_efficiency(monkeypatch)
 
 
 def test_an_undefined_efficiency_where_thrust_and_power_are_positive_is_a_failure(monkeypatch):
-    spec = _spec("operating_grid", chunk_size=1000)
+    # in vacuo, where the tiny grid has points of positive thrust (none in air)
+    spec = _spec("operating_grid", coupling="none", chunk_size=1000)
     clean = cube.evaluate_chunk(spec, 0)
     defined = (clean["thrust"].values > 0) & (clean["power"].values > 0)
     assert defined.any() and not defined.all()

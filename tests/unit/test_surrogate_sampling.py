@@ -66,8 +66,29 @@ def test_a_pathwise_realization_is_a_function_of_the_point_alone(fitted, monkeyp
     part = sur.sample_posterior(
         fitted, {k: v[-5:] for k, v in x.items()}, 6, seed=2, method="pathwise"
     )
-    # the same sums in other BLAS blockings: rounding only
-    np.testing.assert_allclose(part, whole[:, -5:], rtol=1e-12, atol=1e-12)
+    # The same sums in other BLAS blockings, rounding only. A realization at a point is
+    # target_std (sum_j w_j cos|sin(a . omega_j) + sum_i k(a, a_i) v_i): a blocking may order
+    # each sum otherwise (n eps of the sum of the terms' magnitudes, Higham 2002 sec. 3.1), and
+    # the phase a . omega_j is rounded to eps |a| |omega_j|, which the term's weight carries.
+    # The bound is built from these magnitudes (not from the sampler's output).
+    np.testing.assert_array_less(np.abs(part - whole[:, -5:]), _rounding_bound(fitted, x, 6, 2))
+
+
+def _rounding_bound(s, x, n_samples, seed):
+    """Per (realization, point) bound on the rounding of the last 5 points' pathwise values."""
+    from scipy.linalg import cho_solve
+
+    rng = np.random.default_rng(seed)
+    a_train, omega, w, eps = sampling.prior_draws(s, sampling.N_FEATURES, n_samples, rng)
+    a = sampling.scaled_by_length(s, np.column_stack([x[k][-5:] for k in NAMES]))
+    phase = np.linalg.norm(a, axis=1)[:, None] * np.linalg.norm(omega, axis=0)[None, :]
+    prior = (1.0 + np.concatenate([phase, phase], axis=1)) @ np.abs(w)  # (points, samples)
+    f_train = np.cos(a_train @ omega) @ w[: omega.shape[1]]
+    f_train += np.sin(a_train @ omega) @ w[omega.shape[1] :] + eps
+    v = s.dual_coef_[:, None] - cho_solve((s.cholesky_, True), f_train)
+    update = s.kernel_signal_variance * np.abs(v).sum(axis=0)  # |k| <= c_s
+    n_terms = 2 * sampling.N_FEATURES + s.n_train
+    return (n_terms * np.finfo(float).eps * (prior + update[None, :]) * s.target_std_).T
 
 
 def test_realizations_scatter_around_the_latent_mean(fitted):
