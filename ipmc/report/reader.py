@@ -46,6 +46,7 @@ from ipmc.study.io import load_netcdf, open_netcdf, read_json
 
 __all__ = [
     # the sections read the producers' names from here (dims and attrs re-exported)
+    "BEAM_VALIDITY",
     "BUDGET",
     "DESIGN",
     "DESIGN_ATTR",
@@ -215,6 +216,9 @@ DESIGN_PICKS = tuple(design_format.PICKS)
 """The picks along front.nc's ``pick`` dim (:data:`ipmc.study.formats.design_search.PICKS`)."""
 DESIGN_SPECIES_PREFIX = design_format.SPECIES_PREFIX
 DESIGN_UVLM = "design_uvlm"
+BEAM_VALIDITY = "beam_validity"
+"""The linear beam's measured validity limit against the Cosserat rod (the package's
+``ipmc/data/validity_limit.json``, sealed; written by ``benchmarks/validity_limit.py``)."""
 """Input key of the UVLM recheck of the picks, ``uvlm.nc``
 (:mod:`ipmc.stages.design_search_uvlm`)."""
 _UVLM = "ipmc.study.formats.design_search.UVLM_NAMES"
@@ -260,6 +264,7 @@ INPUT_KEYS = (
     "mode_shapes",
     DESIGN,
     DESIGN_UVLM,
+    BEAM_VALIDITY,
     "benchmarks",
 )
 """Recognised keys of ``inputs``; per-species keys take a list of files (or a folder).

@@ -13,6 +13,16 @@ report_configfiles = lambda: [
 ]
 
 
+# The linear beam's measured validity limit, package data (ipmc/data/validity_limit.json),
+# relative to the working directory when inside it (as the config files above).
+BEAM_VALIDITY = os.path.join(workflow.basedir, "ipmc", "data", "validity_limit.json")
+BEAM_VALIDITY = (
+    os.path.relpath(BEAM_VALIDITY)
+    if not os.path.relpath(BEAM_VALIDITY).startswith("..")
+    else BEAM_VALIDITY
+)
+
+
 # Files of the optional stage `name`: its target function `{name}_targets()`, or [] while the
 # stage is absent (a lambda, not a def: `snakemake --lint` wants functions in common.smk).
 stage_targets = lambda name: list(globals().get(f"{name}_targets", list)())
@@ -32,6 +42,7 @@ rule report:
         reproduction=stage_targets("reproduction"),
         design=[DESIGN_FRONT] if design_enabled() else [],
         design_uvlm=design_uvlm_targets(),
+        beam_validity=BEAM_VALIDITY,
     output:
         html=report(REPORT, caption="../report/index.rst", category="Study report"),
         fig_08=report(

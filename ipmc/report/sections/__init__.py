@@ -27,6 +27,7 @@ from ipmc.report.sections import (
     sensitivity,
     summary,
     surrogate,
+    validity,
 )
 
 __all__ = ["SECTIONS", "SECTION_TITLES", "SectionSpec", "build_sections", "numbered_titles"]
@@ -50,6 +51,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec("surrogate", "Surrogate audit", surrogate.build),
     SectionSpec("fidelity", "Fidelity", fidelity.build),
     SectionSpec("calibration", "Calibration", calibration.build),
+    SectionSpec("validity", "Where each model holds", validity.build),
     SectionSpec("provenance", "Provenance", provenance.build),
 )
 """The report's sections, in order."""
