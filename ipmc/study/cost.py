@@ -44,29 +44,30 @@ __all__ = [
 ]
 
 POINT_COST_S: Mapping[tuple[str, str | None], tuple[float, float]] = {
-    ("frequency_response", None): (2.4e-6, 0.0),
-    ("operating_grid", "section75"): (12e-6, 44e-9),
-    ("operating_grid", "strip"): (10e-6, 32e-9),
-    ("material_sweeps", "section75"): (14e-6, 44e-9),
-    ("material_sweeps", "strip"): (15e-6, 32e-9),
-    ("monte_carlo", "section75"): (15e-6, 44e-9),
-    ("monte_carlo", "strip"): (21e-6, 32e-9),
+    ("frequency_response", None): (3.6e-6, 0.0),
+    ("operating_grid", "section75"): (18e-6, 44e-9),
+    ("operating_grid", "strip"): (76e-6, 32e-9),
+    ("material_sweeps", "section75"): (22e-6, 44e-9),
+    ("material_sweeps", "strip"): (26e-6, 32e-9),
+    ("monte_carlo", "section75"): (67e-6, 44e-9),
+    ("monte_carlo", "strip"): (27e-6, 32e-9),
 }
 """CPU seconds per design point, ``(a, b)``: ``a + b n_phase`` for ``section75``,
 ``a + b n_phase n_strips`` for ``strip``, ``a`` for the frequency response (``n_modes`` 6).
 
-Measured with ``benchmarks/bench_point_cost.py`` (``time.process_time`` of
-:func:`ipmc.study.cube.evaluate_chunk`, one BLAS thread, 2000-4000 points, best of 3) at
-``n_phase, n_strips = 180, 20`` (the defaults) and ``64, 8``, three runs on the project's
-2-core machine at load averages 3.7-7.5 (other engineers' jobs). ``b`` per method is the
-median over the kinds and runs (44 ns per phase, 32 ns per phase-strip; single fits scatter
-from 24 to 60 ns), ``a`` the median cost at the defaults minus ``b`` times the work
-(defaults: section75 20-23 us, strip 125-136 us per point). An estimate to a factor of ~2,
-which is all a cap needs; cross-check: the default operating grid's 10 chunk jobs took 44.5 s
-of wall time in all (``results/benchmarks/solve_operating_grid``), the estimate is 34 s of
-points plus 10 x :data:`JOB_OVERHEAD_S`. Monte-Carlo and sweep points cost more than the
-grid's: each has its own structure (the operating point's peak search), a grid shares one per
-species."""
+Measured with ``benchmarks/bench_point_cost.py --points 2000 --repeat 2`` (``time.process_time``
+of :func:`ipmc.study.cube.evaluate_chunk`, one BLAS thread, best of 2) with the motion in air
+(``model.coupling: aeroelastic``, the default), on the project's 2-core machine at a load
+average of 14.6 (other engineers' jobs), at ``n_phase, n_strips = 180, 20`` (the defaults) and
+``64, 8``. Under that load the fitted slopes scatter (section75 -27 to 80 ns per phase), so
+``b`` stays the median of the earlier in-vacuo runs (44 ns per phase, 32 ns per phase-strip:
+the coupled solve runs on its own phases, ``model.balance``, independent of ``n_phase``) and
+``a`` is the cost at the defaults minus ``b`` times the work (defaults: section75 25-75 us,
+strip 141-191 us per point). The coupled balance is the part that grew: the Monte-Carlo points
+(each its own structure and material) separate more often than the grid's. An estimate to a
+factor of ~2, which is all a cap needs. Monte-Carlo and sweep points cost more than the grid's
+in section75: each has its own structure (the operating point's peak search), a grid shares one
+per species."""
 
 JOB_OVERHEAD_S = 2.0
 """CPU seconds a chunk or merge job costs besides its points: Snakemake's job start and the
