@@ -17,8 +17,10 @@ Angles are stored in degrees, everything else in SI.
 Failing points never fail the chunk: a point whose inputs lie outside the model's domain is
 not evaluated (reason 1), a non-finite output masks the point (reason 2), and a point on which
 the physics raises a ``ValueError``/``ArithmeticError`` is isolated by bisection of the batch
-and masked (reason 3). A chunk in which *every* point raises re-raises the error (a systematic
-failure is a bug, not a bad point); other exceptions (TypeError, ...) are never caught.
+and masked (reason 3); a solved point whose coupled solve did not converge is masked (reason
+4), and so is one outside the strip theory's validity domain (reason 5). A chunk in which
+*every* point raises re-raises the error (a systematic failure is a bug, not a bad point);
+other exceptions (TypeError, ...) are never caught.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ from ipmc.study.experiments import (
     design_dims,
     n_points,
 )
+from ipmc.study.validity import OUTSIDE as OUTSIDE_STRIP_VALIDITY
+from ipmc.study.validity import valid_points
 
 __all__ = [
     "EFFICIENCY_STATUS",
@@ -67,9 +71,13 @@ REASONS = {
     2: "non_finite_output",
     3: "solver_error",
     4: "coupling_not_converged",
+    5: OUTSIDE_STRIP_VALIDITY,
 }
 """``invalid_reason`` codes (CF ``flag_values`` / ``flag_meanings``); 4: the coupled solve of
-the wing's motion in air did not converge (docs/model.md sec. 3.8.3)."""
+the wing's motion in air did not converge (docs/model.md sec. 3.8.3); 5: the solved point lies
+outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`,
+docs/validity.md: too slow a flight for the flapping, too high a reduced frequency or too low
+an aspect ratio), so its numbers are not the theory's."""
 
 INVALID_REASON = "invalid_reason"
 """Name of the variable holding each point's :data:`REASONS` code (shards and cubes)."""
@@ -191,6 +199,7 @@ def _in_domain(values: Mapping[str, np.ndarray]) -> np.ndarray:
 
 
 _CONVERGED = "coupling_converged"
+_INSIDE = "inside_strip_validity"
 
 
 def _evaluate_performance(points, spec, reason, failures):
@@ -229,14 +238,27 @@ def _evaluate_performance(points, spec, reason, failures):
                     **options,
                 )
             solved = {name: np.asarray(getattr(result, name)) for name in PERFORMANCE_OUTPUTS}
-            return {**solved, _CONVERGED: np.asarray(result.coupling_converged)}
+            inside = valid_points(
+                wing,
+                frequency=result.frequency,
+                tip_deflection=result.tip_deflection,
+                speed=speed[idx],
+                method=method,
+            ).mask
+            return {
+                **solved,
+                _CONVERGED: np.asarray(result.coupling_converged),
+                _INSIDE: np.broadcast_to(inside, np.shape(result.lift)),
+            }
 
         idx = np.flatnonzero(ok & (methods == method))
         solved = _bisect(solve, idx, failures) if len(idx) else None
         if solved:
             for name in PERFORMANCE_OUTPUTS:
                 out[name][solved["idx"]] = solved[name]
-            reason[solved["idx"][~solved[_CONVERGED]]] = 4
+            converged = solved[_CONVERGED]
+            reason[solved["idx"][converged & ~solved[_INSIDE]]] = 5
+            reason[solved["idx"][~converged]] = 4
     out["flapping_angle"] = rad_to_deg(out["flapping_angle"])
     # every output must be finite at a solved point, efficiency only where it is defined
     required = {k: None for k in PERFORMANCE_OUTPUTS}

@@ -122,9 +122,14 @@ def test_inputs_outside_the_domain_are_masked_not_evaluated():
     h = experiments.chunk_points(experiments.build_experiment(spec), 0, 64)["thickness"]
     bad = h <= 0
     assert bad.any() and not bad.all()
-    np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(bad, 1, 0))
-    assert np.all(np.isnan(shard["lift"].values[bad]))
-    assert np.all(np.isfinite(shard["lift"].values[~bad]))
+    reason = shard["invalid_reason"].values
+    np.testing.assert_array_equal(reason == 1, bad)
+    # the thinnest wings flap too far for the slowest flight: outside the strip theory's
+    # validity domain (5, test_study_validity.py), their numbers NaN like the others
+    solved = reason == 0
+    assert set(reason[~bad].tolist()) <= {0, 5} and solved.sum() > len(reason) // 2
+    assert np.all(np.isnan(shard["lift"].values[~solved]))
+    assert np.all(np.isfinite(shard["lift"].values[solved]))
     assert shard.attrs["n_invalid_input_out_of_domain"] == np.count_nonzero(bad)
 
 

@@ -1,0 +1,114 @@
+"""Unit tests of ipmc.study.validity (the strip-validity mask) and of its use in the cubes.
+
+The reference of every verdict is the closed form of the bound, computed here by hand:
+``hd/U = 2 pi f |W(L_f)| / U`` against MAX_PLUNGE_RATIO, ``k = pi f c / U`` against
+MAX_REDUCED_FREQUENCY, ``2 L_f / c`` against MIN_ASPECT_RATIO (docs/validity.md sec. 1).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ipmc.physics.geometry import Wing
+from ipmc.physics.validity import MAX_PLUNGE_RATIO, MAX_REDUCED_FREQUENCY, MIN_ASPECT_RATIO
+from ipmc.seed import SPECIES
+from ipmc.study import cube
+from ipmc.study.config import check_config, study_spec
+from ipmc.study.validity import NOT_JUDGED, OUTSIDE, valid_points
+
+REPO = Path(__file__).resolve().parents[2]
+WING = SPECIES["anax_parthenope_julius"]  # AR = 2 L_f / c well above the bound
+F = 20.0  # [Hz]
+
+
+def _tip_at(ratio, speed):
+    """The tip amplitude [m] at which hd/U equals ``ratio`` at ``speed`` (closed form)."""
+    return ratio * speed / (2.0 * math.pi * F)
+
+
+def test_the_plunge_bound_is_drawn_where_its_closed_form_says_per_method():
+    assert 2.0 * WING.length / WING.width > MIN_ASPECT_RATIO  # premise: only hd/U matters
+    speed = 3.0
+    # 1 % either side of each bound: far beyond the last bits of the closed form
+    ratios = np.array([0.99, 1.01]) * MAX_PLUNGE_RATIO["section75"]
+    v = valid_points(WING, frequency=F, tip_deflection=_tip_at(ratios, speed), speed=speed,
+                     method="section75")  # fmt: skip
+    np.testing.assert_array_equal(v.mask, [True, False])
+    np.testing.assert_array_equal(v.reason, [0, 1])  # 1: plunge_ratio_too_high
+    assert v.counts["valid"] == 1 and v.counts["plunge_ratio_too_high"] == 1
+    assert v.n_outside == 1
+    # hd/U = 0.6 is outside section75's bound (0.5), inside strip's (0.8): one method per point
+    tip = _tip_at(0.6, speed)
+    per_point = valid_points(WING, frequency=F, tip_deflection=tip, speed=speed,
+                             method=np.array(["section75", "strip"]))  # fmt: skip
+    np.testing.assert_array_equal(per_point.mask, [False, True])
+    assert "hd/U (section75) <= 0.5" in per_point.message()
+
+
+def test_the_reduced_frequency_and_aspect_ratio_bounds():
+    # k = pi f c / U: the speed at which k equals the bound, then 1 % slower and faster
+    u_k = math.pi * F * WING.width / MAX_REDUCED_FREQUENCY
+    v = valid_points(WING, frequency=F, tip_deflection=0.0, speed=u_k * np.array([0.99, 1.01]),
+                     method="strip")  # fmt: skip
+    np.testing.assert_array_equal(v.reason, [2, 0])
+    # a wing of AR 5 (< 5.4): outside at any speed; one of AR 6 inside
+    wings = Wing(length=np.array([5.0, 6.0]) * 5e-3 / 2, width=5e-3, thickness=2e-4)
+    v = valid_points(wings, frequency=F, tip_deflection=0.0, speed=5.0, method="section75")
+    np.testing.assert_array_equal(v.reason, [3, 0])
+    assert "AR = 2 L_f / c >= 5.4" in v.message()
+
+
+def test_points_without_a_finite_motion_are_not_judged_and_counted_apart():
+    tip = np.array([np.nan, _tip_at(2.0, 1.0), _tip_at(0.1, 1.0)])
+    v = valid_points(WING, frequency=np.array([F, F, np.nan]), tip_deflection=tip, speed=1.0,
+                     method="section75")  # fmt: skip
+    np.testing.assert_array_equal(v.mask, [True, False, True])
+    assert v.counts[NOT_JUDGED] == 2 and v.counts["plunge_ratio_too_high"] == 1
+    assert v.counts["valid"] == 0
+    assert valid_points(WING, frequency=F, tip_deflection=0.0, speed=3.0,
+                        method="strip").message() == ""  # fmt: skip
+
+
+def test_bad_input_is_refused_naming_the_parameter():
+    with pytest.raises(ValueError, match="method must be one of"):
+        valid_points(WING, frequency=F, tip_deflection=0.0, speed=3.0, method="uvlm")
+    with pytest.raises(ValueError, match="speed"):
+        valid_points(WING, frequency=F, tip_deflection=0.0, speed=0.0, method="strip")
+    with pytest.raises(TypeError, match="Wing"):
+        valid_points("wing", frequency=F, tip_deflection=0.0, speed=3.0, method="strip")
+
+
+# -- the cubes: invalid_reason 5 ----------------------------------------------------------------
+
+
+def _probe_spec():
+    config = yaml.safe_load((REPO / "config/test.yaml").read_text())
+    config = copy.deepcopy(config)
+    config["studies"] = {"probe": {"kind": "operating_grid"}}
+    for stage in ("uncertainty", "sensitivity", "surrogates", "design", "fidelity"):
+        config[stage] = {"enabled": False}
+    return study_spec(check_config(config, REPO / "workflow/schemas/config.schema.yaml"), "probe")
+
+
+def test_a_cube_point_outside_the_domain_gets_reason_5_and_nan_outputs():
+    assert cube.REASONS[5] == OUTSIDE == "outside_strip_validity"
+    spec = _probe_spec()
+    # the issue's point at 1e-9 m/s (inside the schema's (0, 100] m/s) and at 5.1 m/s
+    points = {
+        "species": "anax_parthenope_julius",
+        "aero_method": "section75",
+        "voltage": 1.0,
+        "pitch": 6.5,
+        "speed": np.array([1e-9, 5.1]),
+    }
+    out, reason = cube.evaluate_points(points, spec)
+    np.testing.assert_array_equal(reason, [5, 0])
+    for name in cube.PERFORMANCE_OUTPUTS:
+        assert np.isnan(out[name][0]), name
+    assert np.isfinite(out["lift"][1]) and np.isfinite(out["thrust"][1])
