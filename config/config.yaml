@@ -398,7 +398,14 @@ design:
                                             # 4-10 % less net lift at the same power
     voltage: {min: 0.5, max: 7.0}           # [V] EMI-Tf IPMCs work up to 7 V
     pitch: {min: 0.0, max: 15.0}            # [deg] the seed's pitch sweeps
-    speed: {min: 1.0, max: 10.0}            # [m/s] the seed's speed sweeps
+    speed: {min: 1.0, max: 10.0}            # [m/s] the seed's speed sweeps. Kept at 1 m/s
+                                            # with the strip-validity mask: at 1 m/s 47.5 % of
+                                            # the box's points lie outside hd/U <= 0.5, but
+                                            # 43.7 % are inside (benchmarks/validity_strip.py
+                                            # --part box; docs/validity.md sec. 6): a raised
+                                            # bound would drop those, the mask drops only the
+                                            # points outside and design files count them
+                                            # (n_outside_strip_validity)
   objectives:                 # the fronts' two objectives (the report's axes are net lift, power)
     - {output: net_lift_pair, sense: max}   # [N] net lift of a pair 2 (lift - m g)
     - {output: power_pair, sense: min}      # [W] aerodynamic input power of a pair

@@ -25,6 +25,7 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, VALIDATION_BEAM, SeedValue, SweepSettings
+from ipmc.study.validity import valid_points
 
 __all__ = ["IN_AIR_CONDITION", "NOTE_THRESHOLD", "ROW_KEYS", "format_table", "reproduce"]
 
@@ -134,8 +135,11 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings, coup
         voltage=0.0,
         **common,
     )
+    pitch_lift = _solved(by_pitch, "lift", wing, sweeps.pitch_sweep_speed, method)
+    speed_lift = _solved(by_speed, "lift", wing, speed, method)
+    speed_thrust = _solved(by_speed, "thrust", wing, speed, method)
     for i, name in enumerate(names):
-        k = int(np.nanargmax(_solved(by_pitch, "lift")[i]))
+        k = int(np.nanargmax(pitch_lift[i]))
         rows[("pitch of max lift at 3 m/s", name)] = pitch_deg[k]
         diag[("pitch", name)] = {
             "at_edge": k in (0, pitch_deg.size - 1),
@@ -143,7 +147,7 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings, coup
             "attached_at": float(by_pitch.attached_fraction[i, k]),
         }
         for v_index, label in ((0, ""), (1, " at 5 V")):
-            j = int(np.nanargmax(_solved(by_speed, "lift")[v_index, i]))
+            j = int(np.nanargmax(speed_lift[v_index, i]))
             at = (v_index, i, j)
             if v_index == 0:
                 rows[("max lift vs speed at 6.5 deg", name)] = units.newton_to_gram_force(
@@ -153,7 +157,7 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings, coup
                 rows[("thrust at the max-lift speed", name)] = by_speed.thrust[at]
                 diag[("speed", name)] = {
                     "at_edge": j in (0, speed.size - 1),
-                    "max_thrust": float(np.max(by_speed.thrust[0, i])),
+                    "max_thrust": float(np.nanmax(speed_thrust[0, i])),
                     "lift_at_seed_speed": float(
                         units.newton_to_gram_force(
                             np.interp(seed_speed[name], speed, by_speed.lift[0, i])
@@ -171,10 +175,19 @@ def _project_values(material, aero, method, n_phase, sweeps: SweepSettings, coup
     return rows, diag, {"implied_modulus": _implied_moduli(material, frequency, names)}
 
 
-def _solved(result, field):
+def _solved(result, field, wing, speed, method):
     """``field`` of a :class:`~ipmc.physics.wing.Performance`, NaN where its coupled solve
-    did not converge (model.md sec. 3.8.3): a sweep's maximum is taken over solved points."""
-    return np.where(result.coupling_converged, getattr(result, field), np.nan)
+    did not converge (model.md sec. 3.8.3) or where the point lies outside the strip theory's
+    validity domain (:func:`ipmc.study.validity.valid_points`): a sweep's maximum is taken over
+    solved points inside the domain."""
+    inside = valid_points(
+        wing,
+        frequency=result.frequency,
+        tip_deflection=result.tip_deflection,
+        speed=speed,
+        method=method,
+    ).mask
+    return np.where(result.coupling_converged & inside, getattr(result, field), np.nan)
 
 
 def _implied_moduli(material, frequency, names):
@@ -239,7 +252,8 @@ def _note(seed: SeedValue, project, diag, extra, material) -> str:
             return (
                 "thrust is negative at the max-lift speed: at 1 V the flapping-induced "
                 "suction does not overcome induced drag and skin friction there (largest "
-                f"thrust over the 6.5 deg speed sweep {d['max_thrust']:.2g} N)"
+                "thrust over the 6.5 deg speed sweep inside the strip theory's validity domain "
+                f"{d['max_thrust']:.2g} N)"
             )
         return "thrust differs with the flapping amplitude and frequency"
     if q.startswith("net lift of a pair"):

@@ -429,7 +429,8 @@ def fidelity_cube(design: xr.Dataset, records: Sequence[Mapping], settings: Mapp
 
     Adds ``uvlm_<output>`` for every :data:`UVLM_OUTPUTS` (NaN where invalid),
     ``uvlm_invalid_reason`` and ``uvlm_message`` to the design of :func:`fidelity_design`;
-    attrs: ``Conventions``, the UVLM settings, invalid counts and the total UVLM run time.
+    attrs: ``Conventions``, the UVLM settings, the invalid counts of both fidelities
+    (``n_uvlm_invalid_<reason>``, ``n_strip_invalid_<reason>``) and the total UVLM run time.
     """
     cube = design.copy()
     n = cube.sizes["point"]
@@ -448,6 +449,10 @@ def fidelity_cube(design: xr.Dataset, records: Sequence[Mapping], settings: Mapp
         {"long_name": "why the UVLM point is invalid (empty: it is valid)"},
     )
     counts = {f"n_uvlm_invalid_{REASONS[k]}": int(np.sum(reason == k)) for k in REASONS if k}
+    # the strip theory's invalid points (outside_strip_validity among them): the UVLM is not
+    # subject to the strip bound, but the multi-fidelity fit's strip input is (fidelity_fit)
+    strip = cube["strip_invalid_reason"].values
+    counts.update({f"n_strip_invalid_{REASONS[k]}": int(np.sum(strip == k)) for k in REASONS if k})
     times = np.array([(r["outputs"] or {}).get("run_time", 0.0) for r in records])
     cube.attrs.update(
         title=f"IPMC flapping wing: UVLM and strip theory at the fidelity points of "

@@ -32,12 +32,17 @@ from ipmc.analysis.fidelity import (
     scores,
 )
 from ipmc.study.adapters import gp_settings
+from ipmc.study.cube import REASONS
 from ipmc.study.formats.fidelity import ATTACHED_ROUNDING, TARGETS, UVLM_OUTPUTS
 from ipmc.study.io import load_netcdf
+from ipmc.study.validity import OUTSIDE
 
 __all__ = ["fit_target", "run_fidelity_fit"]
 
 log = logging.getLogger(__name__)
+
+OUTSIDE_CODE = {name: code for code, name in REASONS.items()}[OUTSIDE]
+"""``invalid_reason`` of a strip point outside the strip theory's validity domain."""
 
 
 def _columns(cube: xr.Dataset, keep: np.ndarray) -> dict[str, np.ndarray]:
@@ -59,6 +64,9 @@ def _masks(cube: xr.Dataset, target: str, attached_min: float) -> dict[str, np.n
         "train_separated": valid & ~attached & (split == 0),
         "test_separated": valid & ~attached & (split == 1),
         "invalid": ~valid,
+        # of which the strip input lies outside the strip theory's validity domain (the UVLM
+        # is not subject to its bound, the multi-fidelity strip input is)
+        "outside_strip_validity": cube["strip_invalid_reason"].values == OUTSIDE_CODE,
     }
 
 
@@ -116,9 +124,12 @@ def fit_target(
         raise ValueError(
             f"{cube.attrs['species']}, {target}: {n_train} valid attached-flow training points "
             f"(of {int((cube['split'].values == 0).sum())}; {int(masks['train_separated'].sum())}"
-            f" separated, {int((masks['invalid'] & (cube['split'].values == 0)).sum())} invalid)"
+            f" separated, {int((masks['invalid'] & (cube['split'].values == 0)).sum())} invalid, "
+            f"{int((masks['outside_strip_validity'] & (cube['split'].values == 0)).sum())} of "
+            "them outside the strip theory's validity domain)"
             f"; a fit needs at least {MIN_TRAIN} - narrow fidelity.inputs (voltage) to attached "
-            "flow, add training points or lower fidelity.attached_min"
+            "flow, raise the lower speed bound of fidelity.inputs where the points lie outside "
+            "the strip theory's domain, add training points or lower fidelity.attached_min"
         )
     names = [str(n) for n in cube["input"].values]
     bounds = {

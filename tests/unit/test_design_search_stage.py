@@ -18,6 +18,7 @@ from threadpoolctl import threadpool_limits
 from ipmc.analysis.design_search.search import FRONTS, run_search
 from ipmc.analysis.design_search.space import sample_unit
 from ipmc.physics.geometry import Wing
+from ipmc.physics.validity import strip_validity
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.stages import design_search as stage
@@ -85,11 +86,21 @@ def _physics(values: dict) -> dict:
         n_modes=SPEC["model"]["n_modes"],
         coupling=SPEC["model"]["coupling"],
     )
+    # the search has no numbers outside the strip theory's validity domain (the physics'
+    # verdict, tested against its closed forms in test_validity.py)
+    inside = strip_validity(
+        wing,
+        frequency=perf.frequency,
+        speed=values["speed"],
+        tip_deflection=perf.tip_deflection,
+        method=SPEC["method"],
+    ).valid
+    keep = np.where(inside, 1.0, np.nan)
     return {
-        "net_lift_pair": perf.net_lift_pair,
-        "power_pair": 2 * perf.power,
-        "thrust": perf.thrust,
-        "flapping_angle": np.degrees(perf.flapping_angle),
+        "net_lift_pair": perf.net_lift_pair * keep,
+        "power_pair": 2 * perf.power * keep,
+        "thrust": perf.thrust * keep,
+        "flapping_angle": np.degrees(perf.flapping_angle) * keep,
     }
 
 

@@ -15,8 +15,19 @@ import numpy as np
 import pytest
 import yaml
 
+from ipmc.analysis.design_search.front import Constraints
+from ipmc.analysis.design_search.search import chunk_candidates
+from ipmc.analysis.design_search.space import design_space, evaluate_sample, sample_unit
+from ipmc.analysis.sensitivity import performance_model
 from ipmc.physics.geometry import Wing
-from ipmc.physics.validity import MAX_PLUNGE_RATIO, MAX_REDUCED_FREQUENCY, MIN_ASPECT_RATIO
+from ipmc.physics.material import IPMC
+from ipmc.physics.validity import (
+    MAX_PLUNGE_RATIO,
+    MAX_REDUCED_FREQUENCY,
+    MIN_ASPECT_RATIO,
+    strip_validity,
+)
+from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study import cube
 from ipmc.study.config import check_config, study_spec
@@ -112,3 +123,46 @@ def test_a_cube_point_outside_the_domain_gets_reason_5_and_nan_outputs():
     for name in cube.PERFORMANCE_OUTPUTS:
         assert np.isnan(out[name][0]), name
     assert np.isfinite(out["lift"][1]) and np.isfinite(out["thrust"][1])
+
+
+# -- the design search and the sensitivity models apply the same mask ---------------------------
+
+
+def _reference(space_or_wing, perf, speed, method):
+    """The physics' verdict (ipmc.physics.validity, tested against its closed forms)."""
+    return strip_validity(
+        space_or_wing, frequency=perf.frequency, speed=speed,
+        tip_deflection=perf.tip_deflection, method=method,
+    )  # fmt: skip
+
+
+def test_the_design_search_masks_its_sample_and_counts_the_points_outside():
+    space = design_space({"clamp_length": (0.0, 0.0)}, n_phase=32)
+    u_g, u_c = sample_unit(space, 32, 16, seed=1)
+    values, outputs = evaluate_sample(space, u_g, u_c)
+    wing = Wing(**{n: values[n] for n in ("length", "width", "thickness", "clamp_length")})
+    perf = performance(
+        wing, space.material, pitch=values["pitch"], speed=values["speed"],
+        voltage=values["voltage"], method=space.method, n_phase=32, coupling=space.coupling,
+    )  # fmt: skip
+    ref = _reference(wing, perf, values["speed"], space.method)
+    outside = ~ref.valid & perf.coupling_converged
+    assert outside.any() and not outside.all()  # premise: the 1-10 m/s box reaches outside
+    np.testing.assert_array_equal(outputs["strip_validity"][outside], ref.reason[outside])
+    for name in ("net_lift_pair", "thrust", "power_pair", "frequency"):
+        assert np.isnan(outputs[name][outside]).all(), name
+    assert np.isfinite(outputs["net_lift_pair"][ref.valid & perf.coupling_converged]).all()
+    counts = chunk_candidates(space, u_g, u_c, constraints=Constraints()).attrs
+    assert counts["n_outside_strip_validity"] == int((outputs["strip_validity"] != 0).sum())
+    assert counts["n_outside_strip_validity"] >= int(outside.sum())
+
+
+def test_the_sensitivity_model_has_no_number_outside_the_domain():
+    wing = SPECIES["anax_parthenope_julius"]
+    speed = np.array([1e-3, 5.1])
+    model = performance_model(wing, pitch=np.radians(6.5), voltage=1.0, n_phase=32)
+    out = model({"speed": speed})
+    perf = performance(wing, IPMC(), pitch=np.radians(6.5), speed=speed, n_phase=32)
+    ref = _reference(wing, perf, speed, "section75")
+    np.testing.assert_array_equal(ref.valid, [False, True])  # premise
+    assert np.isnan(out["lift"][0]) and np.isfinite(out["lift"][1])

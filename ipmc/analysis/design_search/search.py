@@ -67,6 +67,7 @@ def _counts(outputs: Mapping[str, np.ndarray], constraints: Constraints) -> dict
         towed.sum(),
         negative.sum(),
         (negative & towed).sum(),
+        np.count_nonzero(np.asarray(outputs["strip_validity"]) != 0),
     )
     return {k: int(v) for k, v in zip(COUNTS, values, strict=True)}
 

@@ -43,6 +43,7 @@ from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
 from ipmc.study.experiments import unit_design
 from ipmc.study.formats.design_search import OUTPUTS, VARIABLES, Variable
+from ipmc.study.validity import valid_points
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -208,8 +209,10 @@ def design_space(
         The fixed (nominal) material and aerodynamic parameters, scalar fields only.
     method, n_phase, n_strips, n_modes, coupling, balance
         Passed to :func:`ipmc.physics.wing.performance` (``balance``: the coupled solve's
-        settings, default ``BalanceSettings()``); points whose coupled solve did not converge
-        get NaN outputs, so they are on no front.
+        settings, default ``BalanceSettings()``); points whose coupled solve did not converge,
+        or that lie outside the strip theory's validity domain
+        (:func:`ipmc.study.validity.valid_points`, output ``strip_validity``), get NaN outputs,
+        so they are on no front.
     """
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
@@ -285,11 +288,21 @@ def _solve(space: DesignSpace, values: Mapping[str, np.ndarray]) -> dict[str, np
         balance=space.balance,
     )
     shape = perf.lift.shape
-    solved = np.where(perf.coupling_converged, 1.0, np.nan)  # NaN: on no front
-    return {
+    # the one validity mask of the search (the sample, polishing, robustness, UVLM candidates)
+    inside = valid_points(
+        wing,
+        frequency=perf.frequency,
+        tip_deflection=perf.tip_deflection,
+        speed=values["speed"],
+        method=space.method,
+    )
+    solved = np.where(perf.coupling_converged & inside.mask, 1.0, np.nan)  # NaN: on no front
+    out = {
         name: value * solved if value.dtype.kind == "f" else value
         for name, value in _outputs(perf, wing, shape).items()
     }
+    out["strip_validity"] = np.broadcast_to(inside.reason, shape).astype(float)
+    return out
 
 
 def _outputs(perf, wing, shape) -> dict[str, np.ndarray]:

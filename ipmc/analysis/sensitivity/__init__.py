@@ -41,6 +41,12 @@ shifts every later block and corrupts all indices, so it is never done. Two expl
   and the caller must report it. Imputation was rejected: any fill value injects variance
   attributed to whichever input caused the failure.
 
+Points outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`,
+docs/validity.md) are masked points of the solver model (:func:`performance_model`): under
+``nan`` a sample that reaches outside the domain gets no indices (refused, with the count);
+under ``drop_blocks`` the indices are conditional on the domain, with the count of dropped
+blocks.
+
 An output that is constant over the whole sample has no variance to decompose: its indices
 are NaN with ``status = "constant"``.
 

@@ -21,6 +21,7 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.wing import Performance, performance
 from ipmc.study.adapters import CONDITIONS, build_physics
+from ipmc.study.validity import valid_points
 
 __all__ = ["PERFORMANCE_TARGETS", "SurrogatePosterior", "performance_model", "surrogate_model"]
 
@@ -48,7 +49,10 @@ def performance_model(
     in one ``performance`` call, aero parameters included (array fields of
     :class:`ipmc.physics.aero.AeroParams` broadcast with the design). ``options`` go to
     ``performance`` (``method``, ``n_phase``, ``n_strips``, ``n_modes``, ``coupling``,
-    ``balance``); the float targets are NaN where the coupled solve did not converge.
+    ``balance``); the float targets are NaN where the coupled solve did not converge and where
+    the point lies outside the strip theory's validity domain
+    (:func:`ipmc.study.validity.valid_points`): the Sobol and Morris analyses count those
+    points (``n_nonfinite``) under their ``nonfinite`` policy.
     """
     if not isinstance(wing, Wing):
         raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
@@ -68,8 +72,16 @@ def performance_model(
             raise ValueError(f"operating conditions {missing!r} are neither fixed nor inputs")
         a = dataclasses.replace(aero, **aero_over) if aero_over else aero
         res = performance(w, m, aero=a, **cond, **options)
-        # a point whose coupled solve did not converge has no outputs (model.md sec. 3.8.3)
-        solved = np.where(res.coupling_converged, 1.0, np.nan)
+        # a point whose coupled solve did not converge has no outputs (model.md sec. 3.8.3),
+        # nor has one outside the strip theory's validity domain (docs/validity.md)
+        inside = valid_points(
+            w,
+            frequency=res.frequency,
+            tip_deflection=res.tip_deflection,
+            speed=cond["speed"],
+            method=options.get("method", "section75"),
+        ).mask
+        solved = np.where(res.coupling_converged & inside, 1.0, np.nan)
         return {
             t: getattr(res, t) * solved if getattr(res, t).dtype.kind == "f" else getattr(res, t)
             for t in targets

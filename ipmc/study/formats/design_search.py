@@ -82,6 +82,11 @@ OUTPUTS: Mapping[str, tuple[str, str]] = {
     "attached_fraction": ("1", "fraction of the cycle with attached flow"),
     "wing_mass": ("kg", "mass of one wing rho b h L_t"),
     "aspect_ratio": ("1", "aspect ratio of the pair 2 L_f / b"),
+    "strip_validity": (
+        "1",
+        "the strip theory's validity code of the point (ipmc.physics.validity.REASONS: 0 inside "
+        "the domain; elsewhere every other output is NaN, so the point is on no front)",
+    ),
 }
 """Outputs of :func:`ipmc.analysis.design_search.space.evaluate`, name -> (units inside,
 long_name); angles in rad inside."""
@@ -98,10 +103,12 @@ COUNTS = (
     "n_feasible_towed",
     "n_negative_power",
     "n_negative_power_feasible_towed",
+    "n_outside_strip_validity",
 )
 """Counts a chunk records (summed by :func:`ipmc.analysis.design_search.search.merge_candidates`):
 every point, thrust >= 0, net lift > 0, flapping angle within the limit, all three, the towed
-constraints, power < 0, and power < 0 among the towed-feasible points."""
+constraints, power < 0, power < 0 among the towed-feasible points, and the points excluded as
+outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`)."""
 
 PICKS = ("most_net_lift", "least_power", "best_lift_per_power", "lowest_voltage", "most_robust")
 """Names of the picked designs, in report order."""
