@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from ipmc.study.config import ConfigError, check_sources, duplicate_keys, load_config
+from ipmc.study.config.reading import MAX_CONFIG_BYTES, MAX_CONFIG_NODES
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -96,3 +97,80 @@ def test_check_sources_reads_each_file_once_and_skips_missing_ones(tmp_path):
     with pytest.raises(ConfigError) as info:
         check_sources([good, bad, bad])
     assert len(info.value.problems) == 1 and str(bad) in info.value.problems[0]
+
+
+# -- resource bounds and tags, checked before anything walks the data (issue 20) ----------------
+
+
+def _alias_bomb(levels: int) -> str:
+    """``studies.operating_grid.species`` as nested lists of 9 aliases per level (387 bytes
+    at 8 levels in the issue: 9**9 strings once expanded)."""
+    lines = ["bomb:", "  - &a0 [x, x, x, x, x, x, x, x, x]"]
+    for i in range(1, levels + 1):
+        lines.append(f"  - &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
+    lines += ["studies:", "  operating_grid:", f"    species: *a{levels}"]
+    return "\n".join(lines) + "\n"
+
+
+def test_an_alias_bomb_is_refused_from_its_node_graph_without_expanding_it(tmp_path):
+    path = tmp_path / "bomb.yaml"
+    path.write_text(_alias_bomb(8))
+    with pytest.raises(ConfigError) as info:
+        check_sources([path])
+    (problem,) = info.value.problems
+    # 1 + 9 + 81 + ... : the nodes of the 9 levels once every alias is a copy, plus the rest
+    assert problem.startswith(f"{path}: the YAML expands to ")
+    assert f"more than the {MAX_CONFIG_NODES} a config may have" in problem
+    with pytest.raises(ConfigError):
+        load_config(path)
+
+
+def test_a_config_within_the_node_bound_with_aliases_is_read(tmp_path):
+    path = tmp_path / "ok.yaml"
+    path.write_text(_alias_bomb(2))  # 9**3 strings: far below the bound
+    check_sources([path])
+    assert len(load_config(path)["studies"]["operating_grid"]["species"]) == 9
+
+
+def test_a_file_above_the_size_bound_is_refused_unread(tmp_path, monkeypatch):
+    path = tmp_path / "big.yaml"
+    path.write_bytes(b"a: [" + b"1, " * (MAX_CONFIG_BYTES // 3) + b"1]\n")
+
+    def no_read(*args, **kwargs):
+        raise AssertionError("the file was read")
+
+    monkeypatch.setattr(Path, "read_text", no_read)
+    with pytest.raises(ConfigError) as info:
+        check_sources([path])
+    (problem,) = info.value.problems
+    assert problem.startswith(f"{path}: {path.stat().st_size} bytes, more than the")
+
+
+@pytest.mark.parametrize(
+    "value, name",
+    [
+        ("!!python/tuple [1, 2]", "!!python/tuple"),
+        ("!!python/object/apply:os.getcwd []", "!!python/object/apply:os.getcwd"),
+        ("!!binary aGVsbG8=", "!!binary"),
+        ("!mine 3", "!mine"),
+        ("!!str 3", "!!str"),
+    ],
+)
+def test_a_yaml_tag_is_refused_by_name_with_its_line(tmp_path, value, name):
+    path = tmp_path / "tag.yaml"
+    path.write_text(f"model:\n  n_modes: {value}\n")
+    with pytest.raises(ConfigError) as info:
+        check_sources([path])
+    (problem,) = info.value.problems
+    assert problem.startswith(f"{path}, line 2, column 12: YAML tag {name} is not allowed")
+
+
+def test_implicit_types_and_merge_keys_are_not_tags(tmp_path):
+    path = tmp_path / "plain.yaml"
+    path.write_text("base: &b {x: 1}\nday: 2026-01-01\nflag: true\nn: null\nm:\n  <<: *b\n  y: 2\n")
+    check_sources([path])
+
+
+def test_a_tag_in_a_config_entry_is_refused_too():
+    with pytest.raises(ConfigError, match=r"--config model=\.\.\., .*YAML tag !!python/tuple"):
+        check_sources([], ["model={n_modes: !!python/tuple [1]}"])

@@ -155,3 +155,47 @@ def test_the_tiny_config_still_passes_a_dry_run(wf, tmp_path):
     path.write_text(yaml.safe_dump(_base(wf)))
     proc = wf.run(tmp_path, "-n", check=False, configfile=path, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+# -- resource exhaustion and tags (issue 20): refused before anything walks the data -------------
+
+
+def _timed_refusal(wf, tmp_path, text: str) -> tuple[str, float]:
+    import time
+
+    start = time.perf_counter()
+    output = _refused(wf, tmp_path, text)
+    return output, time.perf_counter() - start
+
+
+def test_an_alias_bomb_is_refused_before_it_is_expanded(wf, tmp_path):
+    """The fault: 387 bytes of nested aliases under studies.operating_grid.species (8 levels x
+    9) ran 180 s and reached 5.8 GB before a limit killed it. Now the node graph is counted
+    without expanding it; the refusal takes Snakemake's start-up time (its own YAML reader
+    shares the aliases, it does not copy them)."""
+    text = wf.TEST_CONFIG.read_text()
+    levels = ["  - &a0 [x, x, x, x, x, x, x, x, x]"] + [
+        f"  - &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)
+    ]
+    line = "    species: [anax_parthenope_julius, sympetrum_frequens]"
+    grid = text.index("  operating_grid:")
+    at = text.index(line, grid)
+    text = (
+        "anchors:\n"
+        + "\n".join(levels)
+        + "\n"
+        + (text[:at] + "    species: *a8" + text[at + len(line) :])
+    )
+    output = _refused(wf, tmp_path, text)
+    assert "the YAML expands to" in output and "more than the 100000 a config may have" in output
+
+
+def test_a_yaml_tag_is_refused_by_name(wf, tmp_path):
+    """The fault: a tag got Snakemake's "mix whitespace and tab indentation" message. A tag
+    Snakemake's reader builds (!!python/tuple, !!binary, ...) reaches the workflow's check and
+    is named there; Snakemake refuses the others (!!python/object...) itself, before the
+    Snakefile runs, with its own message."""
+    text = wf.TEST_CONFIG.read_text().replace("n_modes: 6 ", "n_modes: !!python/tuple [6] ", 1)
+    assert "!!python/tuple" in text
+    output = _refused(wf, tmp_path, text)
+    assert "line 8, column 12: YAML tag !!python/tuple is not allowed in a config" in output
