@@ -25,6 +25,7 @@ they overlap).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -107,20 +108,41 @@ class Domain:
 
     def parse(self, text: str):
         """A command-line value: ``text`` as an int (counts) or float, checked (ValueError)."""
-        try:
-            value = int(text) if self.integer else float(text)
-        except ValueError:
+        # Python's int() and float() also read "1_0" (as 10), " 5 " and non-ASCII digits
+        # ("\u0665" as 5): a command-line number is the plain ASCII form only
+        pattern = _INTEGER if self.integer else _NUMBER
+        if pattern.fullmatch(text) is None and text.lower().lstrip("+-") not in _NON_FINITE:
             kind = "an integer" if self.integer else "a number"
             raise ValueError(
-                f"{text!r} is not {kind}; allowed: {self.allowed} ({self.long_name})"
-            ) from None
+                f"{_shown(text)} is not {kind}; allowed: {self.allowed} ({self.long_name}), "
+                "in plain ASCII digits (no '_' separators, no spaces)"
+            )
+        # (an integer of more than 18 digits is out of every count's range: read as a float,
+        # which has no 4300-digit limit)
+        value = int(text) if self.integer and len(text) <= 18 else float(text)
         if not bool(self.contains(value)):
-            raise ValueError(f"{text} is {self._fault(value)}")
+            shown = text if len(text) <= SHOWN_CHARACTERS else _shown(text)
+            raise ValueError(f"{shown} is {self._fault(value)}")
         return value
 
     def _fault(self, value) -> str:
         what = "not a finite number" if not math.isfinite(value) else "out of range"
         return f"{what}; allowed: {self.allowed} ({self.long_name})"
+
+
+_INTEGER = re.compile(r"[+-]?[0-9]+")
+# (no nested or adjacent optional repeats: linear time on a 100 kB argument, no backtracking)
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NON_FINITE = {"inf", "infinity", "nan"}  # read, then refused as not finite by name
+SHOWN_CHARACTERS = 40
+"""The most characters of a bad value a message repeats (a 100 kB argument is not echoed)."""
+
+
+def _shown(text: str) -> str:
+    """``text`` quoted for a message, cut to :data:`SHOWN_CHARACTERS` with its length."""
+    if len(text) <= SHOWN_CHARACTERS:
+        return repr(text)
+    return f"{text[:SHOWN_CHARACTERS]!r}... ({len(text)} characters)"
 
 
 def _number(x: float) -> str:

@@ -178,3 +178,54 @@ def test_emit_refuses_a_non_finite_payload(capsys):
         emit({"a": {"b": [1.0, float("inf")]}}, ["text"], True)
     emit({"a": None, "b": 1.0}, ["text"], True)  # null is JSON
     assert strict_json(capsys.readouterr().out) == {"a": None, "b": 1.0}
+
+
+# -- loose ends of issue 20 ----------------------------------------------------------------------
+
+
+def test_a_digit_separator_is_refused_not_read_as_ten_volts():
+    proc = ipmc(*PERFORMANCE, "--voltage", "1_0")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert "argument --voltage: '1_0' is not a number; allowed: (0, 7] V" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "where",
+    ["--species", "--pitch", "trailing", "command"],
+)
+def test_a_100_kB_argument_is_not_echoed_in_full(where):
+    huge = "7" * 50_000 + "a" * 50_000
+    argv = {
+        "--species": ["performance", "--species", huge, "--pitch", "1", "--speed", "1"],
+        "--pitch": [*PERFORMANCE[:3], "--pitch", huge, "--speed", "1"],
+        "trailing": [*PERFORMANCE, huge],
+        "command": [huge],
+    }[where]
+    proc = ipmc(*argv)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert "(100000 characters)" in proc.stderr, proc.stderr[-500:]
+    assert len(proc.stderr) < 3000  # the usage lines and one error line
+
+
+def test_performance_help_names_both_methods():
+    out = " ".join(ipmc("performance", "--help").stdout.split())  # argparse wraps lines
+    assert "(DeLaurier strip theory)" not in out
+    assert "DeLaurier strip theory, or PteraSoftware's UVLM beside it (--method uvlm)" in out
+    assert "--force" in out
+
+
+def test_a_uvlm_run_above_the_cost_cap_is_refused_with_its_estimate_before_any_work():
+    from ipmc.study.cost import uvlm_run_seconds
+
+    expected = uvlm_run_seconds(64, 64, 512, 20, True)  # the pipeline's cost model
+    argv = [*PERFORMANCE, "--method", "uvlm", "--n-chordwise", "64", "--n-spanwise", "64"]
+    argv += ["--steps-per-cycle", "512", "--n-cycles", "20"]
+    proc = ipmc(*argv, timeout=60)  # refused before the strip or UVLM run starts
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert f"this UVLM run is estimated at {expected:.3g} CPU seconds" in proc.stderr
+    assert "above the cap of 600 s" in proc.stderr and "or add --force" in proc.stderr
+
+
+def test_force_applies_to_the_uvlm_only():
+    proc = ipmc(*PERFORMANCE, "--force")
+    assert proc.returncode == 2 and "--force applies to --method uvlm only" in proc.stderr

@@ -16,6 +16,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.units import GRAM_FORCE
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
+from ipmc.study.cost import uvlm_run_seconds
 from ipmc.study.domains import DOMAINS
 
 POINT = ("performance", "--species", "sympetrum_frequens", "--pitch", "6.5", "--speed", "4")
@@ -75,6 +76,8 @@ def test_json_has_the_uvlm_and_strip_values_of_the_api(capsys, kinematics):
     assert data["uvlm_settings"] == {**SETTINGS, "time_extrapolation": False}
     assert data["kinematics"] == kinematics and data["method"] == "uvlm"
     assert data["run_time_s"] > 0 and 0 <= data["import_time_s"] <= data["run_time_s"]
+    # the pipeline's cost model of these settings (ipmc.study.cost), the same function
+    assert data["estimated_run_time_s"] == uvlm_run_seconds(**SETTINGS, time_extrapolation=False)
 
 
 def test_text_shows_both_fidelities_their_ratio_and_the_run_time(capsys):

@@ -301,3 +301,31 @@ def test_a_point_outside_the_table_is_masked_not_evaluated():
     out, reason = evaluate_points(points, study_spec(config, "probe"))
     np.testing.assert_array_equal(reason, [0, 1, 1, 1])  # 1: input_out_of_domain
     assert np.isfinite(out["lift"][0]) and np.isnan(out["lift"][1:]).all()
+
+
+@pytest.mark.parametrize("text", ["1_0", " 5", "5 ", "\u0665", "0x5", "5V", ""])
+def test_a_command_line_number_is_plain_ascii_digits(text):
+    # the fault: Python's float() read "--voltage 1_0" as 10 V (PEP 515 digit separators)
+    with pytest.raises(ValueError, match=r"is not a number; allowed: \(0, 7\] V .*no '_'"):
+        DOMAINS["voltage"].parse(text)
+    with pytest.raises(ValueError, match=r"is not an integer; allowed: an integer in"):
+        DOMAINS["n_phase"].parse(text.replace("5", "50"))
+
+
+PLAIN_FORMS = [("5", 5.0), ("+5", 5.0), (".5", 0.5), ("5.", 5.0), ("5e-1", 0.5), ("5E-1", 0.5)]
+
+
+@pytest.mark.parametrize("text, value", PLAIN_FORMS)
+def test_every_plain_form_of_a_number_is_still_read(text, value):
+    assert DOMAINS["voltage"].parse(text) == value
+
+
+def test_a_long_bad_value_is_not_echoed_in_full():
+    text = "9" * 100_000
+    for parse in (DOMAINS["voltage"].parse, DOMAINS["n_phase"].parse):
+        with pytest.raises(ValueError) as info:
+            parse(text + "x")
+        message = str(info.value)
+        assert len(message) < 300 and "(100001 characters)" in message
+    with pytest.raises(ValueError, match=r"^.9{40}.\.\.\. \(100000 characters\) is not a finite"):
+        DOMAINS["voltage"].parse(text)
