@@ -50,7 +50,7 @@ from snakemake.utils import min_version, validate
 
 from ipmc.study.config import check_config, check_sources
 from ipmc.study.cost import check_cost
-from ipmc.study.io import remove_stale_temporaries
+from ipmc.study.io import check_writable, remove_stale_temporaries
 
 min_version("9.0")
 
@@ -93,6 +93,7 @@ include: "workflow/rules/report.smk"
 # Temporaries of writers killed in an earlier run (ipmc.study.io writes `.{name}.*.tmp` and
 # renames; a writer deletes its own target's leftovers, this the rest).
 onstart:
+    check_writable("results")  # a read-only or full results/: one line, before any job
     remove_stale_temporaries("results")
 
 

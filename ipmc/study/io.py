@@ -29,6 +29,7 @@ strings as character arrays, and coordinate variables carry no ``_FillValue``.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
@@ -46,6 +47,8 @@ __all__ = [
     "HASH_ATTR",
     "JSON_HASH_KEY",
     "CorruptFileError",
+    "WriteFailedError",
+    "check_writable",
     "content_sha256",
     "load_netcdf",
     "open_cube",
@@ -100,6 +103,53 @@ class CorruptFileError(OSError):
         )
 
 
+class WriteFailedError(OSError):
+    """A file could not be written: the filesystem is full, read-only or not writable.
+
+    The message is one line: the path, the cause and the fix. Nothing was replaced: the write
+    went to a temporary, deleted again, and an existing result of that name is unchanged.
+    """
+
+    def __init__(self, path: str | os.PathLike, cause: str):
+        self.path = Path(path)
+        super().__init__(
+            f"{self.path}: cannot be written: {cause}; nothing was replaced (existing results "
+            "are intact) - fix that and rerun snakemake"
+        )
+
+
+# below this many free bytes after a failed write, the failure is the full disk (HDF5 reports
+# it as "NetCDF: HDF error", without errno); a result file is at least kilobytes
+_FULL_BELOW_BYTES = 1 << 20
+
+
+def _write_fault(folder: Path, exc: BaseException) -> str | None:
+    """The filesystem cause of a failed write into ``folder`` (checked before the temporary
+    is deleted, while the disk is still full), or None when it is not the filesystem's."""
+    errno_ = getattr(exc, "errno", None)
+    causes = {
+        errno.ENOSPC: "no space left on the device",
+        errno.EDQUOT: "disk quota exceeded",
+        errno.EROFS: "read-only file system",
+        errno.EACCES: "permission denied",
+        errno.EPERM: "permission denied",
+    }
+    if errno_ in causes:
+        return causes[errno_]
+    try:
+        stat = os.statvfs(folder)
+    except OSError:
+        return None
+    free = stat.f_bavail * stat.f_frsize
+    if stat.f_flag & os.ST_RDONLY:
+        return f"read-only file system ({folder})"
+    if free < _FULL_BELOW_BYTES:
+        return f"no space left on the device ({free} bytes free in {folder}; {exc})"
+    if not os.access(folder, os.W_OK):
+        return f"permission denied ({folder} is not writable)"
+    return None
+
+
 def _small_chunk_cache() -> None:
     """Applies to the files opened after the call."""
     import netCDF4
@@ -141,6 +191,28 @@ def _remove_temporaries_of(path: Path) -> None:
             tmp.unlink(missing_ok=True)
 
 
+def check_writable(folder: str | os.PathLike) -> None:
+    """Refuse (:class:`WriteFailedError`, one line) a ``folder`` that exists and takes no new
+    file: a run starting on a read-only or full results/ stops before its first job, instead
+    of in Snakemake's removal of a job's old outputs (a traceback)."""
+    root = Path(folder)
+    if not root.is_dir():
+        return
+    probe = _temporary(root / "write_probe")
+    try:
+        with open(probe, "wb") as fh:
+            fh.write(b"\0" * 4096)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise WriteFailedError(root, _write_fault(root, exc) or str(exc)) from None
+    finally:
+        try:
+            probe.unlink(missing_ok=True)
+        except OSError:
+            pass
+
+
 def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
     """Delete every temporary under ``folder`` whose writer has died; returns them.
 
@@ -153,7 +225,10 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
         return removed
     for tmp in root.rglob(".*.tmp"):
         if tmp.is_file() and not _writer_alive(tmp):
-            tmp.unlink(missing_ok=True)
+            try:
+                tmp.unlink(missing_ok=True)
+            except OSError:  # a read-only results/: its writer's job says so in one line
+                continue
             removed.append(tmp)
     return removed
 
@@ -161,15 +236,37 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
 def _atomic(path: str | os.PathLike, write) -> Path:
     """Run ``write(tmp)`` on a temporary beside ``path``, then rename it to ``path``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    _remove_temporaries_of(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _remove_temporaries_of(path)
+    except OSError as exc:
+        cause = _write_fault(_existing_parent(path), exc)
+        if cause is None:
+            raise
+        raise WriteFailedError(path, cause) from exc
     tmp = _temporary(path)
     try:
         write(tmp)
         os.replace(tmp, path)
+    except (OSError, RuntimeError) as exc:  # netCDF4/HDF5 raise RuntimeError without errno
+        cause = _write_fault(path.parent, exc)
+        if cause is None:
+            raise
+        raise WriteFailedError(path, cause) from exc
     finally:
-        tmp.unlink(missing_ok=True)
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:  # a read-only folder holds no temporary to delete
+            pass
     return path
+
+
+def _existing_parent(path: Path) -> Path:
+    """The nearest folder of ``path`` that exists (whose filesystem a failed mkdir hit)."""
+    folder = path.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    return folder
 
 
 # --------------------------------------------------------------------------------------------
