@@ -1,4 +1,4 @@
-"""Print the checks of the large-amplitude tier that docs/large_amplitude.md quotes.
+"""Print the checks of the large-amplitude tier that docs/model.md sec. 9 quotes.
 
 Run as ``.venv/bin/python benchmarks/rod_checks.py`` (a few minutes): the rod and the fast
 model under a pure moment against the exact elastica; the fast model at small amplitude

@@ -1,7 +1,7 @@
 """Measure where the linear beam stops: the linear and the fast model against the rod.
 
 Run as ``.venv/bin/python benchmarks/validity_limit.py [--output PATH] [--angles A ...]``
-(about 20-30 min on one core: three rod runs per point, docs/large_amplitude.md sec. 4). For
+(about 20-30 min on one core: three rod runs per point, docs/model.md sec. 9.4). For
 the three species of :data:`ipmc.seed.SPECIES` and five designs spread over the design box of
 ``config/config.yaml`` (``design.bounds``: corners and centre of length x thickness, the
 width alternating; the width does not enter the dimensionless beam), at drives whose linear
@@ -55,7 +55,7 @@ def _write(measured, settings, command, output):
     write_json(
         {
             "title": "validity limit of the linear beam, measured against the PyElastica rod",
-            "method": "docs/large_amplitude.md sec. 4; benchmarks/validity_limit.py",
+            "method": "docs/model.md sec. 9.4; benchmarks/validity_limit.py",
             "command": command,
             "provenance": provenance(command),
             "rod_settings": dataclasses.asdict(settings),

@@ -1,6 +1,6 @@
 """The measured validity limit of the linear beam: the linear and the fast model against the rod.
 
-``docs/large_amplitude.md`` sec. 4. For each wing, drives are chosen by the linear model's
+``docs/model.md`` sec. 9.4. For each wing, drives are chosen by the linear model's
 flapping angle ``Gamma_lin`` (the quantity the design stage constrains); at each, the rod's
 resonance (:func:`ipmc.physics.rod.rod_resonance`, a drive that tracks resonance), the fast
 model's (:func:`ipmc.physics.nonlinear.resonance`) and the linear operating point
@@ -33,7 +33,7 @@ LINEAR_TOLERANCE = 0.05
 """Flapping-angle error that ends the linear model's validity [-] (the issue's 5 %)."""
 
 FAST_TOLERANCE = {"flapping_angle": 0.02, "frequency": 0.005}
-"""Errors within which the fast model agrees with the rod [-] (docs/large_amplitude.md)."""
+"""Errors within which the fast model agrees with the rod [-] (docs/model.md sec. 9)."""
 
 
 def _point(wing, material, angle_deg, settings):

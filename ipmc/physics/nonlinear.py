@@ -1,6 +1,6 @@
 """The fast large-amplitude model: the inextensible elastica cantilever by harmonic balance.
 
-``docs/large_amplitude.md`` sec. 3. The wing is the planar, inextensible, unshearable
+``docs/model.md`` sec. 9.3. The wing is the planar, inextensible, unshearable
 cantilever of exact geometry (the elastica; no rotary inertia), written in its tangent angle
 ``theta(s, t)`` along the arc length ``s`` [lit: the planar Kirchhoff rod; Crespo da Silva &
 Glynn 1978 expand the same kinematics to third order, kept exact here]:
@@ -54,7 +54,7 @@ from ipmc.physics.material import IPMC, seed_strain_transfer
 from ipmc.physics.modes import cantilever_modes
 
 HARMONICS = (1, 3)
-"""Odd harmonics of the harmonic balance [choice; docs/large_amplitude.md sec. 3]."""
+"""Odd harmonics of the harmonic balance [choice; docs/model.md sec. 9.3]."""
 
 N_MODES = 4
 """Mode slopes in the Galerkin basis besides the arc [choice]."""

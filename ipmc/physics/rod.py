@@ -1,6 +1,6 @@
 """The large-amplitude reference: the IPMC wing as a clamped-free Cosserat rod (PyElastica).
 
-``docs/large_amplitude.md`` sec. 2. One call is one wing at one drive (scalars only): the rod is
+``docs/model.md`` sec. 9.2. One call is one wing at one drive (scalars only): the rod is
 the reference the fast model (:mod:`ipmc.physics.nonlinear`) and the linear model
 (:mod:`ipmc.physics.structure`) are checked against, never a study's solver. PyElastica (the
 Gazzola lab's Cosserat-rod library, numba-compiled) is imported lazily, on the first run.
@@ -92,7 +92,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class RodSettings:
-    """Discretisation and run settings of the rod (``docs/large_amplitude.md`` sec. 2).
+    """Discretisation and run settings of the rod (``docs/model.md`` sec. 9.2).
 
     Parameters
     ----------
@@ -164,7 +164,7 @@ class RodStatic:
 
 @dataclass(frozen=True)
 class RodResponse:
-    """Periodic steady state of the driven rod at one frequency (``docs/large_amplitude.md``).
+    """Periodic steady state of the driven rod at one frequency (``docs/model.md`` sec. 9).
 
     Complex amplitudes are first harmonics: ``X`` means ``Re[X e^{j w t}]``, the phase relative
     to the induced curvature ``kappa_e(t) = Re[K e^{j w t}]``.
@@ -383,7 +383,7 @@ def rod_response(
     settings: RodSettings = RodSettings(),
     initial=None,
 ) -> RodResponse:
-    """Periodic steady state of the rod driven at ``frequency`` (``docs/large_amplitude.md``).
+    """Periodic steady state of the rod driven at ``frequency`` (``docs/model.md`` sec. 9).
 
     Parameters
     ----------

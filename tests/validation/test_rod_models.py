@@ -4,7 +4,7 @@ Sources: the elastica of a pure moment, a circular arc (tip rotation ``M L / (E 
 ``L sin(theta) / theta`` and ``L (1 - cos(theta)) / theta``); at small amplitude the project's
 linear assumed-modes model (:func:`ipmc.physics.structure.operating_point`, itself checked
 against an FE beam to 1e-4, model.md sec. 1.6); at large amplitude the PyElastica rod, the
-reference in vacuo (docs/large_amplitude.md). The rod runs at coarse settings here (the suite's
+reference in vacuo (docs/model.md sec. 9). The rod runs at coarse settings here (the suite's
 time budget); its biases at these settings are measured in test_rod_convergence.py.
 """
 
@@ -104,7 +104,7 @@ def test_fast_model_agrees_with_the_rod_at_large_amplitude(small_amplitude):
     fast = nonlinear.resonance(ANAX, IPMC(), voltage)
     bias_f = ref_small.frequency / float(lin_small.frequency)
     bias_w = ref_small.tip_deflection / float(lin_small.tip_deflection)
-    # ipmc.analysis.beam_validity.FAST_TOLERANCE (docs/large_amplitude.md sec. 4: the fast model's
+    # ipmc.analysis.beam_validity.FAST_TOLERANCE (docs/model.md sec. 9.4: the fast model's
     # truncation to the harmonics 1, 3 and the rod's extrapolated steady state)
     assert float(fast.frequency) == pytest.approx(ref.frequency / bias_f, rel=5e-3)
     assert float(fast.flapping_angle) == pytest.approx(
