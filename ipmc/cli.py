@@ -158,7 +158,7 @@ def _add_voltage_and_modes(parser: argparse.ArgumentParser) -> None:
 
 
 STRUCTURES = ("linear", "nonlinear", "rod")
-"""Structural models of ``ipmc peak --structure`` (docs/large_amplitude.md)."""
+"""Structural models of ``ipmc peak --structure`` (docs/model.md sec. 9)."""
 
 
 def _add_peak_arguments(parser: argparse.ArgumentParser) -> None:
