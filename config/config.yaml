@@ -235,7 +235,7 @@ surrogates:
 #   results/fidelity/{species}_sobol.nc         UVLM-level Sobol indices (sobol)
 # The UVLM is attached potential flow (no stall): the voltage range keeps most points attached
 # in the strip model too (at 7 V Sympetrum flaps by up to 80 deg and separates); separated
-# points are left out of the fits and scored apart. Cost: see README (UVLM tier, fidelity).
+# points are left out of the fits and scored apart. Cost: docs/model.md sec. 6.8.
 # ------------------------------------------------------------------------------------------
 fidelity:
   enabled: true
@@ -243,7 +243,7 @@ fidelity:
                               # the species and the nominal model
   species: null               # wings run through the UVLM; null: the study's species
   kinematics: rigid           # rigid (root-hinge rotation) beside section75 | elastic beside strip
-  uvlm:                       # discretisation (converged defaults: README, UVLM tier)
+  uvlm:                       # discretisation (converged defaults: docs/model.md sec. 6.2)
     n_chordwise: 3            # [1] chordwise panels per wing
     n_spanwise: 8             # [1] spanwise panels per wing
     steps_per_cycle: 32       # [1] time steps per flapping cycle (even, >= 16 with extrapolation)
@@ -451,7 +451,7 @@ design:
   uvlm:                       # the self-propelled front's picks rechecked by the UVLM, one job
     enabled: true             # per pick (ipmc.physics.uvlm; ~5 s each with a warm numba cache,
                               # 20-60 s for the first with an empty one)
-    n_chordwise: 3            # [1] panels: ipmc.physics.uvlm's converged defaults (README)
+    n_chordwise: 3            # [1] panels: converged defaults, docs/model.md sec. 6.2
     n_spanwise: 8             # [1]
     steps_per_cycle: 32       # [1]
     n_cycles: 2               # [1]

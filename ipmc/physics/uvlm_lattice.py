@@ -53,12 +53,12 @@ DEFAULTS = {
     "time_extrapolation": True,
 }
 """Default discretisation [choice], from the convergence study of ``benchmarks/bench_uvlm.py``
-(README): at the three species' operating points (1 V, 6.5 deg, 3 and 5 m/s) the lift changes
-by less than 1 % and the flapping thrust increment by less than 3 % to the next refinement of
-each parameter. Few chordwise panels on purpose: PteraSoftware's bound vortices carry a fixed
-core of 3 % of the chord, which raises the lift by about 1 % per chordwise refinement beyond
-4 panels (against the core-free steady solver, itself converged at 3 panels), so the coarse
-chordwise mesh is the one closest to the inviscid limit."""
+(docs/model.md sec. 6.2): at the three species' operating points (1 V, 6.5 deg, 3 and 5 m/s)
+the lift changes by less than 1 % and the flapping thrust increment by less than 3 % to the
+next refinement of each parameter. Few chordwise panels on purpose: PteraSoftware's bound
+vortices carry a fixed core of 3 % of the chord, which raises the lift by about 1 % per
+chordwise refinement beyond 4 panels (against the core-free steady solver, itself converged at
+3 panels), so the coarse chordwise mesh is the one closest to the inviscid limit."""
 
 ROOT_GAP = 1e-5
 """Distance of the root leading edge from the symmetry plane, as a fraction of the span [-]

@@ -240,8 +240,9 @@ estimate to a factor of ~2, all a cap needs. At the
 defaults (3 x 8 panels, 32 x 2 steps, extrapolated from a second run at 16 x 2) a run costs
 1.6 s, inside the 1.5-3.4 s per point measured for ``fidelity.points_per_job``.
 Cross-check: the default study's 24 UVLM jobs (192 points) took about a third of its 1750 CPU s
-(README, idle machine), ~580 s; the estimate is 192 x 1.6 + 24 x :data:`UVLM_JOB_START_S` =
-390 s, low by ~1.5x (a point's other work: its operating point, the record, the log)."""
+(docs/model.md sec. 6.8, idle machine), ~580 s; the estimate is
+192 x 1.6 + 24 x :data:`UVLM_JOB_START_S` = 390 s, low by ~1.5x (a point's other work: its
+operating point, the record, the log)."""
 
 UVLM_JOB_START_S = 3.0
 """CPU seconds a UVLM job costs besides its runs: Snakemake's job start, the imports of the

@@ -149,7 +149,7 @@ DOMAINS: Mapping[str, Domain] = {
     "n_strips": _count("span strips of the strip method", 1, 500),
     # the UVLM lattice and time stepping (ipmc.physics.uvlm_lattice, its own limits): a run of
     # 64 x 64 panels or 512 steps per cycle costs minutes to hours; the converged defaults are
-    # 3 x 8 panels, 32 steps, 2 cycles (README, UVLM tier)
+    # 3 x 8 panels, 32 steps, 2 cycles (docs/model.md sec. 6.2)
     "n_chordwise": _count("chordwise panels per wing of the UVLM lattice", 1, 64),
     "n_spanwise": _count("spanwise panels per wing of the UVLM lattice", 1, 64),
     "steps_per_cycle": _count("UVLM time steps per flapping cycle", 8, 512),

@@ -1259,7 +1259,7 @@ $defs:
       uvlm:
         type: object
         additionalProperties: false
-        description: the UVLM discretisation (ipmc.physics.uvlm.uvlm_performance; converged defaults, README UVLM tier)
+        description: the UVLM discretisation (ipmc.physics.uvlm.uvlm_performance; converged defaults, docs/model.md sec. 6.2)
         properties:
           n_chordwise: {type: integer, x-domain: n_chordwise, minimum: 1, maximum: 64, default: 3, description: "chordwise panels per wing [1], in [1, 64]"}
           n_spanwise: {type: integer, x-domain: n_spanwise, minimum: 1, maximum: 64, default: 8, description: "spanwise panels per wing [1], in [1, 64]"}

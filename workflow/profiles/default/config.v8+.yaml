@@ -31,5 +31,5 @@ set-threads:
   design_uvlm: 1
   design_uvlm_merge: 1
   # one UVLM run per job, numba pinned to one thread: two single-thread jobs use the 2 cores
-  # better than one two-thread job (README, UVLM tier)
+  # better than one two-thread job (docs/model.md sec. 6.8)
   fidelity_uvlm: 1
