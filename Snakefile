@@ -26,6 +26,12 @@
 #     results/design/front.nc                      both fronts, robustness, picks, the species
 #     results/design/uvlm/{pick}.nc                the UVLM recheck of one pick of the main front
 #     results/design/uvlm.nc                       the UVLM recheck of every pick
+#     results/design/mf/points.nc                  the multi-fidelity search's initial, held-out
+#                                                  and candidate points with their strip values
+#     results/design/mf/uvlm/{round}_{block}.json  UVLM runs of one job of a round of that search
+#     results/design/mf/rounds/{round}.nc          the batch a round's acquisition chose
+#     results/design/mf_audit.nc                   the design-space surrogate's held-out audit
+#     results/design/mf/search.nc                  every UVLM run of the search, the verified front
 #     results/logs/{rule}/design[_{chunk}|_{front}|_{pick}].log  log of one design job
 #     results/fidelity/{species}/design.nc         UVLM design points of a species, strip values
 #     results/fidelity/{species}/uvlm/{block}.json the UVLM runs of one job (points_per_job
@@ -87,6 +93,7 @@ include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/design.smk"
+include: "workflow/rules/design_mf.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -110,4 +117,5 @@ rule all:
         calibration_targets(),
         calibration_reproduction_targets(),
         design_targets(),
+        design_mf_targets(),
         REPORT,

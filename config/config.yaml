@@ -455,3 +455,26 @@ design:
     n_spanwise: 8             # [1]
     steps_per_cycle: 32       # [1]
     n_cycles: 2               # [1]
+  mf:                         # the multi-fidelity UVLM-level search (ipmc.stages.design_mf): a
+                              # surrogate rho f_strip + beta + delta over the box (attached flow,
+                              # strip-valid designs only), rounds of UVLM batches chosen by the
+                              # expected improvement of net lift at fixed power levels times
+                              # P(thrust >= 0), the verified front in front.nc and the held-out
+                              # audit in mf_audit.nc
+    enabled: true
+    n_initial: 48             # [1] initial space-filling UVLM training runs
+    n_holdout: 48             # [1] held-out space-filling UVLM runs: the audit only
+    n_candidates: 16384       # [1] acquisition candidates (strip model: 2^14 in ~5 s)
+    rounds: 3                 # [1] acquisition rounds
+    batch_size: 8             # [1] UVLM runs per round, one per power level
+    points_per_job: 8         # [1] UVLM runs per job (~4 s each at 3 x 6 panels, 24 steps)
+    seed: 20240614            # [1] initial; held-out seed + 1; candidates seed + 2
+    calibrate: true           # intervals scaled by the training runs' leave-one-out quantile
+    max_iterations: 10        # [1] alternations of GLS and the GP fit
+    gp: {nu: 2.5, n_starts: 4, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+    uvlm:                     # the README's cheapest converged settings (lift 0.63 %, dT 1.8 %)
+      n_chordwise: 3          # [1]
+      n_spanwise: 6           # [1]
+      steps_per_cycle: 24     # [1] (Richardson extrapolation with 12)
+      n_cycles: 2             # [1]
+      time_extrapolation: true

@@ -209,3 +209,16 @@ design:
     pitch: 6.5                # [deg]
     speed: {anax_parthenope_julius: 5.1, sympetrum_frequens: 4.0}   # [m/s]
   uvlm: {enabled: true, n_chordwise: 2, n_spanwise: 4, steps_per_cycle: 16, n_cycles: 1}  # coarse
+  mf:                         # a small search: 12 runs in round 0 (3 jobs), one round of 2 (1 job)
+    enabled: true
+    n_initial: 8
+    n_holdout: 4
+    n_candidates: 256
+    rounds: 1
+    batch_size: 2
+    points_per_job: 4
+    seed: 5
+    calibrate: true
+    max_iterations: 3
+    gp: {nu: 2.5, n_starts: 1, seed: 0, length_scale_bounds: [1.0e-2, 1.0e+3], constant_bounds: [1.0e-3, 1.0e+4], noise_bounds: [1.0e-8, 1.0e-1], variance_calibration: loo}
+    uvlm: {n_chordwise: 2, n_spanwise: 4, steps_per_cycle: 16, n_cycles: 1, time_extrapolation: false}

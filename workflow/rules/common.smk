@@ -11,7 +11,12 @@ from ipmc.study.config import (
     study_names,
     study_spec,
 )
-from ipmc.study.config.design_search import design_chunks, design_part, design_spec
+from ipmc.study.config.design_search import (
+    design_chunks,
+    design_part,
+    design_spec,
+    mf_blocks,
+)
 from ipmc.study.experiments import chunk_bounds, n_chunks
 from ipmc.study.formats.design_search import FRONTS, PICKS
 

@@ -1216,6 +1216,41 @@ $defs:
           steps_per_cycle: {type: integer, x-domain: steps_per_cycle, minimum: 8, maximum: 512, multipleOf: 2, default: 32, description: "time steps per flapping cycle [1], in [8, 512]; even and >= 16 (the time extrapolation's second run takes half)"}
           n_cycles: {type: integer, x-domain: n_cycles, minimum: 1, maximum: 20, default: 2, description: "flapping cycles simulated [1], in [1, 20] (the last is averaged)"}
         default: {}
+      mf:
+        type: object
+        additionalProperties: false
+        description: >
+          the multi-fidelity UVLM-level search (ipmc.stages.design_mf): a surrogate rho f_strip
+          + beta + delta over the design box (attached flow, strip-valid designs), initial
+          space-filling UVLM runs, rounds of UVLM batches chosen by the expected improvement of
+          net lift at fixed power levels times the probability of thrust >= 0, held-out runs for
+          its audit (results/design/mf_audit.nc), the verified front in front.nc
+        properties:
+          enabled: {type: boolean, default: true, description: "run the UVLM-level search"}
+          n_initial: {type: integer, minimum: 6, maximum: 4096, default: 48, description: "initial space-filling UVLM training runs [1]"}
+          n_holdout: {type: integer, minimum: 1, maximum: 4096, default: 48, description: "held-out space-filling UVLM runs [1] (the audit only: never fitted on or selected with)"}
+          n_candidates: {type: integer, minimum: 16, maximum: 1048576, default: 16384, description: "space-filling acquisition candidates [1] (strip model only; a power of two)"}
+          rounds: {type: integer, minimum: 0, maximum: 64, default: 3, description: "acquisition rounds [1] after the initial runs"}
+          batch_size: {type: integer, minimum: 1, maximum: 1024, default: 8, description: "UVLM runs per round [1] (one per power level)"}
+          points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 8, description: "UVLM runs per Snakemake job [1]"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20240614, description: "initial points seed, held-out seed + 1, candidates seed + 2 [1]"}
+          calibrate: {type: boolean, default: true, description: "scale the intervals by the leave-one-out quantile of the training runs (ipmc.analysis.design_search.mf)"}
+          max_iterations: {type: integer, minimum: 1, maximum: 100, default: 10, description: "alternations of GLS and the GP fit [1]"}
+          gp:
+            $ref: "#/$defs/gp"
+            default: {}
+          uvlm:
+            type: object
+            additionalProperties: false
+            description: the UVLM discretisation of the search's runs (README, UVLM tier)
+            properties:
+              n_chordwise: {type: integer, x-domain: n_chordwise, minimum: 1, maximum: 64, default: 3, description: "chordwise panels [1]"}
+              n_spanwise: {type: integer, x-domain: n_spanwise, minimum: 1, maximum: 64, default: 6, description: "spanwise panels per wing [1]"}
+              steps_per_cycle: {type: integer, x-domain: steps_per_cycle, minimum: 8, maximum: 512, multipleOf: 2, default: 24, description: "time steps per flapping cycle [1], even"}
+              n_cycles: {type: integer, x-domain: n_cycles, minimum: 1, maximum: 20, default: 2, description: "flapping cycles simulated [1]"}
+              time_extrapolation: {type: boolean, default: true, description: "Richardson extrapolation from a second run at half the steps"}
+            default: {}
+        default: {}
   gp:
     type: object
     additionalProperties: false

@@ -22,7 +22,14 @@ from ipmc.study.config.errors import ConfigError
 from ipmc.study.config.spec import sha256_of
 from ipmc.study.formats.design_search import CONDITIONS, GEOMETRY
 
-__all__ = ["PARTS", "check_design", "design_chunks", "design_part", "design_spec"]
+__all__ = [
+    "PARTS",
+    "check_design",
+    "design_chunks",
+    "design_part",
+    "design_spec",
+    "mf_blocks",
+]
 
 
 _SAMPLE = ("method", "bounds", "objectives", "constraints", "seed", "sample", "model")
@@ -47,10 +54,15 @@ PARTS: Mapping[str, tuple[str, ...]] = {
         "operating_point",
     ),
 }
-PARTS = {**PARTS, "uvlm": (*PARTS["front"], "uvlm")}
+PARTS = {
+    **PARTS,
+    "uvlm": (*PARTS["front"], "uvlm"),
+    "mf": ("method", "bounds", "objectives", "constraints", "model", "mf"),
+}
 """Job kind -> the keys of :func:`design_spec` it computes from: ``sample`` (chunk jobs, the
 merges), ``polish`` (one front), ``lowest_voltage``, ``front`` (robustness, picks, species),
-``uvlm`` (the UVLM recheck of the picks: front.nc's part and the UVLM settings)."""
+``uvlm`` (the UVLM recheck of the picks: front.nc's part and the UVLM settings), ``mf`` (the
+multi-fidelity UVLM-level search: the box, constraints, model and its own section)."""
 
 
 def _json(obj):
@@ -129,6 +141,14 @@ def geometries_per_chunk(spec: Mapping) -> int:
 def design_chunks(spec: Mapping) -> int:
     """Number of chunk jobs of the sample (the last one may hold fewer geometries)."""
     return math.ceil(spec["sample"]["n_geometries"] / geometries_per_chunk(spec))
+
+
+def mf_blocks(spec: Mapping, round_: int) -> int:
+    """UVLM jobs of round ``round_`` of the multi-fidelity search (0: its initial and held-out
+    points; then one batch per round), ``points_per_job`` runs each."""
+    mf = spec["mf"]
+    n = mf["n_initial"] + mf["n_holdout"] if int(round_) == 0 else mf["batch_size"]
+    return math.ceil(n / mf["points_per_job"])
 
 
 def _is_power_of_two(n: int) -> bool:

@@ -25,6 +25,10 @@ __all__ = [
     "FRONT_ATTRS",
     "FRONT_NAMES",
     "GEOMETRY",
+    "MF_BLOCK_FORMAT",
+    "MF_DOMAIN_REASONS",
+    "MF_SPLITS",
+    "MF_UVLM_OUTPUTS",
     "OUTPUTS",
     "PICKS",
     "ROBUST_FIELDS",
@@ -35,6 +39,7 @@ __all__ = [
     "UVLM_NAMES",
     "UVLM_RATIOS",
     "VARIABLES",
+    "VERIFIED_VARIABLES",
     "Variable",
 ]
 
@@ -221,3 +226,49 @@ UVLM_NAMES = (
     "pick_name",
 )
 """The variables of ``uvlm.nc`` along ``pick`` (the report reads them by these names)."""
+
+# --------------------------------------------------------------------------------------------
+# The multi-fidelity UVLM-level search: mf/points.nc, mf/uvlm/{round}_{block}.json,
+# mf/rounds/{round}.nc, mf/search.nc, mf_audit.nc and the verified front in front.nc
+# --------------------------------------------------------------------------------------------
+
+MF_BLOCK_FORMAT = "ipmc.stages.design_mf/block-1"
+"""Identifier of a file of one UVLM job of the search
+(:func:`ipmc.stages.design_mf.run_mf_uvlm`)."""
+
+MF_DOMAIN_REASONS: Mapping[int, str] = {
+    0: "in_domain",
+    1: "not_converged",
+    2: "separated",
+    3: "strip_invalid",
+}
+"""Why a drawn point is outside the design-space surrogate's domain (counted in points.nc as
+``{initial,holdout,candidate}_n_<name>``): 1 the coupled strip solve did not converge, 2 the strip
+flow separates in part of the cycle, 3 outside the strip theory's validity domain."""
+
+MF_UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
+    "lift": ("N", "cycle-mean lift of one wing, UVLM level (inviscid plus the strip friction)"),
+    "thrust": ("N", "cycle-mean thrust of one wing, UVLM level"),
+    "power": ("W", "cycle-mean aerodynamic input power of one wing, UVLM"),
+    "net_lift_pair": ("N", "net lift of a pair of wings 2 (lift - wing_mass g), UVLM level"),
+    "power_pair": ("W", "aerodynamic input power of a pair of wings, UVLM"),
+    "flapping_angle": ("rad", "flapping angle of the coupled motion"),
+}
+"""Outputs of one UVLM run of the search, name -> (units, long_name)."""
+
+MF_SPLITS = ("initial", "holdout", "acquired")
+"""``split`` of a run: the initial space-filling set, the held-out set, a round's batch."""
+
+VERIFIED_VARIABLES = (
+    "thrust_uvlm",
+    "net_lift_pair_uvlm",
+    "power_pair_uvlm",
+    "thrust_mf_lower",
+    "thrust_mf_upper",
+    "net_lift_pair_mf_lower",
+    "net_lift_pair_mf_upper",
+    "power_pair_mf_lower",
+    "power_pair_mf_upper",
+)
+"""Per design of the verified front in front.nc (dim ``verified``): the direct UVLM runs and the
+surrogate's 90 % bounds."""

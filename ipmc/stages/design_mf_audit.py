@@ -1,0 +1,224 @@
+"""Stage `design`, the end of the multi-fidelity search: the final fit, its audit on the
+held-out runs and every run beside its prediction (config ``design.mf``).
+
+:func:`run_mf_audit` (rule ``design_mf_audit``) fits the design-space surrogate
+(:mod:`ipmc.analysis.design_search.mf`) on every training run (initial and acquired: never a
+held-out one) and writes
+
+- ``results/design/mf_audit.nc``: per ``target`` the held-out 90 % coverage ``coverage_90`` of
+  the calibrated intervals (and ``coverage_90_uncalibrated``, the GP's own), the held-out RMSE of
+  the multi-fidelity surrogate ``rmse_mf``, of the strip model alone ``rmse_strip`` and of a
+  UVLM-only GP on the same training runs ``rmse_uvlm_gp`` (:func:`ipmc.analysis.surrogate.fit`),
+  ``rho``, ``beta``, the interval scale; the held-out points' unit coordinates ``u_holdout``
+  and the training runs' ``u_train`` (so that a reader can check that they are disjoint);
+- ``results/design/mf/search.nc``: every UVLM run of the search (dim ``run``: round, split,
+  unit and edge coordinates, the direct UVLM values, the strip values, the final surrogate's
+  mean and 90 % bounds), the verified front (``verified_run``: indices along ``run``) and the
+  design that comes closest when nothing flies (``closest_run``, ``binding_constraint``).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from threadpoolctl import threadpool_limits
+
+from ipmc.analysis.design_search.mf import (
+    TARGETS,
+    Z90,
+    closest_design,
+    coverage,
+    verified_front,
+)
+from ipmc.analysis.surrogate import fit as fit_gp
+from ipmc.analysis.surrogate import predict as predict_gp
+from ipmc.physics.units import rad_to_deg
+from ipmc.stages.design_mf import (
+    fit_on,
+    read_blocks,
+    runs_table,
+    training_mask,
+    verified_inputs,
+)
+from ipmc.stages.design_search import _attrs, _check_sha, space_of
+from ipmc.study.adapters import gp_settings
+from ipmc.study.formats.design_search import MF_SPLITS, MF_UVLM_OUTPUTS, VARIABLES
+from ipmc.study.io import load_netcdf, write_netcdf
+
+__all__ = ["audit_dataset", "run_mf_audit", "search_dataset"]
+
+log = logging.getLogger(__name__)
+
+
+def _rmse(y, p) -> float:
+    y, p = np.asarray(y, float), np.asarray(p, float)
+    return float(np.sqrt(np.mean((y - p) ** 2))) if y.size else math.nan
+
+
+def _uvlm_gp(table, train, test, names, spec, target):
+    """The UVLM-only GP of ``target`` (no strip regressor) on the training runs, at the test
+    runs: mean and standard deviation."""
+    u = table["u"]
+    gp = fit_gp(
+        {n: u[train, j] for j, n in enumerate(names)},
+        table[f"uvlm_{target}"][train],
+        name=f"uvlm_{target}",
+        bounds={n: (0.0, 1.0) for n in names},
+        log_target=False,
+        **gp_settings(spec["mf"]["gp"]),
+    )
+    p = predict_gp(gp, {n: u[test, j] for j, n in enumerate(names)}, out_of_bounds="flag")
+    return np.asarray(p.mean), np.asarray(p.std)
+
+
+def audit_dataset(table, models, names, spec) -> xr.Dataset:
+    """``mf_audit.nc`` of the module docstring (the final fit ``models`` on the training runs)."""
+    train, test = training_mask(table), (table["split"] == 1) & (table["reason"] == 0)
+    rows: dict[str, list] = {
+        k: []
+        for k in (
+            "coverage_90",
+            "coverage_90_uncalibrated",
+            "coverage_90_uvlm_gp",
+            "rmse_mf",
+            "rmse_strip",
+            "rmse_uvlm_gp",
+            "interval_scale",
+            "rho",
+            "beta",
+        )
+    }
+    for t in TARGETS:
+        y = table[f"uvlm_{t}"][test]
+        m = models[t]
+        mean, std = m.predict(table["u"][test], table[f"strip_{t}"][test])
+        raw = std / m.scale
+        g_mean, g_std = _uvlm_gp(table, train, test, names, spec, t)
+        rows["coverage_90"].append(coverage(y, mean - Z90 * std, mean + Z90 * std))
+        rows["coverage_90_uncalibrated"].append(coverage(y, mean - Z90 * raw, mean + Z90 * raw))
+        rows["coverage_90_uvlm_gp"].append(coverage(y, g_mean - Z90 * g_std, g_mean + Z90 * g_std))
+        rows["rmse_mf"].append(_rmse(y, mean))
+        rows["rmse_strip"].append(_rmse(y, table[f"strip_{t}"][test]))
+        rows["rmse_uvlm_gp"].append(_rmse(y, g_mean))
+        rows["interval_scale"].append(m.scale)
+        rows["rho"].append(m.surrogate.rho)
+        rows["beta"].append(m.surrogate.beta)
+    units = {t: MF_UVLM_OUTPUTS[t][0] for t in TARGETS}
+    data: dict[str, Any] = {
+        k: (("target",), np.array(v, dtype=float), {"units": "1"}) for k, v in rows.items()
+    }
+    for k in ("rmse_mf", "rmse_strip", "rmse_uvlm_gp", "beta"):
+        data[k][2]["comment"] = "target units: " + ", ".join(f"{t} {u}" for t, u in units.items())
+    data["coverage_90"][2]["long_name"] = "share of held-out UVLM runs inside the 90 % interval"
+    data["u_train"] = (("train", "input"), table["u"][train], {"units": "1"})
+    data["u_holdout"] = (("holdout", "input"), table["u"][test], {"units": "1"})
+    ds = xr.Dataset(
+        data,
+        coords={
+            "target": ("target", np.array(TARGETS, dtype="S")),
+            "input": ("input", np.array(names, dtype="S")),
+        },
+    )
+    ds.attrs = {
+        "n_train": int(train.sum()),
+        "n_holdout": int(test.sum()),
+        "n_runs": len(table["round"]),
+        "n_failed": int(np.sum(table["reason"] != 0)),
+        "nominal_level": 0.9,
+        "calibration": "leave-one-out quantile on the training runs"
+        if spec["mf"]["calibrate"]
+        else "none",
+    }
+    return ds
+
+
+def search_dataset(table, models, names, spec) -> xr.Dataset:
+    """``mf/search.nc`` of the module docstring."""
+    space = space_of(spec)
+    n = len(table["round"])
+    data: dict[str, Any] = {
+        "u": (("run", "input"), table["u"], {"units": "1"}),
+        "round": (("run",), table["round"], {"units": "1"}),
+        "split": (
+            ("run",),
+            table["split"],
+            {"flag_values": np.arange(3, dtype=np.int8), "flag_meanings": " ".join(MF_SPLITS)},
+        ),
+        "uvlm_invalid_reason": (("run",), table["reason"], {"units": "1"}),
+    }
+    values = space.from_unit(table["u"]) if n else {k: np.zeros(0) for k in VARIABLES}
+    for k, var in VARIABLES.items():
+        v = values[k] if k in values else np.full(n, space.fixed[k])
+        v = rad_to_deg(v) if var.units == "rad" else v
+        data[k] = (("run",), np.asarray(v, float), {"units": var.edge_units})
+    for k, (units, long_name) in MF_UVLM_OUTPUTS.items():
+        data[f"uvlm_{k}"] = (("run",), table[f"uvlm_{k}"], {"units": units, "long_name": long_name})
+    for t in (*TARGETS, "flapping_angle"):
+        data[f"strip_{t}"] = (("run",), table[f"strip_{t}"], {"units": MF_UVLM_OUTPUTS[t][0]})
+    for t in TARGETS:
+        mean, std = models[t].predict(table["u"], table[f"strip_{t}"]) if n else (np.zeros(0),) * 2
+        data[f"mf_mean_{t}"] = (("run",), mean, {"units": MF_UVLM_OUTPUTS[t][0]})
+        data[f"mf_lower_{t}"] = (("run",), mean - Z90 * std, {"units": MF_UVLM_OUTPUTS[t][0]})
+        data[f"mf_upper_{t}"] = (("run",), mean + Z90 * std, {"units": MF_UVLM_OUTPUTS[t][0]})
+    v = verified_inputs(table, spec)
+    usable = training_mask(table)  # the held-out runs stay out of the search's answer
+    front = verified_front(
+        np.where(usable, v["net_lift_pair"], np.nan),
+        v["power_pair"],
+        v["thrust"],
+        usable & v["feasible"],
+    )
+    closest, binding = closest_design(v["net_lift_pair"], v["thrust"], usable & v["feasible"])
+    data["verified_run"] = (("verified",), front.astype(np.int32), {"long_name": "index on run"})
+    ds = xr.Dataset(data, coords={"input": ("input", np.array(names, dtype="S"))})
+    ds.attrs = {
+        "n_verified": int(front.size),
+        "closest_run": int(closest),
+        "binding_constraint": binding,
+        "max_flapping_angle_deg": float(spec["constraints"]["max_flapping_angle"]),
+    }
+    return ds
+
+
+def run_mf_audit(
+    points_path: str | os.PathLike,
+    block_paths: Sequence[str | os.PathLike],
+    spec: Mapping,
+    audit_output: str | os.PathLike,
+    search_output: str | os.PathLike,
+    *,
+    command: str | None = None,
+    threads: int = 1,
+) -> tuple[xr.Dataset, xr.Dataset]:
+    """Rule ``design_mf_audit``: the final fit, ``mf_audit.nc`` and ``mf/search.nc``."""
+    ds = load_netcdf(points_path)
+    _check_sha(points_path, ds.attrs, spec)
+    names = [v.decode() for v in ds["input"].values.tolist()]
+    table = runs_table(read_blocks(block_paths, spec), names)
+    with threadpool_limits(limits=threads):
+        models = fit_on(table, training_mask(table), names, spec)
+        audit = audit_dataset(table, models, names, spec)
+        search = search_dataset(table, models, names, spec)
+    counts = {
+        k: v
+        for k, v in ds.attrs.items()
+        if k.split("_n_")[0] in ("initial", "holdout", "candidate")
+    }
+    audit.attrs = _attrs(spec, command, **audit.attrs, **counts)
+    search.attrs = _attrs(spec, command, **search.attrs, **counts)
+    write_netcdf(audit, audit_output)
+    write_netcdf(search, search_output)
+    log.info(
+        "mf audit: coverage_90 %s, rmse mf %s strip %s uvlm-gp %s",
+        audit["coverage_90"].values.round(3).tolist(),
+        audit["rmse_mf"].values.tolist(),
+        audit["rmse_strip"].values.tolist(),
+        audit["rmse_uvlm_gp"].values.tolist(),
+    )
+    return audit, search

@@ -1,0 +1,120 @@
+"""The multi-fidelity UVLM-level search of config/test.yaml: one job per block of UVLM runs and
+round, the held-out runs never fitted on or selected (checked through the files), the verified
+front judged on direct runs, and a run killed in the middle of round 0 resuming with only the
+missing UVLM jobs."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ipmc.study.config import check_config
+from ipmc.study.config.design_search import design_part, design_spec, mf_blocks
+from ipmc.study.io import load_netcdf, read_json
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+CONFIG = check_config(
+    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    REPO / "workflow/schemas/config.schema.yaml",
+)
+SPEC = design_part(design_spec(CONFIG), "mf")
+MF = SPEC["mf"]
+AUDIT = "results/design/mf_audit.nc"
+
+
+def _blocks(workdir: Path, round_: int | None = None) -> list[Path]:
+    pattern = "*.json" if round_ is None else f"{round_}_*.json"
+    return sorted((workdir / "results/design/mf/uvlm").glob(pattern))
+
+
+def test_every_round_is_a_set_of_uvlm_jobs(tiny_study):
+    for r in range(MF["rounds"] + 1):
+        blocks = _blocks(tiny_study.workdir, r)
+        assert len(blocks) == mf_blocks(SPEC, r) >= 1
+        for path in blocks:
+            doc = read_json(path)  # sealed
+            assert doc["round"] == r
+            assert len(doc["points"]) <= MF["points_per_job"]
+    assert (tiny_study.workdir / f"results/design/mf/rounds/{MF['rounds']}.nc").exists()
+
+
+def _records(workdir: Path) -> list[dict]:
+    return [p for path in _blocks(workdir) for p in read_json(path)["points"]]
+
+
+def test_held_out_runs_are_never_fitted_on_nor_selected(tiny_study):
+    workdir = tiny_study.workdir
+    audit = load_netcdf(workdir / AUDIT)
+    records = _records(workdir)
+    held = np.array([r["u"] for r in records if r["split"] == 1 and r["reason"] == 0])
+    train = np.array([r["u"] for r in records if r["split"] != 1 and r["reason"] == 0])
+    assert len(held) == audit.sizes["holdout"] == audit.attrs["n_holdout"]
+    assert np.array_equal(np.sort(audit["u_holdout"].values, axis=0), np.sort(held, axis=0))
+    assert np.array_equal(np.sort(audit["u_train"].values, axis=0), np.sort(train, axis=0))
+    # no held-out point among the fitted ones, nor among any round's batch
+    for u in held:
+        assert not np.any(np.all(audit["u_train"].values == u, axis=1))
+        for r in range(1, MF["rounds"] + 1):
+            batch = load_netcdf(workdir / f"results/design/mf/rounds/{r}.nc")["u_batch"].values
+            assert not np.any(np.all(batch == u, axis=1))
+    assert set(audit["coverage_90"].dims) == {"target"}
+    for name in ("rmse_mf", "rmse_strip", "rmse_uvlm_gp"):
+        assert np.all(np.isfinite(audit[name].values))
+
+
+def test_verified_front_holds_direct_runs_with_thrust_at_least_zero(tiny_study):
+    search = load_netcdf(tiny_study.workdir / "results/design/mf/search.nc")
+    front = search["verified_run"].values
+    assert np.all(search["uvlm_thrust"].values[front] >= 0)
+    assert np.all(search["uvlm_net_lift_pair"].values[front] > 0)
+    assert np.all(search["split"].values[front] != 1)
+    if not front.size:  # nothing flies: the closest design and its binding constraint
+        assert search.attrs["closest_run"] >= 0
+        assert search.attrs["binding_constraint"]
+
+
+def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tmp_path):
+    workdir = tmp_path / "run"
+    workdir.mkdir()
+    n0 = mf_blocks(SPEC, 0)
+    proc = subprocess.Popen(
+        wf.command(workdir, AUDIT, jobs=1),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=wf.clean_env(),
+        start_new_session=True,  # its own process group: the kill takes the jobs with it
+    )
+    try:
+        deadline = time.monotonic() + 300
+        while not _blocks(workdir, 0):
+            assert proc.poll() is None, "the run ended before the first UVLM job finished"
+            assert time.monotonic() < deadline, "no UVLM job finished after 300 s"
+            time.sleep(0.05)
+        # the next job is starting up (a process start and the PteraSoftware import), far from
+        # writing its file
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    done = {p.name: p.stat().st_mtime_ns for p in _blocks(workdir)}
+    assert 1 <= len(done) < n0, done
+    assert not (workdir / AUDIT).exists()
+
+    wf.run(workdir, "--unlock", AUDIT)
+    dry = wf.run(workdir, "-n", AUDIT, jobs=1)
+    planned = int(re.search(r"^design_mf_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
+    total = sum(mf_blocks(SPEC, r) for r in range(MF["rounds"] + 1))
+    assert planned == total - len(done)  # only the missing UVLM jobs
+    assert not re.search(r"^design_mf_points\s+\d+$", dry.stdout, re.MULTILINE)
+
+    wf.run(workdir, AUDIT, jobs=1)
+    assert {p.name: p.stat().st_mtime_ns for p in _blocks(workdir) if p.name in done} == done
+    assert len(_blocks(workdir)) == total
