@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ipmc import __version__
+from ipmc import __version__, cli_wing
 from ipmc.physics import units
 from ipmc.physics.aeroelastic import COUPLINGS
 from ipmc.physics.material import IPMC
@@ -302,20 +302,22 @@ def _add_uvlm_arguments(parser: argparse.ArgumentParser) -> None:
 def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
     from ipmc.physics.wing import METHODS
 
-    parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
+    parser.add_argument(
+        "--species", choices=sorted(SPECIES), help="wing geometry of a seed species (or below)"
+    )
     _add_voltage_and_modes(parser)
     parser.add_argument(
         "--pitch",
         type=_ranged("pitch"),
-        required=True,
-        help=f"pitch angle of the flapping axis, {DOMAINS['pitch'].allowed}",
+        help=f"pitch angle of the flapping axis, {DOMAINS['pitch'].allowed} (required unless "
+        "--design)",
     )
     parser.add_argument(
         "--speed",
         type=_ranged("speed"),
-        required=True,
-        help=f"flight speed, {DOMAINS['speed'].allowed}",
+        help=f"flight speed, {DOMAINS['speed'].allowed} (required unless --design)",
     )
+    cli_wing.add_wing_arguments(parser)
     parser.add_argument(
         "--method",
         choices=(*METHODS, "uvlm"),
@@ -374,8 +376,9 @@ def cmd_performance(args: argparse.Namespace) -> int:
     """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
     from ipmc.physics.wing import performance
 
+    choice = cli_wing.resolve_wing(args)  # the wing and the operating point, checked first
     if args.method == "uvlm":
-        return _uvlm_performance(args)
+        return _uvlm_performance(args, choice)
     given = [n for n in UVLM_OPTIONS if getattr(args, n) is not None]
     given += ["kinematics"] * (args.kinematics is not None)
     given += ["no_time_extrapolation"] * args.no_time_extrapolation
@@ -386,7 +389,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
         )
 
     result = performance(
-        SPECIES[args.species],
+        choice.wing,
         IPMC(),
         pitch=units.deg_to_rad(args.pitch),
         speed=args.speed,
@@ -401,6 +404,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
     lift = float(result.lift)
     payload = {
         "species": args.species,
+        **choice.payload(),
         "voltage_v": args.voltage,
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
@@ -421,7 +425,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
     efficiency = payload["efficiency"]
     motion = "in air (two-way coupling)" if args.coupling == "aeroelastic" else "in vacuo (seed)"
     lines = [
-        f"species                 {args.species}",
+        *choice.lines(),
         f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
         f"method                  {args.method}, motion {motion}",
         f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
@@ -455,7 +459,7 @@ def _loads(result, lift_key="lift") -> dict:
     }
 
 
-def _uvlm_performance(args: argparse.Namespace) -> int:
+def _uvlm_performance(args: argparse.Namespace, choice: cli_wing.WingChoice) -> int:
     """``ipmc performance --method uvlm``: one UVLM run beside its strip counterpart."""
     import time
 
@@ -465,7 +469,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     kinematics = args.kinematics or "rigid"
     settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
     settings["time_extrapolation"] = not args.no_time_extrapolation
-    wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
+    wing, pitch = choice.wing, units.deg_to_rad(args.pitch)
     start = time.perf_counter()
     method = "section75" if kinematics == "rigid" else "strip"
     strip = performance(
@@ -481,6 +485,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     run_time = time.perf_counter() - start
     payload = {
         "species": args.species,
+        **choice.payload(),
         "voltage_v": args.voltage,
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
@@ -505,7 +510,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     rows = [("mean lift (one wing)", "lift_n", "N"), ("mean thrust (one wing)", "thrust_n", "N"),
             ("mean power (one wing)", "power_w", "W")]  # fmt: skip
     lines = [
-        f"species                 {args.species}",
+        *choice.lines(),
         f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
         f"method                  uvlm, {kinematics} kinematics; beside strip theory ({method})",
         "discretisation          "
