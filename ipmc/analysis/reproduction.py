@@ -239,7 +239,7 @@ def _note(seed: SeedValue, project, diag, extra, material) -> str:
             return (
                 "thrust is negative at the max-lift speed: at 1 V the flapping-induced "
                 "suction does not overcome induced drag and skin friction there (largest "
-                f"thrust over the 6.5 deg speed sweep {d['max_thrust']:.2g} N)"
+                f"thrust over the 6.5 deg speed sweep {d['max_thrust'] * 1e3:.2g} mN)"
             )
         return "thrust differs with the flapping amplitude and frequency"
     if q.startswith("net lift of a pair"):

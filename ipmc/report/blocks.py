@@ -25,7 +25,7 @@ import numpy as np
 
 from ipmc.report.figures import FigureImage
 from ipmc.report.reader import Study
-from ipmc.report.units import canonical_unit, convert
+from ipmc.report.units import canonical_unit, convert, display_unit
 
 __all__ = [
     "Cell",
@@ -156,7 +156,9 @@ def value_cell(
     quantile: tuple[float, str] | None = None,
     sig: int = 3,
 ) -> Cell:
-    """A cell holding ``study.datasets[key][var].isel(isel)``, converted to unit ``to``.
+    """A cell holding ``study.datasets[key][var].isel(isel)``, converted to unit ``to`` (by
+    default the report's unit of the file's, :func:`~ipmc.report.units.display_unit`: N is
+    shown in mN, W in mW, rad in deg).
 
     ``quantile = (q, dim)`` reduces the selection to its ``q`` quantile along ``dim`` (the
     Monte-Carlo cube's ``sample``), non-finite values excluded.
@@ -171,7 +173,8 @@ def value_cell(
     else:
         raw = float(da.values)
     unit = canonical_unit(ds[var].attrs.get("units", ""))
-    shown = float(convert(raw, unit, to)) if to is not None else raw
+    to = to or display_unit(unit)
+    shown = float(convert(raw, unit, to))
     source = {"file": study.rel(key), "var": var, "isel": isel, "units": unit, "to": to or unit}
     if quantile is not None:
         source["reduce"] = {"quantile": quantile[0], "dim": quantile[1]}
@@ -188,13 +191,15 @@ def json_cell(
     sig: int = 3,
 ) -> Cell:
     """A cell holding ``study.documents[key][path[0]][path[1]]...`` (in ``unit``), converted to
-    ``to``; a value that is not a number becomes a text cell."""
+    ``to`` (by default the report's unit of ``unit``, as :func:`value_cell`); a value that is
+    not a number becomes a text cell."""
     obj = study.documents[key]
     for p in path:
         obj = obj[p]
     if isinstance(obj, bool) or not isinstance(obj, int | float):
         return Cell(str(obj) if obj is not None else "–")
     raw = float(obj)
+    to = to or (display_unit(unit) if unit else None)
     shown = float(convert(raw, unit, to)) if to else raw
     source = {
         "file": study.rel(key),

@@ -17,7 +17,13 @@ built from one of these small pure functions, so that the rules hold everywhere:
   :data:`TIE_RTOL` of a scale is "about zero" (:func:`about_zero`); a thrust < 0 is drag, the
   wing towed (:func:`thrust_phrase`).
 - a fitted scale factor is a bias only when it differs from 1 by more than
-  :data:`BIAS_STANDARD_ERRORS` standard errors (:func:`scale_bias_phrase`).
+  :data:`BIAS_STANDARD_ERRORS` standard errors (:func:`scale_bias_phrase`);
+- a count agrees with its noun (:func:`plural`: "1 cycle", "2 cycles");
+- the largest of several probabilities is "at most p" only when p > 0; none at all is "0 at
+  every ..." (:func:`largest_probability_phrase`);
+- the held-out coverage of a surrogate's central 90 % intervals is "met" by one criterion
+  everywhere in the report (:func:`coverage_verdict`): inside
+  :data:`ipmc.analysis.surrogate.auditing.COVERAGE_90_RANGE`, the range the audits flag by.
 """
 
 from __future__ import annotations
@@ -28,9 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ipmc.analysis.surrogate.auditing import COVERAGE_90_RANGE
 from ipmc.report.blocks import fmt
 
 __all__ = [
+    "COVERAGE_MET",
     "ROBUST_P",
     "TIE_PERCENT",
     "TIE_RTOL",
@@ -39,9 +47,12 @@ __all__ = [
     "SignRuns",
     "about_zero",
     "bound_phrase",
+    "coverage_verdict",
     "extremum",
     "extremum_phrase",
     "join",
+    "largest_probability_phrase",
+    "plural",
     "point_label",
     "probability_phrase",
     "rank",
@@ -388,3 +399,46 @@ def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
         return f"no scale bias of the {model} measurable ({shown}, within {n} standard errors of 1)"
     side = "larger" if rho < 1 else "smaller"
     return f"{model} {side} in magnitude by {fmt(100 * abs(1 / rho - 1))} % ({shown})"
+
+
+def plural(n: int, noun: str, many: str | None = None) -> str:
+    """``"1 cycle"``, ``"2 cycles"``, ``"0 cycles"``; ``many`` for an irregular plural."""
+    n = int(n)
+    return f"{n:,} {noun if n == 1 else (many or noun + 's')}"
+
+
+def largest_probability_phrase(event: str, values, over: str) -> str:
+    """``"P(success) is at most 0.00200 over the front"``, or, when every value is 0, ``"no
+    draw succeeded: P(success) is 0 at every design of the front"`` (``over`` names the set:
+    ``"the front"``); ``"P(success) is not available"`` without a finite value."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return f"P({event}) is not available over {over}"
+    top = float(v.max())
+    if top == 0:
+        return f"P({event}) is 0 at every design of {over}: no draw succeeded"
+    return f"P({event}) is at most {fmt(top)} over {over}"
+
+
+COVERAGE_MET = "coverage met"
+"""The verdict of :func:`coverage_verdict` for a coverage inside the range."""
+
+
+def coverage_verdict(coverage, n_test: int | None = None) -> str:
+    """The one criterion of the report for the held-out coverage of central 90 % intervals:
+    ``"coverage met"`` inside :data:`~ipmc.analysis.surrogate.auditing.COVERAGE_90_RANGE`
+    (0.85-0.95: a calibrated interval covers about 90 % of the points), ``"intervals too
+    narrow (below 0.85)"``, ``"intervals too wide (above 0.95)"``, or ``"not scored"`` without
+    a held-out point or a finite coverage."""
+    lo, hi = COVERAGE_90_RANGE
+    if coverage is None or (n_test is not None and int(n_test) <= 0):
+        return "not scored"
+    c = float(coverage)
+    if not math.isfinite(c):
+        return "not scored"
+    if c < lo:
+        return f"intervals too narrow (below {fmt(lo, 2)})"
+    if c > hi:
+        return f"intervals too wide (above {fmt(hi, 2)})"
+    return COVERAGE_MET

@@ -3,6 +3,10 @@
 The study files are SI with UDUNITS spellings (``m s-1``, ``degree``); the report shows
 gram-force, millimetres, degrees and m/s. :func:`convert` converts between the pairs it knows
 and refuses the others, so a number is never shown in a unit it was not converted to.
+
+One set of units for a reader (:data:`DISPLAY_UNITS`, :func:`display_unit`): forces in mN
+(lift also in gf), angles in deg, power in mW, everywhere in the report; a number read in N,
+W or rad is shown converted, never in the file's unit.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import numpy as np
 
 from ipmc.physics.units import GRAM_FORCE
 
-__all__ = ["canonical_unit", "convert"]
+__all__ = ["DISPLAY_UNITS", "FORBIDDEN_UNITS", "canonical_unit", "convert", "display_unit"]
 
 # Conversion factors from the files' SI units to the report's display units.
 _SCALE: dict[tuple[str, str], float] = {
@@ -39,6 +43,21 @@ _ALIASES = {
     "": "1",
     "dimensionless": "1",
 }
+
+
+DISPLAY_UNITS: dict[str, str] = {"N": "mN", "W": "mW", "rad": "deg"}
+"""The report's unit of a quantity read in a file unit (the keys); other units stay as read."""
+
+FORBIDDEN_UNITS = frozenset(DISPLAY_UNITS)
+"""Units no number of the report is shown in (``tests/unit/test_report_units.py`` scans the
+generated HTML for them, and :func:`ipmc.report.figures.common.axis_label` refuses them)."""
+
+
+def display_unit(unit: str | None) -> str:
+    """The report's unit for a value read in ``unit``: ``'N'`` -> ``'mN'``, ``'W'`` -> ``'mW'``,
+    ``'radian'`` -> ``'deg'``; any other unit in its report spelling (:func:`canonical_unit`)."""
+    unit = canonical_unit(unit)
+    return DISPLAY_UNITS.get(unit, unit)
 
 
 def canonical_unit(unit: str | None) -> str:

@@ -209,3 +209,20 @@ def test_about_zero_and_thrust_phrase():
     assert facts.thrust_phrase(-0.63, shown="-0.630 mN").startswith("thrust is negative (drag")
     assert facts.thrust_phrase(0.1, shown="0.1 mN").endswith("self-propelled")
     assert facts.thrust_phrase(np.nan, shown="n/a") == "thrust is not available"
+
+
+def test_no_success_at_all_is_not_at_most_zero(tmp_path, cheap_png):
+    sec, _ = _section(tmp_path, DesignScenario(p_success=0.0))
+    text = sec.paragraphs[2]
+    assert "at most 0 " not in text and "at most 0." not in text
+    assert "P(success) is 0 at every design of the front: no draw succeeded" in text
+
+
+def test_one_uvlm_cycle_is_one_cycle(tmp_path, cheap_png):
+    from ipmc.report.sections.design import uvlm_text
+    from tests.fixtures.synthetic_design import design_uvlm
+
+    ds = design_uvlm()
+    assert "2 cycles)" in uvlm_text(ds)
+    ds.attrs["uvlm_n_cycles"] = 1
+    assert "1 cycle)" in uvlm_text(ds) and "1 cycles" not in uvlm_text(ds)

@@ -132,3 +132,38 @@ def test_point_label_and_taken_at():
     assert facts.point_label(voltage=5.0) == "5.00 V"
     assert facts.taken_at("speed", 10.0, 8.0, "m/s") == ", the sampled speed nearest 10.0 m/s"
     assert facts.taken_at("speed", 8.0, 8.0, "m/s") == ""
+
+
+def test_plural_agrees_with_the_count():
+    assert facts.plural(1, "cycle") == "1 cycle"
+    assert facts.plural(2, "cycle") == "2 cycles"
+    assert facts.plural(0, "point") == "0 points"
+    assert facts.plural(1200, "design") == "1,200 designs"
+    assert (
+        facts.plural(1, "axis", "axes") == "1 axis" and facts.plural(3, "axis", "axes") == "3 axes"
+    )
+
+
+def test_the_largest_probability_is_never_at_most_zero():
+    said = facts.largest_probability_phrase("success", [0.0, 0.0, np.nan], "the front")
+    assert "at most" not in said and "is 0 at every design of the front" in said
+    said = facts.largest_probability_phrase("success", [0.0, 0.002], "the front")
+    assert said == "P(success) is at most 0.00200 over the front"
+    assert "not available" in facts.largest_probability_phrase("success", [np.nan], "the front")
+
+
+@pytest.mark.parametrize(
+    ("coverage", "n_test", "verdict"),
+    [
+        (0.75, 4, "intervals too narrow (below 0.85)"),  # the audit's and the Sobol table's
+        (0.79, 19, "intervals too narrow (below 0.85)"),  # cases that used to disagree
+        (0.85, 20, "coverage met"),  # the range's ends are inside it
+        (0.95, 20, "coverage met"),
+        (0.96, 25, "intervals too wide (above 0.95)"),
+        (0.9, 0, "not scored"),
+        (float("nan"), 10, "not scored"),
+        (None, None, "not scored"),
+    ],
+)
+def test_one_coverage_criterion(coverage, n_test, verdict):
+    assert facts.coverage_verdict(coverage, n_test) == verdict

@@ -69,8 +69,10 @@ def test_the_section_has_the_parity_figure_the_bias_and_the_audit(built):
         assert all(row[col].source and row[col].value > 0 for row in audit.rows)
     col = audit.header.index("coverage 90 % multi-fidelity")
     assert {row[col].value for row in audit.rows} == {0.75}
-    # the synthetic audits raise no flag
-    assert {row[audit.header.index("flags")].text for row in audit.rows} == {"none"}
+    # the synthetic audit files raise no flag, but 0.75 lies below the 0.85-0.95 that the
+    # report calls "coverage met" everywhere (ipmc.report.facts.coverage_verdict)
+    flags = {row[audit.header.index("flags")].text for row in audit.rows}
+    assert flags == {"90 % coverage 0.75: intervals too narrow (below 0.85)"}
 
 
 def test_separated_points_are_counted_and_called_a_bound(built):
@@ -84,7 +86,7 @@ def test_separated_points_are_counted_and_called_a_bound(built):
     assert section.BOUND_NOTE in intro
     audit = _table(sec, "fidelity-audit")
     col = audit.header.index("separated test points: RMSE multi-fidelity / strip")
-    assert all(row[col].text.startswith("1 points:") for row in audit.rows)
+    assert all(row[col].text.startswith("1 point:") for row in audit.rows)
     assert all("bound only" in row[col].text for row in audit.rows)
 
 

@@ -21,7 +21,10 @@ from ipmc.study.io import write_netcdf
 from tests.fixtures import synthetic_study as synthetic
 
 TARGETS = ("net_lift_pair", "thrust")
-COVERAGE = (0.27, 0.93)  # the first below coverage_min, the second above
+# The first lies above the stage's coverage_min (0.75), which marks it "coverage met" in the
+# file, and below the audits' range 0.85-0.95: the report says "too narrow" in every table.
+COVERAGE = (0.79, 0.93)
+TOO_NARROW = "intervals too narrow (below 0.85)"
 SAME, OTHER = DRAGONFLIES[0], DRAGONFLIES[1]
 
 
@@ -39,7 +42,7 @@ def _sobol(species: str, speed: float) -> xr.Dataset:
         "n_clipped": np.array([0, 40]),
         "separated_fraction": np.array([0.0, 0.0]),
         fidelity_format.INTERVAL_STATUS: np.array(
-            [fidelity_format.OPTIMISTIC, fidelity_format.AUDITED]
+            [fidelity_format.AUDITED, fidelity_format.AUDITED]
         ),
     }
     for k, v in per.items():
@@ -98,9 +101,7 @@ def test_the_table_holds_uvlm_indices_beside_the_strip_indices_at_the_same_point
         assert row[col["UVLM ST"]].value == pytest.approx(want)
         strip = float(sens["ST"].sel(target=target, input=inp))
         assert row[col["strip ST"]].value == pytest.approx(strip)
-        status = (
-            fidelity_format.OPTIMISTIC if target == "net_lift_pair" else fidelity_format.AUDITED
-        )
+        status = TOO_NARROW if target == "net_lift_pair" else "coverage met"
         assert row[col["intervals"]].text == status
     # OTHER's sensitivity file is at another speed: no strip index beside its UVLM ones
     for row in table.rows[len(TARGETS) * len(synthetic.INPUTS) :]:
@@ -113,5 +114,18 @@ def test_the_operating_point_and_the_coverage_caveat_are_said(study):
     assert "1.00 V, pitch 6.50 deg, 4.00 m/s" in text
     assert "5.00 m/s" in text and "its indices are not shown beside" in text
     assert fidelity_indices.CAVEAT in text
-    assert "covered from 0.27 to 0.93 of the points" in text
-    assert f'marked "{fidelity_format.OPTIMISTIC}"' in text and "not validated" in text
+    assert "covered from 0.79 to 0.93 of the points" in text
+    assert "net_lift_pair: 0.79 of 16 points, " + TOO_NARROW in text
+    assert "0.85-0.95" in text and "not validated" in text
+
+
+def test_one_coverage_criterion_in_the_audit_table_and_the_sobol_table(study):
+    # the synthetic audits' held-out 90 % coverage is 0.75 (tests.fixtures.synthetic_study):
+    # below the audits' 0.85, so the audit table says what the Sobol table says of 0.79
+    sec = _built(study)
+    audit = next(b for b in sec.blocks if isinstance(b, Table) and b.id == "fidelity-audit")
+    cov = audit.header.index("coverage 90 % multi-fidelity")
+    flags = audit.header.index("flags")
+    for row in audit.rows:
+        assert row[cov].value == pytest.approx(0.75)
+        assert f"90 % coverage 0.75: {TOO_NARROW}" in row[flags].text

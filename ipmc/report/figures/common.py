@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from ipmc.report.units import canonical_unit
+from ipmc.report.units import FORBIDDEN_UNITS, canonical_unit, display_unit
 from ipmc.seed import SPECIES, SPECIES_LABELS
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "FigureImage",
     "axis_label",
     "encode",
+    "few_ticks",
     "grouped_lines",
     "hide_empty",
     "new_figure",
@@ -47,6 +48,11 @@ __all__ = [
 
 DPI = 110
 """Resolution of the inline PNGs [dots per inch]: 6.4 in wide -> 704 px, sharp at 100 %."""
+
+MAX_WIDTH_IN = 9.8
+"""Widest figure [in]: 9.8 in at :data:`DPI` is 1078 px, inside the report's 1082 px text
+column (``main`` 1120 px less its padding), so the browser shows every figure at its natural
+size, never scaled down (tests/unit/test_report_figures.py)."""
 
 PALETTE = ("#1b9e77", "#d95f02", "#7570b3", "#444444")
 """Colours of the species of :data:`ipmc.seed.SPECIES`, in its order (ColorBrewer Dark2,
@@ -96,7 +102,9 @@ def encode(fig: Figure) -> FigureImage:
 
 def new_figure(ncols: int = 1, nrows: int = 1, width: float = 6.4, height: float = 3.6, **kw):
     """A figure of ``nrows`` x ``ncols`` panels (``axes`` a 2-D array), ``width`` x ``height``
-    [in], constrained layout, light grid, small tick labels."""
+    [in] (the width at most :data:`MAX_WIDTH_IN`), constrained layout, light grid, small tick
+    labels."""
+    width = min(width, MAX_WIDTH_IN)
     fig, axes = plt.subplots(
         nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kw
     )
@@ -107,8 +115,17 @@ def new_figure(ncols: int = 1, nrows: int = 1, width: float = 6.4, height: float
 
 
 def axis_label(text: str, unit: str | None) -> str:
-    """``"text [unit]"`` with the unit in its display form, ``"text [-]"`` without one."""
+    """``"text [unit]"`` with the unit in its display form, ``"text [-]"`` without one.
+
+    A unit the report does not show numbers in (N, W, rad:
+    :data:`~ipmc.report.units.FORBIDDEN_UNITS`) is a ValueError: the caller converts to mN,
+    mW, deg first (:func:`~ipmc.report.units.display_unit`)."""
     unit = canonical_unit(unit)
+    if unit in FORBIDDEN_UNITS:
+        raise ValueError(
+            f"axis {text!r} in {unit!r}: the report shows forces in mN, power in mW and angles "
+            f"in deg; convert the values to {display_unit(unit)!r} first"
+        )
     return f"{text} [{unit}]" if unit and unit != "1" else f"{text} [-]"
 
 
@@ -219,6 +236,19 @@ def parity_panel(ax, name: str, target: str, values, labels: tuple[str, str], un
     ax.set_xlabel(axis_label(labels[0], unit), fontsize=8.5)
     ax.set_ylabel(axis_label(labels[1], unit), fontsize=8.5)
     ax.tick_params(labelsize=7.5)
+    few_ticks(ax)
+
+
+def few_ticks(ax, n: int = 3) -> None:
+    """At most ``n`` + 1 ticks per axis with short labels (scientific offset for tiny or huge
+    numbers), so that the tick labels of a small panel never run together."""
+    from matplotlib.ticker import MaxNLocator
+
+    for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+        if axis.get_scale() != "linear":
+            continue
+        axis.set_major_locator(MaxNLocator(nbins=n, min_n_ticks=2))
+        ax.ticklabel_format(axis=name, style="sci", scilimits=(-2, 3), useOffset=False)
 
 
 def hide_empty(axes) -> None:

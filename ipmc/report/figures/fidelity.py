@@ -42,7 +42,6 @@ def fidelity_parity(
         ax = axes[species.index(name), targets.index(target)]
         attached_markers(ax, high, low, attached, species_colour(name))
         parity_panel(ax, name, target, (high, low), ("UVLM", "strip theory"), unit)
-        ax.locator_params(nbins=4)
         if not np.all(attached):
             ax.legend(fontsize=7, frameon=False)
     hide_empty(axes)

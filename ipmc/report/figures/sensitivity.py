@@ -96,6 +96,13 @@ def morris(
     return fig
 
 
+def _category_ticks(axis, values: np.ndarray, most: int = 6) -> None:
+    """Ticks at the cells' centres labelled with the grid values, at most ``most`` of them."""
+    step = max(1, -(-values.size // most))
+    at = np.arange(0, values.size, step)
+    axis.set_ticks(at, [f"{v:g}" for v in values[at]])
+
+
 def heatmaps(
     maps: Mapping[str, np.ndarray],
     x: np.ndarray,
@@ -106,7 +113,11 @@ def heatmaps(
     title: str,
     cbar_label: str,
 ) -> Figure:
-    """One heat map per input on a shared colour scale [0, 1] (indices vs two grid dims)."""
+    """One heat map per input on a shared colour scale [0, 1] (indices vs two grid dims).
+
+    The grid values are categories (``maps[name][j, i]`` at ``y[j]``, ``x[i]``): one cell per
+    grid point, centred on its tick and labelled with its value, never a block stretched over
+    the gaps between the sampled values (1, 3, 5, 7 V are four cells, not 0-8 V)."""
     names = list(maps)
     ncols = min(len(names), 3)
     nrows = int(np.ceil(len(names) / ncols))
@@ -114,9 +125,13 @@ def heatmaps(
         ncols=ncols, nrows=nrows, width=3.0 * ncols + 0.8, height=2.5 * nrows + 0.5
     )
     mesh = None
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ix, iy = np.arange(x.size + 1) - 0.5, np.arange(y.size + 1) - 0.5
     for ax, name in zip(axes.flat, names, strict=False):
         ax.grid(False)
-        mesh = ax.pcolormesh(x, y, maps[name], vmin=0.0, vmax=1.0, cmap="viridis", shading="auto")
+        mesh = ax.pcolormesh(ix, iy, maps[name], vmin=0.0, vmax=1.0, cmap="viridis")
+        _category_ticks(ax.xaxis, x)
+        _category_ticks(ax.yaxis, y)
         ax.set_title(name.replace("_", " "), fontsize=9)
         ax.set_xlabel(axis_label(*xlabel), fontsize=9)
         ax.set_ylabel(axis_label(*ylabel), fontsize=9)

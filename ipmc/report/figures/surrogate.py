@@ -14,6 +14,7 @@ from ipmc.report.figures.common import (
     parity_panel,
     species_by_target,
     species_colour,
+    species_label,
 )
 
 __all__ = ["parity_grid", "pit_histograms", "refinement"]
@@ -35,23 +36,56 @@ def parity_grid(
     return fig
 
 
+PIT_COLUMNS = 4
+"""Panels per row of :func:`pit_histograms` (one panel per target)."""
+
+
 def pit_histograms(pit: Mapping[str, np.ndarray], *, bins: int = 10) -> Figure:
-    """Probability-integral-transform histograms: flat at 1 means calibrated intervals."""
-    fig, axes = new_figure(height=3.2)
-    ax = axes[0, 0]
-    edges = np.linspace(0.0, 1.0, bins + 1)
+    """Probability-integral-transform histograms: flat at 1 means calibrated intervals.
+
+    ``pit["species:target"]`` are the PIT values of one surrogate. One panel per target, one
+    step histogram per species in its colour (at most one line per species and panel, so a
+    colour names one surrogate), the calibrated density 1 dashed; the legend sits below the
+    panels, never over the data."""
+    by_target: dict[str, dict[str, np.ndarray]] = {}
     for label, values in pit.items():
-        name = label.split(":")[0]
+        name, _, target = label.partition(":")
         vals = np.asarray(values, dtype=float)
         vals = vals[np.isfinite(vals)]
-        if vals.size == 0:
-            continue
-        dens, _ = np.histogram(vals, bins=edges, density=True)
-        ax.stairs(dens, edges, color=species_colour(name), lw=1.4, label=label.replace("_", " "))
-    ax.axhline(1.0, color="0.2", lw=0.9, ls="--", label="calibrated")
-    ax.set_xlabel(axis_label("PIT value (predictive CDF at the solver value)", "1"), fontsize=10)
-    ax.set_ylabel(axis_label("density", "1"), fontsize=10)
-    ax.legend(fontsize=7, frameon=False, ncol=2)
+        if vals.size:
+            by_target.setdefault(target or label, {})[name] = vals
+    n = max(len(by_target), 1)
+    ncols = min(n, PIT_COLUMNS)
+    nrows = -(-n // ncols)
+    fig, axes = new_figure(
+        ncols=ncols, nrows=nrows, width=2.4 * ncols + 0.4, height=2.0 * nrows + 0.8, sharey=True
+    )
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    legend = {}
+    for ax, (target, series) in zip(axes.flat, by_target.items(), strict=False):
+        for name, vals in series.items():
+            dens, _ = np.histogram(vals, bins=edges, density=True)
+            (line,) = (ax.stairs(dens, edges, color=species_colour(name), lw=1.4),)
+            legend.setdefault(species_label(name), line)
+        legend.setdefault("calibrated", ax.axhline(1.0, color="0.2", lw=0.9, ls="--"))
+        ax.set_title(target.replace("_", " "), fontsize=9)
+        ax.set_xlim(0.0, 1.0)
+        ax.set_xticks([0.0, 0.5, 1.0], ["0", "0.5", "1"])
+        ax.tick_params(labelsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel(axis_label("PIT value", "1"), fontsize=9)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(axis_label("density", "1"), fontsize=9)
+    hide_empty(axes)
+    if legend:
+        fig.legend(
+            list(legend.values()),
+            list(legend),
+            loc="outside lower center",
+            ncol=min(len(legend), 4),
+            fontsize=8,
+            frameon=False,
+        )
     return fig
 
 

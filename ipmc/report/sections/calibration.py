@@ -22,6 +22,22 @@ from ipmc.study.formats.calibration import JOINT_KEY, PER_SPECIES_KEY
 JOINT = "joint"
 """The label of the joint fit in the tables."""
 
+TARGET_UNITS = {
+    "wing_mass": ("kg", "mg"),
+    "tip_deflection": ("m", "mm"),
+    "frequency": ("Hz", "Hz"),
+    "flapping_angle": ("rad", "deg"),
+    "pitch_of_max_lift": ("rad", "deg"),
+    "max_lift": ("N", "mN"),
+    "speed_of_max_lift": ("m/s", "m/s"),
+    "thrust_at_max_lift": ("N", "mN"),
+    "net_lift_pair": ("N", "mN"),
+}
+"""Each calibration target (:data:`ipmc.analysis.calibration.seed_fit.SEED_TARGETS`): the SI
+unit of its reported and model values in the files (the outputs of
+:func:`~ipmc.analysis.calibration.seed_fit.seed_model`) and the unit the table shows them in
+(forces in mN, angles in deg, as the whole report)."""
+
 
 def build(study: R.Study, sec: Section) -> None:
     fits = _fits(study)
@@ -51,9 +67,10 @@ def build(study: R.Study, sec: Section) -> None:
     sec.blocks.append(
         Table(
             "calibration-residuals",
-            "Residual per target: the seed's reported value, the calibrated model's, their "
-            "ratio and the weighted residual (log or relative, see ipmc.analysis.calibration).",
-            ["fit", "species", "target", "reported", "model", "ratio", "residual"],
+            "Residual per target: the seed's reported value and the calibrated model's in the "
+            "unit of the row, their ratio and the weighted residual (dimensionless: log or "
+            "relative, see ipmc.analysis.calibration).",
+            ["fit", "species", "target", "unit", "reported", "model", "ratio", "residual [-]"],
             rrow,
         )
     )
@@ -110,10 +127,14 @@ def _residual_rows(study, key, shown, label, pre, res) -> tuple[list, dict]:
     rows, resid = [], {}
     for group, tpath, targets in items:
         for tname, t in targets.items():
-            row = [text(shown), text(F.species_label(group)), text(tname)]
+            si, unit = TARGET_UNITS.get(tname, ("", ""))
+            row = [text(shown), text(F.species_label(group)), text(tname), text(unit or "–")]
             for item in ("reported", "model", "ratio", "residual"):
                 ok = isinstance(t.get(item), int | float)
-                row.append(json_cell(study, key, [*tpath, tname, item]) if ok else text(None))
+                kind = {"unit": si, "to": unit} if item in ("reported", "model") and si else {}
+                row.append(
+                    json_cell(study, key, [*tpath, tname, item], **kind) if ok else text(None)
+                )
             rows.append(row)
             if isinstance(t.get("residual"), int | float):
                 resid.setdefault(group, {})[tname] = float(t["residual"])

@@ -226,8 +226,8 @@ def robustness_text(ds: xr.Dataset, rows: np.ndarray) -> str:
     )
     if best_upper < 0.5:
         out += (
-            f" No design of that front is robust: P(success) is at most {fmt(np.nanmax(p_all))} "
-            "over the front."
+            " No design of that front is robust: "
+            f"{facts.largest_probability_phrase('success', p_all, 'the front')}."
         )
     return out
 
@@ -324,7 +324,8 @@ def uvlm_text(recheck: xr.Dataset | None) -> str:
     out = (
         f"The UVLM (ipmc.physics.uvlm, {a.get('uvlm_kinematics')} kinematics, "
         f"{a.get('uvlm_n_chordwise')} x {a.get('uvlm_n_spanwise')} panels per wing, "
-        f"{a.get('uvlm_steps_per_cycle')} steps per cycle, {a.get('uvlm_n_cycles')} cycles) "
+        f"{a.get('uvlm_steps_per_cycle')} steps per cycle, "
+        f"{facts.plural(a.get('uvlm_n_cycles'), 'cycle')}) "
         f"rechecked the {len(picks)} picks of the self-propelled front: the lift per wing is "
         f"{span('ratio_lift')} of the strip model's and the input power {span('ratio_power_pair')}"
         " of it."

@@ -27,7 +27,7 @@ from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell
 from ipmc.report.sections import fidelity_indices, fidelity_points
 from ipmc.report.sections.fidelity_points import attached_points, valid_points
 from ipmc.report.sections.surrogate import flag_text
-from ipmc.report.units import convert
+from ipmc.report.units import convert, display_unit
 from ipmc.study.formats.fidelity import TARGETS, UVLM_OUTPUTS
 
 PREDICTORS = {
@@ -170,11 +170,13 @@ def _parity(study: R.Study, cubes: Mapping[str, str], attached_min: float) -> di
         for target in TARGETS:
             if f"uvlm_{target}" not in cube or f"strip_{target}" not in cube:
                 continue
+            unit = UVLM_OUTPUTS[target][0]
+            shown = display_unit(unit)
             out[(name, target)] = (
-                cube[f"uvlm_{target}"].values[valid],
-                cube[f"strip_{target}"].values[valid],
+                convert(cube[f"uvlm_{target}"].values[valid], unit, shown),
+                convert(cube[f"strip_{target}"].values[valid], unit, shown),
                 attached[valid],
-                UVLM_OUTPUTS[target][0],
+                shown,
             )
     return out
 
@@ -207,7 +209,7 @@ def _bias_row(study: R.Study, key: str, label: str) -> list:
         ok = isinstance(bias.get(k), int | float)
         cell = json_cell(study, key, [AUDIT_KEY, "bias", k], unit=u, sig=sig)
         row.append(cell if ok else text(None))
-    row.append(text(unit))
+    row.append(text(display_unit(unit)))
     phrase = facts.scale_bias_phrase(
         bias.get("rho"), bias.get("rho_se"), model="strip theory", reference="UVLM"
     )
@@ -219,7 +221,8 @@ def _audit_row(study: R.Study, key: str, label: str) -> list:
     name, target = label.split("/", 1)
     audit = study.documents[key].get(AUDIT_KEY) or {}
     unit = audit.get("target_units", "")
-    row = [text(F.species_label(name)), text(target), text(audit.get("n_test")), text(unit)]
+    shown = display_unit(unit)
+    row = [text(F.species_label(name)), text(target), text(audit.get("n_test")), text(shown)]
     for k in PREDICTORS:
         ok = isinstance((audit.get(k) or {}).get("rmse"), int | float)
         row.append(json_cell(study, key, [AUDIT_KEY, k, "rmse"], unit=unit) if ok else text(None))
@@ -232,10 +235,13 @@ def _audit_row(study: R.Study, key: str, label: str) -> list:
     if sep.get("n"):
         mf = (sep.get("multi_fidelity") or {}).get("rmse")
         low = (sep.get("low_fidelity") or {}).get("rmse")
-        row.append(text(f"{sep['n']} points: {fmt(mf)} / {fmt(low)} {unit} (bound only)"))
+        mf, low = (None if v is None else float(convert(v, unit, shown)) for v in (mf, low))
+        points = facts.plural(sep["n"], "point")
+        row.append(text(f"{points}: {fmt(mf)} / {fmt(low)} {shown} (bound only)"))
     else:
         row.append(text("none"))
-    row.append(text(flag_text(audit.get("flags"), None)))
+    cov90 = ((audit.get("multi_fidelity") or {}).get("coverage") or {}).get("0.9")
+    row.append(text(flag_text(audit.get("flags"), None, coverage=cov90)))
     return row
 
 

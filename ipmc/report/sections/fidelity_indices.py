@@ -16,11 +16,11 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ipmc.analysis.surrogate.auditing import COVERAGE_90_RANGE
 from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Paragraph, Table, fmt, text, value_cell
-from ipmc.study.formats.fidelity import AUDITED, INTERVAL_STATUS, NOT_AUDITED, OPTIMISTIC
 from ipmc.study.formats.sensitivity import operating_point
 
 __all__ = ["CAVEAT", "HEADER", "blocks"]
@@ -76,7 +76,7 @@ def _rows(study, name: str, key: str) -> list[list[Cell]]:
         sens = None
     rows = []
     for i, target in enumerate(ds["target"].values.tolist()):
-        status = str(ds[INTERVAL_STATUS].values[i])
+        status = _verdict(ds, i)
         for j, inp in enumerate(ds["input"].values.tolist()):
             row = [text(F.species_label(name)), text(target), text(inp)]
             for k in range(ds.sizes["index"]):
@@ -88,6 +88,14 @@ def _rows(study, name: str, key: str) -> list[list[Cell]]:
             row.append(text(status))
             rows.append(row)
     return rows
+
+
+def _verdict(ds, i: int) -> str:
+    """The report's one coverage criterion (:func:`ipmc.report.facts.coverage_verdict`) on
+    target ``i``'s held-out 90 % coverage: the audit tables' criterion, not the stage's own
+    ``interval_status`` (which compares with ``fidelity.sobol.coverage_min``)."""
+    c = float(ds["audit_coverage_90"].values[i])
+    return facts.coverage_verdict(c, int(ds["audit_n_test"].values[i]))
 
 
 def _point_sentence(study, name: str, key: str) -> str:
@@ -125,27 +133,27 @@ def _point_sentence(study, name: str, key: str) -> str:
 
 
 def _caveat(study, keyed: Mapping[str, str]) -> str:
-    cov, minimum, verdicts = [], None, []
+    cov, verdicts = [], []
     for name, key in keyed.items():
         ds = study.datasets[key]
-        minimum = ds.attrs.get("coverage_min", minimum)
         for i, target in enumerate(ds["target"].values.tolist()):
             c = float(ds["audit_coverage_90"].values[i])
-            status = str(ds[INTERVAL_STATUS].values[i])
             if math.isfinite(c):
                 cov.append(c)
             n = int(ds["audit_n_test"].values[i])
             verdicts.append(
-                f"{F.species_label(name)} {target}: {fmt(c, 2)} of {n} points, {status}"
+                f"{F.species_label(name)} {target}: {fmt(c, 2)} of {facts.plural(n, 'point')}, "
+                f"{_verdict(ds, i)}"
             )
     span = f"from {fmt(min(cov), 2)} to {fmt(max(cov), 2)}" if cov else "(no held-out point scored)"
+    lo, hi = (fmt(v, 2) for v in COVERAGE_90_RANGE)
     return (
         f"{CAVEAT}: on the held-out UVLM points their central 90 % intervals covered {span} of "
-        f"the points ({'; '.join(verdicts)}). Where that coverage is below "
-        f'{fmt(minimum, 2)}, the indices are marked "{OPTIMISTIC}": shown, because they are '
-        "the best UVLM-level estimate there is, but not validated - their intervals are too "
-        f'narrow by an unknown amount; "{NOT_AUDITED}": no held-out point was scored; '
-        f'"{AUDITED}": the coverage reaches the threshold.'
+        f"the points ({'; '.join(verdicts)}). The criterion is the audit tables' one: "
+        f'"{facts.COVERAGE_MET}" when the coverage lies in {lo}-{hi}; below {lo} the intervals '
+        "are too narrow and the indices are shown, because they are the best UVLM-level "
+        "estimate there is, but not validated (their intervals too narrow by an unknown "
+        'amount); "not scored": no held-out point.'
     )
 
 

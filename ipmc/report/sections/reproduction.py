@@ -17,7 +17,8 @@ from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Note, Paragraph, Section, Table, fmt, json_cell, text
 from ipmc.report.facts import point_label
-from ipmc.seed import DRAGONFLIES, SPECIES, VALIDATION_BEAM, seed_value
+from ipmc.report.units import convert, display_unit
+from ipmc.seed import DRAGONFLIES, SEED_VALUES, SPECIES, VALIDATION_BEAM, seed_value
 from ipmc.study.formats.reproduction import (
     COMPARISON_ROWS,
     MODE,
@@ -33,9 +34,13 @@ _PEAK_F = "frequency of the peak"
 _PEAK_W = "peak tip deflection at 1 V"
 
 
-def _seed(quantity: str, species: str) -> float:
+def _seed(quantity: str, species: str, to: str | None = None) -> float:
+    """The seed's number (NaN when it gives none), in ``to`` when given (its own unit else)."""
     value = seed_value(quantity, species)
-    return np.nan if value is None else value
+    if value is None:
+        return np.nan
+    unit = next(v.unit for v in SEED_VALUES if v.quantity == quantity and v.species == species)
+    return float(convert(value, unit, to)) if to else value
 
 
 def build(study: R.Study, sec: Section) -> None:
@@ -65,15 +70,17 @@ def _table(study: R.Study) -> Table | None:
     quantity, species, unit, seed, project, ratio, note, _source, in_air, air_ratio = ROW_KEYS
     rows = []
     for i, r in enumerate(doc[COMPARISON_ROWS]):
+        u = r[unit]
         rows.append(
             [
                 text(r[quantity]),
                 text(F.species_label(r[species])),
-                text(r[unit]),
+                text(display_unit(u)),
                 *(
-                    json_cell(study, "reproduction", [COMPARISON_ROWS, i, k])
-                    for k in (seed, project, ratio, in_air, air_ratio)
+                    json_cell(study, "reproduction", [COMPARISON_ROWS, i, k], unit=kind)
+                    for k, kind in ((seed, u), (project, u), (ratio, None), (in_air, u))
                 ),
+                json_cell(study, "reproduction", [COMPARISON_ROWS, i, air_ratio]),
                 text(r[note]),
             ]
         )
@@ -302,9 +309,9 @@ def _speed_figures(og: xr.Dataset) -> list:
     out = []
     for fid, var, unit, label, seed_q in (
         ("fig-13", R.LIFT, "gf", "mean lift per wing", "max lift vs speed at 6.5 deg"),
-        ("fig-14", R.THRUST, "N", "mean thrust per wing", "thrust at the max-lift speed"),
+        ("fig-14", R.THRUST, "mN", "mean thrust per wing", "thrust at the max-lift speed"),
     ):
-        marks = {s: (at[s], _seed(seed_q, s)) for s in names}
+        marks = {s: (at[s], _seed(seed_q, s, unit)) for s in names}
         fig = F.species_lines(
             speed,
             _curves(og, var, sel, unit, R.SPEED),

@@ -30,6 +30,7 @@ from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Figure, Paragraph, Section, Table, text, value_cell
 from ipmc.report.sensitivity_facts import display_rule, has_surrogate, index_rows, target_summary
+from ipmc.report.units import convert, display_unit
 from ipmc.study.formats.sensitivity import operating_point
 
 INDEX_KINDS = ("S1", "ST")
@@ -308,11 +309,18 @@ def _bars(ds: xr.Dataset, name: str, ti: int, target: str, rows: list[Row]) -> F
 
 
 def _morris_figure(morris: dict) -> Figure:
-    mu = {n: ds[R.MORRIS_MU_STAR].values for n, (ds, _) in morris.items()}
-    sigma = {n: ds[R.MORRIS_SIGMA].values for n, (ds, _) in morris.items()}
     first = next(iter(morris.values()))[0]
     inputs = [str(v) for v in first[R.INPUT_DIM].values.tolist()]
-    unit = first[R.MORRIS_MU_STAR].attrs.get("units") or "output units"
+    read = first[R.MORRIS_MU_STAR].attrs.get("units")
+    unit = display_unit(read) if read else "output units"
+    mu = {
+        n: convert(ds[R.MORRIS_MU_STAR].values, read, unit if read else None)
+        for n, (ds, _) in morris.items()
+    }
+    sigma = {
+        n: convert(ds[R.MORRIS_SIGMA].values, read, unit if read else None)
+        for n, (ds, _) in morris.items()
+    }
     targets = sorted({t for _, t in morris.values()})
     title = f"Morris screening of {', '.join(targets)}"
     fig = F.morris(mu, sigma, inputs, unit=unit, title=title)

@@ -14,9 +14,11 @@ from collections.abc import Mapping
 import numpy as np
 
 from ipmc.analysis.surrogate import AUDIT_KEY, COVERAGE_LEVELS, HISTORY_KEY
+from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Section, Table, fmt, json_cell, text
+from ipmc.report.units import convert, display_unit
 from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
 
 HEADER = [
@@ -24,6 +26,7 @@ HEADER = [
     "target",
     "test points",
     "R²",
+    "unit",
     "RMSE",
     *(f"coverage {fmt(100 * level, 2)} %" for level in COVERAGE_LEVELS),
     "flags",
@@ -46,21 +49,25 @@ def build(study: R.Study, sec: Section) -> None:
         pts = [(r.get("n_train"), r.get("rmse")) for r in rounds if isinstance(r, Mapping)]
         pts = [(n, e) for n, e in pts if n is not None and e is not None]
         if pts:
-            hist[f"{name}:{target}"] = tuple(np.asarray(v, float) for v in zip(*pts, strict=True))
+            n, err = (np.asarray(v, float) for v in zip(*pts, strict=True))
+            hist[f"{name}:{target} [{display_unit(unit)}]"] = (
+                n,
+                convert(err, unit, display_unit(unit)),
+            )
         test = audit.get(TEST_PREDICTIONS_KEY) or {}
         if test.get("y") is not None and test.get("mean") is not None:
-            std = test.get("std")
+            std, shown = test.get("std"), display_unit(unit)
             parity[(name, target)] = (
-                np.asarray(test["y"], float),
-                np.asarray(test["mean"], float),
-                None if std is None else np.asarray(std, float),
-                unit,
+                convert(np.asarray(test["y"], float), unit, shown),
+                convert(np.asarray(test["mean"], float), unit, shown),
+                None if std is None else convert(np.asarray(std, float), unit, shown),
+                shown,
             )
     sec.blocks.append(
         Table(
             "coverage-table",
-            "Held-out validation of each surrogate: R², RMSE, empirical coverage of the central "
-            "predictive intervals, flags.",
+            "Held-out validation of each surrogate: R², RMSE (in the row's unit), empirical "
+            "coverage of the central predictive intervals, flags.",
             HEADER,
             rows,
         )
@@ -71,15 +78,18 @@ def build(study: R.Study, sec: Section) -> None:
 def _row(study: R.Study, key: str, name: str, target: str, audit: Mapping, unit: str) -> list:
     base = [AUDIT_KEY]
     row = [text(F.species_label(name)), text(target), text(audit.get("n_test"))]
-    for k in ("r2", "rmse"):
-        ok = isinstance(audit.get(k), int | float)
-        row.append(json_cell(study, key, [*base, k], unit=unit) if ok else text(None))
+    ok = isinstance(audit.get("r2"), int | float)
+    row.append(json_cell(study, key, [*base, "r2"]) if ok else text(None))
+    row.append(text(display_unit(unit) or "–"))
+    ok = isinstance(audit.get("rmse"), int | float)
+    row.append(json_cell(study, key, [*base, "rmse"], unit=unit) if ok else text(None))
     coverage = audit.get("coverage") or {}
     for level in COVERAGE_LEVELS:
         ck = str(level)  # the audit's key of each level
         ok = ck in coverage
         row.append(json_cell(study, key, [*base, "coverage", ck], sig=2) if ok else text(None))
-    row.append(text(flag_text(audit.get("flags"), audit.get("trusted"))))
+    cov90 = coverage.get("0.9")
+    row.append(text(flag_text(audit.get("flags"), audit.get("trusted"), coverage=cov90)))
     return row
 
 
@@ -107,17 +117,31 @@ def _figures(parity: dict, pit: dict, hist: dict) -> list:
         out.append(
             Figure(
                 "fig-refinement",
-                "Active-refinement history: held-out RMSE vs training-set size.",
-                F.encode(F.refinement(hist, ylabel=("RMSE", "output units"))),
+                "Active-refinement history: held-out RMSE vs training-set size, each surrogate "
+                "in its output's unit (the legend's).",
+                F.encode(F.refinement(hist, ylabel=("held-out RMSE", "the legend's unit"))),
             )
         )
     return out
 
 
-def flag_text(flags, trusted) -> str:
-    """The raised flags of an audit (dict of bool / count / list), and whether it is trusted."""
+COVERAGE_FLAG = "coverage_90_out_of_range"
+"""The audits' flag of the held-out 90 % coverage; shown as :func:`ipmc.report.facts.
+coverage_verdict`'s words, the report's one criterion for "coverage met"."""
+
+
+def flag_text(flags, trusted, *, coverage=None) -> str:
+    """The raised flags of an audit (dict of bool / count / list), and whether it is trusted;
+    the coverage flag in the words of :func:`ipmc.report.facts.coverage_verdict` on
+    ``coverage`` (the held-out 90 % coverage) when it is given."""
     raised = []
-    for k, v in (flags or {}).items():
+    flags = dict(flags or {})
+    if coverage is not None:
+        flags.pop(COVERAGE_FLAG, None)
+        verdict = facts.coverage_verdict(coverage)
+        if verdict != facts.COVERAGE_MET:
+            raised.append(f"90 % coverage {fmt(coverage, 2)}: {verdict}")
+    for k, v in flags.items():
         if isinstance(v, bool):
             if v:
                 raised.append(k)
