@@ -62,8 +62,6 @@ def test_edge_maximum_is_never_an_optimum_and_the_tie_is_no_ranking(summaries):
     assert "a wider speed sweep would locate them" in text
     assert "No species has a lift maximum inside the speed sweep" in text
     assert "highest speed" not in text and "lowest" not in text
-    # the net-lift ranking at the sweep's end says it is the end
-    assert "the end of its speed sweep" in text
 
 
 def test_tie_is_reported_as_a_tie(summaries):
@@ -74,11 +72,12 @@ def test_tie_is_reported_as_a_tie(summaries):
 
 def test_negative_thrust_is_drag_beside_lifting_the_weight(summaries):
     text = summaries["DRAG"]
-    for label in LABELS:
-        sentence = next(s for s in re.split(r"(?<=\.) (?=[A-Z])", text) if f"{label} pair" in s)
-        assert "lifts more than its weight" in sentence
-        assert "but makes drag there (thrust -0.0124 N < 0)" in sentence
-    assert "does not fly on its own thrust at that point" in text
+    # every pair lifts more than its weight with thrust < 0: one verdict for the three, said once
+    assert (
+        f"each of the {', '.join(LABELS[:2])} and {LABELS[2]} pairs lifts more than its weight "
+        "but makes drag (thrust < 0): towed, not self-propelled" in text
+    )
+    assert "self-propelled;" not in text.replace("not self-propelled;", "")
     assert "thrust is negative (drag) at every swept speed for " + ", ".join(LABELS[:2]) in text
 
 
@@ -89,15 +88,29 @@ def test_positive_thrust_is_said_too(summaries):
 
 def test_statistics_name_their_operating_point_and_probabilities_their_interval(summaries):
     text = summaries["INTERIOR"]
-    # the Monte-Carlo study is sampled at 2, 4, 6, 8 m/s: Aeshna's row is at 7.00 m/s
-    assert (
-        f"{LABELS[0]}, Monte-Carlo study at section75, 1.00 V, pitch 6.50 deg, 6.00 m/s, the "
-        "sampled speed nearest 7.00 m/s:" in text
-    )
-    # Sympetrum's row speed 4.00 m/s is sampled: no "nearest" clause
-    assert f"{LABELS[2]}, Monte-Carlo study at section75, 1.00 V, pitch 6.50 deg, 4.00 m/s:" in text
+    # the Monte-Carlo study is sampled at 2, 4, 6, 8 m/s: Aeshna's lift peaks at 7.00 m/s on the
+    # grid, and its probability is said at the Monte-Carlo study's own 6.00 m/s
+    assert "each at its sampled point nearest the grid's" in text
+    assert f"{LABELS[0]} at 1.00 V, pitch 6.50 deg, 6.00 m/s: P(net lift > 0) = 0 (" in text
+    assert f"{LABELS[2]} at 1.00 V, pitch 6.50 deg, 4.00 m/s: P(net lift > 0) = 1.00 (" in text
     probabilities = re.findall(r"P\(net lift > 0\) = [^ ]+ \(95 % Wilson interval [^)]+\)", text)
     assert len(probabilities) == len(LABELS)
+
+
+@pytest.mark.parametrize("scenario", ["INTERIOR", "EDGE", "TIE", "DRAG"])
+def test_at_most_ten_sentences_leading_with_the_design_answer(summaries, scenario):
+    said = report_checks.sentences([summaries[scenario]])
+    assert 1 <= len(said) <= S.summary.MAX_SENTENCES, said
+    # no design file in these scenarios: the first sentence says so, the rest are the species'
+    assert said[0].startswith("No design search was run")
+
+
+def test_the_seed_needed_5_volts_for_aeshna_and_the_project_says_what_1_volt_does(summaries):
+    drag = summaries["DRAG"]  # every pair lifts more than its weight at 1 V, with drag
+    assert f"The seed needed about 5.00 V for {LABELS[0]} to lift itself (its Fig. 15)" in drag
+    assert "here its pair lifts itself at 1.00 V (" in drag and "with drag)" in drag
+    interior = summaries["INTERIOR"]  # Aeshna's net lift at 1 V is negative there
+    assert "here its pair does not lift itself at 1.00 V (" in interior
 
 
 @pytest.mark.parametrize("scenario", ["INTERIOR", "EDGE", "TIE", "DRAG"])

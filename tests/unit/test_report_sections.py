@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 import math
 import random
+import re
+from html import unescape
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -199,23 +201,58 @@ def test_summary_without_uncertainty_files_reads_the_monte_carlo_cube(
     assert "P(net lift &gt; 0) needs the uncertainty stage" in html
 
 
-def test_summary_table_rows_per_species(study):
+def test_summary_table_rows_per_species_and_study(study):
     sec = _build(S.summary, study)
     table = next(b for b in sec.blocks if isinstance(b, Table))
-    assert [r[0].text for r in table.rows] == [F.species_label(s) for s in synthetic.SPECIES_NAMES]
+    labels = [F.species_label(s) for s in synthetic.SPECIES_NAMES]
+    assert [r[0].text for r in table.rows] == [x for x in labels for _ in range(2)]
+    assert [r[1].text for r in table.rows] == ["operating grid", "Monte Carlo"] * len(labels)
     header = table.header
-    anax = dict(zip(header, table.rows[1], strict=True))
+    grid, mc = (dict(zip(header, r, strict=True)) for r in table.rows[2:4])  # Anax
     # the synthetic lift peaks at the seed's 5.1 m/s; the grid point nearest it is 5.0
-    assert anax["at speed [m/s]"].value == pytest.approx(5.0)
-    assert anax["where"].text == "inside"
-    # the Monte-Carlo study is sampled at 2, 4, 6, 8 m/s: the row says at which speed it is
-    assert anax["Monte-Carlo at [m/s]"].text == "4.00 (nearest 5.00)"
-    for row in table.rows:
-        cells = dict(zip(header, row, strict=True))
+    assert grid["operating point"].text.endswith("5.00 m/s (speed of largest lift)")
+    # the Monte-Carlo study is sampled at 2, 4, 6, 8 m/s: its row is at its own 4.00 m/s
+    assert mc["operating point"].text.endswith("4.00 m/s (its sampled speed nearest 5.00 m/s)")
+    for grid_row, mc_row in zip(table.rows[::2], table.rows[1::2], strict=True):
+        cells = dict(zip(header, mc_row, strict=True))
         p, lo, hi = (cells[k] for k in ("P(net lift > 0)", "lower", "upper"))
         assert 0.0 <= lo.value <= p.value <= hi.value <= 1.0
-        assert "uncertainty/" in json.loads(p.source)["file"]
         assert json.loads(hi.source)["var"] == "net_lift_pair_p_positive_upper"
+        # no row mixes operating points: every sourced cell of a row is read from one file
+        # at one point (the grid's at one speed index; the Monte-Carlo row's from its study)
+        grid_sources = [json.loads(c.source) for c in grid_row if c.source]
+        assert {s["file"] for s in grid_sources} == {"../cubes/operating_grid.nc"}
+        assert len({s["isel"].get("speed") for s in grid_sources}) == 1
+        mc_sources = [json.loads(c.source) for c in mc_row if c.source]
+        assert len({s["file"] for s in mc_sources}) == 1
+        assert "uncertainty/" in mc_sources[0]["file"]
+
+
+def test_summary_leads_with_the_design_answer_in_at_most_ten_sentences(study):
+    from tests.fixtures import report_checks
+
+    sec = _build(S.summary, study)
+    said = report_checks.sentences(sec.paragraphs)
+    assert len(said) <= S.summary.MAX_SENTENCES, said
+    # the synthetic front: 8 self-propelled designs, all 5 picks towed by the UVLM, the best at
+    # the voltage bound and the validity limit, P(success) 0.002 (tests.fixtures.synthetic_design)
+    assert said[0].startswith("Of 2,097,152 designs screened by the strip model with the wing's")
+    assert "motion in air" in said[0] and "8 designs on the self-propelled front" in said[0]
+    assert "the UVLM rechecked 5 picks of its front and finds drag at every one" in said[0]
+    assert "none is UVLM-verified" in said[0]
+    best = said[1]
+    assert best.startswith("The best by strip screening: a pair with 0.816 gf of net lift")
+    assert "not an optimum" in best and "at the bound (the upper bound of voltage)" in best
+    assert "by the UVLM its net lift is 0.612 gf and its thrust is negative (drag" in best
+    assert "not robust: P(success) = 0.00200 (95 % Wilson interval" in best
+    # the seed's claims: the synthetic reproduction rows are 3 peak frequencies at 0.70 in vacuo
+    # and 0.72 in air (tests.fixtures.synthetic_study.reproduction_rows)
+    seed = next(s for s in said if s.startswith("Of the seed's"))
+    assert (
+        "3 numbers" in seed
+        and "0 lie within 10 %" in seed
+        and "0 of 3 with the motion in air" in seed
+    )
 
 
 def test_reproduction_section_has_table_and_seed_figures(study, cheap_png):
@@ -441,3 +478,51 @@ def test_the_energy_budget_figure_and_the_coupling_sentence(study, cheap_png):
     fig = next(f for f in sec.figures if f.id == "fig-energy-budget")
     assert "strip integration" in fig.caption and "1.00 V" in fig.caption
     assert not any("flapping angle at 1 V falls" in getattr(b, "text", "") for b in sec.blocks)
+
+
+# One set of units for a reader: forces in mN (lift also in gf), angles in deg, power in mW.
+# The scan below reads the generated HTML as a reader sees it (tags stripped, images left out)
+# and looks for a quantity in N, W or rad in any of the forms a table or a sentence could take.
+_NUMBER = r"[-+−]?(?:\d[\d,]*\.?\d*|\.\d+)(?:e[-+]?\d+)?"
+_FORBIDDEN = ("N", "W", "rad")
+_FORBIDDEN_PATTERNS = {
+    "a bracketed unit": re.compile(r"\[(?:N|W|rad)\]"),
+    "a number with its unit": re.compile(rf"(?<![\w.]){_NUMBER} (?:N|W|rad)(?![\w/²³])"),
+    "a unit in parentheses": re.compile(r"\((?:N|W|rad)\)"),
+}
+
+
+def _visible_text(html: str) -> tuple[str, list[str]]:
+    """The page's text (no style, no image data) and the text of every table cell."""
+    body = re.sub(r"(?s)<style.*?</style>", " ", html)
+    cells = [
+        unescape(re.sub(r"<[^>]+>", "", c)).strip()
+        for c in re.findall(r"(?s)<t[dh][^>]*>(.*?)</t[dh]>", body)
+    ]
+    return unescape(re.sub(r"<[^>]+>", " ", body)), cells
+
+
+def test_no_quantity_in_newton_watt_or_radian_anywhere_in_the_report(report):
+    _, html = report
+    text_, cells = _visible_text(html)
+    for what, pattern in _FORBIDDEN_PATTERNS.items():
+        found = [text_[max(m.start() - 60, 0) : m.end() + 20] for m in pattern.finditer(text_)]
+        assert not found, f"{what} in N/W/rad: {found[:3]}"
+    assert not [c for c in cells if c in _FORBIDDEN], "a unit column shows N, W or rad"
+    shown = {json.loads(c[0])["to"] for c in _parse(html).cells}
+    assert not shown & set(_FORBIDDEN), shown
+    # the scan can fail: it finds each form in a sentence written to break the rule
+    bad = "thrust 0.00762 N at 7.00 m/s; power [W]; angle (rad); 1.2e-03 W"
+    assert all(p.search(bad) for p in _FORBIDDEN_PATTERNS.values())
+    assert not any(
+        p.search("elastic shape, N strips; 7.00 V; W(f)") for p in _FORBIDDEN_PATTERNS.values()
+    )
+
+
+def test_axis_labels_refuse_newton_watt_and_radian():
+    from ipmc.report.figures.common import axis_label
+
+    for unit in ("N", "newton", "W", "rad", "radian"):
+        with pytest.raises(ValueError, match="mN, power in mW and angles in deg"):
+            axis_label("thrust", unit)
+    assert axis_label("thrust", "mN") == "thrust [mN]"

@@ -3,9 +3,11 @@
 Two reports are checked: the synthetic one (tests.fixtures.synthetic_study, seconds) and the
 report of the tiny study (``config/test.yaml``: the session's run of the workflow in a temporary
 folder, whose rule ``all`` builds the report).
-For each: no console error, every image decoded (naturalWidth > 0), all seven section
-headings, no request to any network address (only ``file:`` and ``data:``), and a full-page
-screenshot saved next to the report (``results/report/screenshot.png`` of that run).
+For each: no console error, every image decoded (naturalWidth > 0) and shown at its natural
+width or less (never stretched), the summary table whole at a 1400 px window (its last column
+not clipped), all the section headings, no request to any network address (only ``file:`` and
+``data:``), and a full-page screenshot saved next to the report
+(``results/report/screenshot.png`` of that run).
 
 Chromium is Debian's ``/usr/bin/chromium`` (``apt-get install chromium``; ``.ci/run`` installs
 it when missing); playwright never downloads a browser here. Without chromium the tests skip
@@ -42,6 +44,17 @@ LAUNCH_ARGS = [
     "--disable-sync",
 ]
 LOCAL_SCHEMES = ("file:", "data:", "about:")
+VIEWPORT = {"width": 1400, "height": 900}
+"""The window the report is checked in: a laptop screen [px]."""
+
+_SUMMARY_TABLE_JS = """() => {
+  const t = document.querySelector('#summary-table');
+  if (!t) return null;
+  const box = t.parentElement.getBoundingClientRect();
+  const last = t.querySelector('thead th:last-child').getBoundingClientRect();
+  return {scroll: t.parentElement.scrollWidth, client: t.parentElement.clientWidth,
+          lastRight: last.right, boxRight: box.right};
+}"""
 
 
 def _require_chromium():
@@ -61,7 +74,7 @@ def open_in_browser(report: Path, screenshot: Path) -> dict:
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS)
         try:
-            context = browser.new_context(viewport={"width": 1200, "height": 900})
+            context = browser.new_context(viewport=VIEWPORT)
 
             def route(r):
                 url = r.request.url
@@ -80,8 +93,10 @@ def open_in_browser(report: Path, screenshot: Path) -> dict:
             page.goto(report.resolve().as_uri(), wait_until="load")
             page.wait_for_load_state("networkidle")
             seen["images"] = page.eval_on_selector_all(
-                "img", "els => els.map(e => [e.complete, e.naturalWidth, e.id || e.alt])"
+                "img",
+                "els => els.map(e => [e.complete, e.naturalWidth, e.alt.slice(0, 60), e.width])",
             )
+            seen["summary_table"] = page.evaluate(_SUMMARY_TABLE_JS)
             seen["headings"] = [h.strip() for h in page.locator("h2").all_inner_texts()]
             page.screenshot(path=str(screenshot), full_page=True)
         finally:
@@ -101,6 +116,14 @@ def _assert_report_ok(report: Path) -> dict:
     assert seen["images"], "no image in the report"
     undecoded = [img for img in seen["images"] if not (img[0] and img[1] > 0)]
     assert undecoded == [], f"images not decoded: {undecoded[:5]}"
+    # every figure at its natural width or less (img.width: its content box, without the border;
+    # 0.5 px: the layout's sub-pixel rounding)
+    stretched = [img[2] for img in seen["images"] if img[3] > img[1] + 0.5]
+    assert stretched == [], f"images shown wider than drawn: {stretched[:5]}"
+    table = seen["summary_table"]
+    assert table is not None, "no summary table"
+    assert table["scroll"] <= table["client"], f"the summary table scrolls: {table}"
+    assert table["lastRight"] <= table["boxRight"] + 0.5, f"its last column is clipped: {table}"
     assert seen["headings"] == list(S.SECTION_TITLES.values())
     assert shot.stat().st_size > 10_000
     return seen

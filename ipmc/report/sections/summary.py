@@ -1,10 +1,18 @@
-"""Section "Summary": per species, the lift over the speed sweep at the seed's operating point,
-the thrust and the net lift there, and the Monte-Carlo statistics; the conclusions in words.
+"""Section "Summary": the answers first, in at most :data:`MAX_SENTENCES` sentences, and the
+per-species detail in one table.
 
-Every sentence comes from :mod:`ipmc.report.facts`: the speed of the largest lift is an
-optimum only inside the sweep, ties are said, the thrust sign stands beside every sentence on
-lifting the weight, every probability has its interval and every statistic its operating point
-(the Monte-Carlo study's, when it was not sampled at the row's speed).
+The sentences lead with what flies and at which fidelity and the best design
+(:func:`ipmc.report.sections.summary_design.design_sentence`, the design section's facts),
+then the seed's species on the operating grid at the seed's point, how the seed's claims fare
+(the reproduction's rows in vacuo and in air), and how sure each answer is (the Monte-Carlo
+study's probabilities with their intervals). Every sentence comes from
+:mod:`ipmc.report.facts`: the speed of the largest lift is an optimum only inside the sweep,
+ties are said, thrust < 0 is drag beside every sentence on lifting the weight, every
+probability has its interval and every number its operating point.
+
+The table has one row per species and study: the operating grid's row at the species' speed of
+largest lift, and the Monte-Carlo study's row at its own sampled point (which need not be the
+grid's speed); no row mixes the two, and each names its operating point.
 """
 
 from __future__ import annotations
@@ -14,6 +22,7 @@ from dataclasses import dataclass, field
 
 import xarray as xr
 
+from ipmc.analysis.reproduction import NOTE_THRESHOLD
 from ipmc.analysis.uncertainty import (
     CONF_LEVEL_ATTR,
     INTERVAL_METHOD_ATTR,
@@ -24,22 +33,27 @@ from ipmc.report import facts
 from ipmc.report import reader as R
 from ipmc.report.blocks import (
     Cell,
+    Note,
     Paragraph,
     Section,
     Table,
     fmt,
-    number_cell,
     text,
     value_cell,
 )
 from ipmc.report.figures import species_label
+from ipmc.report.sections.summary_design import MOTION, design_facts, design_sentence
 from ipmc.report.units import convert
-from ipmc.seed import DRAGONFLIES
+from ipmc.seed import DRAGONFLIES, NET_LIFT_HIGH_VOLTAGE, seed_value
+from ipmc.study.formats.reproduction import COMPARISON_ROWS
 
 QUANTILES = (0.5, 0.05, 0.95)
 """The Monte-Carlo quantiles of the table: median, 5 %, 95 %."""
 
 NET_EVENT = "net lift > 0"
+
+MAX_SENTENCES = 10
+"""The most sentences the summary says besides its table (a reader's minute)."""
 
 
 @dataclass
@@ -152,83 +166,107 @@ def _monte_carlo(study: R.Study, row: Row) -> MonteCarlo | None:
     return got or _from_cube(study, row.name, row.point)
 
 
-def _mc_speed_cell(row: Row) -> Cell:
-    if row.mc is None or row.mc.point.get(R.SPEED) is None:
-        return text(None)
-    got, wanted = float(row.mc.point[R.SPEED]), float(row.point[R.SPEED])
-    note = "" if facts.ties(got, wanted, 1e-9) else f" (nearest {fmt(wanted)})"
-    return Cell(fmt(got) + note, None, got, True)
+def _point_text(point: dict, note: str = "") -> str:
+    where = facts.point_label(
+        method=point.get(R.METHOD),
+        voltage=point.get(R.VOLTAGE),
+        pitch=point.get(R.PITCH),
+        speed=point.get(R.SPEED),
+    )
+    return where + (f" ({note})" if note else "")
 
 
-def _table_row(study: R.Study, og: xr.Dataset, row: Row) -> list[Cell]:
+def _grid_cells(study: R.Study, og: xr.Dataset, row: Row) -> list[Cell]:
     key = "operating_grid"
+    edge = "" if row.lift.is_optimum else f"largest lift at the {row.lift.position} of the sweep"
     cells = [
         text(row.label),
-        value_cell(
-            study, key, R.FLAPPING_FREQUENCY, R.complete(og, R.FLAPPING_FREQUENCY, row.isel)
-        ),
-        value_cell(
-            study, key, R.FLAPPING_ANGLE, R.complete(og, R.FLAPPING_ANGLE, row.isel), to="deg"
-        ),
-        value_cell(study, key, R.LIFT, R.complete(og, R.LIFT, row.isel), to="gf"),
-        number_cell(row.point[R.SPEED]),
-        text("inside" if row.lift.is_optimum else row.lift.position),
-        value_cell(study, key, R.THRUST, R.complete(og, R.THRUST, row.isel)),
-        value_cell(study, key, R.NET_LIFT, R.complete(og, R.NET_LIFT, row.isel), to="gf"),
+        text("operating grid"),
+        text(_point_text(row.point, edge or "speed of largest lift")),
     ]
-    if row.mc is None:
-        return [*cells, text(None), text("no Monte-Carlo study"), *[text(None)] * 5]
-    return [*cells, _mc_speed_cell(row), *row.mc.cells]
+    for var, to in (
+        (R.FLAPPING_FREQUENCY, None),
+        (R.FLAPPING_ANGLE, "deg"),
+        (R.LIFT, "gf"),
+        (R.THRUST, "mN"),
+        (R.NET_LIFT, "gf"),
+    ):
+        cells.append(value_cell(study, key, var, R.complete(og, var, row.isel), to=to))
+    return [*cells, *[text(None)] * 5]
+
+
+def _mc_cells(row: Row) -> list[Cell]:
+    mc = row.mc
+    wanted = row.point.get(R.SPEED)
+    got = mc.point.get(R.SPEED)
+    note = ""
+    if got is not None and wanted is not None and not facts.ties(float(got), float(wanted), 1e-9):
+        note = f"its sampled speed nearest {fmt(wanted)} m/s"
+    med, q05, q95, *prob = mc.cells
+    return [
+        text(row.label),
+        text("Monte Carlo"),
+        text(_point_text(mc.point, note)),
+        *[text(None)] * 4,
+        med,
+        q05,
+        q95,
+        *prob,
+    ]
 
 
 HEADER = [
     "species",
+    "study",
+    "operating point",
     "frequency [Hz]",
     "flapping angle [deg]",
-    "largest lift per wing [gf]",
-    "at speed [m/s]",
-    "where",
-    "thrust there [N]",
-    "net lift of a pair there [gf]",
-    "Monte-Carlo at [m/s]",
-    "median [gf]",
+    "lift per wing [gf]",
+    "thrust [mN]",
+    "net lift of a pair [gf]",
     "5 % [gf]",
     "95 % [gf]",
     "P(net lift > 0)",
     "lower",
     "upper",
 ]
+"""Columns of the summary table; a Monte-Carlo row's net lift is its median."""
+
+CAPTION = (
+    "Each species at the seed's operating point, one row per study, each at its own operating "
+    "point. Operating grid: the flapping (first-mode) frequency, the flapping angle, the lift "
+    "per wing, the thrust (< 0: drag) and the net lift of a pair 2 (L - m g) at the species' "
+    "speed of largest lift over the speed sweep (an optimum only inside the sweep; the "
+    "operating point says when it lies at an end). Monte Carlo (uncertain inputs): the "
+    "median net lift of a pair, its 5 % and 95 % quantiles, P(net lift > 0) and the ends of "
+    f"its interval, at the study's sampled point nearest the grid's. The motion is {MOTION}."
+)
 
 
 def build(study: R.Study, sec: Section) -> None:
-    """The summary table and its conclusions (needs the operating grid)."""
-    sec.note = R.left_out(study, ["operating_grid"])
-    if sec.note:
-        return
+    """The summary's sentences and its table (the table needs the operating grid)."""
     og = study.ds("operating_grid")
-    rows = [r for i, n in enumerate(R.species_of(og)) if (r := _row(og, i, n)) is not None]
+    if og is None and study.ds(R.DESIGN) is None:
+        sec.note = R.left_out(study, ["operating_grid"])
+        return
+    rows = []
+    if og is not None:
+        rows = [r for i, n in enumerate(R.species_of(og)) if (r := _row(og, i, n)) is not None]
+        for row in rows:
+            row.mc = _monte_carlo(study, row)
+    sec.blocks += [Paragraph(p) for p in conclusions(rows, study)]
+    if og is None:
+        sec.blocks.append(Note(R.left_out(study, ["operating_grid"]) or ""))
+        return
+    table = []
     for row in rows:
-        row.mc = _monte_carlo(study, row)
-    point = rows[0].point if rows else {}
-    where = facts.point_label(
-        method=point.get(R.METHOD), voltage=point.get(R.VOLTAGE), pitch=point.get(R.PITCH)
-    )
-    sec.blocks += [Paragraph(p) for p in conclusions(rows)]
-    sec.blocks.append(
-        Table(
-            "summary-table",
-            f"Each species at the seed's operating point ({where}; the grid's values nearest "
-            "the seed's): the flapping (first-mode) frequency, the flapping angle, and the "
-            "largest lift per wing over the speed sweep with its speed, an optimum only when it "
-            "lies inside the sweep ('where': inside, upper end or lower end); the thrust and "
-            "the net lift of a pair 2 (L - m g) at that speed. The net lift of a pair in the "
-            "Monte-Carlo study at its sampled point nearest that speed ('Monte-Carlo at'; "
-            "'(nearest x)' when it was not sampled at x): median, 5 % and 95 % quantiles, "
-            "P(net lift > 0) and the lower and upper bounds of its interval.",
-            HEADER,
-            [_table_row(study, og, r) for r in rows],
-        )
-    )
+        table.append(_grid_cells(study, og, row))
+        if row.mc is not None:
+            table.append(_mc_cells(row))
+        else:
+            none = [text(row.label), text("Monte Carlo"), text("no Monte-Carlo study")]
+            table.append([*none, *[text(None)] * (len(HEADER) - 3)])
+    sec.blocks.append(Table("summary-table", CAPTION, HEADER, table))
 
 
 # --------------------------------------------------------------------------------------------
@@ -236,26 +274,26 @@ def build(study: R.Study, sec: Section) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def conclusions(rows: list[Row]) -> list[str]:
-    """The summary's paragraphs: lift over speed, weight and thrust, uncertainty, the seed."""
-    if not rows:
-        return ["No species in the operating grid."]
-    return [
-        _lift_paragraph(rows),
-        _weight_paragraph(rows),
-        *([_uncertainty_paragraph(rows)] if any(r.mc for r in rows) else []),
-        _seed_paragraph(),
-    ]
+def conclusions(rows: list[Row], study: R.Study | None = None) -> list[str]:
+    """The summary's paragraphs (at most :data:`MAX_SENTENCES` sentences): the design answer,
+    the species on the grid, the seed's claims, and how sure each answer is."""
+    out = []
+    if study is not None:
+        out.append(design_sentence(design_facts(study)))
+    if rows:
+        out.append(" ".join([_lift_sentence(rows), _speed_ranking(rows), _weight_sentence(rows)]))
+    seed = _seed_sentences(rows, study)
+    if seed:
+        out.append(seed)
+    if any(r.mc for r in rows):
+        out.append(_uncertainty_sentence(rows))
+    return out or ["No species in the operating grid and no design search."]
 
 
-def _lift_paragraph(rows: list[Row]) -> str:
+def _lift_sentence(rows: list[Row]) -> str:
     p = rows[0].point
     lo, hi = rows[0].lift.x_range
     where = facts.point_label(method=p[R.METHOD], voltage=p[R.VOLTAGE], pitch=p[R.PITCH])
-    head = (
-        f"At the seed's operating point ({where}), over the speed sweep {fmt(lo)}–{fmt(hi)} m/s, "
-        "the lift per wing of "
-    )
     parts = [
         f"{r.label} "
         + facts.extremum_phrase(
@@ -263,45 +301,46 @@ def _lift_paragraph(rows: list[Row]) -> str:
         )
         for r in rows
     ]
-    return head + "; of ".join(parts) + ". " + _speed_ranking(rows)
+    return (
+        f"On the operating grid at the seed's point ({where}; {MOTION}), over the speed sweep "
+        f"{fmt(lo)}–{fmt(hi)} m/s, the lift per wing of " + "; of ".join(parts) + "."
+    )
 
 
 def _speed_ranking(rows: list[Row]) -> str:
-    """Which wing suits faster or slower flight, from the maxima inside the sweep only."""
+    """Which wing suits faster or slower flight, from the maxima inside the sweep only (one
+    sentence)."""
     inside = [r for r in rows if r.lift.is_optimum]
     rising = [r.label for r in rows if r.lift.position == "upper end"]
     hi = rows[0].lift.x_range[1]
-    out = []
-    if rising:
-        one = len(rising) == 1
-        out.append(
-            f"The speed{'' if one else 's'} of largest lift of {facts.join(rising)} "
-            f"{'lies' if one else 'lie'} above the sweep's {fmt(hi)} m/s: a wider speed sweep "
-            f"would locate {'it' if one else 'them'}."
-        )
     if not inside:
-        out.append(
+        beyond = ""
+        if rising:
+            one = len(rising) == 1
+            beyond = (
+                f": the speed{'' if one else 's'} of largest lift of {facts.join(rising)} "
+                f"{'lies' if one else 'lie'} above the sweep's {fmt(hi)} m/s, and a wider speed "
+                f"sweep would locate {'it' if one else 'them'}"
+            )
+        return (
             "No species has a lift maximum inside the speed sweep, so the sweep ranks no wing "
-            "for fast or slow flight."
+            f"for fast or slow flight{beyond}."
         )
-        return " ".join(out)
     ranking = facts.rank({r.label: r.lift.x for r in inside})
     if len(inside) == 1:
         r = inside[0]
-        out.append(f"Only {r.label} has its lift maximum inside the sweep, at {fmt(r.lift.x)} m/s.")
-    elif ranking.all_tie:
-        out.append(
+        return f"Only {r.label} has its lift maximum inside the sweep, at {fmt(r.lift.x)} m/s."
+    if ranking.all_tie:
+        return (
             f"The lift maxima inside the sweep of {facts.join(ranking.order)} tie at "
             f"{fmt(inside[0].lift.x)} m/s (within {facts.TIE_PERCENT} %)."
         )
-    else:
-        fast, slow = ranking.leaders, ranking.trailers
-        out.append(
-            f"Of the lift maxima inside the sweep, {_who(fast)} at the highest speed "
-            f"({fmt(ranking.values[fast[0]])} m/s) and {_who(slow, 'that')} at the lowest "
-            f"({fmt(ranking.values[slow[0]])} m/s)."
-        )
-    return " ".join(out)
+    fast, slow = ranking.leaders, ranking.trailers
+    return (
+        f"Of the lift maxima inside the sweep, {_who(fast)} at the highest speed "
+        f"({fmt(ranking.values[fast[0]])} m/s) and {_who(slow, 'that')} at the lowest "
+        f"({fmt(ranking.values[slow[0]])} m/s)."
+    )
 
 
 def _who(labels, pronoun: str = "the one") -> str:
@@ -311,98 +350,103 @@ def _who(labels, pronoun: str = "the one") -> str:
     return f"those of {facts.join(labels)} lie, tied,"
 
 
-def _weight_sentence(r: Row) -> str:
-    """The net lift against the weight at the row's point, always with the thrust sign."""
-    at = f"{fmt(r.point[R.SPEED])} m/s"
-    net, thrust = f"{fmt(_gf(r.net_lift))} gf", f"{fmt(r.thrust)} N"
+def _verdict(r: Row) -> str:
     if r.net_lift <= 0:
-        drag = " < 0, drag" if r.thrust < 0 else ""
-        return (
-            f"At {at} the {r.label} pair does not lift its weight (net lift of a pair {net}; "
-            f"thrust {thrust}{drag})."
-        )
-    lifts = f"At {at} the {r.label} pair lifts more than its weight (net lift of a pair {net})"
+        return "does not lift its weight" + (" and makes drag" if r.thrust < 0 else "")
     if r.thrust > 0:
-        return f"{lifts} with positive thrust ({thrust})."
+        return "lifts more than its weight with positive thrust: self-propelled"
     if r.thrust < 0:
-        return f"{lifts} but makes drag there (thrust {thrust} < 0)."
-    return f"{lifts} with zero thrust."
+        return "lifts more than its weight but makes drag (thrust < 0): towed, not self-propelled"
+    return "lifts more than its weight with zero thrust"
 
 
-def _weight_paragraph(rows: list[Row]) -> str:
-    """Net lift against the weight with the thrust sign, the thrust over the speed sweep, and
-    the payload ranking."""
-    out = [_weight_sentence(r) for r in rows]
-    if any(r.net_lift > 0 and r.thrust <= 0 for r in rows):
-        out.append(
-            "A pair without positive thrust does not fly on its own thrust at that point: "
-            "something else must overcome its drag."
-        )
-    voltage = fmt(rows[0].point[R.VOLTAGE])
+def _weight_sentence(rows: list[Row]) -> str:
+    """Net lift against the weight with the thrust sign at each species' speed of largest lift,
+    grouped by verdict (the numbers are the table's), and the thrust over the speed sweep."""
     groups: dict[str, list[str]] = {}
     for r in rows:
-        groups.setdefault(facts.sign_phrase(r.thrust_runs), []).append(r.label)
-    out.append(
-        f"At {voltage} V, " + "; ".join(f"{k} for {facts.join(v)}" for k, v in groups.items()) + "."
+        groups.setdefault(_verdict(r), []).append(r.label)
+    said = "; ".join(
+        f"the {facts.join(v)} pair {k}" if len(v) == 1 else f"each of the {facts.join(v)} pairs {k}"
+        for k, v in groups.items()
     )
-    ranking = facts.rank({r.label: r.net_lift for r in rows})
-    if ranking is None or len(rows) < 2:
-        return " ".join(out)
-    if ranking.all_tie:
-        tol = facts.TIE_PERCENT
-        out.append(f"At {voltage} V the pairs' net lifts at these speeds tie (within {tol} %).")
-        return " ".join(out)
-    lead = ranking.leaders
-    best = next(r for r in rows if r.label == lead[0])
-    edge = "" if best.lift.is_optimum else ", the end of its speed sweep"
-    out.append(
-        f"At {voltage} V, {facts.join(lead)} {'has' if len(lead) == 1 else 'tie for'} the "
-        f"largest net lift of a pair at these speeds ({fmt(_gf(ranking.values[lead[0]]))} gf at "
-        f"{fmt(best.point[R.SPEED])} m/s{edge})."
+    runs: dict[str, list[str]] = {}
+    for r in rows:
+        runs.setdefault(facts.sign_phrase(r.thrust_runs), []).append(r.label)
+    sweep = "; ".join(f"{k} for {facts.join(v)}" for k, v in runs.items())
+    voltage = fmt(rows[0].point[R.VOLTAGE])
+    return (
+        f"At its speed of largest lift (table), {said}. Over the speed sweep at {voltage} V, "
+        f"{sweep}."
     )
+
+
+# --------------------------------------------------------------------------------------------
+# the seed's claims
+# --------------------------------------------------------------------------------------------
+
+
+def _within(row: dict, key: str) -> bool | None:
+    ratio = row.get(key)
+    if not isinstance(ratio, int | float) or not math.isfinite(ratio):
+        return None
+    return abs(ratio - 1.0) <= NOTE_THRESHOLD
+
+
+def _seed_sentences(rows: list[Row], study: R.Study | None) -> str:
+    """How the seed's claims fare: its numbers in vacuo and in air, and its 5 V for Aeshna."""
+    out = []
+    doc = study.doc("reproduction") if study is not None else None
+    if doc is not None:
+        table = [r for r in doc[COMPARISON_ROWS] if r.get("species") in DRAGONFLIES]
+        vacuo = [w for r in table if (w := _within(r, "ratio")) is not None]
+        air = [w for r in table if (w := _within(r, "in_air_ratio")) is not None]
+        pct = fmt(100 * NOTE_THRESHOLD, 2)
+        out.append(
+            f"Of the seed's {len(vacuo)} numbers on its three species (section 2), "
+            f"{sum(vacuo)} lie within {pct} % of the project's by the seed's own procedure with "
+            f"the motion in vacuo, and {sum(air)} of {len(air)} with the motion in air, where "
+            "the air's damping takes most of the resonant flapping the seed assumed."
+        )
+    aeshna = next((r for r in rows if r.name == DRAGONFLIES[0]), None)
+    seed_v = seed_value(NET_LIFT_HIGH_VOLTAGE, DRAGONFLIES[0])
+    if aeshna is not None and seed_v is not None:
+        p = aeshna.point
+        at = facts.point_label(voltage=p[R.VOLTAGE], speed=p[R.SPEED])
+        net = f"{fmt(_gf(aeshna.net_lift))} gf of net lift at {at}"
+        thrust = " with drag" if aeshna.thrust < 0 else ""
+        does = "lifts itself" if aeshna.net_lift > 0 else "does not lift itself"
+        verdict = f"here its pair {does} at {fmt(p[R.VOLTAGE])} V ({net}{thrust})"
+        out.append(
+            f"The seed needed about {fmt(R.SWEEPS.high_voltage)} V for {aeshna.label} to lift "
+            f"itself (its Fig. 15); {verdict}."
+        )
     return " ".join(out)
 
 
-def _uncertainty_paragraph(rows: list[Row]) -> str:
-    out = []
+# --------------------------------------------------------------------------------------------
+# how sure
+# --------------------------------------------------------------------------------------------
+
+
+def _uncertainty_sentence(rows: list[Row]) -> str:
+    """P(net lift > 0) with its interval per species, each at its Monte-Carlo point."""
+    parts = []
     for r in rows:
         if r.mc is None:
-            out.append(f"{r.label}: no Monte-Carlo statistics.")
+            parts.append(f"{r.label}: no Monte-Carlo statistics")
             continue
         m = r.mc.point
         where = facts.point_label(
-            method=m.get(R.METHOD),
-            voltage=m.get(R.VOLTAGE),
-            pitch=m.get(R.PITCH),
-            speed=m.get(R.SPEED),
-        )
-        for dim, name, unit in (
-            (R.VOLTAGE, "voltage", "V"),
-            (R.PITCH, "pitch", "deg"),
-            (R.SPEED, "speed", "m/s"),
-        ):
-            if m.get(dim) is not None and r.point.get(dim) is not None:
-                where += facts.taken_at(name, r.point[dim], m[dim], unit)
-        med, q05, q95 = (c.value for c in r.mc.cells[:3])
-        stats = (
-            f"net lift of a pair, median {fmt(_gf(med))} gf (5 to 95 %: {fmt(_gf(q05))} to "
-            f"{fmt(_gf(q95))} gf)"
-            if all(v is not None and math.isfinite(v) for v in (med, q05, q95))
-            else "no net-lift statistics"
+            voltage=m.get(R.VOLTAGE), pitch=m.get(R.PITCH), speed=m.get(R.SPEED)
         )
         if r.mc.p is not None:
             p, lo, hi, level, method = r.mc.p
             prob = facts.probability_phrase(NET_EVENT, p, lo, hi, conf_level=level, method=method)
         else:
             prob = f"P({NET_EVENT}) needs the uncertainty stage (its interval)"
-        out.append(f"{r.label}, Monte-Carlo study at {where}: {stats}, {prob}.")
-    return " ".join(out)
-
-
-def _seed_paragraph() -> str:
-    a, b, c = (species_label(s) for s in DRAGONFLIES)
+        parts.append(f"{r.label} at {where}: {prob}")
     return (
-        f"The seed concluded that the {b} and {c} wings are the attractive designs and that "
-        f"{a} needs about {fmt(R.SWEEPS.high_voltage)} V to lift itself (its Fig. 15); "
-        "section 2 sets the project's numbers beside each of the seed's."
+        "Under the uncertain inputs (the Monte-Carlo study, each at its sampled point nearest the "
+        "grid's), " + "; ".join(parts) + "."
     )
