@@ -239,7 +239,8 @@ CAPTION = (
     "speed of largest lift over the speed sweep (an optimum only inside the sweep; the "
     "operating point says when it lies at an end). Monte Carlo (uncertain inputs): the "
     "median net lift of a pair, its 5 % and 95 % quantiles, P(net lift > 0) and the ends of "
-    f"its interval, at the study's sampled point nearest the grid's. The motion is {MOTION}."
+    f"its interval, at the study's sampled point nearest the grid's. Every number is computed "
+    f"{MOTION}."
 )
 
 
