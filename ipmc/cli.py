@@ -22,94 +22,26 @@ one :class:`Subcommand` entry to :data:`SUBCOMMANDS`.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
-from ipmc import __version__
+from ipmc import __version__, cli_validity, cli_wing
+from ipmc.cli_common import (
+    NonFiniteResult,
+    _add_json_flag,
+    _finite_or_none,
+    _option_help,
+    _ranged,
+    emit,
+)
 from ipmc.physics import units
 from ipmc.physics.aeroelastic import COUPLINGS
 from ipmc.physics.material import IPMC
 from ipmc.physics.structure import DEFAULT_N_MODES, natural_frequencies, operating_point, wing_mass
 from ipmc.seed import SPECIES
 from ipmc.study.domains import DOMAINS
-
-
-class NonFiniteResult(ArithmeticError):
-    """A result of a subcommand is NaN or infinite: the model has no answer at these inputs."""
-
-
-def _jsonable(value):
-    """Convert numpy scalars and arrays (recursively) into plain JSON types."""
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _non_finite(value, path: str = "") -> list[str]:
-    """``key = value`` of every NaN or infinite number in a JSON-able ``value``."""
-    if isinstance(value, dict):
-        return [bad for k, v in value.items() for bad in _non_finite(v, f"{path}.{k}")]
-    if isinstance(value, list):
-        return [bad for i, v in enumerate(value) for bad in _non_finite(v, f"{path}[{i}]")]
-    if isinstance(value, float) and not math.isfinite(value):
-        return [f"{path.lstrip('.')} = {value}"]
-    return []
-
-
-def emit(payload: dict, lines: list[str], as_json: bool, stream=None) -> None:
-    """Print a subcommand's result: ``payload`` as JSON, or the text ``lines``.
-
-    Raises :class:`NonFiniteResult` (before anything is printed) when ``payload`` holds a NaN
-    or an infinity: the JSON is then always valid (``allow_nan=False``) and the text never
-    shows ``nan`` as if it were a result.
-    """
-    stream = sys.stdout if stream is None else stream
-    data = _jsonable(payload)
-    bad = _non_finite(data)
-    if bad:
-        raise NonFiniteResult(
-            f"non-finite result {', '.join(bad[:4])}{' ...' if len(bad) > 4 else ''}: the model "
-            "has no finite answer at these inputs; nothing printed"
-        )
-    if as_json:
-        stream.write(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
-    else:
-        stream.write("\n".join(lines) + "\n")
-
-
-def _ranged(name: str):
-    """The argparse ``type`` of an option whose values are those of ``DOMAINS[name]``."""
-    domain = DOMAINS[name]
-
-    def parse(text: str):
-        try:
-            return domain.parse(text)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    parse.__name__ = name  # argparse names the type in some messages
-    return parse
-
-
-def _option_help(name: str, text: str) -> str:
-    return f"{text}, {DOMAINS[name].allowed} (default: %(default)s)"
-
-
-def _add_json_flag(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true", help="print a JSON document instead of text")
-
 
 # --------------------------------------------------------------------------------------------
 # species
@@ -264,12 +196,6 @@ def cmd_peak(args: argparse.Namespace) -> int:
 # performance (ipmc.physics.wing)
 
 
-def _finite_or_none(value):
-    """A float, or None for NaN (JSON null: e.g. the efficiency where it is undefined)."""
-    value = float(value)
-    return None if np.isnan(value) else value
-
-
 UVLM_OPTIONS = ("n_chordwise", "n_spanwise", "steps_per_cycle", "n_cycles")
 """Discretisation options of ``--method uvlm`` (``ipmc.physics.uvlm.DEFAULTS``)."""
 
@@ -335,20 +261,22 @@ def _add_uvlm_arguments(parser: argparse.ArgumentParser) -> None:
 def _add_performance_arguments(parser: argparse.ArgumentParser) -> None:
     from ipmc.physics.wing import METHODS
 
-    parser.add_argument("--species", required=True, choices=sorted(SPECIES), help="wing geometry")
+    parser.add_argument(
+        "--species", choices=sorted(SPECIES), help="wing geometry of a seed species (or below)"
+    )
     _add_voltage_and_modes(parser)
     parser.add_argument(
         "--pitch",
         type=_ranged("pitch"),
-        required=True,
-        help=f"pitch angle of the flapping axis, {DOMAINS['pitch'].allowed}",
+        help=f"pitch angle of the flapping axis, {DOMAINS['pitch'].allowed} (required unless "
+        "--design)",
     )
     parser.add_argument(
         "--speed",
         type=_ranged("speed"),
-        required=True,
-        help=f"flight speed, {DOMAINS['speed'].allowed}",
+        help=f"flight speed, {DOMAINS['speed'].allowed} (required unless --design)",
     )
+    cli_wing.add_wing_arguments(parser)
     parser.add_argument(
         "--method",
         choices=(*METHODS, "uvlm"),
@@ -392,77 +320,6 @@ def _coupled_or_refuse(result, coupling) -> None:
         )
 
 
-_FIX_SPEEDS = np.geomspace(1e-2, 100.0, 129)
-"""Flight speeds [m/s] scanned for the fix of a refused point: 7.5 % steps over the range
-where the design box and the studies fly (0.01 m/s is already far below every bound met)."""
-
-
-def _performance_at(args, speed, method):
-    """The strip theory's result of the command's point at flight speed(s) ``speed``."""
-    from ipmc.physics.wing import performance
-
-    return performance(
-        SPECIES[args.species], IPMC(), pitch=units.deg_to_rad(args.pitch), speed=speed,
-        voltage=args.voltage, method=method, n_phase=args.n_phase, n_strips=args.n_strips,
-        n_modes=args.n_modes, coupling=args.coupling,
-    )  # fmt: skip
-
-
-def _inside_or_refuse(args, result, method) -> None:
-    """Refuse (exit 2, one line) a point outside the strip theory's validity domain, naming the
-    bound, the point's value and the fix (docs/validity.md); ``method``: the span integration
-    of the strip numbers that would be printed."""
-    from ipmc.physics.validity import MAX_PLUNGE_RATIO, MAX_REDUCED_FREQUENCY, MIN_ASPECT_RATIO
-    from ipmc.study.validity import valid_points
-
-    wing = SPECIES[args.species]
-    check = valid_points(
-        wing, frequency=result.frequency, tip_deflection=result.tip_deflection,
-        speed=args.speed, method=method,
-    )  # fmt: skip
-    if check.mask.all():
-        return
-    v, code = check.validity, int(check.reason)
-    what, value, bound = {
-        1: (f"hd/U ({method})", v.plunge_ratio, f"<= {MAX_PLUNGE_RATIO[method]:g}"),
-        2: ("the reduced frequency k = pi f c / U", v.reduced_frequency,
-            f"<= {MAX_REDUCED_FREQUENCY:g}"),
-        3: ("the aspect ratio 2 L_f / c", v.aspect_ratio, f">= {MIN_ASPECT_RATIO:g}"),
-    }[code]  # fmt: skip
-    if code == 3:
-        fix = "the species' wing is too short for its chord: no speed helps"
-    else:
-        fix = _speed_fix(args, method, lower_voltage=code == 1)
-    raise ValueError(
-        f"--speed {args.speed:g} m/s is outside the strip theory's validity domain: {what} is "
-        f"{float(value):.3g} here, the theory holds for {bound} (docs/validity.md); {fix}"
-    )
-
-
-def _speed_fix(args, method, *, lower_voltage: bool) -> str:
-    """The fix of a speed bound: the lowest speed of :data:`_FIX_SPEEDS` from which every faster
-        scanned speed is inside the domain at this voltage and pitch (one batched solve); a lower
-    voltage is offered where the bound is the plunge ratio (the amplitude falls with it)."""
-    from ipmc.study.validity import valid_points
-
-    speeds = _FIX_SPEEDS[_FIX_SPEEDS > args.speed]
-    scan = _performance_at(args, speeds, method)
-    ok = valid_points(
-        SPECIES[args.species], frequency=scan.frequency, tip_deflection=scan.tip_deflection,
-        speed=speeds, method=method,
-    ).mask  # fmt: skip
-    if args.coupling == "aeroelastic":
-        ok &= np.asarray(scan.coupling_converged)
-    voltage = " (or lower --voltage)" if lower_voltage else ""
-    if not ok[-1]:
-        return f"no speed up to {speeds[-1]:g} m/s is inside at this point{voltage}"
-    lowest = speeds[len(ok) - int(np.argmin(ok[::-1])) if not ok.all() else 0]
-    # rounded up to two significant digits, so the printed speed is itself inside
-    digits = 1 - math.floor(math.log10(lowest))
-    rounded = math.ceil(lowest * 10**digits) / 10**digits
-    return f"raise --speed to >= {rounded:g} m/s{voltage}"
-
-
 def _budget(result) -> dict:
     """The JSON keys of the energy budget of one wing [W] and the coupled solve's flags."""
     return {
@@ -478,8 +335,9 @@ def cmd_performance(args: argparse.Namespace) -> int:
     """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
     from ipmc.physics.wing import performance
 
+    choice = cli_wing.resolve_wing(args)  # the wing and the operating point, checked first
     if args.method == "uvlm":
-        return _uvlm_performance(args)
+        return _uvlm_performance(args, choice)
     given = [n for n in UVLM_OPTIONS if getattr(args, n) is not None]
     given += ["kinematics"] * (args.kinematics is not None)
     given += ["no_time_extrapolation"] * args.no_time_extrapolation
@@ -491,7 +349,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
         )
 
     result = performance(
-        SPECIES[args.species],
+        choice.wing,
         IPMC(),
         pitch=units.deg_to_rad(args.pitch),
         speed=args.speed,
@@ -503,10 +361,11 @@ def cmd_performance(args: argparse.Namespace) -> int:
         coupling=args.coupling,
     )
     _coupled_or_refuse(result, args.coupling)
-    _inside_or_refuse(args, result, args.method)
+    cli_validity.inside_or_refuse(args, choice.wing, result, args.method)
     lift = float(result.lift)
     payload = {
         "species": args.species,
+        **choice.payload(),
         "voltage_v": args.voltage,
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
@@ -527,7 +386,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
     efficiency = payload["efficiency"]
     motion = "in air (two-way coupling)" if args.coupling == "aeroelastic" else "in vacuo (seed)"
     lines = [
-        f"species                 {args.species}",
+        *choice.lines(),
         f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
         f"method                  {args.method}, motion {motion}",
         f"operating frequency     {payload['operating_frequency_hz']:.6g} Hz",
@@ -561,7 +420,7 @@ def _loads(result, lift_key="lift") -> dict:
     }
 
 
-def _uvlm_performance(args: argparse.Namespace) -> int:
+def _uvlm_performance(args: argparse.Namespace, choice: cli_wing.WingChoice) -> int:
     """``ipmc performance --method uvlm``: one UVLM run beside its strip counterpart."""
     import time
 
@@ -572,7 +431,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
     settings["time_extrapolation"] = not args.no_time_extrapolation
     estimate = _uvlm_cost_or_refuse(settings, args.force)
-    wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
+    wing, pitch = choice.wing, units.deg_to_rad(args.pitch)
     start = time.perf_counter()
     method = "section75" if kinematics == "rigid" else "strip"
     strip = performance(
@@ -581,7 +440,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
         coupling=args.coupling,
     )  # fmt: skip
     _coupled_or_refuse(strip, args.coupling)
-    _inside_or_refuse(args, strip, method)  # before the UVLM's seconds
+    cli_validity.inside_or_refuse(args, choice.wing, strip, method)  # before the UVLM
     r = uvlm.uvlm_performance(
         wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage,
         kinematics=kinematics, n_modes=args.n_modes, coupling=args.coupling, **settings,
@@ -589,6 +448,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     run_time = time.perf_counter() - start
     payload = {
         "species": args.species,
+        **choice.payload(),
         "voltage_v": args.voltage,
         "pitch_deg": args.pitch,
         "speed_m_s": args.speed,
@@ -614,7 +474,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     rows = [("mean lift (one wing)", "lift_n", "N"), ("mean thrust (one wing)", "thrust_n", "N"),
             ("mean power (one wing)", "power_w", "W")]  # fmt: skip
     lines = [
-        f"species                 {args.species}",
+        *choice.lines(),
         f"voltage, pitch, speed   {args.voltage:g} V, {args.pitch:g} deg, {args.speed:g} m/s",
         f"method                  uvlm, {kinematics} kinematics; beside strip theory ({method})",
         "discretisation          "

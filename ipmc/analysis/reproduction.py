@@ -253,7 +253,7 @@ def _note(seed: SeedValue, project, diag, extra, material) -> str:
                 "thrust is negative at the max-lift speed: at 1 V the flapping-induced "
                 "suction does not overcome induced drag and skin friction there (largest "
                 "thrust over the 6.5 deg speed sweep inside the strip theory's validity domain "
-                f"{d['max_thrust']:.2g} N)"
+                f"{d['max_thrust'] * 1e3:.2g} mN)"
             )
         return "thrust differs with the flapping amplitude and frequency"
     if q.startswith("net lift of a pair"):
