@@ -360,8 +360,10 @@ def cmd_performance(args: argparse.Namespace) -> int:
         n_modes=args.n_modes,
         coupling=args.coupling,
     )
-    _coupled_or_refuse(result, args.coupling)
+    # the domain first: far outside it (e.g. 1e-9 m/s) the coupled solve need not converge,
+    # and the bound is the cause to name
     cli_validity.inside_or_refuse(args, choice.wing, result, args.method)
+    _coupled_or_refuse(result, args.coupling)
     lift = float(result.lift)
     payload = {
         "species": args.species,
@@ -439,8 +441,8 @@ def _uvlm_performance(args: argparse.Namespace, choice: cli_wing.WingChoice) -> 
         n_phase=args.n_phase, n_strips=args.n_strips, n_modes=args.n_modes,
         coupling=args.coupling,
     )  # fmt: skip
-    _coupled_or_refuse(strip, args.coupling)
     cli_validity.inside_or_refuse(args, choice.wing, strip, method)  # before the UVLM
+    _coupled_or_refuse(strip, args.coupling)
     r = uvlm.uvlm_performance(
         wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage,
         kinematics=kinematics, n_modes=args.n_modes, coupling=args.coupling, **settings,
