@@ -52,17 +52,18 @@ def _generator():
     return module
 
 
-def _prose_paragraphs(text: str):
-    """(first line number, text without inline code spans) of each paragraph, list item or
-    table row outside code blocks: a figure and the link to its benchmark may be wrapped onto
-    different lines of one paragraph."""
+def _prose_paragraphs(text: str, *, code_spans: bool = False):
+    """(first line number, text without inline code spans unless ``code_spans``) of each
+    paragraph, list item or table row outside code blocks: a figure and the link to its
+    benchmark may be wrapped onto different lines of one paragraph."""
     fenced, start, lines = False, 0, []
     for number, line in enumerate([*text.splitlines(), ""], 1):
         if line.lstrip().startswith("```"):
             fenced = not fenced
         new_item = line.lstrip().startswith(("- ", "|", "#")) or not line.strip()
         if (fenced or new_item or line.lstrip().startswith("```")) and lines:
-            yield start, re.sub(r"`[^`]*`", "``", " ".join(lines))
+            joined = " ".join(lines)
+            yield start, joined if code_spans else re.sub(r"`[^`]*`", "``", joined)
             lines = []
         if not fenced and line.strip() and not line.lstrip().startswith("```"):
             if not lines:
@@ -121,6 +122,31 @@ def test_readme_figures_are_printed_by_the_benchmark_the_line_links():
             )
             seen += 1
     assert seen > 0, "the README quotes no measured figure: how long do the two commands take?"
+
+
+# what names a command in docs/performance.md: a tag of a command block ([g1]), a command in
+# a code span, a table row whose command cell says "same" (the row above's), a cited command
+COMMAND = re.compile(
+    r"\[g\d\]|`(?:\.venv/bin/|bash benchmarks/|benchmarks/)[^`]*`|^\| [^|]* \| same \||Command"
+    r"|command in `docs/model\.md` sec\."
+)
+
+
+def test_every_figure_of_performance_md_has_its_command_beside_it():
+    """Outside the generated part (which prints each command above its output), every
+    paragraph and table row of docs/performance.md that quotes a measured figure names the
+    command that gave it."""
+    gen = _generator()
+    text = gen.DOC.read_text(encoding="utf-8")
+    kept = text.split(gen.BEGIN)[0] + text.split(gen.END)[1]
+    checked = 0
+    for _, para in _prose_paragraphs(kept, code_spans=True):
+        if MEASURED.search(re.sub(r"`[^`]*`", "``", para)):
+            assert COMMAND.search(para), (
+                f"docs/performance.md: a figure without its command: {para}"
+            )
+            checked += 1
+    assert checked > 0
 
 
 def test_readme_is_short_and_its_stale_numbers_are_gone():
