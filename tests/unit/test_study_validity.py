@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 import yaml
 
 from ipmc.analysis.design_search.front import Constraints
@@ -28,6 +29,7 @@ from ipmc.physics.validity import (
     strip_validity,
 )
 from ipmc.physics.wing import performance
+from ipmc.report.sections.sensitivity import _masked_points
 from ipmc.seed import SPECIES
 from ipmc.study import cube
 from ipmc.study.config import check_config, study_spec
@@ -166,3 +168,17 @@ def test_the_sensitivity_model_has_no_number_outside_the_domain():
     ref = _reference(wing, perf, speed, "section75")
     np.testing.assert_array_equal(ref.valid, [False, True])  # premise
     assert np.isnan(out["lift"][0]) and np.isfinite(out["lift"][1])
+
+
+def test_the_sensitivity_section_states_the_masked_points_and_the_rule():
+    ds = xr.Dataset(
+        {"n_nonfinite": ("target", np.array([0, 12]))},
+        coords={"target": ["lift", "thrust"]},
+        attrs={"nonfinite_policy": "drop_blocks"},
+    )
+    text = _masked_points("Sympetrum", ds).text
+    assert "per output: lift 0, thrust 12." in text
+    assert "conditional on the valid domain" in text
+    ds.attrs["nonfinite_policy"] = "nan"
+    assert "refused, not estimated" in _masked_points("Sympetrum", ds).text
+    assert _masked_points("Sympetrum", ds.drop_vars("n_nonfinite")) is None

@@ -158,6 +158,9 @@ def build(study: R.Study, sec: Section) -> None:
         if fig is not None:
             sec.blocks.append(fig)
         sec.blocks.append(_sobol_table(study, name, ds, rows))
+        masked = _masked_points(name, ds)
+        if masked is not None:
+            sec.blocks.append(masked)
         if R.MORRIS_MU_STAR in ds and R.MORRIS_SIGMA in ds:
             morris[name] = ds.isel({R.TARGET_DIM: targets.index(primary)}), primary
     if morris:
@@ -166,6 +169,31 @@ def build(study: R.Study, sec: Section) -> None:
         fig = _map_figure(study.datasets[key], name)
         if fig is not None:
             sec.blocks.append(fig)
+
+
+_POLICIES = {
+    "nan": "a target with any of them has no indices (NaN: refused, not estimated)",
+    "drop_blocks": "the Saltelli blocks holding them are dropped, so the indices are those "
+    "of the variance conditional on the valid domain",
+}
+
+
+def _masked_points(name: str, ds: xr.Dataset) -> Paragraph | None:
+    """How many of the solver's Sobol points have no numbers (outside the strip theory's
+    validity domain or a coupled solve that did not converge) and the rule applied."""
+    if "n_nonfinite" not in ds:
+        return None
+    n = [int(v) for v in np.atleast_1d(ds["n_nonfinite"].values)]
+    targets = [str(v) for v in ds[R.TARGET_DIM].values.tolist()]
+    policy = str(ds.attrs.get("nonfinite_policy", "nan"))
+    counts = ", ".join(f"{t} {k}" for t, k in zip(targets, n, strict=True))
+    text_ = (
+        f"{name}: points of the solver's Sobol sample without numbers (outside the strip "
+        f"theory's validity domain, docs/validity.md, or not converged), per output: {counts}."
+    )
+    if any(n):
+        text_ += f" Rule ({policy}): {_POLICIES.get(policy, policy)}."
+    return Paragraph(text_)
 
 
 def primary_target(targets: Sequence[str]) -> str:

@@ -23,6 +23,7 @@ HEADER = [
     "species",
     "target",
     "test points",
+    "invalid points (train / test)",
     "R²",
     "RMSE",
     *(f"coverage {fmt(100 * level, 2)} %" for level in COVERAGE_LEVELS),
@@ -60,7 +61,9 @@ def build(study: R.Study, sec: Section) -> None:
         Table(
             "coverage-table",
             "Held-out validation of each surrogate: R², RMSE, empirical coverage of the central "
-            "predictive intervals, flags.",
+            "predictive intervals, flags; the solver's training and test points without numbers "
+            "(outside the strip theory's validity domain, docs/validity.md, or not solved) are "
+            "in neither fit nor score.",
             HEADER,
             rows,
         )
@@ -71,6 +74,9 @@ def build(study: R.Study, sec: Section) -> None:
 def _row(study: R.Study, key: str, name: str, target: str, audit: Mapping, unit: str) -> list:
     base = [AUDIT_KEY]
     row = [text(F.species_label(name)), text(target), text(audit.get("n_test"))]
+    # solver points without numbers (outside the strip theory's domain among them): not fitted
+    invalid = [audit.get(k) for k in ("n_train_invalid", "n_test_invalid")]
+    row.append(text(None if None in invalid else f"{invalid[0]} / {invalid[1]}"))
     for k in ("r2", "rmse"):
         ok = isinstance(audit.get(k), int | float)
         row.append(json_cell(study, key, [*base, k], unit=unit) if ok else text(None))
