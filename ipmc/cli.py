@@ -359,11 +359,6 @@ def _coupled_or_refuse(result, coupling) -> None:
         )
 
 
-_FIX_SPEEDS = np.geomspace(1e-2, 100.0, 129)
-"""Flight speeds [m/s] scanned for the fix of a refused point: 7.5 % steps over the range
-where the design box and the studies fly (0.01 m/s is already far below every bound met)."""
-
-
 def _performance_at(args, speed, method):
     """The strip theory's result of the command's point at flight speed(s) ``speed``."""
     from ipmc.physics.wing import performance
@@ -377,10 +372,10 @@ def _performance_at(args, speed, method):
 
 def _inside_or_refuse(args, result, method) -> None:
     """Refuse (exit 2, one line) a point outside the strip theory's validity domain, naming the
-    bound, the point's value and the fix (docs/validity.md); ``method``: the span integration
-    of the strip numbers that would be printed."""
-    from ipmc.physics.validity import MAX_PLUNGE_RATIO, MAX_REDUCED_FREQUENCY, MIN_ASPECT_RATIO
-    from ipmc.study.validity import valid_points
+    bound, the point's value and the fix (docs/validity.md sec. 8): the lowest scanned speed
+    from which the point is inside (one batched solve), a lower voltage where the bound is the
+    plunge ratio; ``method``: the span integration of the strip numbers to be printed."""
+    from ipmc.study.validity import FIX_SPEEDS, lowest_speed_inside, valid_points
 
     wing = SPECIES[args.species]
     check = valid_points(
@@ -389,45 +384,23 @@ def _inside_or_refuse(args, result, method) -> None:
     )  # fmt: skip
     if check.mask.all():
         return
-    v, code = check.validity, int(check.reason)
-    what, value, bound = {
-        1: (f"hd/U ({method})", v.plunge_ratio, f"<= {MAX_PLUNGE_RATIO[method]:g}"),
-        2: ("the reduced frequency k = pi f c / U", v.reduced_frequency,
-            f"<= {MAX_REDUCED_FREQUENCY:g}"),
-        3: ("the aspect ratio 2 L_f / c", v.aspect_ratio, f">= {MIN_ASPECT_RATIO:g}"),
-    }[code]  # fmt: skip
+    what, value, bound = check.bound()
+    code = int(check.reason)
+    voltage = " (or lower --voltage)" if code == 1 else ""
     if code == 3:
         fix = "the species' wing is too short for its chord: no speed helps"
     else:
-        fix = _speed_fix(args, method, lower_voltage=code == 1)
+        speeds = FIX_SPEEDS[FIX_SPEEDS > args.speed]
+        lowest = lowest_speed_inside(wing, _performance_at(args, speeds, method), speeds, method)
+        fix = (
+            f"no speed up to {speeds[-1]:g} m/s is inside at this point{voltage}"
+            if lowest is None
+            else f"raise --speed to >= {lowest:g} m/s{voltage}"
+        )
     raise ValueError(
         f"--speed {args.speed:g} m/s is outside the strip theory's validity domain: {what} is "
-        f"{float(value):.3g} here, the theory holds for {bound} (docs/validity.md); {fix}"
+        f"{value:.3g} here, the theory holds for {bound} (docs/validity.md); {fix}"
     )
-
-
-def _speed_fix(args, method, *, lower_voltage: bool) -> str:
-    """The fix of a speed bound: the lowest speed of :data:`_FIX_SPEEDS` from which every faster
-        scanned speed is inside the domain at this voltage and pitch (one batched solve); a lower
-    voltage is offered where the bound is the plunge ratio (the amplitude falls with it)."""
-    from ipmc.study.validity import valid_points
-
-    speeds = _FIX_SPEEDS[_FIX_SPEEDS > args.speed]
-    scan = _performance_at(args, speeds, method)
-    ok = valid_points(
-        SPECIES[args.species], frequency=scan.frequency, tip_deflection=scan.tip_deflection,
-        speed=speeds, method=method,
-    ).mask  # fmt: skip
-    if args.coupling == "aeroelastic":
-        ok &= np.asarray(scan.coupling_converged)
-    voltage = " (or lower --voltage)" if lower_voltage else ""
-    if not ok[-1]:
-        return f"no speed up to {speeds[-1]:g} m/s is inside at this point{voltage}"
-    lowest = speeds[len(ok) - int(np.argmin(ok[::-1])) if not ok.all() else 0]
-    # rounded up to two significant digits, so the printed speed is itself inside
-    digits = 1 - math.floor(math.log10(lowest))
-    rounded = math.ceil(lowest * 10**digits) / 10**digits
-    return f"raise --speed to >= {rounded:g} m/s{voltage}"
 
 
 def _budget(result) -> dict:
@@ -443,7 +416,6 @@ def _budget(result) -> dict:
 
 def cmd_performance(args: argparse.Namespace) -> int:
     """Cycle-mean lift, thrust and power of one species' wing (default material and aero)."""
-    from ipmc.physics.wing import performance
 
     if args.method == "uvlm":
         return _uvlm_performance(args)
@@ -456,18 +428,7 @@ def cmd_performance(args: argparse.Namespace) -> int:
             f"{args.method}"
         )
 
-    result = performance(
-        SPECIES[args.species],
-        IPMC(),
-        pitch=units.deg_to_rad(args.pitch),
-        speed=args.speed,
-        voltage=args.voltage,
-        method=args.method,
-        n_phase=args.n_phase,
-        n_strips=args.n_strips,
-        n_modes=args.n_modes,
-        coupling=args.coupling,
-    )
+    result = _performance_at(args, args.speed, args.method)
     _coupled_or_refuse(result, args.coupling)
     _inside_or_refuse(args, result, args.method)
     lift = float(result.lift)
@@ -532,7 +493,6 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     import time
 
     from ipmc.physics import uvlm
-    from ipmc.physics.wing import performance
 
     kinematics = args.kinematics or "rigid"
     settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
@@ -540,11 +500,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
     start = time.perf_counter()
     method = "section75" if kinematics == "rigid" else "strip"
-    strip = performance(
-        wing, IPMC(), pitch=pitch, speed=args.speed, voltage=args.voltage, method=method,
-        n_phase=args.n_phase, n_strips=args.n_strips, n_modes=args.n_modes,
-        coupling=args.coupling,
-    )  # fmt: skip
+    strip = _performance_at(args, args.speed, method)
     _coupled_or_refuse(strip, args.coupling)
     _inside_or_refuse(args, strip, method)  # before the UVLM's seconds
     r = uvlm.uvlm_performance(

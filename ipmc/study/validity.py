@@ -16,15 +16,35 @@ point.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from ipmc.physics.geometry import Wing
-from ipmc.physics.validity import METHODS, REASONS, StripValidity, strip_validity
+from ipmc.physics.validity import (
+    MAX_PLUNGE_RATIO,
+    MAX_REDUCED_FREQUENCY,
+    METHODS,
+    MIN_ASPECT_RATIO,
+    REASONS,
+    StripValidity,
+    strip_validity,
+)
 
-__all__ = ["NOT_JUDGED", "OUTSIDE", "ValidPoints", "valid_points"]
+__all__ = [
+    "FIX_SPEEDS",
+    "NOT_JUDGED",
+    "OUTSIDE",
+    "ValidPoints",
+    "lowest_speed_inside",
+    "valid_points",
+]
+
+FIX_SPEEDS = np.geomspace(1e-2, 100.0, 129)
+"""Flight speeds [m/s] a refusal scans for its fix (:func:`lowest_speed_inside`): 7.5 % steps
+over 0.01-100 m/s (the config schema's upper bound; 0.01 m/s lies far below every bound met)."""
 
 OUTSIDE = "outside_strip_validity"
 """Name of the study layer's reason for a point outside the domain (``invalid_reason`` 5)."""
@@ -60,6 +80,31 @@ class ValidPoints:
     def n_outside(self) -> int:
         """Points outside the domain (``~mask``)."""
         return int(np.count_nonzero(~self.mask))
+
+    def bound(self) -> tuple[str, float, str]:
+        """``(what, value, bound)`` of the first point outside the domain: the variable's name,
+        its value there and the bound it breaks (``"<= 0.5"``); a ValueError when none is."""
+        if self.validity is None or self.mask.all():
+            raise ValueError("every point lies inside the strip theory's validity domain")
+        index = np.unravel_index(int(np.argmax(~self.mask)), self.mask.shape)
+        v, code = self.validity, int(self.reason[index])
+        if code == 1:
+            return (
+                f"hd/U ({v.method})",
+                float(v.plunge_ratio[index]),
+                (f"<= {MAX_PLUNGE_RATIO[v.method]:g}"),
+            )
+        if code == 2:
+            return (
+                "the reduced frequency k = pi f c / U",
+                float(v.reduced_frequency[index]),
+                (f"<= {MAX_REDUCED_FREQUENCY:g}"),
+            )
+        return (
+            "the aspect ratio 2 L_f / c",
+            float(v.aspect_ratio[index]),
+            (f">= {MIN_ASPECT_RATIO:g}"),
+        )
 
     def message(self) -> str:
         """The one-line refusal of the first point outside the domain ('' when none is)."""
@@ -120,3 +165,26 @@ def valid_points(wing: Wing, *, frequency, tip_deflection, speed, method) -> Val
     else:
         first = next(iter(verdicts.values()), None)
     return ValidPoints(mask=reason == 0, reason=reason, counts=counts, validity=first)
+
+
+def lowest_speed_inside(wing: Wing, scan, speeds, method: str) -> float | None:
+    """The lowest of ``speeds`` [m/s, increasing] from which every faster one is inside the
+    domain and converged, rounded up to two significant digits; None when the fastest is not.
+
+    ``scan`` is the :class:`ipmc.physics.wing.Performance` of one point at ``speeds`` (one
+    batched solve: in air the motion changes with the speed, so the bound is found on the
+    solved motions, not extrapolated from one).
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    ok = valid_points(
+        wing,
+        frequency=scan.frequency,
+        tip_deflection=scan.tip_deflection,
+        speed=speeds,
+        method=method,
+    ).mask & np.asarray(scan.coupling_converged)
+    if not ok[-1]:
+        return None
+    lowest = float(speeds[0 if ok.all() else len(ok) - int(np.argmin(ok[::-1]))])
+    digits = 1 - math.floor(math.log10(lowest))  # rounded up: the printed speed is inside too
+    return math.ceil(lowest * 10**digits) / 10**digits

@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -33,7 +34,13 @@ from ipmc.report.sections.sensitivity import _masked_points
 from ipmc.seed import SPECIES
 from ipmc.study import cube
 from ipmc.study.config import check_config, study_spec
-from ipmc.study.validity import NOT_JUDGED, OUTSIDE, valid_points
+from ipmc.study.validity import (
+    FIX_SPEEDS,
+    NOT_JUDGED,
+    OUTSIDE,
+    lowest_speed_inside,
+    valid_points,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 WING = SPECIES["anax_parthenope_julius"]  # AR = 2 L_f / c well above the bound
@@ -182,3 +189,25 @@ def test_the_sensitivity_section_states_the_masked_points_and_the_rule():
     ds.attrs["nonfinite_policy"] = "nan"
     assert "refused, not estimated" in _masked_points("Sympetrum", ds).text
     assert _masked_points("Sympetrum", ds.drop_vars("n_nonfinite")) is None
+
+
+def test_the_lowest_speed_inside_is_the_closed_form_bound_rounded_up():
+    # a motion that does not change with the speed: inside for U >= 2 pi f W / 0.5
+    tip = 1e-3
+    speeds = FIX_SPEEDS
+    scan = SimpleNamespace(
+        frequency=np.full(speeds.shape, F),
+        tip_deflection=np.full(speeds.shape, tip),
+        coupling_converged=np.ones(speeds.shape, bool),
+    )
+    bound = 2.0 * math.pi * F * tip / MAX_PLUNGE_RATIO["section75"]  # 0.251 m/s
+    got = lowest_speed_inside(WING, scan, speeds, "section75")
+    grid = speeds[speeds >= bound][0]  # the first scanned speed inside
+    assert got == math.ceil(grid * 100) / 100 and got >= bound
+    # a point that does not converge at the fastest speed has no fix
+    scan.coupling_converged[-1] = False
+    assert lowest_speed_inside(WING, scan, speeds, "section75") is None
+    v = valid_points(WING, frequency=F, tip_deflection=tip, speed=0.2, method="section75")
+    what, value, limit = v.bound()
+    assert (what, limit) == ("hd/U (section75)", "<= 0.5")
+    assert value == pytest.approx(2.0 * math.pi * F * tip / 0.2, rel=1e-12)
