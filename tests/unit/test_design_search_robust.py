@@ -68,7 +68,12 @@ def test_draws_outside_the_domain_are_excluded():
     np.testing.assert_array_equal(ok[0], draws > 0)  # a thickness must be > 0
     assert 0 < (~ok).sum() < 256
     ds = robust.robustness(SPACE, DESIGN, params, n_samples=256, seed=1)
-    assert int(ds["n_valid"][0]) == int(ok.sum())
+    # thin draws flap further: those outside the strip theory's validity domain are excluded
+    # too (the mask's own tests: test_study_validity.py)
+    values, overrides, _ = robust.uncertain_inputs(SPACE, DESIGN, params, n_samples=256, seed=1)
+    inside = evaluate(SPACE, values, overrides=overrides)["strip_validity"] == 0
+    assert (ok & ~inside).any()  # premise: some draws leave the domain
+    assert int(ds["n_valid"][0]) == int((ok & inside).sum())
 
 
 def test_probability_of_success_matches_the_integral_over_the_strain_scale():

@@ -14,7 +14,8 @@ Per design: ``P(net lift > 0 and thrust >= 0)`` with a Wilson (or Clopper-Pearso
 mean, standard deviation and 5/50/95 % quantiles of the net lift and the power of the pair
 (:func:`ipmc.analysis.uncertainty.summarize`). A draw outside an input's physical domain
 (:data:`ipmc.study.experiments.PARAMETERS`, e.g. a negative thickness from a normal tail) is not
-evaluated and counts in no statistic (``n_valid`` says how many remain).
+evaluated and counts in no statistic, nor does a draw outside the strip theory's validity
+domain (:func:`ipmc.study.validity.valid_points`; ``n_valid`` says how many remain).
 """
 
 from __future__ import annotations
@@ -119,14 +120,16 @@ def robustness(
     Variables: ``p_success`` = P(net lift > 0 and thrust >= 0), ``p_success_lower``,
     ``p_success_upper`` (``conf_level`` interval, ``interval`` = wilson | clopper_pearson),
     ``p_valid`` = P(flapping angle <= the constraints' limit), ``n_valid`` (draws inside the
-    inputs' domains), and ``net_lift_pair_stats`` [N], ``power_pair_stats`` [W] along
-    ``statistic`` (mean, std, sem, q05, q50, q95 for the default quantiles).
+    inputs' domains and the strip theory's validity domain), and ``net_lift_pair_stats`` [N],
+    ``power_pair_stats`` [W] along ``statistic`` (mean, std, sem, q05, q50, q95 for the default quantiles).
     """
     constraints = Constraints() if constraints is None else constraints
     values, overrides, ok = uncertain_inputs(
         space, designs, parameters, n_samples=n_samples, kind=kind, seed=seed
     )
     out = evaluate(space, values, overrides=overrides)
+    # a draw outside the strip theory's validity domain has no numbers: in no statistic either
+    ok = ok & (np.asarray(out["strip_validity"]) == 0)
     dims = ("design", "sample")
 
     def masked(x):
@@ -153,7 +156,9 @@ def robustness(
             "p_valid": valid.mean("sample").assign_attrs(
                 units="1", long_name="P(flapping angle <= the model-validity limit)"
             ),
-            "n_valid": p["n_valid"].assign_attrs(long_name="draws inside the inputs' domains"),
+            "n_valid": p["n_valid"].assign_attrs(
+                long_name="draws inside the inputs' domains and the strip theory's validity domain"
+            ),
             "net_lift_pair_stats": stats["net_lift_pair"].assign_attrs(
                 units="N", long_name="net lift of the pair under uncertainty"
             ),
