@@ -121,7 +121,8 @@ def robustness(
     ``p_success_upper`` (``conf_level`` interval, ``interval`` = wilson | clopper_pearson),
     ``p_valid`` = P(flapping angle <= the constraints' limit), ``n_valid`` (draws inside the
     inputs' domains and the strip theory's validity domain), and ``net_lift_pair_stats`` [N],
-    ``power_pair_stats`` [W] along ``statistic`` (mean, std, sem, q05, q50, q95 for the default quantiles).
+    ``power_pair_stats`` [W] along ``statistic`` (mean, std, sem, q05, q50, q95 for the
+    default quantiles).
     """
     constraints = Constraints() if constraints is None else constraints
     values, overrides, ok = uncertain_inputs(
