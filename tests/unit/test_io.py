@@ -99,6 +99,6 @@ def test_cube_round_trips_flags_strings_and_attrs(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds["valid"].dtype == bool
         assert ds["sweep"].values[0] == "youngs_modulus"
-        assert list(ds["invalid_reason"].attrs["flag_values"]) == [0, 1, 2, 3]
+        assert list(ds["invalid_reason"].attrs["flag_values"]) == list(cube.REASONS)
         assert ds.attrs["config_sha256"] == sha256_of(result_spec(spec))
         assert yaml.safe_load(ds.attrs["config"])["name"] == "material_sweeps"

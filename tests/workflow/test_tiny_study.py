@@ -15,6 +15,7 @@ from ipmc.physics.material import IPMC
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
+from ipmc.study.cube import REASONS
 from ipmc.study.experiments import n_chunks
 
 pytestmark = pytest.mark.slow
@@ -78,12 +79,7 @@ def test_cube_is_labelled_masked_and_traceable(tiny_study, name):
         assert cube["valid"].dtype == bool and cube["valid"].dims == DIMS[name]
         assert bool(cube["valid"].all()) and cube.attrs["n_invalid"] == 0
         reason = cube["invalid_reason"]
-        assert reason.attrs["flag_meanings"].split() == [
-            "ok",
-            "input_out_of_domain",
-            "non_finite_output",
-            "solver_error",
-        ]
+        assert reason.attrs["flag_meanings"].split() == list(REASONS.values())
         attrs = cube.attrs
         assert attrs["Conventions"] == "CF-1.8"
         assert attrs["title"].startswith("IPMC flapping wing")
