@@ -9,6 +9,7 @@ config-to-physics adapters.
 - :mod:`ipmc.study.cost`        -- points, jobs, CPU time and disk of a study before it runs; caps
 - :mod:`ipmc.study.adapters`    -- config sections and input dicts to physics objects
 - :mod:`ipmc.study.cube`        -- evaluation of design points and chunks, assembly of cubes
+- :mod:`ipmc.study.validity`    -- the strip theory's validity mask of solved points
 - :mod:`ipmc.study.formats`     -- one module per pipeline file format (writer and reader share it)
 - :mod:`ipmc.study.io`          -- the only disk toucher: atomic, sealed netCDF/JSON files
 - :mod:`ipmc.study.provenance`  -- the provenance every file records (versions, git, command)
