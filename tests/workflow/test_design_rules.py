@@ -16,6 +16,7 @@ import xarray as xr
 import yaml
 
 from ipmc.physics.geometry import Wing
+from ipmc.physics.validity import strip_validity
 from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model
 from ipmc.study.config import check_config, sha256_of
@@ -60,11 +61,20 @@ def _solver(values: dict) -> dict:
         n_strips=SPEC["model"]["n_strips"],
         n_modes=SPEC["model"]["n_modes"],
     )
+    # the physics' verdict on the strip theory's validity (the search excludes points outside)
+    inside = strip_validity(
+        Wing(**geometry),
+        frequency=perf.frequency,
+        speed=values["speed"],
+        tip_deflection=perf.tip_deflection,
+        method=SPEC["method"],
+    ).valid
     return {
         "net_lift_pair": perf.net_lift_pair,
         "power_pair": 2.0 * perf.power,
         "thrust": perf.thrust,
         "flapping_angle": np.degrees(perf.flapping_angle),
+        "inside": inside,
     }
 
 
@@ -116,6 +126,7 @@ def test_every_constraint_holds_at_every_front_design(front):
     assert np.all(direct["thrust"][main] >= 0.0)
     assert np.all(direct["net_lift_pair"] > 0.0)
     assert np.all(direct["flapping_angle"] <= limit)
+    assert np.all(direct["inside"])  # no front design lies outside the strip theory's domain
     for name in ("net_lift_pair", "power_pair", "thrust"):
         # the file holds the solver's float64 outputs of its float64 operating points
         np.testing.assert_allclose(front[name].values, direct[name], rtol=1e-12, err_msg=name)
@@ -162,6 +173,7 @@ def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(
     out = _solver(values)
     limit = SPEC["constraints"]["max_flapping_angle"]
     feasible = (out["thrust"] >= 0) & (out["net_lift_pair"] > 0) & (out["flapping_angle"] <= limit)
+    feasible &= out["inside"]  # a design outside the strip theory's domain is no candidate
     assert feasible.sum() >= 30  # not vacuous (~0.1 % of this box is feasible)
     P = np.stack([-out["net_lift_pair"], out["power_pair"]], axis=1)[feasible]
     F = _objectives(front, front["design_front"].values == 0)
