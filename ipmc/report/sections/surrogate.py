@@ -25,6 +25,7 @@ HEADER = [
     "species",
     "target",
     "test points",
+    "invalid points (train / test)",
     "R²",
     "unit",
     "RMSE",
@@ -67,7 +68,9 @@ def build(study: R.Study, sec: Section) -> None:
         Table(
             "coverage-table",
             "Held-out validation of each surrogate: R², RMSE (in the row's unit), empirical "
-            "coverage of the central predictive intervals, flags.",
+            "coverage of the central predictive intervals, flags; the solver's training and test "
+            "points without numbers (outside the strip theory's validity domain, docs/validity.md, "
+            "or not solved) are in neither fit nor score.",
             HEADER,
             rows,
         )
@@ -78,6 +81,9 @@ def build(study: R.Study, sec: Section) -> None:
 def _row(study: R.Study, key: str, name: str, target: str, audit: Mapping, unit: str) -> list:
     base = [AUDIT_KEY]
     row = [text(F.species_label(name)), text(target), text(audit.get("n_test"))]
+    # solver points without numbers (outside the strip theory's domain among them): not fitted
+    invalid = [audit.get(k) for k in ("n_train_invalid", "n_test_invalid")]
+    row.append(text(None if None in invalid else f"{invalid[0]} / {invalid[1]}"))
     ok = isinstance(audit.get("r2"), int | float)
     row.append(json_cell(study, key, [*base, "r2"]) if ok else text(None))
     row.append(text(display_unit(unit) or "–"))
