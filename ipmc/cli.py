@@ -427,6 +427,7 @@ def _uvlm_performance(args: argparse.Namespace, choice: cli_wing.WingChoice) -> 
     import time
 
     from ipmc.physics import uvlm
+    from ipmc.physics.wing import performance
 
     kinematics = args.kinematics or "rigid"
     settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
