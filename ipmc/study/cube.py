@@ -77,7 +77,8 @@ REASONS = {
 the wing's motion in air did not converge (docs/model.md sec. 3.8.3); 5: the solved point lies
 outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`,
 docs/validity.md: too slow a flight for the flapping, too high a reduced frequency or too low
-an aspect ratio), so its numbers are not the theory's."""
+an aspect ratio), so its numbers are not the theory's; judged on the solve's motion whether it
+converged or not (5 before 4: far outside the domain the coupled solve need not converge)."""
 
 INVALID_REASON = "invalid_reason"
 """Name of the variable holding each point's :data:`REASONS` code (shards and cubes)."""
@@ -256,9 +257,11 @@ def _evaluate_performance(points, spec, reason, failures):
         if solved:
             for name in PERFORMANCE_OUTPUTS:
                 out[name][solved["idx"]] = solved[name]
-            converged = solved[_CONVERGED]
-            reason[solved["idx"][converged & ~solved[_INSIDE]]] = 5
-            reason[solved["idx"][~converged]] = 4
+            # the domain first: far outside it (e.g. 1e-9 m/s) the coupled solve need not
+            # converge, and the bound is the cause to name; then the solve's convergence
+            converged, inside = solved[_CONVERGED], solved[_INSIDE]
+            reason[solved["idx"][~inside]] = 5
+            reason[solved["idx"][inside & ~converged]] = 4
     out["flapping_angle"] = rad_to_deg(out["flapping_angle"])
     # every output must be finite at a solved point, efficiency only where it is defined
     required = {k: None for k in PERFORMANCE_OUTPUTS}
