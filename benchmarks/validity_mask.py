@@ -1,4 +1,4 @@
-"""What the design search's strip-validity mask excludes, by flight speed (docs/validity.md sec. 8).
+"""What the design search's strip-validity mask excludes, by flight speed (docs/validity.md sec. 7).
 
 Run as ``.venv/bin/python benchmarks/validity_mask.py [--n-geometries 1024]`` (about 20 s on
 one core). The design box of ``config/config.yaml`` (``design.bounds``, ``design.method``),

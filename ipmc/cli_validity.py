@@ -1,6 +1,6 @@
 """The strip theory's validity domain at the command line: ``ipmc performance`` refuses a point
 outside it (:mod:`ipmc.study.validity`) in one line naming the bound, the point's value and the
-fix (docs/validity.md sec. 8), before any long work (the UVLM's seconds)."""
+fix (docs/validity.md sec. 7), before any long work (the UVLM's seconds)."""
 
 from __future__ import annotations
 
