@@ -90,10 +90,11 @@ include: "workflow/rules/design.smk"
 include: "workflow/rules/report.smk"
 
 
+# A read-only or full results/ stops in one line before any job (ipmc.study.io.check_writable).
 # Temporaries of writers killed in an earlier run (ipmc.study.io writes `.{name}.*.tmp` and
 # renames; a writer deletes its own target's leftovers, this the rest).
 onstart:
-    check_writable("results")  # a read-only or full results/: one line, before any job
+    check_writable("results")
     remove_stale_temporaries("results")
 
 

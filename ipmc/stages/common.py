@@ -8,6 +8,7 @@ import logging
 import os
 import sys
 
+from ipmc.study import lineage
 from ipmc.study.io import CorruptFileError, WriteFailedError
 
 
@@ -27,8 +28,10 @@ def _excepthook(exc_type, exc, tb) -> None:
 def log_to(path: str | os.PathLike) -> str | None:
     """Redirect stderr and the root logger to ``path`` (kept open until the process exits).
 
-    Returns the command that started the workflow (``IPMC_WORKFLOW_COMMAND``, set by
-    ``workflow/rules/common.smk``), for the outputs' ``history``.
+    Inside a Snakemake job also records the job's identity and its inputs' expected ones
+    (:func:`ipmc.study.lineage.from_snakemake`). Returns the command that started the
+    workflow (``IPMC_WORKFLOW_COMMAND``, set by ``workflow/rules/common.smk``), for the
+    outputs' ``history``.
     """
     try:
         sys.stderr = open(path, "w", buffering=1)
@@ -42,4 +45,7 @@ def log_to(path: str | os.PathLike) -> str | None:
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
         force=True,
     )
+    # the job's identity, stamped on what it writes, and its inputs' expected identities,
+    # checked on every verified read (ipmc.study.lineage: no foreign file is used silently)
+    lineage.from_snakemake()
     return os.environ.get("IPMC_WORKFLOW_COMMAND")

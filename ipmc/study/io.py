@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ipmc.study import lineage
 from ipmc.study.config import result_spec, sha256_of
 
 __all__ = [
@@ -420,8 +421,10 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     _small_chunk_cache()
     marked = ds.copy(deep=False)
     # a seal copied from the file ds was read from is not this file's: sealing writes a new one
-    attrs = {k: v for k, v in ds.attrs.items() if k not in (HASH_ATTR, _STATUS_ATTR)}
-    marked.attrs = {**attrs, _STATUS_ATTR: _INCOMPLETE}
+    # nor is the job identity of that file (ipmc.study.lineage): the running job's, if any
+    drop = (HASH_ATTR, _STATUS_ATTR, lineage.JOB_ATTR, lineage.JOB_SHA_ATTR)
+    attrs = {k: v for k, v in ds.attrs.items() if k not in drop}
+    marked.attrs = {**attrs, **lineage.job_attrs(), _STATUS_ATTR: _INCOMPLETE}
 
     def write(tmp: Path) -> None:
         with dask.config.set(scheduler="synchronous"):
@@ -460,6 +463,7 @@ def verify_netcdf(path: str | os.PathLike) -> Path:
             )
             raise CorruptFileError(path, f"unfinished file: no content hash ({why})")
         stored = str(nc.getncattr(HASH_ATTR))
+        stamp = {k: nc.getncattr(k) for k in (lineage.JOB_ATTR, lineage.JOB_SHA_ATTR) if k in attrs}
         try:
             actual = _content_sha256(nc)
         except _READ_ERRORS as exc:
@@ -472,6 +476,9 @@ def verify_netcdf(path: str | os.PathLike) -> Path:
             f"content does not match its hash (changed after it was written: {actual[:12]} "
             f"!= {stored[:12]})",
         )
+    foreign = lineage.problem(path, stamp.get(lineage.JOB_SHA_ATTR), stamp.get(lineage.JOB_ATTR))
+    if foreign:
+        raise CorruptFileError(path, foreign)
     return path
 
 
@@ -617,6 +624,8 @@ def write_json(obj: Mapping, path: str | os.PathLike) -> Path:
         raise TypeError(f"obj must be a mapping (a JSON object), got {type(obj).__name__}")
     if JSON_HASH_KEY in obj:
         raise ValueError(f"key {JSON_HASH_KEY!r} is reserved for ipmc.study.io; remove it")
+    obj = {k: v for k, v in obj.items() if k not in (lineage.JOB_ATTR, lineage.JOB_SHA_ATTR)}
+    obj.update(lineage.job_attrs())  # the running job's identity (ipmc.study.lineage), if any
     text = json.dumps(obj, indent=1, allow_nan=False, default=_json_default)
     plain = json.loads(text)  # the hash is of what a reader parses
     sealed = {**plain, JSON_HASH_KEY: _json_sha256(plain)}
@@ -645,7 +654,11 @@ def read_json(path: str | os.PathLike) -> dict:
         raise CorruptFileError(
             path, "content does not match its hash (changed after it was written)"
         )
-    return {k: v for k, v in obj.items() if k != JSON_HASH_KEY}
+    foreign = lineage.problem(path, obj.get(lineage.JOB_SHA_ATTR), obj.get(lineage.JOB_ATTR))
+    if foreign:
+        raise CorruptFileError(path, foreign)
+    stamp = (JSON_HASH_KEY, lineage.JOB_ATTR, lineage.JOB_SHA_ATTR)
+    return {k: v for k, v in obj.items() if k not in stamp}
 
 
 def write_bytes(data: bytes, path: str | os.PathLike) -> Path:

@@ -123,6 +123,33 @@ def test_a_truncated_shard_is_named_and_rebuilt_after_deletion(wf, clean, tmp_pa
     assert_same_results(fi.results(run), expected)
 
 
+def test_a_foreign_cube_copied_over_is_refused_naming_what_differs(wf, clean, tmp_path):
+    """The fault (issue 20): a sealed monte_carlo.nc built in another clone with another seed,
+    copied over the study's own: exit 0, and the uncertainty stage and the report ran on it.
+    Now the uncertainty job refuses it in one line naming the file and the seed, and after
+    the deletion the message asks for, the rerun gives the clean run's results."""
+    checkout, expected, _ = clean
+    other = fi.make_checkout(tmp_path / "other")
+    config = yaml.safe_load((other / "config" / "small.yaml").read_text())
+    config["studies"]["monte_carlo"]["seed"] += 1
+    (other / "config" / "small.yaml").write_text(yaml.safe_dump(config))
+    snakemake(wf, other, "results/cubes/monte_carlo.nc", *fi.COMMAND)
+    run = clone(checkout, tmp_path / "run")
+    cube = run / "results/cubes/monte_carlo.nc"
+    shutil.copy(other / "results/cubes/monte_carlo.nc", cube)  # sealed, valid, foreign
+
+    failed = rerun(wf, run, check=False)
+    assert failed.returncode != 0
+    line = _one_line_refusal(failed, "results/cubes/monte_carlo.nc")
+    seed = config["studies"]["monte_carlo"]["seed"]
+    assert "a foreign file, made from another config or code than asked for" in line
+    assert f"params.spec.seed: {seed} in the file, {seed - 1} asked for" in line
+
+    cube.unlink()
+    rerun(wf, run)
+    assert_same_results(fi.results(run), expected)
+
+
 def test_deleted_shards_and_leftover_temporaries(wf, clean, tmp_path):
     """Deleting a shard, or every shard of a study, rebuilds them (results/README.md); the
     temporaries of killed writers are deleted by the next run."""

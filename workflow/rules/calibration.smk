@@ -47,6 +47,7 @@ rule calibration_reproduction:
     benchmark:
         "results/benchmarks/calibration_reproduction/calibration.tsv"
     params:
+        expected=expected_inputs,
         model=config["model"],
         method=config["calibration"]["method"],
     script:

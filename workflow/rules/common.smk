@@ -1,8 +1,12 @@
 # Helpers shared by the stages (no physics): study specifications, shard lists, targets.
 
+import functools
 import os
+from pathlib import Path
 import shlex
 import sys
+
+from snakemake.iocontainers import Wildcards
 
 from ipmc.study.config import (
     enabled_studies,
@@ -14,6 +18,7 @@ from ipmc.study.config import (
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.experiments import chunk_bounds, n_chunks
 from ipmc.study.formats.design_search import FRONTS, PICKS
+from ipmc.study.lineage import producer_identity
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
 # the environment (not `params:`, which would make -j1 and -j2 runs rerun each other's jobs).
@@ -61,3 +66,18 @@ def study_shard_targets():
     """The shards of every enabled study, targets of `all` so that a deleted shard is rebuilt
     (results/README.md: deleting any part of results/ rebuilds it)."""
     return [shard for study in enabled_studies(config) for shard in shards_of(study)]
+
+
+@functools.cache
+def _producer_identity(path):
+    return producer_identity(workflow.rules, path, Wildcards)
+
+
+def expected_inputs(wildcards, input):
+    """``params: expected`` of the jobs that read pipeline files. For each input, the job
+    identity its producer gives it under the current config (ipmc.study.lineage). The
+    job's verified reads refuse a file of another identity (a foreign or stale file copied
+    over) in one line. It changes only when an input's own job changes, which reruns this
+    job anyway."""
+    found = {path: _producer_identity(path) for path in input}
+    return {path: identity for path, identity in found.items() if identity is not None}

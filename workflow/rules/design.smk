@@ -78,6 +78,7 @@ rule design_merge:
         "results/benchmarks/design_merge/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("sample"),
     script:
         "../scripts/design_merge.py"
@@ -94,6 +95,7 @@ rule design_sample:
         "results/benchmarks/design_sample/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("sample"),
     script:
         "../scripts/design_sample.py"
@@ -112,6 +114,7 @@ rule design_polish:
         front="|".join(DESIGN_FRONTS),
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("polish"),
     script:
         "../scripts/design_polish.py"
@@ -143,6 +146,7 @@ rule design_front:
         "results/benchmarks/design_front/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("front"),
     script:
         "../scripts/design_front.py"
@@ -161,6 +165,7 @@ rule design_uvlm:
         pick="|".join(DESIGN_PICKS),
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("uvlm"),
     script:
         "../scripts/design_uvlm.py"
@@ -177,6 +182,7 @@ rule design_uvlm_merge:
         "results/benchmarks/design_uvlm_merge/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("uvlm"),
     script:
         "../scripts/design_uvlm_merge.py"

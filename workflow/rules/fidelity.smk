@@ -148,6 +148,7 @@ rule fidelity_uvlm:
         "uvlm"
     threads: 1
     params:
+        expected=expected_inputs,
         model=lambda wildcards: fidelity_spec()["model"],
         settings=fidelity_uvlm_settings(),
         points_per_job=config["fidelity"]["points_per_job"],
@@ -168,6 +169,7 @@ rule fidelity_merge:
     wildcard_constraints:
         species=name_regex(fidelity_species()),
     params:
+        expected=expected_inputs,
         settings=fidelity_uvlm_settings(),
     script:
         "../scripts/fidelity_merge.py"
@@ -187,6 +189,7 @@ rule fidelity_fit:
         species=name_regex(fidelity_species()),
         target=name_regex(config["fidelity"]["targets"]),
     params:
+        expected=expected_inputs,
         settings=fidelity_fit_settings(),
     script:
         "../scripts/fidelity_fit.py"
@@ -205,6 +208,7 @@ rule fidelity_sobol:
     wildcard_constraints:
         species=name_regex(fidelity_species()),
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: fidelity_spec(),
         settings=fidelity_sobol_settings(),
         # the operating point the strip-theory indices are computed at

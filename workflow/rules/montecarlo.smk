@@ -32,6 +32,7 @@ rule merge_monte_carlo:
     wildcard_constraints:
         study=studies_of("monte_carlo"),
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:
         "../scripts/merge_cube.py"

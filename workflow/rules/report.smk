@@ -64,6 +64,7 @@ rule report:
     benchmark:
         "results/benchmarks/report/report.tsv"
     params:
+        expected=expected_inputs,
         configfiles=report_configfiles(),
         # the effective config, which the report shows: any change of it reruns the report
         config=config,

@@ -56,6 +56,7 @@ rule uncertainty:
     wildcard_constraints:
         species=name_regex(uncertainty_species()),
     params:
+        expected=expected_inputs,
         settings=config["uncertainty"],
     script:
         "../scripts/uncertainty_summary.py"
@@ -73,6 +74,7 @@ rule sensitivity_sobol:
     wildcard_constraints:
         species=name_regex(sensitivity_species()),
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: spec(config["sensitivity"]["study"]),
         settings=config["sensitivity"],
     script:

@@ -32,6 +32,7 @@ rule merge_frequency_response:
     wildcard_constraints:
         study=studies_of("frequency_response"),
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:
         "../scripts/merge_cube.py"

@@ -76,6 +76,7 @@ rule surrogate_fit:
         species=name_regex(surrogate_species()),
         target=name_regex(surrogate_target_names()),
     params:
+        expected=expected_inputs,
         settings=config["surrogates"],
     script:
         "../scripts/surrogate_fit.py"

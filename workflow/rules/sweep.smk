@@ -51,6 +51,7 @@ rule merge_sweep:
     wildcard_constraints:
         study=studies_of("operating_grid", "material_sweeps"),
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:
         "../scripts/merge_cube.py"
