@@ -5,11 +5,13 @@ built by another clone, with another seed, distribution or code, then copied ove
 own. Its seal is valid and Snakemake sees nothing (the path, and the metadata of the job that
 once wrote it, are the same), so the readers must ask. One mechanism, for every file kind:
 
-- the *job identity* of a file is its producing rule's name and its ``params`` (every entry
-  but ``expected``: the study spec, the stage's config section, the chunk, the code hash...):
-  what determines its content. Inside a Snakemake job, :func:`from_snakemake` (called by
-  ``ipmc.stages.common.log_to``) records the job's identity, and every file that
-  :func:`ipmc.study.io.write_netcdf` / :func:`~ipmc.study.io.write_json` writes carries it
+- the *job identity* of a file is its producing rule's name, its ``params`` (every entry
+  but ``expected``: the study spec, the stage's config section, the chunk, the code hash...)
+  and the hashes of its inputs' identities (a chain: an uncertainty file made from another
+  cube is another identity): what determines its content. Inside a Snakemake job,
+  :func:`from_snakemake` (called by ``ipmc.stages.common.log_to``) records the job's
+  identity, and every file that :func:`ipmc.study.io.write_netcdf` /
+  :func:`~ipmc.study.io.write_json` writes carries it
   (netCDF attrs / JSON keys :data:`JOB_ATTR` and :data:`JOB_SHA_ATTR`, inside the seal);
 - a consuming rule has ``params: expected=expected_inputs`` (``workflow/rules/common.smk``):
   for each input path, the identity its producing rule would give it under the current
@@ -57,11 +59,13 @@ _JOB: dict = {}
 _EXPECTED: dict[str, dict] = {}
 
 
-def job_identity(rule: str, params: Mapping) -> dict:
+def job_identity(rule: str, params: Mapping, inputs: Mapping[str, str] | None = None) -> dict:
     """The identity of a job of ``rule`` with ``params`` (JSON-normalised, ``expected`` left
-    out)."""
+    out) reading ``inputs`` (input path -> SHA-256 of that file's identity): a chain, so that a
+    file made from another cube carries another identity, even with the same ``params``."""
     kept = {str(k): v for k, v in params.items() if k not in NOT_IDENTITY}
-    return json.loads(canonical_json({"rule": str(rule), "params": kept}))
+    chain = {str(k): str(v) for k, v in (inputs or {}).items()}
+    return json.loads(canonical_json({"rule": str(rule), "params": kept, "inputs": chain}))
 
 
 def set_job(identity: Mapping | None) -> None:
@@ -141,17 +145,20 @@ def from_snakemake() -> bool:
     if job is None or not hasattr(job, "params"):
         return False
     params = dict(job.params.items())
-    set_job(job_identity(job.rule, params))
-    expect(params.get("expected"))
+    expected = dict(params.get("expected") or {})
+    inputs = {path: sha256_of(identity) for path, identity in expected.items()}
+    set_job(job_identity(job.rule, params, inputs))
+    expect(expected)
     return True
 
 
-def producer_identity(rules, path: str, wildcards_type) -> dict | None:
+def producer_identity(rules, path: str, wildcards_type, identity_of) -> dict | None:
     """The identity the producing rule of ``path`` among Snakemake's ``rules`` would give it
-    now: its name and its ``params`` evaluated at the path's wildcards (None: no producer).
+    now (None: no producer): its name, its ``params`` evaluated at the path's wildcards, and
+    the hashes of its own inputs' identities (``identity_of(input path)``, the memoised caller).
 
     For ``workflow/rules/common.smk``; a params function must take the wildcards alone (the
-    project's do), ``wildcards_type`` builds them (``snakemake.io.Wildcards``).
+    project's do), ``wildcards_type`` builds them (``snakemake.iocontainers.Wildcards``).
     """
     for rule in rules:
         if not rule.is_producer(path):
@@ -162,5 +169,10 @@ def producer_identity(rules, path: str, wildcards_type) -> dict | None:
             if name in NOT_IDENTITY:
                 continue
             params[name] = value(wildcards) if callable(value) else value
-        return job_identity(rule.name, params)
+        inputs = {}
+        for source in rule.expand_input(wildcards)[0]:
+            identity = identity_of(str(source))
+            if identity is not None:
+                inputs[str(source)] = sha256_of(identity)
+        return job_identity(rule.name, params, inputs)
     return None

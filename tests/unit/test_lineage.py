@@ -27,7 +27,7 @@ def _dataset() -> xr.Dataset:
 
 def test_expected_is_not_part_of_the_identity_and_lists_become_json():
     a = lineage.job_identity("r", {"spec": {"b": (1, 2)}, "expected": {"f": 1}})
-    assert a == {"rule": "r", "params": {"spec": {"b": [1, 2]}}}
+    assert a == {"rule": "r", "params": {"spec": {"b": [1, 2]}}, "inputs": {}}
 
 
 def test_a_file_written_in_a_job_carries_its_identity_inside_the_seal(tmp_path):

@@ -81,10 +81,27 @@ def make_checkout(folder: Path) -> Path:
     return folder
 
 
-def environment() -> dict:
+def environment(checkout: Path | None = None) -> dict:
+    """The environment of a run; a checkout with its own copy of the package (``pkg/ipmc``,
+    made by :func:`copy_package`) runs that copy (first on ``PYTHONPATH``)."""
     env = dict(os.environ)
     env.pop("IPMC_WORKFLOW_COMMAND", None)  # not the command of an outer Snakemake run
+    if checkout is not None and (checkout / "pkg" / "ipmc").is_dir():
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (str(checkout / "pkg"), env.get("PYTHONPATH")) if p
+        )
     return env
+
+
+def copy_package(checkout: Path) -> Path:
+    """A copy of the installed package in ``checkout/pkg/ipmc``, which the checkout's runs then
+    import (for edits of the code that do not touch the repository's)."""
+    target = checkout / "pkg" / "ipmc"
+    if not target.is_dir():
+        shutil.copytree(
+            REPO / "ipmc", target, ignore=shutil.ignore_patterns("__pycache__")
+        )  # fmt: skip
+    return target
 
 
 def snakemake(checkout: Path, *args: str, timeout: float = 900) -> subprocess.CompletedProcess:
@@ -95,7 +112,7 @@ def snakemake(checkout: Path, *args: str, timeout: float = 900) -> subprocess.Co
         capture_output=True,
         text=True,
         timeout=timeout,
-        env=environment(),
+        env=environment(checkout),
     )
 
 

@@ -30,6 +30,7 @@ rule calibration:
     benchmark:
         "results/benchmarks/calibration/calibration.tsv"
     params:
+        code=code_of("calibration_fit"),
         settings=config["calibration"],
         model=config["model"],
     script:
@@ -47,6 +48,7 @@ rule calibration_reproduction:
     benchmark:
         "results/benchmarks/calibration_reproduction/calibration.tsv"
     params:
+        code=code_of("calibration_reproduce"),
         expected=expected_inputs,
         model=config["model"],
         method=config["calibration"]["method"],

@@ -18,6 +18,7 @@ from ipmc.study.config import (
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.experiments import chunk_bounds, n_chunks
 from ipmc.study.formats.design_search import FRONTS, PICKS
+from ipmc.study.codehash import script_code_sha256
 from ipmc.study.lineage import producer_identity
 
 # The command that started the run, for the cubes' `history` attr. It reaches the jobs through
@@ -70,7 +71,7 @@ def study_shard_targets():
 
 @functools.cache
 def _producer_identity(path):
-    return producer_identity(workflow.rules, path, Wildcards)
+    return producer_identity(workflow.rules, path, Wildcards, _producer_identity)
 
 
 def expected_inputs(wildcards, input):
@@ -81,3 +82,12 @@ def expected_inputs(wildcards, input):
     job anyway."""
     found = {path: _producer_identity(path) for path in input}
     return {path: identity for path, identity in found.items() if identity is not None}
+
+
+def code_of(script):
+    """``params: code`` of the jobs of workflow/scripts/<script>.py. The content hash of the
+    package modules that script imports, directly or not (ipmc.study.codehash), so that an
+    edit of the code a job runs reruns it (Snakemake itself only watches the script)."""
+    return script_code_sha256(
+        Path(workflow.basedir) / "workflow" / "scripts" / f"{script}.py"
+    )

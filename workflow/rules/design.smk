@@ -62,6 +62,7 @@ rule design_chunk:
         chunk=r"\d+",
     threads: 1
     params:
+        code=code_of("design_chunk"),
         spec=lambda wildcards: design_spec_part("sample"),
     script:
         "../scripts/design_chunk.py"
@@ -78,6 +79,7 @@ rule design_merge:
         "results/benchmarks/design_merge/design.tsv"
     threads: 1
     params:
+        code=code_of("design_merge"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("sample"),
     script:
@@ -95,6 +97,7 @@ rule design_sample:
         "results/benchmarks/design_sample/design.tsv"
     threads: 1
     params:
+        code=code_of("design_sample"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("sample"),
     script:
@@ -114,6 +117,7 @@ rule design_polish:
         front="|".join(DESIGN_FRONTS),
     threads: 1
     params:
+        code=code_of("design_polish"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("polish"),
     script:
@@ -129,6 +133,7 @@ rule design_lowest_voltage:
         "results/benchmarks/design_lowest_voltage/design.tsv"
     threads: 1
     params:
+        code=code_of("design_lowest_voltage"),
         spec=lambda wildcards: design_spec_part("lowest_voltage"),
     script:
         "../scripts/design_lowest_voltage.py"
@@ -146,6 +151,7 @@ rule design_front:
         "results/benchmarks/design_front/design.tsv"
     threads: 1
     params:
+        code=code_of("design_front"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("front"),
     script:
@@ -165,6 +171,7 @@ rule design_uvlm:
         pick="|".join(DESIGN_PICKS),
     threads: 1
     params:
+        code=code_of("design_uvlm"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("uvlm"),
     script:
@@ -182,6 +189,7 @@ rule design_uvlm_merge:
         "results/benchmarks/design_uvlm_merge/design.tsv"
     threads: 1
     params:
+        code=code_of("design_uvlm_merge"),
         expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("uvlm"),
     script:

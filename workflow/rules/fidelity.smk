@@ -126,6 +126,7 @@ rule fidelity_design:
     wildcard_constraints:
         species=name_regex(fidelity_species()),
     params:
+        code=code_of("fidelity_design"),
         spec=lambda wildcards: fidelity_spec(),
         settings=fidelity_design_settings(),
     script:
@@ -148,6 +149,7 @@ rule fidelity_uvlm:
         "uvlm"
     threads: 1
     params:
+        code=code_of("fidelity_uvlm"),
         expected=expected_inputs,
         model=lambda wildcards: fidelity_spec()["model"],
         settings=fidelity_uvlm_settings(),
@@ -169,6 +171,7 @@ rule fidelity_merge:
     wildcard_constraints:
         species=name_regex(fidelity_species()),
     params:
+        code=code_of("fidelity_merge"),
         expected=expected_inputs,
         settings=fidelity_uvlm_settings(),
     script:
@@ -189,6 +192,7 @@ rule fidelity_fit:
         species=name_regex(fidelity_species()),
         target=name_regex(config["fidelity"]["targets"]),
     params:
+        code=code_of("fidelity_fit"),
         expected=expected_inputs,
         settings=fidelity_fit_settings(),
     script:
@@ -208,6 +212,7 @@ rule fidelity_sobol:
     wildcard_constraints:
         species=name_regex(fidelity_species()),
     params:
+        code=code_of("fidelity_sobol"),
         expected=expected_inputs,
         spec=lambda wildcards: fidelity_spec(),
         settings=fidelity_sobol_settings(),
@@ -232,6 +237,7 @@ rule fidelity_points:
         "uvlm"
     threads: 1
     params:
+        code=code_of("fidelity_points"),
         spec=lambda wildcards: fidelity_spec(),
         settings=fidelity_points_settings(),
     script:

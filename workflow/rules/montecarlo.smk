@@ -14,6 +14,7 @@ rule solve_monte_carlo:
     group:
         "solve"
     params:
+        code=code_of("solve_chunk"),
         spec=lambda wildcards: spec(wildcards.study),
         bounds=chunk_range,
     script:
@@ -32,6 +33,7 @@ rule merge_monte_carlo:
     wildcard_constraints:
         study=studies_of("monte_carlo"),
     params:
+        code=code_of("merge_cube"),
         expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:

@@ -64,6 +64,7 @@ rule report:
     benchmark:
         "results/benchmarks/report/report.tsv"
     params:
+        code=code_of("report"),
         expected=expected_inputs,
         configfiles=report_configfiles(),
         # the effective config, which the report shows: any change of it reruns the report

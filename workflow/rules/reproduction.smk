@@ -22,6 +22,7 @@ rule reproduction:
     benchmark:
         "results/benchmarks/reproduction/reproduction.tsv"
     params:
+        code=code_of("reproduce"),
         model=config["model"],
     script:
         "../scripts/reproduce.py"

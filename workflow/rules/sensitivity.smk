@@ -56,6 +56,7 @@ rule uncertainty:
     wildcard_constraints:
         species=name_regex(uncertainty_species()),
     params:
+        code=code_of("uncertainty_summary"),
         expected=expected_inputs,
         settings=config["uncertainty"],
     script:
@@ -74,6 +75,7 @@ rule sensitivity_sobol:
     wildcard_constraints:
         species=name_regex(sensitivity_species()),
     params:
+        code=code_of("sensitivity_sobol"),
         expected=expected_inputs,
         spec=lambda wildcards: spec(config["sensitivity"]["study"]),
         settings=config["sensitivity"],
@@ -91,6 +93,7 @@ rule sensitivity_maps:
     wildcard_constraints:
         species=name_regex(sensitivity_species()),
     params:
+        code=code_of("sensitivity_maps"),
         spec=lambda wildcards: spec(config["sensitivity"]["study"]),
         settings=config["sensitivity"],
     script:

@@ -14,6 +14,7 @@ rule solve_frequency_response:
     group:
         "solve"
     params:
+        code=code_of("solve_chunk"),
         spec=lambda wildcards: spec(wildcards.study),
         bounds=chunk_range,
     script:
@@ -32,6 +33,7 @@ rule merge_frequency_response:
     wildcard_constraints:
         study=studies_of("frequency_response"),
     params:
+        code=code_of("merge_cube"),
         expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:

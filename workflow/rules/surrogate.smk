@@ -56,6 +56,7 @@ rule surrogate_data:
     wildcard_constraints:
         species=name_regex(surrogate_species()),
     params:
+        code=code_of("surrogate_data"),
         spec=lambda wildcards: spec(config["surrogates"]["study"]),
         settings=config["surrogates"],
     script:
@@ -76,6 +77,7 @@ rule surrogate_fit:
         species=name_regex(surrogate_species()),
         target=name_regex(surrogate_target_names()),
     params:
+        code=code_of("surrogate_fit"),
         expected=expected_inputs,
         settings=config["surrogates"],
     script:

@@ -14,6 +14,7 @@ rule solve_operating_grid:
     group:
         "solve"
     params:
+        code=code_of("solve_chunk"),
         spec=lambda wildcards: spec(wildcards.study),
         bounds=chunk_range,
     script:
@@ -33,6 +34,7 @@ rule solve_material_sweeps:
     group:
         "solve"
     params:
+        code=code_of("solve_chunk"),
         spec=lambda wildcards: spec(wildcards.study),
         bounds=chunk_range,
     script:
@@ -51,6 +53,7 @@ rule merge_sweep:
     wildcard_constraints:
         study=studies_of("operating_grid", "material_sweeps"),
     params:
+        code=code_of("merge_cube"),
         expected=expected_inputs,
         spec=lambda wildcards: spec(wildcards.study),
     script:
