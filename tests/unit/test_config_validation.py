@@ -415,3 +415,54 @@ def test_schema_is_strict_and_states_units_and_bounds():
             assert "[" in node.get("description", ""), f"no unit in {path}"
             bounded = {"minimum", "exclusiveMinimum"} & set(node) or "maximum" in node
             assert bounded or path[-1] in ("min", "max", "mean", "lower", "upper"), path
+
+
+# -- probability mass outside the input's domain (issue 20) -------------------------------------
+
+
+def _with_thickness(dist: dict) -> dict:
+    config = copy.deepcopy(BASE)
+    mc(config)["parameters"]["thickness"] = dist
+    return config
+
+
+@pytest.mark.parametrize(
+    ("dist", "mass"),
+    [
+        # closed forms: Phi(-(1 - 0) / (cov * 1)) below a multiplier of zero
+        ({"distribution": "normal", "mean": 1.0, "cov": 0.25}, 0.5 * math.erfc(4 / math.sqrt(2))),
+        ({"distribution": "normal", "mean": 1.0, "cov": 2.0}, 0.5 * math.erfc(0.5 / math.sqrt(2))),
+        ({"distribution": "normal", "mean": -1.0, "cov": 0.05}, 1.0),
+        # absolute draw of the thickness in (0, inf): P(x < 0) of a normal of mean 1 mm, std 0.5
+        ({"distribution": "normal", "mean": 1e-3, "cov": 0.5, "relative": False}, 0.0228),
+    ],
+)
+def test_a_marginal_with_mass_outside_the_domain_is_refused(dist, mass):
+    with pytest.raises(ConfigError) as info:
+        check_config(_with_thickness(dist), SCHEMA)
+    (problem,) = info.value.problems
+    assert problem.startswith("studies.monte_carlo.parameters.thickness: this normal marginal")
+    assert f"puts {mass:.3g} of its probability" in problem
+    assert "use a lognormal (always > 0) or a truncnorm" in problem
+
+
+@pytest.mark.parametrize(
+    "dist",
+    [
+        # Phi(-5) = 2.9e-7 below zero: under the 1e-6 bound
+        {"distribution": "normal", "mean": 1.0, "cov": 0.2},
+        {"distribution": "lognormal", "mean": 1.0, "cov": 3.0},  # never <= 0
+        {"distribution": "truncnorm", "mean": 1.0, "cov": 2.0, "lower": 0.1, "upper": 3.0},
+    ],
+)
+def test_a_marginal_inside_the_domain_is_accepted(dist):
+    check_config(_with_thickness(dist), SCHEMA)
+
+
+def test_an_absolute_marginal_is_checked_against_both_bounds():
+    # suction efficiency in [0, 1]: a normal of mean 0.9, std 0.09 puts Phi(-1.11) above 1
+    dist = {"distribution": "normal", "mean": 0.9, "cov": 0.1, "relative": False}
+    config = copy.deepcopy(BASE)
+    mc(config)["parameters"]["suction_efficiency"] = dist
+    with pytest.raises(ConfigError, match=r"puts 0\.133 of its probability outside \[0, 1\]"):
+        check_config(config, SCHEMA)

@@ -199,3 +199,21 @@ def test_a_yaml_tag_is_refused_by_name(wf, tmp_path):
     assert "!!python/tuple" in text
     output = _refused(wf, tmp_path, text)
     assert "line 8, column 12: YAML tag !!python/tuple is not allowed in a config" in output
+
+
+@pytest.mark.parametrize(
+    ("thickness", "mass"),
+    [
+        # the faults (issue 20): a cube 100 % invalid with exit 0, then a traceback in
+        # surrogate_fit; and 20 of 64 samples invalid, dropped silently by the uncertainty stage
+        ({"distribution": "normal", "mean": -1.0, "cov": 0.05}, "puts 1 of its probability"),
+        ({"distribution": "normal", "mean": 1.0, "cov": 2.0}, "puts 0.309 of its probability"),
+    ],
+)
+def test_a_distribution_reaching_outside_the_domain_is_refused(wf, tmp_path, thickness, mass):
+    config = _base(wf)
+    config["studies"]["monte_carlo"]["parameters"]["thickness"] = thickness
+    output = _refused(wf, tmp_path, yaml.safe_dump(config))
+    # Phi(-0.5) = 0.309 of a normal of mean 1 and cov 2 lies below zero
+    assert f"studies.monte_carlo.parameters.thickness: this normal marginal {mass}" in output
+    assert "use a lognormal (always > 0) or a truncnorm" in output

@@ -128,6 +128,8 @@ def _check_distribution(path: str, name: str, dist: Mapping, problems: list[str]
         return
     if kind == "lognormal" and dist["mean"] <= 0:
         problems.append(f"{path}.mean: {dist['mean']} - a lognormal needs mean > 0")
+        return
+    _check_mass_outside(path, name, dist, problems)
     if "lower" in needs:
         if dist["lower"] >= dist["upper"]:
             problems.append(
@@ -142,6 +144,59 @@ def _check_distribution(path: str, name: str, dist: Mapping, problems: list[str]
                 f"{path}.lower: {dist['lower']} - a relative draw multiplies the nominal; "
                 "allowed: lower >= 0"
             )
+
+
+MAX_MASS_OUTSIDE = 1e-6
+"""Most probability a Monte-Carlo marginal may put outside its input's domain
+(:data:`~ipmc.study.domains.DOMAINS`): one draw in a million, fewer than one expected invalid
+sample in the largest Monte-Carlo design the schema allows (65536 draws per point). The
+shipped configs' widest normal (cov 0.05) puts Phi(-20) = 2.75e-89 below zero
+(``python -c "import math; print(0.5 * math.erfc(20 / math.sqrt(2)))"``)."""
+
+
+def _normal_cdf(x: float, mean: float, std: float) -> float:
+    return 0.5 * math.erfc((mean - x) / (std * math.sqrt(2.0)))
+
+
+def _mass_below(dist: Mapping, x: float) -> float:
+    """P(X < x) of a normal, lognormal or uniform marginal (closed forms: no scipy.stats at
+    config time, which costs ~0.4 s to import)."""
+    kind = dist["distribution"]
+    if kind == "uniform":
+        lo, hi = float(dist["lower"]), float(dist["upper"])
+        return min(max((x - lo) / (hi - lo), 0.0), 1.0)
+    mean, cov = float(dist["mean"]), float(dist["cov"])
+    if kind == "normal":
+        return _normal_cdf(x, mean, cov * abs(mean)) if cov > 0 else float(mean < x)
+    sigma = math.sqrt(math.log1p(cov * cov))  # lognormal (ipmc.study.experiments.marginal)
+    if x <= 0:
+        return 0.0
+    return _normal_cdf(math.log(x), math.log(mean) - 0.5 * sigma * sigma, sigma)
+
+
+def _check_mass_outside(path: str, name: str, dist: Mapping, problems: list[str]) -> None:
+    """Refuse a marginal with more than :data:`MAX_MASS_OUTSIDE` outside the input's domain:
+    of the value itself for an absolute draw, of ``multiplier > 0`` for a relative one of a
+    positive input (value = multiplier x nominal)."""
+    if dist["distribution"] in ("truncnorm", "uniform") or name not in DOMAINS:
+        return  # bounded: their lower and upper are checked against the domain above
+    domain, relative = DOMAINS[name], dist.get("relative", True)
+    if relative and domain.lower < 0:
+        return  # a multiplier of a signed input: its domain depends on the nominal
+    lower, upper = (0.0, math.inf) if relative else (domain.lower, domain.upper)
+    mass = _mass_below(dist, lower)
+    if math.isfinite(upper):
+        mass += 1.0 - _mass_below(dist, upper)
+    if mass > MAX_MASS_OUTSIDE:
+        where = "at multiplier <= 0 (value = multiplier x nominal)" if relative else (
+            f"outside {domain.allowed}"
+        )  # fmt: skip
+        problems.append(
+            f"{path}: this {dist['distribution']} marginal puts {mass:.3g} of its probability "
+            f"{where}, more than the {MAX_MASS_OUTSIDE:g} allowed ({name}: {domain.long_name}"
+            f", {domain.allowed}); use a lognormal (always > 0) or a truncnorm with lower and "
+            "upper inside the domain"
+        )
 
 
 def _check_study(name: str, study: dict, problems: list[str]) -> None:
