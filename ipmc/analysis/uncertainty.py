@@ -327,7 +327,9 @@ def analyze_monte_carlo(
 ) -> xr.Dataset:
     """Summary, P(> 0) with intervals and convergence of a Monte-Carlo cube, in one Dataset.
 
-    Variables: ``{v}`` (statistic, *op) and ``{v}_n_valid`` from :func:`summarize`;
+    Variables: ``{v}`` (statistic, *op) and ``{v}_n_valid`` from :func:`summarize`, and
+    ``{v}_n_dropped`` (samples drawn but not finite, left out of every statistic of ``v``;
+    attr ``n_dropped_max``: the most at any point);
     for ``v`` in ``positive`` (skipped if absent): ``{v}_p_positive``, ``{v}_p_positive_lower``,
     ``{v}_p_positive_upper``; for every ``v``: ``{v}_running_mean``, ``{v}_running_se``
     (n, *op), ``{v}_converged``, ``{v}_n_converged``. ``atol`` is a float or a dict
@@ -350,6 +352,13 @@ def analyze_monte_carlo(
             cv["converged"].astype(np.int8).assign_attrs(cv["converged"].attrs, units="1")
         )
         out[f"{v}_n_converged"] = cv["n_converged"]
+    n_drawn = int(cube.sizes[sample_dim])
+    dropped = {}
+    for v in names:  # samples drawn but not finite (invalid points): the statistics omit them
+        out[f"{v}_n_dropped"] = (n_drawn - out[f"{v}_n_valid"]).assign_attrs(
+            units="1", long_name=f"samples of {v} drawn but excluded (not finite: invalid points)"
+        )
+        dropped[v] = int(out[f"{v}_n_dropped"].max())
     attrs = dict(cube.attrs)
     history = attrs.get("history", "")
     attrs["history"] = (
@@ -358,7 +367,9 @@ def analyze_monte_carlo(
     attrs.update(
         {
             "sample_dim": sample_dim,
-            "n_samples": int(cube.sizes[sample_dim]),
+            "n_samples": n_drawn,
+            # the most samples any statistic of the file omits (0: every one over all draws)
+            "n_dropped_max": max(dropped.values(), default=0),
             "quantiles": [float(q) for q in quantiles],
             CONF_LEVEL_ATTR: conf_level,
             INTERVAL_METHOD_ATTR: method,

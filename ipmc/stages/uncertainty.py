@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 
 import xarray as xr
@@ -12,6 +13,8 @@ from ipmc.study.io import open_cube, write_netcdf
 from ipmc.study.provenance import provenance
 
 __all__ = ["run_uncertainty"]
+
+log = logging.getLogger(__name__)
 
 
 def run_uncertainty(
@@ -35,4 +38,12 @@ def run_uncertainty(
     result.attrs["history"] = f"{history}\n{result.attrs['history']}".strip()
     result.attrs["uncertainty_config_sha256"] = sha256_of(settings)
     write_netcdf(result, output)
+    if result.attrs["n_dropped_max"]:
+        log.warning(
+            "%s: up to %d of %d samples per operating point are invalid and left out of the "
+            "statistics (the file's <variable>_n_dropped)",
+            species,
+            result.attrs["n_dropped_max"],
+            result.attrs["n_samples"],
+        )
     return result

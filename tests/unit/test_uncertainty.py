@@ -177,3 +177,13 @@ def test_bad_inputs():
         summarize(_cube(), variables=["nope"])
     with pytest.raises(ValueError, match="method"):
         probability_positive(_cube()["lift"], method="agresti")
+
+
+def test_dropped_samples_are_counted_per_point_and_in_the_attrs():
+    # 5 draws at two points: the second has two invalid (NaN) draws, left out of its statistics
+    values = np.array([[1.0, 2.0], [2.0, np.nan], [3.0, 4.0], [4.0, np.nan], [5.0, 6.0]])
+    cube = xr.Dataset({"lift": (("sample", "speed"), values)}, coords={"speed": [1.0, 2.0]})
+    out = analyze_monte_carlo(cube, variables=["lift"], positive=[])
+    assert out["lift_n_valid"].values.tolist() == [5, 3]
+    assert out["lift_n_dropped"].values.tolist() == [0, 2]
+    assert out.attrs["n_samples"] == 5 and out.attrs["n_dropped_max"] == 2

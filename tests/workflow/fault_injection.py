@@ -13,7 +13,15 @@ repetition of :func:`campaign` then does one fault, drawn with a seeded generato
 - ``delete``: delete 1-3 random files of results/ (data files, the report), or every shard of
   a study;
 - ``kill``: delete a random part of results/, start the documented command and SIGKILL its
-  process group at a random time while its jobs run; then ``snakemake --unlock``.
+  process group at a random time while its jobs run; then ``snakemake --unlock``;
+- ``foreign``: copy a random data file of the same small study built from another config
+  (:func:`foreign_config`: another seed and phase count, so that every file differs; only
+  that file's target is built, in a sibling checkout) over the checkout's own, sealed and
+  valid (its mtime kept, or a new one: ``cp -a`` or ``cp``), and delete the output of a job
+  that reads it;
+- ``code_edit``: append a statement to a random module of the package that the small study's
+  jobs import (the checkout runs its own copy, ``pkg/ipmc``, first on ``PYTHONPATH``): a real
+  content change that leaves the numbers alone; the dry run must plan the jobs that run it.
 
 Then it resumes the way the messages say: run the documented command; if it fails, the output
 must hold a one-line refusal naming a damaged file (``ERROR: <file>: ...; delete this file and
@@ -42,13 +50,14 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from ipmc.study import io
+from ipmc.study import io, lineage
+from ipmc.study.codehash import PACKAGE_ROOT, closure
 from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 COMMAND = ["--profile", "workflow/profiles/default", "--configfile", "config/small.yaml"]
-KINDS = ("corrupt", "truncate", "delete", "kill")
+KINDS = ("corrupt", "truncate", "delete", "kill", "foreign", "code_edit")
 REFUSAL = re.compile(r"^ERROR: (\S+): .*delete this file and rerun snakemake", re.MULTILINE)
 
 
@@ -125,8 +134,9 @@ def results(checkout: Path) -> dict[str, object]:
             continue
         if path.suffix == ".nc":
             ds = io.load_netcdf(path)
-            # the time stamps, and `source`, whose git commit moves if one commits meanwhile
-            for key in (*TIMESTAMP_ATTRS, "source"):
+            # the time stamps, `source`, whose git commit moves if one commits meanwhile, and
+            # the job identity, which holds the code's hash (a code edit changes it, not the data)
+            for key in (*TIMESTAMP_ATTRS, "source", lineage.JOB_ATTR, lineage.JOB_SHA_ATTR):
                 ds.attrs.pop(key, None)
             out[rel] = ds
         elif path.suffix == ".json":
@@ -240,7 +250,7 @@ def kill(checkout: Path, rng: np.random.Generator, duration: float) -> str:
         cwd=checkout,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        env=environment(),
+        env=environment(checkout),
         start_new_session=True,  # its own process group: the kill takes its jobs along
     )
     try:
@@ -253,6 +263,63 @@ def kill(checkout: Path, rng: np.random.Generator, duration: float) -> str:
     unlock = snakemake(checkout, "--unlock", *COMMAND)
     assert unlock.returncode == 0, unlock.stderr
     return f"{what}; run {outcome} after {delay:.1f} s"
+
+
+def foreign_config() -> dict:
+    """The small study with another Monte-Carlo seed and phase count: every file it makes has
+    another job identity than the small study's (the model enters every study's spec)."""
+    config = small_config()
+    config["studies"]["monte_carlo"]["seed"] += 1
+    config["model"]["n_phase"] += 8
+    return config
+
+
+def foreign_file(checkout: Path, rel: Path) -> Path:
+    """The file ``rel`` (under the checkout) of :func:`foreign_config`, built in a sibling
+    checkout with the documented command for that target alone (what it needs, once)."""
+    other = checkout.parent / f"{checkout.name}_foreign"
+    if not other.is_dir():
+        make_checkout(other)
+        (other / "config" / "small.yaml").write_text(yaml.safe_dump(foreign_config()))
+    if not (other / rel).is_file():
+        proc = snakemake(other, str(rel), *COMMAND)  # targets first (README)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    return other / rel
+
+
+def foreign(checkout: Path, rng: np.random.Generator) -> str:
+    files = _data_files(checkout)
+    path = files[rng.integers(len(files))]
+    rel = path.relative_to(checkout)
+    keep_mtime = bool(rng.integers(2))
+    (shutil.copy2 if keep_mtime else shutil.copyfile)(foreign_file(checkout, rel), path)
+    readers = _readers_of(path, checkout)
+    for reader in readers:
+        _remove(reader)
+    how = "cp -a" if keep_mtime else "cp"
+    deleted = [str(r.relative_to(checkout)) for r in readers]
+    return f"{rel} replaced by another config's ({how}); deleted {deleted}"
+
+
+_SCRIPTS = ("solve_chunk", "merge_cube", "uncertainty_summary", "reproduce", "report")
+"""The small study's scripts (workflow/scripts/<name>.py)."""
+
+
+def code_edit(checkout: Path, rng: np.random.Generator) -> str:
+    package = copy_package(checkout)
+    modules = sorted({
+        p.relative_to(PACKAGE_ROOT)
+        for script in _SCRIPTS
+        for p in closure(REPO / "workflow" / "scripts" / f"{script}.py")
+    })  # fmt: skip
+    module = modules[rng.integers(len(modules))]
+    with open(package / module, "a") as fh:
+        fh.write(f"\n\n_FAULT_INJECTION_EDIT_{rng.integers(1 << 30)} = None  # a code edit\n")
+    dry = snakemake(checkout, *COMMAND, "-n")
+    assert dry.returncode == 0, dry.stdout + dry.stderr
+    planned = "Nothing to be done" not in dry.stdout + dry.stderr
+    assert planned, f"an edit of ipmc/{module} planned no job"
+    return f"ipmc/{module} edited (the dry run plans its jobs)"
 
 
 # --------------------------------------------------------------------------------------------
@@ -315,9 +382,9 @@ def campaign(
         if kind == "kill":
             fault = kill(checkout, rng, duration)
         else:
-            fault = {"corrupt": corrupt, "truncate": truncate, "delete": delete}[kind](
-                checkout, rng
-            )
+            faults = {"corrupt": corrupt, "truncate": truncate, "delete": delete}
+            faults.update(foreign=foreign, code_edit=code_edit)
+            fault = faults[kind](checkout, rng)
         rep = Repetition(index, kind, fault)
         resume(checkout, expected, rep)
         rep.seconds = time.perf_counter() - t0
