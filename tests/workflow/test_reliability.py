@@ -235,36 +235,36 @@ def test_a_moved_or_copied_checkout_reruns_nothing(wf, clean, tmp_path):
         assert planned(dry) == {}, dry.stdout
 
 
-CODE_EDITS = {
-    # (file of the package, the edit): the jobs the dry run must plan, by rule
-    "physics": ("physics/aero.py", {
+CODE_EDITS = [
+    # (file of the package, the jobs the dry run must plan by rule): each edit adds to the
+    # ones before it, from the top of the layers down
+    ("report/build.py", {"report": 1}),
+    ("analysis/uncertainty.py", {"uncertainty": 1, "report": 1}),
+    ("physics/aero.py", {
         "solve_frequency_response": 1, "solve_operating_grid": 3, "solve_monte_carlo": 2,
         "merge_frequency_response": 1, "merge_sweep": 1, "merge_monte_carlo": 1,
         "uncertainty": 1, "reproduction": 1, "report": 1,
     }),
-    "uncertainty analysis": ("analysis/uncertainty.py", {"uncertainty": 1, "report": 1}),
-    "report": ("report/build.py", {"report": 1}),
-}  # fmt: skip
+]  # fmt: skip
 
 
-@pytest.mark.parametrize("layer", list(CODE_EDITS))
-def test_a_code_edit_reruns_exactly_the_jobs_that_run_it(wf, clean, tmp_path, layer):
+def test_a_code_edit_reruns_exactly_the_jobs_that_run_it(wf, clean, tmp_path):
     """The fault (issue 20): after an edit of ipmc/physics/aero.py, `snakemake -n` said
     "Nothing to be done". Each rule's params hold the hash of the package modules its script
-    imports (ipmc.study.codehash): a physics edit reruns every solver job and all downstream,
-    an analysis edit its stage and the report, a report edit the report alone. The clone runs
+    imports (ipmc.study.codehash): a report edit reruns the report alone, an analysis edit its
+    stage and the report, a physics edit every solver job and all downstream. The clone runs
     its own copy of the package (PYTHONPATH), edited for real."""
     checkout, _, _ = clean
     run = clone(checkout, tmp_path / "run")
     package = fi.copy_package(run)
     dry = snakemake(wf, run, *fi.COMMAND, "-n")
     assert planned(dry) == {}, dry.stdout  # a copy of the same code: nothing to do
-    path, expected = CODE_EDITS[layer]
-    with open(package / path, "a") as fh:
-        fh.write("\n\nEDITED_BY_THE_TEST = 1  # a real change of the module\n")
-    jobs = planned(snakemake(wf, run, *fi.COMMAND, "-n"))
-    jobs.pop("all", None)
-    assert jobs == expected
+    for path, expected in CODE_EDITS:
+        with open(package / path, "a") as fh:
+            fh.write("\n\nEDITED_BY_THE_TEST = 1  # a real change of the module\n")
+        jobs = planned(snakemake(wf, run, *fi.COMMAND, "-n"))
+        jobs.pop("all", None)
+        assert jobs == expected, path
 
 
 # -- the printed commands work as printed ----------------------------------------------------------
