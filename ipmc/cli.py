@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ipmc import __version__
+from ipmc.cli_limits import UVLM_CAP_S, Parser, uvlm_cost_or_refuse
 from ipmc.physics import units
 from ipmc.physics.aeroelastic import COUPLINGS
 from ipmc.physics.material import IPMC
@@ -274,33 +275,6 @@ UVLM_OPTIONS = ("n_chordwise", "n_spanwise", "steps_per_cycle", "n_cycles")
 """Discretisation options of ``--method uvlm`` (``ipmc.physics.uvlm.DEFAULTS``)."""
 
 
-UVLM_CAP_S = 600.0
-"""Estimated CPU seconds above which ``--method uvlm`` refuses without ``--force``: ten minutes,
-an interactive call's budget. The defaults are estimated at 1.64 s, 64 x 64 panels, 512 steps
-and 20 cycles at 1.19e7 s (``python -c "from ipmc.study.cost import uvlm_run_seconds;
-print(uvlm_run_seconds(3, 8, 32, 2, True), uvlm_run_seconds(64, 64, 512, 20, True))"``); many
-runs belong in the fidelity stage, which the pipeline caps at ``execution.max_core_hours``."""
-
-
-def _uvlm_cost_or_refuse(settings: dict, force: bool) -> float:
-    """The estimated CPU seconds of the run (:func:`ipmc.study.cost.uvlm_run_seconds`), or a
-    ValueError naming the estimate, the cap and the options when it is above
-    :data:`UVLM_CAP_S` and ``force`` is off."""
-    from ipmc.study.cost import uvlm_run_seconds
-
-    seconds = float(uvlm_run_seconds(**settings))
-    if seconds > UVLM_CAP_S and not force:
-        raise ValueError(
-            f"this UVLM run is estimated at {seconds:.3g} CPU seconds ({seconds / 3600:.3g} h: "
-            f"{settings['n_chordwise']} x {settings['n_spanwise']} panels per wing, "
-            f"{settings['steps_per_cycle']} steps per cycle x {settings['n_cycles']} cycles"
-            + (", time extrapolation" if settings["time_extrapolation"] else "")
-            + f"), above the cap of {UVLM_CAP_S:g} s: coarsen --n-chordwise, --n-spanwise, "
-            "--steps-per-cycle or --n-cycles, or add --force"
-        )
-    return seconds
-
-
 def _add_uvlm_arguments(parser: argparse.ArgumentParser) -> None:
     from ipmc.physics.uvlm import DEFAULTS, KINEMATICS
 
@@ -499,7 +473,7 @@ def _uvlm_performance(args: argparse.Namespace) -> int:
     kinematics = args.kinematics or "rigid"
     settings = {n: getattr(args, n) or uvlm.DEFAULTS[n] for n in UVLM_OPTIONS}
     settings["time_extrapolation"] = not args.no_time_extrapolation
-    estimate = _uvlm_cost_or_refuse(settings, args.force)
+    estimate = uvlm_cost_or_refuse(settings, args.force)
     wing, pitch = SPECIES[args.species], units.deg_to_rad(args.pitch)
     start = time.perf_counter()
     method = "section75" if kinematics == "rigid" else "strip"
@@ -646,32 +620,9 @@ SUBCOMMANDS: tuple[Subcommand, ...] = (
 )
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse's parser, whose usage errors never echo a long argument in full (argparse
-    repeats a bad choice or an unrecognized argument whole: a 100 kB argument was printed)."""
-
-    def error(self, message: str):
-        super().error(_shorten_words(message))
-
-
-def _shorten_words(message: str, keep: int = 40) -> str:
-    """``message`` with every word (or quoted value) longer than ``2 * keep`` characters cut to
-    ``keep`` and its length (``'aaaa'... (100000 characters)``)."""
-    import re
-
-    def cut(match) -> str:
-        quoted, word = match.group(1), match.group(2)
-        if quoted is not None:
-            return f"'{quoted[:keep]}'... ({len(quoted)} characters)"
-        return f"{word[:keep]}... ({len(word)} characters)"
-
-    n = 2 * keep + 1
-    return re.sub(rf"'([^'\s]{{{n},}})'|(\S{{{n},}})", cut, message)
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one subparser per entry of :data:`SUBCOMMANDS`."""
-    parser = _Parser(
+    parser = Parser(
         prog="ipmc", description="IPMC flapping-wing model (seed: Mukherjee & Ganguli)."
     )
     parser.add_argument("--version", action="version", version=f"ipmc {__version__}")

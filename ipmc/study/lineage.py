@@ -141,9 +141,14 @@ def from_snakemake() -> bool:
     """Inside a Snakemake ``script:`` job (its ``snakemake`` object in ``__main__``): record the
     job's identity (:func:`set_job`) and its inputs' expected identities (:func:`expect`).
     Returns whether it was a job."""
-    job = getattr(sys.modules.get("__main__"), "snakemake", None)
-    if job is None or not hasattr(job, "params"):
+    found = [
+        v
+        for v in vars(sys.modules.get("__main__", sys)).values()
+        if type(v).__name__ == "Snakemake" and hasattr(v, "params") and hasattr(v, "rule")
+    ]
+    if not found:
         return False
+    job = found[0]
     params = dict(job.params.items())
     expected = dict(params.get("expected") or {})
     inputs = {path: sha256_of(identity) for path, identity in expected.items()}
