@@ -441,3 +441,18 @@ def test_the_energy_budget_figure_and_the_coupling_sentence(study, cheap_png):
     fig = next(f for f in sec.figures if f.id == "fig-energy-budget")
     assert "strip integration" in fig.caption and "1.00 V" in fig.caption
     assert not any("flapping angle at 1 V falls" in getattr(b, "text", "") for b in sec.blocks)
+
+
+def test_summary_says_when_a_probability_is_over_fewer_samples_than_drawn(study_files):
+    """Issue 20: P(net lift > 0) was reported over the valid samples only, without a word."""
+    root, inputs = study_files
+    study = load_study(inputs, synthetic.SYNTHETIC_CONFIG, root / "report", {"command": "x"})
+    key = next(iter(study.keyed("uncertainty").values()))
+    ds = study.datasets[key]
+    drawn = int(ds.attrs["n_samples"])
+    assert f"over {drawn - 3} of {drawn} samples" not in " ".join(
+        b.text for b in _build(S.summary, study).blocks if isinstance(b, Paragraph)
+    )  # every draw valid: nothing said
+    ds["net_lift_pair_n_valid"] = ds["net_lift_pair_n_valid"] - 3  # 3 invalid draws everywhere
+    text = " ".join(b.text for b in _build(S.summary, study).blocks if isinstance(b, Paragraph))
+    assert f"(over {drawn - 3} of {drawn} samples: 3 invalid draws left out)" in text

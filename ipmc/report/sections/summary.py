@@ -50,6 +50,7 @@ class MonteCarlo:
     point: dict[str, object]
     p: tuple | None = None  # (p, lower, upper, conf_level, method)
     source: str = "uncertainty"
+    samples: tuple[int, int] | None = None  # (valid, drawn) of the net lift at the point
 
 
 @dataclass
@@ -123,7 +124,17 @@ def _from_uncertainty(study: R.Study, key: str, point: dict) -> MonteCarlo | Non
         ds.attrs.get(CONF_LEVEL_ATTR),
         ds.attrs.get(INTERVAL_METHOD_ATTR),
     )
-    return MonteCarlo([*cells, *pcells], at, p)
+    return MonteCarlo([*cells, *pcells], at, p, samples=_samples(ds, isel))
+
+
+def _samples(ds: xr.Dataset, isel: dict) -> tuple[int, int] | None:
+    """(valid, drawn) samples of the net lift at ``isel`` of an uncertainty file (None: not
+    recorded): a statistic over fewer samples than drawn says so (issue 20)."""
+    name = f"{R.NET_LIFT}_n_valid"
+    if name not in ds or "n_samples" not in ds.attrs:
+        return None
+    at = {d: i for d, i in isel.items() if d in ds[name].dims}
+    return int(ds[name].isel(at).min()), int(ds.attrs["n_samples"])
 
 
 def _from_cube(study: R.Study, name: str, point: dict) -> MonteCarlo | None:
@@ -395,6 +406,9 @@ def _uncertainty_paragraph(rows: list[Row]) -> str:
             prob = facts.probability_phrase(NET_EVENT, p, lo, hi, conf_level=level, method=method)
         else:
             prob = f"P({NET_EVENT}) needs the uncertainty stage (its interval)"
+        if r.mc.samples is not None and r.mc.samples[0] < r.mc.samples[1]:
+            valid, drawn = r.mc.samples
+            prob += f" (over {valid} of {drawn} samples: {drawn - valid} invalid draws left out)"
         out.append(f"{r.label}, Monte-Carlo study at {where}: {stats}, {prob}.")
     return " ".join(out)
 
