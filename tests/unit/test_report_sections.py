@@ -456,3 +456,17 @@ def test_summary_says_when_a_probability_is_over_fewer_samples_than_drawn(study_
     ds["net_lift_pair_n_valid"] = ds["net_lift_pair_n_valid"] - 3  # 3 invalid draws everywhere
     text = " ".join(b.text for b in _build(S.summary, study).blocks if isinstance(b, Paragraph))
     assert f"(over {drawn - 3} of {drawn} samples: 3 invalid draws left out)" in text
+
+
+def test_surrogate_section_names_the_invalid_points_left_out_of_a_fit(study):
+    """Issue 20: a statistic over fewer samples than drawn says so (the audit's counts)."""
+
+    def paragraphs():
+        sec = _build(S.surrogate, study)
+        return " ".join(b.text for b in sec.blocks if isinstance(b, Paragraph))
+
+    assert "Invalid solver points left out" not in paragraphs()  # the synthetic fits: none
+    key = next(iter(study.keyed("surrogates").values()))
+    audit = study.documents[key][S.surrogate.AUDIT_KEY]
+    audit["n_train_invalid"], audit["n_test_invalid"] = 3, 1
+    assert "3 training and 1 test points." in paragraphs()

@@ -16,7 +16,7 @@ import numpy as np
 from ipmc.analysis.surrogate import AUDIT_KEY, COVERAGE_LEVELS, HISTORY_KEY
 from ipmc.report import figures as F
 from ipmc.report import reader as R
-from ipmc.report.blocks import Figure, Section, Table, fmt, json_cell, text
+from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
 from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
 
 HEADER = [
@@ -34,11 +34,15 @@ def build(study: R.Study, sec: Section) -> None:
     sec.note = R.left_out(study, ["surrogates"])
     if sec.note:
         return
-    rows, pit, hist, parity = [], {}, {}, {}
+    rows, pit, hist, parity, dropped = [], {}, {}, {}, []
     for label, key in study.keyed("surrogates").items():
         name, target = label.split("/", 1)
         audit = study.documents[key].get(AUDIT_KEY) or {}
         unit = audit.get("target_units", "")
+        n_bad = [int(audit.get(f"n_{part}_invalid") or 0) for part in ("train", "test")]
+        if any(n_bad):
+            dropped.append(f"{F.species_label(name)} {target}: {n_bad[0]} training and "
+                           f"{n_bad[1]} test points")  # fmt: skip
         rows.append(_row(study, key, name, target, audit, unit))
         if audit.get("pit") is not None:
             pit[f"{name}:{target}"] = np.asarray(audit["pit"], dtype=float)
@@ -65,6 +69,14 @@ def build(study: R.Study, sec: Section) -> None:
             rows,
         )
     )
+    if dropped:  # a fit or an audit over fewer points than drawn says so (issue 20)
+        sec.blocks.append(
+            Paragraph(
+                "Invalid solver points left out of the fits and the audits: "
+                + "; ".join(dropped)
+                + "."
+            )
+        )
     sec.blocks += _figures(parity, pit, hist)
 
 
