@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 
 import xarray as xr
@@ -13,6 +14,8 @@ from ipmc.study.io import open_cube, write_netcdf
 from ipmc.study.provenance import provenance
 
 __all__ = ["run_uncertainty"]
+
+log = logging.getLogger(__name__)
 
 
 def run_uncertainty(
@@ -44,4 +47,12 @@ def run_uncertainty(
     # statistics are over the valid samples only ({v}_n_valid per operating point)
     result.attrs.update(counts, n_invalid=sum(counts.values()), n_points=int(reason.size))
     write_netcdf(result, output)
+    if result.attrs["n_dropped_max"]:
+        log.warning(
+            "%s: up to %d of %d samples per operating point are invalid and left out of the "
+            "statistics (the file's <variable>_n_dropped)",
+            species,
+            result.attrs["n_dropped_max"],
+            result.attrs["n_samples"],
+        )
     return result

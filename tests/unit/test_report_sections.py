@@ -526,3 +526,32 @@ def test_axis_labels_refuse_newton_watt_and_radian():
         with pytest.raises(ValueError, match="mN, power in mW and angles in deg"):
             axis_label("thrust", unit)
     assert axis_label("thrust", "mN") == "thrust [mN]"
+
+
+def test_summary_says_when_a_probability_is_over_fewer_samples_than_drawn(study_files):
+    # P(net lift > 0) over the valid samples only must say how many were left out
+    root, inputs = study_files
+    study = load_study(inputs, synthetic.SYNTHETIC_CONFIG, root / "report", {"command": "x"})
+    key = next(iter(study.keyed("uncertainty").values()))
+    ds = study.datasets[key]
+    drawn = int(ds.attrs["n_samples"])
+    assert f"over {drawn - 3} of {drawn} samples" not in " ".join(
+        b.text for b in _build(S.summary, study).blocks if isinstance(b, Paragraph)
+    )  # every draw valid: nothing said
+    ds["net_lift_pair_n_valid"] = ds["net_lift_pair_n_valid"] - 3  # 3 invalid draws everywhere
+    text = " ".join(b.text for b in _build(S.summary, study).blocks if isinstance(b, Paragraph))
+    assert f"(over {drawn - 3} of {drawn} samples: 3 invalid draws left out)" in text
+
+
+def test_surrogate_section_names_the_invalid_points_left_out_of_a_fit(study):
+    # a statistic over fewer samples than drawn says so (the audit's counts)
+
+    def paragraphs():
+        sec = _build(S.surrogate, study)
+        return " ".join(b.text for b in sec.blocks if isinstance(b, Paragraph))
+
+    assert "Invalid solver points left out" not in paragraphs()  # the synthetic fits: none
+    key = next(iter(study.keyed("surrogates").values()))
+    audit = study.documents[key][S.surrogate.AUDIT_KEY]
+    audit["n_train_invalid"], audit["n_test_invalid"] = 3, 1
+    assert "3 training and 1 test points." in paragraphs()

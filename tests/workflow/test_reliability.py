@@ -123,6 +123,33 @@ def test_a_truncated_shard_is_named_and_rebuilt_after_deletion(wf, clean, tmp_pa
     assert_same_results(fi.results(run), expected)
 
 
+def test_a_foreign_cube_copied_over_is_refused_naming_what_differs(wf, clean, tmp_path):
+    """The fault (issue 20): a sealed monte_carlo.nc built in another clone with another seed,
+    copied over the study's own: exit 0, and the uncertainty stage and the report ran on it.
+    Now the uncertainty job refuses it in one line naming the file and the seed, and after
+    the deletion the message asks for, the rerun gives the clean run's results."""
+    checkout, expected, _ = clean
+    other = fi.make_checkout(tmp_path / "other")
+    config = yaml.safe_load((other / "config" / "small.yaml").read_text())
+    config["studies"]["monte_carlo"]["seed"] += 1
+    (other / "config" / "small.yaml").write_text(yaml.safe_dump(config))
+    snakemake(wf, other, "results/cubes/monte_carlo.nc", *fi.COMMAND)
+    run = clone(checkout, tmp_path / "run")
+    cube = run / "results/cubes/monte_carlo.nc"
+    shutil.copy(other / "results/cubes/monte_carlo.nc", cube)  # sealed, valid, foreign
+
+    failed = rerun(wf, run, check=False)
+    assert failed.returncode != 0
+    line = _one_line_refusal(failed, "results/cubes/monte_carlo.nc")
+    seed = config["studies"]["monte_carlo"]["seed"]
+    assert "a foreign file, made from another config or code than asked for" in line
+    assert f"params.spec.seed: {seed} in the file, {seed - 1} asked for" in line
+
+    cube.unlink()
+    rerun(wf, run)
+    assert_same_results(fi.results(run), expected)
+
+
 def test_deleted_shards_and_leftover_temporaries(wf, clean, tmp_path):
     """Deleting a shard, or every shard of a study, rebuilds them (results/README.md); the
     temporaries of killed writers are deleted by the next run."""
@@ -206,6 +233,38 @@ def test_a_moved_or_copied_checkout_reruns_nothing(wf, clean, tmp_path):
     for where in (copied, moved):
         dry = snakemake(wf, where, *PROFILE, "--configfile", "config/small.yaml", "-n")
         assert planned(dry) == {}, dry.stdout
+
+
+CODE_EDITS = [
+    # (file of the package, the jobs the dry run must plan by rule): each edit adds to the
+    # ones before it, from the top of the layers down
+    ("report/build.py", {"report": 1}),
+    ("analysis/uncertainty.py", {"uncertainty": 1, "report": 1}),
+    ("physics/aero.py", {
+        "solve_frequency_response": 1, "solve_operating_grid": 3, "solve_monte_carlo": 2,
+        "merge_frequency_response": 1, "merge_sweep": 1, "merge_monte_carlo": 1,
+        "uncertainty": 1, "reproduction": 1, "report": 1,
+    }),
+]  # fmt: skip
+
+
+def test_a_code_edit_reruns_exactly_the_jobs_that_run_it(wf, clean, tmp_path):
+    """The fault (issue 20): after an edit of ipmc/physics/aero.py, `snakemake -n` said
+    "Nothing to be done". Each rule's params hold the hash of the package modules its script
+    imports (ipmc.study.codehash): a report edit reruns the report alone, an analysis edit its
+    stage and the report, a physics edit every solver job and all downstream. The clone runs
+    its own copy of the package (PYTHONPATH), edited for real."""
+    checkout, _, _ = clean
+    run = clone(checkout, tmp_path / "run")
+    package = fi.copy_package(run)
+    dry = snakemake(wf, run, *fi.COMMAND, "-n")
+    assert planned(dry) == {}, dry.stdout  # a copy of the same code: nothing to do
+    for path, expected in CODE_EDITS:
+        with open(package / path, "a") as fh:
+            fh.write("\n\nEDITED_BY_THE_TEST = 1  # a real change of the module\n")
+        jobs = planned(snakemake(wf, run, *fi.COMMAND, "-n"))
+        jobs.pop("all", None)
+        assert jobs == expected, path
 
 
 # -- the printed commands work as printed ----------------------------------------------------------
