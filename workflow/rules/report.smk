@@ -42,7 +42,7 @@ rule report:
         reproduction=stage_targets("reproduction"),
         design=[DESIGN_FRONT] if design_enabled() else [],
         design_uvlm=design_uvlm_targets(),
-        beam_validity=BEAM_VALIDITY,
+        beam_validity=[BEAM_VALIDITY],
     output:
         html=report(REPORT, caption="../report/index.rst", category="Study report"),
         fig_08=report(
