@@ -16,6 +16,9 @@ built from one of these small pure functions, so that the rules hold everywhere:
   of P(success) reaches :data:`ROBUST_P` (:func:`robustness_phrase`); a value within
   :data:`TIE_RTOL` of a scale is "about zero" (:func:`about_zero`); a thrust < 0 is drag, the
   wing towed (:func:`thrust_phrase`).
+- a design is said to fly only when a direct UVLM run gives it thrust >= 0 and net lift > 0
+  (:func:`design_answer_phrase`): predictions and the strip model never make that claim, and
+  when no verified design flies the sentence says so and names the closest one;
 - a fitted scale factor is a bias only when it differs from 1 by more than
   :data:`BIAS_STANDARD_ERRORS` standard errors (:func:`scale_bias_phrase`).
 """
@@ -39,6 +42,7 @@ __all__ = [
     "SignRuns",
     "about_zero",
     "bound_phrase",
+    "design_answer_phrase",
     "extremum",
     "extremum_phrase",
     "join",
@@ -388,3 +392,52 @@ def scale_bias_phrase(rho, rho_se, *, model: str, reference: str) -> str:
         return f"no scale bias of the {model} measurable ({shown}, within {n} standard errors of 1)"
     side = "larger" if rho < 1 else "smaller"
     return f"{model} {side} in magnitude by {fmt(100 * abs(1 / rho - 1))} % ({shown})"
+
+
+def design_answer_phrase(
+    *,
+    ran: bool,
+    n_runs: int,
+    limit_deg: float,
+    verified: Sequence[Mapping[str, float]],
+    closest: Mapping[str, float] | None,
+    binding: str,
+    where: str = "",
+) -> str:
+    """The design answer at UVLM level in one sentence.
+
+    ``verified``: the verified front's designs (direct UVLM ``thrust`` [mN], ``net_lift``
+    [gf], ``power`` [mW]); a design counts only when its direct thrust >= 0 and net lift > 0
+    (re-checked here). ``closest``: the same keys for the design that comes closest (when none
+    flies), ``where`` its description, ``binding`` the constraint that binds it.
+    """
+    if not ran:
+        return (
+            "No UVLM-level design search was run: the design answer below is the strip model's "
+            "screening alone, which no direct UVLM run has verified."
+        )
+    limit = f"{fmt(limit_deg)} deg"
+    flying = [v for v in verified if v["thrust"] >= 0 and v["net_lift"] > 0]
+    if flying:
+        best = max(flying, key=lambda v: v["net_lift"])
+        return (
+            f"{len(flying)} design{'s' if len(flying) > 1 else ''} verified by direct UVLM runs "
+            f"fl{'y' if len(flying) > 1 else 'ies'} on {'their' if len(flying) > 1 else 'its'} "
+            f"own thrust inside the design box and the {limit} flapping-angle limit "
+            f"({n_runs} UVLM runs); the one with the most net lift lifts {fmt(best['net_lift'])} "
+            f"gf (pair) for {fmt(best['power'])} mW with a thrust of {fmt(best['thrust'])} mN."
+        )
+    out = (
+        f"No design verified by direct UVLM runs flies on its own thrust inside the design box "
+        f"and the {limit} flapping-angle limit ({n_runs} UVLM runs of the multi-fidelity search)"
+    )
+    if closest is None:
+        return out + "."
+    lift = closest["net_lift"]
+    lifts = "lifts" if lift > 0 else "does not lift"
+    return (
+        f"{out}: the closest{', ' + where if where else ''}, "
+        f"{thrust_phrase(closest['thrust'], shown=fmt(closest['thrust']) + ' mN')}, and "
+        f"{lifts} its weight (net lift of the pair {fmt(lift)} gf); the binding constraint is "
+        f"{binding}."
+    )

@@ -222,6 +222,11 @@ DESIGN_UVLM_VAR: Mapping[str, str] = {
     n: _produced(n, design_format.UVLM_NAMES, _UVLM) for n in design_format.UVLM_NAMES
 }
 """uvlm.nc's variables by name."""
+_VERIFIED = "ipmc.study.formats.design_search.VERIFIED_NAMES"
+DESIGN_VERIFIED_VAR: Mapping[str, str] = {
+    n: _produced(n, design_format.VERIFIED_NAMES, _VERIFIED) for n in design_format.VERIFIED_NAMES
+}
+"""front.nc's variables of the UVLM-level search by name."""
 
 SWEEPS = SweepSettings()
 REFERENCE_VOLTAGE = 1.0

@@ -34,6 +34,7 @@ from ipmc.analysis.design_search.mf import (
     Z90,
     closest_design,
     coverage,
+    loo_residuals,
     verified_front,
 )
 from ipmc.analysis.surrogate import fit as fit_gp
@@ -51,7 +52,7 @@ from ipmc.study.adapters import gp_settings
 from ipmc.study.formats.design_search import MF_SPLITS, MF_UVLM_OUTPUTS, VARIABLES
 from ipmc.study.io import load_netcdf, write_netcdf
 
-__all__ = ["audit_dataset", "run_mf_audit", "search_dataset"]
+__all__ = ["audit_dataset", "run_design_front_verified", "run_mf_audit", "search_dataset"]
 
 log = logging.getLogger(__name__)
 
@@ -138,6 +139,28 @@ def audit_dataset(table, models, names, spec) -> xr.Dataset:
     return ds
 
 
+def _predictions(table, models) -> dict[str, Any]:
+    """The surrogate's prediction of every run without that run: the final fit at the held-out
+    and failed runs, its exact leave-one-out prediction at the training runs
+    (:func:`ipmc.analysis.design_search.mf.loo_residuals`, intervals scaled alike); 90 %
+    bounds ``mf_lower_<t>``/``mf_upper_<t>`` and the mean ``mf_mean_<t>``."""
+    train = training_mask(table)
+    n = len(train)
+    out = {}
+    for t in TARGETS:
+        units = {"units": MF_UVLM_OUTPUTS[t][0]}
+        mean, std = np.full(n, np.nan), np.full(n, np.nan)
+        if n:
+            mean, std = models[t].predict(table["u"], table[f"strip_{t}"])
+            e, sd = loo_residuals(models[t].surrogate)
+            mean[train] = table[f"uvlm_{t}"][train] - e
+            std[train] = sd * models[t].scale
+        out[f"mf_mean_{t}"] = (("run",), mean, units)
+        out[f"mf_lower_{t}"] = (("run",), mean - Z90 * std, units)
+        out[f"mf_upper_{t}"] = (("run",), mean + Z90 * std, units)
+    return out
+
+
 def search_dataset(table, models, names, spec) -> xr.Dataset:
     """``mf/search.nc`` of the module docstring."""
     space = space_of(spec)
@@ -161,11 +184,7 @@ def search_dataset(table, models, names, spec) -> xr.Dataset:
         data[f"uvlm_{k}"] = (("run",), table[f"uvlm_{k}"], {"units": units, "long_name": long_name})
     for t in (*TARGETS, "flapping_angle"):
         data[f"strip_{t}"] = (("run",), table[f"strip_{t}"], {"units": MF_UVLM_OUTPUTS[t][0]})
-    for t in TARGETS:
-        mean, std = models[t].predict(table["u"], table[f"strip_{t}"]) if n else (np.zeros(0),) * 2
-        data[f"mf_mean_{t}"] = (("run",), mean, {"units": MF_UVLM_OUTPUTS[t][0]})
-        data[f"mf_lower_{t}"] = (("run",), mean - Z90 * std, {"units": MF_UVLM_OUTPUTS[t][0]})
-        data[f"mf_upper_{t}"] = (("run",), mean + Z90 * std, {"units": MF_UVLM_OUTPUTS[t][0]})
+    data.update(_predictions(table, models))
     v = verified_inputs(table, spec)
     usable = training_mask(table)  # the held-out runs stay out of the search's answer
     front = verified_front(
@@ -222,3 +241,131 @@ def run_mf_audit(
         audit["rmse_uvlm_gp"].values.tolist(),
     )
     return audit, search
+
+
+# --------------------------------------------------------------------------------------------
+# front.nc: the strip fronts (the screening) with the verified front
+# --------------------------------------------------------------------------------------------
+
+STRIP_LABEL = (
+    "the strip model's screening front: not verified by the UVLM; see the verified front "
+    "(dim verified) and strip_front_refuted_fraction"
+)
+"""What front.nc says of its strip-model fronts."""
+
+
+def _refuted(uvlm_path) -> dict[str, Any]:
+    """Share of the rechecked picks of the strip front (``uvlm.nc``) that the UVLM refutes:
+    direct thrust < 0 or net lift <= 0."""
+    if uvlm_path is None:
+        return {"strip_front_checked_n": 0, "strip_front_refuted_n": 0,
+                "strip_front_refuted_fraction": math.nan}  # fmt: skip
+    u = load_netcdf(uvlm_path)
+    ran = u["design_index"].values >= 0
+    bad = (u["uvlm_thrust"].values < 0) | (u["uvlm_net_lift_pair"].values <= 0)
+    n, k = int(ran.sum()), int((bad & ran).sum())
+    return {
+        "strip_front_checked_n": n,
+        "strip_front_refuted_n": k,
+        "strip_front_refuted_fraction": k / n if n else math.nan,
+    }
+
+
+def _verified_vars(search: xr.Dataset) -> dict[str, Any]:
+    idx = search["verified_run"].values.astype(int)
+    out: dict[str, Any] = {}
+    for k, var in VARIABLES.items():
+        out[f"verified_{k}"] = (("verified",), search[k].values[idx], {"units": var.edge_units})
+    for name in ("thrust", "net_lift_pair", "power_pair"):
+        out[f"{name}_uvlm"] = (
+            ("verified",),
+            search[f"uvlm_{name}"].values[idx],
+            {"units": MF_UVLM_OUTPUTS[name][0], "long_name": MF_UVLM_OUTPUTS[name][1]},
+        )
+    for name, t, f in (("thrust", "thrust", 1.0), ("net_lift_pair", "net_lift_pair", 1.0),
+                       ("power_pair", "power", 2.0)):  # fmt: skip
+        for end in ("lower", "upper"):
+            out[f"{name}_mf_{end}"] = (
+                ("verified",),
+                f * search[f"mf_{end}_{t}"].values[idx],
+                {
+                    "units": MF_UVLM_OUTPUTS[name][0],
+                    "long_name": f"{end} end of the surrogate's 90 % interval (without the run)",
+                },
+            )
+    c = int(search.attrs["closest_run"])
+    for name in ("thrust", "net_lift_pair", "power_pair"):
+        v = float(search[f"uvlm_{name}"].values[c]) if c >= 0 else math.nan
+        out[f"closest_{name}_uvlm"] = ((), v, {"units": MF_UVLM_OUTPUTS[name][0]})
+    for k, var in VARIABLES.items():
+        v = float(search[k].values[c]) if c >= 0 else math.nan
+        out[f"closest_{k}"] = ((), v, {"units": var.edge_units})
+    return out
+
+
+AUDIT_COPIED = (
+    "coverage_90",
+    "coverage_90_uncalibrated",
+    "coverage_90_uvlm_gp",
+    "rmse_mf",
+    "rmse_strip",
+    "rmse_uvlm_gp",
+    "interval_scale",
+)
+"""Variables of mf_audit.nc that front.nc repeats as ``audit_<name>`` (dim ``target``)."""
+
+
+def _audit_vars(audit: xr.Dataset, search: xr.Dataset) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        f"audit_{k}": (("target",), audit[k].values, dict(audit[k].attrs)) for k in AUDIT_COPIED
+    }
+    out["audit_target"] = (("target",), audit["target"].values)
+    rounds = search["round"].values
+    split = search["split"].values
+    n = int(rounds.max()) + 1 if rounds.size else 0
+    for name, code in (("initial", 0), ("holdout", 1), ("acquired", 2)):
+        counts = [int(np.sum((rounds == r) & (split == code))) for r in range(n)]
+        out[f"uvlm_runs_{name}"] = (("round",), np.array(counts, dtype=np.int32), {"units": "1"})
+    out["audit_n_train"] = ((), int(audit.attrs["n_train"]))
+    out["audit_n_holdout"] = ((), int(audit.attrs["n_holdout"]))
+    return out
+
+
+def run_design_front_verified(
+    strip_path: str | os.PathLike,
+    search_path: str | os.PathLike | None,
+    audit_path: str | os.PathLike | None,
+    uvlm_path: str | os.PathLike | None,
+    spec: Mapping,
+    mf_spec: Mapping,
+    output: str | os.PathLike,
+    *,
+    command: str | None = None,
+) -> xr.Dataset:
+    """Rule ``design_front_verified``: ``front.nc`` = ``strip_front.nc`` (labelled as the
+    strip model's screening) + the verified front of ``mf/search.nc`` (dim ``verified``: the
+    direct UVLM values, the surrogate's 90 % bounds, the designs) + the closest design when
+    nothing flies + the share of the picks the UVLM refutes. ``search_path`` None: the search
+    did not run (an empty verified front, ``mf_ran = 0``)."""
+    ds = load_netcdf(strip_path)
+    _check_sha(strip_path, ds.attrs, spec)
+    extra: dict[str, Any] = {"strip_front_label": STRIP_LABEL, **_refuted(uvlm_path)}
+    if search_path is not None:
+        search = load_netcdf(search_path)
+        _check_sha(search_path, search.attrs, mf_spec)
+        ds = ds.assign(_verified_vars(search))
+        ds = ds.assign(_audit_vars(load_netcdf(audit_path), search))
+        extra |= {
+            "mf_ran": 1,
+            "n_verified": int(search.attrs["n_verified"]),
+            "binding_constraint": str(search.attrs["binding_constraint"]),
+            "mf_config_sha256": str(search.attrs["config_sha256"]),
+            "n_uvlm_runs": int(search.sizes["run"]),
+        }
+    else:
+        extra |= {"mf_ran": 0, "n_verified": 0, "binding_constraint": ""}
+    ds.attrs = {**ds.attrs, **extra}
+    if command:
+        ds.attrs["history"] = str(ds.attrs.get("history", "")) + f"; {command}"
+    write_netcdf(ds, output)
+    return ds

@@ -132,3 +132,41 @@ def test_point_label_and_taken_at():
     assert facts.point_label(voltage=5.0) == "5.00 V"
     assert facts.taken_at("speed", 10.0, 8.0, "m/s") == ", the sampled speed nearest 10.0 m/s"
     assert facts.taken_at("speed", 8.0, 8.0, "m/s") == ""
+
+
+def test_design_answer_says_when_nothing_flies_and_names_the_closest():
+    from ipmc.report.facts import design_answer_phrase
+
+    out = design_answer_phrase(
+        ran=True,
+        n_runs=72,
+        limit_deg=20.0,
+        verified=[],
+        closest={"thrust": -0.0412, "net_lift": 0.5, "power": 3.0},
+        binding="thrust >= 0",
+        where="30 mm x 5 mm",
+    )
+    assert out.startswith("No design verified by direct UVLM runs flies on its own thrust")
+    assert "20.0 deg flapping-angle limit" in out and "72 UVLM runs" in out
+    assert "thrust is negative (drag, -0.0412 mN): towed" in out
+    assert "the binding constraint is thrust >= 0" in out
+
+
+def test_design_answer_never_counts_a_design_with_negative_verified_thrust():
+    from ipmc.report.facts import design_answer_phrase
+
+    towed = {"thrust": -1e-6, "net_lift": 2.0, "power": 1.0}
+    out = design_answer_phrase(
+        ran=True, n_runs=10, limit_deg=20.0, verified=[towed], closest=None, binding=""
+    )
+    assert out.startswith("No design verified")
+    flies = {"thrust": 0.01, "net_lift": 1.5, "power": 2.0}
+    out = design_answer_phrase(
+        ran=True, n_runs=10, limit_deg=20.0, verified=[towed, flies], closest=None, binding=""
+    )
+    assert out.startswith("1 design verified by direct UVLM runs flies on its own thrust")
+    assert "lifts 1.50 gf (pair) for 2.00 mW with a thrust of 0.0100 mN" in out
+    out = design_answer_phrase(
+        ran=False, n_runs=0, limit_deg=20.0, verified=[], closest=None, binding=""
+    )
+    assert "No UVLM-level design search was run" in out

@@ -18,6 +18,7 @@ import yaml
 
 from ipmc.study.config import check_config
 from ipmc.study.config.design_search import design_part, design_spec, mf_blocks
+from ipmc.study.formats.design_search import VERIFIED_VARIABLES
 from ipmc.study.io import load_netcdf, read_json
 
 pytestmark = pytest.mark.slow
@@ -95,26 +96,43 @@ def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tmp_path):
     )
     try:
         deadline = time.monotonic() + 300
-        while not _blocks(workdir, 0):
-            assert proc.poll() is None, "the run ended before the first UVLM job finished"
-            assert time.monotonic() < deadline, "no UVLM job finished after 300 s"
+        while len(_blocks(workdir, 0)) < 2:
+            assert proc.poll() is None, "the run ended before two UVLM jobs of round 0 finished"
+            assert time.monotonic() < deadline, "fewer than two UVLM jobs after 300 s"
             time.sleep(0.05)
-        # the next job is starting up (a process start and the PteraSoftware import), far from
-        # writing its file
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     done = {p.name: p.stat().st_mtime_ns for p in _blocks(workdir)}
-    assert 1 <= len(done) < n0, done
+    assert 2 <= len(done) < n0, done  # killed in the middle of round 0
     assert not (workdir / AUDIT).exists()
 
     wf.run(workdir, "--unlock", AUDIT)
     dry = wf.run(workdir, "-n", AUDIT, jobs=1)
     planned = int(re.search(r"^design_mf_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
     total = sum(mf_blocks(SPEC, r) for r in range(MF["rounds"] + 1))
-    assert planned == total - len(done)  # only the missing UVLM jobs
+    # the missing UVLM jobs, and at most the one in flight at the kill (-j1): its file may be
+    # written while Snakemake had not yet recorded the job as finished, so it is rerun
+    assert total - len(done) <= planned <= total - len(done) + 1
     assert not re.search(r"^design_mf_points\s+\d+$", dry.stdout, re.MULTILINE)
 
-    wf.run(workdir, AUDIT, jobs=1)
-    assert {p.name: p.stat().st_mtime_ns for p in _blocks(workdir) if p.name in done} == done
+    wf.run(workdir, AUDIT, jobs=2)
+    kept = {p.name for p in _blocks(workdir) if done.get(p.name) == p.stat().st_mtime_ns}
+    assert len(kept) == total - planned  # every finished job was kept, none recomputed
     assert len(_blocks(workdir)) == total
+
+
+def test_front_file_holds_the_verified_front_beside_the_strip_screening(tiny_study):
+    front = load_netcdf(tiny_study.workdir / "results/design/front.nc")
+    search = load_netcdf(tiny_study.workdir / "results/design/mf/search.nc")
+    for name in VERIFIED_VARIABLES:
+        assert front[name].dims == ("verified",)
+    assert front.sizes["verified"] == search.sizes["verified"] == front.attrs["n_verified"]
+    assert np.all(front["thrust_uvlm"].values >= 0)
+    assert np.all(front["thrust_mf_lower"].values <= front["thrust_mf_upper"].values)
+    assert "screening" in front.attrs["strip_front_label"]
+    assert "strip_front_refuted_fraction" in front.attrs
+    if not front.sizes["verified"]:  # nothing flies: the closest design is named
+        c = search.attrs["closest_run"]
+        assert float(front["closest_thrust_uvlm"]) == search["uvlm_thrust"].values[c]
+        assert front.attrs["binding_constraint"] == search.attrs["binding_constraint"]

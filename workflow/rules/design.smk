@@ -9,7 +9,9 @@
 #     results/design/sample.nc             the evaluated sample, geometry x condition (float32)
 #     results/design/fronts/{front}.nc     one front (self_propelled | towed), exact and polished
 #     results/design/lowest_voltage.nc     lowest self-propelled lifting voltage per geometry
-#     results/design/front.nc              both fronts, robustness, picks, the species
+#     results/design/strip_front.nc        both strip fronts, robustness, picks, the species
+#     results/design/front.nc              strip_front.nc with the verified UVLM-level front
+#                                          (design_mf.smk) and the share of picks the UVLM refutes
 #     results/design/uvlm/{pick}.nc        the UVLM recheck of one pick of the main front
 #     results/design/uvlm.nc               the UVLM recheck of every pick, beside the strip values
 #     results/logs/{rule}/design[_{chunk}|_{front}].log, results/benchmarks/{rule}/... (.tsv)
@@ -20,6 +22,7 @@ DESIGN_CANDIDATES = "results/design/candidates.nc"
 DESIGN_SAMPLE = "results/design/sample.nc"
 DESIGN_FRONT_PART = "results/design/fronts/{front}.nc"
 DESIGN_LOWEST_VOLTAGE = "results/design/lowest_voltage.nc"
+DESIGN_STRIP_FRONT = "results/design/strip_front.nc"
 DESIGN_FRONT = "results/design/front.nc"
 DESIGN_UVLM_PICK = "results/design/uvlm/{pick}.nc"
 DESIGN_UVLM = "results/design/uvlm.nc"
@@ -136,7 +139,7 @@ rule design_front:
         self_propelled=expand(DESIGN_FRONT_PART, front="self_propelled"),
         towed=expand(DESIGN_FRONT_PART, front="towed"),
     output:
-        DESIGN_FRONT,
+        DESIGN_STRIP_FRONT,
     log:
         "results/logs/design_front/design.log",
     benchmark:
@@ -150,7 +153,7 @@ rule design_front:
 
 rule design_uvlm:
     input:
-        DESIGN_FRONT,
+        DESIGN_STRIP_FRONT,
     output:
         DESIGN_UVLM_PICK,
     log:

@@ -10,6 +10,9 @@
 #                                               training runs of the earlier rounds
 #     results/design/mf_audit.nc                the final surrogate's held-out audit
 #     results/design/mf/search.nc               every run beside its prediction, the verified front
+#     results/design/front.nc                   strip_front.nc (the strip model's screening) with
+#                                               the verified front, the closest design and the
+#                                               share of the rechecked picks the UVLM refutes
 #     results/logs/{rule}/design[_{round}[_{block}]].log, results/benchmarks/{rule}/... (.tsv)
 
 
@@ -112,3 +115,23 @@ rule design_mf_audit:
         spec=lambda wildcards: design_mf_spec(),
     script:
         "../scripts/design_mf_audit.py"
+
+
+rule design_front_verified:
+    input:
+        strip=DESIGN_STRIP_FRONT,
+        search=lambda wildcards: [DESIGN_MF_SEARCH] if design_mf_enabled() else [],
+        audit=lambda wildcards: [DESIGN_MF_AUDIT] if design_mf_enabled() else [],
+        uvlm=lambda wildcards: design_uvlm_targets(),
+    output:
+        DESIGN_FRONT,
+    log:
+        "results/logs/design_front_verified/design.log",
+    benchmark:
+        "results/benchmarks/design_front_verified/design.tsv"
+    threads: 1
+    params:
+        spec=lambda wildcards: design_spec_part("front"),
+        mf_spec=lambda wildcards: design_mf_spec(),
+    script:
+        "../scripts/design_front_verified.py"

@@ -25,6 +25,7 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Cell, Figure, Paragraph, Section, Table, fmt, text, value_cell
+from ipmc.report.sections.design_verified import verified_blocks
 from ipmc.report.units import convert
 
 V, A, U = R.DESIGN_VAR, R.DESIGN_ATTR, R.DESIGN_UVLM_VAR
@@ -82,6 +83,8 @@ def build(study: R.Study, sec: Section) -> None:
     sec.blocks.append(_table(study, ds))
     if recheck is not None and recheck.sizes.get("pick", 0):
         sec.blocks.append(_uvlm_table(study, recheck))
+    # the UVLM-level search: its answer, the screening's refutation, the verified front, audit
+    sec.blocks += verified_blocks(study, ds)
 
 
 # --------------------------------------------------------------------------------------------

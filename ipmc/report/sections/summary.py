@@ -33,6 +33,7 @@ from ipmc.report.blocks import (
     value_cell,
 )
 from ipmc.report.figures import species_label
+from ipmc.report.sections.design_verified import answer_text
 from ipmc.report.units import convert
 from ipmc.seed import DRAGONFLIES
 
@@ -201,7 +202,10 @@ HEADER = [
 
 
 def build(study: R.Study, sec: Section) -> None:
-    """The summary table and its conclusions (needs the operating grid)."""
+    """The design answer at the highest fidelity run, then the summary table and its
+    conclusions (needs the operating grid)."""
+    if R.DESIGN in study.datasets:
+        sec.blocks.append(Paragraph(answer_text(study.ds(R.DESIGN))))
     sec.note = R.left_out(study, ["operating_grid"])
     if sec.note:
         return

@@ -39,6 +39,8 @@ __all__ = [
     "UVLM_NAMES",
     "UVLM_RATIOS",
     "VARIABLES",
+    "VERIFIED_ATTRS",
+    "VERIFIED_NAMES",
     "VERIFIED_VARIABLES",
     "Variable",
 ]
@@ -272,3 +274,43 @@ VERIFIED_VARIABLES = (
 )
 """Per design of the verified front in front.nc (dim ``verified``): the direct UVLM runs and the
 surrogate's 90 % bounds."""
+
+VERIFIED_NAMES = (
+    *VERIFIED_VARIABLES,
+    *(f"verified_{name}" for name in VARIABLES),
+    *(f"closest_{name}_uvlm" for name in ("thrust", "net_lift_pair", "power_pair")),
+    *(f"closest_{name}" for name in VARIABLES),
+    *(
+        f"audit_{name}"
+        for name in (
+            "coverage_90",
+            "coverage_90_uncalibrated",
+            "coverage_90_uvlm_gp",
+            "rmse_mf",
+            "rmse_strip",
+            "rmse_uvlm_gp",
+            "interval_scale",
+            "target",
+            "n_train",
+            "n_holdout",
+        )
+    ),
+    "uvlm_runs_initial",
+    "uvlm_runs_holdout",
+    "uvlm_runs_acquired",
+)
+"""front.nc's variables of the UVLM-level search (:func:`ipmc.stages.design_mf_audit.
+run_design_front_verified`): the verified front (dim ``verified``), the closest design, the
+held-out audit (dim ``target``) and the UVLM runs per round (dim ``round``)."""
+
+VERIFIED_ATTRS = (
+    "strip_front_label",
+    "strip_front_checked_n",
+    "strip_front_refuted_n",
+    "strip_front_refuted_fraction",
+    "mf_ran",
+    "n_verified",
+    "binding_constraint",
+    "n_uvlm_runs",
+)
+"""front.nc's global attrs of the UVLM-level search."""
