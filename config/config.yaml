@@ -268,6 +268,7 @@ fidelity:
                               # import cost about 3 CPU s, a point 1.5-3.4 s)
   targets: [lift, thrust, net_lift_pair, power]   # outputs given a multi-fidelity surrogate
   attached_min: 1.0           # [1] strip attached fraction >= this (to 1e-9): an attached-flow point
+  calibrate: true             # intervals scaled by the training points' leave-one-out quantile
   max_iterations: 20          # [1] alternations of GLS (rho, beta) and the GP fit of delta
   gp:                         # the GP of delta (as surrogates.gp)
     nu: 2.5

@@ -26,6 +26,7 @@ from ipmc.analysis.fidelity import (
     MultiFidelitySurrogate,
     StripRegressor,
     audit,
+    calibrate,
     fit,
     predict,
     save,
@@ -104,7 +105,9 @@ def fit_target(
     it on the attached test points (:func:`ipmc.analysis.fidelity.audit`: beside the strip
     theory alone and a UVLM-only GP), with the separated points scored apart.
 
-    ``settings``: ``attached_min``, ``max_iterations`` and ``gp`` of the ``fidelity`` section.
+    ``settings``: ``attached_min``, ``max_iterations``, ``gp`` and ``calibrate`` of the
+    ``fidelity`` section; with ``calibrate`` (default) every interval is scaled by the
+    training points' leave-one-out quantile (:func:`ipmc.analysis.fidelity.calibrate`).
     ValueError when fewer than :data:`ipmc.analysis.fidelity.MIN_TRAIN` attached training
     points are valid.
     """
@@ -136,6 +139,9 @@ def fit_target(
         max_iterations=int(settings["max_iterations"]),
         **gp_settings(settings["gp"]),
     )
+    scale = 1.0
+    if settings.get("calibrate", True):  # the training points' leave-one-out quantile
+        s, scale, _ = calibrate(s)
     test = masks["test"]
     report = audit(
         s,
@@ -150,6 +156,7 @@ def fit_target(
     }
     report["counts"] = {k: int(v.sum()) for k, v in masks.items()}
     report["attached_min"] = float(settings["attached_min"])
+    report["interval_scale"] = float(scale)
     return s, report
 
 

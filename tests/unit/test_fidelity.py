@@ -344,3 +344,38 @@ def test_the_strip_regressor_round_trips_through_json():
     assert np.isnan(r(inputs)[1])  # 200 m/s is outside the domain: masked, not evaluated
     with pytest.raises(ValueError, match="output must be one of"):
         fidelity.StripRegressor(SPEC, "sympetrum_frequens", "section75", "lift_n")
+
+
+def test_rescaled_scales_every_std_and_keeps_the_mean():
+    from ipmc.analysis.fidelity import calibrate, predict, rescaled
+
+    rng = np.random.default_rng(4)
+    x = rng.random((20, 2))
+    f = np.sin(3 * x[:, 0]) + x[:, 1]
+    y = 0.8 * f + 0.1 + 0.05 * np.cos(4 * x[:, 1])
+    box = {"a": (0.0, 1.0), "b": (0.0, 1.0)}
+    # a nugget far above the kernel's fixed JITTER (1e-10, which the scale does not touch)
+    s = fidelity.fit(
+        {"a": x[:, 0], "b": x[:, 1]},
+        y,
+        f,
+        bounds=box,
+        n_starts=1,
+        seed=0,
+        noise_bounds=(1e-4, 1e-1),
+    )
+    xt = {"a": rng.random(7), "b": rng.random(7)}
+    ft = np.sin(3 * xt["a"]) + xt["b"]
+    p0 = predict(s, xt, low_fidelity=ft)
+    p1 = predict(rescaled(s, 2.5), xt, low_fidelity=ft)
+    # exact algebra but for the fixed jitter (C scales by 6.25, the GLS step and the mean are
+    # scale-free): JITTER / nugget <= 1e-6 relative, plus round-off amplified by cond(K)
+    L = s.delta.cholesky_
+    tol = 1e-6 + 10 * np.linalg.cond(L @ L.T) * np.finfo(float).eps
+    np.testing.assert_allclose(p1.mean, p0.mean, rtol=tol, atol=tol * np.ptp(y))
+    # the unscaled jitter moves a variance by at most ~JITTER (normalised units) through the
+    # solves: relative to the smallest predictive variance there, times 10 for the solves
+    var_min = float(np.min((p0.std / s.delta.target_std_) ** 2))
+    np.testing.assert_allclose(p1.std, 2.5 * p0.std, rtol=tol + 10 * 1e-10 / var_min)
+    _, c, z = calibrate(s)
+    assert np.mean(np.abs(z) <= c * 1.6448536269514722) >= 0.9 - 1 / len(z)

@@ -112,7 +112,8 @@ fidelity_points_settings = lambda: {
     k: config["fidelity"][k] for k in ("kinematics", "uvlm", "operating_points")
 }
 fidelity_fit_settings = lambda: {
-    k: config["fidelity"][k] for k in ("attached_min", "max_iterations", "gp")
+    k: config["fidelity"][k]
+    for k in ("attached_min", "max_iterations", "gp", "calibrate")
 }
 
 

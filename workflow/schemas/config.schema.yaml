@@ -1360,6 +1360,7 @@ $defs:
         items: {$ref: "#/$defs/fidelity_target"}
         default: [lift, thrust, net_lift_pair, power]
         description: outputs given a multi-fidelity surrogate
+      calibrate: {type: boolean, default: true, description: "scale every interval of the multi-fidelity surrogates by the leave-one-out quantile of their training points (ipmc.analysis.fidelity.calibrate); false - the GP's own intervals"}
       attached_min:
         type: number
         exclusiveMinimum: 0

@@ -9,10 +9,11 @@ strip model's exact output ``f_strip`` the regressor and ``delta`` a Gaussian pr
 Intervals [choice]. The GP's own intervals come from hyperparameters fitted by maximum
 likelihood on a few tens of points, treated as known: too narrow where the data are few. Every
 interval here is scaled by one factor per target chosen by leave-one-out on the training points
-only (:func:`loo_residuals`: the exact leave-one-out residuals and variances of the
-universal-kriging predictor with ``rho`` and ``beta`` re-estimated, Dubrule 1983, Math. Geol.
-15:687-699): the factor makes the share of standardised leave-one-out residuals inside the
-nominal interval equal to its level (:func:`interval_scale`). A quantile rather than the mean
+only (:func:`ipmc.analysis.fidelity.loo_residuals`: the exact leave-one-out residuals and
+variances of the universal-kriging predictor with ``rho`` and ``beta`` re-estimated, Dubrule
+1983, Math. Geol. 15:687-699): the factor makes the share of standardised leave-one-out
+residuals inside the nominal interval equal to its level
+(:func:`ipmc.analysis.fidelity.interval_scale`). A quantile rather than the mean
 square (the GP's own ``loo`` calibration) because the residuals are heavy-tailed where the
 flow changes. Nothing held out enters it.
 
@@ -33,10 +34,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve
-from scipy.special import erfcx, erfinv, log_ndtr, ndtr
+from scipy.special import erfcx, log_ndtr, ndtr
 
-from ipmc.analysis.fidelity import MultiFidelitySurrogate, predict
+from ipmc.analysis.fidelity import MultiFidelitySurrogate, interval_scale, loo_residuals, predict
 from ipmc.analysis.fidelity import fit as fit_mf
 
 __all__ = [
@@ -88,35 +88,6 @@ class CalibratedSurrogate:
         deviations (default the 90 % one)."""
         mean, std = self.predict(u, f_low)
         return mean - z * std, mean + z * std
-
-
-def loo_residuals(s: MultiFidelitySurrogate) -> tuple[np.ndarray, np.ndarray]:
-    """Leave-one-out residuals ``y_i - yhat_(-i)`` and their predictive standard deviations at
-    the training points, exact for the universal-kriging predictor at the fitted covariance
-    (``rho``, ``beta`` re-estimated without point ``i``; Dubrule 1983): with
-    ``Q = C^-1 - C^-1 H (H^T C^-1 H)^-1 H^T C^-1``, ``e = Q y / diag Q`` and
-    ``var = 1 / diag Q`` [target units]."""
-    d = s.delta
-    scale2 = d.target_std_**2
-    n = s.n_train
-    c_inv = cho_solve((d.cholesky_, True), np.eye(n), check_finite=False) / scale2
-    basis = np.column_stack([s.f_low, np.ones(n)])
-    cih = c_inv @ basis
-    q = c_inv - cih @ np.linalg.solve(basis.T @ cih, cih.T)
-    diag = np.diag(q)
-    return (q @ s.y_high) / diag, 1.0 / np.sqrt(diag)
-
-
-def interval_scale(z: np.ndarray, level: float = 0.9) -> float:
-    """The factor on the standard deviations that puts a share ``level`` of the standardised
-    residuals ``z`` inside the central interval: ``quantile(|z|, level) / Phi^-1((1 + level)
-    / 2)`` (1 when ``z`` is empty)."""
-    z = np.abs(np.asarray(z, dtype=float))
-    z = z[np.isfinite(z)]
-    if not z.size:
-        return 1.0
-    half = float(np.sqrt(2.0) * erfinv(level))
-    return float(np.quantile(z, level)) / half
 
 
 def fit_targets(

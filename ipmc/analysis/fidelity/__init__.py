@@ -22,11 +22,19 @@ Workflow (the library is pure: the high fidelity is run by the caller)::
 Modules: :mod:`~ipmc.analysis.fidelity.model` (fit: GLS alternating with the GP fit;
 prediction), :mod:`~ipmc.analysis.fidelity.sampling` (posterior realizations, exact and
 pathwise), :mod:`~ipmc.analysis.fidelity.regressor` (the strip theory at design inputs),
-:mod:`~ipmc.analysis.fidelity.auditing`, :mod:`~ipmc.analysis.fidelity.store` (netCDF + JSON,
-no pickle). The pipeline's stage is :mod:`ipmc.stages.fidelity`.
+:mod:`~ipmc.analysis.fidelity.auditing`, :mod:`~ipmc.analysis.fidelity.calibration` (the
+intervals scaled by leave-one-out on the training points),
+:mod:`~ipmc.analysis.fidelity.store` (netCDF + JSON, no pickle). The pipeline's stage is
+:mod:`ipmc.stages.fidelity`.
 """
 
 from ipmc.analysis.fidelity.auditing import audit, scores
+from ipmc.analysis.fidelity.calibration import (
+    calibrate,
+    interval_scale,
+    loo_residuals,
+    rescaled,
+)
 from ipmc.analysis.fidelity.model import (
     MIN_TRAIN,
     FidelityPrediction,
@@ -49,11 +57,15 @@ __all__ = [
     "MultiFidelitySurrogate",
     "StripRegressor",
     "audit",
+    "calibrate",
     "fit",
     "gls",
+    "interval_scale",
     "load",
     "log_likelihood",
+    "loo_residuals",
     "predict",
+    "rescaled",
     "sample_posterior",
     "save",
     "scores",
