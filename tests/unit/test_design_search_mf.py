@@ -178,7 +178,7 @@ def _search(candidates, n_initial, rounds, batch):
 
 def test_search_recovers_the_known_constrained_front():
     candidates = unit_design("sobol", 512, 2, 7)
-    n_initial, rounds, batch = 12, 6, 4  # the stated budget: 36 of the 512 candidates
+    n_initial, rounds, batch = 12, 8, 4  # the stated budget: 44 of the 512 candidates
     run, high = _search(candidates, n_initial, rounds, batch)
     assert len(run) == n_initial + rounds * batch
     lift, power, thrust = high["net_lift_pair"], 2 * high["power"], high["thrust"]

@@ -19,16 +19,19 @@ flow changes. Nothing held out enters it.
 
 Acquisition [choice]: expected improvement of the net lift at fixed power levels, weighted by
 the probability of feasibility (thrust >= 0), on a fixed space-filling candidate set whose strip
-values are exact (:func:`select_batch`). The batch takes one design per power level (the levels
-are quantiles of the predicted power of the candidates), so one round spreads along the front.
-Where no verified design is feasible the improvement is over zero net lift and is dominated by
-the probability of feasibility: the rounds then go where a self-propelled design is most likely,
-which is where the design that comes closest lies. All in log space
-(:func:`log_expected_improvement`), since the probabilities can be 1e-30.
+values are exact (:func:`select_batch`): a candidate's improvement is over the best verified
+feasible net lift at no more than its own predicted power (the gain of the verified front
+there), and the batch takes one design per power level (quantile bins of the predicted power)
+plus one for the front's low-power end (the expected improvement of the least power), so one
+round spreads along the front. Where no verified design is feasible the improvement is over
+zero net lift and is dominated by the probability of feasibility: the rounds then go where a
+self-propelled design is most likely, which is where the design that comes closest lies. All
+in log space (:func:`log_expected_improvement`), since the probabilities can be 1e-30.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -172,13 +175,15 @@ def select_batch(
     ``u`` (n, d): the candidates' unit-box coordinates; ``pred[target] = (mean, std)`` at them
     (targets ``thrust``, ``net_lift_pair``, ``power``); ``verified``: the direct UVLM runs so
     far (``thrust``, ``net_lift_pair``, ``power_pair``, ``feasible`` of the other constraints).
-    Level ``j`` of ``batch_size`` power levels (quantiles ``(j + 1) / batch_size`` of the
-    predicted pair power of the candidates with P(thrust >= 0) >= 0.5, or of the
-    ``8 batch_size`` most likely feasible ones when fewer are) takes the candidate of
-    predicted power at most its edge with the largest ``log EI(net lift over the best
-    verified feasible net lift at that power, or 0) + log P(thrust >= 0)``, at least
-    ``min_distance`` (unit box) from the designs already taken; a level without such a
-    candidate takes the best remaining one of any power.
+    A candidate's value is ``log EI(net lift over the best verified feasible net lift at no
+    more than its predicted power, or 0) + log P(thrust >= 0)``: the expected gain of the
+    verified front at that power. With ``batch_size`` > 1 the first candidate is the front's
+    low-power end: the largest ``log EI(least verified feasible pair power, minimised) +
+    log P(thrust >= 0) + log P(net lift > 0)``. The rest take one candidate per power level
+    (the ``batch_size - 1`` bins between quantiles of the predicted pair power of the
+    candidates with P(thrust >= 0) >= 0.5, or of the ``8 batch_size`` most likely feasible ones
+    when fewer are), the best of its bin at least ``min_distance`` (unit box) from the
+    designs already taken; a bin without such a candidate takes the best remaining one of any power.
     """
     thrust_m, thrust_s = pred["thrust"]
     lift_m, lift_s = pred["net_lift_pair"]
@@ -191,26 +196,36 @@ def select_batch(
     )
     v_lift = np.asarray(verified["net_lift_pair"])[ok]
     v_power = np.asarray(verified["power_pair"])[ok]
+    # the best verified feasible net lift at no more power than each candidate's (0 if none)
+    order = np.argsort(v_power, kind="stable")
+    best_at = np.maximum.accumulate(np.r_[0.0, np.maximum(v_lift[order], 0.0)])
+    best = best_at[np.searchsorted(v_power[order], power, side="right")]
+    acq = log_expected_improvement(lift_m, lift_s, best) + log_pof
     # the power levels: quantiles over the candidates likely to be feasible (P >= 0.5), or
     # over the 8 batch_size most likely ones when fewer are (nothing flies yet)
     likely = log_pof >= math.log(0.5)
     if likely.sum() < batch_size:
         likely = np.zeros(len(u), bool)
         likely[np.argsort(-log_pof, kind="stable")[: 8 * batch_size]] = True
-    edges = np.quantile(power[likely], (np.arange(batch_size) + 1.0) / batch_size)
+    n_levels = max(1, batch_size - 1)
+    quantiles = np.quantile(power[likely], np.arange(1, n_levels) / n_levels)
+    edges = np.r_[-np.inf, quantiles, np.inf]
+    # the front's low-power end: the expected improvement of the least verified feasible power
+    # (minimised), weighted by P(thrust >= 0) P(net lift > 0)
+    power_s = 2.0 * pred["power"][1]
+    least = float(v_power.min()) if v_power.size else float(power.max())
+    end = log_expected_improvement(-power, power_s, -least) + log_pof + log_ndtr(lift_m / lift_s)
     chosen, values = [], []
     free = np.ones(len(u), bool)
-    for edge in edges:
-        below = v_lift[v_power <= edge]
-        best = max(0.0, float(below.max())) if below.size else 0.0
-        acq = log_expected_improvement(lift_m, lift_s, best) + log_pof
-        level = free & (power <= edge)
-        pool = level if level.any() else free
+    slots = [(end, free)] if batch_size > 1 else []
+    slots += [(acq, (power > lo) & (power <= hi)) for lo, hi in itertools.pairwise(edges)]
+    for value, level in slots:
+        pool = free & level if (free & level).any() else free
         if not pool.any():
             break
-        i = int(np.flatnonzero(pool)[np.argmax(acq[pool])])
+        i = int(np.flatnonzero(pool)[np.argmax(value[pool])])
         chosen.append(i)
-        values.append(float(acq[i]))
+        values.append(float(value[i]))
         free &= np.linalg.norm(u - u[i], axis=1) >= min_distance
     return np.array(chosen, dtype=np.int64), np.array(values)
 

@@ -24,7 +24,7 @@ from ipmc.report import facts
 from ipmc.report import figures as F
 from ipmc.report import reader as R
 from ipmc.report.blocks import Figure, Paragraph, Section, Table, fmt, json_cell, text
-from ipmc.report.sections import fidelity_indices, fidelity_points
+from ipmc.report.sections import fidelity_indices, fidelity_points, fidelity_thrust
 from ipmc.report.sections.fidelity_points import attached_points, valid_points
 from ipmc.report.sections.surrogate import flag_text
 from ipmc.report.units import convert
@@ -125,6 +125,7 @@ def build(study: R.Study, sec: Section) -> None:
             )
         )
         sec.blocks.append(Paragraph(_verdicts(study, audits)))
+    sec.blocks.extend(fidelity_thrust.blocks(study, cubes, audits, attached_min))
     sec.blocks.extend(fidelity_points.blocks(study, attached_min))
     sec.blocks.extend(fidelity_indices.blocks(study))
 
