@@ -177,7 +177,7 @@ def search_dataset(table, models, names, spec) -> xr.Dataset:
     }
     values = space.from_unit(table["u"]) if n else {k: np.zeros(0) for k in VARIABLES}
     for k, var in VARIABLES.items():
-        v = values[k] if k in values else np.full(n, space.fixed[k])
+        v = np.broadcast_to(np.asarray(values.get(k, space.fixed.get(k)), float), (n,))
         v = rad_to_deg(v) if var.units == "rad" else v
         data[k] = (("run",), np.asarray(v, float), {"units": var.edge_units})
     for k, (units, long_name) in MF_UVLM_OUTPUTS.items():
