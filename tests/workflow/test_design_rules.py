@@ -193,10 +193,15 @@ def test_a_rerun_does_only_what_a_change_needs(wf, tiny_study, tmp_path):
     config["design"]["robustness"]["n_samples"] = 64
     changed = tmp_path / "robust.yaml"
     changed.write_text(yaml.safe_dump(config, sort_keys=False))
-    assert _planned(wf, tiny_study.workdir, changed) == {"design_front": 1}
+    # front.nc adds the verified UVLM-level front to strip_front.nc, and the picks' UVLM
+    # recheck reads strip_front.nc: both follow a change of the strip front; the search's own
+    # UVLM jobs (design_mf_*) do not
+    after_front = {"design_front": 1, "design_uvlm": 5, "design_uvlm_merge": 1,
+                   "design_front_verified": 1}  # fmt: skip
+    assert _planned(wf, tiny_study.workdir, changed) == after_front
     config["design"]["polish"]["rounds"] = 1
     changed.write_text(yaml.safe_dump(config, sort_keys=False))
-    assert _planned(wf, tiny_study.workdir, changed) == {"design_polish": 2, "design_front": 1}
+    assert _planned(wf, tiny_study.workdir, changed) == {"design_polish": 2, **after_front}
 
 
 def test_the_tiny_studys_report_shows_the_section(tiny_study):
