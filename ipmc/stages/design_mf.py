@@ -400,7 +400,11 @@ def run_mf_round(
     )
     idx = sub[pick]
     data: dict[str, Any] = {
-        "candidate_index": (("batch",), idx, {"long_name": "index along points.nc's candidate"}),
+        "candidate_index": (
+            ("batch",),
+            idx.astype(np.int32),
+            {"long_name": "index along points.nc's candidate", "units": "1"},
+        ),
         "u_batch": (("batch", "input"), u_c[idx], {"units": "1"}),
         "log_acquisition": (("batch",), acq, {"units": "1", "long_name": "log EI x P(thrust>=0)"}),
     }

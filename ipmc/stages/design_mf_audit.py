@@ -326,8 +326,8 @@ def _audit_vars(audit: xr.Dataset, search: xr.Dataset) -> dict[str, Any]:
     for name, code in (("initial", 0), ("holdout", 1), ("acquired", 2)):
         counts = [int(np.sum((rounds == r) & (split == code))) for r in range(n)]
         out[f"uvlm_runs_{name}"] = (("round",), np.array(counts, dtype=np.int32), {"units": "1"})
-    out["audit_n_train"] = ((), int(audit.attrs["n_train"]))
-    out["audit_n_holdout"] = ((), int(audit.attrs["n_holdout"]))
+    out["audit_n_train"] = ((), np.int32(audit.attrs["n_train"]), {"units": "1"})
+    out["audit_n_holdout"] = ((), np.int32(audit.attrs["n_holdout"]), {"units": "1"})
     return out
 
 
