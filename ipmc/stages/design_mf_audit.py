@@ -361,6 +361,7 @@ def run_design_front_verified(
             "binding_constraint": str(search.attrs["binding_constraint"]),
             "mf_config_sha256": str(search.attrs["config_sha256"]),
             "n_uvlm_runs": int(search.sizes["run"]),
+            **{k: int(v) for k, v in search.attrs.items() if k.startswith("candidate_n_")},
         }
     else:
         extra |= {"mf_ran": 0, "n_verified": 0, "binding_constraint": ""}

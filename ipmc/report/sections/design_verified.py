@@ -122,6 +122,21 @@ def _screening_text(ds: xr.Dataset) -> str:
     return out
 
 
+def _domain_text(ds: xr.Dataset) -> str:
+    a = ds.attrs
+    if "candidate_n_drawn" not in a:
+        return ""
+    return (
+        f"The search's domain is constrained to attached strip flow (the UVLM has no stall), a "
+        f"converged coupled solve and the strip theory's validity domain: of the "
+        f"{int(a['candidate_n_drawn'])} space-filling candidates, "
+        f"{int(a['candidate_n_separated'])} separate, {int(a['candidate_n_not_converged'])} do "
+        f"not converge, {int(a['candidate_n_strip_invalid'])} lie outside the validity domain "
+        f"and {int(a['candidate_n_flapping_angle_above_limit'])} beyond the flapping-angle "
+        "limit; they are left out."
+    )
+
+
 def _audit_text(ds: xr.Dataset) -> str:
     cov = ds[N["audit_coverage_90"]].values
     names = [v.decode() if isinstance(v, bytes) else str(v) for v in ds[N["audit_target"]].values]
@@ -204,6 +219,8 @@ def verified_blocks(study: R.Study, ds: xr.Dataset) -> list:
     if not _ran(ds):
         return blocks
     blocks.append(Paragraph(_screening_text(ds)))
+    if _domain_text(ds):
+        blocks.append(Paragraph(_domain_text(ds)))
     blocks.append(Paragraph(_audit_text(ds)))
     if ds.sizes.get("verified", 0):
         blocks.append(_front_table(study, ds))

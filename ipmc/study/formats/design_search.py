@@ -312,5 +312,11 @@ VERIFIED_ATTRS = (
     "n_verified",
     "binding_constraint",
     "n_uvlm_runs",
+    "candidate_n_drawn",
+    "candidate_n_not_converged",
+    "candidate_n_separated",
+    "candidate_n_strip_invalid",
+    "candidate_n_flapping_angle_above_limit",
 )
-"""front.nc's global attrs of the UVLM-level search."""
+"""front.nc's global attrs of the UVLM-level search (the candidates' counts: drawn and excluded
+per reason)."""
