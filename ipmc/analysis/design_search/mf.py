@@ -9,34 +9,37 @@ strip model's exact output ``f_strip`` the regressor and ``delta`` a Gaussian pr
 Intervals [choice]. The GP's own intervals come from hyperparameters fitted by maximum
 likelihood on a few tens of points, treated as known: too narrow where the data are few. Every
 interval here is scaled by one factor per target chosen by leave-one-out on the training points
-only (:func:`loo_residuals`: the exact leave-one-out residuals and variances of the
-universal-kriging predictor with ``rho`` and ``beta`` re-estimated, Dubrule 1983, Math. Geol.
-15:687-699): the factor makes the share of standardised leave-one-out residuals inside the
-nominal interval equal to its level (:func:`interval_scale`). A quantile rather than the mean
+only (:func:`ipmc.analysis.fidelity.loo_residuals`: the exact leave-one-out residuals and
+variances of the universal-kriging predictor with ``rho`` and ``beta`` re-estimated, Dubrule
+1983, Math. Geol. 15:687-699): the factor makes the share of standardised leave-one-out
+residuals inside the nominal interval equal to its level
+(:func:`ipmc.analysis.fidelity.interval_scale`). A quantile rather than the mean
 square (the GP's own ``loo`` calibration) because the residuals are heavy-tailed where the
 flow changes. Nothing held out enters it.
 
 Acquisition [choice]: expected improvement of the net lift at fixed power levels, weighted by
 the probability of feasibility (thrust >= 0), on a fixed space-filling candidate set whose strip
-values are exact (:func:`select_batch`). The batch takes one design per power level (the levels
-are quantiles of the predicted power of the candidates), so one round spreads along the front.
-Where no verified design is feasible the improvement is over zero net lift and is dominated by
-the probability of feasibility: the rounds then go where a self-propelled design is most likely,
-which is where the design that comes closest lies. All in log space
-(:func:`log_expected_improvement`), since the probabilities can be 1e-30.
+values are exact (:func:`select_batch`): a candidate's improvement is over the best verified
+feasible net lift at no more than its own predicted power (the gain of the verified front
+there), and the batch takes one design per power level (quantile bins of the predicted power)
+plus one for the front's low-power end (the expected improvement of the least power), so one
+round spreads along the front. Where no verified design is feasible the improvement is over
+zero net lift and is dominated by the probability of feasibility: the rounds then go where a
+self-propelled design is most likely, which is where the design that comes closest lies. All
+in log space (:func:`log_expected_improvement`), since the probabilities can be 1e-30.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve
-from scipy.special import erfcx, erfinv, log_ndtr, ndtr
+from scipy.special import erfcx, log_ndtr, ndtr
 
-from ipmc.analysis.fidelity import MultiFidelitySurrogate, predict
+from ipmc.analysis.fidelity import MultiFidelitySurrogate, interval_scale, loo_residuals, predict
 from ipmc.analysis.fidelity import fit as fit_mf
 
 __all__ = [
@@ -88,35 +91,6 @@ class CalibratedSurrogate:
         deviations (default the 90 % one)."""
         mean, std = self.predict(u, f_low)
         return mean - z * std, mean + z * std
-
-
-def loo_residuals(s: MultiFidelitySurrogate) -> tuple[np.ndarray, np.ndarray]:
-    """Leave-one-out residuals ``y_i - yhat_(-i)`` and their predictive standard deviations at
-    the training points, exact for the universal-kriging predictor at the fitted covariance
-    (``rho``, ``beta`` re-estimated without point ``i``; Dubrule 1983): with
-    ``Q = C^-1 - C^-1 H (H^T C^-1 H)^-1 H^T C^-1``, ``e = Q y / diag Q`` and
-    ``var = 1 / diag Q`` [target units]."""
-    d = s.delta
-    scale2 = d.target_std_**2
-    n = s.n_train
-    c_inv = cho_solve((d.cholesky_, True), np.eye(n), check_finite=False) / scale2
-    basis = np.column_stack([s.f_low, np.ones(n)])
-    cih = c_inv @ basis
-    q = c_inv - cih @ np.linalg.solve(basis.T @ cih, cih.T)
-    diag = np.diag(q)
-    return (q @ s.y_high) / diag, 1.0 / np.sqrt(diag)
-
-
-def interval_scale(z: np.ndarray, level: float = 0.9) -> float:
-    """The factor on the standard deviations that puts a share ``level`` of the standardised
-    residuals ``z`` inside the central interval: ``quantile(|z|, level) / Phi^-1((1 + level)
-    / 2)`` (1 when ``z`` is empty)."""
-    z = np.abs(np.asarray(z, dtype=float))
-    z = z[np.isfinite(z)]
-    if not z.size:
-        return 1.0
-    half = float(np.sqrt(2.0) * erfinv(level))
-    return float(np.quantile(z, level)) / half
 
 
 def fit_targets(
@@ -201,13 +175,15 @@ def select_batch(
     ``u`` (n, d): the candidates' unit-box coordinates; ``pred[target] = (mean, std)`` at them
     (targets ``thrust``, ``net_lift_pair``, ``power``); ``verified``: the direct UVLM runs so
     far (``thrust``, ``net_lift_pair``, ``power_pair``, ``feasible`` of the other constraints).
-    Level ``j`` of ``batch_size`` power levels (quantiles ``(j + 1) / batch_size`` of the
-    predicted pair power of the candidates with P(thrust >= 0) >= 0.5, or of the
-    ``8 batch_size`` most likely feasible ones when fewer are) takes the candidate of
-    predicted power at most its edge with the largest ``log EI(net lift over the best
-    verified feasible net lift at that power, or 0) + log P(thrust >= 0)``, at least
-    ``min_distance`` (unit box) from the designs already taken; a level without such a
-    candidate takes the best remaining one of any power.
+    A candidate's value is ``log EI(net lift over the best verified feasible net lift at no
+    more than its predicted power, or 0) + log P(thrust >= 0)``: the expected gain of the
+    verified front at that power. With ``batch_size`` > 1 the first candidate is the front's
+    low-power end: the largest ``log EI(least verified feasible pair power, minimised) +
+    log P(thrust >= 0) + log P(net lift > 0)``. The rest take one candidate per power level
+    (the ``batch_size - 1`` bins between quantiles of the predicted pair power of the
+    candidates with P(thrust >= 0) >= 0.5, or of the ``8 batch_size`` most likely feasible ones
+    when fewer are), the best of its bin at least ``min_distance`` (unit box) from the
+    designs already taken; a bin without such a candidate takes the best remaining one of any power.
     """
     thrust_m, thrust_s = pred["thrust"]
     lift_m, lift_s = pred["net_lift_pair"]
@@ -220,26 +196,36 @@ def select_batch(
     )
     v_lift = np.asarray(verified["net_lift_pair"])[ok]
     v_power = np.asarray(verified["power_pair"])[ok]
+    # the best verified feasible net lift at no more power than each candidate's (0 if none)
+    order = np.argsort(v_power, kind="stable")
+    best_at = np.maximum.accumulate(np.r_[0.0, np.maximum(v_lift[order], 0.0)])
+    best = best_at[np.searchsorted(v_power[order], power, side="right")]
+    acq = log_expected_improvement(lift_m, lift_s, best) + log_pof
     # the power levels: quantiles over the candidates likely to be feasible (P >= 0.5), or
     # over the 8 batch_size most likely ones when fewer are (nothing flies yet)
     likely = log_pof >= math.log(0.5)
     if likely.sum() < batch_size:
         likely = np.zeros(len(u), bool)
         likely[np.argsort(-log_pof, kind="stable")[: 8 * batch_size]] = True
-    edges = np.quantile(power[likely], (np.arange(batch_size) + 1.0) / batch_size)
+    n_levels = max(1, batch_size - 1)
+    quantiles = np.quantile(power[likely], np.arange(1, n_levels) / n_levels)
+    edges = np.r_[-np.inf, quantiles, np.inf]
+    # the front's low-power end: the expected improvement of the least verified feasible power
+    # (minimised), weighted by P(thrust >= 0) P(net lift > 0)
+    power_s = 2.0 * pred["power"][1]
+    least = float(v_power.min()) if v_power.size else float(power.max())
+    end = log_expected_improvement(-power, power_s, -least) + log_pof + log_ndtr(lift_m / lift_s)
     chosen, values = [], []
     free = np.ones(len(u), bool)
-    for edge in edges:
-        below = v_lift[v_power <= edge]
-        best = max(0.0, float(below.max())) if below.size else 0.0
-        acq = log_expected_improvement(lift_m, lift_s, best) + log_pof
-        level = free & (power <= edge)
-        pool = level if level.any() else free
+    slots = [(end, free)] if batch_size > 1 else []
+    slots += [(acq, (power > lo) & (power <= hi)) for lo, hi in itertools.pairwise(edges)]
+    for value, level in slots:
+        pool = free & level if (free & level).any() else free
         if not pool.any():
             break
-        i = int(np.flatnonzero(pool)[np.argmax(acq[pool])])
+        i = int(np.flatnonzero(pool)[np.argmax(value[pool])])
         chosen.append(i)
-        values.append(float(acq[i]))
+        values.append(float(value[i]))
         free &= np.linalg.norm(u - u[i], axis=1) >= min_distance
     return np.array(chosen, dtype=np.int64), np.array(values)
 

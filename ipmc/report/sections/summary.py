@@ -42,6 +42,7 @@ from ipmc.report.blocks import (
     value_cell,
 )
 from ipmc.report.figures import species_label
+from ipmc.report.sections.design_verified import answer_text
 from ipmc.report.sections.summary_design import MOTION, design_facts, design_sentence
 from ipmc.report.units import convert
 from ipmc.seed import DRAGONFLIES, NET_LIFT_HIGH_VOLTAGE, seed_value
@@ -256,7 +257,10 @@ CAPTION = (
 
 
 def build(study: R.Study, sec: Section) -> None:
-    """The summary's sentences and its table (the table needs the operating grid)."""
+    """The design answer at the highest fidelity run (the UVLM-level search), then the
+    summary's sentences and its table (the table needs the operating grid)."""
+    if R.DESIGN in study.datasets:
+        sec.blocks.append(Paragraph(answer_text(study.ds(R.DESIGN))))
     og = study.ds("operating_grid")
     if og is None and study.ds(R.DESIGN) is None:
         sec.note = R.left_out(study, ["operating_grid"])
