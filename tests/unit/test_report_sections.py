@@ -236,11 +236,14 @@ def test_summary_leads_with_the_design_answer_in_at_most_ten_sentences(study):
     assert len(said) <= S.summary.MAX_SENTENCES, said
     # the synthetic front: 8 self-propelled designs, all 5 picks towed by the UVLM, the best at
     # the voltage bound and the validity limit, P(success) 0.002 (tests.fixtures.synthetic_design)
-    assert said[0].startswith("Of 2,097,152 designs screened by the strip model with the wing's")
-    assert "motion in air" in said[0] and "8 designs on the self-propelled front" in said[0]
-    assert "the UVLM rechecked 5 picks of its front and finds drag at every one" in said[0]
-    assert "none is UVLM-verified" in said[0]
-    best = said[1]
+    # the synthetic front carries no UVLM-level search: the lead says so, then the screening
+    assert said[0].startswith("No UVLM-level design search was run")
+    strip = said[1]
+    assert strip.startswith("Of 2,097,152 designs screened by the strip model with the wing's")
+    assert "motion in air" in strip and "8 designs on the self-propelled front" in strip
+    assert "the UVLM rechecked 5 picks of its front and finds drag at every one" in strip
+    assert "none is UVLM-verified" in strip
+    best = said[2]
     assert best.startswith("The best by strip screening: a pair with 0.816 gf of net lift")
     assert "not an optimum" in best and "at the bound (the upper bound of voltage)" in best
     assert "by the UVLM its net lift is 0.612 gf and its thrust is negative (drag" in best
