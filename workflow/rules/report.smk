@@ -2,6 +2,8 @@
 # the main figures as PNG files for Snakemake's own report (`snakemake --report`).
 
 
+import importlib.util
+
 REPORT = "results/report/index.html"
 
 
@@ -13,9 +15,14 @@ report_configfiles = lambda: [
 ]
 
 
-# The linear beam's measured validity limit, package data (ipmc/data/validity_limit.json),
-# relative to the working directory when inside it (as the config files above).
-BEAM_VALIDITY = os.path.join(workflow.basedir, "ipmc", "data", "validity_limit.json")
+# The linear beam's measured validity limit: package data of the installed ipmc (the workflow
+# may run from a checkout of the workflow files alone), relative to the working directory when
+# inside it (as the config files above).
+BEAM_VALIDITY = os.path.join(
+    os.path.dirname(importlib.util.find_spec("ipmc").origin),
+    "data",
+    "validity_limit.json",
+)
 BEAM_VALIDITY = (
     os.path.relpath(BEAM_VALIDITY)
     if not os.path.relpath(BEAM_VALIDITY).startswith("..")
