@@ -17,7 +17,7 @@ import pytest
 from ipmc.physics import uvlm, uvlm_lattice
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.aeroelastic import coupled_operating_point, coupled_response, strip_impedance
-from ipmc.physics.aeroelastic_balance import _Context, _remainder
+from ipmc.physics.aeroelastic_balance import Flow, _attached_remainder, _Context
 from ipmc.physics.aeroelastic_model import BalanceSettings, _impedance
 from ipmc.physics.material import IPMC
 from ipmc.physics.uvlm_coupling import (
@@ -119,10 +119,14 @@ def _strip_loads(problem, aero=AeroParams()):  # noqa: B008 -- frozen, immutable
     frequency = beam.omega / (2 * math.pi)
     z_aero, factors = _impedance(frequency, flat[0], flat[1], 2 * beam.length / flat[1],
                                  flat[2], aero)  # fmt: skip
-    context = _Context(problem.basis, BalanceSettings(), *flat, z_aero, factors, aero, {})
+    flow = Flow(*flat, aspect_ratio=2 * beam.length / flat[1])
+    context = _Context(
+        problem.basis, BalanceSettings(), flow, z_aero, factors, aero, {}, beam.omega
+    )
 
     def evaluate(z):
-        q, *_ = _remainder(context, np.arange(1), beam, z[None])
+        q, stalled = _attached_remainder(context, np.arange(1), beam, z[None])
+        assert not stalled.any()  # the point's stations stay attached over the cycle
         return _Loads(q=problem.air[0] * z + q[0], power=math.nan, runs=0)
 
     return evaluate
