@@ -13,6 +13,7 @@ import yaml
 
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
+from ipmc.physics.validity import strip_validity
 from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study import cube, experiments
@@ -117,9 +118,12 @@ def test_efficiency_nan_is_not_a_failure():
 
 
 def test_inputs_outside_the_domain_are_masked_not_evaluated():
+    # The config refuses a marginal with mass outside the domain (tests/unit/test_domains.py);
+    # the cube's own mask is the second line of defence: the spec is changed after the check.
     params = copy.deepcopy(TEST_CONFIG["studies"]["monte_carlo"]["parameters"])
-    params["thickness"] = {"distribution": "normal", "mean": 1.0, "cov": 1.5}
+    params["thickness"] = {"distribution": "normal", "mean": 1.0, "cov": 0.01}
     spec = _spec("monte_carlo", parameters=params, chunk_size=1000)
+    spec["parameters"]["thickness"]["cov"] = 1.5
     shard = cube.evaluate_chunk(spec, 0)
     h = experiments.chunk_points(experiments.build_experiment(spec), 0, 64)["thickness"]
     bad = h <= 0
@@ -301,7 +305,17 @@ def test_efficiency_status_says_why_efficiency_is_undefined():
                 coupling="none",
             )
             thrust, power = np.asarray(r.thrust), np.asarray(r.power)
-            status[at] = np.where(thrust <= 0, 1, np.where(power <= 0, 2, 0))
+            # a point outside the strip theory's validity domain is invalid (status 3)
+            outside = strip_validity(
+                SPECIES[species],
+                frequency=r.frequency,
+                speed=pts["speed"][at],
+                tip_deflection=r.tip_deflection,
+                method=method,
+            ).reason
+            status[at] = np.where(
+                np.asarray(outside) > 0, 3, np.where(thrust <= 0, 1, np.where(power <= 0, 2, 0))
+            )
     assert set(np.unique(status)) >= {0, 1}  # the tiny grid has both
     np.testing.assert_array_equal(shard["efficiency_status"].values, status)
     assert shard["efficiency_status"].attrs["flag_meanings"].split() == list(
@@ -349,7 +363,9 @@ def test_an_undefined_efficiency_where_thrust_and_power_are_positive_is_a_failur
 
     monkeypatch.setattr(cube, "performance", bad_efficiency)
     shard = cube.evaluate_chunk(spec, 0)
-    np.testing.assert_array_equal(shard["invalid_reason"].values, np.where(defined, 2, 0))
+    # the other points keep their reason (0, or 5 outside the strip theory's domain)
+    expected = np.where(defined, 2, clean["invalid_reason"].values)
+    np.testing.assert_array_equal(shard["invalid_reason"].values, expected)
 
 
 def test_cube_counts_come_from_the_data_and_must_agree_with_the_shards():
