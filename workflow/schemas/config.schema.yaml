@@ -99,10 +99,11 @@ $defs:
         description: Gauss-Legendre stations of the nonlinear remainder's projection [1], in [1, 64]
       n_phase:
         type: integer
-        minimum: 8
-        maximum: 512
+        x-domain: n_phase
+        minimum: 16
+        maximum: 3600
         default: 16
-        description: equally spaced phases of the first harmonic at attached stations [1], in [8, 512]
+        description: equally spaced phases of the first harmonic at attached stations [1], in [16, 3600]
       n_arc:
         type: integer
         minimum: 2
@@ -1242,12 +1243,12 @@ $defs:
           uvlm:
             type: object
             additionalProperties: false
-            description: the UVLM discretisation of the search's runs (README, UVLM tier)
+            description: the UVLM discretisation of the search's runs (docs/model.md sec. 6.2)
             properties:
-              n_chordwise: {type: integer, x-domain: n_chordwise, minimum: 1, maximum: 64, default: 3, description: "chordwise panels [1]"}
-              n_spanwise: {type: integer, x-domain: n_spanwise, minimum: 1, maximum: 64, default: 6, description: "spanwise panels per wing [1]"}
-              steps_per_cycle: {type: integer, x-domain: steps_per_cycle, minimum: 8, maximum: 512, multipleOf: 2, default: 24, description: "time steps per flapping cycle [1], even"}
-              n_cycles: {type: integer, x-domain: n_cycles, minimum: 1, maximum: 20, default: 2, description: "flapping cycles simulated [1]"}
+              n_chordwise: {type: integer, x-domain: n_chordwise, minimum: 1, maximum: 64, default: 3, description: "chordwise panels [1], in [1, 64]"}
+              n_spanwise: {type: integer, x-domain: n_spanwise, minimum: 1, maximum: 64, default: 6, description: "spanwise panels per wing [1], in [1, 64]"}
+              steps_per_cycle: {type: integer, x-domain: steps_per_cycle, minimum: 8, maximum: 512, multipleOf: 2, default: 24, description: "time steps per flapping cycle [1], in [8, 512]; even"}
+              n_cycles: {type: integer, x-domain: n_cycles, minimum: 1, maximum: 20, default: 2, description: "flapping cycles simulated [1], in [1, 20]"}
               time_extrapolation: {type: boolean, default: true, description: "Richardson extrapolation from a second run at half the steps"}
             default: {}
         default: {}
