@@ -266,7 +266,10 @@ def test_the_check_points_record_where_the_flow_stalls(global_surrogates):
     found = {}
     for angle in (None, -90.0, 13.0):
         aero = {**SPEC["model"]["aero"], "stall_angle_max": angle}
-        spec = {**SPEC, "model": {**SPEC["model"], "aero": aero}}
+        # on the motion in vacuo: in air, flow separated over the whole cycle leaves the coupled
+        # balance without a first-harmonic solution (a relay, docs/model.md sec. 3.8.3), so no
+        # check point would be solved; the bookkeeping tested here does not depend on the motion
+        spec = {**SPEC, "model": {**SPEC["model"], "aero": aero, "coupling": "none"}}
         ds = sobol_study(spec, SPECIES_NAME, settings, global_surrogates)
         found[angle] = float(ds[names.CHECK_STALLED_FRACTION])
     n = settings["surrogate_gate"]["n_check"]
