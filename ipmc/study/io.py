@@ -454,7 +454,10 @@ def verify_netcdf(path: str | os.PathLike) -> Path:
     path = Path(path)
     _small_chunk_cache()
     with _open_nc(path) as nc:
-        attrs = nc.ncattrs()
+        try:
+            attrs = nc.ncattrs()
+        except (*_READ_ERRORS, AttributeError) as exc:  # a damaged attribute header
+            raise CorruptFileError(path, f"its attributes cannot be read (corrupt: {exc})") from exc
         if HASH_ATTR not in attrs:
             why = (
                 "its write was interrupted"
@@ -462,11 +465,13 @@ def verify_netcdf(path: str | os.PathLike) -> Path:
                 else "it was not written by ipmc.study.io, or by an older version"
             )
             raise CorruptFileError(path, f"unfinished file: no content hash ({why})")
-        stored = str(nc.getncattr(HASH_ATTR))
-        stamp = {k: nc.getncattr(k) for k in (lineage.JOB_ATTR, lineage.JOB_SHA_ATTR) if k in attrs}
         try:
+            stored = str(nc.getncattr(HASH_ATTR))
+            stamp = {
+                k: nc.getncattr(k) for k in (lineage.JOB_ATTR, lineage.JOB_SHA_ATTR) if k in attrs
+            }
             actual = _content_sha256(nc)
-        except _READ_ERRORS as exc:
+        except (*_READ_ERRORS, AttributeError) as exc:
             raise CorruptFileError(
                 path, f"data cannot be read (HDF5 checksum or decompression error: {exc})"
             ) from exc
