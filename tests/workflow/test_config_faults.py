@@ -128,8 +128,9 @@ def test_a_runaway_grid_is_refused_with_its_estimate(wf, tmp_path):
         "studies.operating_grid: 4e+09 design points (species 2 x aero_method 2 x voltage 1000 "
         "x pitch 1000 x speed 1000) in 400 chunk jobs: about "
     ) in output
-    # 173 bytes per grid point (tests/unit/test_cost.py derives them) x 4e9 points = 692 GB
-    for text in ("core-hours", "692 GB of shards and cube", "execution.max_points = 10000000"):
+    # 221 bytes per grid point (13 float64 outputs in shard and cube, reason, status, mask:
+    # tests/unit/test_cost.py derives them) x 4e9 points = 884 GB
+    for text in ("core-hours", "884 GB of shards and cube", "execution.max_points = 10000000"):
         assert text in output
     assert "`execution: {max_points: 4000000000" in output
 
