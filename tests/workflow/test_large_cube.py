@@ -36,7 +36,7 @@ import xarray as xr
 import yaml
 
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
-from ipmc.study.cube import PERFORMANCE_OUTPUTS, _reason_attrs
+from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, _reason_attrs
 from ipmc.study.experiments import chunk_bounds, n_chunks, n_points
 from ipmc.study.io import seal_netcdf, write_netcdf
 
@@ -151,9 +151,8 @@ def _write_shards(spec: dict, folder: Path) -> None:
             "chunk": chunk,
             "point_start": start,
             "point_stop": stop,
-            "n_invalid_input_out_of_domain": 0,
-            "n_invalid_non_finite_output": 0,
-            "n_invalid_solver_error": 0,
+            # every point valid: a zero count per invalid reason of the cube's codes
+            **{f"n_invalid_{name}": 0 for code, name in REASONS.items() if code},
         }
         if chunk == 0:
             data_vars = {
