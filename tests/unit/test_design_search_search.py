@@ -61,7 +61,9 @@ def test_candidates_carry_counts_and_merge():
 
 
 def test_no_feasible_design_gives_empty_fronts():
-    # a thick, short wing at half a volt never flaps enough to propel itself
+    # a thick, short wing at half a volt never flaps enough to propel itself, even in vacuo
+    # (in air the flapping is smaller still; the front bookkeeping does not depend on the
+    # motion, and in vacuo the polishing does not spend minutes on separated-flow balances)
     space = design_space(
         {
             "length": (0.02, 0.021),
@@ -70,6 +72,7 @@ def test_no_feasible_design_gives_empty_fronts():
             "clamp_length": (0.0, 0.0),
         },
         n_phase=32,
+        coupling="none",
     )
     fronts = run_search(space, n_geometries=16, n_conditions=8, seed=0)
     assert len(fronts.u["self_propelled"]) == 0
