@@ -55,9 +55,22 @@ def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
     design = design_chunks(design_spec(checked))
     assert int(counts["design_chunk"]) == design and 1 <= design <= 40
     assert int(counts["design_polish"]) == 2  # one job per front
-    # the design search's jobs: its chunks, merges, fronts and one UVLM job per pick (5)
+    # the multi-fidelity search's jobs (design.mf): its round-0 UVLM jobs (initial and held-out
+    # runs) and one batch per round, points_per_job runs to a job; a round job per acquisition
+    # round; its points, its audit and the verified front once each
+    mf = checked["design"]["mf"]
+    per_job = mf["points_per_job"]
+    mf_uvlm = math.ceil((mf["n_initial"] + mf["n_holdout"]) / per_job) + mf["rounds"] * math.ceil(
+        mf["batch_size"] / per_job
+    )
+    assert int(counts["design_mf_uvlm"]) == mf_uvlm and per_job > 1
+    assert int(counts["design_mf_round"]) == mf["rounds"]
+    once = ("design_mf_points", "design_mf_audit", "design_front_verified")
+    assert all(int(counts[k]) == 1 for k in once), counts
+    mf_jobs = mf_uvlm + mf["rounds"] + len(once)
+    # the strip search's jobs: its chunks, merges, fronts and one UVLM job per pick (5)
     design_jobs = sum(int(v) for k, v in counts.items() if k.startswith("design_"))
-    assert int(counts["design_uvlm"]) == 5 and design_jobs <= design + 15
+    assert int(counts["design_uvlm"]) == 5 and design_jobs - mf_jobs <= design + 15
     # the fidelity stage's UVLM runs take seconds each: points_per_job of them to a job
     fid = checked["fidelity"]
     n_species = len(fid["species"] or checked["studies"][fid["study"]]["species"])
