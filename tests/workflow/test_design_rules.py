@@ -18,7 +18,7 @@ import yaml
 from ipmc.physics.geometry import Wing
 from ipmc.physics.validity import strip_validity
 from ipmc.physics.wing import performance
-from ipmc.study.adapters import nominal_model
+from ipmc.study.adapters import nominal_model, performance_options
 from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.io import load_netcdf, open_netcdf
@@ -31,6 +31,13 @@ CONFIG = check_config(
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SPEC = design_spec(CONFIG)
+# the same box with the wing's motion in vacuo (model.coupling none, the seed's one-way
+# procedure): with the two-way coupling in air no design of the tiny box is self-propelled and
+# lifts (the tiny study's self-propelled front is empty), in vacuo ~0.1 % of it is, so the
+# front's structural checks run on the strip screening of this config
+VACUO_RAW = yaml.safe_load((REPO / "config/test.yaml").read_text())
+VACUO_RAW["model"]["coupling"] = "none"
+VACUO_SPEC = design_spec(check_config(VACUO_RAW, REPO / "workflow/schemas/config.schema.yaml"))
 FILES = ("front.nc", "sample.nc", "lowest_voltage.nc", "candidates.nc")
 VARIABLES = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
 
@@ -45,9 +52,10 @@ def _without_time_stamps(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def _solver(values: dict) -> dict:
-    """ipmc.physics.wing.performance called directly (values SI, pitch in degrees)."""
-    material, aero = nominal_model(SPEC["model"])
+def _solver(values: dict, spec: dict = SPEC) -> dict:
+    """ipmc.physics.wing.performance called directly (values SI, pitch in degrees) with the
+    model of ``spec`` (its coupling: in air or in vacuo)."""
+    material, aero = nominal_model(spec["model"])
     geometry = {k: values[k] for k in VARIABLES[:4]}
     perf = performance(
         Wing(**geometry),
@@ -55,11 +63,14 @@ def _solver(values: dict) -> dict:
         pitch=np.radians(values["pitch"]),
         speed=values["speed"],
         voltage=values["voltage"],
-        method=SPEC["method"],
+        method=spec["method"],
         aero=aero,
-        n_phase=SPEC["model"]["n_phase"],
-        n_strips=SPEC["model"]["n_strips"],
-        n_modes=SPEC["model"]["n_modes"],
+        n_phase=spec["model"]["n_phase"],
+        n_strips=spec["model"]["n_strips"],
+        n_modes=spec["model"]["n_modes"],
+        # the config's motion and its balance settings, through the stage's adapter
+        coupling=performance_options(spec["model"])["coupling"],
+        balance=performance_options(spec["model"])["balance"],
     )
     # the physics' verdict on the strip theory's validity (the search excludes points outside)
     inside = strip_validity(
@@ -67,7 +78,7 @@ def _solver(values: dict) -> dict:
         frequency=perf.frequency,
         speed=values["speed"],
         tip_deflection=perf.tip_deflection,
-        method=SPEC["method"],
+        method=spec["method"],
     ).valid
     return {
         "net_lift_pair": perf.net_lift_pair,
@@ -86,6 +97,19 @@ def design(tiny_study) -> Path:
 @pytest.fixture(scope="module")
 def front(design) -> xr.Dataset:
     return _load(design / "front.nc")
+
+
+@pytest.fixture(scope="module")
+def vacuo_front(wf, tmp_path_factory) -> xr.Dataset:
+    """The strip screening front of the tiny box in vacuo: only the design rules that make
+    strip_front.nc (sample, chunks, merge, polish, front), no UVLM job."""
+    workdir = tmp_path_factory.mktemp("design_vacuo")
+    configfile = workdir / "vacuo.yaml"
+    configfile.write_text(yaml.safe_dump(VACUO_RAW, sort_keys=False))
+    wf.run(workdir, "results/design/strip_front.nc", configfile=configfile)
+    front = _load(workdir / "results/design/strip_front.nc")
+    assert front.attrs["config_sha256"] == sha256_of(design_part(VACUO_SPEC, "front"))
+    return front
 
 
 def test_every_file_and_log_of_the_stage_exists(tiny_study, design):
@@ -110,7 +134,8 @@ def _objectives(ds: xr.Dataset, rows) -> np.ndarray:
     return np.stack([-ds["net_lift_pair"].values[rows], ds["power_pair"].values[rows]], axis=1)
 
 
-def test_no_front_design_is_dominated_by_another(front):
+def test_no_front_design_is_dominated_by_another(vacuo_front):
+    front = vacuo_front
     for i in range(2):
         F = _objectives(front, front["design_front"].values == i)
         assert len(F) >= 5
@@ -161,20 +186,38 @@ def test_flags_of_the_front_and_its_picks(front):
             assert all(n in bounds[f, p] for n in flagged) and (flagged or bounds[f, p] == "none")
 
 
-def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(front):
-    """The search's acceptance check on the stage's file: no feasible design drawn uniformly in
-    the config's box with numpy (not the search's sample, seed or design kind), evaluated with
-    the solver directly, dominates a front design by more than 1 % in both objectives."""
+def _random_feasible(spec: dict) -> tuple[dict, np.ndarray]:
+    """Designs drawn uniformly in the config's box with numpy (not the search's sample, seed or
+    design kind), evaluated with the solver directly, and which of them are feasible."""
     rng = np.random.default_rng(2024)
     n = 1 << 16
     values = {
-        k: rng.uniform(SPEC["bounds"][k]["min"], SPEC["bounds"][k]["max"], n) for k in VARIABLES
+        k: rng.uniform(spec["bounds"][k]["min"], spec["bounds"][k]["max"], n) for k in VARIABLES
     }
-    out = _solver(values)
-    limit = SPEC["constraints"]["max_flapping_angle"]
+    out = _solver(values, spec)
+    limit = spec["constraints"]["max_flapping_angle"]
     feasible = (out["thrust"] >= 0) & (out["net_lift_pair"] > 0) & (out["flapping_angle"] <= limit)
     feasible &= out["inside"]  # a design outside the strip theory's domain is no candidate
-    assert feasible.sum() >= 30  # not vacuous (~0.1 % of this box is feasible)
+    return out, feasible
+
+
+def test_the_tiny_studys_empty_front_matches_a_random_sample_with_no_feasible_design(front):
+    """In air (the tiny study's coupling) the self-propelled front is empty: no design of the
+    box is self-propelled and lifts. Not vacuous: the front is empty and the solver, called
+    directly on 2^16 uniform draws of the box, finds no feasible design either (one would
+    fail this test and say the search missed it)."""
+    assert not np.any(front["design_front"].values == 0)
+    _, feasible = _random_feasible(SPEC)
+    assert feasible.sum() == 0, f"{feasible.sum()} random feasible designs, the front has none"
+
+
+def test_no_random_feasible_design_dominates_the_front_by_more_than_one_percent(vacuo_front):
+    """The search's acceptance check on the stage's file (the box in vacuo): no feasible design
+    drawn uniformly in the config's box with numpy, evaluated with the solver directly,
+    dominates a front design by more than 1 % in both objectives."""
+    front = vacuo_front
+    out, feasible = _random_feasible(VACUO_SPEC)
+    assert feasible.sum() >= 30  # not vacuous (~0.1 % of this box is feasible in vacuo)
     P = np.stack([-out["net_lift_pair"], out["power_pair"]], axis=1)[feasible]
     F = _objectives(front, front["design_front"].values == 0)
     limit_F = F - 0.01 * np.abs(F)  # beaten by more than 1 % in both objectives
@@ -221,7 +264,11 @@ def test_the_tiny_studys_report_shows_the_section(tiny_study):
     start = html.index('id="design"')
     body = html[start : html.index("<section", start + 1)]
     assert "Beyond the three species" in body and "left out" not in body
-    assert "Most net lift on the self-propelled front" in body
+    # the tiny study's self-propelled front is empty in air (the coupled motion): the section
+    # says nothing flies; tests/unit/test_report_design.py covers a non-empty front's wording
+    assert not np.any(_load(tiny_study.workdir / "results/design/front.nc")["design_front"] == 0)
+    assert "No design of the box is self-propelled, lifts and stays within validity." in body
+    assert "Most net lift on the self-propelled front" not in body
     assert "rechecked the" in body and 'id="design-uvlm"' in body  # the UVLM recheck
     assert 'id="design-picks"' in body and 'id="fig-design-front"' in body
 
