@@ -109,17 +109,42 @@ def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tmp_path):
 
     wf.run(workdir, "--unlock", AUDIT)
     dry = wf.run(workdir, "-n", AUDIT, jobs=1)
-    planned = int(re.search(r"^design_mf_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
+    planned = _planned_uvlm(dry.stdout)
+    count = int(re.search(r"^design_mf_uvlm\s+(\d+)$", dry.stdout, re.MULTILINE)[1])
+    assert count == len(planned), dry.stdout  # one job block per planned UVLM job
     total = sum(mf_blocks(SPEC, r) for r in range(MF["rounds"] + 1))
-    # the missing UVLM jobs, and at most the one in flight at the kill (-j1): its file may be
-    # written while Snakemake had not yet recorded the job as finished, so it is rerun
-    assert total - len(done) <= planned <= total - len(done) + 1
+    names = {f"{r}_{b}.json" for r in range(MF["rounds"] + 1) for b in range(mf_blocks(SPEC, r))}
+    # every missing UVLM job is planned, by name
+    assert names - set(done) <= set(planned) <= names, (planned, done)
+    # of the finished ones at most the one in flight at the kill (-j1), and only as incomplete:
+    # its file is written (atomically) before Snakemake records the job as finished, so a kill
+    # in between leaves a whole file that Snakemake rightly reruns (the profile's
+    # rerun-incomplete adds the incomplete file to the forced ones: reason "Forced execution")
+    rerun = {n: why for n, why in planned.items() if n in done}
+    incomplete = ("Forced execution", "Incomplete output files")
+    assert len(rerun) <= 1 and all(why.startswith(incomplete) for why in rerun.values()), rerun
     assert not re.search(r"^design_mf_points\s+\d+$", dry.stdout, re.MULTILINE)
 
     wf.run(workdir, AUDIT, jobs=2)
-    kept = {p.name for p in _blocks(workdir) if done.get(p.name) == p.stat().st_mtime_ns}
-    assert len(kept) == total - planned  # every finished job was kept, none recomputed
+    rewritten = {
+        n for n, mtime in done.items() if (_blocks_dir(workdir) / n).stat().st_mtime_ns != mtime
+    }
+    assert rewritten == set(rerun), (rewritten, rerun)  # every other finished job was kept
     assert len(_blocks(workdir)) == total
+
+
+def _blocks_dir(workdir: Path) -> Path:
+    return workdir / "results/design/mf/uvlm"
+
+
+def _planned_uvlm(stdout: str) -> dict[str, str]:
+    """The design_mf_uvlm jobs of a dry run: each one's block file name and Snakemake's reason."""
+    jobs = re.findall(r"rule design_mf_uvlm:\n(.*?)\n\s*Shell command", stdout, re.DOTALL)
+    out = {}
+    for job in jobs:
+        name = re.search(r"output: results/design/mf/uvlm/(\S+\.json)", job)[1]
+        out[name] = re.search(r"reason: (.*)", job)[1]
+    return out
 
 
 def test_front_file_holds_the_verified_front_beside_the_strip_screening(tiny_study):
