@@ -75,6 +75,7 @@ rule design_mf_uvlm:
         "uvlm"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_mf_spec(),
     script:
         "../scripts/design_mf_uvlm.py"
@@ -94,6 +95,7 @@ rule design_mf_round:
         round=r"[1-9]\d*",
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_mf_spec(),
     script:
         "../scripts/design_mf_round.py"
@@ -112,6 +114,7 @@ rule design_mf_audit:
         "results/benchmarks/design_mf_audit/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_mf_spec(),
     script:
         "../scripts/design_mf_audit.py"
@@ -131,6 +134,7 @@ rule design_front_verified:
         "results/benchmarks/design_front_verified/design.tsv"
     threads: 1
     params:
+        expected=expected_inputs,
         spec=lambda wildcards: design_spec_part("front"),
         mf_spec=lambda wildcards: design_mf_spec(),
     script:
