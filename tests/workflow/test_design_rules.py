@@ -263,13 +263,16 @@ def test_the_tiny_studys_report_shows_the_section(tiny_study):
     html = (tiny_study.workdir / "results" / "report" / "index.html").read_text()
     start = html.index('id="design"')
     body = html[start : html.index("<section", start + 1)]
-    assert "Beyond the three species" in body and "left out" not in body
+    # not left out by a failure ("left out" alone also ends the UVLM search's domain sentence)
+    assert "Beyond the three species" in body and "left out: this section failed" not in body
     # the tiny study's self-propelled front is empty in air (the coupled motion): the section
     # says nothing flies; tests/unit/test_report_design.py covers a non-empty front's wording
     assert not np.any(_load(tiny_study.workdir / "results/design/front.nc")["design_front"] == 0)
     assert "No design of the box is self-propelled, lifts and stays within validity." in body
     assert "Most net lift on the self-propelled front" not in body
-    assert "rechecked the" in body and 'id="design-uvlm"' in body  # the UVLM recheck
+    assert "picks rechecked by direct UVLM runs" in body and 'id="design-uvlm"' in body
+    # the verified (UVLM-level) front is empty too: the closest design is named
+    assert "No design verified by direct UVLM runs flies on its own thrust" in body
     assert 'id="design-picks"' in body and 'id="fig-design-front"' in body
 
 
