@@ -3,9 +3,7 @@
 # A --configfile replaces config/config.yaml (it is not merged over it): this file is the whole
 # tiny study, with the same keys as config/config.yaml; see that file for the meaning and unit
 # of every key. Each study has 1-3 chunks so the fan-out, the merge and the resume are all
-# exercised. The whole study costs about 3.5 min of CPU (207 s for 50 jobs at an older commit,
-# 651 s of wall time beside other jobs at a load of 13: benchmarks/out/tiny_study.txt, run by
-# `benchmarks/make_performance_md.py --run tiny_study`), so a few minutes on 2 idle cores.
+# exercised. Its cost, measured: benchmarks/out/tiny_study.txt (207 s of CPU for 50 jobs).
 model:
   n_modes: 6          # [1]
   n_phase: 32         # [1] coarse cycle means: enough for a smoke test

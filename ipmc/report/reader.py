@@ -218,7 +218,12 @@ DESIGN_SPECIES_PREFIX = design_format.SPECIES_PREFIX
 DESIGN_UVLM = "design_uvlm"
 BEAM_VALIDITY = "beam_validity"
 """The linear beam's measured validity limit against the Cosserat rod (the package's
-``ipmc/data/validity_limit.json``, sealed; written by ``benchmarks/validity_limit.py``)."""
+``ipmc/data/validity_limit.json``, sealed; written by ``benchmarks/validity_limit.py``):
+read from the installed package when the inputs do not name it (it is package data, not a
+pipeline file, so the report rule's code hash covers it: ipmc.study.codehash)."""
+
+_BEAM_VALIDITY_FILE = "data/validity_limit.json"
+"""The package's file of :data:`BEAM_VALIDITY`, relative to the ``ipmc`` package."""
 """Input key of the UVLM recheck of the picks, ``uvlm.nc``
 (:mod:`ipmc.stages.design_search_uvlm`)."""
 _UVLM = "ipmc.study.formats.design_search.UVLM_NAMES"
@@ -525,6 +530,10 @@ def load_study(
                 doc = read_json(p)
                 fkey = _file_key(key, p, doc)
                 study.documents[fkey], study.paths[fkey] = doc, p
+    if BEAM_VALIDITY not in inputs:
+        p = Path(__file__).resolve().parents[1] / _BEAM_VALIDITY_FILE
+        if p.exists():
+            study.documents[BEAM_VALIDITY], study.paths[BEAM_VALIDITY] = read_json(p), p
     return study
 
 

@@ -369,7 +369,8 @@ def test_disabled_study_is_left_out_with_a_note(study_files, tmp_path, cheap_png
 def test_report_builds_with_no_inputs_at_all(tmp_path, cheap_png):
     html = build_report({}, {}, tmp_path / "index.html", strict=True).read_text()
     assert _parse(html).h2 == list(S.SECTION_TITLES.values())
-    assert html.count('class="note"') == len(S.SECTIONS) - 1  # every section but provenance
+    # every section but provenance and the models' validity (package data, always there)
+    assert html.count('class="note"') == len(S.SECTIONS) - 2
 
 
 def test_missing_file_is_a_note_not_a_crash(study_files, tmp_path, cheap_png):

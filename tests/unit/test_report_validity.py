@@ -44,7 +44,13 @@ def test_the_section_states_the_files_limits_with_their_evidence(tmp_path):
         assert cells[f"strip theory ({method}) / tip plunge ratio hd/U at most"].value == bound
 
 
-def test_without_the_file_only_the_strip_bounds_are_stated(tmp_path):
+def test_the_package_file_is_read_when_no_input_names_it(tmp_path):
+    sec = _section({}, tmp_path)
+    assert [b for b in sec.blocks if isinstance(b, Figure)]  # package data, not a pipeline file
+
+
+def test_without_the_file_only_the_strip_bounds_are_stated(tmp_path, monkeypatch):
+    monkeypatch.setattr(R, "_BEAM_VALIDITY_FILE", "data/no_such_file.json")
     sec = _section({}, tmp_path)
     assert not [b for b in sec.blocks if isinstance(b, Figure)]
     (note,) = [b for b in sec.blocks if isinstance(b, Note)]

@@ -15,21 +15,6 @@ report_configfiles = lambda: [
 ]
 
 
-# The linear beam's measured validity limit: package data of the installed ipmc (the workflow
-# may run from a checkout of the workflow files alone), relative to the working directory when
-# inside it (as the config files above).
-BEAM_VALIDITY = os.path.join(
-    os.path.dirname(importlib.util.find_spec("ipmc").origin),
-    "data",
-    "validity_limit.json",
-)
-BEAM_VALIDITY = (
-    os.path.relpath(BEAM_VALIDITY)
-    if not os.path.relpath(BEAM_VALIDITY).startswith("..")
-    else BEAM_VALIDITY
-)
-
-
 # Files of the optional stage `name`: its target function `{name}_targets()`, or [] while the
 # stage is absent (a lambda, not a def: `snakemake --lint` wants functions in common.smk).
 stage_targets = lambda name: list(globals().get(f"{name}_targets", list)())
@@ -49,7 +34,6 @@ rule report:
         reproduction=stage_targets("reproduction"),
         design=[DESIGN_FRONT] if design_enabled() else [],
         design_uvlm=design_uvlm_targets(),
-        beam_validity=[BEAM_VALIDITY],
     output:
         html=report(REPORT, caption="../report/index.rst", category="Study report"),
         fig_08=report(
