@@ -5,7 +5,7 @@
 #                                               values, the excluded points counted per reason
 #     results/design/mf/uvlm/{round}_{block}.json  the UVLM runs of one job of round {round}
 #                                               (0: initial and held-out; then the batches;
-#                                               targets of `all`, like the shards; group uvlm)
+#                                               targets of `all`, like the shards; one Slurm job each)
 #     results/design/mf/rounds/{round}.nc       the batch of round {round} >= 1, chosen on the
 #                                               training runs of the earlier rounds
 #     results/design/mf_audit.nc                the final surrogate's held-out audit
@@ -71,8 +71,9 @@ rule design_mf_uvlm:
     wildcard_constraints:
         round=r"\d+",
         block=r"\d+",
-    group:
-        "uvlm"
+    # no Slurm group: a round's UVLM jobs need the previous round's batch file, which needs the
+    # previous round's UVLM jobs, so one group `uvlm` would depend on itself (Snakemake refuses
+    # it); each of these jobs is its own Slurm job (a block holds several UVLM runs)
     threads: 1
     params:
         expected=expected_inputs,
