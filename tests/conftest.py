@@ -10,6 +10,26 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
+# One BLAS thread per test process: pyproject's addopts run two pytest-xdist workers on the two
+# cores, and OpenBLAS's default (a thread per core in each worker) puts four busy threads on two
+# cores, whose spin-waiting on the small matrices of the tests costs more than it computes
+# (the analytic front search of tests/unit/test_design_search_mf.py: 54 s wall and 5.7 s CPU with
+# the default, 4.2 s wall and 0.36 s CPU with one thread, at a load of 12). The stages limit
+# their own threads (threadpoolctl, the rule's `threads`); this covers the tests' own calls and
+# the commands they start. An environment that sets these variables keeps its values, so the
+# suite can still be run with other thread counts (docs/reliability.md).
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+for _name in BLAS_THREADS:
+    if not os.environ.get(_name, "").strip().isdigit():
+        os.environ[_name] = "1"
+
+
+def pytest_configure(config):
+    """Apply the limit to a BLAS already loaded before this file (a plugin importing numpy)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=int(os.environ["OPENBLAS_NUM_THREADS"]), user_api="blas")
+
 
 def pytest_addoption(parser):
     parser.addoption(

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -14,12 +15,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 import yaml
 
 from ipmc.study.config import check_config
 from ipmc.study.config.design_search import design_part, design_spec, mf_blocks
 from ipmc.study.formats.design_search import VERIFIED_VARIABLES
 from ipmc.study.io import load_netcdf, read_json
+from ipmc.study.provenance import TIMESTAMP_ATTRS
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
@@ -83,9 +86,18 @@ def test_verified_front_holds_direct_runs_with_thrust_at_least_zero(tiny_study):
         assert search.attrs["binding_constraint"]
 
 
-def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tmp_path):
+def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tiny_study, tmp_path):
+    """A copy of the finished tiny study (files, mtimes, Snakemake's records) with the search's
+    UVLM jobs and what follows them deleted: the stage starts again from its points file,
+    is killed in the middle of round 0, and resumes; the audit it ends with is the one of the
+    uninterrupted run (the same UVLM runs, bit for bit)."""
     workdir = tmp_path / "run"
-    workdir.mkdir()
+    shutil.copytree(tiny_study.workdir, workdir, symlinks=True)
+    mf = workdir / "results/design/mf"
+    for folder in (mf / "uvlm", mf / "rounds"):
+        shutil.rmtree(folder)
+    for path in (workdir / AUDIT, mf / "search.nc"):
+        path.unlink()
     n0 = mf_blocks(SPEC, 0)
     proc = subprocess.Popen(
         wf.command(workdir, AUDIT, jobs=1),
@@ -131,6 +143,12 @@ def test_killed_round_resumes_with_only_the_missing_uvlm_jobs(wf, tmp_path):
     }
     assert rewritten == set(rerun), (rewritten, rerun)  # every other finished job was kept
     assert len(_blocks(workdir)) == total
+    expected = load_netcdf(tiny_study.workdir / AUDIT)
+    got = load_netcdf(workdir / AUDIT)
+    for ds in (expected, got):
+        for key in TIMESTAMP_ATTRS:
+            ds.attrs.pop(key, None)
+    xr.testing.assert_identical(got, expected)
 
 
 def _blocks_dir(workdir: Path) -> Path:
