@@ -2,7 +2,8 @@
 
 - :mod:`~ipmc.study.config.reading`: the config files and ``--config`` entries read again with
   a YAML reader that refuses a key given twice (:func:`check_sources`, :func:`load_config`,
-  :func:`duplicate_keys`);
+  :func:`duplicate_keys`), and several files merged as the workflow merges its
+  ``--configfile`` files, with the overlay marker ``_replace: true`` (:func:`load_configs`);
 - :mod:`~ipmc.study.config.schema`: the JSON schema with readable messages and finite numbers
   (:func:`validate_schema`, :func:`load_schema`);
 - :mod:`~ipmc.study.config.checks`: :func:`check_config`, the schema and then every check a
@@ -19,7 +20,13 @@ The names below are imported from the package (``from ipmc.study.config import c
 
 from ipmc.study.config.checks import KINDS, MAX_CHUNKS, check_config
 from ipmc.study.config.errors import ConfigError
-from ipmc.study.config.reading import check_sources, duplicate_keys, load_config
+from ipmc.study.config.reading import (
+    REPLACE_KEY,
+    check_sources,
+    duplicate_keys,
+    load_config,
+    load_configs,
+)
 from ipmc.study.config.schema import load_schema, validate_schema
 from ipmc.study.config.spec import (
     EXECUTION_KEYS,
@@ -36,6 +43,7 @@ __all__ = [
     "EXECUTION_KEYS",
     "KINDS",
     "MAX_CHUNKS",
+    "REPLACE_KEY",
     "ConfigError",
     "canonical_json",
     "check_config",
@@ -43,6 +51,7 @@ __all__ = [
     "duplicate_keys",
     "enabled_studies",
     "load_config",
+    "load_configs",
     "load_schema",
     "name_regex",
     "result_spec",

@@ -23,6 +23,7 @@ from pathlib import Path
 from ipmc.study.config.design_search import check_design
 from ipmc.study.config.errors import ConfigError, short
 from ipmc.study.config.fidelity import check_fidelity
+from ipmc.study.config.reading import marker_problems
 from ipmc.study.config.schema import load_schema, validate_schema
 from ipmc.study.config.spec import study_spec
 from ipmc.study.domains import DOMAINS
@@ -328,7 +329,9 @@ def check_config(config: dict, schema_path: str | Path) -> dict:
     ConfigError
         With one line per problem: ``key.path: value - what is wrong; allowed: ...``.
     """
-    problems = validate_schema(config, load_schema(schema_path))
+    # an overlay marker left over (load_configs merges every one away) is named as such, not
+    # as an unknown key
+    problems = marker_problems(config) or validate_schema(config, load_schema(schema_path))
     if problems:
         raise ConfigError(problems)
     _check_model(config["model"], problems)

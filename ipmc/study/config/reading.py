@@ -8,21 +8,29 @@ a file above :data:`MAX_CONFIG_BYTES` is refused unread, a YAML whose aliases ex
 than :data:`MAX_CONFIG_NODES` nodes (an "alias bomb": 9 references x 8 levels is 43 million
 nodes from 400 bytes) is refused from its node graph without expanding it, and a YAML tag
 (``!!python/tuple``, ``!!binary``, ``!custom``) is refused by name: a config is plain data.
+:func:`load_configs` merges several files in their order, as the workflow merges its
+``--configfile`` files: Snakemake's merge (mappings key by key, lists and values replace) plus
+one marker, ``_replace: true`` (:data:`REPLACE_KEY`), by which a mapping of an overlay replaces
+the mapping beneath it (the one way an overlay can leave out a key of the file beneath).
 Checks of the values themselves are in :mod:`ipmc.study.config.checks`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
-from ipmc.study.config.errors import ConfigError, key_path
+from ipmc.study.config.errors import ConfigError, key_path, short
 
 __all__ = [
     "MAX_CONFIG_BYTES",
     "MAX_CONFIG_NODES",
+    "REPLACE_KEY",
     "check_sources",
     "duplicate_keys",
     "load_config",
+    "load_configs",
+    "marker_problems",
     "source_problems",
 ]
 
@@ -232,3 +240,116 @@ def load_config(path: str | Path) -> dict:
     if problems:
         raise ConfigError(problems)
     return yaml.safe_load(text)
+
+
+REPLACE_KEY = "_replace"
+"""The overlay marker: ``_replace: true`` in a mapping of a config file after the first makes
+that mapping replace the one the files before it give, instead of merging into it key by key
+(:func:`load_configs`). The merge removes it; anywhere else it is refused."""
+
+
+def _copy(value, path: list, source: str, problems: list[str]):
+    """A copy of ``value`` (a copy per occurrence: YAML aliases are not shared), refusing
+    :data:`REPLACE_KEY` anywhere inside it (nothing there to replace)."""
+    if isinstance(value, Mapping):
+        if REPLACE_KEY in value:
+            where = key_path([*path, REPLACE_KEY])
+            problems.append(
+                f"{source}: {where}: {REPLACE_KEY} is meaningful only in a mapping that an "
+                "overlay (a config file after the first) writes over a mapping of the files "
+                "before it, and not inside a mapping that already replaces or a list (lists "
+                "replace anyway) - remove it"
+            )
+        return {
+            k: _copy(v, [*path, k], source, problems) for k, v in value.items() if k != REPLACE_KEY
+        }
+    if isinstance(value, list):
+        return [_copy(v, [*path, i], source, problems) for i, v in enumerate(value)]
+    return value
+
+
+def _overlay(base, over: Mapping, path: list, source: str, problems: list[str]) -> dict:
+    """``over`` merged over ``base`` (Snakemake's ``update_config`` rule: mappings key by key,
+    a base that is no mapping replaced, lists and values replaced), honouring
+    :data:`REPLACE_KEY`; ``base`` is updated in place when it is a mapping."""
+    merged = base if isinstance(base, dict) else {}
+    for key, value in over.items():
+        where = [*path, key]
+        if not isinstance(value, Mapping):
+            merged[key] = _copy(value, where, source, problems)
+        elif REPLACE_KEY not in value:
+            merged[key] = _overlay(merged.get(key), value, where, source, problems)
+        else:
+            marker = value[REPLACE_KEY]
+            name = key_path([*where, REPLACE_KEY])
+            if marker is not True:
+                problems.append(
+                    f"{source}: {name}: {short(marker)} - the marker takes only `true` (this "
+                    "mapping replaces the one beneath); to merge key by key, remove it"
+                )
+            elif not isinstance(merged.get(key), Mapping):
+                problems.append(
+                    f"{source}: {name}: nothing beneath to replace (the files before this "
+                    f"one give no mapping {key_path(where)}) - remove the marker"
+                )
+            merged[key] = _copy(
+                {k: v for k, v in value.items() if k != REPLACE_KEY}, where, source, problems
+            )
+    return merged
+
+
+def load_configs(*paths: str | Path) -> dict:
+    """The config of the files ``paths`` merged in their order, as the workflow merges its
+    ``--configfile`` files (the ``Snakefile``): each read by :func:`load_config`; mappings
+    merged key by key, lists and values replaced (Snakemake's ``update_config``), except that a
+    mapping of a later file holding ``_replace: true`` (:data:`REPLACE_KEY`) replaces the one
+    beneath it whole. One path is that file, read alone (a marker in it is refused).
+
+    Raises
+    ------
+    ConfigError
+        A file refused by :func:`load_config`, one that is not a mapping of keys, or a marker
+        that is not meaningful (in the first file, at a file's top level, inside a list or a
+        replacing mapping, over no mapping, or a value other than ``true``), each named with
+        its file and key path.
+    """
+    if not paths:
+        raise ValueError("load_configs: no config file given; allowed: one path or more")
+    merged: dict = {}
+    problems: list[str] = []
+    for path in paths:
+        data = load_config(path)
+        if not isinstance(data, Mapping):
+            raise ConfigError(
+                [f"{path}: {short(data)} - a config file is a mapping of keys (model, studies, ...)"]
+            )
+        if REPLACE_KEY in data:
+            problems.append(
+                f"{path}: {REPLACE_KEY} at the top level would replace the whole config - give "
+                "this file alone as the one --configfile instead, and remove the marker"
+            )
+        merged = _overlay(merged, data, [], str(path), problems)
+    if problems:
+        raise ConfigError(problems)
+    return merged
+
+
+def marker_problems(config, path=()) -> list[str]:
+    """One problem per :data:`REPLACE_KEY` left in a merged ``config`` (only
+    :func:`load_configs` reads the marker: one given by a ``--config`` entry, or in a config
+    not read through it, would be taken for a key of the study)."""
+    problems: list[str] = []
+    if isinstance(config, Mapping):
+        if REPLACE_KEY in config:
+            problems.append(
+                f"{key_path([*path, REPLACE_KEY])}: {short(config[REPLACE_KEY])} - the overlay "
+                f"marker {REPLACE_KEY} is read only in a --configfile after the first (its "
+                "mapping replaces the one beneath); not in a --config entry or a single file - "
+                "remove it"
+            )
+        for k, v in config.items():
+            problems += marker_problems(v, [*path, k])
+    elif isinstance(config, list):
+        for i, v in enumerate(config):
+            problems += marker_problems(v, [*path, i])
+    return problems
