@@ -1,9 +1,10 @@
 # IPMC flapping-wing parametric studies: table of contents.
 #
 # Run everything: ``snakemake --profile workflow/profiles/default``; one study: add the target
-# ``results/cubes/operating_grid.nc``; the tiny CI study: add ``--configfile config/test.yaml``
-# (a --configfile replaces config/config.yaml; it is not merged over it). A killed run resumes
-# with ``snakemake --unlock`` and the same command (the profile sets rerun-incomplete).
+# ``results/cubes/operating_grid.nc``; the tiny CI study: add ``--configfile config/config.yaml
+# config/test.yaml`` (an overlay: several --configfile files merge in their order; one alone
+# replaces config/config.yaml). A killed run resumes with ``snakemake --unlock`` and the same
+# command (the profile sets rerun-incomplete).
 #
 # Path grammar of results/ (every path a rule writes; see results/README.md):
 #
@@ -52,18 +53,18 @@
 
 from pathlib import Path
 
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version, update_config, validate
 
-from ipmc.study.config import check_config, check_sources
+from ipmc.study.config import check_config, check_sources, load_configs
 from ipmc.study.cost import check_cost
 from ipmc.study.io import check_writable, remove_stale_temporaries
 
 min_version("9.0")
 
 
-# The default study, unless the command line names the config (`--configfile config/test.yaml`
-# is the whole tiny study, not a change merged key by key over config/config.yaml, which mixes
-# the two studies' axes). Several --configfile options still merge, in their order.
+# The default study, unless the command line names the config: one --configfile is a whole
+# study; several merge in their order (`--configfile config/config.yaml config/test.yaml`: the
+# tiny study, an overlay of the default one).
 if not workflow.overwrite_configfiles:
 
     configfile: "config/config.yaml"
@@ -72,6 +73,16 @@ if not workflow.overwrite_configfiles:
 # Snakemake's YAML reader keeps the last copy of a key given twice: read every config file and
 # --config entry again with one that refuses it (file, line, key path).
 check_sources(workflow.configfiles, workflow.config_settings.config_args)
+# The config is the project's merge of those files (ipmc.study.config.load_configs: Snakemake's
+# merge, plus a mapping holding `_replace: true` replacing the one beneath), then the --config
+# entries over it, as Snakemake applies them; updated in place (the rules read this `config`).
+# (--replace-workflow-config: Snakemake discards the Snakefile's configfile; so does this)
+_replaced = workflow.config_settings.replace_workflow_config
+_files = workflow.overwrite_configfiles if _replaced else workflow.configfiles
+_merged = load_configs(*_files) if _files else {}
+update_config(_merged, dict(workflow.config_settings.config))
+config.clear()
+config.update(_merged)
 # ipmc.study.config: names the key path, the value and what is allowed, refuses .nan/.inf, and
 # checks what JSON schema cannot (min <= max, whole steps, Sobol counts, cross-references).
 check_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")

@@ -18,10 +18,11 @@ from ipmc.analysis.design_search.space import DEFAULT_BOUNDS
 from ipmc.study.config import ConfigError, check_config, sha256_of
 from ipmc.study.config.design_search import PARTS, design_chunks, design_part, design_spec
 from ipmc.study.cost import check_cost
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-BASE = yaml.safe_load((REPO / "config/test.yaml").read_text())
+BASE = tiny_config()
 DEFAULT = yaml.safe_load((REPO / "config/config.yaml").read_text())
 
 

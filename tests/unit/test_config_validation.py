@@ -10,15 +10,22 @@ import math
 from pathlib import Path
 
 import pytest
-import yaml
 
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
-from ipmc.study.config import ConfigError, check_config, load_schema, sha256_of, study_spec
+from ipmc.study.config import (
+    ConfigError,
+    check_config,
+    load_configs,
+    load_schema,
+    sha256_of,
+    study_spec,
+)
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-BASE = yaml.safe_load((REPO / "config/test.yaml").read_text())
+BASE = tiny_config()
 
 
 def og(c):
@@ -342,9 +349,11 @@ def test_every_problem_is_reported_at_once():
     assert "invalid configuration (2 problems)" in str(info.value)
 
 
-@pytest.mark.parametrize("path", ["config/config.yaml", "config/test.yaml"])
-def test_shipped_configs_are_valid(path):
-    config = yaml.safe_load((REPO / path).read_text())
+@pytest.mark.parametrize(
+    "paths", [("config/config.yaml",), ("config/config.yaml", "config/test.yaml")], ids=str
+)
+def test_shipped_configs_are_valid(paths):
+    config = load_configs(*(REPO / path for path in paths))  # the tiny study: the overlay merged
     check_config(config, SCHEMA)
     assert set(config["studies"]) == {
         "frequency_response",

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from ipmc.study.config import ConfigError, check_config, study_spec
+from ipmc.study.config import ConfigError, check_config, load_configs, study_spec
 from ipmc.study.cost import (
     JOB_OVERHEAD_S,
     POINT_COST_S,
@@ -25,10 +25,11 @@ from ipmc.study.cost import (
 )
 from ipmc.study.cube import assemble_cube, evaluate_chunk
 from ipmc.study.formats.design_search import PICKS
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-BASE = yaml.safe_load((REPO / "config/test.yaml").read_text())
+BASE = tiny_config()
 
 
 def _checked(mutate=None):
@@ -272,9 +273,9 @@ def test_a_runaway_design_recheck_is_refused():
     assert "execution.max_core_hours = 24 per stage - coarsen design.uvlm" in problem
 
 
-@pytest.mark.parametrize("name", ["config.yaml", "test.yaml"])
-def test_the_default_and_test_uvlm_runs_are_well_inside_the_cap(name):
-    config = check_config(yaml.safe_load((REPO / "config" / name).read_text()), SCHEMA)
+@pytest.mark.parametrize("names", [("config.yaml",), ("config.yaml", "test.yaml")], ids=str)
+def test_the_default_and_test_uvlm_runs_are_well_inside_the_cap(names):
+    config = check_config(load_configs(*(REPO / "config" / name for name in names)), SCHEMA)
     check_cost(config)
     costs = uvlm_estimates(config)
     assert set(costs) == {"fidelity", "design"}

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.physics.aero import AeroParams
 from ipmc.physics.material import IPMC
@@ -18,10 +17,11 @@ from ipmc.physics.wing import performance
 from ipmc.seed import SPECIES
 from ipmc.study import cube, experiments
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
+TEST_CONFIG = tiny_config()
 KINDS = ["frequency_response", "operating_grid", "material_sweeps", "monte_carlo"]
 
 

@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 from threadpoolctl import threadpool_limits
 
 from ipmc.analysis.design_search.search import FRONTS, run_search
@@ -27,9 +26,10 @@ from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.formats import design_search as design_format
 from ipmc.study.io import load_netcdf
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
-CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
+CONFIG = tiny_config()
 CONFIG["design"]["sample"].update(n_geometries=128, n_conditions=16, chunk_size=512)  # 4 jobs
 CONFIG["design"]["polish"].update(rounds=1, refine_rounds=4, converge_rounds=6, max_centers=8)
 CONFIG["design"]["robustness"]["n_samples"] = 16

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.special import ndtr, ndtri
@@ -18,10 +17,11 @@ from scipy.special import ndtr, ndtri
 from ipmc.seed import SPECIES
 from ipmc.study import experiments
 from ipmc.study.config import check_config, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
+TEST_CONFIG = tiny_config()
 
 
 def _spec(name: str, **changes) -> dict:

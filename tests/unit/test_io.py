@@ -15,10 +15,11 @@ import yaml
 from ipmc.stages.cubes import merge_shards
 from ipmc.study import cube, experiments, io
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
+TEST_CONFIG = tiny_config()
 
 
 def _spec(name: str, **changes) -> dict:

@@ -25,11 +25,11 @@ import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.stages.cubes import merge_shards
 from ipmc.study import cube, experiments, io
 from ipmc.study.config import check_config, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
@@ -37,7 +37,7 @@ SEED = 20261214  # of the random byte positions below (reported on failure)
 
 
 def _spec(name: str = "operating_grid") -> dict:
-    config = yaml.safe_load((REPO / "config/test.yaml").read_text())
+    config = tiny_config()
     return study_spec(check_config(copy.deepcopy(config), SCHEMA), name)
 
 

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 from scipy.optimize import brentq
 
 from ipmc.analysis.reproduction import ROW_KEYS
@@ -32,6 +31,7 @@ from ipmc.study.formats.reproduction import (
     NATURAL_FREQUENCY,
     SPAN_FRACTION,
 )
+from tests.fixtures.tiny_config import tiny_config
 
 PUBLISHED_LAMBDA = [1.875104, 4.694091, 7.854757]
 REPO = Path(__file__).resolve().parents[2]
@@ -87,7 +87,7 @@ def test_mode_shapes_bad_input():
 
 
 def test_run_reproduction_writes_both_files_cf_labelled(tmp_path):
-    model = yaml.safe_load((REPO / "config" / "test.yaml").read_text())["model"]
+    model = tiny_config()["model"]
     model["n_phase"] = 16  # the comparison's numbers are not what this test checks
     comparison, modes = tmp_path / "seed_comparison.json", tmp_path / "mode_shapes.nc"
     run_reproduction(model, comparison, mode_shapes_output=modes, command="pytest")

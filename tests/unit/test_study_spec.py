@@ -13,14 +13,14 @@ from pathlib import Path
 
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.study import experiments
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
-TEST_CONFIG = yaml.safe_load((REPO / "config/test.yaml").read_text())
+TEST_CONFIG = tiny_config()
 CHECKED = check_config(copy.deepcopy(TEST_CONFIG), SCHEMA)  # defaults filled (once: ~0.5 s)
 
 

@@ -15,7 +15,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.analysis.design_search.front import Constraints
 from ipmc.analysis.design_search.search import chunk_candidates
@@ -41,6 +40,7 @@ from ipmc.study.validity import (
     lowest_speed_inside,
     valid_points,
 )
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 WING = SPECIES["anax_parthenope_julius"]  # AR = 2 L_f / c well above the bound
@@ -108,7 +108,7 @@ def test_bad_input_is_refused_naming_the_parameter():
 
 
 def _probe_spec():
-    config = yaml.safe_load((REPO / "config/test.yaml").read_text())
+    config = tiny_config()
     config = copy.deepcopy(config)
     config["studies"] = {"probe": {"kind": "operating_grid"}}
     for stage in ("uncertainty", "sensitivity", "surrogates", "design", "fidelity"):

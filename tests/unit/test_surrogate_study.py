@@ -7,15 +7,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from ipmc.stages import surrogate
 from ipmc.study import cube, experiments
 from ipmc.study.config import check_config, study_spec
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SPEC = study_spec(CONFIG, "monte_carlo")

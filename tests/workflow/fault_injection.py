@@ -53,6 +53,7 @@ import yaml
 from ipmc.study import io, lineage
 from ipmc.study.codehash import PACKAGE_ROOT, closure
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -71,7 +72,7 @@ def small_config() -> dict:
     time of the clean run and of every repetition that hits one of its files (328 s against
     170 s of the small study's jobs in one tiny-study run at load 10); its damaged files are
     named and rebuilt, and a killed UVLM run resumes, in tests/workflow/test_fidelity_rules.py."""
-    config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    config = tiny_config()
     config["design"]["enabled"] = False
     config["studies"]["material_sweeps"]["enabled"] = False
     config["studies"]["monte_carlo"]["chunk_size"] = 32  # 64 points: 2 shards

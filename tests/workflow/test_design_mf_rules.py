@@ -14,17 +14,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from ipmc.study.config import check_config
 from ipmc.study.config.design_search import design_part, design_spec, mf_blocks
 from ipmc.study.formats.design_search import VERIFIED_VARIABLES
 from ipmc.study.io import load_netcdf, read_json
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SPEC = design_part(design_spec(CONFIG), "mf")

@@ -23,11 +23,12 @@ from ipmc.study.config import check_config, sha256_of
 from ipmc.study.config.design_search import design_chunks, design_part, design_spec
 from ipmc.study.io import load_netcdf, open_netcdf
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SPEC = design_spec(CONFIG)
@@ -35,7 +36,7 @@ SPEC = design_spec(CONFIG)
 # procedure): with the two-way coupling in air no design of the tiny box is self-propelled and
 # lifts (the tiny study's self-propelled front is empty), in vacuo ~0.1 % of it is, so the
 # front's structural checks run on the strip screening of this config
-VACUO_RAW = yaml.safe_load((REPO / "config/test.yaml").read_text())
+VACUO_RAW = tiny_config()
 VACUO_RAW["model"]["coupling"] = "none"
 VACUO_SPEC = design_spec(check_config(VACUO_RAW, REPO / "workflow/schemas/config.schema.yaml"))
 FILES = ("front.nc", "sample.nc", "lowest_voltage.nc", "candidates.nc")

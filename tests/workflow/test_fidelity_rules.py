@@ -22,11 +22,12 @@ from ipmc.analysis import fidelity
 from ipmc.study.config import check_config
 from ipmc.study.io import load_netcdf, open_netcdf, read_json
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SETTINGS = CONFIG["fidelity"]

@@ -33,12 +33,12 @@ import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, _reason_attrs
 from ipmc.study.experiments import chunk_bounds, n_chunks, n_points
 from ipmc.study.io import seal_netcdf, write_netcdf
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -107,7 +107,7 @@ CHILD_ENV = {
 
 def _spec() -> dict:
     """The Monte-Carlo specification of config/test.yaml, scaled up (checked like a config)."""
-    config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    config = tiny_config()
     study = config["studies"]["monte_carlo"]
     study.update(
         n_samples=N_SAMPLES,

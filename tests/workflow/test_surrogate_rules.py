@@ -8,15 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from ipmc.analysis import surrogate
 from ipmc.study.config import check_config
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SETTINGS = CONFIG["surrogates"]

@@ -17,12 +17,13 @@ from ipmc.seed import SPECIES
 from ipmc.study.config import check_config, result_spec, sha256_of, study_spec
 from ipmc.study.cube import REASONS
 from ipmc.study.experiments import n_chunks
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 STUDIES = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 DIMS = {

@@ -321,7 +321,9 @@ def load_configs(*paths: str | Path) -> dict:
         data = load_config(path)
         if not isinstance(data, Mapping):
             raise ConfigError(
-                [f"{path}: {short(data)} - a config file is a mapping of keys (model, studies, ...)"]
+                [
+                    f"{path}: {short(data)} - a config file is a mapping of keys (model, studies, ...)"
+                ]
             )
         if REPLACE_KEY in data:
             problems.append(
