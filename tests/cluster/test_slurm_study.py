@@ -24,6 +24,7 @@ import xarray as xr
 
 from ipmc.study.io import load_netcdf
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import write_config
 
 pytestmark = pytest.mark.cluster
 
@@ -79,14 +80,15 @@ def slurm():
 
 
 def _copy_workflow(dest: Path) -> Path:
-    """The repository's workflow in ``dest``, with config/test.yaml as its whole config (the tiny
-    study alone, whatever the default study holds)."""
+    """The repository's workflow in ``dest``, with the tiny study (config/config.yaml and its
+    overlay config/test.yaml, merged) written as its whole config/config.yaml (the tiny study
+    alone, whatever the default study holds)."""
     dest.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", ".snakemake")
     shutil.copy2(REPO / "Snakefile", dest / "Snakefile")
     shutil.copytree(REPO / "workflow", dest / "workflow", ignore=ignore)
     shutil.copytree(REPO / "config", dest / "config", ignore=ignore)
-    shutil.copy2(dest / "config" / "test.yaml", dest / "config" / "config.yaml")
+    write_config(dest / "config" / "config.yaml")
     return dest
 
 
@@ -100,7 +102,7 @@ def _env(**extra: str) -> dict:
 def _run(workdir: Path, args: list[str], env: dict, timeout: float) -> subprocess.CompletedProcess:
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [SNAKEMAKE, "--configfile", "config/test.yaml", *args],
+        [SNAKEMAKE, "--configfile", "config/config.yaml", *args],
         cwd=workdir,
         capture_output=True,
         text=True,

@@ -1,4 +1,5 @@
-"""Shared fixtures of the workflow tests: Snakemake runs of config/test.yaml in temp folders.
+"""Shared fixtures of the workflow tests: Snakemake runs of the tiny study (config/test.yaml,
+an overlay of config/config.yaml: ``--configfile`` names both) in temp folders.
 
 Every run uses the repository's Snakefile with ``--directory <tmp>``, so nothing is written
 into the repository (no results/, no .snakemake/). The tiny study is run once per session and
@@ -24,15 +25,20 @@ import xarray as xr
 
 from ipmc.study.io import load_netcdf
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import TEST_CONFIGS, config_text, tiny_config, write_config
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-TEST_CONFIG = REPO / "config" / "test.yaml"
 STUDIES = ("frequency_response", "operating_grid", "material_sweeps", "monte_carlo")
 
 
-def snakemake_command(workdir: Path, *extra: str, configfile: Path = TEST_CONFIG, jobs: int = 2):
-    """The command line of a run of the repository's workflow in ``workdir``."""
+def snakemake_command(
+    workdir: Path, *extra: str, configfile: Path | tuple[Path, ...] = TEST_CONFIGS, jobs: int = 2
+):
+    """The command line of a run of the repository's workflow in ``workdir``: the tiny study
+    (both of :data:`TEST_CONFIGS`), or ``configfile``, one whole config (a changed copy of the
+    tiny study written by :func:`write_config`) or several files merged in their order."""
+    files = (configfile,) if isinstance(configfile, (str, Path)) else tuple(configfile)
     return [
         SNAKEMAKE,
         "--snakefile",
@@ -40,7 +46,7 @@ def snakemake_command(workdir: Path, *extra: str, configfile: Path = TEST_CONFIG
         "--directory",
         str(workdir),
         "--configfile",
-        str(configfile),
+        *map(str, files),
         "--workflow-profile",
         str(REPO / "workflow" / "profiles" / "default"),
         f"-j{jobs}",
@@ -104,7 +110,10 @@ def wf() -> SimpleNamespace:
         REPO=REPO,
         SNAKEMAKE=SNAKEMAKE,
         STUDIES=STUDIES,
-        TEST_CONFIG=TEST_CONFIG,
+        TEST_CONFIGS=TEST_CONFIGS,
+        tiny_config=tiny_config,
+        config_text=config_text,
+        write_config=write_config,
         command=snakemake_command,
         run=run_snakemake,
         clean_env=clean_env,
@@ -154,6 +163,6 @@ def _run_tiny_study(workdir: Path) -> dict:
 
 @pytest.fixture(scope="session")
 def tiny_study(tmp_path_factory) -> StudyRun:
-    """config/test.yaml run end to end with -j2 (once per test session, xdist workers too)."""
+    """The tiny study run end to end with -j2 (once per test session, xdist workers too)."""
     run = _once_per_session(tmp_path_factory, "tiny_study", _run_tiny_study)
     return StudyRun(Path(run["workdir"]), run["seconds"], run["repo_results_before"])

@@ -1,7 +1,7 @@
 """Fault injection: corrupt, truncate, delete and kill at random points of a small study.
 
 A *checkout* (a copy of the repository's Snakefile, workflow/ and config/) runs the small study
-(:func:`small_config`: config/test.yaml with frequency_response, operating_grid, monte_carlo,
+(:func:`small_config`: the tiny study with frequency_response, operating_grid, monte_carlo,
 the uncertainty stage, the seed comparison and the report) with the README's command,
 ``snakemake --profile workflow/profiles/default --configfile config/small.yaml``. Each
 repetition of :func:`campaign` then does one fault, drawn with a seeded generator:
@@ -63,7 +63,7 @@ REFUSAL = re.compile(r"^ERROR: (\S+): .*delete this file and rerun snakemake", r
 
 
 def small_config() -> dict:
-    """config/test.yaml without the material sweeps and the slow analysis stages (the design
+    """The tiny study without the material sweeps and the slow analysis stages (the design
     search too: its polishing and UVLM jobs are the slowest of the tiny study, and its final
     files sample.nc and lowest_voltage.nc are read by no job, so bit rot there could not be
     found by a rerun; its own reruns are tested in tests/workflow/test_design_rules.py, with a

@@ -12,7 +12,7 @@ import yaml
 
 
 def _base(wf) -> dict:
-    return yaml.safe_load(wf.TEST_CONFIG.read_text())
+    return wf.tiny_config()  # written below as one whole config, passed alone
 
 
 def _refused(wf, tmp_path, text: str, *extra: str, dry_run: bool = True) -> str:
@@ -70,7 +70,7 @@ def test_nan_is_refused_by_a_real_run_too(wf, tmp_path):
 
 def test_a_second_study_of_the_same_name_is_refused(wf, tmp_path):
     # the fault: a second `operating_grid:` quietly replaced the first study
-    text = wf.TEST_CONFIG.read_text()
+    text = wf.config_text()
     extra = "  operating_grid:\n    kind: operating_grid\n    species: [sympetrum_frequens]\n"
     text = text.replace("\nstudies:\n", "\nstudies:\n" + extra, 1)
     lines = text.splitlines()
@@ -84,7 +84,7 @@ def test_a_second_study_of_the_same_name_is_refused(wf, tmp_path):
 
 
 def test_a_key_given_twice_on_the_command_line_is_refused(wf, tmp_path):
-    text = wf.TEST_CONFIG.read_text()
+    text = wf.config_text()
     output = _refused(
         wf, tmp_path, text, "--config", "execution={debug_delay_s: 0, debug_delay_s: 1}"
     )
@@ -174,7 +174,7 @@ def test_an_alias_bomb_is_refused_before_it_is_expanded(wf, tmp_path):
     9) ran 180 s and reached 5.8 GB before a limit killed it. Now the node graph is counted
     without expanding it; the refusal takes Snakemake's start-up time (its own YAML reader
     shares the aliases, it does not copy them)."""
-    text = wf.TEST_CONFIG.read_text()
+    text = wf.config_text()
     levels = ["  - &a0 [x, x, x, x, x, x, x, x, x]"] + [
         f"  - &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)
     ]
@@ -196,10 +196,11 @@ def test_a_yaml_tag_is_refused_by_name(wf, tmp_path):
     Snakemake's reader builds (!!python/tuple, !!binary, ...) reaches the workflow's check and
     is named there; Snakemake refuses the others (!!python/object...) itself, before the
     Snakefile runs, with its own message."""
-    text = wf.TEST_CONFIG.read_text().replace("n_modes: 6 ", "n_modes: !!python/tuple [6] ", 1)
+    text = wf.config_text().replace("  n_modes: 6\n", "  n_modes: !!python/tuple [6]\n", 1)
     assert "!!python/tuple" in text
+    line = text[: text.index("!!python/tuple")].count("\n") + 1
     output = _refused(wf, tmp_path, text)
-    assert "line 8, column 12: YAML tag !!python/tuple is not allowed in a config" in output
+    assert f"line {line}, column 12: YAML tag !!python/tuple is not allowed in a config" in output
 
 
 @pytest.mark.parametrize(

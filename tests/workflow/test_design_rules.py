@@ -238,14 +238,14 @@ def test_files_record_the_spec_they_were_computed_from(design):
             assert "snakemake" in ds.attrs["history"] and ds.attrs["Conventions"] == "CF-1.8"
 
 
-def _planned(wf, workdir: Path, configfile: Path) -> dict[str, int]:
+def _planned(wf, workdir: Path, configfile: Path | tuple[Path, ...]) -> dict[str, int]:
     proc = wf.run(workdir, "-n", *(f"results/design/{n}" for n in FILES[:3]), configfile=configfile)
     return {k: int(v) for k, v in re.findall(r"^(design_\w+)\s+(\d+)$", proc.stdout, re.M)}
 
 
 def test_a_rerun_does_only_what_a_change_needs(wf, tiny_study, tmp_path):
-    assert _planned(wf, tiny_study.workdir, wf.TEST_CONFIG) == {}  # nothing to do
-    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    assert _planned(wf, tiny_study.workdir, wf.TEST_CONFIGS) == {}  # nothing to do
+    config = wf.tiny_config()
     config["design"]["robustness"]["n_samples"] = 64
     changed = tmp_path / "robust.yaml"
     changed.write_text(yaml.safe_dump(config, sort_keys=False))

@@ -159,7 +159,7 @@ def test_a_killed_run_reruns_only_the_missing_blocks(wf, request, tmp_path):
 
 
 def test_a_changed_gp_setting_refits_without_rerunning_the_uvlm(wf, tiny_study, tmp_path):
-    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config = wf.tiny_config()
     config["fidelity"]["gp"]["n_starts"] += 1
     changed = tmp_path / "changed.yaml"
     changed.write_text(yaml.safe_dump(config, sort_keys=False))

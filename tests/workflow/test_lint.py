@@ -82,7 +82,7 @@ def test_dry_run_of_the_default_study_has_one_job_per_chunk(wf, tmp_path):
 
 
 def test_bad_config_stops_the_run_before_any_job(wf, tmp_path):
-    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config = wf.tiny_config()
     config["studies"]["operating_grid"]["voltage"] = {"min": 1.0, "max": 9.0, "step": 0.5}
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(config))

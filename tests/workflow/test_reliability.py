@@ -4,7 +4,7 @@ Every test works in a *checkout*: a copy of the repository's Snakefile, workflow
 in a temporary folder, where Snakemake runs with the working directory as a user's (``cwd`` =
 the checkout, relative paths, the README's command
 ``snakemake --profile workflow/profiles/default --configfile ...``). A small study
-(config/test.yaml with frequency_response, operating_grid, monte_carlo, uncertainty, the seed
+(the tiny study with frequency_response, operating_grid, monte_carlo, uncertainty, the seed
 comparison and the report) is run once; each test edits a copy of it with real byte edits,
 deletions and kills, reruns the documented command and compares with the clean run.
 """
@@ -271,10 +271,12 @@ def test_a_code_edit_reruns_exactly_the_jobs_that_run_it(wf, clean, tmp_path):
 
 
 def test_the_tiny_study_command_without_replace_works(wf, clean):
-    """`snakemake -j2 --configfile config/test.yaml` failed: Snakemake merged it over
-    config/config.yaml (both `values` and `min/max` in one axis)."""
+    """The README's `snakemake -j2 --configfile config/config.yaml config/test.yaml` works:
+    the overlay merged over the default study (once, Snakemake's merge of the two kept both
+    `values` and `min/max` in one axis; the overlay's `_replace: true` mappings now replace)."""
     checkout, _, _ = clean
-    dry = snakemake(wf, checkout, "-j2", "--configfile", "config/test.yaml", "-n")
+    tiny = ("--configfile", "config/config.yaml", "config/test.yaml")
+    dry = snakemake(wf, checkout, "-j2", *tiny, "-n")
     jobs = planned(dry)
     # the tiny study alone: its material sweeps (off in small.yaml) and analysis stages are to
     # do, its operating grid (the same section in both) is done
@@ -315,7 +317,8 @@ def test_a_killed_tiny_study_resumes_with_the_documented_command(wf, request, tm
     control shows that the kill left an output marked incomplete, which stops a run without
     rerun-incomplete (IncompleteFilesException, the reported failure)."""
     target = "results/cubes/operating_grid.nc"
-    command = [*PROFILE, target, "--configfile", "config/test.yaml"]  # targets first (README)
+    tiny = ["--configfile", "config/config.yaml", "config/test.yaml"]
+    command = [*PROFILE, target, *tiny]  # targets first (README)
     for attempt in range(5):
         run = fi.make_checkout(tmp_path / f"run{attempt}")
         proc = subprocess.Popen(
@@ -338,12 +341,10 @@ def test_a_killed_tiny_study_resumes_with_the_documented_command(wf, request, tm
     else:
         pytest.fail("5 kills did not land between an output's rename and the job's end")
 
-    control = snakemake(
-        wf, run, "-j2", "-n", target, "--configfile", "config/test.yaml", check=False
-    )
+    control = snakemake(wf, run, "-j2", "-n", target, *tiny, check=False)
     assert control.returncode != 0 and "IncompleteFilesException" in control.stdout + control.stderr
 
-    snakemake(wf, run, *PROFILE, "--unlock", target, "--configfile", "config/test.yaml")
+    snakemake(wf, run, *PROFILE, "--unlock", target, *tiny)
     snakemake(wf, run, *command)
     tiny_study = request.getfixturevalue("tiny_study")  # only now: see test_determinism.py
     wf.assert_same_cube(wf.load_cube(run / target), wf.load_cube(tiny_study.cube("operating_grid")))

@@ -22,7 +22,7 @@ def _shards(workdir):
 
 
 def test_killed_run_resumes_with_only_the_missing_chunks(wf, request, tmp_path):
-    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config = wf.tiny_config()
     config["execution"]["debug_delay_s"] = DELAY_S
     slow = tmp_path / "slow.yaml"
     slow.write_text(yaml.safe_dump(config, sort_keys=False))

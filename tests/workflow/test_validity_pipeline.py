@@ -21,13 +21,14 @@ from ipmc.physics.wing import performance
 from ipmc.report.blocks import fmt
 from ipmc.seed import SPECIES
 from ipmc.study.adapters import nominal_model, performance_options
-from tests.workflow.conftest import TEST_CONFIG, load_cube, run_snakemake
+from tests.fixtures.tiny_config import tiny_config
+from tests.workflow.conftest import load_cube, run_snakemake
 
 SLOW = 0.1  # [m/s]
 
 
 def _config(tmp_path):
-    config = yaml.safe_load(TEST_CONFIG.read_text())
+    config = tiny_config()
     grid = config["studies"]["operating_grid"]
     grid["speed"] = {"values": [SLOW, 2.0, 4.0]}
     grid["chunk_size"] = 100
