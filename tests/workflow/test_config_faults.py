@@ -6,6 +6,7 @@ directory and runs the repository's Snakefile there (``--directory``, as conftes
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 import yaml
@@ -156,6 +157,36 @@ def test_the_tiny_config_still_passes_a_dry_run(wf, tmp_path):
     path.write_text(yaml.safe_dump(_base(wf)))
     proc = wf.run(tmp_path, "-n", check=False, configfile=path, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def _planned(proc) -> dict[str, int]:
+    return {k: int(v) for k, v in re.findall(r"^(\w+)\s+(\d+)$", proc.stdout, re.MULTILINE)}
+
+
+def test_the_overlay_plans_the_tiny_study(wf, tmp_path):
+    """config/test.yaml over config/config.yaml (the Snakefile's merge, `_replace: true`
+    honoured) plans the jobs of the tiny study written whole and passed alone."""
+    overlay = _planned(wf.run(tmp_path, "-n", timeout=300))  # --configfile: both files
+    whole = wf.write_config(tmp_path / "whole.yaml")
+    assert _planned(wf.run(tmp_path, "-n", configfile=whole, timeout=300)) == overlay
+    # test.yaml's 3 surrogate targets of one species replace config.yaml's 7 targets; its 3
+    # sweep parameters config.yaml's 9 (2 chunks of 20 of 34 points)
+    assert overlay["surrogate_fit"] == 3 and overlay["solve_material_sweeps"] == 2, overlay
+
+
+def test_the_overlay_alone_is_refused(wf, tmp_path):
+    # one --configfile is a whole study: the overlay alone has nothing beneath its markers
+    output = _refused(wf, tmp_path, wf.TEST_CONFIGS[1].read_text())
+    assert "studies.material_sweeps.speed._replace: nothing beneath to replace" in output
+
+
+def test_an_overlay_marker_in_a_config_entry_is_refused(wf, tmp_path):
+    entry = "surrogates={targets: {_replace: true, lift: auto}}"
+    output = _refused(wf, tmp_path, wf.config_text(), "--config", entry)
+    assert (
+        "surrogates.targets._replace: 'true' - the overlay marker _replace is read only in a "
+        "--configfile after the first"
+    ) in output
 
 
 # -- resource exhaustion and tags (issue 20): refused before anything walks the data -------------
