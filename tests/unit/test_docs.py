@@ -23,7 +23,7 @@ import pytest
 import yaml
 from snakemake.utils import update_config
 
-from ipmc.study.config import ConfigError, check_config
+from ipmc.study.config import ConfigError, check_config, load_configs
 from ipmc.study.io import write_netcdf
 from tests.fixtures.synthetic_study import operating_grid
 
@@ -226,16 +226,17 @@ def test_the_readme_python_runs_on_a_cube(tmp_path, monkeypatch):
         assert "anax_parthenope_julius" in printed and re.search(r"\d\.\d", printed), printed
 
 
-def test_the_readme_overlays_pass_the_config_check_over_the_default_study():
-    """Each YAML block of the README, merged over config/config.yaml as Snakemake merges
-    several --configfile files (its own update_config), is a valid study for the project's
-    strict check (ipmc.study.config.check_config), as the README says an overlay is."""
-    base = yaml.safe_load((REPO / "config" / "config.yaml").read_text(encoding="utf-8"))
+def test_the_readme_overlays_pass_the_config_check_over_the_default_study(tmp_path):
+    """Each YAML block of the README, merged over config/config.yaml as the workflow merges
+    several --configfile files (ipmc.study.config.load_configs: Snakemake's update_config and
+    the `_replace: true` marker), is a valid study for the project's strict check
+    (ipmc.study.config.check_config), as the README says an overlay is."""
     blocks = re.findall(r"^```yaml\n(.*?)^```", README.read_text(encoding="utf-8"), re.M | re.S)
     assert blocks, "the README has no YAML block"
-    for block in blocks:
-        merged = copy.deepcopy(base)
-        update_config(merged, yaml.safe_load(block))
+    for i, block in enumerate(blocks):
+        overlay = tmp_path / f"block{i}.yaml"
+        overlay.write_text(block, encoding="utf-8")
+        merged = load_configs(REPO / "config" / "config.yaml", overlay)
         check_config(merged, REPO / "workflow" / "schemas" / "config.schema.yaml")
 
 

@@ -1,5 +1,6 @@
 # Local runs on a 2-core workstation; every command of the README runs behind it:
-#   snakemake --profile workflow/profiles/default [targets] [--configfile config/test.yaml]
+#   snakemake --profile workflow/profiles/default [targets]
+#             [--configfile config/config.yaml config/test.yaml]   (the tiny study)
 # (or --workflow-profile; Snakemake looks for `profiles/default` beside the Snakefile by
 # itself, and this one lives under workflow/, so name it). Threads and resources live here,
 # not in config/config.yaml.
