@@ -219,3 +219,10 @@ def test_each_call_gives_a_fresh_config():
     b = copy.deepcopy(a)
     a["studies"]["monte_carlo"]["parameters"].clear()
     assert tiny_config() == b
+
+
+@pytest.mark.parametrize("text", ["[1, 2]\n", "", "just a string\n"], ids=["list", "empty", "str"])
+def test_a_file_that_is_no_mapping_is_refused_by_name(tmp_path, text):
+    path = _write(tmp_path, "odd.yaml", text)
+    with pytest.raises(ConfigError, match=r"odd\.yaml: .* - a config file is a mapping of keys"):
+        load_configs(DEFAULT, path)

@@ -320,16 +320,13 @@ def load_configs(*paths: str | Path) -> dict:
     for path in paths:
         data = load_config(path)
         if not isinstance(data, Mapping):
-            raise ConfigError(
-                [
-                    f"{path}: {short(data)} - a config file is a mapping of keys (model, studies, ...)"
-                ]
-            )
+            raise ConfigError([f"{path}: {short(data)} - a config file is a mapping of keys"])
         if REPLACE_KEY in data:
             problems.append(
                 f"{path}: {REPLACE_KEY} at the top level would replace the whole config - give "
                 "this file alone as the one --configfile instead, and remove the marker"
             )
+        data = {k: v for k, v in data.items() if k != REPLACE_KEY}
         merged = _overlay(merged, data, [], str(path), problems)
     if problems:
         raise ConfigError(problems)
