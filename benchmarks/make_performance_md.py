@@ -97,9 +97,10 @@ BENCHMARKS = (
     Benchmark(
         "tiny_study",
         "The tiny study of the tests",
-        "benchmarks/bench_study.sh config/test.yaml",
+        "benchmarks/bench_study.sh config/config.yaml config/test.yaml",
         False,
-        "the same for config/test.yaml, the tiny study that the workflow tests run",
+        "the same for the tiny study that the workflow tests run (config/test.yaml over "
+        "config/config.yaml)",
     ),
     Benchmark(
         "sensitivity",
