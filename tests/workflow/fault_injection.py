@@ -1,7 +1,7 @@
 """Fault injection: corrupt, truncate, delete and kill at random points of a small study.
 
 A *checkout* (a copy of the repository's Snakefile, workflow/ and config/) runs the small study
-(:func:`small_config`: config/test.yaml with frequency_response, operating_grid, monte_carlo,
+(:func:`small_config`: the tiny study with frequency_response, operating_grid, monte_carlo,
 the uncertainty stage, the seed comparison and the report) with the README's command,
 ``snakemake --profile workflow/profiles/default --configfile config/small.yaml``. Each
 repetition of :func:`campaign` then does one fault, drawn with a seeded generator:
@@ -53,6 +53,7 @@ import yaml
 from ipmc.study import io, lineage
 from ipmc.study.codehash import PACKAGE_ROOT, closure
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import tiny_config
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -62,7 +63,7 @@ REFUSAL = re.compile(r"^ERROR: (\S+): .*delete this file and rerun snakemake", r
 
 
 def small_config() -> dict:
-    """config/test.yaml without the material sweeps and the slow analysis stages (the design
+    """The tiny study without the material sweeps and the slow analysis stages (the design
     search too: its polishing and UVLM jobs are the slowest of the tiny study, and its final
     files sample.nc and lowest_voltage.nc are read by no job, so bit rot there could not be
     found by a rerun; its own reruns are tested in tests/workflow/test_design_rules.py, with a
@@ -71,7 +72,7 @@ def small_config() -> dict:
     time of the clean run and of every repetition that hits one of its files (328 s against
     170 s of the small study's jobs in one tiny-study run at load 10); its damaged files are
     named and rebuilt, and a killed UVLM run resumes, in tests/workflow/test_fidelity_rules.py."""
-    config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    config = tiny_config()
     config["design"]["enabled"] = False
     config["studies"]["material_sweeps"]["enabled"] = False
     config["studies"]["monte_carlo"]["chunk_size"] = 32  # 64 points: 2 shards

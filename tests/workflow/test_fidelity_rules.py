@@ -22,11 +22,12 @@ from ipmc.analysis import fidelity
 from ipmc.study.config import check_config
 from ipmc.study.io import load_netcdf, open_netcdf, read_json
 from ipmc.study.provenance import TIMESTAMP_ATTRS
+from tests.fixtures.tiny_config import tiny_config
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = check_config(
-    yaml.safe_load((REPO / "config/test.yaml").read_text()),
+    tiny_config(),
     REPO / "workflow/schemas/config.schema.yaml",
 )
 SETTINGS = CONFIG["fidelity"]
@@ -158,7 +159,7 @@ def test_a_killed_run_reruns_only_the_missing_blocks(wf, request, tmp_path):
 
 
 def test_a_changed_gp_setting_refits_without_rerunning_the_uvlm(wf, tiny_study, tmp_path):
-    config = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    config = wf.tiny_config()
     config["fidelity"]["gp"]["n_starts"] += 1
     changed = tmp_path / "changed.yaml"
     changed.write_text(yaml.safe_dump(config, sort_keys=False))
