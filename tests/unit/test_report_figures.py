@@ -164,3 +164,37 @@ def test_the_sensitivity_map_draws_one_cell_per_grid_value():
     assert [t.get_text() for t in ax.get_yticklabels()] == ["1", "3", "5", "7"]
     assert [t.get_text() for t in ax.get_xticklabels()] == ["2", "4", "6"]
     plt.close(fig)
+
+
+def test_the_verified_front_draws_the_runs_with_their_intervals_over_the_screening():
+    """The squares are the direct runs, the bars end at the surrogate's bounds, the circles are
+    the strip front; with nothing verified, one cross at the closest design instead."""
+    verified = {
+        "x": np.array([1.0, 2.0]),
+        "y": np.array([0.5, 0.8]),
+        "x_lower": np.array([0.8, 1.7]),
+        "x_upper": np.array([1.3, 2.1]),
+        "y_lower": np.array([0.4, 0.5]),
+        "y_upper": np.array([0.9, 1.0]),
+    }
+    screening = (np.array([0.5, 1.5, 2.5]), np.array([0.9, 1.4, 1.9]))
+    fig = F.verified_front(screening, verified, None, xlabel=("p", "mW"), ylabel=("l", "gf"))
+    ax = fig.axes[0]
+    (bars,) = ax.containers
+    np.testing.assert_array_equal(bars.lines[0].get_xdata(), verified["x"])
+    np.testing.assert_array_equal(bars.lines[0].get_ydata(), verified["y"])
+    ends = [seg for coll in bars.lines[2] for seg in coll.get_segments()]
+    xs = sorted(tuple(np.round(s[:, 0], 12)) for s in ends if s[0, 1] == s[1, 1])
+    ys = sorted(tuple(np.round(s[:, 1], 12)) for s in ends if s[0, 0] == s[1, 0])
+    assert xs == sorted(zip(verified["x_lower"], verified["x_upper"], strict=True))
+    assert ys == sorted(zip(verified["y_lower"], verified["y_upper"], strict=True))
+    circles = [line for line in ax.lines if line.get_marker() == "o"]
+    np.testing.assert_array_equal(circles[0].get_xdata(), screening[0])
+    plt.close(fig)
+
+    empty = {k: np.array([]) for k in verified}
+    fig = F.verified_front(screening, empty, (1.2, -0.3), xlabel=("p", "mW"), ylabel=("l", "gf"))
+    crosses = [line for line in fig.axes[0].lines if line.get_marker() == "x"]
+    assert len(crosses) == 1 and crosses[0].get_xydata().tolist() == [[1.2, -0.3]]
+    assert not fig.axes[0].containers
+    plt.close(fig)

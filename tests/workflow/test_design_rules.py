@@ -275,6 +275,8 @@ def test_the_tiny_studys_report_shows_the_section(tiny_study):
     # the verified (UVLM-level) front is empty too: the closest design is named
     assert "No design verified by direct UVLM runs flies on its own thrust" in body
     assert 'id="design-picks"' in body and 'id="fig-design-front"' in body
+    # the verified front's figure: with nothing verified, the closest design's direct run
+    assert 'id="fig-design-verified"' in body and "the cross is the closest design" in body
 
 
 def test_a_damaged_uvlm_pick_file_is_named_then_rebuilt_identical(wf, tiny_study, tmp_path):

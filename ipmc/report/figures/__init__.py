@@ -22,7 +22,7 @@ from ipmc.report.figures.common import (
     species_lines,
 )
 from ipmc.report.figures.comparison import bands
-from ipmc.report.figures.design import design_fronts
+from ipmc.report.figures.design import design_fronts, verified_front
 from ipmc.report.figures.fidelity import fidelity_discrepancy, fidelity_parity
 from ipmc.report.figures.reproduction import energy_budget, mode_shapes
 from ipmc.report.figures.sensitivity import heatmaps, morris, sobol_bars
@@ -54,4 +54,5 @@ __all__ = [
     "species_colour",
     "species_label",
     "species_lines",
+    "verified_front",
 ]

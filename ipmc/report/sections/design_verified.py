@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import xarray as xr
 
 from ipmc.report import facts
+from ipmc.report import figures as F
 from ipmc.report import reader as R
-from ipmc.report.blocks import Paragraph, Table, fmt, text, value_cell
+from ipmc.report.blocks import Figure, Paragraph, Table, fmt, text, value_cell
 from ipmc.report.units import convert
 
 __all__ = ["answer_text", "verified_blocks"]
@@ -174,6 +176,56 @@ def _front_table(study: R.Study, ds: xr.Dataset) -> Table:
     )
 
 
+def _converted(ds: xr.Dataset, name: str, to: str) -> np.ndarray:
+    var = ds[N[name]]
+    return np.asarray(convert(var.values, var.attrs.get("units", ""), to), dtype=float)
+
+
+def _figure(ds: xr.Dataset) -> Figure:
+    """The verified front (direct UVLM runs, the surrogate's 90 % intervals) over the strip
+    model's self-propelled front, in the units of the strip fronts' figure."""
+    V = R.DESIGN_VAR
+    main = ds[V["design_front"]].values == 0  # 0: the self-propelled front (design.py)
+    screening = tuple(
+        np.asarray(convert(ds[V[n]].values[main], ds[V[n]].attrs.get("units", ""), u), float)
+        for n, u in (("power_pair", "mW"), ("net_lift_pair", "gf"))
+    )
+    parts = (("", "uvlm"), ("_lower", "mf_lower"), ("_upper", "mf_upper"))
+    verified = {
+        f"{axis}{end}": _converted(ds, f"{name}_{part}", unit)
+        for axis, name, unit in (("x", "power_pair", "mW"), ("y", "net_lift_pair", "gf"))
+        for end, part in parts
+    }
+    closest = None
+    if not ds.sizes.get("verified", 0):
+        closest = (
+            float(_converted(ds, "closest_power_pair_uvlm", "mW")),
+            float(_converted(ds, "closest_net_lift_pair_uvlm", "gf")),
+        )
+    image = F.verified_front(
+        screening,
+        verified,
+        closest,
+        xlabel=("input power of the pair", "mW"),
+        ylabel=("net lift of the pair", "gf"),
+    )
+    n = ds.sizes.get("verified", 0)
+    what = (
+        f"the {n} design{'s' if n != 1 else ''} of the UVLM-verified front (squares: the direct "
+        "UVLM run; bars: the surrogate's 90 % interval without that run)"
+        if n
+        else "no verified design flies: the cross is the closest design's direct UVLM run"
+    )
+    return Figure(
+        "fig-design-verified",
+        "Net lift against input power of the pair: the strip model's self-propelled front "
+        f"(circles, a screening at strip level) and {what}. The strip front's designs are "
+        "not UVLM-verified; where it lies above the verified values, the strip model "
+        "overstates what the wing does.",
+        F.encode(image),
+    )
+
+
 def _audit_table(study: R.Study, ds: xr.Dataset) -> Table:
     names = [v.decode() if isinstance(v, bytes) else str(v) for v in ds[N["audit_target"]].values]
     rows = []
@@ -224,6 +276,7 @@ def verified_blocks(study: R.Study, ds: xr.Dataset) -> list:
     blocks.append(Paragraph(_audit_text(ds)))
     if ds.sizes.get("verified", 0):
         blocks.append(_front_table(study, ds))
+    blocks.append(_figure(ds))
     blocks.append(_audit_table(study, ds))
     blocks.append(_rounds_table(ds))
     return blocks
