@@ -13,9 +13,10 @@ what the shards and the cube hold uncompressed (float64 outputs, int8 reason and
 status, bool mask); zlib level 1 writes about a third of it for the default studies.
 
 The UVLM tier is capped the same way (:func:`uvlm_estimates`): the fidelity stage runs
-``species x (n_train + n_test)`` UVLM points and the design stage rechecks its picks by the
-UVLM, each run costing :func:`uvlm_run_seconds` (panels, steps and the growing wake:
-:data:`UVLM_COST_S`) and each job :data:`UVLM_JOB_START_S`; a stage above
+``species x (n_train + n_test)`` UVLM points, the design stage rechecks its picks by the
+UVLM and its multi-fidelity search runs ``n_initial + n_holdout + rounds x batch_size`` (each
+stage capped on its own), each run costing :func:`uvlm_run_seconds` (panels, steps and the
+growing wake: :data:`UVLM_COST_S`) and each job :data:`UVLM_JOB_START_S`; a stage above
 ``execution.max_core_hours`` is refused with its runs, their cost and the parameters to shrink.
 """
 
@@ -26,6 +27,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ipmc.study.config import ConfigError, study_spec
+from ipmc.study.config.design_search import mf_blocks
 from ipmc.study.experiments import experiment_shape, n_chunks
 from ipmc.study.formats.design_search import PICKS
 
@@ -369,12 +371,38 @@ def uvlm_estimates(config: Mapping) -> dict[str, UVLMCost]:
             jobs=DESIGN_UVLM_RUNS,
             other_jobs=1,  # the merge
         )
+    if isinstance(design, Mapping) and design.get("enabled", True):
+        mf = design.get("mf")
+        if isinstance(mf, Mapping) and mf.get("enabled", True):
+            out["design.mf"] = _mf_cost(mf)
     return out
+
+
+def _mf_cost(mf: Mapping) -> UVLMCost:
+    """The multi-fidelity search's UVLM runs: the initial and held-out runs (round 0), then one
+    batch per round, in jobs of ``points_per_job`` runs (:func:`ipmc.study.config.design_search.
+    mf_blocks`); besides them the points job, one acquisition job per round, the audit and the
+    verified front."""
+    rounds = int(mf["rounds"])
+    spec = {"mf": mf}
+    return UVLMCost(
+        section="design.mf",
+        counts=(
+            f"n_initial {mf['n_initial']} + n_holdout {mf['n_holdout']} + rounds {rounds} x "
+            f"batch_size {mf['batch_size']}"
+        ),
+        settings=_uvlm_settings(mf, True),
+        runs=int(mf["n_initial"]) + int(mf["n_holdout"]) + rounds * int(mf["batch_size"]),
+        jobs=sum(mf_blocks(spec, r) for r in range(rounds + 1)),
+        other_jobs=3 + rounds,
+    )
 
 
 _UVLM_SHRINK = {
     "fidelity": "shrink fidelity.design.n_train / n_test, the species or fidelity.uvlm",
     "design": "coarsen design.uvlm (or disable it: design.uvlm.enabled: false)",
+    "design.mf": "shrink design.mf.n_initial / n_holdout / rounds / batch_size or coarsen "
+    "design.mf.uvlm (or disable it: design.mf.enabled: false)",
 }
 
 

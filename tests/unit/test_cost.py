@@ -183,10 +183,37 @@ def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
     assert fidelity.core_hours == pytest.approx(seconds / 3600)
     no_points = _checked(lambda c: c["fidelity"].update(operating_points={"enabled": False}))
     assert (uvlm_estimates(no_points)["fidelity"].runs, fidelity.jobs - 1) == (12, 6)
+    mf = costs["design.mf"]
+    spec = config["design"]["mf"]
+    # round 0 the initial and held-out runs, then one batch per round, ceil(runs / per job) jobs
+    per_job, rounds = spec["points_per_job"], spec["rounds"]
+    assert mf.runs == spec["n_initial"] + spec["n_holdout"] + rounds * spec["batch_size"]
+    assert mf.jobs == -(-(spec["n_initial"] + spec["n_holdout"]) // per_job) + rounds * -(
+        -spec["batch_size"] // per_job
+    )
+    assert mf.other_jobs == 3 + rounds  # points, one acquisition per round, audit, front
+    assert mf.settings == {**{k: spec["uvlm"][k] for k in mf.settings}}
     off = _checked(
-        lambda c: (c["fidelity"].update(enabled=False), c["design"]["uvlm"].update(enabled=False))
+        lambda c: (
+            c["fidelity"].update(enabled=False),
+            c["design"]["uvlm"].update(enabled=False),
+            c["design"]["mf"].update(enabled=False),
+        )
     )
     assert uvlm_estimates(off) == {}
+
+
+def test_a_runaway_mf_search_is_refused():
+    def edit(c):
+        c["design"]["mf"].update(n_initial=4096, n_holdout=4096)
+        c["design"]["mf"]["uvlm"].update(n_chordwise=16, n_spanwise=32, steps_per_cycle=128)
+
+    with pytest.raises(ConfigError) as info:
+        check_cost(_checked(edit))
+    (problem,) = info.value.problems
+    assert problem.startswith("design.mf: ")
+    assert "n_initial 4096 + n_holdout 4096" in problem
+    assert "design.mf.uvlm: " in problem and "shrink design.mf.n_initial" in problem
 
 
 def test_a_run_costs_as_the_model_says():
@@ -278,6 +305,6 @@ def test_the_default_and_test_uvlm_runs_are_well_inside_the_cap(names):
     config = check_config(load_configs(*(REPO / "config" / name for name in names)), SCHEMA)
     check_cost(config)
     costs = uvlm_estimates(config)
-    assert set(costs) == {"fidelity", "design"}
+    assert set(costs) == {"fidelity", "design", "design.mf"}
     for cost in costs.values():
         assert cost.core_hours < config["execution"]["max_core_hours"] / 20
