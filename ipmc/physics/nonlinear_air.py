@@ -1,50 +1,51 @@
-"""The fast large-amplitude model in air: the elastica's backbone on the coupled linear beam.
+"""The fast large-amplitude model in air: the elastica's backbone on the coupled beam.
 
 ``docs/model.md`` sec. 9.8. A single-mode (backbone) reduction [choice]: the wing in air is the
-linear coupled beam of :mod:`ipmc.physics.aeroelastic` (the Ritz basis of
-:mod:`ipmc.physics.ritz`, the attached-flow strip impedance ``Z`` as a complex added mass, the
-electrical feedback), whose first mode's dynamic stiffness takes the amplitude dependence that
-the in-vacuo elastica (:mod:`ipmc.physics.nonlinear`) measures on its backbone:
+coupled beam of :mod:`ipmc.physics.aeroelastic` (the Ritz basis, the strip impedance ``Z`` and
+the describing function of the strip loads' remainder, the electrical feedback), whose first
+mode's dynamic stiffness takes the amplitude dependence that the in-vacuo elastica
+(:mod:`ipmc.physics.nonlinear`) measures on its backbone:
 
-    den_1(a) = den_1 + lambda_1^4 [(beta(a) - 1) + j eta (zeta(a) - 1)] / (1 + j eta)
-    beta(a)  = Omega_b(a)^2 / Omega_b(0)^2             the hardening of the first mode
-    zeta(a)  = (kappa_b(a) / a) / (kappa_b(0) / 0)     the drive the quadrature needs, per a
+    Y I lambda_1^4 (1 + j eta)  ->  Y I lambda_1^4 (beta(a) + j eta zeta(a))
+    beta(a) = Omega_b(a)^2 / Omega_b(a_0)^2                the hardening of the first mode
+    zeta(a) = (kappa_b(a) / a) / (kappa_b(a_0) / a_0)      the quadrature drive per amplitude
 
-with ``a = |W_1| / L_f`` the first harmonic of the tip deflection, ``Omega_b(a)`` and
-``kappa_b(a)`` the backbone frequency and drive of :func:`ipmc.physics.nonlinear.response_table`
-(ratios to its first amplitude, ``1e-3``, where the elastica is linear to ``1e-6``). The air
-enters linearly, as in the coupled model's linear part: in attached flow the first harmonic of
-the strip normal force is ``Z W``, linear in the motion; the describing function of the
-aerodynamic remainder (:mod:`ipmc.physics.aeroelastic_balance`) is not carried [choice].
+with ``a = |W_1| / L_f`` the first harmonic of the tip deflection, ``Omega_b`` and ``kappa_b``
+the backbone frequency and drive of :func:`ipmc.physics.nonlinear.response_table` and ``a_0 =
+1e-3`` its first amplitude (linear there to 1e-6). It is applied as the beam of modulus
+``beta Y`` and loss factor ``eta zeta / beta`` driven at the voltage that keeps the actuation
+``|M_act L / EI|`` of the unhardened beam (the coupled balance is phase invariant): exactly the
+first mode above, and the other shapes, quasi-static at the first resonance, stiffened by
+``beta`` too (at most 4.4 % at the table's end, on a background of order ``eta`` of the tip
+response). The electrical feedback ``e Theta`` is unchanged by it (``e`` scales with ``c11``,
+the receptance with ``1 / c11``).
 
-Operating point: the phase resonance of the coupled first mode at its amplitude (as the linear
-coupled model's, model.md sec. 3.8.4, with the first mode's stiffness ``lambda_1^4
-beta(a)``): ``omega^2 (m' + Re Z(omega) / omega^2) = m' (2 pi f_1)^2 beta(a)``; in vacuo this
-is the elastica's backbone. The amplitude is the batched fixed point ``a = |W_1(a)| / L_f``,
-each point stopping where its relative change falls below the tolerance (a point's result
-depends on itself alone). The reported tip deflection is half the peak-to-peak ``z_tip``: the
-first harmonic times the backbone's ratio of the two (the third harmonic enters), and the
-flapping angle is ``atan(|W| / L_f)`` (model.md sec. 1.10).
+Operating point: the coupled first mode's phase resonance at its amplitude
+(:func:`ipmc.physics.aeroelastic.coupled_operating_point`, model.md sec. 3.8.4, with ``f_1
+sqrt(beta)``); in vacuo it is the elastica's backbone. The amplitude is the fixed point ``a =
+|W_1(a)| / L_f`` by the secant method (the plain step where the secant is undefined), each
+point stopping where its relative change falls below the tolerance (a point's result depends
+on itself alone). The reported tip deflection is half the peak-to-peak ``z_tip``: the first
+harmonic times the backbone's ratio of the two (the third harmonic enters), and the flapping
+angle is ``atan(|W| / L_f)`` (model.md sec. 1.10).
 
-Limits: at small amplitude (``beta, zeta -> 1``) the model is the coupled model's linear
-part; as the air density vanishes it is the elastica at its phase resonance (its backbone).
+Limits: at small amplitude (``beta, zeta -> 1``) the model is the coupled model itself; as the
+air density vanishes it is the elastica at its phase resonance (its backbone).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ipmc.physics import checks as _checks
 from ipmc.physics.aero import _NUMERIC_FIELDS, AeroParams, _replace_unchecked
-from ipmc.physics.aeroelastic_model import _beam, _denominators, _impedance, _linear_state
+from ipmc.physics.aeroelastic import BalanceSettings, coupled_operating_point
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.modes import DEFAULT_N_MODES
-from ipmc.physics.nonlinear import AMPLITUDES, MAX_LOSS_FACTORS, response_table
-from ipmc.physics.ritz import ritz_basis
+from ipmc.physics.nonlinear import AMPLITUDES, response_table
 from ipmc.physics.structure import natural_frequencies, wing_mass
 from ipmc.physics.units import STANDARD_GRAVITY
 from ipmc.physics.wing import _cycle_means
@@ -162,53 +163,60 @@ class LargeAmplitudeResponse:
     change: np.ndarray = field(repr=False)
 
 
+LOSS_GRID = tuple(0.045 * 2.0 ** np.arange(-5, 4))
+"""Loss factors whose elastica backbones are tabulated [-] (one ``response_table`` each, built
+when a point needs it): the nominal 0.045 and factors of 2 about it. A point's ratios are
+interpolated linearly in ``log eta`` between the two about its loss factor (the end table
+beyond the grid) [choice]: they depend on ``eta`` by at most 1e-3 between 0.02 and 0.09 at
+``a = 0.9`` (``docs/model.md`` sec. 9.8)."""
+
+
+def _ratios(eta, backbone):
+    """``ratios(a, points) -> (beta, zeta, deflection ratio)`` for the points' loss factors
+    ``eta`` (flat), and each point's largest tabulated amplitude."""
+    if backbone is not None:
+
+        def given(a, points):
+            return backbone.at(a)
+
+        return given, np.full(eta.shape, backbone.largest)
+    log_grid = np.log(LOSS_GRID)
+    x = np.clip(np.log(eta), log_grid[0], log_grid[-1])
+    k = np.clip(np.searchsorted(log_grid, x, side="right") - 1, 0, len(LOSS_GRID) - 2)
+    w = (x - log_grid[k]) / (log_grid[k + 1] - log_grid[k])
+    pairs = np.unique(k)
+    tables = {}
+    for j in pairs:
+        for i in (j, j + 1):
+            if i == j + 1 and not np.any((k == j) & (w > 0.0)):
+                continue  # the upper table is not needed (w = 0 on the grid: the nominal)
+            tables.setdefault(int(i), elastica_backbone(LOSS_GRID[i]))
+    largest = np.full(eta.shape, min(b.largest for b in tables.values()))
+
+    def interpolated(a, points):
+        out = [np.zeros(points.size) for _ in range(3)]
+        kp, wp = k[points], w[points]
+        for j in pairs:
+            sel = kp == j
+            if not sel.any():
+                continue
+            lo = tables[int(j)].at(a[sel])
+            hi = tables[int(j) + 1].at(a[sel]) if int(j) + 1 in tables else lo
+            for arr, r0, r1 in zip(out, lo, hi, strict=True):
+                arr[sel] = (1.0 - wp[sel]) * r0 + wp[sel] * r1
+        return out
+
+    return interpolated, largest
+
+
 def _flat(value, shape):
     return np.ascontiguousarray(np.broadcast_to(value, shape), dtype=float).reshape(-1)
-
-
-def _phase_resonance(f, f_1, beta, mass, speed, chord, aspect, pitch, aero, rtol, iterations):
-    """Fixed point of ``omega^2 (m' + Re Z / omega^2) = m' (2 pi f_1)^2 beta`` from ``f``
-    (flat arrays; each point stops where it converged). Returns ``(f, found)``."""
-    stiffness = (2.0 * math.pi * f_1) ** 2 * mass * beta
-    found = np.zeros(f.shape, dtype=bool)
-    positive = np.ones(f.shape, dtype=bool)
-    for _ in range(iterations):
-        todo = np.flatnonzero(~found & positive)
-        if todo.size == 0:
-            break
-        ft = f[todo]
-        z, _ = _impedance(ft, speed[todo], chord[todo], aspect[todo], pitch[todo], _sub(aero, todo))
-        omega = 2.0 * math.pi * ft
-        effective = mass[todo] + np.real(z) / (omega * omega)
-        ok = effective > 0.0
-        new = np.sqrt(stiffness[todo] / np.where(ok, effective, 1.0)) / (2.0 * math.pi)
-        positive[todo] = ok
-        found[todo] = ok & (np.abs(new - ft) <= rtol * ft)
-        f[todo] = np.where(ok, new, ft)
-    return f, found & positive
 
 
 def _sub(aero, index):
     """``aero`` with its per-point fields (flat) restricted to ``index``."""
     arrays = {n: getattr(aero, n)[index] for n in _NUMERIC_FIELDS if np.ndim(getattr(aero, n))}
     return _replace_unchecked(aero, arrays) if arrays else aero
-
-
-def _tip(fields, points, f, v, beta, zeta, basis, aero, coupling):
-    """First harmonic ``|W_1| / L_f`` of the points ``points`` at frequencies ``f``."""
-    sub = {name: value[points] for name, value in fields.items()}
-    beam = _beam(sub, f, v[points], coupling)
-    chord, length = sub["width"], sub["length"]
-    z_aero, _ = _impedance(
-        f, sub["speed"], chord, 2.0 * length / chord, sub["pitch"], _sub(aero, points)
-    )
-    den = _denominators(beam, basis, z_aero)
-    first = 1 if basis.residual else 0
-    eta = sub["loss_factor"]
-    lam4 = basis.stiffness[first]
-    den[:, first] += lam4 * ((beta - 1.0) + 1j * eta * (zeta - 1.0)) / (1.0 + 1j * eta)
-    z, _ = _linear_state(beam, basis, den)
-    return np.abs(np.sum(basis.tip_value * z, axis=-1))
 
 
 def air_resonance(
@@ -222,6 +230,8 @@ def air_resonance(
     n_modes: int = DEFAULT_N_MODES,
     static_correction: bool = True,
     coupling: bool = True,
+    nonlinear: bool = True,
+    settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
     backbone: Backbone | None = None,
     tolerance: float = 1e-10,
     max_iterations: int = 60,
@@ -240,12 +250,12 @@ def air_resonance(
         Voltage amplitude [V], finite.
     aero : AeroParams
         Aerodynamic parameters (array fields broadcast).
-    n_modes, static_correction, coupling
-        The coupled linear beam's Ritz basis and electrical feedback (as
-        :func:`ipmc.physics.aeroelastic.coupled_response`).
+    n_modes, static_correction, coupling, nonlinear, settings
+        The coupled beam's Ritz basis, electrical feedback, the balance of the aerodynamic
+        remainder and its settings (as :func:`ipmc.physics.aeroelastic.coupled_response`).
     backbone : Backbone, optional
         The first mode's amplitude dependence; default the elastica's of each point's loss
-        factor (:func:`elastica_backbone`, at most ``MAX_LOSS_FACTORS`` distinct values).
+        factor (:func:`elastica_backbone` on :data:`LOSS_GRID`, interpolated).
     tolerance : float
         Relative change of the amplitude at which a point has converged, in [1e-14, 1e-3].
     max_iterations : int
@@ -284,69 +294,75 @@ def air_resonance(
     }
     point_aero = _replace_unchecked(aero, aero_flat) if aero_flat else aero
     f_1 = _flat(natural_frequencies(wing, material, 1)[..., 0], shape)
-    eta = fields["loss_factor"]
-    values = np.unique(eta)
-    if backbone is None and values.size > MAX_LOSS_FACTORS:
-        raise ValueError(
-            f"IPMC.loss_factor: the fast model tabulates each distinct value, at most "
-            f"{MAX_LOSS_FACTORS} per call; got {values.size} distinct values"
+    ratios, largest = _ratios(fields["loss_factor"], backbone)
+    n = f_1.size
+    length = fields["length"]
+    wing_flat = {name: fields[name] for name in _WING_FIELDS}
+    material_flat = {name: fields[name] for name in _MATERIAL_FIELDS}
+
+    def step(x, points):
+        """The map ``x -> |W_1| / L_f`` of ``points``: the coupled operating point of the
+        beam whose first mode carries ``beta(x)``, ``zeta(x)`` (module docstring)."""
+        beta, zeta, _ = ratios(x, points)
+        eta = material_flat["loss_factor"][points]
+        hardened = {name: value[points] for name, value in material_flat.items()}
+        hardened["youngs_modulus"] = hardened["youngs_modulus"] * beta
+        hardened["loss_factor"] = eta * zeta / beta
+        # m_act = M_act L / EI is the same for Y and beta Y (M_act scales with c11): the
+        # voltage keeps |m_act| of the unhardened beam (the balance is phase invariant)
+        scale = np.abs(1.0 + 1j * eta) / (beta * np.abs(1.0 + 1j * hardened["loss_factor"]))
+        response, found = coupled_operating_point(
+            Wing(**{name: value[points] for name, value in wing_flat.items()}),
+            IPMC(**hardened),
+            speed=fields["speed"][points],
+            pitch=fields["pitch"][points],
+            voltage=v[points] * scale,
+            aero=_sub(point_aero, points),
+            n_modes=n_modes,
+            static_correction=static_correction,
+            coupling=coupling,
+            nonlinear=nonlinear,
+            settings=settings,
         )
-    backbones = {float(x): backbone or elastica_backbone(float(x)) for x in values}
-    group = np.searchsorted(values, eta)
-    largest = np.array([backbones[float(x)].largest for x in values])[group]
-    basis = ritz_basis(n_modes, bool(static_correction))
-    n = eta.size
-    mass = fields["density"] * fields["width"] * fields["thickness"]
-    chord, aspect = fields["width"], 2.0 * fields["length"] / fields["width"]
-
-    def ratios(a, points):
-        out = [np.empty(points.size) for _ in range(3)]
-        for k, x in enumerate(values):
-            sel = group[points] == k
-            if sel.any():
-                for arr, r in zip(out, backbones[float(x)].at(a[sel]), strict=True):
-                    arr[sel] = r
-        return out
-
-    def step(a, f, points):
-        """One map ``a -> |W_1(a)| / L_f`` of ``points`` (their frequencies updated)."""
-        beta, zeta, _ = ratios(a, points)
-        f_new, found = _phase_resonance(
-            f.copy(), f_1[points], beta, mass[points], fields["speed"][points], chord[points],
-            aspect[points], fields["pitch"][points], _sub(point_aero, points), 1e-13, 100,
-        )  # fmt: skip
-        tip = _tip({**fields}, points, f_new, v, beta, zeta, basis, _sub(point_aero, points),
-                   bool(coupling))  # fmt: skip
-        return tip, f_new, found
+        ok = found & response.converged
+        tip = np.abs(response.tip_deflection) / length[points]
+        return tip, np.array(response.frequency, dtype=float), np.array(ok, dtype=bool)
 
     everyone = np.arange(n)
-    a = np.zeros(n)
-    f = f_1.copy()
-    a, f, found = step(np.zeros(n), f, everyone)  # the linear coupled model (beta = zeta = 1)
+    # the linear coupled model (beta = zeta = 1): the first value of the map
+    a, f, found = step(np.zeros(n), everyone)
+    x = np.minimum(a, largest)  # the iterate; a = g(x), the map's value (the reported state)
+    x_prev, r_prev = np.full(n, np.nan), np.full(n, np.nan)
     converged = np.zeros(n, dtype=bool)
     in_range = np.ones(n, dtype=bool)
     change = np.full(n, np.inf)
     iterations = np.zeros(n, dtype=np.int64)
-    active = found & (a <= largest)
-    in_range &= a <= largest
+    active = found.copy()
     for _ in range(max_iterations):
         points = np.flatnonzero(active)
         if points.size == 0:
             break
-        new, f_new, ok = step(a[points], f[points], points)
-        rel = np.abs(new - a[points]) / a[points]
+        xp = x[points]
+        new, f_new, ok = step(xp, points)
+        residual = new - xp
+        rel = np.abs(residual) / xp
         iterations[points] += 1
         change[points] = rel
-        a[points], f[points] = new, f_new
-        found[points] = ok
-        out = new > largest[points]
+        a[points], f[points], found[points] = new, f_new, ok
+        out = (new > largest[points]) & (xp >= largest[points])  # beyond even at the end
         in_range[points[out]] = False
         done = (rel <= tolerance) | out | ~ok
         converged[points] = (rel <= tolerance) & ok & ~out
         active[points[done]] = False
+        # secant on r(x) = g(x) - x (the plain step where it is undefined or not contracting)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = (residual - r_prev[points]) / (xp - x_prev[points])
+            secant = xp - residual / slope
+        use = np.isfinite(secant) & (slope < -0.1) & (secant > 0.0)
+        x_prev[points], r_prev[points] = xp, residual
+        x[points] = np.minimum(np.where(use, secant, new), largest[points])
     good = converged & in_range & found
     beta, zeta, ratio = ratios(a, everyone)
-    length = fields["length"]
     tip = np.where(good, a * ratio * length, np.nan)
     nan = np.where(good, 1.0, np.nan)
 
