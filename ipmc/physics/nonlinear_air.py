@@ -233,8 +233,9 @@ def air_resonance(
     nonlinear: bool = True,
     settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
     backbone: Backbone | None = None,
+    start=None,
     tolerance: float = 1e-10,
-    max_iterations: int = 60,
+    max_iterations: int = 20,
 ) -> LargeAmplitudeResponse:
     """The in-air large-amplitude first-mode resonance at a voltage (module docstring).
 
@@ -256,6 +257,10 @@ def air_resonance(
     backbone : Backbone, optional
         The first mode's amplitude dependence; default the elastica's of each point's loss
         factor (:func:`elastica_backbone` on :data:`LOSS_GRID`, interpolated).
+    start : array_like, optional
+        The coupled model's tip deflection ``|W|`` [m] at these inputs, > 0, when the caller
+        has it (:func:`ipmc.physics.wing.performance`'s ``tip_deflection``): the map's value at
+        zero amplitude, which saves one coupled solve; computed otherwise.
     tolerance : float
         Relative change of the amplitude at which a point has converged, in [1e-14, 1e-3].
     max_iterations : int
@@ -329,10 +334,13 @@ def air_resonance(
         return tip, np.array(response.frequency, dtype=float), np.array(ok, dtype=bool)
 
     everyone = np.arange(n)
-    # the linear coupled model (beta = zeta = 1): the first value of the map
-    a, f, found = step(np.zeros(n), everyone)
+    if start is None:  # the coupled model (beta = zeta = 1): the map's value at 0
+        a, f, found = step(np.zeros(n), everyone)
+    else:
+        a = _flat(_checks.check_positive("start", start, "m"), shape) / length
+        f, found = np.full(n, np.nan), np.ones(n, dtype=bool)
     x = np.minimum(a, largest)  # the iterate; a = g(x), the map's value (the reported state)
-    x_prev, r_prev = np.full(n, np.nan), np.full(n, np.nan)
+    x_prev, r_prev = np.zeros(n), a.copy()  # r(0) = g(0) - 0: the secant's first point
     converged = np.zeros(n, dtype=bool)
     in_range = np.ones(n, dtype=bool)
     change = np.full(n, np.inf)
@@ -393,19 +401,30 @@ def large_amplitude_performance(
     aero: AeroParams = AeroParams(),  # noqa: B008 -- frozen, immutable default
     n_phase: int = 180,
     n_modes: int = DEFAULT_N_MODES,
+    settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
+    start=None,
 ) -> dict[str, np.ndarray]:
     """Cycle means of the wing on its in-air large-amplitude motion (section75 kinematics).
 
     The motion of :func:`air_resonance` (its frequency and flapping angle) drives the seed's
     representative-section strip theory exactly as :func:`ipmc.physics.wing.performance` does
-    with ``method="section75"`` (rigid flapping at the flapping angle, the 3/4-span section).
+    with ``method="section75"`` (rigid flapping at the flapping angle, the 3/4-span section);
+    ``settings`` and ``start`` go to :func:`air_resonance`.
     Returns a dict: ``frequency``, ``tip_deflection``, ``flapping_angle``, ``lift``,
     ``thrust``, ``power``, ``attached_fraction``, ``wing_mass``, ``net_lift_pair`` (SI, per
     wing but the pair's net lift), ``converged`` (bool: in range and converged) and
     ``iterations``; NaN outputs where not converged.
     """
     motion = air_resonance(
-        wing, material, speed=speed, pitch=pitch, voltage=voltage, aero=aero, n_modes=n_modes
+        wing,
+        material,
+        speed=speed,
+        pitch=pitch,
+        voltage=voltage,
+        aero=aero,
+        n_modes=n_modes,
+        settings=settings,
+        start=start,
     )
     shape = motion.frequency.shape
     n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)

@@ -68,6 +68,8 @@ def _counts(outputs: Mapping[str, np.ndarray], constraints: Constraints) -> dict
         negative.sum(),
         (negative & towed).sum(),
         np.count_nonzero(np.asarray(outputs["strip_validity"]) != 0),
+        np.count_nonzero(np.asarray(outputs["structure"]) >= 1),
+        np.count_nonzero(np.asarray(outputs["structure"]) == 2),
     )
     return {k: int(v) for k, v in zip(COUNTS, values, strict=True)}
 

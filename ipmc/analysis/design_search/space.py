@@ -39,10 +39,11 @@ from ipmc.physics.aero import AeroParams
 from ipmc.physics.aeroelastic import COUPLINGS, BalanceSettings
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
+from ipmc.physics.nonlinear_air import large_amplitude_performance
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
 from ipmc.study.experiments import unit_design
-from ipmc.study.formats.design_search import OUTPUTS, VARIABLES, Variable
+from ipmc.study.formats.design_search import OUTPUTS, STRUCTURE_CODES, STRUCTURES, VARIABLES, Variable
 from ipmc.study.validity import valid_points
 
 __all__ = [
@@ -87,6 +88,7 @@ _DOMAIN = {
 }
 
 _MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
+GEOMETRY_FIELDS = tuple(f.name for f in dataclasses.fields(Wing))
 _AERO_FIELDS = tuple(
     f.name
     for f in dataclasses.fields(AeroParams)
@@ -115,6 +117,9 @@ class DesignSpace:
     n_modes: int = 6
     coupling: str = "aeroelastic"
     balance: BalanceSettings = BalanceSettings()  # noqa: RUF009 -- frozen, immutable default
+    structure: str = "linear"
+    small_slope_limit: float = math.inf
+    fast_limit: float = math.pi / 4.0
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -197,6 +202,9 @@ def design_space(
     n_modes: int = 6,
     coupling: str = "aeroelastic",
     balance: BalanceSettings | None = None,
+    structure: str = "linear",
+    small_slope_limit: float = math.inf,
+    fast_limit: float = math.pi / 4.0,
 ) -> DesignSpace:
     """A checked :class:`DesignSpace`.
 
@@ -213,6 +221,14 @@ def design_space(
         or that lie outside the strip theory's validity domain
         (:func:`ipmc.study.validity.valid_points`, output ``strip_validity``), get NaN outputs,
         so they are on no front.
+    structure : {"linear", "large_amplitude"}
+        ``large_amplitude``: every converged point inside the strip theory's domain whose
+        (linear, in-air) flapping angle exceeds ``small_slope_limit`` [rad] is re-evaluated
+        with the in-air fast large-amplitude model
+        (:func:`ipmc.physics.nonlinear_air.large_amplitude_performance`; ``method`` must be
+        ``section75``); a point whose linear angle exceeds ``fast_limit`` [rad] (the fast
+        model's measured reach), or whose fast model does not converge, gets NaN outputs.
+        Output ``structure`` says which (:data:`STRUCTURE_CODES`).
     """
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
@@ -224,6 +240,16 @@ def design_space(
         raise ValueError("material and aero of a design space must have scalar fields")
     _checks.check_choice("method", method, set(METHODS))
     _checks.check_choice("coupling", coupling, set(COUPLINGS))
+    _checks.check_choice("structure", structure, set(STRUCTURES))
+    if structure == "large_amplitude" and method != "section75":
+        raise ValueError(
+            f"structure 'large_amplitude' needs method 'section75' (the fast model gives the "
+            f"flapping angle and frequency, not the elastic shape); got method {method!r}"
+        )
+    small_slope_limit = float(
+        _checks.check_in_range("small_slope_limit", small_slope_limit, 0.0, math.inf)
+    )
+    fast_limit = float(_checks.check_in_range("fast_limit", fast_limit, 0.0, math.pi / 2))
     balance = BalanceSettings() if balance is None else balance
     if not isinstance(balance, BalanceSettings):
         raise TypeError(f"balance must be an aeroelastic.BalanceSettings, got {balance!r}")
@@ -257,6 +283,9 @@ def design_space(
         n_modes=_checks.check_int_at_least("n_modes", n_modes, 1),
         coupling=coupling,
         balance=balance,
+        structure=structure,
+        small_slope_limit=small_slope_limit,
+        fast_limit=fast_limit,
     )
 
 
@@ -288,21 +317,88 @@ def _solve(space: DesignSpace, values: Mapping[str, np.ndarray]) -> dict[str, np
         balance=space.balance,
     )
     shape = perf.lift.shape
+    out = _outputs(perf, wing, shape)
+    converged = np.broadcast_to(perf.coupling_converged, shape)
+    code = np.zeros(shape)
     # the one validity mask of the search (the sample, polishing, robustness, UVLM candidates)
-    inside = valid_points(
+    inside = _inside(wing, out, values, space)
+    if space.structure == "large_amplitude":
+        above = converged & inside.mask & (out["flapping_angle"] > space.small_slope_limit)
+        beyond = above & (out["flapping_angle"] > space.fast_limit)
+        redo = above & ~beyond
+        if redo.any():
+            ok = _large_amplitude(space, wing, material, aero, values, out, redo)
+            beyond = beyond | (redo & ~ok)
+            inside = _inside(wing, out, values, space)  # judged on the motion reported
+        code = np.where(above, 1.0, 0.0) + np.where(beyond, 1.0, 0.0)
+        converged = converged & ~beyond
+    solved = np.where(converged & inside.mask, 1.0, np.nan)  # NaN: on no front
+    out = {
+        name: value * solved if value.dtype.kind == "f" else value for name, value in out.items()
+    }
+    out["strip_validity"] = np.broadcast_to(inside.reason, shape).astype(float)
+    out["structure"] = code
+    return out
+
+
+def _inside(wing, out, values, space):
+    return valid_points(
         wing,
-        frequency=perf.frequency,
-        tip_deflection=perf.tip_deflection,
+        frequency=out["frequency"],
+        tip_deflection=out["tip_deflection"],
         speed=values["speed"],
         method=space.method,
     )
-    solved = np.where(perf.coupling_converged & inside.mask, 1.0, np.nan)  # NaN: on no front
-    out = {
-        name: value * solved if value.dtype.kind == "f" else value
-        for name, value in _outputs(perf, wing, shape).items()
-    }
-    out["strip_validity"] = np.broadcast_to(inside.reason, shape).astype(float)
-    return out
+
+
+_LARGE_AMPLITUDE = (
+    "net_lift_pair",
+    "lift",
+    "thrust",
+    "power",
+    "flapping_angle",
+    "frequency",
+    "tip_deflection",
+    "attached_fraction",
+)
+"""Outputs the fast large-amplitude model replaces (the others do not depend on the motion)."""
+
+
+def _large_amplitude(space, wing, material, aero, values, out, redo) -> np.ndarray:
+    """Re-evaluate the points ``redo`` (boolean, the outputs' shape) with the in-air fast
+    model, in place in ``out``; returns where it converged (the outputs' shape)."""
+    shape = redo.shape
+    index = np.flatnonzero(redo)
+
+    def take(value):
+        return np.broadcast_to(value, shape).reshape(-1)[index]
+
+    def pick(obj, names):
+        return {n: take(getattr(obj, n)) for n in names if np.ndim(getattr(obj, n))}
+
+    geometry = {n: take(getattr(wing, n)) for n in GEOMETRY_FIELDS}
+    mat = dataclasses.replace(material, **pick(material, _MATERIAL_FIELDS))
+    air = dataclasses.replace(aero, **pick(aero, _AERO_FIELDS))
+    fast = large_amplitude_performance(
+        Wing(**geometry),
+        mat,
+        pitch=take(values["pitch"]),
+        speed=take(values["speed"]),
+        voltage=take(values["voltage"]),
+        aero=air,
+        n_phase=space.n_phase,
+        n_modes=space.n_modes,
+        settings=space.balance,
+        start=take(out["tip_deflection"]),
+    )
+    fast["power_pair"] = 2.0 * fast["power"]
+    for name in (*_LARGE_AMPLITUDE, "power_pair"):
+        flat = np.array(out[name], dtype=float).reshape(-1)
+        flat[index] = np.where(fast["converged"], fast[name], flat[index])
+        out[name] = flat.reshape(shape)
+    ok = np.zeros(shape, dtype=bool).reshape(-1)
+    ok[index] = fast["converged"]
+    return ok.reshape(shape)
 
 
 def _outputs(perf, wing, shape) -> dict[str, np.ndarray]:

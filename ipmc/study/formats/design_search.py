@@ -35,6 +35,8 @@ __all__ = [
     "SAMPLE_OUTPUTS",
     "SPECIES_PREFIX",
     "STATS",
+    "STRUCTURES",
+    "STRUCTURE_CODES",
     "UVLM_COMPARED",
     "UVLM_NAMES",
     "UVLM_RATIOS",
@@ -94,9 +96,25 @@ OUTPUTS: Mapping[str, tuple[str, str]] = {
         "the strip theory's validity code of the point (ipmc.physics.validity.REASONS: 0 inside "
         "the domain; elsewhere every other output is NaN, so the point is on no front)",
     ),
+    "structure": (
+        "1",
+        "the structural model of the point (STRUCTURE_CODES: 0 the linear beam, 1 re-evaluated "
+        "by the in-air fast large-amplitude model, 2 beyond the fast model's reach: every other "
+        "output NaN, on no front)",
+    ),
 }
 """Outputs of :func:`ipmc.analysis.design_search.space.evaluate`, name -> (units inside,
 long_name); angles in rad inside."""
+
+STRUCTURES = ("linear", "large_amplitude")
+"""Values of ``design.structure``: the linear beam everywhere, or the in-air fast
+large-amplitude model for the points whose linear flapping angle exceeds the small-slope
+threshold (``ipmc.physics.nonlinear_air``; docs/model.md sec. 9.8)."""
+
+STRUCTURE_CODES = {0: "linear", 1: "large_amplitude", 2: "beyond_fast_model"}
+"""The output ``structure`` per point: the linear beam's outputs; the fast model's; none (the
+linear flapping angle beyond the fast model's measured reach, or its fixed point not
+converged)."""
 
 FRONTS = ("self_propelled", "towed")
 """The two fronts: with ``thrust >= 0`` (the main one) and without (towed or gliding wings)."""
@@ -111,11 +129,15 @@ COUNTS = (
     "n_negative_power",
     "n_negative_power_feasible_towed",
     "n_outside_strip_validity",
+    "n_large_amplitude",
+    "n_beyond_fast_model",
 )
 """Counts a chunk records (summed by :func:`ipmc.analysis.design_search.search.merge_candidates`):
 every point, thrust >= 0, net lift > 0, flapping angle within the limit, all three, the towed
-constraints, power < 0, power < 0 among the towed-feasible points, and the points excluded as
-outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`)."""
+constraints, power < 0, power < 0 among the towed-feasible points, the points excluded as
+outside the strip theory's validity domain (:func:`ipmc.study.validity.valid_points`), the
+points re-evaluated by the in-air fast large-amplitude model (output ``structure`` 1 or 2) and
+those of them beyond its reach (``structure`` 2, on no front)."""
 
 PICKS = ("most_net_lift", "least_power", "best_lift_per_power", "lowest_voltage", "most_robust")
 """Names of the picked designs, in report order."""
