@@ -43,7 +43,7 @@ from ipmc.physics.nonlinear_air import large_amplitude_performance
 from ipmc.physics.units import deg_to_rad, rad_to_deg
 from ipmc.physics.wing import METHODS, performance
 from ipmc.study.experiments import unit_design
-from ipmc.study.formats.design_search import OUTPUTS, STRUCTURE_CODES, STRUCTURES, VARIABLES, Variable
+from ipmc.study.formats.design_search import OUTPUTS, STRUCTURES, VARIABLES, Variable
 from ipmc.study.validity import valid_points
 
 __all__ = [
@@ -228,7 +228,8 @@ def design_space(
         (:func:`ipmc.physics.nonlinear_air.large_amplitude_performance`; ``method`` must be
         ``section75``); a point whose linear angle exceeds ``fast_limit`` [rad] (the fast
         model's measured reach), or whose fast model does not converge, gets NaN outputs.
-        Output ``structure`` says which (:data:`STRUCTURE_CODES`).
+        Output ``structure`` says which
+        (:data:`ipmc.study.formats.design_search.STRUCTURE_CODES`).
     """
     material = IPMC() if material is None else material
     aero = AeroParams() if aero is None else aero
