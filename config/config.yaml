@@ -388,6 +388,11 @@ calibration:
 design:
   enabled: true
   method: section75           # aerodynamic span integration of every solver run
+  structure: large_amplitude  # linear | large_amplitude: points whose linear flapping angle
+                              # exceeds the small-slope threshold (the linear beam 1 % off the
+                              # Cosserat rod, ipmc/data/validity_limit.json) are re-evaluated by
+                              # the in-air fast large-amplitude model (docs/model.md sec. 9.8);
+                              # beyond its measured reach a point is on no front
   bounds:                     # the design box [min, max]; min == max fixes a variable
     length: {min: 0.020, max: 0.080}        # [m] free wing length
     width: {min: 0.003, max: 0.015}         # [m] wing width (chord)
@@ -411,11 +416,13 @@ design:
     - {output: net_lift_pair, sense: max}   # [N] net lift of a pair 2 (lift - m g)
     - {output: power_pair, sense: min}      # [W] aerodynamic input power of a pair
   constraints:                # always: net lift of the pair > 0; thrust >= 0 on the main front
-    max_flapping_angle: measured  # [deg] or `measured`: the linear beam's validity limit as
-                              # measured against a geometrically exact Cosserat rod
-                              # (PyElastica), where its flapping angle is 5 % off the rod's:
+    max_flapping_angle: measured  # [deg] or `measured`: the model's validity limit as measured
+                              # against a geometrically exact Cosserat rod (PyElastica),
                               # ipmc/data/validity_limit.json, written by
-                              # `benchmarks/validity_limit.py`; beyond it a design is on no front
+                              # `benchmarks/validity_limit.py`: with structure linear where the
+                              # linear beam's flapping angle is 5 % off the rod's, with
+                              # large_amplitude the fast model's reach; beyond it a design is
+                              # on no front
   seed: 20240613              # [1] sample: seed, seed + 1, seed + 2; polishing seed + 3;
                               # robustness draws seed + 4
   sample:                     # nested: space-filling geometries x operating points

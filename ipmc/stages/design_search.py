@@ -96,7 +96,21 @@ def space_of(spec: Mapping) -> DesignSpace:
         aero=aero,
         method=spec["method"],
         **performance_options(model),
+        **structure_options(spec),
     )
+
+
+def structure_options(spec: Mapping) -> dict:
+    """The design space's structural model (``design.structure`` and its resolved limits)."""
+    structure = spec.get("structure", "linear")
+    if structure == "linear":
+        return {"structure": "linear"}
+    limits = spec["structure_limits"]
+    return {
+        "structure": structure,
+        "small_slope_limit": math.radians(limits["small_slope_deg"]),
+        "fast_limit": math.radians(limits["fast_limit_deg"]),
+    }
 
 
 def constraints_of(spec: Mapping) -> Constraints:

@@ -1034,6 +1034,10 @@ $defs:
         enum: [section75, strip]
         default: section75
         description: aerodynamic span integration of every solver run (section75 is the seed's)
+      structure:
+        enum: [linear, large_amplitude]
+        default: large_amplitude
+        description: "structural model of the points: `linear` (the linear beam in air everywhere) or `large_amplitude` (points whose linear flapping angle exceeds the small-slope threshold, where the linear beam is 1 % off the Cosserat rod, are re-evaluated by the in-air fast large-amplitude model, ipmc.physics.nonlinear_air; beyond the fast model's measured reach, ipmc/data/validity_limit.json summary.fast_limit_deg, a point is on no front); large_amplitude needs method section75"
       bounds:
         type: object
         additionalProperties: false
@@ -1116,7 +1120,7 @@ $defs:
             exclusiveMaximum: 90
             pattern: "^measured$"
             default: measured
-            description: "model-validity limit on the flapping angle [deg], in (0, 90), or `measured`: the linear beam's measured limit (ipmc/data/validity_limit.json, benchmarks/validity_limit.py: where its flapping angle is 5 % off the Cosserat rod's) - beyond it a design is outside the linear beam's validity and never on a front"
+            description: "model-validity limit on the flapping angle [deg], in (0, 90), or `measured`: with structure linear the linear beam's measured limit (ipmc/data/validity_limit.json, benchmarks/validity_limit.py: where its flapping angle is 5 % off the Cosserat rod's), with structure large_amplitude the fast model's measured reach (summary.fast_limit_deg) - beyond it a design is outside the model's validity and never on a front"
         default: {}
       seed:
         type: integer

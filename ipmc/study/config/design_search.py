@@ -32,7 +32,17 @@ __all__ = [
 ]
 
 
-_SAMPLE = ("method", "bounds", "objectives", "constraints", "seed", "sample", "model")
+_SAMPLE = (
+    "method",
+    "bounds",
+    "objectives",
+    "constraints",
+    "structure",
+    "structure_limits",
+    "seed",
+    "sample",
+    "model",
+)
 PARTS: Mapping[str, tuple[str, ...]] = {
     "sample": _SAMPLE,
     "polish": (*_SAMPLE, "polish"),
@@ -40,6 +50,8 @@ PARTS: Mapping[str, tuple[str, ...]] = {
         "method",
         "bounds",
         "constraints",
+        "structure",
+        "structure_limits",
         "lowest_voltage",
         "species",
         "operating_point",
@@ -57,7 +69,16 @@ PARTS: Mapping[str, tuple[str, ...]] = {
 PARTS = {
     **PARTS,
     "uvlm": (*PARTS["front"], "uvlm"),
-    "mf": ("method", "bounds", "objectives", "constraints", "model", "mf"),
+    "mf": (
+        "method",
+        "bounds",
+        "objectives",
+        "constraints",
+        "structure",
+        "structure_limits",
+        "model",
+        "mf",
+    ),
 }
 """Job kind -> the keys of :func:`design_spec` it computes from: ``sample`` (chunk jobs, the
 merges), ``polish`` (one front), ``lowest_voltage``, ``front`` (robustness, picks, species),
@@ -73,19 +94,22 @@ MEASURED = "measured"
 """The value of ``design.constraints.max_flapping_angle`` that stands for the linear beam's
 measured validity limit (:func:`measured_flapping_limit`)."""
 
+LARGE_AMPLITUDE = "large_amplitude"
+"""``design.structure``'s default: the fast large-amplitude model beyond the small-slope
+threshold (:data:`ipmc.study.formats.design_search.STRUCTURES`)."""
+
 VALIDITY_LIMIT_FILE = "data/validity_limit.json"
 """The measured limit inside the package (written by ``benchmarks/validity_limit.py``, sealed)."""
 
 
-def measured_flapping_limit() -> tuple[float, str]:
-    """The linear beam's measured validity limit [deg] and the content hash of its file.
+SMALL_SLOPE_TOLERANCE = 0.01
+"""The linear beam's flapping-angle error against the rod at which ``design.structure:
+large_amplitude`` hands a point to the fast model [choice]: 1 %, a fifth of the 5 % that
+defines the linear limit (:func:`structure_limits`)."""
 
-    The flapping angle at which the linear assumed-modes model's flapping angle is 5 % off the
-    geometrically exact Cosserat rod's (PyElastica), measured in vacuo on the three species and
-    designs over the design box (docs/model.md, the large-amplitude tier;
-    ``benchmarks/validity_limit.py``): ``summary.linear_limit_deg`` of
-    :data:`VALIDITY_LIMIT_FILE`, read through the sealed reader.
-    """
+
+def _validity_document() -> tuple[dict, str]:
+    """The sealed measurement of :data:`VALIDITY_LIMIT_FILE` and its content hash."""
     path = Path(__file__).resolve().parents[2] / VALIDITY_LIMIT_FILE
     try:
         doc = json.loads(path.read_text())
@@ -104,20 +128,71 @@ def measured_flapping_limit() -> tuple[float, str]:
                 "from git or rerun that script"
             ]
         )
-    return float(doc["summary"]["linear_limit_deg"]), str(sha)
+    return doc, str(sha)
+
+
+def measured_flapping_limit() -> tuple[float, str]:
+    """The linear beam's measured validity limit [deg] and the content hash of its file.
+
+    The flapping angle at which the linear assumed-modes model's flapping angle is 5 % off the
+    geometrically exact Cosserat rod's (PyElastica), measured in vacuo on the three species and
+    designs over the design box (docs/model.md, the large-amplitude tier;
+    ``benchmarks/validity_limit.py``): ``summary.linear_limit_deg`` of
+    :data:`VALIDITY_LIMIT_FILE`, read through the sealed reader.
+    """
+    doc, sha = _validity_document()
+    return float(doc["summary"]["linear_limit_deg"]), sha
+
+
+def structure_limits() -> dict:
+    """The limits of ``design.structure: large_amplitude`` from the sealed measurement.
+
+    ``small_slope_deg``: the linear flapping angle [deg] at which the linear beam's
+    bias-corrected flapping-angle error against the rod first reaches
+    :data:`SMALL_SLOPE_TOLERANCE` on any measured wing (the curves ``linear_flapping_angle``
+    against ``linear_angle_deg``, interpolated linearly between levels; below the first level
+    the error is taken to grow from 0 at 0 deg); ``fast_limit_deg``: the fast model's measured
+    reach (``summary.fast_limit_deg``); ``source``: the file and its hash.
+    """
+    doc, sha = _validity_document()
+    crossings = []
+    for curve in doc["curves"].values():
+        angle = [0.0, *curve["linear_angle_deg"]]
+        error = [0.0, *(abs(e) for e in curve["linear_flapping_angle"])]
+        for k in range(1, len(angle)):
+            if error[k] >= SMALL_SLOPE_TOLERANCE:
+                w = (SMALL_SLOPE_TOLERANCE - error[k - 1]) / (error[k] - error[k - 1])
+                crossings.append(angle[k - 1] + w * (angle[k] - angle[k - 1]))
+                break
+    return {
+        "small_slope_deg": float(min(crossings)),
+        "small_slope_tolerance": SMALL_SLOPE_TOLERANCE,
+        "fast_limit_deg": float(doc["summary"]["fast_limit_deg"]),
+        "source": f"ipmc/{VALIDITY_LIMIT_FILE} sha256 {sha}",
+    }
 
 
 def design_spec(config: Mapping) -> dict:
     """The ``design`` section of a checked config, with ``model`` and ``uncertain_inputs`` (the
     ``parameters`` of the robustness study; ``{}`` when that study does not exist). A
     ``max_flapping_angle`` of :data:`MEASURED` becomes the measured limit (degrees), with the
-    file's hash under ``max_flapping_angle_source``."""
+    file's hash under ``max_flapping_angle_source``: the linear beam's with ``structure:
+    linear``, the fast model's reach with ``structure: large_amplitude`` (whose limits,
+    :func:`structure_limits`, are under ``structure_limits``; ``{}`` for ``linear``)."""
     spec = _json(config["design"])
     constraints = spec["constraints"]
+    spec.setdefault("structure", LARGE_AMPLITUDE)
+    large = spec["structure"] == LARGE_AMPLITUDE
+    spec["structure_limits"] = structure_limits() if large else {}
     if constraints.get("max_flapping_angle") == MEASURED:
-        limit, sha = measured_flapping_limit()
-        constraints["max_flapping_angle"] = limit
-        constraints["max_flapping_angle_source"] = f"ipmc/{VALIDITY_LIMIT_FILE} sha256 {sha}"
+        if large:  # the fast model's reach
+            limits = spec["structure_limits"]
+            constraints["max_flapping_angle"] = limits["fast_limit_deg"]
+            constraints["max_flapping_angle_source"] = limits["source"]
+        else:
+            limit, sha = measured_flapping_limit()
+            constraints["max_flapping_angle"] = limit
+            constraints["max_flapping_angle_source"] = f"ipmc/{VALIDITY_LIMIT_FILE} sha256 {sha}"
     spec.pop("enabled", None)
     study = config["studies"].get(spec["robustness"]["study"]) or {}
     spec["uncertain_inputs"] = _json(study.get("parameters", {}))
@@ -209,6 +284,13 @@ def check_design(config: Mapping, problems: list[str], *, max_chunks: int) -> No
             free.add(name)
     if not free:
         problems.append("design.bounds: every variable is fixed; allowed: at least one min < max")
+    large = design.get("structure", LARGE_AMPLITUDE) == LARGE_AMPLITUDE
+    if large and design["method"] != "section75":
+        problems.append(
+            f"design.method: {design['method']!r} with design.structure: {LARGE_AMPLITUDE!r} - "
+            "the fast large-amplitude model gives the flapping angle and frequency, not the "
+            "elastic shape; allowed: method section75, or structure linear"
+        )
     outputs = [o["output"] for o in design["objectives"]]
     if len(set(outputs)) != len(outputs):
         problems.append(f"design.objectives: {outputs} - allowed: two distinct outputs")
