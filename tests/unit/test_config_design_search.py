@@ -10,6 +10,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -192,10 +193,43 @@ def test_the_defaults_are_the_specified_search():
         assert section["polish"]["rounds"] == 2
     assert filled == shipped  # the config file spells out the schema's defaults
     measured = json.loads((REPO / "ipmc/data/validity_limit.json").read_text())
+    # the default structure is large_amplitude: the constraint is the fast model's reach
     spec = design_spec(check_config(copy.deepcopy(DEFAULT), SCHEMA))
+    assert spec["structure"] == "large_amplitude"
+    limit = spec["constraints"]["max_flapping_angle"]
+    assert limit == measured["summary"]["fast_limit_deg"] == 45.0
+    assert measured["content_sha256"] in spec["constraints"]["max_flapping_angle_source"]
+    # the small-slope threshold: where the worst wing's linear error crosses 1 %, between the
+    # two measured levels about it (10 deg: 0.74 %, 20 deg: 3.0 %)
+    threshold = spec["structure_limits"]["small_slope_deg"]
+    levels = measured["curves"]["anax_parthenope_julius"]["linear_angle_deg"]
+    worst = np.max(
+        [np.abs(c["linear_flapping_angle"]) for c in measured["curves"].values()], axis=0
+    )
+    k = int(np.argmax(worst >= 0.01))
+    assert levels[k - 1] < threshold < levels[k]
+    # the wings' curves differ in their fifth digit, so which one crosses first hardly matters
+    assert np.interp(threshold, levels, worst) == pytest.approx(0.01, rel=1e-3)
+    # structure linear: the linear beam's measured limit
+    config = copy.deepcopy(DEFAULT)
+    config["design"]["structure"] = "linear"
+    spec = design_spec(check_config(config, SCHEMA))
     limit = spec["constraints"]["max_flapping_angle"]
     assert limit == measured["summary"]["linear_limit_deg"] and 20.0 < limit < 30.0
-    assert measured["content_sha256"] in spec["constraints"]["max_flapping_angle_source"]
+    assert spec["structure_limits"] == {}
+
+
+def test_a_bad_structure_is_refused_with_one_line():
+    config = copy.deepcopy(DEFAULT)
+    config["design"]["structure"] = "nonlinear"
+    with pytest.raises(ConfigError) as err:
+        check_config(config, SCHEMA)
+    lines = [line for line in str(err.value).splitlines() if "structure" in line]
+    assert len(lines) == 1 and "'nonlinear'" in lines[0] and "large_amplitude" in lines[0]
+    config["design"]["structure"] = "large_amplitude"
+    config["design"]["method"] = "strip"
+    with pytest.raises(ConfigError, match="design.method: 'strip' with design.structure"):
+        check_config(config, SCHEMA)
 
 
 def test_spec_parts_hash_only_what_a_job_computes_from():
