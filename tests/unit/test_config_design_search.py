@@ -228,7 +228,7 @@ def test_a_bad_structure_is_refused_with_one_line():
     assert len(lines) == 1 and "'nonlinear'" in lines[0] and "large_amplitude" in lines[0]
     config["design"]["structure"] = "large_amplitude"
     config["design"]["method"] = "strip"
-    with pytest.raises(ConfigError, match="design.method: 'strip' with design.structure"):
+    with pytest.raises(ConfigError, match=r"design\.method: 'strip' with design\.structure"):
         check_config(config, SCHEMA)
 
 
