@@ -89,7 +89,8 @@ def domain_reason(space: DesignSpace, u: np.ndarray, out: Mapping[str, np.ndarra
     """Code of :data:`MF_DOMAIN_REASONS` per point: 0 in the surrogate's domain; 1 the strip
     outputs are not finite (the coupled solve did not converge); 2 the strip flow separates in
     part of the cycle (the UVLM has no stall); 3 outside the strip theory's validity domain
-    (:func:`ipmc.physics.validity.strip_validity`, its reasons 1-3)."""
+    (:func:`ipmc.physics.validity.strip_validity`, its reasons 1-3); 5 its strip outputs are
+    the fast large-amplitude model's, or it is beyond that model's reach."""
     # the strip validity mask: the one place it is applied (to the sample, the held-out points
     # and the candidates alike)
     finite = np.all([np.isfinite(out[t]) for t in ("lift", "thrust", "power")], axis=0)
@@ -104,6 +105,9 @@ def domain_reason(space: DesignSpace, u: np.ndarray, out: Mapping[str, np.ndarra
     reason[valid != 0] = 3
     reason[out["attached_fraction"] < 1.0 - ATTACHED_ROUNDING] = 2
     reason[~finite] = 1
+    # the UVLM's kinematics come from the linear coupled motion (uvlm_performance): a point
+    # whose strip outputs are the fast large-amplitude model's is left out of the search
+    reason[np.asarray(out["structure"]) >= 1] = 5
     return reason
 
 

@@ -272,10 +272,14 @@ MF_DOMAIN_REASONS: Mapping[int, str] = {
     1: "not_converged",
     2: "separated",
     3: "strip_invalid",
+    5: "large_amplitude",
 }
 """Why a drawn point is outside the design-space surrogate's domain (counted in points.nc as
 ``{initial,holdout,candidate}_n_<name>``): 1 the coupled strip solve did not converge, 2 the strip
-flow separates in part of the cycle, 3 outside the strip theory's validity domain."""
+flow separates in part of the cycle, 3 outside the strip theory's validity domain, 5 the point's
+motion is the fast large-amplitude model's or beyond its reach (output ``structure`` >= 1: the
+UVLM run would take the linear beam's motion, not the one the strip screen used). Code 4 is the
+candidates' flapping angle beyond the limit (``candidate_n_flapping_angle_above_limit``)."""
 
 MF_UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
     "lift": ("N", "cycle-mean lift of one wing, UVLM level (inviscid plus the strip friction)"),
