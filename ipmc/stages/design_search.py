@@ -418,6 +418,18 @@ def run_design_front(
     return ds
 
 
+def _structure_attrs(spec: Mapping) -> dict:
+    """The structural model of the search and its limits (NaN with ``structure: linear``)."""
+    limits = spec.get("structure_limits") or {}
+    nan = float("nan")
+    return {
+        "structure": str(spec.get("structure", "linear")),
+        "small_slope_deg": float(limits.get("small_slope_deg", nan)),
+        "small_slope_tolerance": float(limits.get("small_slope_tolerance", nan)),
+        "fast_limit_deg": float(limits.get("fast_limit_deg", nan)),
+    }
+
+
 def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:
     limit = float(spec["constraints"]["max_flapping_angle"])
     objectives = "; ".join(f"{o['sense']} {o['output']}" for o in spec["objectives"])
@@ -430,6 +442,7 @@ def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:
         "constraints_self_propelled": f"thrust >= 0, {towed}",
         "constraints_towed": towed,
         "max_flapping_angle_deg": limit,
+        **_structure_attrs(spec),
         "bound_tol": BOUND_TOL,
         "negative_power_note": NEGATIVE_POWER,
         "species_operating_point": (

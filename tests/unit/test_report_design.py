@@ -226,3 +226,16 @@ def test_one_uvlm_cycle_is_one_cycle(tmp_path, cheap_png):
     assert "2 cycles)" in uvlm_text(ds)
     ds.attrs["uvlm_n_cycles"] = 1
     assert "1 cycle)" in uvlm_text(ds) and "1 cycles" not in uvlm_text(ds)
+
+
+def test_the_large_amplitude_counts_are_the_files(tmp_path, cheap_png):
+    sec, path = _section(tmp_path)
+    with netCDF4.Dataset(path) as nc:  # the file read here without the project's reader
+        n_large, n_beyond = int(nc.n_large_amplitude), int(nc.n_beyond_fast_model)
+        threshold, reach = float(nc.small_slope_deg), float(nc.fast_limit_deg)
+    first = sec.paragraphs[0]
+    assert f"{n_large:,} of the {2**21:,} sampled designs" in first
+    assert f"{n_beyond:,} of them beyond its reach" in first
+    # fmt shows three significant digits
+    assert f"exceeds {threshold:.1f} deg" in first and f"above {reach:.1f} deg" in first
+    assert "fast large-amplitude model in air" in first

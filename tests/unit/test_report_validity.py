@@ -70,3 +70,26 @@ def test_a_changed_limit_file_is_refused(tmp_path):
     bad.write_text(json.dumps(doc))
     with pytest.raises(CorruptFileError, match="does not match its hash"):
         R.load_study({R.BEAM_VALIDITY: str(bad)}, {}, tmp_path, {})
+
+
+def test_the_design_searchs_handover_to_the_fast_model_is_stated(tmp_path):
+    from tests.fixtures.synthetic_design import write_design_front
+
+    path = write_design_front(tmp_path)
+    study = R.load_study(
+        {R.BEAM_VALIDITY: str(FILE), R.DESIGN: str(path)},
+        {"design": {"enabled": True}},
+        tmp_path,
+        {},
+    )
+    sec = Section("validity", "Where each model holds")
+    validity.build(study, sec)
+    paragraphs = [b.text for b in sec.blocks if isinstance(b, Paragraph)]
+    (handover,) = [p for p in paragraphs if "took over from the linear beam" in p]
+    ds = study.ds(R.DESIGN)
+    assert f"{int(ds.attrs['n_large_amplitude']):,} of its" in handover
+    assert f"{int(ds.attrs['n_beyond_fast_model']):,} lay beyond" in handover
+    assert "reaches 1.00 %" in handover  # three significant digits
+    # without the design file the section says nothing about it
+    sec = _section({R.BEAM_VALIDITY: str(FILE)}, tmp_path)
+    assert not [b for b in sec.blocks if isinstance(b, Paragraph) and "took over" in b.text]

@@ -72,7 +72,7 @@ def build(study: R.Study, sec: Section) -> None:
         return
     ds = study.ds(R.DESIGN)
     fronts = _front_rows(ds)
-    sec.blocks.append(Paragraph(search_text(ds)))
+    sec.blocks.append(Paragraph(" ".join(filter(None, (search_text(ds), structure_text(ds))))))
     sec.blocks.append(Paragraph(main_front_text(ds, fronts[MAIN])))
     sec.blocks.append(Paragraph(robustness_text(ds, fronts[MAIN])))
     sec.blocks.append(Paragraph(towed_text(ds, fronts[TOWED])))
@@ -169,6 +169,25 @@ def search_text(ds: xr.Dataset) -> str:
         f"polishing the self-propelled front has {int(ds.attrs[A['n_designs_self_propelled']])} "
         f"designs and the towed front {int(ds.attrs[A['n_designs_towed']])}. Designs beyond the "
         "validity limit are never on a front and never picked."
+    )
+
+
+def structure_text(ds: xr.Dataset) -> str:
+    """Which structural model gave the designs' motion, and how many were re-evaluated
+    (``""`` for a file that does not record it)."""
+    a = ds.attrs
+    if A["structure"] not in a or A["n_large_amplitude"] not in a:
+        return ""
+    if a[A["structure"]] != "large_amplitude":
+        return "Every design's motion is the linear beam's in air (design.structure: linear)."
+    return (
+        f"Designs whose linear flapping angle exceeds {fmt(float(a[A['small_slope_deg']]))} "
+        f"deg (where the linear beam is {fmt(100 * float(a[A['small_slope_tolerance']]))} % "
+        "off the Cosserat rod) were re-evaluated with the fast large-amplitude model in air: "
+        f"{int(a[A['n_large_amplitude']]):,} of the {int(a[A['n_points']]):,} sampled designs, "
+        f"{int(a[A['n_beyond_fast_model']]):,} of them beyond its reach (a linear flapping "
+        f"angle above {fmt(float(a[A['fast_limit_deg']]))} deg, or not converged) and so on no "
+        "front."
     )
 
 

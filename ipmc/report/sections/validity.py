@@ -33,7 +33,7 @@ from ipmc.report.blocks import (
     text,
 )
 
-__all__ = ["build", "limit_text"]
+__all__ = ["build", "handover_text", "limit_text"]
 
 _CURVES = {"linear": "linear_flapping_angle", "fast": "fast_flapping_angle"}
 """The error curves drawn, by model: the key of each in the file's ``curves[wing]``."""
@@ -47,6 +47,10 @@ def build(study: R.Study, sec: Section) -> None:
         sec.blocks.append(_bounds_table(study, None))
         return
     sec.blocks.append(Paragraph(limit_text(doc)))
+    if not R.left_out(study, [R.DESIGN]):
+        handover = handover_text(study.ds(R.DESIGN))
+        if handover:
+            sec.blocks.append(Paragraph(handover))
     sec.blocks.append(_figure(doc))
     sec.blocks.append(Paragraph(strip_text()))
     sec.blocks.append(_bounds_table(study, doc))
@@ -63,13 +67,31 @@ def limit_text(doc: Mapping) -> str:
         f"(PyElastica) up to {fmt(s['linear_limit_deg'])} deg, measured in vacuo (where the "
         f"rod is exact) at resonance on {len(wings)} wings ({n_species} species and "
         f"{len(wings) - n_species} designs of the box); beyond it the linear model overstates "
-        "the flapping angle, and the design search keeps below this limit by default "
-        "(max_flapping_angle: measured). The fast large-amplitude model stays within "
+        "the flapping angle, and with design.structure: linear the design search keeps below "
+        "this limit (max_flapping_angle: measured). The fast large-amplitude model stays within "
         f"{100 * s['fast_tolerance']['flapping_angle']:g} % in flapping angle and "
         f"{100 * s['fast_tolerance']['frequency']:g} % in resonance frequency of the rod "
         f"up to {fmt(s['fast_limit_deg'])} deg (largest error "
         f"{fmt(100 * s['largest_fast_errors']['flapping_angle'])} %). In air the flapping "
         f"amplitudes are smaller than in vacuo (section 2). Command: {doc['command']}."
+    )
+
+
+def handover_text(ds) -> str:
+    """Where the design search handed its designs from the linear beam to the fast model in
+    air (front.nc's attrs; ``""`` when the file does not record it or used the linear beam)."""
+    a = ds.attrs
+    if a.get(R.DESIGN_ATTR["structure"]) != "large_amplitude":
+        return ""
+    return (
+        "In the design search the fast large-amplitude model in air took over from the linear "
+        f"beam above a linear flapping angle of {fmt(float(a[R.DESIGN_ATTR['small_slope_deg']]))} "
+        f"deg, where the linear beam's error against the rod reaches "
+        f"{fmt(100 * float(a[R.DESIGN_ATTR['small_slope_tolerance']]))} %, for "
+        f"{int(a[R.DESIGN_ATTR['n_large_amplitude']]):,} of its "
+        f"{int(a[R.DESIGN_ATTR['n_points']]):,} sampled designs; "
+        f"{int(a[R.DESIGN_ATTR['n_beyond_fast_model']]):,} lay beyond the fast model's reach "
+        f"({fmt(float(a[R.DESIGN_ATTR['fast_limit_deg']]))} deg) and on no front."
     )
 
 
