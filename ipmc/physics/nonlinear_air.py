@@ -45,7 +45,7 @@ from ipmc.physics.aeroelastic import BalanceSettings, coupled_operating_point
 from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.modes import DEFAULT_N_MODES
-from ipmc.physics.nonlinear import AMPLITUDES, response_table
+from ipmc.physics.nonlinear import AMPLITUDES, resonance, response_table
 from ipmc.physics.structure import natural_frequencies, wing_mass
 from ipmc.physics.units import STANDARD_GRAVITY
 from ipmc.physics.wing import _cycle_means
@@ -403,39 +403,65 @@ def large_amplitude_performance(
     n_modes: int = DEFAULT_N_MODES,
     settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
     start=None,
+    coupling: str = "aeroelastic",
 ) -> dict[str, np.ndarray]:
-    """Cycle means of the wing on its in-air large-amplitude motion (section75 kinematics).
+    """Cycle means of the wing on its large-amplitude motion (section75 kinematics).
 
-    The motion of :func:`air_resonance` (its frequency and flapping angle) drives the seed's
-    representative-section strip theory exactly as :func:`ipmc.physics.wing.performance` does
-    with ``method="section75"`` (rigid flapping at the flapping angle, the 3/4-span section);
-    ``settings`` and ``start`` go to :func:`air_resonance`.
+    The motion (its frequency and flapping angle) drives the seed's representative-section
+    strip theory exactly as :func:`ipmc.physics.wing.performance` does with
+    ``method="section75"`` (rigid flapping at the flapping angle, the 3/4-span section). The
+    motion is, as ``performance``'s ``coupling`` says, the in-air one of :func:`air_resonance`
+    (``"aeroelastic"``; ``settings`` and ``start`` go to it) or the in-vacuo elastica's
+    amplitude peak, :func:`ipmc.physics.nonlinear.resonance` (``"none"``, the seed's one-way
+    procedure, where the air does not act on the beam).
     Returns a dict: ``frequency``, ``tip_deflection``, ``flapping_angle``, ``lift``,
     ``thrust``, ``power``, ``attached_fraction``, ``wing_mass``, ``net_lift_pair`` (SI, per
     wing but the pair's net lift), ``converged`` (bool: in range and converged) and
     ``iterations``; NaN outputs where not converged.
     """
-    motion = air_resonance(
-        wing,
-        material,
-        speed=speed,
-        pitch=pitch,
-        voltage=voltage,
-        aero=aero,
-        n_modes=n_modes,
-        settings=settings,
-        start=start,
-    )
-    shape = motion.frequency.shape
+    _checks.check_choice("coupling", coupling, {"aeroelastic", "none"})
     n_phase = _checks.check_int_at_least("n_phase", n_phase, 16)
-    ok = motion.converged & motion.in_range
+    if coupling == "none":
+        vacuo = resonance(wing, material, voltage)
+        shape = np.broadcast_shapes(
+            vacuo.frequency.shape, np.shape(pitch), np.shape(speed), aero.shape
+        )
+        motion = {
+            "frequency": vacuo.frequency,
+            "tip_deflection": vacuo.tip_deflection,
+            "flapping_angle": vacuo.flapping_angle,
+            "converged": vacuo.in_range,
+            "iterations": np.zeros(vacuo.frequency.shape, dtype=np.int64),
+        }
+    else:
+        air = air_resonance(
+            wing,
+            material,
+            speed=speed,
+            pitch=pitch,
+            voltage=voltage,
+            aero=aero,
+            n_modes=n_modes,
+            settings=settings,
+            start=start,
+        )
+        shape = air.frequency.shape
+        motion = {
+            "frequency": air.frequency,
+            "tip_deflection": air.tip_deflection,
+            "flapping_angle": air.flapping_angle,
+            "converged": air.converged & air.in_range,
+            "iterations": air.iterations,
+        }
+    motion = {k: np.broadcast_to(v, shape) for k, v in motion.items()}
+    ok = motion["converged"]
     length = np.broadcast_to(wing.length, shape)
     response = {
         "flat": {
-            "frequency": np.where(ok, motion.frequency, 1.0).reshape(-1),
+            "frequency": np.where(ok, motion["frequency"], 1.0).reshape(-1),
             "length": np.ascontiguousarray(length, dtype=float).reshape(-1),
             "chord": _flat(wing.width, shape),
-            "tip_deflection": np.where(ok, motion.tip_deflection, 0.0).reshape(-1),
+            "tip_deflection": np.where(ok, motion["tip_deflection"], 0.0).reshape(-1),
         }
     }
     pitch_b = np.broadcast_to(pitch, shape)
@@ -446,15 +472,15 @@ def large_amplitude_performance(
     nan = np.where(ok, 1.0, np.nan)
     mass = np.broadcast_to(wing_mass(wing, material), shape)
     return {
-        "frequency": motion.frequency,
-        "tip_deflection": motion.tip_deflection,
-        "flapping_angle": motion.flapping_angle,
+        "frequency": motion["frequency"] * nan,
+        "tip_deflection": motion["tip_deflection"] * nan,
+        "flapping_angle": motion["flapping_angle"] * nan,
         "lift": lift * nan,
         "thrust": thrust * nan,
         "power": power * nan,
         "attached_fraction": attached * nan,
         "wing_mass": mass.copy(),
         "net_lift_pair": 2.0 * (lift - mass * STANDARD_GRAVITY) * nan,
-        "converged": ok,
-        "iterations": motion.iterations,
+        "converged": ok.copy(),
+        "iterations": motion["iterations"].copy(),
     }

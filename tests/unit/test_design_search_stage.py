@@ -37,6 +37,9 @@ CONFIG["design"]["bounds"]["clamp_length"] = {"min": 0.0, "max": 0.0}  # fixed, 
 # the stage's machinery on a front that is not empty: the motion in vacuo (in air, docs/model.md
 # sec. 3.8, no design of the test box is self-propelled)
 CONFIG["model"]["coupling"] = "none"
+# the machinery against direct calls of the linear solver; the large-amplitude re-evaluation
+# is checked against its own model in tests/unit/test_design_search_space.py
+CONFIG["design"]["structure"] = "linear"
 SPEC = design_spec(check_config(CONFIG, REPO / "workflow/schemas/config.schema.yaml"))
 
 

@@ -223,8 +223,8 @@ def design_space(
         so they are on no front.
     structure : {"linear", "large_amplitude"}
         ``large_amplitude``: every converged point inside the strip theory's domain whose
-        (linear, in-air) flapping angle exceeds ``small_slope_limit`` [rad] is re-evaluated
-        with the in-air fast large-amplitude model
+        (linear) flapping angle exceeds ``small_slope_limit`` [rad] is re-evaluated with the
+        fast large-amplitude model (in air; in vacuo with ``coupling="none"``)
         (:func:`ipmc.physics.nonlinear_air.large_amplitude_performance`; ``method`` must be
         ``section75``); a point whose linear angle exceeds ``fast_limit`` [rad] (the fast
         model's measured reach), or whose fast model does not converge, gets NaN outputs.
@@ -391,6 +391,7 @@ def _large_amplitude(space, wing, material, aero, values, out, redo) -> np.ndarr
         n_modes=space.n_modes,
         settings=space.balance,
         start=take(out["tip_deflection"]),
+        coupling=space.coupling,
     )
     fast["power_pair"] = 2.0 * fast["power"]
     for name in (*_LARGE_AMPLITUDE, "power_pair"):
