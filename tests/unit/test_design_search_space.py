@@ -171,3 +171,63 @@ def test_sample_dataset_units():
     assert ds["geometry"].values.tolist() == [8, 9, 10, 11]
     for name in ds.data_vars:
         assert "units" in ds[name].attrs and "long_name" in ds[name].attrs
+
+
+def _large_space(small_slope_deg=3.0, fast_limit_deg=12.0):
+    base = small_space()
+    return sp.design_space(
+        base.bounds_at_edges(),
+        n_phase=base.n_phase,
+        structure="large_amplitude",
+        small_slope_limit=math.radians(small_slope_deg),
+        fast_limit=math.radians(fast_limit_deg),
+    )
+
+
+def test_large_amplitude_points_are_the_fast_models_and_beyond_its_reach_on_no_front():
+    """Above the threshold the outputs are large_amplitude_performance's (called directly on
+    the point, started from nothing), beyond the reach NaN; below it the linear solver's."""
+    from ipmc.physics.nonlinear_air import large_amplitude_performance
+
+    space, linear = _large_space(), small_space()
+    u = np.random.default_rng(5).random((48, len(space.names)))
+    values = space.from_unit(u)
+    out, ref = sp.evaluate(space, values), sp.evaluate(linear, values)
+    code = out["structure"]
+    angle = np.degrees(ref["flapping_angle"])
+    inside = np.isfinite(ref["net_lift_pair"])
+    assert np.all(code[inside & (angle <= 3.0)] == 0)
+    assert np.all(code[inside & (angle > 3.0) & (angle <= 12.0)] >= 1)
+    assert np.all(code[inside & (angle > 12.0)] == 2)
+    assert np.all(np.isnan(out["net_lift_pair"][code == 2]))
+    below = code == 0
+    np.testing.assert_array_equal(out["net_lift_pair"][below], ref["net_lift_pair"][below])
+    redo = np.flatnonzero(code == 1)
+    assert redo.size >= 3  # the test sees re-evaluated points
+    for i in redo:
+        wing = Wing(*(values[n][i] for n in ("length", "width", "thickness", "clamp_length")))
+        fast = large_amplitude_performance(
+            wing, IPMC(), pitch=values["pitch"][i], speed=values["speed"][i],
+            voltage=values["voltage"][i], n_phase=space.n_phase,
+        )  # fmt: skip
+        # the same fixed point, started from the coupled solve here and from the linear
+        # outputs in the search: both stop at a relative change of 1e-10
+        for name in ("net_lift_pair", "power", "flapping_angle", "frequency"):
+            assert out[name][i] == pytest.approx(float(fast[name]), rel=1e-8), name
+        assert out["flapping_angle"][i] < ref["flapping_angle"][i]  # the linear beam overstates
+
+
+def test_large_amplitude_counts_and_its_choices_are_checked():
+    from ipmc.analysis.design_search.front import Constraints
+    from ipmc.analysis.design_search.search import _counts
+
+    space = _large_space()
+    values = space.from_unit(np.random.default_rng(5).random((48, len(space.names))))
+    out = sp.evaluate(space, values)
+    counts = _counts(out, Constraints(max_flapping_angle=math.radians(45.0)))
+    assert counts["n_large_amplitude"] == np.count_nonzero(out["structure"] >= 1)
+    assert counts["n_beyond_fast_model"] == np.count_nonzero(out["structure"] == 2)
+    with pytest.raises(ValueError, match="structure must be one of"):
+        sp.design_space(structure="nonlinear")
+    with pytest.raises(ValueError, match="needs method 'section75'"):
+        sp.design_space(structure="large_amplitude", method="strip")
