@@ -234,7 +234,8 @@ def air_resonance(
     settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
     backbone: Backbone | None = None,
     start=None,
-    tolerance: float = 1e-10,
+    start_share=None,
+    tolerance: float = 1e-8,
     max_iterations: int = 20,
 ) -> LargeAmplitudeResponse:
     """The in-air large-amplitude first-mode resonance at a voltage (module docstring).
@@ -261,8 +262,13 @@ def air_resonance(
         The coupled model's tip deflection ``|W|`` [m] at these inputs, > 0, when the caller
         has it (:func:`ipmc.physics.wing.performance`'s ``tip_deflection``): the map's value at
         zero amplitude, which saves one coupled solve; computed otherwise.
+    start_share : array_like, optional
+        With ``start``: that solve's ``power_structural / power_actuator`` [-] (the material's
+        share of the damping, for the first iterate; 1 when not given).
     tolerance : float
-        Relative change of the amplitude at which a point has converged, in [1e-14, 1e-3].
+        Relative change ``|g(x) - x| / x`` of the amplitude at which a point has converged, in
+        [1e-14, 1e-3]; the secant converges superlinearly, so the value reported, ``g(x)``,
+        is closer than that to the fixed point.
     max_iterations : int
         Fixed-point iterations a point may take, >= 1.
     """
@@ -331,15 +337,24 @@ def air_resonance(
         )
         ok = found & response.converged
         tip = np.abs(response.tip_deflection) / length[points]
-        return tip, np.array(response.frequency, dtype=float), np.array(ok, dtype=bool)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            share = np.asarray(response.power_structural / response.power_actuator)
+        return tip, np.array(response.frequency, dtype=float), np.array(ok, dtype=bool), share
 
     everyone = np.arange(n)
     if start is None:  # the coupled model (beta = zeta = 1): the map's value at 0
-        a, f, found = step(np.zeros(n), everyone)
+        a, f, found, share = step(np.zeros(n), everyone)
     else:
         a = _flat(_checks.check_positive("start", start, "m"), shape) / length
+        share = _flat(1.0 if start_share is None else start_share, shape)
         f, found = np.full(n, np.nan), np.ones(n, dtype=bool)
-    x = np.minimum(a, largest)  # the iterate; a = g(x), the map's value (the reported state)
+    # first iterate: the material's share of the damping grows by zeta, the air's not
+    # (a ~ 1 / (share zeta + 1 - share) at the phase resonance; a few table look-ups)
+    share = np.clip(np.nan_to_num(share, nan=1.0), 0.0, 1.0)
+    x = a.copy()
+    for _ in range(4):
+        x = a / (1.0 + share * (ratios(np.minimum(x, largest), everyone)[1] - 1.0))
+    x = np.minimum(x, largest)  # the iterate; a = g(x), the map's value (the reported state)
     x_prev, r_prev = np.zeros(n), a.copy()  # r(0) = g(0) - 0: the secant's first point
     converged = np.zeros(n, dtype=bool)
     in_range = np.ones(n, dtype=bool)
@@ -351,7 +366,7 @@ def air_resonance(
         if points.size == 0:
             break
         xp = x[points]
-        new, f_new, ok = step(xp, points)
+        new, f_new, ok, _ = step(xp, points)
         residual = new - xp
         rel = np.abs(residual) / xp
         iterations[points] += 1
@@ -403,6 +418,7 @@ def large_amplitude_performance(
     n_modes: int = DEFAULT_N_MODES,
     settings: BalanceSettings = BalanceSettings(),  # noqa: B008 -- frozen, immutable default
     start=None,
+    start_share=None,
     coupling: str = "aeroelastic",
 ) -> dict[str, np.ndarray]:
     """Cycle means of the wing on its large-amplitude motion (section75 kinematics).
@@ -411,9 +427,9 @@ def large_amplitude_performance(
     strip theory exactly as :func:`ipmc.physics.wing.performance` does with
     ``method="section75"`` (rigid flapping at the flapping angle, the 3/4-span section). The
     motion is, as ``performance``'s ``coupling`` says, the in-air one of :func:`air_resonance`
-    (``"aeroelastic"``; ``settings`` and ``start`` go to it) or the in-vacuo elastica's
-    amplitude peak, :func:`ipmc.physics.nonlinear.resonance` (``"none"``, the seed's one-way
-    procedure, where the air does not act on the beam).
+    (``"aeroelastic"``; ``settings``, ``start``, ``start_share`` go to it) or the in-vacuo
+    elastica's amplitude peak, :func:`ipmc.physics.nonlinear.resonance` (``"none"``, the
+    seed's one-way procedure, where the air does not act on the beam).
     Returns a dict: ``frequency``, ``tip_deflection``, ``flapping_angle``, ``lift``,
     ``thrust``, ``power``, ``attached_fraction``, ``wing_mass``, ``net_lift_pair`` (SI, per
     wing but the pair's net lift), ``converged`` (bool: in range and converged) and
@@ -444,6 +460,7 @@ def large_amplitude_performance(
             n_modes=n_modes,
             settings=settings,
             start=start,
+            start_share=start_share,
         )
         shape = air.frequency.shape
         motion = {

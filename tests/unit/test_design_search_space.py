@@ -211,7 +211,7 @@ def test_large_amplitude_points_are_the_fast_models_and_beyond_its_reach_on_no_f
             voltage=values["voltage"][i], n_phase=space.n_phase,
         )  # fmt: skip
         # the same fixed point, started from the coupled solve here and from the linear
-        # outputs in the search: both stop at a relative change of 1e-10
+        # outputs in the search: both stop at a relative change of 1e-8 of the amplitude
         for name in ("net_lift_pair", "power", "flapping_angle", "frequency"):
             assert out[name][i] == pytest.approx(float(fast[name]), rel=1e-8), name
         assert out["flapping_angle"][i] < ref["flapping_angle"][i]  # the linear beam overstates

@@ -328,7 +328,9 @@ def _solve(space: DesignSpace, values: Mapping[str, np.ndarray]) -> dict[str, np
         beyond = above & (out["flapping_angle"] > space.fast_limit)
         redo = above & ~beyond
         if redo.any():
-            ok = _large_amplitude(space, wing, material, aero, values, out, redo)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                share = perf.power_structural / perf.power_actuator
+            ok = _large_amplitude(space, wing, material, aero, values, out, redo, share)
             beyond = beyond | (redo & ~ok)
             inside = _inside(wing, out, values, space)  # judged on the motion reported
         code = np.where(above, 1.0, 0.0) + np.where(beyond, 1.0, 0.0)
@@ -365,9 +367,10 @@ _LARGE_AMPLITUDE = (
 """Outputs the fast large-amplitude model replaces (the others do not depend on the motion)."""
 
 
-def _large_amplitude(space, wing, material, aero, values, out, redo) -> np.ndarray:
+def _large_amplitude(space, wing, material, aero, values, out, redo, share) -> np.ndarray:
     """Re-evaluate the points ``redo`` (boolean, the outputs' shape) with the in-air fast
-    model, in place in ``out``; returns where it converged (the outputs' shape)."""
+    model, in place in ``out`` (``share``: the coupled solve's structural share of the
+    damping, its first iterate); returns where it converged (the outputs' shape)."""
     shape = redo.shape
     index = np.flatnonzero(redo)
 
@@ -391,6 +394,7 @@ def _large_amplitude(space, wing, material, aero, values, out, redo) -> np.ndarr
         n_modes=space.n_modes,
         settings=space.balance,
         start=take(out["tip_deflection"]),
+        start_share=take(share),
         coupling=space.coupling,
     )
     fast["power_pair"] = 2.0 * fast["power"]

@@ -131,10 +131,10 @@ def test_a_duffing_oscillator_meets_its_harmonic_balance_at_phase_resonance(air)
     fast = air_resonance(
         wing, MATERIAL, speed=speed, pitch=PITCH, voltage=voltage, aero=aero, n_modes=1,
         static_correction=False, coupling=False, nonlinear=False,
-        backbone=duffing_backbone(cubic),
+        backbone=duffing_backbone(cubic), tolerance=1e-12,
     )  # fmt: skip
     assert fast.converged and fast.iterations <= 10
-    # the fixed point stops at a relative change of 1e-10; the backbone table is
+    # the fixed point stops at a relative change of 1e-12; the backbone table is
     # interpolated linearly in a^2, in which the Duffing backbone is linear: exact
     assert float(fast.first_harmonic) / L == pytest.approx(a_ref, rel=1e-8)
     assert float(fast.frequency) == pytest.approx(frequency_at(a_ref), rel=1e-9)
