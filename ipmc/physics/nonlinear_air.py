@@ -167,8 +167,8 @@ LOSS_GRID = tuple(0.045 * 2.0 ** np.arange(-5, 4))
 """Loss factors whose elastica backbones are tabulated [-] (one ``response_table`` each, built
 when a point needs it): the nominal 0.045 and factors of 2 about it. A point's ratios are
 interpolated linearly in ``log eta`` between the two about its loss factor (the end table
-beyond the grid) [choice]: they depend on ``eta`` by at most 1e-3 between 0.02 and 0.09 at
-``a = 0.9`` (``docs/model.md`` sec. 9.8)."""
+beyond the grid) [choice]: between 0.02 and 0.09 they change by at most 4e-3 (``zeta`` at ``a =
+0.9``), smoothly (``benchmarks/large_air_checks.py``, ``docs/model.md`` sec. 9.8)."""
 
 
 def _ratios(eta, backbone):
