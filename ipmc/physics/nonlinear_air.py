@@ -46,7 +46,7 @@ from ipmc.physics.geometry import Wing
 from ipmc.physics.material import IPMC
 from ipmc.physics.modes import DEFAULT_N_MODES
 from ipmc.physics.nonlinear import AMPLITUDES, resonance, response_table
-from ipmc.physics.structure import natural_frequencies, wing_mass
+from ipmc.physics.structure import wing_mass
 from ipmc.physics.units import STANDARD_GRAVITY
 from ipmc.physics.wing import _cycle_means
 
@@ -272,119 +272,28 @@ def air_resonance(
     max_iterations : int
         Fixed-point iterations a point may take, >= 1.
     """
-    if not isinstance(wing, Wing):
-        raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
-    if not isinstance(material, IPMC):
-        raise TypeError(f"material must be an ipmc.physics.material.IPMC, got {type(material)}")
-    if not isinstance(aero, AeroParams):
-        raise TypeError(f"aero must be an ipmc.physics.aero.AeroParams, got {aero!r}")
-    if backbone is not None and not isinstance(backbone, Backbone):
-        raise TypeError(f"backbone must be a nonlinear_air.Backbone, got {backbone!r}")
-    speed = _checks.check_positive("speed", speed, "m/s")
-    pitch = _checks.check_finite("pitch", pitch, "rad")
-    voltage = _checks.check_finite("voltage", voltage, "V")
     tolerance = float(_checks.check_in_range("tolerance", tolerance, 1e-14, 1e-3))
     max_iterations = _checks.check_int_at_least("max_iterations", max_iterations, 1)
-    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
-    shape = _checks.check_broadcastable(
-        {
-            "wing": wing.shape,
-            "material": material.shape,
-            "speed": speed.shape,
-            "pitch": pitch.shape,
-            "voltage": voltage.shape,
-            "aero": aero.shape,
-        }
-    )
-    fields = {name: _flat(getattr(wing, name), shape) for name in _WING_FIELDS}
-    fields.update({name: _flat(getattr(material, name), shape) for name in _MATERIAL_FIELDS})
-    fields["speed"], fields["pitch"] = _flat(speed, shape), _flat(pitch, shape)
-    v = _flat(voltage, shape)
-    aero_flat = {
-        n: _flat(getattr(aero, n), shape) for n in _NUMERIC_FIELDS if np.ndim(getattr(aero, n))
+    options = {
+        "n_modes": _checks.check_int_at_least("n_modes", n_modes, 1),
+        "static_correction": static_correction,
+        "coupling": coupling,
+        "nonlinear": nonlinear,
+        "settings": settings,
     }
-    point_aero = _replace_unchecked(aero, aero_flat) if aero_flat else aero
-    f_1 = _flat(natural_frequencies(wing, material, 1)[..., 0], shape)
-    ratios, largest = _ratios(fields["loss_factor"], backbone)
-    n = f_1.size
-    length = fields["length"]
-    wing_flat = {name: fields[name] for name in _WING_FIELDS}
-    material_flat = {name: fields[name] for name in _MATERIAL_FIELDS}
-
-    def step(x, points):
-        """The map ``x -> |W_1| / L_f`` of ``points``: the coupled operating point of the
-        beam whose first mode carries ``beta(x)``, ``zeta(x)`` (module docstring)."""
-        beta, zeta, _ = ratios(x, points)
-        eta = material_flat["loss_factor"][points]
-        hardened = {name: value[points] for name, value in material_flat.items()}
-        hardened["youngs_modulus"] = hardened["youngs_modulus"] * beta
-        hardened["loss_factor"] = eta * zeta / beta
-        # m_act = M_act L / EI is the same for Y and beta Y (M_act scales with c11): the
-        # voltage keeps |m_act| of the unhardened beam (the balance is phase invariant)
-        scale = np.abs(1.0 + 1j * eta) / (beta * np.abs(1.0 + 1j * hardened["loss_factor"]))
-        response, found = coupled_operating_point(
-            Wing(**{name: value[points] for name, value in wing_flat.items()}),
-            IPMC(**hardened),
-            speed=fields["speed"][points],
-            pitch=fields["pitch"][points],
-            voltage=v[points] * scale,
-            aero=_sub(point_aero, points),
-            n_modes=n_modes,
-            static_correction=static_correction,
-            coupling=coupling,
-            nonlinear=nonlinear,
-            settings=settings,
-        )
-        ok = found & response.converged
-        tip = np.abs(response.tip_deflection) / length[points]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            share = np.asarray(response.power_structural / response.power_actuator)
-        return tip, np.array(response.frequency, dtype=float), np.array(ok, dtype=bool), share
-
+    problem, shape = _problem(wing, material, speed, pitch, voltage, aero, backbone, options)
+    fields, largest, ratios = problem.fields, problem.largest, problem.ratios
+    n, length = largest.size, fields["length"]
     everyone = np.arange(n)
     if start is None:  # the coupled model (beta = zeta = 1): the map's value at 0
-        a, f, found, share = step(np.zeros(n), everyone)
+        a, f, found, share = _step(problem, np.zeros(n), everyone)
     else:
         a = _flat(_checks.check_positive("start", start, "m"), shape) / length
         share = _flat(1.0 if start_share is None else start_share, shape)
         f, found = np.full(n, np.nan), np.ones(n, dtype=bool)
-    # first iterate: the material's share of the damping grows by zeta, the air's not
-    # (a ~ 1 / (share zeta + 1 - share) at the phase resonance; a few table look-ups)
-    share = np.clip(np.nan_to_num(share, nan=1.0), 0.0, 1.0)
-    x = a.copy()
-    for _ in range(4):
-        x = a / (1.0 + share * (ratios(np.minimum(x, largest), everyone)[1] - 1.0))
-    x = np.minimum(x, largest)  # the iterate; a = g(x), the map's value (the reported state)
-    x_prev, r_prev = np.zeros(n), a.copy()  # r(0) = g(0) - 0: the secant's first point
-    converged = np.zeros(n, dtype=bool)
-    in_range = np.ones(n, dtype=bool)
-    change = np.full(n, np.inf)
-    iterations = np.zeros(n, dtype=np.int64)
-    active = found.copy()
-    for _ in range(max_iterations):
-        points = np.flatnonzero(active)
-        if points.size == 0:
-            break
-        xp = x[points]
-        new, f_new, ok, _ = step(xp, points)
-        residual = new - xp
-        rel = np.abs(residual) / xp
-        iterations[points] += 1
-        change[points] = rel
-        a[points], f[points], found[points] = new, f_new, ok
-        out = (new > largest[points]) & (xp >= largest[points])  # beyond even at the end
-        in_range[points[out]] = False
-        done = (rel <= tolerance) | out | ~ok
-        converged[points] = (rel <= tolerance) & ok & ~out
-        active[points[done]] = False
-        # secant on r(x) = g(x) - x (the plain step where it is undefined or not contracting)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            slope = (residual - r_prev[points]) / (xp - x_prev[points])
-            secant = xp - residual / slope
-        use = np.isfinite(secant) & (slope < -0.1) & (secant > 0.0)
-        x_prev[points], r_prev[points] = xp, residual
-        x[points] = np.minimum(np.where(use, secant, new), largest[points])
-    good = converged & in_range & found
+    state = _secant(problem, a, f, found, share, tolerance, max_iterations)
+    a, f = state["a"], state["f"]
+    good = state["converged"] & state["in_range"]
     beta, zeta, ratio = ratios(a, everyone)
     tip = np.where(good, a * ratio * length, np.nan)
     nan = np.where(good, 1.0, np.nan)
@@ -399,11 +308,138 @@ def air_resonance(
         first_harmonic=out(a * length * nan),
         stiffness_ratio=out(beta * nan),
         damping_ratio=out(zeta * nan),
-        in_range=out(in_range),
-        converged=out(converged & found),
-        iterations=out(iterations),
-        change=out(change),
+        in_range=out(state["in_range"]),
+        converged=out(state["converged"]),
+        iterations=out(state["iterations"]),
+        change=out(state["change"]),
     )
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The flat per-point inputs of :func:`air_resonance` and the coupled solve's options."""
+
+    fields: dict
+    aero: AeroParams
+    ratios: object  # (a, points) -> (beta, zeta, deflection ratio)
+    largest: np.ndarray
+    options: dict
+
+
+def _problem(wing, material, speed, pitch, voltage, aero, backbone, options):
+    """The checked inputs of :func:`air_resonance` as a :class:`_Problem` and their shape."""
+    if not isinstance(wing, Wing):
+        raise TypeError(f"wing must be an ipmc.physics.geometry.Wing, got {type(wing).__name__}")
+    if not isinstance(material, IPMC):
+        raise TypeError(f"material must be an ipmc.physics.material.IPMC, got {type(material)}")
+    if not isinstance(aero, AeroParams):
+        raise TypeError(f"aero must be an ipmc.physics.aero.AeroParams, got {aero!r}")
+    if backbone is not None and not isinstance(backbone, Backbone):
+        raise TypeError(f"backbone must be a nonlinear_air.Backbone, got {backbone!r}")
+    speed = _checks.check_positive("speed", speed, "m/s")
+    pitch = _checks.check_finite("pitch", pitch, "rad")
+    voltage = _checks.check_finite("voltage", voltage, "V")
+    shape = _checks.check_broadcastable(
+        {
+            "wing": wing.shape,
+            "material": material.shape,
+            "speed": speed.shape,
+            "pitch": pitch.shape,
+            "voltage": voltage.shape,
+            "aero": aero.shape,
+        }
+    )
+    fields = {name: _flat(getattr(wing, name), shape) for name in _WING_FIELDS}
+    fields.update({name: _flat(getattr(material, name), shape) for name in _MATERIAL_FIELDS})
+    fields["speed"], fields["pitch"] = _flat(speed, shape), _flat(pitch, shape)
+    fields["voltage"] = _flat(voltage, shape)
+    aero_flat = {
+        n: _flat(getattr(aero, n), shape) for n in _NUMERIC_FIELDS if np.ndim(getattr(aero, n))
+    }
+    ratios, largest = _ratios(fields["loss_factor"], backbone)
+    problem = _Problem(
+        fields=fields,
+        aero=_replace_unchecked(aero, aero_flat) if aero_flat else aero,
+        ratios=ratios,
+        largest=largest,
+        options=options,
+    )
+    return problem, shape
+
+
+def _step(problem: _Problem, x, points):
+    """The map ``x -> g(x) = |W_1| / L_f`` of ``points``: the coupled operating point of the
+    beam whose first mode carries ``beta(x)``, ``zeta(x)`` (module docstring). Returns
+    ``(g, frequency, ok, structural share of the damping)``."""
+    fields = problem.fields
+    beta, zeta, _ = problem.ratios(x, points)
+    eta = fields["loss_factor"][points]
+    hardened = {name: fields[name][points] for name in _MATERIAL_FIELDS}
+    hardened["youngs_modulus"] = hardened["youngs_modulus"] * beta
+    hardened["loss_factor"] = eta * zeta / beta
+    # m_act = M_act L / EI is the same for Y and beta Y (M_act scales with c11): the voltage
+    # keeps |m_act| of the unhardened beam (the balance is phase invariant)
+    scale = np.abs(1.0 + 1j * eta) / (beta * np.abs(1.0 + 1j * hardened["loss_factor"]))
+    response, found = coupled_operating_point(
+        Wing(**{name: fields[name][points] for name in _WING_FIELDS}),
+        IPMC(**hardened),
+        speed=fields["speed"][points],
+        pitch=fields["pitch"][points],
+        voltage=fields["voltage"][points] * scale,
+        aero=_sub(problem.aero, points),
+        **problem.options,
+    )
+    ok = np.array(found & response.converged, dtype=bool)
+    tip = np.abs(response.tip_deflection) / fields["length"][points]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = np.asarray(response.power_structural / response.power_actuator)
+    return tip, np.array(response.frequency, dtype=float), ok, share
+
+
+def _secant(problem: _Problem, a, f, found, share, tolerance, max_iterations) -> dict:
+    """The fixed point ``x = g(x)`` of every point from ``a = g(0)`` (module docstring);
+    each point stops where its relative change is at most ``tolerance``."""
+    n, largest = a.size, problem.largest
+    # first iterate: the material's share of the damping grows by zeta, the air's not
+    # (a ~ 1 / (share zeta + 1 - share) at the phase resonance; a few table look-ups)
+    share = np.clip(np.nan_to_num(share, nan=1.0), 0.0, 1.0)
+    x = a.copy()
+    for _ in range(4):
+        x = a / (1.0 + share * (problem.ratios(np.minimum(x, largest), np.arange(n))[1] - 1.0))
+    x = np.minimum(x, largest)  # the iterate; a = g(x), the map's value (the reported state)
+    x_prev, r_prev = np.zeros(n), a.copy()  # r(0) = g(0) - 0: the secant's first point
+    state = {
+        "a": a.copy(),
+        "f": f.copy(),
+        "converged": np.zeros(n, dtype=bool),
+        "in_range": np.ones(n, dtype=bool),
+        "change": np.full(n, np.inf),
+        "iterations": np.zeros(n, dtype=np.int64),
+    }
+    active = found.copy()
+    for _ in range(max_iterations):
+        points = np.flatnonzero(active)
+        if points.size == 0:
+            break
+        xp = x[points]
+        new, f_new, ok, _ = _step(problem, xp, points)
+        residual = new - xp
+        rel = np.abs(residual) / xp
+        state["iterations"][points] += 1
+        state["change"][points] = rel
+        state["a"][points], state["f"][points] = new, f_new
+        out = (new > largest[points]) & (xp >= largest[points])  # beyond even at the end
+        state["in_range"][points[out]] = False
+        state["converged"][points] = (rel <= tolerance) & ok & ~out
+        active[points[(rel <= tolerance) | out | ~ok]] = False
+        # secant on r(x) = g(x) - x (the plain step where it is undefined or not contracting)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = (residual - r_prev[points]) / (xp - x_prev[points])
+            secant = xp - residual / slope
+        use = np.isfinite(secant) & (slope < -0.1) & (secant > 0.0)
+        x_prev[points], r_prev[points] = xp, residual
+        x[points] = np.minimum(np.where(use, secant, new), largest[points])
+    return state
 
 
 def large_amplitude_performance(

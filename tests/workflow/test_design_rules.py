@@ -16,6 +16,7 @@ import xarray as xr
 import yaml
 
 from ipmc.physics.geometry import Wing
+from ipmc.physics.nonlinear_air import large_amplitude_performance
 from ipmc.physics.validity import strip_validity
 from ipmc.physics.wing import performance
 from ipmc.study.adapters import nominal_model, performance_options
@@ -80,13 +81,57 @@ def _solver(values: dict, spec: dict = SPEC) -> dict:
         tip_deflection=perf.tip_deflection,
         method=spec["method"],
     ).valid
-    return {
-        "net_lift_pair": perf.net_lift_pair,
+    out = {
+        "net_lift_pair": np.array(perf.net_lift_pair, dtype=float),
         "power_pair": 2.0 * perf.power,
-        "thrust": perf.thrust,
+        "thrust": np.array(perf.thrust, dtype=float),
         "flapping_angle": np.degrees(perf.flapping_angle),
-        "inside": inside,
+        "inside": inside & perf.coupling_converged,
     }
+    if spec.get("structure") == "large_amplitude":
+        _large_amplitude(values, spec, perf, out, material, aero)
+    return out
+
+
+def _large_amplitude(values, spec, perf, out, material, aero) -> None:
+    """The stated rule (docs/model.md sec. 9.7) with direct physics calls: a point inside the
+    domain whose linear flapping angle exceeds the small-slope threshold takes the fast
+    model's outputs (started, as the search starts it, from the coupled solve), beyond the
+    reach it is no candidate; the domain is judged on the motion reported."""
+    limits = spec["structure_limits"]
+    above = out["inside"] & (out["flapping_angle"] > limits["small_slope_deg"])
+    redo = np.flatnonzero(above & (out["flapping_angle"] <= limits["fast_limit_deg"]))
+    out["inside"] = out["inside"] & ~above
+    if not redo.size:
+        return
+    geometry = {k: np.broadcast_to(values[k], perf.lift.shape)[redo] for k in VARIABLES[:4]}
+    fast = large_amplitude_performance(
+        Wing(**geometry),
+        material,
+        pitch=np.radians(values["pitch"][redo]),
+        speed=values["speed"][redo],
+        voltage=values["voltage"][redo],
+        aero=aero,
+        n_phase=spec["model"]["n_phase"],
+        n_modes=spec["model"]["n_modes"],
+        settings=performance_options(spec["model"])["balance"],
+        start=perf.tip_deflection[redo],
+        start_share=(perf.power_structural / perf.power_actuator)[redo],
+        coupling=performance_options(spec["model"])["coupling"],
+    )
+    out["net_lift_pair"][redo] = fast["net_lift_pair"]
+    out["power_pair"][redo] = 2.0 * fast["power"]
+    out["thrust"][redo] = fast["thrust"]
+    out["flapping_angle"][redo] = np.degrees(fast["flapping_angle"])
+    ok = fast["converged"]
+    valid = strip_validity(
+        Wing(**{k: v[ok] for k, v in geometry.items()}),
+        frequency=fast["frequency"][ok],
+        speed=values["speed"][redo][ok],
+        tip_deflection=fast["tip_deflection"][ok],
+        method=spec["method"],
+    ).valid
+    out["inside"][redo[ok]] = valid
 
 
 @pytest.fixture(scope="module")
