@@ -179,7 +179,7 @@ def structure_text(ds: xr.Dataset) -> str:
     if A["structure"] not in a or A["n_large_amplitude"] not in a:
         return ""
     if a[A["structure"]] != "large_amplitude":
-        return "Every design's motion is the linear beam's in air (design.structure: linear)."
+        return "Every design's motion is the linear beam's (design.structure: linear)."
     return (
         f"Designs whose linear flapping angle exceeds {fmt(float(a[A['small_slope_deg']]))} "
         f"deg (where the linear beam is {fmt(100 * float(a[A['small_slope_tolerance']]))} % "
