@@ -231,3 +231,16 @@ def test_large_amplitude_counts_and_its_choices_are_checked():
         sp.design_space(structure="nonlinear")
     with pytest.raises(ValueError, match="needs method 'section75'"):
         sp.design_space(structure="large_amplitude", method="strip")
+
+
+def test_re_evaluated_points_are_outside_the_uvlm_level_search():
+    """The UVLM run takes the linear coupled motion: a point whose strip outputs are the fast
+    model's (or beyond it) is left out of the multi-fidelity search (reason 5)."""
+    from ipmc.stages.design_mf import domain_reason
+
+    space = _large_space()
+    u = np.random.default_rng(5).random((48, len(space.names)))
+    out = sp.evaluate(space, space.from_unit(u))
+    reason = domain_reason(space, u, out)
+    assert np.all(reason[out["structure"] >= 1] == 5) and np.any(out["structure"] >= 1)
+    assert not np.any(reason[out["structure"] == 0] == 5)
