@@ -88,7 +88,7 @@ _DOMAIN = {
 }
 
 _MATERIAL_FIELDS = tuple(f.name for f in dataclasses.fields(IPMC))
-GEOMETRY_FIELDS = tuple(f.name for f in dataclasses.fields(Wing))
+_GEOMETRY_FIELDS = tuple(f.name for f in dataclasses.fields(Wing))
 _AERO_FIELDS = tuple(
     f.name
     for f in dataclasses.fields(AeroParams)
@@ -380,7 +380,7 @@ def _large_amplitude(space, wing, material, aero, values, out, redo, share) -> n
     def pick(obj, names):
         return {n: take(getattr(obj, n)) for n in names if np.ndim(getattr(obj, n))}
 
-    geometry = {n: take(getattr(wing, n)) for n in GEOMETRY_FIELDS}
+    geometry = {n: take(getattr(wing, n)) for n in _GEOMETRY_FIELDS}
     mat = dataclasses.replace(material, **pick(material, _MATERIAL_FIELDS))
     air = dataclasses.replace(aero, **pick(aero, _AERO_FIELDS))
     fast = large_amplitude_performance(
