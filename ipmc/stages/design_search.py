@@ -96,7 +96,21 @@ def space_of(spec: Mapping) -> DesignSpace:
         aero=aero,
         method=spec["method"],
         **performance_options(model),
+        **structure_options(spec),
     )
+
+
+def structure_options(spec: Mapping) -> dict:
+    """The design space's structural model (``design.structure`` and its resolved limits)."""
+    structure = spec.get("structure", "linear")
+    if structure == "linear":
+        return {"structure": "linear"}
+    limits = spec["structure_limits"]
+    return {
+        "structure": structure,
+        "small_slope_limit": math.radians(limits["small_slope_deg"]),
+        "fast_limit": math.radians(limits["fast_limit_deg"]),
+    }
 
 
 def constraints_of(spec: Mapping) -> Constraints:
@@ -404,6 +418,18 @@ def run_design_front(
     return ds
 
 
+def _structure_attrs(spec: Mapping) -> dict:
+    """The structural model of the search and its limits (NaN with ``structure: linear``)."""
+    limits = spec.get("structure_limits") or {}
+    nan = float("nan")
+    return {
+        "structure": str(spec.get("structure", "linear")),
+        "small_slope_deg": float(limits.get("small_slope_deg", nan)),
+        "small_slope_tolerance": float(limits.get("small_slope_tolerance", nan)),
+        "fast_limit_deg": float(limits.get("fast_limit_deg", nan)),
+    }
+
+
 def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:
     limit = float(spec["constraints"]["max_flapping_angle"])
     objectives = "; ".join(f"{o['sense']} {o['output']}" for o in spec["objectives"])
@@ -416,6 +442,7 @@ def _front_attrs(spec: Mapping, fronts: Mapping, robust: xr.Dataset) -> dict:
         "constraints_self_propelled": f"thrust >= 0, {towed}",
         "constraints_towed": towed,
         "max_flapping_angle_deg": limit,
+        **_structure_attrs(spec),
         "bound_tol": BOUND_TOL,
         "negative_power_note": NEGATIVE_POWER,
         "species_operating_point": (
