@@ -200,17 +200,17 @@ def test_the_defaults_are_the_specified_search():
     limit = spec["constraints"]["max_flapping_angle"]
     assert limit == measured["summary"]["fast_limit_deg"] == 45.0
     assert measured["content_sha256"] in spec["constraints"]["max_flapping_angle_source"]
-    # the small-slope threshold: where the worst wing's linear error crosses 1 %, between the
-    # two measured levels about it (10 deg: 0.74 %, 20 deg: 3.0 %)
-    threshold = spec["structure_limits"]["small_slope_deg"]
+    # the small-slope threshold: the linear beam's measured limit (5 % off the rod), above the
+    # level where the worst wing's linear error first exceeds 1 % and below the fast model's reach
+    limits = spec["structure_limits"]
+    assert limits["small_slope_deg"] == measured["summary"]["linear_limit_deg"]
+    assert limits["small_slope_tolerance"] == measured["summary"]["linear_tolerance"] == 0.05
     levels = measured["curves"]["anax_parthenope_julius"]["linear_angle_deg"]
     worst = np.max(
         [np.abs(c["linear_flapping_angle"]) for c in measured["curves"].values()], axis=0
     )
-    k = int(np.argmax(worst >= 0.01))
-    assert levels[k - 1] < threshold < levels[k]
-    # the wings' curves differ in their fifth digit, so which one crosses first hardly matters
-    assert np.interp(threshold, levels, worst) == pytest.approx(0.01, rel=1e-3)
+    assert np.interp(limits["small_slope_deg"], levels, worst) <= 0.05 + 1e-12
+    assert 20.0 < limits["small_slope_deg"] < limits["fast_limit_deg"]
     # structure linear: the linear beam's measured limit
     config = copy.deepcopy(DEFAULT)
     config["design"]["structure"] = "linear"

@@ -89,7 +89,7 @@ def test_the_design_searchs_handover_to_the_fast_model_is_stated(tmp_path):
     ds = study.ds(R.DESIGN)
     assert f"{int(ds.attrs['n_large_amplitude']):,} of its" in handover
     assert f"{int(ds.attrs['n_beyond_fast_model']):,} lay beyond" in handover
-    assert "reaches 1.00 %" in handover  # three significant digits
+    assert "reaches 5.00 %" in handover  # three significant digits
     # without the design file the section says nothing about it
     sec = _section({R.BEAM_VALIDITY: str(FILE)}, tmp_path)
     assert not [b for b in sec.blocks if isinstance(b, Paragraph) and "took over" in b.text]

@@ -102,12 +102,6 @@ VALIDITY_LIMIT_FILE = "data/validity_limit.json"
 """The measured limit inside the package (written by ``benchmarks/validity_limit.py``, sealed)."""
 
 
-SMALL_SLOPE_TOLERANCE = 0.01
-"""The linear beam's flapping-angle error against the rod at which ``design.structure:
-large_amplitude`` hands a point to the fast model [choice]: 1 %, a fifth of the 5 % that
-defines the linear limit (:func:`structure_limits`)."""
-
-
 def _validity_document() -> tuple[dict, str]:
     """The sealed measurement of :data:`VALIDITY_LIMIT_FILE` and its content hash."""
     path = Path(__file__).resolve().parents[2] / VALIDITY_LIMIT_FILE
@@ -147,27 +141,23 @@ def measured_flapping_limit() -> tuple[float, str]:
 def structure_limits() -> dict:
     """The limits of ``design.structure: large_amplitude`` from the sealed measurement.
 
-    ``small_slope_deg``: the linear flapping angle [deg] at which the linear beam's
-    bias-corrected flapping-angle error against the rod first reaches
-    :data:`SMALL_SLOPE_TOLERANCE` on any measured wing (the curves ``linear_flapping_angle``
-    against ``linear_angle_deg``, interpolated linearly between levels; below the first level
-    the error is taken to grow from 0 at 0 deg); ``fast_limit_deg``: the fast model's measured
-    reach (``summary.fast_limit_deg``); ``source``: the file and its hash.
+    ``small_slope_deg``: the linear flapping angle [deg] above which a point is handed to the
+    fast model, the linear beam's measured validity limit itself (``summary.linear_limit_deg``,
+    where its flapping angle is ``summary.linear_tolerance``, 5 %, off the rod's) [choice]: below
+    it the linear beam is within the tolerance the project accepts, so the fast model changes
+    only what the linear model cannot answer, and the design stage pays for the fast model only
+    there (at a 1 % threshold, 11.1 deg, 6.3 % of the box's points in air would be re-evaluated
+    and the design stage's evaluation would cost 4.1 times the linear one's, against the 20
+    minutes of the default study: docs/model.md sec. 9.7); ``small_slope_tolerance``: that
+    tolerance; ``fast_limit_deg``: the fast model's measured reach (``summary.fast_limit_deg``);
+    ``source``: the file and its hash.
     """
     doc, sha = _validity_document()
-    crossings = []
-    for curve in doc["curves"].values():
-        angle = [0.0, *curve["linear_angle_deg"]]
-        error = [0.0, *(abs(e) for e in curve["linear_flapping_angle"])]
-        for k in range(1, len(angle)):
-            if error[k] >= SMALL_SLOPE_TOLERANCE:
-                w = (SMALL_SLOPE_TOLERANCE - error[k - 1]) / (error[k] - error[k - 1])
-                crossings.append(angle[k - 1] + w * (angle[k] - angle[k - 1]))
-                break
+    summary = doc["summary"]
     return {
-        "small_slope_deg": float(min(crossings)),
-        "small_slope_tolerance": SMALL_SLOPE_TOLERANCE,
-        "fast_limit_deg": float(doc["summary"]["fast_limit_deg"]),
+        "small_slope_deg": float(summary["linear_limit_deg"]),
+        "small_slope_tolerance": float(summary["linear_tolerance"]),
+        "fast_limit_deg": float(summary["fast_limit_deg"]),
         "source": f"ipmc/{VALIDITY_LIMIT_FILE} sha256 {sha}",
     }
 
