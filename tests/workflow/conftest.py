@@ -61,8 +61,10 @@ def clean_env() -> dict:
     return env
 
 
-def run_snakemake(workdir: Path, *extra: str, check: bool = True, timeout: float = 600, **kw):
-    """Run Snakemake to completion; on failure show its output in the assertion."""
+def run_snakemake(workdir: Path, *extra: str, check: bool = True, timeout: float = 1800, **kw):
+    """Run Snakemake to completion; on failure show its output in the assertion. The timeout
+    only stops a hung run: the tiny study takes about 2-3 min on 2 idle cores and 11 min beside
+    other jobs at a load average of 12 (benchmarks/out/tiny_study.txt)."""
     proc = subprocess.run(
         snakemake_command(workdir, *extra, **kw),
         capture_output=True,
