@@ -238,6 +238,7 @@ def uvlm_performance(
     n_modes=structure.DEFAULT_N_MODES,
     threads=1,
     coupling="aeroelastic",
+    motion=None,
 ) -> UVLMPerformance:
     """UVLM cycle means of one IPMC wing of a flapping pair at its operating point.
 
@@ -271,6 +272,11 @@ def uvlm_performance(
     coupling : {"aeroelastic", "none"}
         The motion: the strip model's coupled motion in air at this point (default, with
         ``aero``; model.md sec. 3.8), or the in-vacuo operating point (the seed's).
+    motion : (float, float), optional
+        ``(frequency [Hz], tip deflection amplitude [m])`` of another structural model at this
+        point, which replaces the assumed-modes beam's (``coupling`` then unused): the fast
+        large-amplitude model's (:mod:`ipmc.physics.nonlinear_air`) where the design stage hands
+        a point to it. Rigid kinematics only (that model gives no deflection shape).
 
     Returns
     -------
@@ -287,9 +293,13 @@ def uvlm_performance(
     )
     threads = _check_threads(threads)
     length, chord = float(wing.length), float(wing.width)
-    frequency, tip, deflection, slope = _motion(
-        wing, material, pitch, speed, voltage, aero, n_modes, coupling
-    )
+    if motion is None:
+        frequency, tip, deflection, slope = _motion(
+            wing, material, pitch, speed, voltage, aero, n_modes, coupling
+        )
+    else:
+        frequency, tip = _check_motion(motion, kinematics)
+        deflection = slope = None  # rigid kinematics: the rotation amplitude alone
     gamma_max = math.atan(tip / length)
     motion = {"rotation_amplitude": gamma_max} if kinematics == "rigid" else {}
     if kinematics == "elastic" and voltage != 0.0:
@@ -319,6 +329,21 @@ def uvlm_performance(
         settings=settings,
         start=start,
     )
+
+
+def _check_motion(motion, kinematics) -> tuple[float, float]:
+    """``motion`` as (frequency, tip deflection): two finite values, the frequency > 0 and the
+    tip >= 0, with rigid kinematics (ValueError naming what is wrong)."""
+    if kinematics != "rigid":
+        raise ValueError(f"motion: given with kinematics {kinematics!r}; allowed: 'rigid' only")
+    try:
+        frequency, tip = (float(v) for v in motion)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"motion: {motion!r}; allowed: (frequency [Hz], tip [m])") from exc
+    frequency = _check_scalar("motion frequency", frequency, _checks.check_positive, "Hz")
+    if not (math.isfinite(tip) and tip >= 0.0):
+        raise ValueError(f"motion tip deflection: {tip!r} m; allowed: finite and >= 0")
+    return frequency, tip
 
 
 def _check_choices(kinematics, coupling, aero):

@@ -60,6 +60,20 @@ def _pick_row(front: xr.Dataset, pick: str) -> int:
     return int(front["pick_design"].values[fronts.index(FRONTS[0]), picks.index(pick)])
 
 
+def _large_amplitude_motion(front: xr.Dataset, row: int) -> dict:
+    """``{"motion": (frequency, tip deflection)}`` of a pick the design stage re-evaluated with
+    the fast large-amplitude model (front.nc's ``structure`` 1), so that the UVLM flaps the
+    wing as the strip screen did; ``{}`` for a linear pick (the UVLM's own coupled motion)."""
+    if "structure" not in front or int(front["structure"].values[row]) != 1:
+        return {}
+    return {
+        "motion": (
+            float(front["frequency"].values[row]),
+            float(front["tip_deflection"].values[row]),
+        )
+    }
+
+
 def run_design_uvlm(
     front_path: str | os.PathLike,
     pick: str,
@@ -98,6 +112,7 @@ def run_design_uvlm(
             n_modes=spec["model"]["n_modes"],
             coupling=spec["model"].get("coupling", "aeroelastic"),
             threads=threads,
+            **_large_amplitude_motion(front, row),
         )
         uvlm = {
             "lift": result.lift,

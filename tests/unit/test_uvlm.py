@@ -281,3 +281,45 @@ def test_result_fields_and_the_strip_counterpart():
     assert math.isnan(r.efficiency)  # net thrust < 0 with friction at 3 m/s
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.lift = 0.0
+
+
+# --------------------------------------------------------------------------------------------
+# a motion given by another structural model (the fast large-amplitude one)
+
+
+def test_a_given_motion_flaps_the_wing_at_that_frequency_and_amplitude():
+    """Given the assumed-modes beam's own motion, the run is the default run (the same lattice
+    inputs: bit for bit); given twice the tip deflection, the flapping angle is atan(2 W / L)
+    and the frequency the one given."""
+    own = uvlm.uvlm_performance(ANAX, MATERIAL, pitch=PITCH, speed=3.0, **COARSE)
+    given = uvlm.uvlm_performance(
+        ANAX, MATERIAL, pitch=PITCH, speed=3.0, motion=(own.frequency, own.tip_deflection),
+        **COARSE,
+    )  # fmt: skip
+    for name in ("lift", "thrust", "power", "flapping_angle", "frequency", "net_lift_pair"):
+        assert getattr(given, name) == getattr(own, name), name
+    wider = uvlm.uvlm_performance(
+        ANAX, MATERIAL, pitch=PITCH, speed=3.0, motion=(1.1 * own.frequency,
+        2.0 * own.tip_deflection), **COARSE,
+    )  # fmt: skip
+    assert wider.frequency == 1.1 * own.frequency
+    assert wider.flapping_angle == pytest.approx(
+        math.atan(2.0 * own.tip_deflection / float(ANAX.length)), rel=1e-12
+    )  # float rounding of the same closed form
+
+
+@pytest.mark.parametrize(
+    ("motion", "kinematics", "match"),
+    [
+        ((10.0, 1e-3), "elastic", r"motion: given with kinematics 'elastic'"),
+        ((0.0, 1e-3), "rigid", r"motion frequency must be finite and > 0"),
+        ((10.0, -1e-3), "rigid", r"motion tip deflection: -0\.001 m; allowed"),
+        ((10.0,), "rigid", r"motion: \(10\.0,\); allowed: \(frequency \[Hz\], tip \[m\]\)"),
+    ],
+)
+def test_a_bad_motion_is_refused_naming_it(motion, kinematics, match):
+    with pytest.raises(ValueError, match=match):
+        uvlm.uvlm_performance(
+            ANAX, MATERIAL, pitch=PITCH, speed=3.0, kinematics=kinematics, motion=motion,
+            **COARSE,
+        )  # fmt: skip
