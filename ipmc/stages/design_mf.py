@@ -89,8 +89,8 @@ def domain_reason(space: DesignSpace, u: np.ndarray, out: Mapping[str, np.ndarra
     """Code of :data:`MF_DOMAIN_REASONS` per point: 0 in the surrogate's domain; 1 the strip
     outputs are not finite (the coupled solve did not converge); 2 the strip flow separates in
     part of the cycle (the UVLM has no stall); 3 outside the strip theory's validity domain
-    (:func:`ipmc.physics.validity.strip_validity`, its reasons 1-3); 5 its strip outputs are
-    the fast large-amplitude model's, or it is beyond that model's reach."""
+    (:func:`ipmc.physics.validity.strip_validity`, its reasons 1-3); 5 beyond the fast
+    large-amplitude model's reach (output ``structure`` 2)."""
     # the strip validity mask: the one place it is applied (to the sample, the held-out points
     # and the candidates alike)
     finite = np.all([np.isfinite(out[t]) for t in ("lift", "thrust", "power")], axis=0)
@@ -105,9 +105,9 @@ def domain_reason(space: DesignSpace, u: np.ndarray, out: Mapping[str, np.ndarra
     reason[valid != 0] = 3
     reason[out["attached_fraction"] < 1.0 - ATTACHED_ROUNDING] = 2
     reason[~finite] = 1
-    # the UVLM's kinematics come from the linear coupled motion (uvlm_performance): a point
-    # whose strip outputs are the fast large-amplitude model's is left out of the search
-    reason[np.asarray(out["structure"]) >= 1] = 5
+    # beyond the fast large-amplitude model's reach: no motion to give the UVLM (a point the
+    # fast model re-evaluated is flown at its motion by uvlm_design, so it stays in)
+    reason[np.asarray(out["structure"]) == 2] = 5
     return reason
 
 
@@ -193,6 +193,20 @@ def run_mf_points(
 # --------------------------------------------------------------------------------------------
 
 
+def _screened_motion(space: DesignSpace, u: np.ndarray) -> dict:
+    """``{"motion": (frequency, tip deflection)}`` where the strip screen hands point ``u`` to
+    the fast large-amplitude model (output ``structure`` 1), so that the UVLM flaps the wing as
+    the screen did; ``{}`` where the screen's motion is the linear beam's (the UVLM's own)."""
+    if space.structure == "linear":
+        return {}
+    out = strip_targets(space, np.asarray(u, dtype=float)[None, :])
+    if int(np.ravel(out["structure"])[0]) != 1:
+        return {}
+    return {
+        "motion": (float(np.ravel(out["frequency"])[0]), float(np.ravel(out["tip_deflection"])[0]))
+    }
+
+
 def uvlm_design(space: DesignSpace, spec: Mapping, u: np.ndarray) -> dict[str, Any]:
     """One UVLM run at unit-box point ``u`` (d,): ``reason`` (0 ran, 3 the solver raised a
     ValueError or ArithmeticError, 2 a non-finite output), ``message`` and ``outputs``
@@ -216,6 +230,7 @@ def uvlm_design(space: DesignSpace, spec: Mapping, u: np.ndarray) -> dict[str, A
             n_modes=spec["model"]["n_modes"],
             coupling=spec["model"].get("coupling", "aeroelastic"),
             **spec["mf"]["uvlm"],
+            **_screened_motion(space, u),
         )
     except (ValueError, ArithmeticError) as exc:
         return {"reason": 3, "message": f"{type(exc).__name__}: {exc}", "outputs": None}

@@ -233,14 +233,25 @@ def test_large_amplitude_counts_and_its_choices_are_checked():
         sp.design_space(structure="large_amplitude", method="strip")
 
 
-def test_re_evaluated_points_are_outside_the_uvlm_level_search():
-    """The UVLM run takes the linear coupled motion: a point whose strip outputs are the fast
-    model's (or beyond it) is left out of the multi-fidelity search (reason 5)."""
-    from ipmc.stages.design_mf import domain_reason
+def test_re_evaluated_points_stay_in_the_uvlm_level_search_and_fly_at_their_motion():
+    """A point the fast model re-evaluated (structure 1) is in the multi-fidelity search's domain
+    and its UVLM run is given the fast model's frequency and tip deflection; a point beyond the
+    fast model's reach (structure 2) is left out (reason 5); a linear point keeps the UVLM's
+    own motion."""
+    from ipmc.stages.design_mf import _screened_motion, domain_reason
 
     space = _large_space()
     u = np.random.default_rng(5).random((48, len(space.names)))
     out = sp.evaluate(space, space.from_unit(u))
     reason = domain_reason(space, u, out)
-    assert np.all(reason[out["structure"] >= 1] == 5) and np.any(out["structure"] >= 1)
-    assert not np.any(reason[out["structure"] == 0] == 5)
+    structure = out["structure"]
+    assert np.any(structure == 1)
+    assert np.all(reason[structure == 2] == 5)
+    assert not np.any(reason[structure <= 1] == 5)
+    i = int(np.flatnonzero(structure == 1)[0])
+    (frequency, tip) = _screened_motion(space, u[i])["motion"]
+    # the same point alone gives the batch's motion (evaluate is pointwise)
+    assert frequency == pytest.approx(out["frequency"][i], rel=1e-12)
+    assert tip == pytest.approx(out["tip_deflection"][i], rel=1e-12)
+    j = int(np.flatnonzero(structure == 0)[0])
+    assert _screened_motion(space, u[j]) == {}

@@ -133,21 +133,21 @@ def _domain_text(ds: xr.Dataset) -> str:
         f"converged coupled solve and the strip theory's validity domain: of the "
         f"{int(a['candidate_n_drawn'])} space-filling candidates, "
         f"{int(a['candidate_n_separated'])} separate, {int(a['candidate_n_not_converged'])} do "
-        f"not converge, {int(a['candidate_n_strip_invalid'])} lie outside the validity domain "
-        f"{_large_text(a)}and {int(a['candidate_n_flapping_angle_above_limit'])} beyond the "
+        f"not converge, {int(a['candidate_n_strip_invalid'])} lie outside the validity domain"
+        f"{_large_text(a)} and {int(a['candidate_n_flapping_angle_above_limit'])} beyond the "
         "flapping-angle limit; they are left out."
     )
 
 
 def _large_text(a) -> str:
-    """The candidates whose strip motion is the fast large-amplitude model's (files of a
-    search without that count say nothing)."""
-    if "candidate_n_large_amplitude" not in a:
+    """The candidates beyond the fast large-amplitude model's reach (files of a search without
+    that count say nothing)."""
+    if "candidate_n_beyond_fast_model" not in a:
         return ""
     return (
-        f"{int(a['candidate_n_large_amplitude'])} flap beyond the small-slope threshold (their "
-        "strip motion is the fast large-amplitude model's, the UVLM's would be the linear "
-        "beam's) "
+        f", {int(a['candidate_n_beyond_fast_model'])} flap beyond the fast large-amplitude "
+        "model's reach (no motion to fly; the designs it re-evaluated are flown by the UVLM at "
+        "its motion)"
     )
 
 

@@ -276,13 +276,13 @@ MF_DOMAIN_REASONS: Mapping[int, str] = {
     1: "not_converged",
     2: "separated",
     3: "strip_invalid",
-    5: "large_amplitude",
+    5: "beyond_fast_model",
 }
 """Why a drawn point is outside the design-space surrogate's domain (counted in points.nc as
 ``{initial,holdout,candidate}_n_<name>``): 1 the coupled strip solve did not converge, 2 the strip
-flow separates in part of the cycle, 3 outside the strip theory's validity domain, 5 the point's
-motion is the fast large-amplitude model's or beyond its reach (output ``structure`` >= 1: the
-UVLM run would take the linear beam's motion, not the one the strip screen used). Code 4 is the
+flow separates in part of the cycle, 3 outside the strip theory's validity domain, 5 beyond the
+fast large-amplitude model's reach (output ``structure`` 2: no motion to fly; a point the fast
+model re-evaluated, ``structure`` 1, is flown by the UVLM at that model's motion). Code 4 is the
 candidates' flapping angle beyond the limit (``candidate_n_flapping_angle_above_limit``)."""
 
 MF_UVLM_OUTPUTS: Mapping[str, tuple[str, str]] = {
