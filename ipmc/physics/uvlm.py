@@ -242,9 +242,8 @@ def uvlm_performance(
 ) -> UVLMPerformance:
     """UVLM cycle means of one IPMC wing of a flapping pair at its operating point.
 
-    The UVLM counterpart of :func:`ipmc.physics.wing.performance` for one design point
-    (scalars only; a study maps it over points in separate jobs). ``kinematics="rigid"``
-    corresponds to ``method="section75"``, ``"elastic"`` to ``method="strip"``.
+    The UVLM counterpart of :func:`ipmc.physics.wing.performance` for one design point (scalars
+    only). ``kinematics="rigid"`` is ``method="section75"``, ``"elastic"`` ``method="strip"``.
 
     Parameters
     ----------
@@ -273,10 +272,9 @@ def uvlm_performance(
         The motion: the strip model's coupled motion in air at this point (default, with
         ``aero``; model.md sec. 3.8), or the in-vacuo operating point (the seed's).
     motion : (float, float), optional
-        ``(frequency [Hz], tip deflection amplitude [m])`` of another structural model at this
-        point, which replaces the assumed-modes beam's (``coupling`` then unused): the fast
-        large-amplitude model's (:mod:`ipmc.physics.nonlinear_air`) where the design stage hands
-        a point to it. Rigid kinematics only (that model gives no deflection shape).
+        ``(frequency [Hz], tip deflection amplitude [m])`` of another structural model (the
+        fast large-amplitude one, :mod:`ipmc.physics.nonlinear_air`) replacing the beam's
+        (``coupling`` then unused). Rigid kinematics only (no deflection shape).
 
     Returns
     -------
@@ -287,23 +285,16 @@ def uvlm_performance(
     pitch, speed = _check_flight(pitch, speed)
     voltage = _check_scalar("voltage", voltage, _checks.check_finite, "V")
     _check_choices(kinematics, coupling, aero)
-    n_modes = _checks.check_int_at_least("n_modes", n_modes, 1)
-    settings = _check_discretisation(
-        n_chordwise, n_spanwise, steps_per_cycle, n_cycles, wake_chords, time_extrapolation
-    )
-    threads = _check_threads(threads)
+    n_modes, threads = _checks.check_int_at_least("n_modes", n_modes, 1), _check_threads(threads)
+    grid = (n_chordwise, n_spanwise, steps_per_cycle, n_cycles, wake_chords, time_extrapolation)
+    settings = _check_discretisation(*grid)
     length, chord = float(wing.length), float(wing.width)
-    if motion is None:
-        frequency, tip, deflection, slope = _motion(
-            wing, material, pitch, speed, voltage, aero, n_modes, coupling
-        )
-    else:
-        frequency, tip = _check_motion(motion, kinematics)
-        deflection = slope = None  # rigid kinematics: the rotation amplitude alone
+    frequency, tip, deflection, slope = (
+        _motion(wing, material, pitch, speed, voltage, aero, n_modes, coupling)
+        if motion is None
+        else (*_check_motion(motion, kinematics), None, None)  # rigid: the rotation alone
+    )
     gamma_max = math.atan(tip / length)
-    motion = {"rotation_amplitude": gamma_max} if kinematics == "rigid" else {}
-    if kinematics == "elastic" and voltage != 0.0:
-        motion["deflection"] = deflection
     loads = flapping_pair(
         chord=chord,
         span=length,
@@ -313,7 +304,7 @@ def uvlm_performance(
         air_density=aero.air_density,
         threads=threads,
         **settings,
-        **motion,
+        **_lattice_motion(kinematics, gamma_max, deflection, voltage),
     )
     cos_gamma = _mean_cos_gamma(slope, length, kinematics, gamma_max)
     lift_f, thrust_f = _friction_parts(speed, chord, length, pitch, aero, cos_gamma)
@@ -329,6 +320,14 @@ def uvlm_performance(
         settings=settings,
         start=start,
     )
+
+
+def _lattice_motion(kinematics, gamma_max, deflection, voltage) -> dict:
+    """The motion keywords of :func:`flapping_pair`: the rotation amplitude (rigid) or the
+    deflection shape (elastic, none for the steady wing)."""
+    if kinematics == "rigid":
+        return {"rotation_amplitude": gamma_max}
+    return {"deflection": deflection} if voltage != 0.0 else {}
 
 
 def _check_motion(motion, kinematics) -> tuple[float, float]:
