@@ -210,6 +210,7 @@ class _Context:
 
     def _set_series(self, terms, fraction):
         self.series, radius = series_coefficients(self.a_0, self.cos_pitch, self.zero_lift, terms)
+        self.series_columns = np.ascontiguousarray(self.series.T)  # (terms, points)
         self.series_limit = fraction * radius
         # the attached iteration's series: the first terms, exact to a quarter of the radius
         self.short_terms, self.short_limit = _SERIES_TERMS, _SERIES_RADIUS * radius

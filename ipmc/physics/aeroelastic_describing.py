@@ -80,8 +80,9 @@ def series_gain(c, rows, amplitude, derivative=False, terms=None):
     """``D(A)`` of the series (attached, within its limit) at amplitudes (items,) of the points
     ``rows`` of ``c``, and with ``derivative`` also ``A dD/dA``: ``D = pi rho c U^2 kappa
     sum_k c_k A^(2k+2)`` (the coefficients of :func:`series_coefficients`, the first
-    ``terms`` of them if given), by Horner in ``A^2``."""
-    coefficients = np.ascontiguousarray(c.series[rows, :terms].T)  # (terms, items)
+    ``terms`` of them if given), by Horner in ``A^2``. ``c.series_columns`` holds the
+    coefficients as (terms, points) (each term's gather contiguous)."""
+    coefficients = np.take(c.series_columns[:terms], rows, axis=1)  # (terms, items)
     a2 = amplitude * amplitude
     total = np.zeros_like(a2)
     slope = np.zeros_like(a2) if derivative else None

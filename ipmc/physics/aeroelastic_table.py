@@ -50,6 +50,10 @@ class GainTable:
     span: np.ndarray  # v at the segment's stop (in v), or stop - start (in A)
     pair: np.ndarray  # int: the row of ``local`` of a present segment, -1 for an absent one
     local: np.ndarray  # (pairs, PIECES, TERMS) complex: local Chebyshev coefficients
+    # the same as (TERMS, 2, pairs * PIECES) real: the real and imaginary parts of a piece's
+    # coefficients in one column, gathered per term by the evaluation (Clenshaw's recurrence
+    # has real coefficients in xi: each part is summed alone, bit for bit as in complex)
+    columns: np.ndarray
     series_limit: np.ndarray  # (points,): the series applies for A <= series_limit
     cap: np.ndarray  # (points,): the largest amplitude tabulated [rad]
 
@@ -148,31 +152,55 @@ def build_table(c, cap, nodes):
             a = _chebyshev(values.reshape(g.size, int(count)), cosines)
             # one matrix product per pair (a stack): a point's pieces do not depend on others
             local[g] = (a[:, None, :] @ _local_matrix(int(count)))[:, 0, :]
+    local = local.reshape(rows.size, PIECES, TERMS)
+    columns = np.stack([local.real, local.imag], axis=-1).reshape(-1, TERMS, 2)
     return GainTable(
         start=start,
         stop=stop,
         kink=k,
         span=span,
         pair=pair,
-        local=local.reshape(rows.size, PIECES, TERMS),
+        local=local,
+        columns=np.ascontiguousarray(columns.transpose(1, 2, 0)),
         series_limit=limit,
         cap=cap,
     )
 
 
 def _clenshaw(c, xi, derivative):
-    """``sum_l c_l T_l(xi)`` (items, TERMS) at ``xi`` (items,), and its ``d/dxi``."""
-    c = np.ascontiguousarray(c.T)  # (TERMS, items)
-    b1 = np.zeros(xi.shape, dtype=complex)
-    b2 = np.zeros_like(b1)
-    d1, d2 = np.zeros_like(b1), np.zeros_like(b1)
+    """``sum_l c_l T_l(xi)`` at ``xi`` (items,) for coefficients ``c`` (TERMS, 2, items): the
+    real and imaginary parts (``[:, 0]``, ``[:, 1]``) each, and its ``d/dxi``; in place."""
+    shape = c.shape[1:]
+    b1, b2, t = np.zeros(shape), np.zeros(shape), np.empty(shape)
+    d1, d2 = (np.zeros(shape), np.zeros(shape)) if derivative else (None, None)
     two = 2.0 * xi
     for m in range(c.shape[0] - 1, 0, -1):
-        if derivative:
-            d1, d2 = 2.0 * b1 + two * d1 - d2, d1
-        b1, b2 = c[m] + two * b1 - b2, b1
-    value = c[0] + xi * b1 - b2
-    return value, (b1 + xi * d1 - d2) if derivative else None
+        if derivative:  # d1, d2 = 2 b1 + two d1 - d2, d1
+            np.multiply(two, d1, out=t)
+            t += 2.0 * b1
+            t -= d2
+            d1, d2, t = t, d1, d2
+        # b1, b2 = c[m] + two b1 - b2, b1
+        np.multiply(two, b1, out=t)
+        t += c[m]
+        t -= b2
+        b1, b2, t = t, b1, b2
+    value = xi * b1
+    value += c[0]
+    value -= b2
+    if not derivative:
+        return value, None
+    slope = xi * d1
+    slope += b1
+    slope -= d2
+    return value, slope
+
+
+def _complex(parts):
+    """The complex array of real and imaginary parts (2, items)."""
+    out = np.empty(parts.shape[1:], dtype=complex)
+    out.real, out.imag = parts
+    return out
 
 
 def table_gain(c, table, rows, amplitude, derivative=False):
@@ -192,27 +220,37 @@ def table_gain(c, table, rows, amplitude, derivative=False):
             else:
                 value[mask] = out
     segment = np.full(amplitude.shape, -1)
+    starts, stops = table.start[rows], table.stop[rows]
     for s in range(SEGMENTS - 1, -1, -1):  # the first segment that holds A wins
-        inside = (amplitude >= table.start[rows, s][:, None]) & (
-            amplitude <= table.stop[rows, s][:, None]
-        )
-        segment = np.where(inside & ~series, s, segment)
+        if np.isnan(starts[:, s]).all():
+            continue  # absent for every row
+        inside = (amplitude >= starts[:, s, None]) & (amplitude <= stops[:, s, None])
+        inside &= ~series
+        segment[inside] = s
     tabled = segment >= 0
     if tabled.any():
         r, s, a = row[tabled], segment[tabled], amplitude[tabled]
-        span, k = table.span[r, s], table.kink[r, s]
+        flat = r * SEGMENTS + s
+        span, k = table.span.ravel()[flat], table.kink.ravel()[flat]
         in_v = s > 0
         with np.errstate(invalid="ignore", divide="ignore"):
             v = np.arcsinh(np.sqrt(np.maximum(a / np.where(in_v, k, 1.0) - 1.0, 0.0)))
-            x = np.where(in_v, v, a - table.start[r, s]) / span
+            x = np.where(in_v, v, a - table.start.ravel()[flat]) / span
             # d x / d ln A: (A dv/dA) / span = 1 / (2 span tanh v) in v, A / span in A
-            dx = np.where(in_v, 0.5 / (span * np.tanh(np.maximum(v, 1e-300))), a / span)
+            dx = (
+                np.where(in_v, 0.5 / (span * np.tanh(np.maximum(v, 1e-300))), a / span)
+                if derivative
+                else None
+            )
         t = np.clip(x, 0.0, 1.0) * PIECES  # x in [0, 1] here
         q = np.minimum(t.astype(np.int64), PIECES - 1)
         xi = 2.0 * (t - q) - 1.0
-        val, der = _clenshaw(table.local[table.pair[r, s], q], xi, derivative)
+        piece = table.pair.ravel()[flat] * PIECES + q
+        parts = _clenshaw(np.take(table.columns, piece, axis=2), xi, derivative)
+        val = _complex(parts[0])
+        der = None
         if derivative:  # d xi / dx = 2 PIECES
-            der = der * (2.0 * PIECES) * dx
+            der = _complex(parts[1]) * (2.0 * PIECES) * dx
         # below a clamped crossing (a_0 within 1e-9 of the cap from the stall angle) the arc
         # is already half the cycle: the relay's first harmonic, D(A) = D(k) k / A
         relay = in_v & (a < k)
