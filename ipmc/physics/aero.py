@@ -278,6 +278,21 @@ class _Strips:
         return np.empty(self.shape)
 
 
+def _broadcast_shape(inputs):
+    """``numpy.broadcast_shapes`` of the inputs that are not ``None``, without its cost when
+    every non-scalar input has the same shape (the common case of the kernel's calls)."""
+    shapes = set()
+    for a in inputs:
+        if a is not None:
+            shape = getattr(a, "shape", None)
+            shape = np.shape(a) if shape is None else shape
+            if shape:
+                shapes.add(shape)
+    if len(shapes) <= 1:
+        return shapes.pop() if shapes else ()
+    return np.broadcast_shapes(*shapes)
+
+
 def _normal_velocities(s: _Strips):
     """``hd cos q``, ``U alpha`` and ``U alpha_dot`` (DeLaurier eqs 1-2)."""
     u, c, hd, thd, thdd = s.u, s.c, s.hd, s.thd, s.thdd
@@ -317,16 +332,18 @@ def _flow_speed_factor(s: _Strips, angle, angle2):
     return vx, g
 
 
-def _attached_forces(s: _Strips, angle, angle2, g, vx, u_alpha_dot, friction):
+def _attached_forces(s: _Strips, angle, angle2, g, vx, u_alpha_dot, friction, normal_only=False):
     """Attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34): ``dNc``, ``dNa``, ``dFx``.
 
-    ``angle2`` (a buffer holding ``angle^2``) becomes ``dFx``."""
+    ``angle2`` (a buffer holding ``angle^2``) becomes ``dFx`` (``None`` with ``normal_only``)."""
     c, thd, p = s.c, s.thd, s.params
     rho, alpha0 = p.air_density, p.zero_lift_angle
     no_camber = np.ndim(alpha0) == 0 and alpha0 == 0.0  # scalar fast path
     n_circ = np.multiply(g, angle if no_camber else angle + alpha0, out=s.new())
     v2_dot = u_alpha_dot if s.thdd is None else u_alpha_dot - (0.25 * c) * s.thdd
     n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=s.new())
+    if normal_only:
+        return n_circ, n_app, None
     if thd is None:
         chord_force = angle2  # buffer reuse: dTs / (g/2 pi) = eta_s 2 pi angle^2
     else:
@@ -397,6 +414,8 @@ def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mi
     n_app_s = 0.5 * n_app.reshape(-1)[flat]
     n_sep = pick((0.5 * p.air_density * p.crossflow_drag) * s.c) * v_hat * vn_s + n_app_s
     normal.reshape(-1)[flat] = n_sep
+    if chord_force is None:  # the normal force alone
+        return
     chord_force.reshape(-1)[flat] = 0.0
     if power is not None:
         power.reshape(-1)[flat] = n_sep * pick(vn_mid)
@@ -473,7 +492,7 @@ def _strip_kernel(
         params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
         params.crossflow_drag, None if thd is None else params.moment_coefficient,
     )  # fmt: skip
-    shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
+    shape = _broadcast_shape(inputs)
     s = _Strips(
         speed, chord, plunge_velocity, plunge_acceleration, thd, pitch_acceleration, cos_pitch,
         sin_pitch, pitch_minus_mean, cos_q, sin_q, params, shape,
@@ -489,11 +508,17 @@ def _strip_kernel(
         angle += a_0
     angle2 = np.multiply(angle, angle, out=s.new())
     vx, g = _flow_speed_factor(s, angle, angle2)
-    n_circ, n_app, chord_force = _attached_forces(s, angle, angle2, g, vx, u_alpha_dot, friction)
+    n_circ, n_app, chord_force = _attached_forces(
+        s, angle, angle2, g, vx, u_alpha_dot, friction, normal_only
+    )
     attached = _attached_mask(s, angle)
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
     vn_mid = hd_n if thd is None else hd_n + (0.5 * chord) * thd
-    normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
+    if normal_only:  # dN = dNc + dNa in every branch of _attached_power
+        normal, power = n_circ, None
+        normal += n_app
+    else:
+        normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
     if not attached.all():
         _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
     if normal_only:
