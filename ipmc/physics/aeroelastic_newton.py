@@ -225,7 +225,8 @@ class Stations:
         m -= beam.feedback[r, None, None] * np.outer(g, g)
         diagonal = np.arange(g.size)
         m[:, diagonal, diagonal] += self.den[r]
-        x = np.linalg.solve(m, np.broadcast_to(self.rhs, (r.size, *self.rhs.shape)))
+        rhs = self.rhs if derivative else self.rhs[:, :1]  # the columns: for the Jacobian
+        x = np.linalg.solve(m, np.broadcast_to(rhs, (r.size, *rhs.shape)))
         v = x[:, :, 0]
         length = beam.length[r]
         if tip is None:
@@ -295,18 +296,23 @@ class Stations:
     def _search(self, idx, pos, t, step, size, tip, backtracks):
         """Armijo backtracking on ``|G|`` (every amplitude within the table) for the points at
         ``pos``: whether one was found and, for those (in order), the new ``t`` and the
-        evaluation there (with the Jacobian: the next step needs it)."""
+        evaluation there (with the Jacobian: the next step needs it; formed for the accepted
+        trials only, whose values it repeats bit for bit)."""
         lam = np.ones(pos.size)
         found = np.zeros(pos.size, dtype=bool)
         kept, at = [], []
         todo = np.arange(pos.size)
         for _ in range(backtracks + 1):
             trial = t[todo] + lam[todo, None] * step[todo]
-            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo])
+            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo], False)
             good = out["valid"] & (norm(out["g"]) <= (1.0 - _ARMIJO * lam[todo]) * size[todo])
             found[todo[good]] = True
-            out["t"] = trial
-            kept.append({k: v[good] for k, v in out.items()})
+            accepted = todo[good]
+            out = self.evaluate(
+                idx[pos[accepted]], trial[good], None if tip is None else tip[accepted]
+            )
+            out["t"] = trial[good]
+            kept.append(out)
             at.append(todo[good])
             todo = todo[~good]
             if not todo.size:
