@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -469,6 +470,18 @@ def _harmonic_basis(sin_phase, cos_phase):
     return np.stack([np.ones_like(sin_phase), sin_phase, cos_phase])
 
 
+@lru_cache(maxsize=8)
+def _cos_symmetry(n_phase):
+    """For the phases ``2 pi k / n_phase``: the index ``m(k)`` of a phase with the same
+    ``|cos|`` among the first ones (``cos(2 pi - x) = cos(x)``; for an even count also
+    ``cos(pi - x) = -cos(x)``: ``m <= n_phase / 4``), and the largest ``m``."""
+    k = np.arange(n_phase)
+    m = np.minimum(k, n_phase - k)
+    if n_phase % 2 == 0:
+        m = np.minimum(m, n_phase // 2 - m)
+    return m, int(m.max())
+
+
 def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     flat = response["flat"]
     length = flat["length"][index]
@@ -489,14 +502,16 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
             np.stack([zero, amplitude, zero], axis=-1),  # hd
             np.stack([zero, zero, amplitude * omega], axis=-1),  # hdd
             np.stack([a_0, a_v * amplitude, a_a * amplitude * omega], axis=-1),  # angle
-            np.stack([zero, zero, gamma_max], axis=-1),  # Gamma
         ]
     )
-    harmonics = harmonics @ basis  # (4, points, phases), each signal contiguous
-    hd, hdd, angle, gamma = harmonics
+    harmonics = harmonics @ basis  # (3, points, phases), each signal contiguous
+    hd, hdd, angle = harmonics
     col = (slice(None), None)
     coeffs = {name: np.asarray(value)[..., None] for name, value in coeffs.items()}
-    cos_gamma = np.cos(gamma, out=gamma)  # seed eq. 37: the lift counts with cos(Gamma)
+    # seed eq. 37: the lift counts with cos(Gamma), Gamma = Gamma_max cos(wt), an even function
+    # of cos(wt): evaluated on the phases of distinct |cos(wt)| only (a quarter of them)
+    same, last = _cos_symmetry(basis.shape[1])
+    cos_gamma = np.cos(gamma_max[col] * np.abs(basis[2, : last + 1]))[:, same]
     lift, thrust, power, attached = _mean_loads(
         speed[col],
         chord[col],
