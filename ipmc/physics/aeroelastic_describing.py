@@ -170,9 +170,8 @@ def _arc(c, point, amplitude, centre, half):
     (items; ``centre`` 0 or pi) by Gauss-Legendre: one kernel call on (items, 2, n_arc), the
     switch held attached (``[:, 0]``) and separated (``[:, 1]``) on the same phases."""
     col = (slice(None), None)
-    theta = half[col] * c.arc_nodes
     flip = np.where(centre > 0.5 * math.pi, -1.0, 1.0)[col]  # cos, sin (pi + x) = -cos, -sin x
-    cos, sin = np.cos(theta), np.sin(theta)
+    cos, sin = _arc_trig(half[col], c.arc_nodes)
     cos *= flip
     sin *= flip
     hd, hdd, angle = _motion(c, point, amplitude, cos, sin)
@@ -180,6 +179,22 @@ def _arc(c, point, amplitude, centre, half):
     weights = half[col] * c.arc_weights
     difference = normal[:, 0] - normal[:, 1]
     return _fourier(difference, cos * weights, sin * weights)
+
+
+def _arc_trig(half, nodes):
+    """``cos`` and ``sin`` of ``half * nodes`` (items, nodes). Gauss-Legendre nodes are
+    antisymmetric (numpy symmetrises them): the right half is evaluated and mirrored
+    (``cos(-x) = cos(x)``, ``sin(-x) = -sin(x)``, exact in floating point), which halves the
+    cost of the scalar libm calls."""
+    m = nodes.size // 2
+    if not np.array_equal(nodes[:m], -nodes[::-1][:m]):
+        theta = half * nodes
+        return np.cos(theta), np.sin(theta)
+    theta = half * nodes[m:]
+    cos_r, sin_r = np.cos(theta), np.sin(theta)
+    cos = np.concatenate([cos_r[:, ::-1][:, :m], cos_r], axis=1)
+    sin = np.concatenate([-sin_r[:, ::-1][:, :m], sin_r], axis=1)
+    return cos, sin
 
 
 _ATTACHED = {"stall_angle_max": _INF, "stall_angle_min": -_INF}

@@ -234,14 +234,14 @@ def table_gain(c, table, rows, amplitude, derivative=False):
         span, k = table.span.ravel()[flat], table.kink.ravel()[flat]
         in_v = s > 0
         with np.errstate(invalid="ignore", divide="ignore"):
-            v = np.arcsinh(np.sqrt(np.maximum(a / np.where(in_v, k, 1.0) - 1.0, 0.0)))
+            root = np.sqrt(np.maximum(a / np.where(in_v, k, 1.0) - 1.0, 0.0))
+            v = np.arcsinh(root, out=np.zeros_like(a), where=in_v)  # libm: where in v only
             x = np.where(in_v, v, a - table.start.ravel()[flat]) / span
-            # d x / d ln A: (A dv/dA) / span = 1 / (2 span tanh v) in v, A / span in A
-            dx = (
-                np.where(in_v, 0.5 / (span * np.tanh(np.maximum(v, 1e-300))), a / span)
-                if derivative
-                else None
-            )
+            dx = None
+            if derivative:  # d x / d ln A: (A dv/dA) / span = 1 / (2 span tanh v) in v, A /
+                # span in A; tanh(asinh(r)) = r / sqrt(1 + r^2)
+                tanh = np.maximum(root, 1e-300) / np.sqrt(1.0 + root * root)
+                dx = np.where(in_v, 0.5 / (span * tanh), a / span)
         t = np.clip(x, 0.0, 1.0) * PIECES  # x in [0, 1] here
         q = np.minimum(t.astype(np.int64), PIECES - 1)
         xi = 2.0 * (t - q) - 1.0
