@@ -92,10 +92,10 @@ def jacobian(c, beam, den, rows, w, gain, slope):
     d = (weighted @ row.imag) * scale  # times dy (- (-Im))
     k = g.size
     jac = np.empty((rows.size, 2 * k, 2 * k))
-    jac[:, :k, :k] = a.real + b.real
-    jac[:, :k, k:] = -a.imag + d.real
-    jac[:, k:, :k] = a.imag + b.imag
-    jac[:, k:, k:] = a.real + d.imag
+    np.add(a.real, b.real, out=jac[:, :k, :k])
+    np.subtract(d.real, a.imag, out=jac[:, :k, k:])  # -a.imag + d.real
+    np.add(a.imag, b.imag, out=jac[:, k:, :k])
+    np.add(a.real, d.imag, out=jac[:, k:, k:])
     return jac
 
 
