@@ -393,8 +393,9 @@ def _attached_power(s: _Strips, n_circ, n_app, chord_force, g, hd_n, vn_mid):
     return normal, power
 
 
-def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mid) -> None:
-    """Separated flow, DeLaurier eqs (17)-(20), (22), in place where the flow separates."""
+def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mid):
+    """Separated flow, DeLaurier eqs (17)-(20), (22), in place where the flow separates;
+    returns the flat indices of the separated entries."""
     shape, p = s.shape, s.params
     flat = np.flatnonzero(~attached)
     where = np.unravel_index(flat, shape) if shape else ()
@@ -415,18 +416,33 @@ def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mi
     n_sep = pick((0.5 * p.air_density * p.crossflow_drag) * s.c) * v_hat * vn_s + n_app_s
     normal.reshape(-1)[flat] = n_sep
     if chord_force is None:  # the normal force alone
-        return
+        return flat
     chord_force.reshape(-1)[flat] = 0.0
     if power is not None:
         power.reshape(-1)[flat] = n_sep * pick(vn_mid)
     n_app.reshape(-1)[flat] = n_app_s
+    return flat
+
+
+def _attached_mean(attached, separated, mean_axis):
+    """``mean(attached, mean_axis, keepdims=True)``; over the last axis from the flat indices
+    of the separated entries (``None``: none), a count per row instead of a pass over the
+    booleans (the same numbers: integer counts over the row length)."""
+    shape = attached.shape
+    if not shape or np.ndim(mean_axis) or mean_axis not in (-1, len(shape) - 1):
+        return np.mean(attached, axis=mean_axis, keepdims=True)
+    if separated is None:
+        return np.ones((*shape[:-1], 1))
+    rows = math.prod(shape[:-1])
+    count = shape[-1] - np.bincount(separated // shape[-1], minlength=rows)
+    return (count / shape[-1]).reshape(*shape[:-1], 1)
 
 
 def _cycle_means(s: _Strips, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight):
-    """Seed eqs 35-37 on the means over ``mean_axis`` (the rotation is linear in dN, dFx)."""
-    n_m, c_m, a_m = (
-        np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force, attached)
-    )
+    """Seed eqs 35-37 on the means over ``mean_axis`` (the rotation is linear in dN, dFx);
+    ``attached`` is the pair (mask, flat indices of the separated entries or ``None``)."""
+    n_m, c_m = (np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force))
+    a_m = _attached_mean(*attached, mean_axis)
     if power is None:
         p_m = _mean_product(normal, hd_n, mean_axis)
     else:
@@ -519,12 +535,14 @@ def _strip_kernel(
         normal += n_app
     else:
         normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
+    separated = None
     if not attached.all():
-        _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
+        separated = _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
     if normal_only:
         return normal
     if mean_axis is not None:
-        return _cycle_means(s, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight)
+        flags = (attached, separated)
+        return _cycle_means(s, normal, chord_force, power, flags, hd_n, mean_axis, lift_weight)
     if power is None:
         power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
     # seed eqs 35-36
