@@ -13,7 +13,7 @@ BLAS is pinned to one thread (set before numpy is imported).
   separated station, their iterations, and the points that did not converge, by status
   (``ipmc.physics.aeroelastic_newton.STATUS``) and by the distance of their mean angle of
   attack ``a_0`` from the stall angle. Target (the coupled section75 solve): >= 5e4
-  points/s.
+  points per second of CPU time on one core.
 - ``table``: the accuracy of the table of a separated point's describing function
   (``ipmc.physics.aeroelastic_table``) against the rule it tabulates
   (``ipmc.physics.aeroelastic_describing.gain``), on N/30 points of the design box at their
@@ -98,9 +98,14 @@ def speed(points: int) -> None:
         ("performance section75 in vacuo", t_vac),
     ):
         print(f"  {label:34s} {points / wall:10.3g} points/s (cpu {points / cpu:.3g})")
-    rate = points / t_perf[0]
+    # the target is per second of this process's CPU time (the machine is shared: the other
+    # jobs' load stretches the wall clock, not the CPU time), as in bench_aero.py
+    rate = points / t_perf[1]
     verdict = "meets" if rate >= TARGET else "BELOW TARGET"
-    print(f"  coupled section75 {rate:.3g} points/s: {verdict} ({TARGET:.0e})")
+    print(
+        f"  coupled section75 {rate:.3g} points per CPU second ({points / t_perf[0]:.3g} "
+        f"points/s wall): {verdict} ({TARGET:.0e})"
+    )
     print(
         f"  resonance found {found.mean():.4f}; separated over part of the cycle "
         f"{separated.mean():.4f}; iterations mean {resp.iterations.mean():.2f} "
