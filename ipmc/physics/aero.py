@@ -371,8 +371,12 @@ def _attached_mask(s: _Strips, angle):
 
 def _attached_power(s: _Strips, n_circ, n_app, chord_force, g, hd_n, vn_mid):
     """``dN`` and the attached input power, DeLaurier eq. (21); ``None`` for the power when it
-    is ``dN hd`` in both flow states (no pitch rate, ``q = 0``: eq. 22 too), formed later."""
+    is ``dN hd`` in both flow states (no pitch rate, ``q = 0``: eq. 22 too), formed later, or
+    when the normal force alone is asked for (``chord_force`` is ``None``)."""
     c, u, thd, thdd, p = s.c, s.u, s.thd, s.thdd, s.params
+    if chord_force is None:  # dN = dNc + dNa, as in every branch below
+        n_circ += n_app
+        return n_circ, None
     rho = p.air_density
     if thd is None:
         normal = n_circ
@@ -530,11 +534,7 @@ def _strip_kernel(
     attached = _attached_mask(s, angle)
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
     vn_mid = hd_n if thd is None else hd_n + (0.5 * chord) * thd
-    if normal_only:  # dN = dNc + dNa in every branch of _attached_power
-        normal, power = n_circ, None
-        normal += n_app
-    else:
-        normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
+    normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
     separated = None
     if not attached.all():
         separated = _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
