@@ -239,9 +239,8 @@ def table_gain(c, table, rows, amplitude, derivative=False):
             x = np.where(in_v, v, a - table.start.ravel()[flat]) / span
             dx = None
             if derivative:  # d x / d ln A: (A dv/dA) / span = 1 / (2 span tanh v) in v, A /
-                # span in A; tanh(asinh(r)) = r / sqrt(1 + r^2)
-                tanh = np.maximum(root, 1e-300) / np.sqrt(1.0 + root * root)
-                dx = np.where(in_v, 0.5 / (span * tanh), a / span)
+                # span in A
+                dx = np.where(in_v, 0.5 / (span * np.tanh(np.maximum(v, 1e-300))), a / span)
         t = np.clip(x, 0.0, 1.0) * PIECES  # x in [0, 1] here
         q = np.minimum(t.astype(np.int64), PIECES - 1)
         xi = 2.0 * (t - q) - 1.0

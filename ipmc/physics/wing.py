@@ -495,23 +495,20 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     # hd = y Gamma_max w sin(wt) at y = 0.75 L_f, hdd = y Gamma_max w^2 cos(wt),
     # Gamma = Gamma_max cos(wt); angle = a_v hd + a_a hdd + a_0 (DeLaurier eq. 3)
     amplitude = SECTION_STATION * length * gamma_max * omega
-    zero = np.zeros_like(amplitude)
-    a_0 = np.broadcast_to(a_0, zero.shape)
-    harmonics = np.stack(
-        [
-            np.stack([zero, amplitude, zero], axis=-1),  # hd
-            np.stack([zero, zero, amplitude * omega], axis=-1),  # hdd
-            np.stack([a_0, a_v * amplitude, a_a * amplitude * omega], axis=-1),  # angle
-        ]
-    )
-    harmonics = harmonics @ basis  # (3, points, phases), each signal contiguous
-    hd, hdd, angle = harmonics
     col = (slice(None), None)
+    # elementwise products, not a BLAS product (points, 3) @ (3, phases): a BLAS kernel's
+    # rounding may depend on how many points share the call
+    sin_phase, cos_phase = basis[1], basis[2]
+    hd = amplitude[col] * sin_phase
+    hdd = (amplitude * omega)[col] * cos_phase
+    angle = (a_v * amplitude)[col] * sin_phase
+    angle += (a_a * amplitude * omega)[col] * cos_phase
+    angle += np.asarray(a_0)[..., None]
     coeffs = {name: np.asarray(value)[..., None] for name, value in coeffs.items()}
     # seed eq. 37: the lift counts with cos(Gamma), Gamma = Gamma_max cos(wt), an even function
     # of cos(wt): evaluated on the phases of distinct |cos(wt)| only (a quarter of them)
     same, last = _cos_symmetry(basis.shape[1])
-    cos_gamma = np.cos(gamma_max[col] * np.abs(basis[2, : last + 1]))[:, same]
+    cos_gamma = np.cos(gamma_max[col] * np.abs(cos_phase[: last + 1])).take(same, axis=1)
     lift, thrust, power, attached = _mean_loads(
         speed[col],
         chord[col],
