@@ -64,6 +64,7 @@ SECTION_STATION = 0.75
 # size (0.5 MiB each) alive, which stay in a 2 MiB L2 cache, while the Python overhead per chunk
 # (~100 numpy calls) stays below ~10 % of the work; measured best of 2^15 .. 2^19 on this machine.
 _CHUNK_ELEMENTS = 1 << 16
+_BLOCK_POINTS = 1 << 14  # points whose per-point coefficients are formed at once (~0.1 MiB each)
 
 
 @dataclass(frozen=True)
@@ -291,23 +292,45 @@ def _cycle_means(
     per_point = n_phase * (n_strips if method == "strip" else 1)
     step = max(1, _CHUNK_ELEMENTS // per_point)
     kernel = _section75_chunk if method == "section75" else _strip_chunk
-    for start in range(0, n, step):
-        sl = slice(start, min(n, start + step))
-        chunk_aero = aero
-        if aero_flat:  # per-point values of this chunk, shape (points,)
-            chunk_aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
-        out = kernel(
-            response,
-            index[sl],
-            flat["pitch"][sl],
-            flat["speed"][sl],
-            flat["voltage"][sl],
-            basis,
-            chunk_aero,
-        )
-        for array, value in zip(outputs, out, strict=True):
-            array[sl] = value
+    block = step * max(1, _BLOCK_POINTS // step)
+    for begin in range(0, n, block):
+        # the per-point coefficients of a block of chunks at once (numpy calls per chunk
+        # saved; elementwise, so the same numbers)
+        bl = slice(begin, min(n, begin + block))
+        point = _point_coefficients(response, index[bl], flat, bl, aero, aero_flat)
+        for start in range(begin, bl.stop, step):
+            sl = slice(start, min(n, start + step))
+            local = slice(start - begin, sl.stop - begin)
+            chunk_aero = aero
+            if aero_flat:  # per-point values of this chunk, shape (points,)
+                chunk_aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
+            out = kernel(
+                response,
+                index[sl],
+                flat["pitch"][sl],
+                flat["speed"][sl],
+                flat["voltage"][sl],
+                basis,
+                chunk_aero,
+                {name: value[local] for name, value in point.items()},
+            )
+            for array, value in zip(outputs, out, strict=True):
+                array[sl] = value
     return tuple(array.reshape(shape) for array in outputs)
+
+
+def _point_coefficients(response, index, flat, sl, aero, aero_flat):
+    """:func:`_aero_coefficients` of the points ``index`` (the slice ``sl`` of the flat
+    inputs), each broadcast to the points, with the angle factors ``a_v``, ``a_a``, ``a_0``."""
+    if aero_flat:
+        aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
+    length, chord = response["flat"]["length"][index], response["flat"]["chord"][index]
+    frequency = response["flat"]["frequency"][index]
+    coeffs, factors = _aero_coefficients(
+        flat["speed"][sl], chord, frequency, 2.0 * length / chord, flat["pitch"][sl], aero
+    )
+    coeffs.update(zip(("a_v", "a_a", "a_0"), factors, strict=True))
+    return {name: np.broadcast_to(value, index.shape) for name, value in coeffs.items()}
 
 
 # --------------------------------------------------------------------------------------------
@@ -482,16 +505,15 @@ def _cos_symmetry(n_phase):
     return m, int(m.max())
 
 
-def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
+def _section75_chunk(response, index, pitch, speed, voltage, basis, aero, point):
     flat = response["flat"]
     length = flat["length"][index]
     chord = flat["chord"][index]
     frequency = flat["frequency"][index]
     omega = 2.0 * math.pi * frequency
     gamma_max = np.arctan(np.abs(voltage) * flat["tip_deflection"][index] / length)
-    coeffs, (a_v, a_a, a_0) = _aero_coefficients(
-        speed, chord, frequency, 2.0 * length / chord, pitch, aero
-    )
+    coeffs = dict(point)
+    a_v, a_a, a_0 = (coeffs.pop(name) for name in ("a_v", "a_a", "a_0"))
     # hd = y Gamma_max w sin(wt) at y = 0.75 L_f, hdd = y Gamma_max w^2 cos(wt),
     # Gamma = Gamma_max cos(wt); angle = a_v hd + a_a hdd + a_0 (DeLaurier eq. 3)
     amplitude = SECTION_STATION * length * gamma_max * omega
@@ -524,13 +546,13 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     return length * lift[:, 0], length * thrust[:, 0], length * power[:, 0], attached[:, 0]
 
 
-def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
+def _strip_chunk(response, index, pitch, speed, voltage, basis, aero, point):
     flat = response["flat"]
     length = flat["length"][index]
     chord = flat["chord"][index]
-    frequency = flat["frequency"][index]
-    omega = 2.0 * math.pi * frequency
-    coeffs, factors = _aero_coefficients(speed, chord, frequency, 2.0 * length / chord, pitch, aero)
+    omega = 2.0 * math.pi * flat["frequency"][index]
+    coeffs = dict(point)
+    factors = [coeffs.pop(name) for name in ("a_v", "a_a", "a_0")]
     col = (slice(None), None)
     a_v, a_a, a_0 = (np.asarray(a)[..., None] for a in factors)
     w = response["shape"][index] * voltage[col]  # (points, strips), complex, at the voltage
