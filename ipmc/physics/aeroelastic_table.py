@@ -48,11 +48,11 @@ class GainTable:
     stop: np.ndarray  # [rad]
     kink: np.ndarray  # the crossing k of a segment in v [rad] (clamped > 0); 0 for one in A
     span: np.ndarray  # v at the segment's stop (in v), or stop - start (in A)
-    pair: np.ndarray  # int: the row of ``local`` of a present segment, -1 for an absent one
-    local: np.ndarray  # (pairs, PIECES, TERMS) complex: local Chebyshev coefficients
-    # the same as (TERMS, 2, pairs * PIECES) real: the real and imaginary parts of a piece's
-    # coefficients in one column, gathered per term by the evaluation (Clenshaw's recurrence
-    # has real coefficients in xi: each part is summed alone, bit for bit as in complex)
+    pair: np.ndarray  # int: the pair of a present segment, -1 for an absent one
+    # the local Chebyshev coefficients, (TERMS, 2, pairs * PIECES) real: the real and
+    # imaginary parts of a piece's TERMS coefficients in one column, gathered per term by the
+    # evaluation (Clenshaw's recurrence has real coefficients in xi: each part is summed
+    # alone, bit for bit as in complex)
     columns: np.ndarray
     series_limit: np.ndarray  # (points,): the series applies for A <= series_limit
     cap: np.ndarray  # (points,): the largest amplitude tabulated [rad]
@@ -136,7 +136,7 @@ def build_table(c, cap, nodes):
     rows, segment = np.nonzero(np.isfinite(start))
     pair = np.full((n_points, SEGMENTS), -1)
     pair[rows, segment] = np.arange(rows.size)
-    local = np.zeros((rows.size, PIECES * TERMS), dtype=complex)
+    columns = np.zeros((TERMS, 2, rows.size * PIECES))
     counts = _node_counts(span[rows, segment], in_v[rows, segment], nodes)
     for count in np.unique(counts):
         group = np.flatnonzero(counts == count)
@@ -151,17 +151,17 @@ def build_table(c, cap, nodes):
             values = gain(c, np.repeat(r, count), amplitude.reshape(-1))
             a = _chebyshev(values.reshape(g.size, int(count)), cosines)
             # one matrix product per pair (a stack): a point's pieces do not depend on others
-            local[g] = (a[:, None, :] @ _local_matrix(int(count)))[:, 0, :]
-    local = local.reshape(rows.size, PIECES, TERMS)
-    columns = np.stack([local.real, local.imag], axis=-1).reshape(-1, TERMS, 2)
+            local = (a[:, None, :] @ _local_matrix(int(count)))[:, 0, :]
+            local = local.reshape(g.size * PIECES, TERMS).T  # (TERMS, pieces)
+            pieces = (g[:, None] * PIECES + np.arange(PIECES)).ravel()
+            columns[:, 0, pieces], columns[:, 1, pieces] = local.real, local.imag
     return GainTable(
         start=start,
         stop=stop,
         kink=k,
         span=span,
         pair=pair,
-        local=local,
-        columns=np.ascontiguousarray(columns.transpose(1, 2, 0)),
+        columns=columns,
         series_limit=limit,
         cap=cap,
     )
