@@ -296,23 +296,18 @@ class Stations:
     def _search(self, idx, pos, t, step, size, tip, backtracks):
         """Armijo backtracking on ``|G|`` (every amplitude within the table) for the points at
         ``pos``: whether one was found and, for those (in order), the new ``t`` and the
-        evaluation there (with the Jacobian: the next step needs it; formed for the accepted
-        trials only, whose values it repeats bit for bit)."""
+        evaluation there (with the Jacobian: the next step needs it)."""
         lam = np.ones(pos.size)
         found = np.zeros(pos.size, dtype=bool)
         kept, at = [], []
         todo = np.arange(pos.size)
         for _ in range(backtracks + 1):
             trial = t[todo] + lam[todo, None] * step[todo]
-            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo], False)
+            out = self.evaluate(idx[pos[todo]], trial, None if tip is None else tip[todo])
             good = out["valid"] & (norm(out["g"]) <= (1.0 - _ARMIJO * lam[todo]) * size[todo])
             found[todo[good]] = True
-            accepted = todo[good]
-            out = self.evaluate(
-                idx[pos[accepted]], trial[good], None if tip is None else tip[accepted]
-            )
-            out["t"] = trial[good]
-            kept.append(out)
+            out["t"] = trial
+            kept.append({k: v[good] for k, v in out.items()})
             at.append(todo[good])
             todo = todo[~good]
             if not todo.size:
