@@ -402,15 +402,23 @@ def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mi
     returns the flat indices of the separated entries."""
     shape, p = s.shape, s.params
     flat = np.flatnonzero(~attached)
-    where = np.unravel_index(flat, shape) if shape else ()
+    where = None
+    inner = math.prod(shape[1:])
 
     def pick(a):
         # the entries of a (broadcast to `shape`) where the flow separates; length-1 axes
         # are indexed with 0 so that per-point arrays gather without broadcasting
+        nonlocal where
         a = np.asarray(a)
         if a.shape == shape and a.flags.c_contiguous:
             return a.reshape(-1)[flat]
         a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape)
+        if a.size == 1:
+            return a.reshape(())
+        if shape and a.shape[0] == shape[0] and a.size == shape[0]:  # per point (first axis)
+            return a.reshape(-1)[flat // inner]
+        if where is None:
+            where = np.unravel_index(flat, shape) if shape else ()
         return a[tuple(0 if n == 1 else i for i, n in zip(where, a.shape, strict=True))]
 
     vn_s = pick(vn_mid) + pick(s.u * s.sin_pitch)
