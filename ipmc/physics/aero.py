@@ -278,6 +278,21 @@ class _Strips:
         return np.empty(self.shape)
 
 
+def _broadcast_shape(inputs):
+    """``numpy.broadcast_shapes`` of the inputs that are not ``None``, without its cost when
+    every non-scalar input has the same shape (the common case of the kernel's calls)."""
+    shapes = set()
+    for a in inputs:
+        if a is not None:
+            shape = getattr(a, "shape", None)
+            shape = np.shape(a) if shape is None else shape
+            if shape:
+                shapes.add(shape)
+    if len(shapes) <= 1:
+        return shapes.pop() if shapes else ()
+    return np.broadcast_shapes(*shapes)
+
+
 def _normal_velocities(s: _Strips):
     """``hd cos q``, ``U alpha`` and ``U alpha_dot`` (DeLaurier eqs 1-2)."""
     u, c, hd, thd, thdd = s.u, s.c, s.hd, s.thd, s.thdd
@@ -317,16 +332,18 @@ def _flow_speed_factor(s: _Strips, angle, angle2):
     return vx, g
 
 
-def _attached_forces(s: _Strips, angle, angle2, g, vx, u_alpha_dot, friction):
+def _attached_forces(s: _Strips, angle, angle2, g, vx, u_alpha_dot, friction, normal_only=False):
     """Attached flow, DeLaurier eqs (8)-(12) (seed eqs 28-34): ``dNc``, ``dNa``, ``dFx``.
 
-    ``angle2`` (a buffer holding ``angle^2``) becomes ``dFx``."""
+    ``angle2`` (a buffer holding ``angle^2``) becomes ``dFx`` (``None`` with ``normal_only``)."""
     c, thd, p = s.c, s.thd, s.params
     rho, alpha0 = p.air_density, p.zero_lift_angle
     no_camber = np.ndim(alpha0) == 0 and alpha0 == 0.0  # scalar fast path
     n_circ = np.multiply(g, angle if no_camber else angle + alpha0, out=s.new())
     v2_dot = u_alpha_dot if s.thdd is None else u_alpha_dot - (0.25 * c) * s.thdd
     n_app = np.multiply(0.25 * rho * math.pi * c * c, v2_dot, out=s.new())
+    if normal_only:
+        return n_circ, n_app, None
     if thd is None:
         chord_force = angle2  # buffer reuse: dTs / (g/2 pi) = eta_s 2 pi angle^2
     else:
@@ -354,8 +371,12 @@ def _attached_mask(s: _Strips, angle):
 
 def _attached_power(s: _Strips, n_circ, n_app, chord_force, g, hd_n, vn_mid):
     """``dN`` and the attached input power, DeLaurier eq. (21); ``None`` for the power when it
-    is ``dN hd`` in both flow states (no pitch rate, ``q = 0``: eq. 22 too), formed later."""
+    is ``dN hd`` in both flow states (no pitch rate, ``q = 0``: eq. 22 too), formed later, or
+    when the normal force alone is asked for (``chord_force`` is ``None``)."""
     c, u, thd, thdd, p = s.c, s.u, s.thd, s.thdd, s.params
+    if chord_force is None:  # dN = dNc + dNa, as in every branch below
+        n_circ += n_app
+        return n_circ, None
     rho = p.air_density
     if thd is None:
         normal = n_circ
@@ -376,19 +397,28 @@ def _attached_power(s: _Strips, n_circ, n_app, chord_force, g, hd_n, vn_mid):
     return normal, power
 
 
-def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mid) -> None:
-    """Separated flow, DeLaurier eqs (17)-(20), (22), in place where the flow separates."""
+def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mid):
+    """Separated flow, DeLaurier eqs (17)-(20), (22), in place where the flow separates;
+    returns the flat indices of the separated entries."""
     shape, p = s.shape, s.params
     flat = np.flatnonzero(~attached)
-    where = np.unravel_index(flat, shape) if shape else ()
+    where = None
+    inner = math.prod(shape[1:])
 
     def pick(a):
         # the entries of a (broadcast to `shape`) where the flow separates; length-1 axes
         # are indexed with 0 so that per-point arrays gather without broadcasting
+        nonlocal where
         a = np.asarray(a)
         if a.shape == shape and a.flags.c_contiguous:
             return a.reshape(-1)[flat]
         a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape)
+        if a.size == 1:
+            return a.reshape(())
+        if shape and a.shape[0] == shape[0] and a.size == shape[0]:  # per point (first axis)
+            return a.reshape(-1)[flat // inner]
+        if where is None:
+            where = np.unravel_index(flat, shape) if shape else ()
         return a[tuple(0 if n == 1 else i for i, n in zip(where, a.shape, strict=True))]
 
     vn_s = pick(vn_mid) + pick(s.u * s.sin_pitch)
@@ -397,17 +427,34 @@ def _separate(s: _Strips, attached, normal, chord_force, power, n_app, vx, vn_mi
     n_app_s = 0.5 * n_app.reshape(-1)[flat]
     n_sep = pick((0.5 * p.air_density * p.crossflow_drag) * s.c) * v_hat * vn_s + n_app_s
     normal.reshape(-1)[flat] = n_sep
+    if chord_force is None:  # the normal force alone
+        return flat
     chord_force.reshape(-1)[flat] = 0.0
     if power is not None:
         power.reshape(-1)[flat] = n_sep * pick(vn_mid)
     n_app.reshape(-1)[flat] = n_app_s
+    return flat
+
+
+def _attached_mean(attached, separated, mean_axis):
+    """``mean(attached, mean_axis, keepdims=True)``; over the last axis from the flat indices
+    of the separated entries (``None``: none), a count per row instead of a pass over the
+    booleans (the same numbers: integer counts over the row length)."""
+    shape = attached.shape
+    if not shape or np.ndim(mean_axis) or mean_axis not in (-1, len(shape) - 1):
+        return np.mean(attached, axis=mean_axis, keepdims=True)
+    if separated is None:
+        return np.ones((*shape[:-1], 1))
+    rows = math.prod(shape[:-1])
+    count = shape[-1] - np.bincount(separated // shape[-1], minlength=rows)
+    return (count / shape[-1]).reshape(*shape[:-1], 1)
 
 
 def _cycle_means(s: _Strips, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight):
-    """Seed eqs 35-37 on the means over ``mean_axis`` (the rotation is linear in dN, dFx)."""
-    n_m, c_m, a_m = (
-        np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force, attached)
-    )
+    """Seed eqs 35-37 on the means over ``mean_axis`` (the rotation is linear in dN, dFx);
+    ``attached`` is the pair (mask, flat indices of the separated entries or ``None``)."""
+    n_m, c_m = (np.mean(a, axis=mean_axis, keepdims=True) for a in (normal, chord_force))
+    a_m = _attached_mean(*attached, mean_axis)
     if power is None:
         p_m = _mean_product(normal, hd_n, mean_axis)
     else:
@@ -473,7 +520,7 @@ def _strip_kernel(
         params.suction_efficiency, params.stall_angle_max, params.stall_angle_min,
         params.crossflow_drag, None if thd is None else params.moment_coefficient,
     )  # fmt: skip
-    shape = np.broadcast_shapes(*(np.shape(a) for a in inputs if a is not None))
+    shape = _broadcast_shape(inputs)
     s = _Strips(
         speed, chord, plunge_velocity, plunge_acceleration, thd, pitch_acceleration, cos_pitch,
         sin_pitch, pitch_minus_mean, cos_q, sin_q, params, shape,
@@ -489,17 +536,21 @@ def _strip_kernel(
         angle += a_0
     angle2 = np.multiply(angle, angle, out=s.new())
     vx, g = _flow_speed_factor(s, angle, angle2)
-    n_circ, n_app, chord_force = _attached_forces(s, angle, angle2, g, vx, u_alpha_dot, friction)
+    n_circ, n_app, chord_force = _attached_forces(
+        s, angle, angle2, g, vx, u_alpha_dot, friction, normal_only
+    )
     attached = _attached_mask(s, angle)
     # normal velocity of the 1/2-chord point (power of dNa, separated flow)
     vn_mid = hd_n if thd is None else hd_n + (0.5 * chord) * thd
     normal, power = _attached_power(s, n_circ, n_app, chord_force, g, hd_n, vn_mid)
+    separated = None
     if not attached.all():
-        _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
+        separated = _separate(s, attached, normal, chord_force, power, n_app, vx, vn_mid)
     if normal_only:
         return normal
     if mean_axis is not None:
-        return _cycle_means(s, normal, chord_force, power, attached, hd_n, mean_axis, lift_weight)
+        flags = (attached, separated)
+        return _cycle_means(s, normal, chord_force, power, flags, hd_n, mean_axis, lift_weight)
     if power is None:
         power = np.multiply(normal, hd_n, out=g)  # g is not needed any more
     # seed eqs 35-36

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -63,6 +64,7 @@ SECTION_STATION = 0.75
 # size (0.5 MiB each) alive, which stay in a 2 MiB L2 cache, while the Python overhead per chunk
 # (~100 numpy calls) stays below ~10 % of the work; measured best of 2^15 .. 2^19 on this machine.
 _CHUNK_ELEMENTS = 1 << 16
+_BLOCK_POINTS = 1 << 14  # points whose per-point coefficients are formed at once (~0.1 MiB each)
 
 
 @dataclass(frozen=True)
@@ -290,23 +292,45 @@ def _cycle_means(
     per_point = n_phase * (n_strips if method == "strip" else 1)
     step = max(1, _CHUNK_ELEMENTS // per_point)
     kernel = _section75_chunk if method == "section75" else _strip_chunk
-    for start in range(0, n, step):
-        sl = slice(start, min(n, start + step))
-        chunk_aero = aero
-        if aero_flat:  # per-point values of this chunk, shape (points,)
-            chunk_aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
-        out = kernel(
-            response,
-            index[sl],
-            flat["pitch"][sl],
-            flat["speed"][sl],
-            flat["voltage"][sl],
-            basis,
-            chunk_aero,
-        )
-        for array, value in zip(outputs, out, strict=True):
-            array[sl] = value
+    block = step * max(1, _BLOCK_POINTS // step)
+    for begin in range(0, n, block):
+        # the per-point coefficients of a block of chunks at once (numpy calls per chunk
+        # saved; elementwise, so the same numbers)
+        bl = slice(begin, min(n, begin + block))
+        point = _point_coefficients(response, index[bl], flat, bl, aero, aero_flat)
+        for start in range(begin, bl.stop, step):
+            sl = slice(start, min(n, start + step))
+            local = slice(start - begin, sl.stop - begin)
+            chunk_aero = aero
+            if aero_flat:  # per-point values of this chunk, shape (points,)
+                chunk_aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
+            out = kernel(
+                response,
+                index[sl],
+                flat["pitch"][sl],
+                flat["speed"][sl],
+                flat["voltage"][sl],
+                basis,
+                chunk_aero,
+                {name: value[local] for name, value in point.items()},
+            )
+            for array, value in zip(outputs, out, strict=True):
+                array[sl] = value
     return tuple(array.reshape(shape) for array in outputs)
+
+
+def _point_coefficients(response, index, flat, sl, aero, aero_flat):
+    """:func:`_aero_coefficients` of the points ``index`` (the slice ``sl`` of the flat
+    inputs), each broadcast to the points, with the angle factors ``a_v``, ``a_a``, ``a_0``."""
+    if aero_flat:
+        aero = _replace_unchecked(aero, {k: v[sl] for k, v in aero_flat.items()})
+    length, chord = response["flat"]["length"][index], response["flat"]["chord"][index]
+    frequency = response["flat"]["frequency"][index]
+    coeffs, factors = _aero_coefficients(
+        flat["speed"][sl], chord, frequency, 2.0 * length / chord, flat["pitch"][sl], aero
+    )
+    coeffs.update(zip(("a_v", "a_a", "a_0"), factors, strict=True))
+    return {name: np.broadcast_to(value, index.shape) for name, value in coeffs.items()}
 
 
 # --------------------------------------------------------------------------------------------
@@ -469,34 +493,44 @@ def _harmonic_basis(sin_phase, cos_phase):
     return np.stack([np.ones_like(sin_phase), sin_phase, cos_phase])
 
 
-def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
+@lru_cache(maxsize=8)
+def _cos_symmetry(n_phase):
+    """For the phases ``2 pi k / n_phase``: the index ``m(k)`` of a phase with the same
+    ``|cos|`` among the first ones (``cos(2 pi - x) = cos(x)``; for an even count also
+    ``cos(pi - x) = -cos(x)``: ``m <= n_phase / 4``), and the largest ``m``."""
+    k = np.arange(n_phase)
+    m = np.minimum(k, n_phase - k)
+    if n_phase % 2 == 0:
+        m = np.minimum(m, n_phase // 2 - m)
+    return m, int(m.max())
+
+
+def _section75_chunk(response, index, pitch, speed, voltage, basis, aero, point):
     flat = response["flat"]
     length = flat["length"][index]
     chord = flat["chord"][index]
     frequency = flat["frequency"][index]
     omega = 2.0 * math.pi * frequency
     gamma_max = np.arctan(np.abs(voltage) * flat["tip_deflection"][index] / length)
-    coeffs, (a_v, a_a, a_0) = _aero_coefficients(
-        speed, chord, frequency, 2.0 * length / chord, pitch, aero
-    )
+    coeffs = dict(point)
+    a_v, a_a, a_0 = (coeffs.pop(name) for name in ("a_v", "a_a", "a_0"))
     # hd = y Gamma_max w sin(wt) at y = 0.75 L_f, hdd = y Gamma_max w^2 cos(wt),
     # Gamma = Gamma_max cos(wt); angle = a_v hd + a_a hdd + a_0 (DeLaurier eq. 3)
     amplitude = SECTION_STATION * length * gamma_max * omega
-    zero = np.zeros_like(amplitude)
-    a_0 = np.broadcast_to(a_0, zero.shape)
-    harmonics = np.stack(
-        [
-            np.stack([zero, amplitude, zero], axis=-1),  # hd
-            np.stack([zero, zero, amplitude * omega], axis=-1),  # hdd
-            np.stack([a_0, a_v * amplitude, a_a * amplitude * omega], axis=-1),  # angle
-            np.stack([zero, zero, gamma_max], axis=-1),  # Gamma
-        ]
-    )
-    harmonics = harmonics @ basis  # (4, points, phases), each signal contiguous
-    hd, hdd, angle, gamma = harmonics
     col = (slice(None), None)
+    # elementwise products, not a BLAS product (points, 3) @ (3, phases): a BLAS kernel's
+    # rounding may depend on how many points share the call
+    sin_phase, cos_phase = basis[1], basis[2]
+    hd = amplitude[col] * sin_phase
+    hdd = (amplitude * omega)[col] * cos_phase
+    angle = (a_v * amplitude)[col] * sin_phase
+    angle += (a_a * amplitude * omega)[col] * cos_phase
+    angle += np.asarray(a_0)[..., None]
     coeffs = {name: np.asarray(value)[..., None] for name, value in coeffs.items()}
-    cos_gamma = np.cos(gamma, out=gamma)  # seed eq. 37: the lift counts with cos(Gamma)
+    # seed eq. 37: the lift counts with cos(Gamma), Gamma = Gamma_max cos(wt), an even function
+    # of cos(wt): evaluated on the phases of distinct |cos(wt)| only (a quarter of them)
+    same, last = _cos_symmetry(basis.shape[1])
+    cos_gamma = np.cos(gamma_max[col] * np.abs(cos_phase[: last + 1])).take(same, axis=1)
     lift, thrust, power, attached = _mean_loads(
         speed[col],
         chord[col],
@@ -512,13 +546,13 @@ def _section75_chunk(response, index, pitch, speed, voltage, basis, aero):
     return length * lift[:, 0], length * thrust[:, 0], length * power[:, 0], attached[:, 0]
 
 
-def _strip_chunk(response, index, pitch, speed, voltage, basis, aero):
+def _strip_chunk(response, index, pitch, speed, voltage, basis, aero, point):
     flat = response["flat"]
     length = flat["length"][index]
     chord = flat["chord"][index]
-    frequency = flat["frequency"][index]
-    omega = 2.0 * math.pi * frequency
-    coeffs, factors = _aero_coefficients(speed, chord, frequency, 2.0 * length / chord, pitch, aero)
+    omega = 2.0 * math.pi * flat["frequency"][index]
+    coeffs = dict(point)
+    factors = [coeffs.pop(name) for name in ("a_v", "a_a", "a_0")]
     col = (slice(None), None)
     a_v, a_a, a_0 = (np.asarray(a)[..., None] for a in factors)
     w = response["shape"][index] * voltage[col]  # (points, strips), complex, at the voltage
