@@ -340,12 +340,14 @@ def training_mask(table: Mapping[str, np.ndarray]) -> np.ndarray:
 def fit_on(table: Mapping[str, np.ndarray], keep: np.ndarray, names, spec: Mapping) -> dict:
     """:func:`ipmc.analysis.design_search.mf.fit_targets` on the runs ``keep`` of ``table``."""
     mf = spec["mf"]
+    initial = table["split"][keep] == 0  # the space-filling runs score (fit_targets)
     return fit_targets(
         table["u"][keep],
         names,
         {t: table[f"uvlm_{t}"][keep] for t in TARGETS},
         {t: table[f"strip_{t}"][keep] for t in TARGETS},
         calibrate=mf["calibrate"],
+        calibration=initial if initial.any() else None,
         max_iterations=mf["max_iterations"],
         **gp_settings(mf["gp"]),
     )

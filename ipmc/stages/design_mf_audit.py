@@ -132,7 +132,7 @@ def audit_dataset(table, models, names, spec) -> xr.Dataset:
         "n_runs": len(table["round"]),
         "n_failed": int(np.sum(table["reason"] != 0)),
         "nominal_level": 0.9,
-        "calibration": "leave-one-out quantile on the training runs"
+        "calibration": "jackknife conformal quantile of the space-filling training runs"
         if spec["mf"]["calibrate"]
         else "none",
     }

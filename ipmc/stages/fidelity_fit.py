@@ -115,7 +115,9 @@ def fit_target(
 
     ``settings``: ``attached_min``, ``max_iterations``, ``gp`` and ``calibrate`` of the
     ``fidelity`` section; with ``calibrate`` (default) every interval is scaled by the
-    training points' leave-one-out quantile (:func:`ipmc.analysis.fidelity.calibrate`).
+    training points' jackknife conformal leave-one-out quantile
+    (:func:`ipmc.analysis.fidelity.calibrate`; its training and test designs are both
+    space-filling over one box, so every training point scores).
     ValueError when fewer than :data:`ipmc.analysis.fidelity.MIN_TRAIN` attached training
     points are valid.
     """
@@ -151,7 +153,7 @@ def fit_target(
         **gp_settings(settings["gp"]),
     )
     scale = 1.0
-    if settings.get("calibrate", True):  # the training points' leave-one-out quantile
+    if settings.get("calibrate", True):  # the conformal leave-one-out quantile
         s, scale, _ = calibrate(s)
     test = masks["test"]
     report = audit(

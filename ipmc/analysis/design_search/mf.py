@@ -8,14 +8,14 @@ strip model's exact output ``f_strip`` the regressor and ``delta`` a Gaussian pr
 
 Intervals [choice]. The GP's own intervals come from hyperparameters fitted by maximum
 likelihood on a few tens of points, treated as known: too narrow where the data are few. Every
-interval here is scaled by one factor per target chosen by leave-one-out on the training points
-only (:func:`ipmc.analysis.fidelity.loo_residuals`: the exact leave-one-out residuals and
-variances of the universal-kriging predictor with ``rho`` and ``beta`` re-estimated, Dubrule
-1983, Math. Geol. 15:687-699): the factor makes the share of standardised leave-one-out
-residuals inside the nominal interval equal to its level
-(:func:`ipmc.analysis.fidelity.interval_scale`). A quantile rather than the mean
-square (the GP's own ``loo`` calibration) because the residuals are heavy-tailed where the
-flow changes. Nothing held out enters it.
+interval here is scaled by one factor per target, the jackknife conformal factor of
+:func:`ipmc.analysis.fidelity.interval_scale` (the ``ceil((n + 1) 0.9)``-th smallest of ``n``
+standardised exact leave-one-out residuals, :func:`ipmc.analysis.fidelity.loo_residuals`,
+Dubrule 1983, Math. Geol. 15:687-699; Barber et al. 2021, Ann. Statist. 49:486-507). The
+surrogate is fitted on every training run, but only the space-filling initial runs score
+(``calibration`` of :func:`fit_targets`): they are exchangeable with the space-filling points
+the intervals are audited on, whereas the acquired runs cluster near the front, where the
+neighbours are dense and the leave-one-out residuals small. Nothing held out enters it.
 
 Acquisition [choice]: expected improvement of the net lift at fixed power levels, weighted by
 the probability of feasibility (thrust >= 0), on a fixed space-filling candidate set whose strip
@@ -39,7 +39,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import erfcx, log_ndtr, ndtr
 
-from ipmc.analysis.fidelity import MultiFidelitySurrogate, interval_scale, loo_residuals, predict
+from ipmc.analysis.fidelity import (
+    MultiFidelitySurrogate,
+    calibration_mask,
+    interval_scale,
+    loo_residuals,
+    predict,
+)
 from ipmc.analysis.fidelity import fit as fit_mf
 
 __all__ = [
@@ -67,7 +73,8 @@ Z90 = 1.6448536269514722
 
 @dataclass(frozen=True)
 class CalibratedSurrogate:
-    """A multi-fidelity surrogate over the unit box with its leave-one-out interval scale."""
+    """A multi-fidelity surrogate over the unit box with its leave-one-out interval scale and
+    the standardised leave-one-out residuals ``loo_z`` of every training run."""
 
     surrogate: MultiFidelitySurrogate
     scale: float
@@ -101,14 +108,18 @@ def fit_targets(
     *,
     targets: Sequence[str] = TARGETS,
     calibrate: bool = True,
+    calibration: np.ndarray | None = None,
     max_iterations: int = 10,
     **gp_options,
 ) -> dict[str, CalibratedSurrogate]:
     """One calibrated multi-fidelity surrogate per target on unit-box training points ``u``
     (n, d) with columns ``names``, UVLM values ``uvlm[target]`` and strip values
     ``strip[target]`` (n,) [target units]; ``gp_options`` as :func:`ipmc.analysis.fidelity.fit`.
-    ``calibrate`` False: scale 1 (the GP's own intervals)."""
+    ``calibrate`` False: scale 1 (the GP's own intervals); ``calibration`` (bool, (n,); default
+    all): the runs whose leave-one-out residuals set the scale, the space-filling ones (module
+    docstring)."""
     u = np.asarray(u, dtype=float)
+    keep = calibration_mask(calibration, len(u))
     cols = {n: u[:, j] for j, n in enumerate(names)}
     bounds = {n: (0.0, 1.0) for n in names}
     out = {}
@@ -124,7 +135,7 @@ def fit_targets(
         )
         e, sd = loo_residuals(s)
         z = e / sd
-        out[t] = CalibratedSurrogate(s, interval_scale(z) if calibrate else 1.0, z)
+        out[t] = CalibratedSurrogate(s, interval_scale(z[keep]) if calibrate else 1.0, z)
     return out
 
 

@@ -31,6 +31,8 @@ intervals scaled by leave-one-out on the training points),
 from ipmc.analysis.fidelity.auditing import audit, scores
 from ipmc.analysis.fidelity.calibration import (
     calibrate,
+    calibration_mask,
+    conformal_quantile,
     interval_scale,
     loo_residuals,
     rescaled,
@@ -58,6 +60,8 @@ __all__ = [
     "StripRegressor",
     "audit",
     "calibrate",
+    "calibration_mask",
+    "conformal_quantile",
     "fit",
     "gls",
     "interval_scale",
