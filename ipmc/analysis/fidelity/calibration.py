@@ -9,15 +9,16 @@ standardised leave-one-out residual ``|z_i| = |y_i - yhat_(-i)| / sd_(-i)``, exa
 universal-kriging predictor at the fitted covariance, ``rho`` and ``beta`` re-estimated without
 the point (Dubrule 1983, Math. Geol. 15:687-699; :func:`loo_residuals`); the factor is the
 ``ceil((n + 1) level)``-th smallest of the ``n`` scores over ``Phi^-1((1 + level) / 2)``
-(:func:`conformal_quantile`). That order statistic, not the empirical quantile, is what makes a
-fresh score exchangeable with the ``n`` fall inside with probability at least ``level`` (Vovk,
+(:func:`conformal_quantile`). That order statistic, not the empirical quantile, is what puts a
+fresh score exchangeable with the ``n`` below it with probability at least ``level`` (Vovk,
 Gammerman & Shafer 2005, "Algorithmic Learning in a Random World", ch. 2; Barber, Candes,
 Ramdas & Tibshirani 2021, Ann. Statist. 49:486-507, sec. 2, the jackknife; scores normalised
 by the predictive standard deviation: Lei, G'Sell, Rinaldo, Tibshirani & Wasserman 2018, J.
 Am. Stat. Assoc. 113:1094-1111, sec. 5.2). Its expected coverage is ``k / (n + 1)`` with
 ``k = ceil((n + 1) level)``, that of the interpolated empirical quantile ``np.quantile`` about
-``(1 + level (n - 1)) / (n + 1)``: for ``n`` = 30 and ``level`` 0.9, 28/31 against 27.1/31. A quantile of the scores, not the mean square of the GP's own ``loo``
-calibration, because the residuals are heavy-tailed where the flow changes.
+``(1 + level (n - 1)) / (n + 1)``: for ``n`` = 30 and ``level`` 0.9, 28/31 against 27.1/31.
+A quantile of the scores, not the mean square of the GP's own ``loo`` calibration, because the
+residuals are heavy-tailed where the flow changes.
 
 Which points score [choice]: only those exchangeable with the points the intervals are for
 (``calibration`` of :func:`calibrate`). The surrogate is fitted on all its training points,
