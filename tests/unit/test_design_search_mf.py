@@ -21,7 +21,7 @@ from ipmc.analysis.design_search.mf import (
     select_batch,
     verified_front,
 )
-from ipmc.analysis.fidelity import fit
+from ipmc.analysis.fidelity import conformal_quantile, fit
 from ipmc.study.experiments import unit_design
 
 GP = {"n_starts": 2, "seed": 0}
@@ -75,13 +75,71 @@ def test_loo_residuals_equal_explicit_refits_without_each_point():
 def test_interval_scale_puts_the_level_inside():
     z = np.random.default_rng(2).uniform(-3.0, 3.0, 1001)
     c = interval_scale(z, 0.9)
-    # the interpolated quantile: at most one point of 1001 off
-    assert np.mean(np.abs(z) <= c * Z90) == pytest.approx(0.9, abs=1.5e-3)
+    # the ceil(1002 x 0.9) = 902nd smallest |z| of 1001: exactly 902 of them inside (1e-12:
+    # c is that |z| divided by Z90, which c * Z90 gives back to an ulp, not exactly)
+    assert np.sum(np.abs(z) <= c * Z90 * (1 + 1e-12)) == 902
     assert interval_scale(np.array([])) == 1.0
     # standard normal residuals need no scaling (to the sampling error of a 0.9 quantile of
     # 20000 draws: about 1 %)
     rng = np.random.default_rng(0)
     assert interval_scale(rng.standard_normal(20000)) == pytest.approx(1.0, abs=0.03)
+
+
+@pytest.mark.parametrize("n", [9, 10, 19, 29, 30, 47, 48, 72])
+def test_conformal_quantile_is_the_order_statistic(n):
+    # the ceil((n + 1) 0.9)-th smallest, written out by hand for these n (10 x 0.9 = 9 exactly:
+    # the 9th of 9, not the largest by a rounding of 9.000000000000002 up)
+    k = {9: 9, 10: 10, 19: 18, 29: 27, 30: 28, 47: 44, 48: 45, 72: 66}[n]
+    scores = np.random.default_rng(n).permutation(np.arange(1.0, n + 1.0))
+    assert conformal_quantile(scores, 0.9) == k
+    # NaN and infinite scores do not count
+    assert conformal_quantile(np.r_[scores, np.nan, -np.inf], 0.9) == k
+
+
+def test_conformal_quantile_edge_cases():
+    # fewer than level / (1 - level) = 9 scores: no order statistic reaches the level, the
+    # largest is the nearest
+    assert conformal_quantile([3.0, 1.0, 2.0], 0.9) == 3.0
+    assert math.isnan(conformal_quantile([np.nan], 0.9))
+    for level in (0.0, 1.0, 1.5, "0.9"):
+        with pytest.raises(ValueError, match=r"level must be a number in \(0, 1\), got"):
+            conformal_quantile([1.0, 2.0], level)
+
+
+def test_conformal_quantile_covers_a_fresh_exchangeable_score():
+    # Exchangeable (iid, heavy-tailed Student t3) scores: a fresh score lies at or below the
+    # conformal quantile of n others with probability k / (n + 1), k = ceil((n + 1) 0.9) (the
+    # rank of the fresh score among n + 1 is uniform): 28/31 = 0.9032 for n = 30. 40000
+    # replications: binomial standard error 0.0015; 4 of them (a false failure 6e-5). The
+    # interpolated np.quantile, the calibration before, gives 27.1/31 = 0.874: 19 s.e. off.
+    n, reps = 30, 40000
+    a = np.abs(np.random.default_rng(11).standard_t(3, size=(reps, n + 1)))
+    q = np.array([conformal_quantile(row[:n], 0.9) for row in a])
+    hit = np.mean(a[:, n] <= q)
+    assert hit == pytest.approx(28 / 31, abs=4 * math.sqrt(0.9 * 0.1 / reps))
+    old = np.mean(a[:, n] <= np.quantile(a[:, :n], 0.9, axis=1))
+    assert old == pytest.approx(27.1 / 31, abs=4 * math.sqrt(0.9 * 0.1 / reps))
+
+
+def test_calibration_scores_only_the_masked_points():
+    from ipmc.analysis.fidelity import calibrate
+
+    u = unit_design("lhs", 20, 2, 5)
+    high, low = _problem(u)
+    first = np.arange(20) < 12  # e.g. the space-filling runs, the rest acquired
+    m = fit_targets(
+        u, ["a", "b"], high, low, targets=("thrust",), calibration=first, n_starts=1, seed=0
+    )["thrust"]
+    assert m.loo_z.shape == (20,)  # every training run's residual is kept
+    assert m.scale == interval_scale(m.loo_z[first])
+    assert m.scale != interval_scale(m.loo_z)
+    s = m.surrogate
+    _, c, z = calibrate(s, calibration=first)
+    assert c == m.scale
+    np.testing.assert_array_equal(z, m.loo_z)
+    for bad in (np.zeros(20, bool), first[:10], first.astype(int)):
+        with pytest.raises(ValueError, match="calibration must be a boolean mask of the 20"):
+            calibrate(s, calibration=bad)
 
 
 @pytest.mark.parametrize("mean", [-0.5, 0.0, 0.8, -4.0, -9.0, -25.0])
