@@ -123,6 +123,14 @@ BENCHMARKS = (
         "2^21 points, both fronts polished, robustness, lowest voltages, UVLM recheck, -j2",
     ),
     Benchmark(
+        "coverage",
+        "Held-out 90 % coverage of the multi-fidelity intervals",
+        ".venv/bin/python benchmarks/coverage.py --results results",
+        False,
+        "per species and target, and per design-space target: the GP's own, the old and the "
+        "conformal calibration, refitted from a study's results",
+    ),
+    Benchmark(
         "uvlm_timing",
         "One UVLM run",
         ".venv/bin/python benchmarks/bench_uvlm.py --part timing",

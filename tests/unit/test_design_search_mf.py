@@ -132,11 +132,14 @@ def test_calibration_scores_only_the_masked_points():
     )["thrust"]
     assert m.loo_z.shape == (20,)  # every training run's residual is kept
     assert m.scale == interval_scale(m.loo_z[first])
-    assert m.scale != interval_scale(m.loo_z)
     s = m.surrogate
     _, c, z = calibrate(s, calibration=first)
     assert c == m.scale
     np.testing.assert_array_equal(z, m.loo_z)
+    # a mask of the smaller half of the scores gives a smaller factor than all of them
+    small = np.abs(z) <= np.median(np.abs(z))
+    _, c_small, _ = calibrate(s, calibration=small)
+    assert c_small == interval_scale(z[small]) < interval_scale(z) == calibrate(s)[1]
     for bad in (np.zeros(20, bool), first[:10], first.astype(int)):
         with pytest.raises(ValueError, match="calibration must be a boolean mask of the 20"):
             calibrate(s, calibration=bad)
