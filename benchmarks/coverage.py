@@ -100,7 +100,8 @@ def design_lines(root: Path, mf) -> list[str]:
     blocks = sorted((root / "design" / "mf" / "uvlm").glob("*.json"))
     if not points.exists() or not blocks:
         return [f"design: no {points} or no UVLM records beside it"]
-    names = [v.decode() for v in load_netcdf(points)["input"].values.tolist()]
+    ds = load_netcdf(points)
+    names = [v.decode() for v in ds["input"].values.tolist()]
     records = sorted(
         (r for b in blocks for r in read_json(b)["points"]), key=lambda r: (r["round"], r["index"])
     )
@@ -111,7 +112,8 @@ def design_lines(root: Path, mf) -> list[str]:
     initial = table["split"][train] == 0
     out = [
         f"design: {int(train.sum())} training runs ({int(initial.sum())} space-filling initial, "
-        f"{int((~initial).sum())} acquired), {int(test.sum())} held-out"
+        f"{int((~initial).sum())} acquired), {int(test.sum())} held-out; points.nc of "
+        f"config_sha256 {str(ds.attrs.get('config_sha256'))[:12]}, {ds.attrs.get('date_created')}"
     ]
     for t in DESIGN_TARGETS:
         m = models[t]
