@@ -1,7 +1,8 @@
 """The held-out 90 % coverage of the multi-fidelity surrogates' intervals, old calibration
 against new, from a study's results.
 
-Run as ``.venv/bin/python benchmarks/coverage.py [--results DIR] [--config FILE] [--out FILE]``
+Run as ``.venv/bin/python benchmarks/coverage.py [--results DIR] [--design-results DIR]
+[--config FILE] [--out FILE]``
 after the fidelity stage (``results/fidelity/{species}.nc``) and the multi-fidelity design
 search (``results/design/mf/points.nc``, ``results/design/mf/uvlm/*.json``). Each surrogate is
 refitted from those files exactly as its stage fits it, with the GP's own intervals
@@ -91,7 +92,7 @@ def fidelity_lines(root: Path, fid) -> list[str]:
             y = cube[f"uvlm_{target}"].values[test]
             name = f"fidelity {cube_path.stem} {target}"
             out.append(line(name, y, p.mean, p.std, e / sd, np.ones(s.n_train, bool)))
-    return out
+    return out or [f"fidelity: no cube under {root / 'fidelity'}"]
 
 
 def design_lines(root: Path, mf) -> list[str]:
@@ -133,6 +134,9 @@ def _commit() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results")
+    ap.add_argument(
+        "--design-results", default=None, help="the design search's (default --results)"
+    )
     ap.add_argument("--config", default=str(REPO / "config/config.yaml"))
     ap.add_argument("--out", default=None, help="also write the output here, under a header")
     args = ap.parse_args()
@@ -149,7 +153,11 @@ def main() -> None:
         "statistic of the scoring points' |z|)"
     ]
     print(lines[0], flush=True)
-    for part in (fidelity_lines(root, cfg["fidelity"]), design_lines(root, cfg["design"]["mf"])):
+    design_root = Path(args.design_results or args.results)
+    for part in (
+        fidelity_lines(root, cfg["fidelity"]),
+        design_lines(design_root, cfg["design"]["mf"]),
+    ):
         for text in part:
             print(text, flush=True)
             lines.append(text)
