@@ -1,8 +1,7 @@
 """The held-out 90 % coverage of the multi-fidelity surrogates' intervals, old calibration
 against new, from a study's results.
 
-Run as ``.venv/bin/python benchmarks/coverage.py [--results DIR] [--design-results DIR]
-[--config FILE] [--out FILE]``
+Run as ``.venv/bin/python benchmarks/coverage.py [--results DIR] [--config FILE]``
 after the fidelity stage (``results/fidelity/{species}.nc``) and the multi-fidelity design
 search (``results/design/mf/points.nc``, ``results/design/mf/uvlm/*.json``). Each surrogate is
 refitted from those files exactly as its stage fits it, with the GP's own intervals
@@ -20,16 +19,14 @@ Printed per surrogate: the number of held-out points, of scoring points, and per
 scale and the held-out coverage ``k/n`` with its Clopper-Pearson 90 % interval (what the
 coverage could be, given ``k`` of ``n``), beside the 5-95 % range of ``k/n`` that a correct
 90 % interval gives on ``n`` points (binomial). The held-out points enter only the coverage.
-``--out FILE`` also writes the output under the header of ``benchmarks/make_performance_md.py``.
+Saved with its header by ``benchmarks/make_performance_md.py --run coverage`` (the registry's
+command reads ``results/`` of the repository; the output names the folders it read, links
+resolved).
 """
 
 from __future__ import annotations
 
 import argparse
-import subprocess
-import sys
-import time
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -123,55 +120,27 @@ def design_lines(root: Path, mf) -> list[str]:
     return out
 
 
-def _commit() -> str:
-    def git(*a):
-        return subprocess.run(["git", *a], cwd=REPO, capture_output=True, text=True).stdout
-
-    dirty = git("status", "--porcelain", "--untracked-files=no").strip()
-    return git("rev-parse", "--short", "HEAD").strip() + ("+dirty" if dirty else "")
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results")
-    ap.add_argument(
-        "--design-results", default=None, help="the design search's (default --results)"
-    )
     ap.add_argument("--config", default=str(REPO / "config/config.yaml"))
-    ap.add_argument("--out", default=None, help="also write the output here, under a header")
     args = ap.parse_args()
-    load_before = " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    t0 = time.perf_counter()
     cfg = check_config(
         yaml.safe_load(Path(args.config).read_text()),
         REPO / "workflow/schemas/config.schema.yaml",
     )
     root = Path(args.results)
-    lines = [
+    print(
         "held-out 90 % coverage k/n [Clopper-Pearson 90 % interval] per interval scale: gp (the "
         "GP's own), old (np.quantile of all training points' |z|), new (conformal order "
-        "statistic of the scoring points' |z|)"
-    ]
-    print(lines[0], flush=True)
-    design_root = Path(args.design_results or args.results)
-    for part in (
-        fidelity_lines(root, cfg["fidelity"]),
-        design_lines(design_root, cfg["design"]["mf"]),
-    ):
-        for text in part:
-            print(text, flush=True)
-            lines.append(text)
-    if args.out:
-        head = {
-            "command": " ".join([".venv/bin/python", *sys.argv]),
-            "commit": _commit(),
-            "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%MZ"),
-            "wall": f"{time.perf_counter() - t0:.0f} s",
-            "load average before": load_before,
-            "load average after": " ".join(Path("/proc/loadavg").read_text().split()[:3]),
-        }
-        text = "".join(f"# {k}: {v}\n" for k, v in head.items()) + "\n".join(lines) + "\n"
-        Path(args.out).write_text(text, encoding="utf-8")
+        f"statistic of the scoring points' |z|); read {(root / 'fidelity').resolve()} and "
+        f"{(root / 'design').resolve()}",
+        flush=True,
+    )
+    for text in fidelity_lines(root, cfg["fidelity"]):
+        print(text, flush=True)
+    for text in design_lines(root, cfg["design"]["mf"]):
+        print(text, flush=True)
 
 
 if __name__ == "__main__":

@@ -125,7 +125,7 @@ BENCHMARKS = (
     Benchmark(
         "coverage",
         "Held-out 90 % coverage of the multi-fidelity intervals",
-        ".venv/bin/python benchmarks/coverage.py --results results",
+        ".venv/bin/python benchmarks/coverage.py",
         False,
         "per species and target, and per design-space target: the GP's own, the old and the "
         "conformal calibration, refitted from a study's results",
