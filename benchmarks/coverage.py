@@ -13,7 +13,11 @@ refitted from those files exactly as its stage fits it, with the GP's own interv
   the conformal one);
 - ``new``: :func:`ipmc.analysis.fidelity.interval_scale` (the jackknife conformal order
   statistic) over the training points that score: the space-filling initial runs of the design
-  search, every training point of the fidelity stage (both of whose designs are space-filling).
+  search, every training point of the fidelity stage (both of whose designs are space-filling);
+- ``cv8`` (design search only, a diagnostic of the leave-one-out at fixed hyperparameters):
+  the same order statistic of cross-conformal scores (Vovk 2015, Ann. Math. Artif. Intell.
+  74:9-28): the space-filling runs in 8 folds, each scored by a refit, hyperparameters and
+  all, on every other training run (8 more fits per target).
 
 Printed per surrogate: the number of held-out points, of scoring points, and per method the
 scale and the held-out coverage ``k/n`` with its Clopper-Pearson 90 % interval (what the
@@ -42,26 +46,31 @@ from ipmc.study.config import check_config
 from ipmc.study.io import load_netcdf, read_json
 
 REPO = Path(__file__).resolve().parents[1]
-METHODS = ("gp", "old", "new")
+FOLDS = 8
+"""Folds of the cross-conformal diagnostic (8 refits of the design-space surrogate)."""
 
 
-def scales(z: np.ndarray, scoring: np.ndarray) -> dict[str, float]:
-    """The interval scale of each method of the module docstring."""
-    return {
+def scales(z: np.ndarray, scoring: np.ndarray, cv=None) -> dict[str, float]:
+    """The interval scale of each method of the module docstring (``cv``: the cross-conformal
+    scores, when computed)."""
+    out = {
         "gp": 1.0,
         "old": float(np.quantile(np.abs(z), 0.9)) / Z90,
         "new": interval_scale(z[scoring]),
     }
+    if cv is not None:
+        out[f"cv{FOLDS}"] = interval_scale(cv)
+    return out
 
 
-def line(name: str, y, mean, std, z, scoring) -> str:
+def line(name: str, y, mean, std, z, scoring, cv=None) -> str:
     """One surrogate's line: held-out coverage per method with its Clopper-Pearson 90 %
     interval, beside the binomial range of a correct 90 % interval."""
     r = np.abs(np.asarray(y, float) - mean) / std
     n = r.size
     lo, hi = binom.ppf([0.05, 0.95], n, 0.9) / n
     parts = [f"{name}: n_holdout {n} n_score {int(scoring.sum())} (correct: {lo:.2f}-{hi:.2f})"]
-    for m, c in scales(z, scoring).items():
+    for m, c in scales(z, scoring, cv).items():
         k = int(np.sum(r <= Z90 * c))
         ci = binomtest(k, n).proportion_ci(confidence_level=0.9, method="exact")
         parts.append(f"{m} {c:.3f}: {k / n:.3f} [{ci.low:.2f}, {ci.high:.2f}]")
@@ -92,8 +101,9 @@ def fidelity_lines(root: Path, fid) -> list[str]:
     return out or [f"fidelity: no cube under {root / 'fidelity'}"]
 
 
-def design_lines(root: Path, mf) -> list[str]:
-    """The design-space surrogate of the multi-fidelity search, per target."""
+def design_lines(root: Path, mf, folds: bool = True) -> list[str]:
+    """The design-space surrogate of the multi-fidelity search, per target (``folds``: with
+    the cross-conformal diagnostic, :func:`cross_scores`)."""
     points = root / "design" / "mf" / "points.nc"
     blocks = sorted((root / "design" / "mf" / "uvlm").glob("*.json"))
     if not points.exists() or not blocks:
@@ -113,17 +123,39 @@ def design_lines(root: Path, mf) -> list[str]:
         f"{int((~initial).sum())} acquired), {int(test.sum())} held-out; points.nc of "
         f"config_sha256 {str(ds.attrs.get('config_sha256'))[:12]}, {ds.attrs.get('date_created')}"
     ]
+    cv = cross_scores(table, train, names, mf) if folds else {}
     for t in DESIGN_TARGETS:
         m = models[t]
         mean, std = m.predict(table["u"][test], table[f"strip_{t}"][test])
-        out.append(line(f"design {t}", table[f"uvlm_{t}"][test], mean, std, m.loo_z, initial))
+        y = table[f"uvlm_{t}"][test]
+        out.append(line(f"design {t}", y, mean, std, m.loo_z, initial, cv.get(t)))
     return out
+
+
+def cross_scores(table, train, names, mf) -> dict[str, np.ndarray]:
+    """Cross-conformal scores of the space-filling training runs, hyperparameters refitted
+    (a diagnostic of the fixed-hyperparameter leave-one-out): run ``j`` of them in fold
+    ``j % FOLDS``; each fold's runs scored by the surrogate fitted, hyperparameters and all, on
+    every other training run (acquired ones included)."""
+    idx = np.flatnonzero(train)
+    initial = idx[table["split"][idx] == 0]
+    scores: dict[str, list] = {t: [] for t in DESIGN_TARGETS}
+    for f in range(FOLDS):
+        fold = initial[f::FOLDS]
+        keep = train.copy()
+        keep[fold] = False
+        models = fit_on(table, keep, names, {"mf": {**mf, "calibrate": False}})
+        for t in DESIGN_TARGETS:
+            mean, std = models[t].predict(table["u"][fold], table[f"strip_{t}"][fold])
+            scores[t].append((table[f"uvlm_{t}"][fold] - mean) / std)
+    return {t: np.concatenate(v) for t, v in scores.items()}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results")
     ap.add_argument("--config", default=str(REPO / "config/config.yaml"))
+    ap.add_argument("--no-cv", action="store_true", help="skip the cross-conformal diagnostic")
     args = ap.parse_args()
     cfg = check_config(
         yaml.safe_load(Path(args.config).read_text()),
@@ -139,7 +171,7 @@ def main() -> None:
     )
     for text in fidelity_lines(root, cfg["fidelity"]):
         print(text, flush=True)
-    for text in design_lines(root, cfg["design"]["mf"]):
+    for text in design_lines(root, cfg["design"]["mf"], folds=not args.no_cv):
         print(text, flush=True)
 
 
