@@ -14,8 +14,9 @@ standardised exact leave-one-out residuals, :func:`ipmc.analysis.fidelity.loo_re
 Dubrule 1983, Math. Geol. 15:687-699; Barber et al. 2021, Ann. Statist. 49:486-507). The
 surrogate is fitted on every training run, but only the space-filling initial runs score
 (``calibration`` of :func:`fit_targets`): they are exchangeable with the space-filling points
-the intervals are audited on, whereas the acquired runs cluster near the front, where the
-neighbours are dense and the leave-one-out residuals small. Nothing held out enters it.
+the intervals are audited on, whereas the acquired runs are placed by the surrogate itself
+(clustered near the front, where dense neighbours make their leave-one-out residuals small,
+or at the box's edges, where extrapolation makes them large). Nothing held out enters it.
 
 Acquisition [choice]: expected improvement of the net lift at fixed power levels, weighted by
 the probability of feasibility (thrust >= 0), on a fixed space-filling candidate set whose strip

@@ -22,9 +22,10 @@ residuals are heavy-tailed where the flow changes.
 
 Which points score [choice]: only those exchangeable with the points the intervals are for
 (``calibration`` of :func:`calibrate`). The surrogate is fitted on all its training points,
-but a point placed where the others are dense (an acquisition round near the front) has a
-small leave-one-out residual that no space-filling prediction point shares: the design-space
-search scores its space-filling initial runs only
+but a point that the surrogate itself placed (an acquisition round: clustered near the front,
+where dense neighbours make its leave-one-out residual small, or at an edge, where
+extrapolation makes it large) is not exchangeable with a space-filling prediction point: the
+design-space search scores its space-filling initial runs only
 (:func:`ipmc.analysis.design_search.mf.fit_targets`). The fidelity stage's training and test
 designs are both space-filling over one box (:func:`ipmc.stages.fidelity.fidelity_design`),
 so all of its training points score. The guarantee is approximate in one respect, stated: the
