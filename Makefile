@@ -1,6 +1,7 @@
 # Two targets do all the set-up they need on a fresh machine with Python 3.11 and make:
 #   make study   -- build .venv from environment.lock (if missing or older), run the default study
-#   make test    -- the same environment, then pytest, ruff and the Snakemake lint checks
+#   make test    -- the same environment, then pytest (the Snakemake lint checks among its
+#                   tests) and ruff
 # `make lock` regenerates environment.lock (needs the package index; see README).
 
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
@@ -26,9 +27,12 @@ study: $(STAMP)
 	$(BIN)/snakemake -j$(JOBS) --profile workflow/profiles/default
 	@echo "HTML report: $(abspath $(REPORT))"
 
+# snakefmt --check and snakemake --lint run inside pytest (tests/workflow/test_lint.py), so the
+# test target adds only ruff; `make lint` runs all four on their own.
 test: $(STAMP)
 	$(BIN)/python -m pytest
-	$(MAKE) --no-print-directory lint
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
