@@ -18,7 +18,9 @@ REPO = Path(__file__).resolve().parents[1]
 # their own threads (threadpoolctl, the rule's `threads`); this covers the tests' own calls and
 # the commands they start. An environment that sets these variables keeps its values, so the
 # suite can still be run with other thread counts (docs/reliability.md).
-BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+# (not OMP_NUM_THREADS: `nproc` honours it, and the local Slurm of tests/cluster sizes its node
+# with nproc; numpy's OpenBLAS here is the pthreads build, which reads OPENBLAS_NUM_THREADS)
 for _name in BLAS_THREADS:
     if not os.environ.get(_name, "").strip().isdigit():
         os.environ[_name] = "1"

@@ -43,7 +43,9 @@ install_packages() {
 
 write_conf() {
     local cpus mem
-    cpus=$(nproc)
+    # the cores this process may use: `nproc` also honours OMP_NUM_THREADS and
+    # OMP_THREAD_LIMIT, which a caller may set to one thread per process
+    cpus=$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
     # A little below the machine's total memory, else slurmd rejects the node as too small.
     mem=$(free -m | awk '/^Mem:/ {print int($2 * 0.95)}')
     mkdir -p "$STATE/statesave" "$STATE/spool"
