@@ -53,7 +53,7 @@
 
 from pathlib import Path
 
-from snakemake.utils import min_version, update_config, validate
+from snakemake.utils import min_version, update_config
 
 from ipmc.study.config import check_config, check_sources, load_configs
 from ipmc.study.cost import check_cost
@@ -83,15 +83,14 @@ _merged = load_configs(*_files) if _files else {}
 update_config(_merged, dict(workflow.config_settings.config))
 config.clear()
 config.update(_merged)
-# ipmc.study.config: names the key path, the value and what is allowed, refuses .nan/.inf, and
-# checks what JSON schema cannot (min <= max, whole steps, Sobol counts, cross-references).
+# ipmc.study.config: validates against workflow/schemas/config.schema.yaml and fills its
+# defaults (what snakemake.utils.validate does, so the Snakefile does not call it a second
+# time), names the key path, the value and what is allowed, refuses .nan/.inf, and checks what
+# JSON schema cannot (min <= max, whole steps, Sobol counts, cross-references).
 check_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 # points, jobs, CPU time and disk of every study, refused above execution.max_points and
 # execution.max_core_hours before the DAG is built
 check_cost(config)
-
-
-validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"

@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import xarray as xr
-from scipy import special, stats
+from scipy import special
 
 from ipmc.physics.checks import check_choice, check_in_range, check_int_at_least
 
@@ -201,7 +201,7 @@ def probability_positive(
     alpha = 1.0 - conf_level
     if method == "wilson":
         # Wilson (1927) score interval
-        z = stats.norm.ppf(1.0 - alpha / 2.0)
+        z = special.ndtri(1.0 - alpha / 2.0)  # the normal quantile (scipy.stats.norm.ppf's own)
         denom = 1.0 + z**2 / nn
         centre = (p + z**2 / (2.0 * nn)) / denom
         half = z / denom * np.sqrt(p * (1.0 - p) / nn + z**2 / (4.0 * nn**2))

@@ -3,7 +3,7 @@
 
 Per species: :func:`fidelity_design` draws a space-filling training and test design over the
 ``monte_carlo`` study's uncertain inputs plus voltage and speed (and pitch), exactly as the
-surrogate stage does (:func:`ipmc.stages.surrogate.study_inputs`), and runs the strip theory at
+surrogate stage does (:func:`ipmc.study.experiments.study_inputs`), and runs the strip theory at
 every point, total and inviscid (:func:`ipmc.analysis.fidelity.strip_values`);
 :func:`uvlm_point` runs one point through the UVLM (:func:`ipmc.physics.uvlm.uvlm_performance`;
 :func:`run_uvlm_block`: ``points_per_job`` consecutive points per Snakemake job);
@@ -44,12 +44,11 @@ from ipmc.analysis.fidelity import (
 )
 from ipmc.physics import uvlm
 from ipmc.physics.units import deg_to_rad
-from ipmc.stages.surrogate import study_inputs
 from ipmc.study.adapters import point_model
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS
 from ipmc.study.domains import DOMAINS
-from ipmc.study.experiments import unit_design
+from ipmc.study.experiments import study_inputs, unit_design
 from ipmc.study.formats.fidelity import (
     BLOCK_FORMAT,
     POINT_FORMAT,

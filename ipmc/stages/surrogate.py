@@ -24,7 +24,7 @@ from ipmc.physics.checks import check_choice
 from ipmc.study.adapters import gp_settings
 from ipmc.study.config import canonical_json, sha256_of
 from ipmc.study.cube import PERFORMANCE_OUTPUTS, REASONS, evaluate_points
-from ipmc.study.experiments import PARAMETERS, axis_values, uncertain_inputs, unit_design
+from ipmc.study.experiments import study_inputs, unit_design
 from ipmc.study.formats.surrogate import TEST_PREDICTIONS_KEY
 from ipmc.study.io import load_netcdf, write_netcdf
 from ipmc.study.provenance import provenance
@@ -44,56 +44,9 @@ STUDY_TARGETS = (
 forces and the power of a wing, the net lift of a pair, the flapping frequency and angle and the
 tip deflection."""
 
-_CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
 _SETS = ("train", "test", "candidate")
 
 log = logging.getLogger(__name__)
-
-
-def study_inputs(spec: Mapping, species: str, settings: Mapping):
-    """Names, units, bounds, fixed conditions and the unit-cube map of a study surrogate.
-
-    The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
-    exactly as the Monte-Carlo design and the Sobol analysis map them
-    (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's inverse CDF, times the species'
-    nominal for relative draws), from ``u`` restricted to ``[q, 1 - q]``: the box of each is its
-    ``[q, 1 - q]`` quantiles and the design is space-filling in probability. Voltage [V], speed
-    [m/s] and (optionally) pitch [deg] are mapped linearly onto their ranges.
-    """
-    uncertain, transform, _ = uncertain_inputs(spec, species)
-    inp = settings["inputs"]
-    q = float(inp["quantile"])
-    ranges = {"voltage": inp["voltage"], "speed": inp["speed"]}
-    fixed = {}
-    pitch = inp.get("pitch")
-    if pitch is not None:
-        ranges["pitch"] = pitch
-    else:
-        values = axis_values(spec["pitch"])
-        if values.size == 1:
-            fixed["pitch"] = float(values[0])
-        else:
-            ranges["pitch"] = {"min": float(values.min()), "max": float(values.max())}
-    names = (*uncertain, *ranges)
-    units = (*(PARAMETERS[n].units for n in uncertain), *(_CONDITION_UNITS[n] for n in ranges))
-
-    def to_inputs(u: np.ndarray) -> dict[str, np.ndarray]:
-        u = np.asarray(u, dtype=float)
-        out = dict(transform(q + (1.0 - 2.0 * q) * u[:, : len(uncertain)]))
-        for j, (n, r) in enumerate(ranges.items()):
-            lo, hi = float(r["min"]), float(r["max"])
-            out[n] = lo + (hi - lo) * u[:, len(uncertain) + j]
-        return out
-
-    edges = to_inputs(np.array([[0.0] * len(names), [1.0] * len(names)]))
-    bounds = {n: (float(edges[n][0]), float(edges[n][1])) for n in names}
-    flat = [n for n, (lo, hi) in bounds.items() if not hi > lo]
-    if flat:
-        raise ValueError(
-            f"surrogate inputs {flat!r} have an empty box {[bounds[n] for n in flat]!r} "
-            "(a relative draw about a nominal of 0, or min == max); allowed: lower < upper"
-        )
-    return names, units, bounds, fixed, to_inputs
 
 
 def _solver_points(inputs: Mapping, species: str, method: str, fixed: Mapping) -> dict:

@@ -7,7 +7,9 @@ takes ``params: code=code_of("<script>")`` (``workflow/rules/common.smk``): the 
 - the *module set* the script runs: the import closure of its script inside the ``ipmc``
   package, found statically (every ``import ipmc...`` and ``from ipmc... import`` line of
   every module in the closure, function-level imports included, with the ``__init__`` of
-  every package on the way, which runs on import);
+  every package on the way, which runs on import; a package that re-exports names on first
+  use (a PEP 562 ``__getattr__`` over its ``_EXPORTS`` table of ``"name": "submodule"``, as
+  ``ipmc.analysis.fidelity`` does) counts as importing every submodule of that table);
 - each module's bytes, keyed by its path inside the package (a comment counts too: a content
   hash, not a semantic one);
 - the package's data files (the report's template, ``data/*.json``) whose name a module of
@@ -43,6 +45,8 @@ _IMPORT = re.compile(r"^[ \t]*import[ \t]+(ipmc[\w.]*)", re.MULTILINE)
 _FROM = re.compile(
     r"^[ \t]*from[ \t]+(ipmc[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)", re.MULTILINE
 )
+# an entry `"name": "submodule",` of a package's `_EXPORTS` table (its lazy re-exports)
+_LAZY = re.compile(r'^[ \t]*"\w+":[ \t]*"(\w+)",', re.MULTILINE)
 
 
 @functools.cache
@@ -59,6 +63,9 @@ def _parsed(path: Path) -> tuple[bytes, frozenset[str]]:
             item = item.split("#")[0].split(" as ")[0].strip()
             if item.isidentifier():
                 names.add(f"{base}.{item}")
+    if path.name == "__init__.py" and "_EXPORTS = {" in text:
+        package = _module_name(path)
+        names.update(f"{package}.{sub}" for sub in _LAZY.findall(text.split("_EXPORTS = {")[1]))
     return data, frozenset(names)
 
 

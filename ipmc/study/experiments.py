@@ -33,6 +33,7 @@ from ipmc.seed import SPECIES
 from ipmc.study.domains import DOMAINS, Domain
 
 __all__ = [
+    "CONDITION_UNITS",
     "PARAMETERS",
     "Transform",
     "UncertainInputs",
@@ -47,6 +48,7 @@ __all__ = [
     "n_chunks",
     "n_points",
     "sample_inputs",
+    "study_inputs",
     "uncertain_inputs",
     "unit_design",
 ]
@@ -494,3 +496,53 @@ def chunk_points(design: xr.Dataset, start: int, stop: int) -> dict[str, np.ndar
             points[name] = var.values[tuple(index[d] for d in var.dims)]
     points["point"] = np.arange(start, stop)
     return points
+
+
+CONDITION_UNITS = {"voltage": "V", "speed": "m s-1", "pitch": "degree"}
+"""Units of the operating conditions that a surrogate takes as inputs."""
+
+
+def study_inputs(spec: Mapping, species: str, settings: Mapping):
+    """Names, units, bounds, fixed conditions and the unit-cube map of a study surrogate.
+
+    The uncertain inputs are the ``monte_carlo`` study's ``parameters`` in their order, mapped
+    exactly as the Monte-Carlo design and the Sobol analysis map them
+    (:func:`ipmc.study.experiments.uncertain_inputs`: the marginal's inverse CDF, times the species'
+    nominal for relative draws), from ``u`` restricted to ``[q, 1 - q]``: the box of each is its
+    ``[q, 1 - q]`` quantiles and the design is space-filling in probability. Voltage [V], speed
+    [m/s] and (optionally) pitch [deg] are mapped linearly onto their ranges.
+    """
+    uncertain, transform, _ = uncertain_inputs(spec, species)
+    inp = settings["inputs"]
+    q = float(inp["quantile"])
+    ranges = {"voltage": inp["voltage"], "speed": inp["speed"]}
+    fixed = {}
+    pitch = inp.get("pitch")
+    if pitch is not None:
+        ranges["pitch"] = pitch
+    else:
+        values = axis_values(spec["pitch"])
+        if values.size == 1:
+            fixed["pitch"] = float(values[0])
+        else:
+            ranges["pitch"] = {"min": float(values.min()), "max": float(values.max())}
+    names = (*uncertain, *ranges)
+    units = (*(PARAMETERS[n].units for n in uncertain), *(CONDITION_UNITS[n] for n in ranges))
+
+    def to_inputs(u: np.ndarray) -> dict[str, np.ndarray]:
+        u = np.asarray(u, dtype=float)
+        out = dict(transform(q + (1.0 - 2.0 * q) * u[:, : len(uncertain)]))
+        for j, (n, r) in enumerate(ranges.items()):
+            lo, hi = float(r["min"]), float(r["max"])
+            out[n] = lo + (hi - lo) * u[:, len(uncertain) + j]
+        return out
+
+    edges = to_inputs(np.array([[0.0] * len(names), [1.0] * len(names)]))
+    bounds = {n: (float(edges[n][0]), float(edges[n][1])) for n in names}
+    flat = [n for n, (lo, hi) in bounds.items() if not hi > lo]
+    if flat:
+        raise ValueError(
+            f"surrogate inputs {flat!r} have an empty box {[bounds[n] for n in flat]!r} "
+            "(a relative draw about a nominal of 0, or min == max); allowed: lower < upper"
+        )
+    return names, units, bounds, fixed, to_inputs

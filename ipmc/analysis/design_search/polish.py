@@ -52,7 +52,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ipmc.analysis.design_search.front import (
     DEFAULT_OBJECTIVES,
@@ -159,6 +158,10 @@ def _slsqp(stencil, u0, j, F_cap, scale, margin, lower, upper, max_iter, ftol):
     def cons_jac(u):
         _, _, dF, dG = stencil.at(u)
         return np.concatenate([-dF[others] / scale[others, None], dG])
+
+    # imported here: scipy.optimize takes about 0.5 s to import, and of the jobs that import
+    # this module only the polishing ones run SLSQP (every other job start would pay for it)
+    from scipy.optimize import minimize
 
     return minimize(
         objective,

@@ -28,27 +28,53 @@ intervals scaled by leave-one-out on the training points),
 :mod:`ipmc.stages.fidelity`.
 """
 
-from ipmc.analysis.fidelity.auditing import audit, scores
-from ipmc.analysis.fidelity.calibration import (
-    calibrate,
-    calibration_mask,
-    conformal_quantile,
-    interval_scale,
-    loo_residuals,
-    rescaled,
-)
-from ipmc.analysis.fidelity.model import (
-    MIN_TRAIN,
-    FidelityPrediction,
-    MultiFidelitySurrogate,
-    fit,
-    gls,
-    log_likelihood,
-    predict,
-    sample_posterior,
-)
-from ipmc.analysis.fidelity.regressor import INVISCID_AERO, StripRegressor, strip_values
-from ipmc.analysis.fidelity.store import FORMAT, REPRODUCE_RTOL, load, save, training_sha256
+import importlib
+
+# The names below are imported on first use (PEP 562), so that a job that needs one of them
+# loads only its module (the GP and scikit-learn machinery cost about 1 s of every job
+# start otherwise); `from ipmc.analysis.fidelity import X` works as before.
+_EXPORTS = {
+    "audit": "auditing",
+    "scores": "auditing",
+    "calibrate": "calibration",
+    "calibration_mask": "calibration",
+    "conformal_quantile": "calibration",
+    "interval_scale": "calibration",
+    "loo_residuals": "calibration",
+    "rescaled": "calibration",
+    "MIN_TRAIN": "model",
+    "FidelityPrediction": "model",
+    "MultiFidelitySurrogate": "model",
+    "fit": "model",
+    "gls": "model",
+    "log_likelihood": "model",
+    "predict": "model",
+    "sample_posterior": "model",
+    "INVISCID_AERO": "regressor",
+    "StripRegressor": "regressor",
+    "strip_values": "regressor",
+    "FORMAT": "store",
+    "REPRODUCE_RTOL": "store",
+    "load": "store",
+    "save": "store",
+    "training_sha256": "store",
+}
+
+
+def __getattr__(name: str):
+    """Import ``name`` from its module on first use."""
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "FORMAT",

@@ -69,42 +69,60 @@ Choices, stated once:
   :func:`load` reproduces to 1e-10 before returning).
 """
 
-from ipmc.analysis.surrogate.auditing import (
-    COVERAGE_90_RANGE,
-    COVERAGE_LEVELS,
-    R2_MIN,
-    STD_DISCREPANCY_MAX,
-    audit,
-)
-from ipmc.analysis.surrogate.estimator import SurrogateRegressor
-from ipmc.analysis.surrogate.fitting import fit, update
-from ipmc.analysis.surrogate.inputs import BOUNDS_RTOL
-from ipmc.analysis.surrogate.kernel import JITTER, NU_CHOICES
-from ipmc.analysis.surrogate.model import (
-    AT_BOUND_MARGIN,
-    Prediction,
-    Surrogate,
-    predict,
-    predict_mean,
-)
-from ipmc.analysis.surrogate.refinement import refine, select_batch
-from ipmc.analysis.surrogate.sampling import (
-    EXACT_AUTO_MAX_POINTS,
-    EXACT_MAX_POINTS,
-    N_FEATURES,
-    SAMPLE_JITTER,
-    sample_posterior,
-)
-from ipmc.analysis.surrogate.store import (
-    AUDIT_KEY,
-    FORMAT,
-    HISTORY_KEY,
-    META_KEY,
-    REPRODUCE_RTOL,
-    load,
-    save,
-    training_sha256,
-)
+import importlib
+
+# The names below are imported on first use (PEP 562), so that a job that needs one of them
+# loads only its module (the GP and scikit-learn machinery cost about 1 s of every job
+# start otherwise); `from ipmc.analysis.surrogate import X` works as before.
+_EXPORTS = {
+    "COVERAGE_90_RANGE": "auditing",
+    "COVERAGE_LEVELS": "auditing",
+    "R2_MIN": "auditing",
+    "STD_DISCREPANCY_MAX": "auditing",
+    "audit": "auditing",
+    "SurrogateRegressor": "estimator",
+    "fit": "fitting",
+    "update": "fitting",
+    "BOUNDS_RTOL": "inputs",
+    "JITTER": "kernel",
+    "NU_CHOICES": "kernel",
+    "AT_BOUND_MARGIN": "model",
+    "Prediction": "model",
+    "Surrogate": "model",
+    "predict": "model",
+    "predict_mean": "model",
+    "refine": "refinement",
+    "select_batch": "refinement",
+    "EXACT_AUTO_MAX_POINTS": "sampling",
+    "EXACT_MAX_POINTS": "sampling",
+    "N_FEATURES": "sampling",
+    "SAMPLE_JITTER": "sampling",
+    "sample_posterior": "sampling",
+    "AUDIT_KEY": "store",
+    "FORMAT": "store",
+    "HISTORY_KEY": "store",
+    "META_KEY": "store",
+    "REPRODUCE_RTOL": "store",
+    "load": "store",
+    "save": "store",
+    "training_sha256": "store",
+}
+
+
+def __getattr__(name: str):
+    """Import ``name`` from its module on first use."""
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "AT_BOUND_MARGIN",

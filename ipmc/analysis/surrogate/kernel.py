@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
+from scipy import special
 from scipy.linalg import cho_solve, cholesky, lapack
 from scipy.spatial.distance import cdist
 
@@ -213,9 +213,9 @@ def spectral_frequencies(
     v = (rank + rng.random(n_frequencies)) / sizes[shell]  # stratified in (0, 1) per shell
     tail = edges[shell + 1] + (edges[shell] - edges[shell + 1]) * v
     if nu == math.inf:
-        radius = np.sqrt(stats.chi2.isf(tail, n_dims))
-    else:
-        radius = np.sqrt(n_dims * stats.f.isf(tail, n_dims, 2.0 * nu))
+        radius = np.sqrt(special.chdtri(n_dims, tail))  # scipy.stats.chi2.isf's own formula
+    else:  # scipy.stats.f.isf's own formula: the F quantile at 1 - tail
+        radius = np.sqrt(n_dims * special.fdtri(n_dims, 2.0 * nu, 1.0 - tail))
     direction = rng.standard_normal((n_dims, n_frequencies))
     direction /= np.linalg.norm(direction, axis=0)
     weights = (edges[shell] - edges[shell + 1]) / sizes[shell]

@@ -6,7 +6,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ipmc.analysis.surrogate.kernel import log_marginal_likelihood
 
@@ -42,6 +41,9 @@ def _maximise(
     start_list: list[tuple[str, np.ndarray]],
 ) -> tuple[np.ndarray, float, list[dict]]:
     """Maximise the log marginal likelihood from each start with L-BFGS-B; return the best."""
+    # imported here: scipy.optimize takes about 0.5 s to import, paid otherwise by every job
+    # that only reads or samples a fitted surrogate (the UVLM jobs of the design search too)
+    from scipy.optimize import minimize
 
     def objective(theta):
         lml, grad = log_marginal_likelihood(theta, xs, y, nu)

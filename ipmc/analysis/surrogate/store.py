@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from scipy.stats import qmc
 
 from ipmc.analysis.surrogate.inputs import matrix
 from ipmc.analysis.surrogate.kernel import JITTER
@@ -182,6 +181,10 @@ def check_points(gp: Surrogate, check_inputs, n_check: int) -> dict[str, np.ndar
     if check_inputs is not None:
         X, _ = matrix(check_inputs, gp.input_names, "check_inputs")
     else:
+        # imported here: scipy.stats takes about 0.5 s to import, a cost of every job start
+        # that reads a surrogate otherwise (this branch runs only when a fit is saved)
+        from scipy.stats import qmc
+
         u = qmc.Sobol(d=len(gp.input_names), scramble=True, rng=np.random.default_rng(gp.seed))
         X = gp.lower + u.random(n_check) * (gp.upper - gp.lower)
     return {n: X[:, j] for j, n in enumerate(gp.input_names)}

@@ -19,11 +19,12 @@ __all__ = ["load_schema", "validate_schema"]
 
 
 def load_schema(path: str | Path) -> dict:
-    """Read the YAML (or JSON) schema file."""
+    """Read the YAML (or JSON) schema file (libyaml's parser when PyYAML has it: the schema is
+    read by every Snakemake start, and the pure-Python parser takes about 0.5 s of it)."""
     import yaml
 
     with open(path, encoding="utf-8") as f:
-        return yaml.safe_load(f)
+        return yaml.load(f, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def _looks_numeric(value) -> bool:
