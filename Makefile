@@ -16,11 +16,13 @@ REPORT := results/report/index.html
 env: $(STAMP)
 
 # The venv is rebuilt whenever environment.lock (or the package metadata) is newer than it.
+# --no-compile: pip would byte-compile every module of the environment (13k files, most never
+# imported here); Python compiles the ones a run imports, once, on first import.
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
 study: $(STAMP)
