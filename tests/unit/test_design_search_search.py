@@ -74,7 +74,19 @@ def test_no_feasible_design_gives_empty_fronts():
         n_phase=32,
         coupling="none",
     )
-    fronts = run_search(space, n_geometries=16, n_conditions=8, seed=0)
+    # Polishing an empty front returns at once, but the towed front of this sample is not empty
+    # (20 feasible towed points): its default polishing took 15 of the test's 15 s, for nothing
+    # asserted here (polishing itself: tests/validation/test_design_search_acceptance.py). The
+    # smallest polishing still runs both fronts through every round.
+    cheap = dict(
+        max_starts=0,
+        max_centers=1,
+        refine_options={"rounds": 1, "n_local": 8},
+        epsilon_options={"rounds": 1, "n_local": 8},
+    )
+    fronts = run_search(space, n_geometries=16, n_conditions=8, seed=0, **cheap)
+    assert fronts.counts["n_points"] == 128 and fronts.counts["n_self_propelled"] == 0
     assert len(fronts.u["self_propelled"]) == 0
+    assert len(fronts.u["towed"]) > 0  # the towed front (thrust not required) was polished
     ds = front_dataset(space, fronts, Constraints())
     assert ds.sizes["design"] == 0 and "net_lift_pair" in ds
