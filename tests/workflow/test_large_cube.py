@@ -1,21 +1,29 @@
 """A Monte-Carlo cube several times larger than the memory of the process is merged and reduced.
 
-The merge rule's library call (:func:`ipmc.stages.cubes.merge_shards`) and the uncertainty rule's
-reader
-and reduction (:func:`ipmc.study.io.open_cube`, :func:`ipmc.analysis.uncertainty.summarize`: mean,
-std and
-quantiles over ``sample``) run in a subprocess whose address space is capped with
-``resource.setrlimit(RLIMIT_AS)`` at :data:`LIMIT` bytes, several times below the cube's size
-in memory. They succeed only because every step is lazy (dask chunks, netCDF read
-and written chunk by chunk); the control test shows that the eager path (load the cube) dies
-under the same cap, so the cap really binds.
+The merge rule's library call (:func:`ipmc.stages.cubes.merge_shards`) and the uncertainty
+rule's reader and reduction (:func:`ipmc.study.io.open_cube`,
+:func:`ipmc.analysis.uncertainty.summarize`: mean, std and quantiles over ``sample``) run in a
+subprocess whose address space is capped with ``resource.setrlimit(RLIMIT_AS)`` at
+:data:`LIMIT` bytes; the cube's size in memory is several times what the capped process has left
+once its modules are imported (asserted on the VmSize the child measures after its imports).
+They succeed only because every step is lazy (dask chunks, netCDF read and written chunk by
+chunk); the control test shows that the eager path (load the cube) dies under the same cap, so
+the cap really binds.
 
 The shards are synthetic, in the exact format of ``ipmc.study.cube.evaluate_chunk`` (same variables,
 attrs and ``config_sha256``), for a real Monte-Carlo study specification built from
-config/test.yaml: solving 33 million points would take hours, and the merge and the reduction
+config/test.yaml: solving 17 million points would take hours, and the merge and the reduction
 do not care where the numbers come from. Their values are chosen so that (i) every statistic
 checked below has a closed form and (ii) zlib compresses them well, so that the test writes
-about 130 MB to disk while the cube holds :data:`CUBE_BYTES` bytes in memory.
+about 80 MB to disk while the cube holds :data:`CUBE_BYTES` bytes in memory.
+
+Measured (2 cores, load about 5, commit a253a5e), printed by
+``PYTHONPATH=$PWD .venv/bin/python -m pytest -n 0 -s -p no:cacheprovider
+tests/workflow/test_large_cube.py``: "cube 1.66 GiB in memory (41 MiB on disk), cap 768 MiB,
+VmSize after imports 307 MiB, VmPeak merge 504 MiB, whole 584 MiB, 46.0 s" (cube 3.7 times the
+461 MiB left after the imports; 184 MiB of margin under the cap), shards written in 8.6 s, the
+eager control 2.9 s. With 2^19 samples the same test took 86 s (VmPeak 700 MiB) plus 16 s for
+the shards.
 """
 
 from __future__ import annotations
@@ -43,9 +51,11 @@ from tests.fixtures.tiny_config import tiny_config
 REPO = Path(__file__).resolve().parents[2]
 
 LIMIT = 768 * 2**20
-"""Address-space cap of the subprocess [bytes]: 768 MiB, under a third of the cube. Importing
-numpy, scipy, xarray, dask, netCDF4 and ipmc alone takes about 350 MiB of it (VmSize, measured
-on the project's machines); the lazy merge peaks at about 500 MiB, the reduction at 700 MiB."""
+"""Address-space cap of the subprocess [bytes]: 768 MiB. Importing numpy, scipy, xarray, dask,
+netCDF4 and ipmc alone takes 300-350 MiB of it (VmSize); the lazy merge peaks at about 500 MiB,
+the reduction at about 580 MiB (module docstring): the margin of about 180 MiB absorbs other
+library versions and allocators, and the cube stays over 3 times what is left after the
+imports."""
 
 N_SAMPLES = 2**18  # [1] Monte-Carlo samples
 VOLTAGES = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]  # [V]
