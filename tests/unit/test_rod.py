@@ -14,6 +14,16 @@ from ipmc.physics.material import IPMC
 WING = Wing(length=0.04, width=0.01, thickness=3e-4)
 COARSE = rod.RodSettings(n_elements=8, n_cycles=4)
 
+RELAX_PERIODS = 3.0
+"""Relaxation time of :func:`_relaxed_tip_under_torque` [first-mode periods]. The damper is
+critical for the first mode (rate 2 omega_1), so every mode decays at least like
+exp(-omega_1 t): at 3 periods omega_1 t = 6 pi. Measured with 8 elements (tip rotation under
+the bending moment, relative to M L / B): 2.2e-6 after 3 periods, 1.9e-4 after 2, 1.6e-12
+after 6, against the assertion's 1e-3 (a margin of 450); the twist of the tip element under the
+axial torque, d1 . y = -2.99e-3, is the same after 2, 3 and 6 periods (3 times the asserted
+1e-3). The former 6 periods cost 0.2 s more; the test's time is PyElastica's import and,
+on a cold numba cache, its compilation (34 s, which no step count changes)."""
+
 
 def _relaxed_tip_under_torque(axis: int, torque: float):
     """A tip torque on PyElastica's ``external_torques[axis]`` of the last element, relaxed."""
@@ -33,7 +43,7 @@ def _relaxed_tip_under_torque(axis: int, torque: float):
     sim.finalize()
     stepper = ea.PositionVerlet()
     t = 0.0
-    for _ in range(math.ceil(6.0 / f1 / dt)):
+    for _ in range(math.ceil(RELAX_PERIODS / f1 / dt)):
         t = stepper.step(sim, t, dt)
     return np.array(body.position_collection), np.array(body.director_collection)
 
@@ -41,7 +51,7 @@ def _relaxed_tip_under_torque(axis: int, torque: float):
 def test_a_tip_torque_about_the_rod_axis_twists_it_without_moving_it():
     """PyElastica's torques are in the material frame: index 2 is about d3, the rod's axis.
 
-    The issue's "a tip torque did not move the rod": a torque that is, in the material frame,
+    Why a tip torque may seem not to move the rod: a torque that is, in the material frame,
     about the rod's own axis twists the last element (its d1 turns) and moves no node; the
     same torque on index 1 (about d2) bends the rod (its tip rotates by about M L / B).
     """
