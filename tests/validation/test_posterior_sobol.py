@@ -17,15 +17,21 @@ References (closed forms written out here, not computed with the tested code):
 Why the thresholds are what they are:
 
 - Coverage: the intervals are at 95 %; they must cover the true indices in at least 90 % of
-  repetitions for a well-sampled surrogate (300 Latin-hypercube training points:
-  Q^2 0.98-0.99 on the Ishigami function). The repetitions differ in the training design, the
-  optimiser's starts, the Sobol sample, the bootstrap and the realizations. Counts: 8
-  repetitions (48 intervals) at N = 2^10, where the Monte-Carlo part dominates, and 12 (72
-  intervals) at N = 2^12, where the GP part's standard deviation is 0.34-0.52 of the
-  Monte-Carlo part's (marked slow). Measured while writing: 100 % and 97 %. For comparison,
-  not asserted: with 200 training points (Q^2 ~0.97) coverage falls to 88 %, with 120 (Q^2
-  ~0.9) to 73 % (intervals from the mean predictor's bootstrap alone: 70 % and 37 %): the
-  posterior is conditioned on the fitted hyperparameters, which is why the gate exists.
+  repetitions for a well-sampled surrogate (300 Latin-hypercube training points: Q^2 0.98-0.99
+  on the Ishigami function). The repetitions differ in the training design, the optimiser's
+  starts, the Sobol sample, the bootstrap and the realizations. Counts: 8 repetitions (48
+  intervals) at N = 2^10, where the Monte-Carlo part dominates, and the same 8 surrogates
+  (fitted once for both tests) at N = 2^12, where the GP part's standard deviation is 0.34-0.52
+  of the Monte-Carlo part's (marked slow). Measured while writing: 100 % and 100 % (with 12
+  repetitions at N = 2^12, 97 %: 70 of 72). Why 48 intervals: a calibrated 95 % interval passes
+  the 90 % bar with probability 0.91 (scipy.stats.binom; 44 of 48 needed), one that covers 80 %
+  of the time passes with probability 0.025 and one at 73 % with 0.0013 (72 intervals: 0.97,
+  0.016, 0.0003; 36: 0.90, 0.05, 0.006, too weak). The intervals of one repetition share a
+  surrogate, so the effective count is smaller and the statement is on the order of magnitude of
+  these numbers, not their digits. For comparison, not asserted: with 200 training points (Q^2
+  ~0.97) coverage falls to 88 %, with 120 (Q^2 ~0.9) to 73 % (intervals from the mean
+  predictor's bootstrap alone: 70 % and 37 %): the posterior is conditioned on the fitted
+  hyperparameters, which is why the gate exists.
 - The gate at the default 0.9: the poorly sampled Ishigami surrogate (80 points) has Q^2
   0.72-0.82; the global surrogate of the slice function has a global R^2 of 0.98-0.99 and
   Q^2 of -4 to -1.5 at the slice.
@@ -92,12 +98,26 @@ def _ishigami_gp(n_train: int, rep: int):
     return sur.fit(x, ishigami(x), bounds=BOX, n_starts=2, seed=rep)
 
 
-def _coverage(n_base: int, reps: int) -> tuple[float, list[float], list[float]]:
+REPS = 8  # repetitions of the coverage tests (module docstring: 48 intervals)
+
+
+@pytest.fixture(scope="module")
+def well_sampled() -> list[tuple[SurrogatePosterior, float]]:
+    """The REPS well-sampled surrogates (300 training points) and their Q^2: both coverage
+    tests use them (the fits are deterministic, so sharing them changes no number)."""
+    out = []
+    with threadpool_limits(1):
+        for rep in range(REPS):
+            post = SurrogatePosterior(_ishigami_gp(300, rep))
+            xc = _check_points(rep)
+            out.append((post, predictivity(post, xc, ishigami(xc), n_samples=50, seed=rep)["q2"]))
+    return out
+
+
+def _coverage(n_base: int, well_sampled) -> tuple[float, list[float], list[float]]:
     truth, covered, q2s, shares = _truth(), [], [], []
-    for rep in range(reps):
-        post = SurrogatePosterior(_ishigami_gp(300, rep))
-        xc = _check_points(rep)
-        q2s.append(predictivity(post, xc, ishigami(xc), n_samples=50, seed=rep)["q2"])
+    for rep, (post, q2) in enumerate(well_sampled):
+        q2s.append(q2)
         ds = posterior_sobol(
             post, PROBLEM, n_base, n_realizations=40, n_bootstrap=50, seed=rep, sample_seed=rep
         )
@@ -106,15 +126,15 @@ def _coverage(n_base: int, reps: int) -> tuple[float, list[float], list[float]]:
     return float(np.mean(covered)), q2s, shares
 
 
-def test_well_sampled_posterior_intervals_cover_ishigami():
-    coverage, q2s, _ = _coverage(2**10, 8)
+def test_well_sampled_posterior_intervals_cover_ishigami(well_sampled):
+    coverage, q2s, _ = _coverage(2**10, well_sampled)
     assert min(q2s) >= Q2_MIN, q2s  # every one passes the gate
     assert coverage >= COVERAGE_MIN, coverage
 
 
 @pytest.mark.slow
-def test_well_sampled_posterior_intervals_cover_ishigami_with_the_gp_error_visible():
-    coverage, q2s, shares = _coverage(2**12, 12)
+def test_well_sampled_posterior_intervals_cover_ishigami_with_the_gp_error_visible(well_sampled):
+    coverage, q2s, shares = _coverage(2**12, well_sampled)
     assert min(q2s) >= Q2_MIN, q2s
     assert np.median(shares) > 0.25, shares  # the GP part matters at this N: not MC alone
     assert coverage >= COVERAGE_MIN, coverage
