@@ -5,6 +5,14 @@
 # itself, and this one lives under workflow/, so name it). Threads and resources live here,
 # not in config/config.yaml.
 cores: 2
+# Greedy job selection: Snakemake's default (ilp) solves a linear program with CBC, in a
+# subprocess, at every scheduling round; with two cores it has little to choose, and in the
+# default study it was most of the snakemake process's own CPU (py-spy of a run: 100 of 150
+# busy samples of the main thread in pulp/CBC). The tiny study's four cubes (12 jobs,
+# `snakemake --configfile config/config.yaml config/test.yaml --scheduler ilp|greedy
+# results/cubes/{operating_grid,monte_carlo,frequency_response,material_sweeps}.nc`, load ~5):
+# 40 s wall with ilp, 33 s with greedy; the whole study: benchmarks/bench_study.sh.
+scheduler: greedy
 printshellcmds: true
 show-failed-logs: true
 # A run killed mid-way leaves its running jobs marked incomplete: recompute those, keep the rest
