@@ -100,9 +100,17 @@ CHILD = textwrap.dedent(
         cube = open_cube(cube_path).sel(species=species)
         write_netcdf(summarize(cube, variables=variables), work / "summary.nc")
     elif mode == "eager":
-        # the same reduction on a cube loaded whole
-        cube = xr.open_dataset(cube_path, engine="netcdf4").load().sel(species=species)
-        summarize(cube, variables=variables)
+        # the same reduction on a cube loaded whole; out of address space, numpy raises
+        # MemoryError and HDF5's own failed allocation reaches netCDF4 as RuntimeError
+        # ("NetCDF: HDF error"), depending on which allocation meets the cap first
+        try:
+            cube = xr.open_dataset(cube_path, engine="netcdf4").load().sel(species=species)
+            summarize(cube, variables=variables)
+        except (MemoryError, RuntimeError) as exc:
+            report["failed"] = f"{type(exc).__name__}: {exc}"
+            report["peak"] = vm("VmPeak")
+            print(json.dumps(report))
+            sys.exit(3)
     report["peak"] = vm("VmPeak")
     print(json.dumps(report))
     """
@@ -281,4 +289,10 @@ def test_eager_load_fails_under_the_same_cap(large_study):
         pytest.skip("needs the cube of test_merge_and_reduce_a_cube_larger_than_memory")
     proc = _run_capped("eager", large_study)
     assert proc.returncode != 0, "the eager path fit under the cap: the cap proves nothing"
-    assert "MemoryError" in proc.stderr or "Unable to allocate" in proc.stderr, proc.stderr
+    assert proc.returncode == 3, proc.stderr  # failed on an allocation, not on anything else
+    report = json.loads(proc.stdout.splitlines()[-1])
+    # ... because the address space was used up: when an allocation fails the process holds
+    # at least the cap minus the largest single request (one float64 variable of the cube;
+    # HDF5's chunk buffers are smaller); an error unrelated to memory would fail far below
+    variable_bytes = N_SAMPLES * N_OPS * 8
+    assert report["peak"] * 1024 >= LIMIT - variable_bytes, report
