@@ -383,3 +383,67 @@ def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp
     other = {**spec, "uvlm": {**spec["uvlm"], "n_cycles": 2}}
     with pytest.raises(ValueError, match="another configuration"):
         design_search_uvlm.run_design_uvlm_merge(paths, other, tmp_path / "never.nc")
+
+
+def test_a_large_amplitude_pick_flies_at_the_fast_models_motion(run, tmp_path):
+    """A pick the design stage re-evaluated with the fast large-amplitude model (front.nc's
+    ``structure`` 1) is rechecked by the UVLM at that model's frequency and tip deflection
+    (``uvlm_performance(..., motion=...)``), not at the linear beam's own motion: the stage's
+    file equals the direct call with that motion, and differs from the linear pick's run."""
+    from ipmc.physics.uvlm import uvlm_performance
+    from ipmc.stages import design_search_uvlm
+    from ipmc.study.io import write_netcdf
+
+    out, _ = run
+    front = _load(out / "front.nc")
+    assert "structure" in front  # the default config searches with structure large_amplitude
+    fronts = front["front_name"].values.astype(str).tolist()
+    picks = front["pick_name"].values.astype(str).tolist()
+    row = int(
+        front["pick_design"].values[fronts.index("self_propelled"), picks.index("most_net_lift")]
+    )
+    assert row >= 0
+    # the pick as the fast model would leave it: flagged 1, a larger and slower flap
+    frequency = 0.97 * float(front["frequency"].values[row])
+    tip = 1.25 * float(front["tip_deflection"].values[row])
+    changed = front.copy(deep=True)
+    changed["structure"].values[row] = 1
+    changed["frequency"].values[row] = frequency
+    changed["tip_deflection"].values[row] = tip
+    write_netcdf(changed, tmp_path / "front.nc")
+    spec = {**design_part(SPEC, "uvlm"), "uvlm": {**COARSE_UVLM, "n_cycles": 1}}
+    large = _load(
+        design_search_uvlm.run_design_uvlm(
+            tmp_path / "front.nc", "most_net_lift", spec, tmp_path / "large.nc"
+        )
+    )
+    linear = _load(
+        design_search_uvlm.run_design_uvlm(
+            out / "front.nc", "most_net_lift", spec, tmp_path / "linear.nc"
+        )
+    )
+    material, aero = nominal_model(SPEC["model"])
+    v = {k: float(front[k].values[row]) for k in ("pitch", "speed", "voltage")}
+    geometry = ("length", "width", "thickness", "clamp_length")
+    direct = uvlm_performance(
+        Wing(**{k: float(front[k].values[row]) for k in geometry}),
+        material,
+        pitch=np.radians(v["pitch"]),
+        speed=v["speed"],
+        voltage=v["voltage"],
+        kinematics="rigid",
+        aero=aero,
+        n_chordwise=1,
+        n_spanwise=2,
+        steps_per_cycle=16,
+        n_cycles=1,
+        n_modes=SPEC["model"]["n_modes"],
+        coupling=SPEC["model"]["coupling"],
+        motion=(frequency, tip),
+    )
+    # same inputs, same single-threaded solver: equal to round-off
+    np.testing.assert_allclose(large["uvlm_lift"].values[0], direct.lift, rtol=1e-10)
+    np.testing.assert_allclose(large["uvlm_thrust"].values[0], direct.thrust, rtol=1e-10)
+    np.testing.assert_allclose(large["uvlm_power_pair"].values[0], 2 * direct.power, rtol=1e-10)
+    # a 25 % larger tip deflection moves the UVLM's power by far more than round-off
+    assert abs(large["uvlm_power_pair"].values[0] / linear["uvlm_power_pair"].values[0] - 1) > 0.1
