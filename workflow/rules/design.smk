@@ -54,6 +54,14 @@ design_targets = lambda: (
 )  # the shards too, as the studies' (a deleted shard is rebuilt)
 
 
+# The chain sample -> chunks -> merge -> polish ends in the study's longest single job (the
+# towed front's polishing: local sampling around 64 centres, much of it in separated flow) and
+# everything of the design stage waits for it: it runs first, so that the other stages' many
+# independent jobs fill the second core meanwhile (the greedy scheduler of the default
+# profile takes higher priorities first; without this the polishing started last).
+DESIGN_CHAIN_PRIORITY = 10
+
+
 rule design_chunk:
     output:
         DESIGN_SHARD,
@@ -63,6 +71,7 @@ rule design_chunk:
         "results/benchmarks/design_chunk/design_{chunk}.tsv"
     wildcard_constraints:
         chunk=r"\d+",
+    priority: DESIGN_CHAIN_PRIORITY
     threads: 1
     params:
         code=code_of("design_chunk"),
@@ -80,6 +89,7 @@ rule design_merge:
         "results/logs/design_merge/design.log",
     benchmark:
         "results/benchmarks/design_merge/design.tsv"
+    priority: DESIGN_CHAIN_PRIORITY
     threads: 1
     params:
         code=code_of("design_merge"),
@@ -118,6 +128,7 @@ rule design_polish:
         "results/benchmarks/design_polish/design_{front}.tsv"
     wildcard_constraints:
         front="|".join(DESIGN_FRONTS),
+    priority: DESIGN_CHAIN_PRIORITY
     threads: 1
     params:
         code=code_of("design_polish"),

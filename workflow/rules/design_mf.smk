@@ -45,6 +45,12 @@ design_mf_round_input = lambda wildcards: (
 )
 
 
+# The search's rounds run one after another (each round's batch needs the last one's runs):
+# a serial chain, started before the independent jobs of the other stages (below the design
+# chain of design.smk, whose single polishing job is longer).
+MF_CHAIN_PRIORITY = 5
+
+
 rule design_mf_points:
     output:
         DESIGN_MF_POINTS,
@@ -52,6 +58,7 @@ rule design_mf_points:
         "results/logs/design_mf_points/design.log",
     benchmark:
         "results/benchmarks/design_mf_points/design.tsv"
+    priority: MF_CHAIN_PRIORITY
     threads: 1
     params:
         spec=lambda wildcards: design_mf_spec(),
@@ -71,6 +78,7 @@ rule design_mf_uvlm:
     wildcard_constraints:
         round=r"\d+",
         block=r"\d+",
+    priority: MF_CHAIN_PRIORITY
     # no Slurm group: a round's UVLM jobs need the previous round's batch file, which needs the
     # previous round's UVLM jobs, so one group `uvlm` would depend on itself (Snakemake refuses
     # it); each of these jobs is its own Slurm job (a block holds several UVLM runs)
@@ -94,6 +102,7 @@ rule design_mf_round:
         "results/benchmarks/design_mf_round/design_{round}.tsv"
     wildcard_constraints:
         round=r"[1-9]\d*",
+    priority: MF_CHAIN_PRIORITY
     threads: 1
     params:
         expected=expected_inputs,
