@@ -74,7 +74,9 @@ fidelity:
     voltage: {min: 0.6, max: 1.2}   # [V] attached flow at these speeds; holds the sensitivity point's 1 V
     speed: {min: 4.0, max: 6.0}     # [m/s]
   design: {n_train: 8, n_test: 4}
-  points_per_job: 2             # [1] 6 UVLM jobs (+ 1 of the operating points)
+  points_per_job: 4             # [1] 3 UVLM jobs (+ 1 of the operating points): each job start
+                                # imports PteraSoftware (1.8 s CPU here: `python -c "import
+                                # pterasoftware"`), so fewer, larger blocks
   targets: [lift, thrust]
   max_iterations: 5
   gp: {n_starts: 2}

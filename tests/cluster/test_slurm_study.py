@@ -44,7 +44,7 @@ SLURM_OVERRIDES = (
     "--slurm-init-seconds-before-status-checks",
     "2",
     # every chunk job of the tiny study (9) in one Slurm job, the 4 merges in another, the
-    # fidelity stage's 6 UVLM jobs (12 points) in one more (the command line replaces the
+    # fidelity stage's 3 UVLM jobs (12 points) in one more (the command line replaces the
     # profile's map)
     "--group-components",
     "solve=16",

@@ -67,11 +67,12 @@ def small_config() -> dict:
     search too: its polishing and UVLM jobs are the slowest of the tiny study, and its final
     files sample.nc and lowest_voltage.nc are read by no job, so bit rot there could not be
     found by a rerun; its own reruns are tested in tests/workflow/test_design_rules.py, with a
-    damaged UVLM pick file named and rebuilt). The fidelity stage is left out too: its 11 jobs
-    of the tiny study (design, 6 UVLM blocks, merge, 2 fits, Sobol) would about triple the job
-    time of the clean run and of every repetition that hits one of its files (328 s against
-    170 s of the small study's jobs in one tiny-study run at load 10); its damaged files are
-    named and rebuilt, and a killed UVLM run resumes, in tests/workflow/test_fidelity_rules.py."""
+    damaged UVLM pick file named and rebuilt). The fidelity stage is left out too: its 8 jobs
+    of the tiny study (design, 3 UVLM blocks, merge, 2 fits, Sobol) would add their job time
+    to the clean run and to every repetition that hits one of its files (with 6 blocks then:
+    328 s against 170 s of the small study's jobs in one tiny-study run at load 10); its
+    damaged files are named and rebuilt, and a killed UVLM run resumes, in
+    tests/workflow/test_fidelity_rules.py."""
     config = tiny_config()
     config["design"]["enabled"] = False
     config["studies"]["material_sweeps"]["enabled"] = False
