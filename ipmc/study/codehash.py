@@ -32,7 +32,7 @@ import hashlib
 import re
 from pathlib import Path
 
-__all__ = ["PACKAGE_ROOT", "closure", "code_sha256", "script_code_sha256"]
+__all__ = ["PACKAGE_ROOT", "closure", "code_sha256", "lazy_exports", "script_code_sha256"]
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 """The ``ipmc`` package that runs (the installed one: what a job imports)."""
@@ -148,3 +148,26 @@ def code_sha256(files: list[Path]) -> str:
 def script_code_sha256(script: str | Path) -> str:
     """:func:`code_sha256` of the :func:`closure` of a workflow script (its ``params: code``)."""
     return code_sha256(closure(Path(script)))
+
+
+def lazy_exports(package: str, namespace: dict, exports: dict[str, str]):
+    """``(__getattr__, __dir__)`` for a package that re-exports ``exports`` (``"name":
+    "submodule"``) on first use (PEP 562): ``from package import name`` imports only the
+    submodule that defines ``name``. The package's table must be a literal named ``_EXPORTS``
+    (one ``"name": "submodule",`` per line), which :func:`closure` reads as imports of those
+    submodules, so that an edit of one still reruns the jobs that use it."""
+    import importlib
+
+    def __getattr__(name: str):
+        try:
+            module = exports[name]
+        except KeyError:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+        value = getattr(importlib.import_module(f"{package}.{module}"), name)
+        namespace[name] = value
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted(set(namespace) | set(exports))
+
+    return __getattr__, __dir__

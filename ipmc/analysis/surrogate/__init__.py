@@ -69,11 +69,11 @@ Choices, stated once:
   :func:`load` reproduces to 1e-10 before returning).
 """
 
-import importlib
+from ipmc.study.codehash import lazy_exports
 
 # The names below are imported on first use (PEP 562), so that a job that needs one of them
-# loads only its module (the GP and scikit-learn machinery cost about 1 s of every job
-# start otherwise); `from ipmc.analysis.surrogate import X` works as before.
+# loads only its module: a UVLM job imported scikit-learn, scipy.stats and scipy.optimize
+# through here (the import of ipmc.stages.fidelity took 1.95 s CPU, 0.85 s without them); `from ipmc.analysis.surrogate import X` works as before.
 _EXPORTS = {
     "COVERAGE_90_RANGE": "auditing",
     "COVERAGE_LEVELS": "auditing",
@@ -109,19 +109,7 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str):
-    """Import ``name`` from its module on first use."""
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS)
 
 
 __all__ = [
