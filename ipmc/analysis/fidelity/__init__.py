@@ -32,7 +32,8 @@ from ipmc.study.codehash import lazy_exports
 
 # The names below are imported on first use (PEP 562), so that a job that needs one of them
 # loads only its module: a UVLM job imported scikit-learn, scipy.stats and scipy.optimize
-# through here (the import of ipmc.stages.fidelity took 1.95 s CPU, 0.85 s without them); `from ipmc.analysis.fidelity import X` works as before.
+# through here (the import of ipmc.stages.fidelity took 1.95 s CPU, 0.85 s without them);
+# `from ipmc.analysis.fidelity import X` works as before.
 _EXPORTS = {
     "audit": "auditing",
     "scores": "auditing",
