@@ -389,7 +389,7 @@ design:
   enabled: true
   method: section75           # aerodynamic span integration of every solver run
   structure: large_amplitude  # linear | large_amplitude: points whose linear flapping angle
-                              # exceeds the small-slope threshold (the linear beam 1 % off the
+                              # exceeds the small-slope threshold (the linear beam 5 % off the
                               # Cosserat rod, ipmc/data/validity_limit.json) are re-evaluated by
                               # the in-air fast large-amplitude model (docs/model.md sec. 9.8);
                               # beyond its measured reach a point is on no front
