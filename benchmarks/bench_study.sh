@@ -30,3 +30,30 @@ awk -v w="$wall" -v u="$user" -v s="$sys" -v n="${steps:-?}" 'BEGIN {
     printf "whole study: %.0f s wall (%.1f min), %.0f s CPU (%.0f s user + %.0f s system), %s jobs\n",
         w, w / 60, u + s, u, s, n
 }'
+# Where the time went: each job's log ends with its own CPU and wall time
+# (ipmc.stages.common.RESOURCES), summed here per rule, largest CPU first.
+PYTHON=${PYTHON:-.venv/bin/python}
+"$PYTHON" - "$dir/results/logs" <<'PY'
+import sys
+from pathlib import Path
+
+from ipmc.stages.common import read_resources
+
+rules = {}
+for log in Path(sys.argv[1]).glob("*/*.log"):
+    lines = log.read_text(errors="replace").splitlines()
+    found = read_resources(lines[-1]) if lines else None
+    if found is not None:
+        r = rules.setdefault(log.parent.name, {"jobs": 0, "cpu": 0.0, "wall": 0.0, "longest": 0.0})
+        r["jobs"] += 1
+        r["cpu"] += found["cpu"]
+        r["wall"] += found["wall"]
+        r["longest"] = max(r["longest"], found["wall"])
+total = sum(r["cpu"] for r in rules.values())
+print(f"per rule (job logs): {total:.0f} s CPU in {sum(r['jobs'] for r in rules.values())} jobs")
+for name, r in sorted(rules.items(), key=lambda kv: -kv[1]["cpu"]):
+    print(
+        f"  {name:<26} {r['jobs']:>3} jobs {r['cpu']:>8.1f} s CPU {r['wall']:>8.1f} s wall"
+        f" (longest job {r['longest']:.1f} s)"
+    )
+PY
