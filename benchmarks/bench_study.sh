@@ -8,7 +8,8 @@
 # The arguments are the --configfile list (default: config/config.yaml). The .venv must exist
 # (`make env`); its build is not timed. CPU time is that of every job (user + system of the
 # snakemake process and its children, by /usr/bin/time); on a shared machine the wall time
-# grows with the load of other work (printed before and after), the CPU time much less.
+# grows with the load of other work (printed before and after), the CPU time much less. Then
+# the CPU and wall time per rule, from the last line of every job's log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SNAKEMAKE=${SNAKEMAKE:-.venv/bin/snakemake}
