@@ -16,13 +16,16 @@ REPORT := results/report/index.html
 env: $(STAMP)
 
 # The venv is rebuilt whenever environment.lock (or the package metadata) is newer than it.
-# --no-compile: pip would byte-compile every module of the environment (13k files, most never
-# imported here); Python compiles the ones a run imports, once, on first import.
+# Byte-compiled once here, the package included (`compileall`; an edited module's stale .pyc
+# is ignored by its mtime): these machines set PYTHONDONTWRITEBYTECODE=1, so Python never
+# writes a .pyc itself, and every job process would compile each module it imports again
+# (with pip's --no-compile, importing ipmc.stages.fidelity took 2.4 s CPU instead of 0.8 s).
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --require-hashes -r environment.lock
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(BIN)/python -m compileall -q ipmc >/dev/null
 	touch $(STAMP)
 
 study: $(STAMP)
