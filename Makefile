@@ -16,16 +16,18 @@ REPORT := results/report/index.html
 env: $(STAMP)
 
 # The venv is rebuilt whenever environment.lock (or the package metadata) is newer than it.
-# Byte-compiled once here, the package included (`compileall`; an edited module's stale .pyc
-# is ignored by its mtime): these machines set PYTHONDONTWRITEBYTECODE=1, so Python never
-# writes a .pyc itself, and every job process would compile each module it imports again
-# (with pip's --no-compile, importing ipmc.stages.fidelity took 2.4 s CPU instead of 0.8 s).
+# Byte-compiled once here, the package included, on every core (pip compiles on one; an
+# edited module's stale .pyc is ignored by its mtime): these machines set
+# PYTHONDONTWRITEBYTECODE=1, so Python never writes a .pyc itself, and every job process would
+# compile each module it imports again (without the .pyc files, importing ipmc.stages.fidelity
+# took 2.4 s CPU instead of 0.8 s). Files that do not compile (test data of some packages) are
+# left as pip leaves them.
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
-	$(BIN)/python -m compileall -q ipmc >/dev/null
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile --no-deps --no-build-isolation -e .
+	$(BIN)/python -c "import compileall, sysconfig; [compileall.compile_dir(d, quiet=2, workers=0) for d in (sysconfig.get_paths()['purelib'], 'ipmc')]"
 	touch $(STAMP)
 
 study: $(STAMP)
