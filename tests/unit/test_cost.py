@@ -166,9 +166,9 @@ def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
     config = _checked()
     costs = uvlm_estimates(config)
     fidelity, design = costs["fidelity"], costs["design"]
-    # test.yaml: one species (the monte_carlo study's), n_train 8 + n_test 4, 2 points a job;
+    # test.yaml: one species (the monte_carlo study's), n_train 8 + n_test 4, 4 points a job;
     # the operating points (the schema's default: 1 voltage x 2 speeds) in one job
-    assert (fidelity.runs, fidelity.jobs) == (12 + 2, 6 + 1)
+    assert (fidelity.runs, fidelity.jobs) == (12 + 2, 3 + 1)
     assert fidelity.other_jobs == 1 * (2 + 2 + 1)  # design, merge, 2 fits, Sobol
     assert fidelity.settings == {
         "n_chordwise": 2,
@@ -179,10 +179,10 @@ def test_the_uvlm_estimate_counts_the_stages_runs_and_jobs():
     }
     assert (design.runs, design.jobs) == (len(PICKS), len(PICKS))  # one job per pick
     assert design.settings["time_extrapolation"]  # ipmc.physics.uvlm's default
-    seconds = 14 * fidelity.seconds_per_run + 7 * UVLM_JOB_START_S + 5 * JOB_OVERHEAD_S
+    seconds = 14 * fidelity.seconds_per_run + 4 * UVLM_JOB_START_S + 5 * JOB_OVERHEAD_S
     assert fidelity.core_hours == pytest.approx(seconds / 3600)
     no_points = _checked(lambda c: c["fidelity"].update(operating_points={"enabled": False}))
-    assert (uvlm_estimates(no_points)["fidelity"].runs, fidelity.jobs - 1) == (12, 6)
+    assert (uvlm_estimates(no_points)["fidelity"].runs, fidelity.jobs - 1) == (12, 3)
     mf = costs["design.mf"]
     spec = config["design"]["mf"]
     # round 0 the initial and held-out runs, then one batch per round, ceil(runs / per job) jobs
@@ -275,7 +275,7 @@ def test_a_runaway_fidelity_study_is_refused_naming_its_parameters_and_the_cap()
     assert problem.startswith(f"fidelity: 2002 UVLM runs of about {seconds:.3g} s each (")
     for text in (
         "species 1 x (n_train 1000 + n_test 1000 + operating_points 2); fidelity.uvlm: "
-        "64 x 64 panels per wing, 512 steps per cycle x 20 cycles) in 1001 jobs: about ",
+        "64 x 64 panels per wing, 512 steps per cycle x 20 cycles) in 501 jobs: about ",
         "allowed: at most execution.max_core_hours = 24 per stage",
         "shrink fidelity.design.n_train / n_test",
         "`execution: {max_core_hours: ",
