@@ -333,13 +333,36 @@ def test_a_box_without_a_self_propelled_design_gives_an_empty_main_front(tmp_pat
 COARSE_UVLM = {"enabled": True, "n_chordwise": 1, "n_spanwise": 2, "steps_per_cycle": 16}
 
 
+def _direct_uvlm(values: dict, **extra):
+    """ipmc.physics.uvlm called directly at a design's geometry and operating point (``values``:
+    the front's variables, pitch in deg), with COARSE_UVLM's discretisation and one cycle."""
+    from ipmc.physics.uvlm import uvlm_performance
+
+    material, aero = nominal_model(SPEC["model"])
+    return uvlm_performance(
+        Wing(**{k: values[k] for k in ("length", "width", "thickness", "clamp_length")}),
+        material,
+        pitch=np.radians(values["pitch"]),
+        speed=values["speed"],
+        voltage=values["voltage"],
+        kinematics="rigid",  # the section75 method of the default config
+        aero=aero,
+        n_chordwise=1,
+        n_spanwise=2,
+        steps_per_cycle=16,
+        n_cycles=1,
+        n_modes=SPEC["model"]["n_modes"],
+        coupling=SPEC["model"]["coupling"],
+        **extra,
+    )
+
+
 def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp_path):
     """The stored UVLM values are those of ipmc.physics.uvlm called directly at the pick's
     operating point read from front.nc (netCDF4, not the stage's reader); the strip values are
     front.nc's own; the merge keeps the order of PICKS and refuses another config's file."""
     import netCDF4
 
-    from ipmc.physics.uvlm import uvlm_performance
     from ipmc.stages import design_search_uvlm
 
     out, _ = run
@@ -351,28 +374,13 @@ def test_the_uvlm_recheck_runs_the_picked_design_at_its_operating_point(run, tmp
     merged = design_search_uvlm.run_design_uvlm_merge(paths, spec, tmp_path / "uvlm.nc")
     ds = _load(merged)
     assert ds["pick_name"].values.astype(str).tolist() == ["most_net_lift", "least_power"]
-    material, aero = nominal_model(SPEC["model"])
     with netCDF4.Dataset(out / "front.nc") as nc:
         picks = [str(p) for p in netCDF4.chartostring(nc["pick_name"][:])]
         row = int(nc["pick_design"][0, picks.index("most_net_lift")])
         names = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
         v = {k: float(nc[k][row]) for k in (*names, "lift", "power_pair", "attached_fraction")}
     assert int(ds["design_index"].values[0]) == row
-    direct = uvlm_performance(
-        Wing(**{k: v[k] for k in ("length", "width", "thickness", "clamp_length")}),
-        material,
-        pitch=np.radians(v["pitch"]),
-        speed=v["speed"],
-        voltage=v["voltage"],
-        kinematics="rigid",  # the section75 method of the default config
-        aero=aero,
-        n_chordwise=1,
-        n_spanwise=2,
-        steps_per_cycle=16,
-        n_cycles=1,
-        n_modes=SPEC["model"]["n_modes"],
-        coupling=SPEC["model"]["coupling"],
-    )
+    direct = _direct_uvlm(v)
     # same inputs, same single-threaded solver: equal to round-off
     np.testing.assert_allclose(ds["uvlm_lift"].values[0], direct.lift, rtol=1e-10)
     np.testing.assert_allclose(ds["uvlm_power_pair"].values[0], 2 * direct.power, rtol=1e-10)
@@ -390,7 +398,6 @@ def test_a_large_amplitude_pick_flies_at_the_fast_models_motion(run, tmp_path):
     ``structure`` 1) is rechecked by the UVLM at that model's frequency and tip deflection
     (``uvlm_performance(..., motion=...)``), not at the linear beam's own motion: the stage's
     file equals the direct call with that motion, and differs from the linear pick's run."""
-    from ipmc.physics.uvlm import uvlm_performance
     from ipmc.stages import design_search_uvlm
     from ipmc.study.io import write_netcdf
 
@@ -422,25 +429,8 @@ def test_a_large_amplitude_pick_flies_at_the_fast_models_motion(run, tmp_path):
             out / "front.nc", "most_net_lift", spec, tmp_path / "linear.nc"
         )
     )
-    material, aero = nominal_model(SPEC["model"])
-    v = {k: float(front[k].values[row]) for k in ("pitch", "speed", "voltage")}
-    geometry = ("length", "width", "thickness", "clamp_length")
-    direct = uvlm_performance(
-        Wing(**{k: float(front[k].values[row]) for k in geometry}),
-        material,
-        pitch=np.radians(v["pitch"]),
-        speed=v["speed"],
-        voltage=v["voltage"],
-        kinematics="rigid",
-        aero=aero,
-        n_chordwise=1,
-        n_spanwise=2,
-        steps_per_cycle=16,
-        n_cycles=1,
-        n_modes=SPEC["model"]["n_modes"],
-        coupling=SPEC["model"]["coupling"],
-        motion=(frequency, tip),
-    )
+    names = ("length", "width", "thickness", "clamp_length", "voltage", "pitch", "speed")
+    direct = _direct_uvlm({k: float(front[k].values[row]) for k in names}, motion=(frequency, tip))
     # same inputs, same single-threaded solver: equal to round-off
     np.testing.assert_allclose(large["uvlm_lift"].values[0], direct.lift, rtol=1e-10)
     np.testing.assert_allclose(large["uvlm_thrust"].values[0], direct.thrust, rtol=1e-10)
