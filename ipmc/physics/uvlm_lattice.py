@@ -234,7 +234,47 @@ def _pterasoftware():
         if logger.level == logging.NOTSET:
             logger.setLevel(logging.WARNING)
         _LOGGER_LEVEL_SET = True
+    _memoise_resampled_mcl(pterasoftware.geometry.airfoil.Airfoil)
     return pterasoftware, numba
+
+
+_MCL_CACHE_SIZE = 64  # entries: a run meshes a few airfoils (one per cross-section), each alike
+
+
+def _memoise_resampled_mcl(airfoil_class):
+    """Memoise ``Airfoil.get_resampled_mcl`` by its inputs (once per process).
+
+    PteraSoftware builds a new airplane, and meshes its wings again, at every time step of a
+    run; each mesh resamples the mean camber line of every cross-section's airfoil, a
+    validation of the fractions and two interpolations that took 10 % of a UVLM run's CPU
+    time here (py-spy, one Sympetrum point). The result depends on the airfoil's camber line
+    and the fractions alone, so it is kept per pair of their bytes and a copy returned: the
+    same array, bit for bit (tests/unit/test_uvlm_lattice.py compares a run with and without
+    the memo).
+    """
+    original = airfoil_class.get_resampled_mcl
+    if getattr(original, "_ipmc_memoised", False):
+        return
+    cache: dict = {}
+
+    def get_resampled_mcl(self, mcl_fractions):
+        mcl = getattr(self, "mcl_A_lp", None)
+        if mcl is None:
+            return original(self, mcl_fractions)
+        fractions = np.asarray(mcl_fractions, dtype=float)
+        key = (mcl.shape, mcl.tobytes(), fractions.shape, fractions.tobytes())
+        hit = cache.get(key)
+        if hit is None:
+            hit = original(self, mcl_fractions)
+            if len(cache) >= _MCL_CACHE_SIZE:
+                cache.clear()
+            cache[key] = hit
+        return hit.copy()
+
+    get_resampled_mcl._ipmc_memoised = True
+    get_resampled_mcl.__wrapped__ = original
+    get_resampled_mcl.__doc__ = original.__doc__
+    airfoil_class.get_resampled_mcl = get_resampled_mcl
 
 
 @contextmanager

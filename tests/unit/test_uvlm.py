@@ -162,6 +162,29 @@ def test_thread_count_is_restored_after_a_run():
     assert numba.get_num_threads() == before
 
 
+def test_the_memoised_camber_line_resampling_changes_no_bit(monkeypatch):
+    """uvlm_lattice memoises PteraSoftware's Airfoil.get_resampled_mcl (called at every time
+    step's re-meshing): a run with the library's own method gives the same loads, bit for bit,
+    and the memo returns copies (a caller that writes into the array cannot spoil it)."""
+    ps, _ = uvlm_lattice._pterasoftware()
+    airfoil_class = ps.geometry.airfoil.Airfoil
+    memoised = airfoil_class.get_resampled_mcl
+    assert memoised._ipmc_memoised
+    kwargs = {**PAIR, "pitch": PITCH, "rotation_amplitude": 0.3, **COARSE}
+    with_memo = uvlm.flapping_pair(**kwargs)
+    monkeypatch.setattr(airfoil_class, "get_resampled_mcl", memoised.__wrapped__)
+    without = uvlm.flapping_pair(**kwargs)
+    for field in ("lift", "thrust", "power", "lift_harmonic"):
+        assert getattr(with_memo, field) == getattr(without, field), field
+    airfoil = airfoil_class(name="naca0012")
+    fractions = np.linspace(0.0, 1.0, 5)
+    first = memoised(airfoil, fractions)
+    first[:] = np.nan
+    np.testing.assert_array_equal(
+        memoised(airfoil, fractions), memoised.__wrapped__(airfoil, fractions)
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # stations and harmonics
 
