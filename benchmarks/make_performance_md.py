@@ -103,6 +103,14 @@ BENCHMARKS = (
         "config/config.yaml)",
     ),
     Benchmark(
+        "polish_budget",
+        "The polishing budget of the design stage",
+        "benchmarks/bench_polish_budget.sh",
+        False,
+        "the default study's towed front polished with config.yaml's budget and with twice its "
+        "samples, from the same candidates: size, hypervolume, CPU time",
+    ),
+    Benchmark(
         "sensitivity",
         "Sobol analysis on the solver and on the surrogates",
         ".venv/bin/python benchmarks/bench_sensitivity.py",

@@ -264,7 +264,7 @@ fidelity:
     voltage: [1.0]            # [V]   -> results/fidelity/{species}/operating_points.nc
     speed: [3.0, 5.0]         # [m/s]
     pitch: null               # [deg] null: the study's pitch (6.5)
-  points_per_job: 8           # [1] UVLM points per Snakemake job (a job's start and PteraSoftware's
+  points_per_job: 16          # [1] UVLM points per Snakemake job (a job's start and PteraSoftware's
                               # import cost about 3 CPU s, a point 1.5-3.4 s)
   targets: [lift, thrust, net_lift_pair, power]   # outputs given a multi-fidelity surrogate
   attached_min: 1.0           # [1] strip attached fraction >= this (to 1e-9): an attached-flow point
@@ -436,9 +436,12 @@ design:
     max_centers: 64           # [1] designs refined and converged per round
     max_starts: 4             # [1] SLSQP starts per round
     refine_rounds: 24         # [1] local-sampling rounds (box shrinking 0.75 per round)
-    refine_n_local: 256       # [1] samples per centre and round
-    converge_rounds: 40       # [1] rounds converging single designs
-    converge_n_local: 64      # [1] samples per design and round
+    refine_n_local: 128       # [1] samples per centre and round. 128 / 32 against 256 / 64:
+    converge_rounds: 40       # [1] rounds converging single designs   the towed front's
+    converge_n_local: 32      # [1] samples per design and round       hypervolume +0.83 %
+                              # (58 designs against 64), its job 353 s CPU against 573 s
+                              # (benchmarks/out/polish_budget.txt); in air the main front is
+                              # empty; the towed one spends 96 % of its CPU in separated-flow solves
     slsqp_max_iter: 20        # [1] SLSQP iterations per start and objective
   robustness:                 # the main front under the Monte-Carlo study's uncertainty
     study: monte_carlo        # whose `parameters` are drawn (relative: times the design's value)
@@ -482,7 +485,8 @@ design:
     n_candidates: 16384       # [1] acquisition candidates (strip model: 2^14 in ~5 s)
     rounds: 3                 # [1] acquisition rounds
     batch_size: 8             # [1] UVLM runs per round, one per power level
-    points_per_job: 8         # [1] UVLM runs per job (~4 s each at 3 x 6 panels, 24 steps)
+    points_per_job: 16        # [1] UVLM runs per job (~4 s each at 3 x 6 panels, 24 steps;
+                              # a job start with its PteraSoftware import ~3 s)
     seed: 20240614            # [1] initial; held-out seed + 1; candidates seed + 2
     calibrate: true           # intervals scaled by the training runs' leave-one-out quantile
     max_iterations: 10        # [1] alternations of GLS and the GP fit

@@ -1147,9 +1147,9 @@ $defs:
           max_centers: {type: integer, minimum: 1, maximum: 1024, default: 64, description: "front designs refined and converged per round [1]"}
           max_starts: {type: integer, minimum: 0, maximum: 64, default: 4, description: "SLSQP starts per round [1] (0 - no SLSQP)"}
           refine_rounds: {type: integer, minimum: 0, maximum: 200, default: 24, description: "local-sampling rounds of the refinement [1]"}
-          refine_n_local: {type: integer, minimum: 1, maximum: 4096, default: 256, description: "samples per centre and refinement round [1]"}
+          refine_n_local: {type: integer, minimum: 1, maximum: 4096, default: 128, description: "samples per centre and refinement round [1]"}
           converge_rounds: {type: integer, minimum: 0, maximum: 400, default: 40, description: "rounds of the convergence of single designs [1]"}
-          converge_n_local: {type: integer, minimum: 1, maximum: 4096, default: 64, description: "samples per design and convergence round [1]"}
+          converge_n_local: {type: integer, minimum: 1, maximum: 4096, default: 32, description: "samples per design and convergence round [1]"}
           slsqp_max_iter: {type: integer, minimum: 1, maximum: 1000, default: 20, description: "SLSQP iterations per start and objective [1]"}
         default: {}
       robustness:
@@ -1237,7 +1237,7 @@ $defs:
           n_candidates: {type: integer, minimum: 16, maximum: 1048576, default: 16384, description: "space-filling acquisition candidates [1] (strip model only; a power of two)"}
           rounds: {type: integer, minimum: 0, maximum: 64, default: 3, description: "acquisition rounds [1] after the initial runs"}
           batch_size: {type: integer, minimum: 1, maximum: 1024, default: 8, description: "UVLM runs per round [1] (one per power level)"}
-          points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 8, description: "UVLM runs per Snakemake job [1]"}
+          points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 16, description: "UVLM runs per Snakemake job [1]"}
           seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20240614, description: "initial points seed, held-out seed + 1, candidates seed + 2 [1]"}
           calibrate: {type: boolean, default: true, description: "scale the intervals by the leave-one-out quantile of the training runs (ipmc.analysis.design_search.mf)"}
           max_iterations: {type: integer, minimum: 1, maximum: 100, default: 10, description: "alternations of GLS and the GP fit [1]"}
@@ -1401,7 +1401,7 @@ $defs:
             default: null
             description: pitch [deg], in [-45, 45]; null - the study's pitch (it must have one value)
         default: {}
-      points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 8, description: "UVLM design points run by one Snakemake job, in point order [1]: each job pays the start of a process and PteraSoftware's import (about 3 CPU s), each point 1.5-3.4 s at the default discretisation; the results do not depend on it"}
+      points_per_job: {type: integer, minimum: 1, maximum: 4096, default: 16, description: "UVLM design points run by one Snakemake job, in point order [1]: each job pays the start of a process and PteraSoftware's import (about 3 CPU s), each point 1.5-3.4 s at the default discretisation; the results do not depend on it"}
       max_iterations: {type: integer, minimum: 1, maximum: 100, default: 20, description: "most alternations of the GLS (rho, beta) and the GP fit of delta [1]; they stop earlier when the likelihood stops improving"}
       gp:
         $ref: "#/$defs/gp"
