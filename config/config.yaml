@@ -436,10 +436,10 @@ design:
     max_centers: 64           # [1] designs refined and converged per round
     max_starts: 4             # [1] SLSQP starts per round
     refine_rounds: 24         # [1] local-sampling rounds (box shrinking 0.75 per round)
-    refine_n_local: 128       # [1] samples per centre and round. 128 / 32 against 256 / 64:
+    refine_n_local: 128       # [1] samples per centre and round. Twice these two (256 / 64):
     converge_rounds: 40       # [1] rounds converging single designs   the towed front's
-    converge_n_local: 32      # [1] samples per design and round       hypervolume +0.83 %
-                              # (58 designs against 64), its job 353 s CPU against 573 s
+    converge_n_local: 32      # [1] samples per design and round       hypervolume -0.83 %
+                              # (64 designs against 58), its job 620 s CPU against 376 s
                               # (benchmarks/out/polish_budget.txt); in air the main front is
                               # empty; the towed one spends 96 % of its CPU in separated-flow solves
     slsqp_max_iter: 20        # [1] SLSQP iterations per start and objective
