@@ -242,38 +242,27 @@ _MCL_CACHE_SIZE = 64  # entries: a run meshes a few airfoils (one per cross-sect
 
 
 def _memoise_resampled_mcl(airfoil_class):
-    """Memoise ``Airfoil.get_resampled_mcl`` by its inputs (once per process).
-
-    PteraSoftware builds a new airplane, and meshes its wings again, at every time step of a
-    run; each mesh resamples the mean camber line of every cross-section's airfoil, a
-    validation of the fractions and two interpolations that took 10 % of a UVLM run's CPU
-    time here (py-spy, one Sympetrum point). The result depends on the airfoil's camber line
-    and the fractions alone, so it is kept per pair of their bytes and a copy returned: the
-    same array, bit for bit (tests/unit/test_uvlm_lattice.py compares a run with and without
-    the memo).
-    """
+    """Memoise ``Airfoil.get_resampled_mcl``: PteraSoftware meshes the wings again at every time
+    step, resampling each airfoil's camber line (10 % of a UVLM run's CPU, py-spy). The result
+    depends on the camber line and the fractions alone: kept per their bytes, a copy returned,
+    bit for bit the same (tests/unit/test_uvlm.py runs with and without the memo)."""
     original = airfoil_class.get_resampled_mcl
     if getattr(original, "_ipmc_memoised", False):
         return
     cache: dict = {}
 
     def get_resampled_mcl(self, mcl_fractions):
-        mcl = getattr(self, "mcl_A_lp", None)
+        mcl, fractions = getattr(self, "mcl_A_lp", None), np.asarray(mcl_fractions, float)
         if mcl is None:
             return original(self, mcl_fractions)
-        fractions = np.asarray(mcl_fractions, dtype=float)
         key = (mcl.shape, mcl.tobytes(), fractions.shape, fractions.tobytes())
-        hit = cache.get(key)
-        if hit is None:
-            hit = original(self, mcl_fractions)
+        if key not in cache:
             if len(cache) >= _MCL_CACHE_SIZE:
                 cache.clear()
-            cache[key] = hit
-        return hit.copy()
+            cache[key] = original(self, mcl_fractions)
+        return cache[key].copy()
 
-    get_resampled_mcl._ipmc_memoised = True
-    get_resampled_mcl.__wrapped__ = original
-    get_resampled_mcl.__doc__ = original.__doc__
+    get_resampled_mcl._ipmc_memoised, get_resampled_mcl.__wrapped__ = True, original
     airfoil_class.get_resampled_mcl = get_resampled_mcl
 
 
