@@ -241,24 +241,27 @@ def test_the_models_ratio_of_two_real_runs_is_within_a_factor_of_two():
     from ipmc.seed import SPECIES
 
     def cpu(n_chordwise, n_spanwise):
-        best = math.inf
-        for _ in range(2):  # the first call of a process imports PteraSoftware: best of 2
-            t0 = time.process_time()
-            uvlm.uvlm_performance(
-                SPECIES["sympetrum_frequens"],
-                IPMC(),
-                pitch=0.113,
-                speed=4.0,
-                n_chordwise=n_chordwise,
-                n_spanwise=n_spanwise,
-                steps_per_cycle=32,
-                n_cycles=1,
-                time_extrapolation=False,
-            )
-            best = min(best, time.process_time() - t0)
-        return best
+        t0 = time.process_time()
+        uvlm.uvlm_performance(
+            SPECIES["sympetrum_frequens"],
+            IPMC(),
+            pitch=0.113,
+            speed=4.0,
+            n_chordwise=n_chordwise,
+            n_spanwise=n_spanwise,
+            steps_per_cycle=32,
+            n_cycles=1,
+            time_extrapolation=False,
+        )
+        return time.process_time() - t0
 
-    measured = cpu(6, 8) / cpu(3, 4)
+    # best of 3 each, the two meshes alternated: the first call of a process imports
+    # PteraSoftware, and this machine's CPU speed drifts by up to 50 % over minutes (one best
+    # of 2 of each, run one after the other, once measured a ratio of 1.6 where it is ~3)
+    big, small = math.inf, math.inf
+    for _ in range(3):
+        big, small = min(big, cpu(6, 8)), min(small, cpu(3, 4))
+    measured = big / small
     model = uvlm_run_seconds(6, 8, 32, 1, False) / uvlm_run_seconds(3, 4, 32, 1, False)
     assert measured > 1.5  # the panels' cost shows at all
     # a factor of 2: the constants were fitted on another species (its operating point's
